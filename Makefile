@@ -1,0 +1,38 @@
+# polevault: the two quick-start commands are `make reproduce` and `make test`.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+OUT ?= out
+
+.PHONY: reproduce test regenerate-equations check-generated bench clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+
+# one stamp per extra set, so `make reproduce` installs only the runtime
+$(VENV)/.stamp-run: pyproject.toml | $(PY)
+	$(PY) -m pip install -q -e .
+	touch $@
+
+$(VENV)/.stamp-test: pyproject.toml | $(PY)
+	$(PY) -m pip install -q -e '.[test,bench]'
+	touch $@
+
+reproduce: $(VENV)/.stamp-run  ## set up, then reproduce the paper into $(OUT)/
+	$(PY) -m polevault reproduce --out $(OUT)
+
+test: $(VENV)/.stamp-test  ## set up with the test extras, then run the test suite
+	$(PY) -m pytest -q
+
+regenerate-equations: $(VENV)/.stamp-test  ## rerun the symbolic stage into generated/
+	$(PY) -m derive
+
+check-generated: $(VENV)/.stamp-test  ## fail when generated/ differs from what derive emits
+	$(PY) -m derive --check
+
+bench: $(VENV)/.stamp-test  ## side-by-side benchmarks into benchmarks/results.json
+	$(PY) -m benchmarks
+
+clean:
+	rm -rf $(VENV) build *.egg-info $(OUT)

@@ -1,0 +1,197 @@
+"""Print kernel specifications as Numba source text (pure: no file is touched here).
+
+A :class:`Kernel` names its arguments and the symbol held in every slot of each array argument,
+optional staged local definitions (a stage may use the locals of earlier stages), and the output
+expressions written to ``out``.  :func:`emit_kernel` applies common-subexpression elimination per
+stage and prints a ``@numba.njit(cache=True)`` function obeying the kernel contract of DESIGN.md:
+scalars and 1-D float64 arrays in, results into the caller-owned ``out``, ``None`` returned, no
+allocation, no exceptions.  :func:`emit_module` joins kernels under the provenance header.
+"""
+from __future__ import annotations
+
+import hashlib
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+GENERATOR = "derive (polevault symbolic stage)"
+
+
+@dataclass(frozen=True)
+class Arg:
+    """A kernel argument: an array whose slots hold ``symbols``, or a scalar (one symbol)."""
+
+    name: str
+    symbols: tuple[sp.Symbol, ...]
+    scalar: bool = False
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Kernel:
+    name: str
+    args: tuple[Arg, ...]
+    outputs: tuple[sp.Expr, ...]
+    out_names: tuple[str, ...]
+    summary: str
+    stages: tuple[tuple[tuple[sp.Symbol, sp.Expr], ...], ...] = field(default_factory=tuple)
+
+    def fingerprint(self) -> str:
+        """Canonical text of everything the emitted code depends on (for the input hash)."""
+        parts = [self.name, self.summary]
+        for a in self.args:
+            parts.append(f"{a.name}:{a.scalar}:{[sp.srepr(s) for s in a.symbols]}")
+        for stage in self.stages:
+            parts.extend(f"{sp.srepr(s)}={sp.srepr(e)}" for s, e in stage)
+        parts.extend(sp.srepr(e) for e in self.outputs)
+        parts.extend(self.out_names)
+        return "\n".join(parts)
+
+
+class KernelPrinter(PythonCodePrinter):
+    """Python printer tuned for Numba: small integer powers as products, floats for rationals."""
+
+    def __init__(self, names: dict[sp.Symbol, str]):
+        super().__init__({"fully_qualified_modules": True, "strict": True})
+        self._names = names
+
+    def _print_Symbol(self, expr):
+        try:
+            return self._names[expr]
+        except KeyError as err:
+            raise KeyError(f"symbol {expr} has no variable in this kernel") from err
+
+    def _print_Rational(self, expr):
+        return repr(float(expr.p) / float(expr.q))
+
+    def _print_Half(self, expr):
+        return "0.5"
+
+    def _print_Integer(self, expr):
+        return f"{int(expr)}.0"
+
+    def _print_Pow(self, expr, rational=False):
+        base, exp = expr.base, expr.exp
+        b = self.parenthesize(base, 60)
+        if exp.is_Integer and 1 <= exp <= 4:
+            return "*".join([b] * int(exp))
+        if exp.is_Integer and -4 <= exp <= -1:
+            return "1.0/(" + "*".join([b] * int(-exp)) + ")"
+        if exp == sp.Rational(1, 2):
+            return f"math.sqrt({self._print(base)})"
+        if exp == -sp.Rational(1, 2):
+            return f"1.0/math.sqrt({self._print(base)})"
+        if exp.is_Rational and exp.q == 2:
+            return f"math.sqrt({self._print(base)})**{int(exp.p)}"
+        return f"{b}**{self.parenthesize(exp, 60)}"
+
+
+def _cse_stage(exprs: Sequence[sp.Expr], counter) -> tuple[list, list]:
+    return sp.cse(list(exprs), symbols=counter, optimizations="basic", order="canonical")
+
+
+def _argument_lines(kernel: Kernel, names: dict) -> list[str]:
+    """Unpack every array slot into a local named after its symbol; scalars keep their name."""
+    lines = []
+    for a in kernel.args:
+        if a.scalar:
+            names[a.symbols[0]] = a.name
+            continue
+        for slot, sym in enumerate(a.symbols):
+            names[sym] = _var(sym)
+            lines.append(f"{_var(sym)} = {a.name}[{slot}]")
+    return lines
+
+
+def _var(sym: sp.Symbol) -> str:
+    text = str(sym)
+    return "".join(c if c.isalnum() else "_" for c in text)
+
+
+def emit_kernel(kernel: Kernel) -> str:
+    """Source text of one kernel (deterministic for a given SymPy version)."""
+    names: dict[sp.Symbol, str] = {}
+    arg_lines = _argument_lines(kernel, names)
+    body: list[str] = []
+    counter = sp.numbered_symbols("c")
+    stage_exprs = [list(stage) for stage in kernel.stages]
+    for stage in stage_exprs:
+        reps, reduced = _cse_stage([e for _, e in stage], counter)
+        for s, e in reps:
+            names[s] = str(s)
+        printer = KernelPrinter(names)
+        body += [f"{s} = {printer.doprint(e)}" for s, e in reps]
+        for (sym, _), e in zip(stage, reduced):
+            names[sym] = _var(sym)
+            body.append(f"{_var(sym)} = {KernelPrinter(names).doprint(e)}")
+    reps, reduced = _cse_stage(kernel.outputs, counter)
+    for s, _ in reps:
+        names[s] = str(s)
+    printer = KernelPrinter(names)
+    body += [f"{s} = {printer.doprint(e)}" for s, e in reps]
+    body += [f"out[{i}] = {printer.doprint(e)}" for i, e in enumerate(reduced)]
+    # unpack only the slots the kernel reads (keeps the text small and honest)
+    unpack = [line for line in arg_lines if any(_uses(other, line.split(" = ")[0]) for other in body)]
+    signature = ", ".join([*(a.name for a in kernel.args), "out"])
+    lines = ["@numba.njit(cache=True, nogil=True)", f"def {kernel.name}({signature}):", _docstring(kernel)]
+    lines += [f"    {line}" for line in unpack + body]
+    return "\n".join(lines) + "\n"
+
+
+def _uses(line: str, var: str) -> bool:
+    rhs = line.split(" = ", 1)[1] if " = " in line else line
+    return re.search(rf"(?<![\w.]){re.escape(var)}(?!\w)", rhs) is not None
+
+
+def _docstring(kernel: Kernel) -> str:
+    lines = ['    """' + kernel.summary, ""]
+    lines.append("    Parameters")
+    lines.append("    ----------")
+    for a in kernel.args:
+        if a.scalar:
+            lines.append(f"    {a.name} : float")
+            lines.append(f"        {a.doc or a.symbols[0]}")
+        else:
+            lines.append(f"    {a.name} : float64 array, shape ({len(a.symbols)},)")
+            slots = ", ".join(f"{i}: {s}" for i, s in enumerate(a.symbols))
+            lines.append(f"        slots {slots}")
+    lines.append(f"    out : float64 array, shape ({len(kernel.outputs)},), written")
+    slots = ", ".join(f"{i}: {n}" for i, n in enumerate(kernel.out_names))
+    lines.append(f"        slots {slots}")
+    lines.append('    """')
+    return "\n".join(lines)
+
+
+def input_hash(kernels: Sequence[Kernel], extra: str = "") -> str:
+    """SHA-256 over the kernels' canonical text, the SymPy version and ``extra`` metadata."""
+    h = hashlib.sha256()
+    h.update(f"sympy {sp.__version__}\n".encode())
+    h.update(extra.encode())
+    for k in kernels:
+        h.update(k.fingerprint().encode())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def header(module_doc: str, digest: str) -> str:
+    return (
+        "# GENERATED FILE - DO NOT EDIT.\n"
+        f"# Generator: {GENERATOR}; regenerate with `make regenerate-equations` (python -m derive).\n"
+        f"# SymPy version: {sp.__version__}\n"
+        f"# Input hash: {digest}\n"
+        f'"""{module_doc}"""\n'
+    )
+
+
+def emit_module(module_doc: str, kernels: Sequence[Kernel], metadata: dict[str, object]) -> str:
+    """Whole module text: header, imports, metadata constants, kernels."""
+    meta_text = "".join(f"{name} = {value!r}\n" for name, value in metadata.items())
+    digest = input_hash(kernels, meta_text)
+    parts = [header(module_doc, digest), "import math\n\nimport numba\n\n", f"INPUT_HASH = {digest!r}\n", meta_text]
+    parts.append("KERNELS = " + repr(tuple(k.name for k in kernels)) + "\n")
+    for k in kernels:
+        parts.append("\n\n" + emit_kernel(k))
+    return "".join(parts)

@@ -1,0 +1,11 @@
+"""polevault: the pole-vault spring-mass model of "The Perturbation Method for Dynamic Analysis of
+Pole Vaulting", as fast, tested software.
+
+The equations and all their derivatives are derived symbolically by ``derive`` (build time) and
+emitted as Numba kernels into :mod:`polevault.generated`; this package is the runtime on top.
+"""
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from . import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
