@@ -9,3 +9,8 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from . import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
+from .integrate import IntegrationError
+from .takeoff import Takeoff, solve_takeoff
+from .trajectory import Trajectory, simulate
+
+__all__ = ["IntegrationError", "Takeoff", "Trajectory", "kernels", "simulate", "solve_takeoff"]

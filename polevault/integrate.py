@@ -1,0 +1,137 @@
+"""Drivers: march RK4 over a time grid, stop at the release event, report failure as a status.
+
+Jitted code never raises: :func:`run` returns a status code, which :func:`raise_for_status` (Python
+side) turns into an exception with a message that says what happened.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from . import rk4
+
+# --- status codes (jitted code reports failure through these) ---------------------------------------
+OK = 0  # horizon reached (spring mode)
+RELEASED = 1  # the spring re-extended to r = 1 (release mode)
+NO_RELEASE = 2  # the horizon was reached without a release
+COLLAPSE = 3  # r fell below R_MIN: the spring collapsed onto the pivot
+NONFINITE = 4  # the state became NaN or infinite
+
+STATUS_NAMES = {OK: "ok", RELEASED: "released", NO_RELEASE: "no release", COLLAPSE: "spring collapse",
+                NONFINITE: "non-finite state"}
+#: smallest spring length (over its free length) the model accepts before calling it a collapse
+R_MIN = 1e-3
+
+
+class IntegrationError(RuntimeError):
+    """The integration failed (no release, collapse, non-finite state); the message says which."""
+
+    def __init__(self, message: str, status: int):
+        super().__init__(message)
+        self.status = status
+
+
+@numba.njit(cache=True, nogil=True)
+def run(system, z0, p, times, release, locate, states, event):
+    """March ``system`` from ``z0`` over ``times`` (times[0] is the start).
+
+    Parameters
+    ----------
+    system : int
+        ``rk4.STATE``, ``rk4.SENS1`` or ``rk4.SENS2``.
+    z0 : (n,) float64 array
+        Initial (augmented) state; slots 0..3 are (r, r', theta, theta').
+    p : (3,) float64 array
+        Parameters (eps, vartheta0, theta0).
+    times : (m,) float64 array
+        Strictly increasing step times; step k has length times[k+1] - times[k].
+    release : bool
+        Stop at the first upward crossing of r = 1 after the compression.
+    locate : bool
+        Locate the crossing inside its step (RK4 order); False takes the first step past it (the
+        coarse convention that explains the paper's tau_f = 3.337).
+    states : (m, n) or (0, n) float64 array
+        Written with the state at every time reached before the release; shape (0, n) stores nothing.
+    event : (n,) float64 array
+        Written with the state at the release (or at the last time reached).
+
+    Returns
+    -------
+    status : int
+    count : int
+        Number of times reached (times[:count] are before the release).
+    tau : float
+        Release time, or the last time reached.
+    """
+    n = z0.shape[0]
+    store = states.shape[0] > 0
+    work = np.empty((rk4.WORK_ROWS + 1, n))
+    a = z0.copy()
+    b = np.empty(n)
+    if store:
+        states[0, :] = a
+    m = times.shape[0]
+    for k in range(m - 1):
+        h = times[k + 1] - times[k]
+        rk4.step(system, h, a, p, work, b)
+        for i in range(4):
+            if not math.isfinite(b[i]):
+                event[:] = b
+                return NONFINITE, k + 1, times[k + 1]
+        if b[0] < R_MIN:
+            event[:] = b
+            return COLLAPSE, k + 1, times[k + 1]
+        if release and a[0] < 1.0 and b[0] >= 1.0:
+            if locate:
+                hs = rk4.locate_release(system, h, a, b, p, work, event)
+                return RELEASED, k + 1, times[k] + hs
+            event[:] = b
+            return RELEASED, k + 1, times[k + 1]
+        if store:
+            states[k + 1, :] = b
+        a, b = b, a
+    event[:] = a
+    return (NO_RELEASE if release else OK), m, times[m - 1]
+
+
+def raise_for_status(status: int, tau: float, where: str) -> None:
+    """Raise :class:`IntegrationError` for a failed run; ``where`` names the parameters."""
+    if status in (OK, RELEASED):
+        return
+    if status == NO_RELEASE:
+        msg = f"the mass never released (no upward crossing of r = 1) before tau = {tau:.6g} ({where}); raise t_max"
+    elif status == COLLAPSE:
+        msg = f"the spring collapsed (r < {R_MIN}) at tau = {tau:.6g} ({where})"
+    else:
+        msg = f"the state became non-finite at tau = {tau:.6g} ({where})"
+    raise IntegrationError(msg, status)
+
+
+def uniform_times(t_end: float, dt: float, t0: float = 0.0) -> np.ndarray:
+    """Times t0, t0 + h, ..., t_end with the largest h <= dt that lands on t_end."""
+    n = max(1, math.ceil((t_end - t0) / dt - 1e-12))
+    return np.linspace(t0, t_end, n + 1)
+
+
+def grid_times(t_out: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Step times from 0 through every output time, each interval split into equal steps <= dt.
+
+    Returns ``(times, index)`` with ``times[index[j]] == t_out[j]``.  Aligning steps to the output
+    grid keeps every method (MC, PM, collocation) on the same discrete solution.
+    """
+    knots = np.concatenate(([0.0], np.asarray(t_out, dtype=float)))
+    pieces = [np.zeros(1)]
+    index = np.empty(len(t_out), dtype=np.int64)
+    count = 1
+    for j in range(1, len(knots)):
+        if knots[j] == knots[j - 1]:
+            index[j - 1] = count - 1
+            continue
+        seg = uniform_times(knots[j], dt, knots[j - 1])[1:]
+        seg[-1] = knots[j]
+        pieces.append(seg)
+        count += len(seg)
+        index[j - 1] = count - 1
+    return np.concatenate(pieces), index

@@ -1,0 +1,138 @@
+"""Classical fixed-step RK4 on the generated systems, and event location inside a step.
+
+The method is data: the Butcher tableau below.  A step is a free function that knows nothing about
+stopping; drivers (:mod:`polevault.integrate`) decide that.  Three systems share one step through an
+integer code, so every kernel is reached as a module-level global (Numba caches such functions
+across processes; a kernel passed as an argument would be recompiled in every new process):
+
+* ``STATE`` (4 slots) -- ``kernels.rhs``
+* ``SENS1`` (16 slots) -- ``kernels.rhs_sens1``: state and first-order sensitivities
+* ``SENS2`` (40 slots) -- ``kernels.rhs_sens2``: and second-order sensitivities
+
+Running RK4 on an augmented system is exactly differentiating the RK4 map of the state, so the
+sensitivities are those of the discrete solution (DESIGN.md section 2).
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .kernels import rhs, rhs_sens1, rhs_sens2
+
+# --- the method: classical RK4 tableau ------------------------------------------------------------
+RK4_C2 = 0.5
+RK4_C3 = 0.5
+RK4_C4 = 1.0
+RK4_A21 = 0.5
+RK4_A32 = 0.5
+RK4_A43 = 1.0
+RK4_B1 = 1.0 / 6.0
+RK4_B2 = 1.0 / 3.0
+RK4_B3 = 1.0 / 3.0
+RK4_B4 = 1.0 / 6.0
+ORDER = 4
+
+# --- systems ---------------------------------------------------------------------------------------
+STATE = 0
+SENS1 = 1
+SENS2 = 2
+SYSTEM_SIZE = (4, 16, 40)
+
+#: rows of the work array a step needs: k1..k4 and a stage state
+WORK_ROWS = 5
+
+# --- event location ---------------------------------------------------------------------------------
+EVENT_TOL = 1e-14  # |r - 1| at the located release
+EVENT_MAX_ITER = 30
+
+
+def work_array(system: int) -> np.ndarray:
+    """Scratch space for :func:`step` and :func:`locate_release` on ``system``."""
+    return np.empty((WORK_ROWS + 1, SYSTEM_SIZE[system]))
+
+
+@numba.njit(cache=True, nogil=True)
+def evaluate(system, z, p, out):
+    """dz/dtau of the chosen system into ``out``."""
+    if system == STATE:
+        rhs(z, p, out)
+    elif system == SENS1:
+        rhs_sens1(z, p, out)
+    else:
+        rhs_sens2(z, p, out)
+
+
+@numba.njit(cache=True, nogil=True)
+def step(system, h, z, p, work, out):
+    """One RK4 step of length ``h`` from ``z`` into ``out`` (``out`` may not alias ``z``).
+
+    ``work`` has at least :data:`WORK_ROWS` rows of the system's length.
+    """
+    n = z.shape[0]
+    k1, k2, k3, k4, stage = work[0], work[1], work[2], work[3], work[4]
+    evaluate(system, z, p, k1)
+    for i in range(n):
+        stage[i] = z[i] + h * RK4_A21 * k1[i]
+    evaluate(system, stage, p, k2)
+    for i in range(n):
+        stage[i] = z[i] + h * RK4_A32 * k2[i]
+    evaluate(system, stage, p, k3)
+    for i in range(n):
+        stage[i] = z[i] + h * RK4_A43 * k3[i]
+    evaluate(system, stage, p, k4)
+    for i in range(n):
+        out[i] = z[i] + h * (RK4_B1 * k1[i] + RK4_B2 * k2[i] + RK4_B3 * k3[i] + RK4_B4 * k4[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def hermite_crossing(r0, v0, r1, v1, h):
+    """Fraction theta in [0, 1] where the cubic Hermite interpolant of (r, r') on a step equals 1.
+
+    The interpolant is increasing through 1 between the ends (r0 < 1 <= r1); bisection on the cubic
+    brackets the root, which seeds the Newton refinement on the true RK4 partial step.
+    """
+    lo, hi = 0.0, 1.0
+    for _ in range(60):
+        th = 0.5 * (lo + hi)
+        t2 = th * th
+        t3 = t2 * th
+        value = (2 * t3 - 3 * t2 + 1) * r0 + (t3 - 2 * t2 + th) * h * v0 + (-2 * t3 + 3 * t2) * r1 + (t3 - t2) * h * v1
+        if value < 1.0:
+            lo = th
+        else:
+            hi = th
+    return 0.5 * (lo + hi)
+
+
+@numba.njit(cache=True, nogil=True)
+def locate_release(system, h, z0, z1, p, work, out):
+    """Partial step length in [0, h] at which r = 1 on the step z0 -> z1 (r0 < 1 <= r1).
+
+    Brackets with the cubic Hermite interpolant of (r, r'), then lands on the event with RK4 steps of
+    the exact partial length, refined by safeguarded Newton on g = r - 1 (dg/dh = r' at the end).
+    ``out`` receives the system state at the event.  Returns the partial length.
+    """
+    k = work[WORK_ROWS]
+    evaluate(system, z0, p, k)
+    v0 = k[0]
+    evaluate(system, z1, p, k)
+    v1 = k[0]
+    lo, hi = 0.0, h
+    hs = h * hermite_crossing(z0[0], v0, z1[0], v1, h)
+    for _ in range(EVENT_MAX_ITER):
+        step(system, hs, z0, p, work, out)
+        g = out[0] - 1.0
+        if abs(g) <= EVENT_TOL:
+            break
+        if g < 0.0:
+            lo = hs
+        else:
+            hi = hs
+        slope = out[1]
+        trial = hs - g / slope if slope > 0.0 else -1.0
+        if not (lo < trial < hi):
+            trial = 0.5 * (lo + hi)
+        if trial == hs:
+            break
+        hs = trial
+    return hs
