@@ -76,8 +76,11 @@ class KernelPrinter(PythonCodePrinter):
     def _print_Pow(self, expr, rational=False):
         base, exp = expr.base, expr.exp
         b = self.parenthesize(base, 60)
-        if exp.is_Integer and 1 <= exp <= 4:
-            return "*".join([b] * int(exp))
+        if exp.is_Integer and exp == 1:
+            return b
+        if exp.is_Integer and 2 <= exp <= 4:
+            # parenthesised: the Mul printer may put this power in a denominator ("a/(x*x)")
+            return "(" + "*".join([b] * int(exp)) + ")"
         if exp.is_Integer and -4 <= exp <= -1:
             return "1.0/(" + "*".join([b] * int(-exp)) + ")"
         if exp == sp.Rational(1, 2):

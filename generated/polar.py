@@ -51,7 +51,7 @@ def rhs(s, p, out):
     thetadot = s[3]
     epsilon = p[0]
     out[0] = rdot
-    out[1] = -epsilon*math.sin(theta) + r*thetadot*thetadot - r + 1.0
+    out[1] = -epsilon*math.sin(theta) + r*(thetadot*thetadot) - r + 1.0
     out[2] = thetadot
     out[3] = -(epsilon*math.cos(theta) + 2.0*rdot*thetadot)/r
 
@@ -81,7 +81,7 @@ def jac(s, p, out):
     out[1] = 1.0
     out[2] = 0.0
     out[3] = 0.0
-    out[4] = thetadot*thetadot - 1.0
+    out[4] = (thetadot*thetadot) - 1.0
     out[5] = 0.0
     out[6] = -c0
     out[7] = c1*r
@@ -89,7 +89,7 @@ def jac(s, p, out):
     out[9] = 0.0
     out[10] = 0.0
     out[11] = 1.0
-    out[12] = (c0 + c1*rdot)/r*r
+    out[12] = (c0 + c1*rdot)/(r*r)
     out[13] = -c1*c2
     out[14] = c2*epsilon*math.sin(theta)
     out[15] = -2.0*c2*rdot
@@ -175,7 +175,7 @@ def rhs_sens1(z, p, out):
     epsilon = p[0]
     c0 = math.sin(theta)
     c1 = c0*epsilon
-    c2 = thetadot*thetadot
+    c2 = (thetadot*thetadot)
     c3 = 1.0/(r)
     c4 = math.cos(theta)
     c5 = c4*epsilon
@@ -294,7 +294,7 @@ def rhs_sens2(z, p, out):
     epsilon = p[0]
     c0 = math.sin(theta)
     c1 = c0*epsilon
-    c2 = thetadot*thetadot
+    c2 = (thetadot*thetadot)
     c3 = 1.0/(r)
     c4 = math.cos(theta)
     c5 = c4*epsilon
@@ -365,7 +365,7 @@ def rhs_sens2(z, p, out):
     out[26] = S_thetadot_eps_theta0
     out[27] = c3*(S_r_eps_theta0*c8 + S_r_theta0*c34 - S_rdot_eps_theta0*c6 + S_rdot_theta0*c28 + S_theta_eps_theta0*c1 + S_theta_theta0*c30 - S_thetadot_eps_theta0*c12 + c29*c36)
     out[28] = S_rdot_vartheta0_vartheta0
-    out[29] = S_r_vartheta0_vartheta0*c11 + S_theta_vartheta0*S_theta_vartheta0*c1 - S_theta_vartheta0_vartheta0*c5 + S_thetadot_vartheta0_vartheta0*c24 + c32*c33 + c33*c37
+    out[29] = S_r_vartheta0_vartheta0*c11 + (S_theta_vartheta0*S_theta_vartheta0)*c1 - S_theta_vartheta0_vartheta0*c5 + S_thetadot_vartheta0_vartheta0*c24 + c32*c33 + c33*c37
     out[30] = S_thetadot_vartheta0_vartheta0
     out[31] = c3*(S_r_vartheta0_vartheta0*c3*c7 + 2.0*S_rdot_vartheta0*c38 - S_rdot_vartheta0_vartheta0*c6 - S_theta_vartheta0*c41 + S_theta_vartheta0_vartheta0*c0*epsilon + 2.0*S_thetadot_vartheta0*c40 - S_thetadot_vartheta0_vartheta0*c12 - c39*c42)
     out[32] = S_rdot_vartheta0_theta0
@@ -373,7 +373,7 @@ def rhs_sens2(z, p, out):
     out[34] = S_thetadot_vartheta0_theta0
     out[35] = c3*(S_r_vartheta0_theta0*c3*c7 + 2.0*S_rdot_theta0*c38 - S_rdot_vartheta0_theta0*c6 - S_theta_theta0*c41 + S_theta_vartheta0_theta0*c0*epsilon + 2.0*S_thetadot_theta0*c40 - S_thetadot_vartheta0_theta0*c12 - c42*c43)
     out[36] = S_rdot_theta0_theta0
-    out[37] = S_r_theta0_theta0*c11 + S_theta_theta0*S_theta_theta0*c1 - S_theta_theta0_theta0*c5 + S_thetadot_theta0_theta0*c24 + c35*c36 + c36*(c19 + c35)
+    out[37] = S_r_theta0_theta0*c11 + (S_theta_theta0*S_theta_theta0)*c1 - S_theta_theta0_theta0*c5 + S_thetadot_theta0_theta0*c24 + c35*c36 + c36*(c19 + c35)
     out[38] = S_thetadot_theta0_theta0
     out[39] = c3*(S_r_theta0_theta0*c3*c7 + 2.0*S_rdot_theta0*(-S_thetadot_theta0 + c3*c35) - S_rdot_theta0_theta0*c6 - S_theta_theta0*epsilon*(-S_theta_theta0*c4 + c0*c43) + S_theta_theta0_theta0*c0*epsilon + 2.0*S_thetadot_theta0*(-S_rdot_theta0 + c43*rdot) - S_thetadot_theta0_theta0*c12 - c43*(2.0*c20 + c21))
 
@@ -738,14 +738,14 @@ def apex_height(s, p, out):
     c3 = math.cos(theta)
     c4 = c3*r
     c5 = c0*rdot + c4*thetadot
-    c6 = (0.5)*c5*c5
+    c6 = (0.5)*(c5*c5)
     c7 = c2*c5
     out[0] = c1 + c2*c6
     out[1] = c0 + c3*c7*thetadot
     out[2] = c0*c7
     out[3] = c4 - c7*(c1*thetadot - c3*rdot)
     out[4] = c4*c7
-    out[5] = -c6/epsilon*epsilon
+    out[5] = -c6/(epsilon*epsilon)
     out[6] = 0.0
     out[7] = 0.0
 
@@ -771,9 +771,9 @@ def energy(s, p, out):
     c0 = math.sin(theta)
     c1 = c0*epsilon
     c2 = r - 1.0
-    c3 = r*r
-    c4 = thetadot*thetadot
-    out[0] = c1*r + (0.5)*c2*c2 + (0.5)*c3*c4 + (0.5)*rdot*rdot
+    c3 = (r*r)
+    c4 = (thetadot*thetadot)
+    out[0] = c1*r + (0.5)*(c2*c2) + (0.5)*c3*c4 + (0.5)*(rdot*rdot)
     out[1] = c1 + c2 + c4*r
     out[2] = rdot
     out[3] = epsilon*r*math.cos(theta)
@@ -813,7 +813,7 @@ def flight(t, tau_f, s, p, out):
     c5 = -c0*rdot + c4*thetadot
     c6 = c1*thetadot + c3*rdot
     out[0] = c1 - c2*c5
-    out[1] = -0.5*c2*c2*epsilon + c2*c6 + c4
+    out[1] = -0.5*(c2*c2)*epsilon + c2*c6 + c4
     out[2] = -c5
     out[3] = -c2*epsilon + c6
 
@@ -861,13 +861,13 @@ def release_sens1(tau_f, z, p, out):
     c5 = -c1*rdot + c4*thetadot
     c6 = c2*thetadot + c3*rdot
     c7 = 1.0/(epsilon)
-    c8 = (0.5)*c6*c6
+    c8 = (0.5)*(c6*c6)
     c9 = S_r_eps + T_eps*rdot
     c10 = S_theta_eps + T_eps*thetadot
     c11 = c3*c9
     c12 = (c1*epsilon + 2.0*rdot*thetadot)/r
     c13 = S_thetadot_eps - T_eps*c12
-    c14 = c3*epsilon - r*thetadot*thetadot + r - 1.0
+    c14 = c3*epsilon - r*(thetadot*thetadot) + r - 1.0
     c15 = S_rdot_eps - T_eps*c14
     c16 = c15*c3
     c17 = c13*c2
@@ -899,7 +899,7 @@ def release_sens1(tau_f, z, p, out):
     out[8] = c10*c2 + c11
     out[9] = c1*c15 - c10*c6 - c11*thetadot - c13*c4
     out[10] = c1*c9*thetadot - c10*c5 + c16 + c17
-    out[11] = c10*c20 + c16*c18 + c17*c18 + c19*c9 - c8/epsilon*epsilon
+    out[11] = c10*c20 + c16*c18 + c17*c18 + c19*c9 - c8/(epsilon*epsilon)
     out[12] = T_vartheta0
     out[13] = c1*c21 - c22*c4
     out[14] = c2*c22 + c23
@@ -959,7 +959,7 @@ def flight_sens1(t, tau_f, z, p, out):
     c5 = c4*r
     c6 = -c1*rdot + c5*thetadot
     c7 = c2 - c3*c6
-    c8 = (0.5)*c3*c3
+    c8 = (0.5)*(c3*c3)
     c9 = c2*thetadot + c4*rdot
     c10 = c3*c9 + c5
     c11 = -c3*epsilon + c9
@@ -970,7 +970,7 @@ def flight_sens1(t, tau_f, z, p, out):
     c16 = S_thetadot_eps - T_eps*c15
     c17 = c16*c5
     c18 = S_theta_eps + T_eps*thetadot
-    c19 = c4*epsilon - r*thetadot*thetadot + r - 1.0
+    c19 = c4*epsilon - r*(thetadot*thetadot) + r - 1.0
     c20 = S_rdot_eps - T_eps*c19
     c21 = c1*c13 + c4
     c22 = c20*c4
@@ -1071,7 +1071,7 @@ def release_sens2(tau_f, z, p, out):
     T_vartheta0 = -S_r_vartheta0*c0
     T_theta0 = -S_r_theta0*c0
     c1 = 1.0/(rdot)
-    c2 = epsilon*math.sin(theta) - r*thetadot*thetadot + r - 1.0
+    c2 = epsilon*math.sin(theta) - r*(thetadot*thetadot) + r - 1.0
     c3 = S_rdot_vartheta0 - T_vartheta0*c2
     c4 = S_rdot_theta0 - T_theta0*c2
     T_eps_eps = -c1*(S_r_eps_eps + S_rdot_eps*T_eps + T_eps*(S_rdot_eps - T_eps*c2))
@@ -1089,7 +1089,7 @@ def release_sens2(tau_f, z, p, out):
     c11 = c6*thetadot
     c12 = c10 + c11
     c13 = 1.0/(epsilon)
-    c14 = c12*c12
+    c14 = (c12*c12)
     c15 = c13*c14
     c16 = S_r_eps + T_eps*rdot
     c17 = c16*c5
@@ -1107,7 +1107,7 @@ def release_sens2(tau_f, z, p, out):
     c29 = S_thetadot_eps - T_eps*c28
     c30 = c29*c8
     c31 = c7*epsilon
-    c32 = thetadot*thetadot
+    c32 = (thetadot*thetadot)
     c33 = c31 - c32*r + r - 1.0
     c34 = S_rdot_eps - T_eps*c33
     c35 = c21*thetadot + c23 + c30 - c34*c5
@@ -1171,9 +1171,9 @@ def release_sens2(tau_f, z, p, out):
     c93 = T_eps*c12
     c94 = 2.0*T_eps*c5*r*thetadot + 2.0*T_eps*c7*rdot - c22 - c93
     c95 = -c33
-    c96 = c5*c5
+    c96 = (c5*c5)
     c97 = T_eps*c96
-    c98 = c7*c7
+    c98 = (c7*c7)
     c99 = T_eps*c98
     c100 = c39 + c7*(S_rdot_eps + T_eps*c95) + c97*epsilon + c99*epsilon
     c101 = c5*rdot
@@ -1201,7 +1201,7 @@ def release_sens2(tau_f, z, p, out):
     c123 = c13*c93
     c124 = 2.0*c101
     c125 = c13*(c10 + 2.0*c11)
-    c126 = c112*r*r
+    c126 = c112*(r*r)
     c127 = c13*r*(c117 + c5*c9)
     c128 = T_eps*c45 + c109*c44 - c114*c6 + c120*c36 - c123*c124 + c125*c17 + c126*c29 - c127*c19
     c129 = c112*c32
@@ -1211,7 +1211,7 @@ def release_sens2(tau_f, z, p, out):
     c133 = c103*c13*c5 + c42*c7 - c5
     c134 = c106*c44 - c113*c5 + c116*c80*c93 + c123*c132 + c129*c16 + c130*c29 + c131*c34*c5 - c133*c19
     c135 = c13*c9
-    c136 = -c13*c9*c9 + c15 + c8
+    c136 = -c13*(c9*c9) + c15 + c8
     c137 = c12*c13*c34*c5 + c12*c40*c9 - c133*c16 - c135*c36 - c135*c37 - c136*c19 - c30*c44
     c138 = S_r_eps_vartheta0 + S_rdot_eps*T_vartheta0
     c139 = S_theta_eps_vartheta0 + S_thetadot_eps*T_vartheta0
@@ -1304,7 +1304,7 @@ def release_sens2(tau_f, z, p, out):
     out[26] = T_eps*c36 + T_eps*c37 + T_eps_eps*c12 + c17*c19 - c19*c20 + c6*c77 + c78
     out[27] = -S_theta_eps*c36 + T_eps_eps*c86 - c100*c19 - c12*c77 - c16*c92 + c29*c94 + c5*c82 - c78*thetadot - c8*c85
     out[28] = S_theta_eps*c34*c5 - T_eps_eps*c105 + c107*c16 - c110*c29 - c19*c35 + c5*c76*thetadot + c5*c85*r + c7*c82 - c77*c9 - c97 - c99
-    out[29] = T_eps_eps*c115 - c111*c93 - c112*c93 - c113*c17 - c114*c36 - c114*c37 + c122*c34 + c128*c29 + c134*c16 + c137*c19 + c14/epsilon*epsilon*epsilon + c23*c40*c9 + c43*c76 + c44*c6*c85 + c44*c7*c82 + c45*c77
+    out[29] = T_eps_eps*c115 - c111*c93 - c112*c93 - c113*c17 - c114*c36 - c114*c37 + c122*c34 + c128*c29 + c134*c16 + c137*c19 + c14/(epsilon*epsilon*epsilon) + c23*c40*c9 + c43*c76 + c44*c6*c85 + c44*c7*c82 + c45*c77
     out[30] = T_eps_vartheta0
     out[31] = T_eps*c5*c55 - T_eps*c54 - T_eps_vartheta0*c9 + c138*c5 - c139*c8 - c19*c51 - c22*c49
     out[32] = T_eps*c57 + T_eps*c58 + T_eps_vartheta0*c12 + c139*c6 + c140 + c19*c47 - c20*c49
@@ -1400,7 +1400,7 @@ def flight_sens2(t, tau_f, z, p, out):
     T_vartheta0 = -S_r_vartheta0*c0
     T_theta0 = -S_r_theta0*c0
     c1 = 1.0/(rdot)
-    c2 = epsilon*math.sin(theta) - r*thetadot*thetadot + r - 1.0
+    c2 = epsilon*math.sin(theta) - r*(thetadot*thetadot) + r - 1.0
     c3 = S_rdot_vartheta0 - T_vartheta0*c2
     c4 = S_rdot_theta0 - T_theta0*c2
     T_eps_eps = -c1*(S_r_eps_eps + S_rdot_eps*T_eps + T_eps*(S_rdot_eps - T_eps*c2))
@@ -1418,7 +1418,7 @@ def flight_sens2(t, tau_f, z, p, out):
     c11 = c10*thetadot
     c12 = c11 - c8
     c13 = -c12*c7 + c6
-    c14 = (0.5)*c7*c7
+    c14 = (0.5)*(c7*c7)
     c15 = c9*rdot
     c16 = c15 + c6*thetadot
     c17 = c10 + c16*c7
@@ -1437,7 +1437,7 @@ def flight_sens2(t, tau_f, z, p, out):
     c30 = T_eps*thetadot
     c31 = S_theta_eps + c30
     c32 = c9*epsilon
-    c33 = thetadot*thetadot
+    c33 = (thetadot*thetadot)
     c34 = c32 - c33*r + r - 1.0
     c35 = S_rdot_eps - T_eps*c34
     c36 = -T_eps*c12 + c17*c31 + c20*c22 + c29*c7 - c35*c5*c7
@@ -1510,9 +1510,9 @@ def flight_sens2(t, tau_f, z, p, out):
     c103 = c30*c91
     c104 = T_eps*c10 - T_eps*c17 + c102*c15 + c103*c6 - c41*c7 - c6*c92
     c105 = T_eps*c16
-    c106 = c5*c5
+    c106 = (c5*c5)
     c107 = T_eps*c106
-    c108 = c9*c9
+    c108 = (c9*c9)
     c109 = T_eps*c108
     c110 = -c105 + c107*c18 + c109*c18 + c40
     c111 = c84*c9
