@@ -168,11 +168,23 @@ def cartesian_kernels() -> tuple[Kernel, ...]:
     u = nondim.cartesian_rhs()
     u0 = M.initial_state_cartesian()
     state = Arg("u", tuple(M.CART_STATE))
+    x, y, xd, yd = M.CART_STATE
+    r = sp.sqrt(x**2 + y**2)
+    dt = S.TIME - S.TAU
+    flight = (x + xd * dt, y + yd * dt - M.eps * dt**2 / 2, xd, yd - M.eps * dt)
+    tau_arg = Arg("tau_f", (S.TAU,), scalar=True, doc="release time")
     return (
         Kernel("rhs_cartesian", (state, _p_arg()), u, M.CART_STATE_NAMES,
                "Trig-free RHS du/dtau of the same model in Cartesian coordinates u = (x, y, x', y')."),
         Kernel("initial_state_cartesian", (_p_arg(),), u0, M.CART_STATE_NAMES,
                "Initial Cartesian state u0(p) = (cos theta0, sin theta0, -vartheta0, 0)."),
+        Kernel("radial_cartesian", (state,), (r, (x * xd + y * yd) / r), ("r", "rdot"),
+               "Spring length r and its rate r' of a Cartesian state (for the release event)."),
+        Kernel("flight_cartesian", (Arg("t", (S.TIME,), scalar=True, doc="observation time, t >= tau_f"), tau_arg,
+                                    state, _p_arg()), flight, M.CART_STATE_NAMES,
+               "Ballistic flight (x, y, x', y') at time t after a release at tau_f in Cartesian state u."),
+        Kernel("release_cartesian", (tau_arg, state, _p_arg()), (S.TAU, x, y, xd, yd, y + yd**2 / (2 * M.eps)),
+               S.RELEASE_NAMES, "Release outcomes (tau_f, x_f, y_f, x'_f, y'_f, apex) of a Cartesian state."),
     )
 
 

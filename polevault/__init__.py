@@ -10,7 +10,11 @@ __version__ = "0.1.0"
 
 from . import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
 from .integrate import IntegrationError
+from .moments import Moments
+from .montecarlo import monte_carlo, release_samples
+from .perturbation import perturbation
 from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
 
-__all__ = ["IntegrationError", "Takeoff", "Trajectory", "kernels", "simulate", "solve_takeoff"]
+__all__ = ["IntegrationError", "Moments", "Takeoff", "Trajectory", "kernels", "monte_carlo", "perturbation",
+           "release_samples", "simulate", "solve_takeoff"]

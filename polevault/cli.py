@@ -6,6 +6,8 @@ import json
 import math
 import sys
 
+import numpy as np
+
 
 def angle(text: str) -> float:
     """An angle in radians, or in degrees with a ``deg`` suffix ("30deg")."""
@@ -53,6 +55,100 @@ def _cmd_takeoff(args) -> int:
     return 0
 
 
+def _sigma(text: str):
+    """0.05, or per parameter: eps=0.05,vartheta0=0.1."""
+    if "=" not in text:
+        return float(text)
+    out = {}
+    for part in text.split(","):
+        name, _, value = part.partition("=")
+        out[name.strip()] = float(value)
+    return out
+
+
+def _write_moments(res, out_dir: str | None) -> None:
+    if not out_dir:
+        return
+    from pathlib import Path
+
+    import numpy as np
+
+    path = Path(out_dir)
+    path.mkdir(parents=True, exist_ok=True)
+    (path / f"{res.method}.json").write_text(json.dumps(res.to_dict(), indent=2))
+    cols = [res.t, res.mean_x, res.std_x, res.mean_y, res.std_y]
+    np.savetxt(path / f"{res.method}.csv", np.column_stack(cols), delimiter=",",
+               header="t,mean_x,std_x,mean_y,std_y", comments="")
+    print(f"wrote {path / (res.method + '.json')} and {path / (res.method + '.csv')}", file=sys.stderr)
+
+
+def _print_moments(res) -> None:
+    print(f"{res.method}: {res.mode} mode, n = {res.n}, failed = {res.n_failed} {res.failures or ''}, "
+          f"{res.elapsed_s * 1e3:.1f} ms")
+    print(f"  {'t':>8} {'mean x':>10} {'std x':>10} {'mean y':>10} {'std y':>10}")
+    for i in np.linspace(0, len(res.t) - 1, min(len(res.t), 11)).astype(int):
+        print(f"  {res.t[i]:8.4f} {res.mean_x[i]:10.6f} {res.std_x[i]:10.6f} {res.mean_y[i]:10.6f} {res.std_y[i]:10.6f}")
+    if res.release:
+        print(f"  {'release outcome':<16} {'mean':>10} {'std':>10}")
+        for name, (mu, sd) in res.release.items():
+            print(f"  {name:<16} {mu:10.6f} {sd:10.6f}")
+    if res.shares:
+        print("  variance shares at the last grid time" + (" / of the apex" if res.release else ""))
+        for name, d in res.shares.items():
+            extra = f", apex {d['apex']:.3f}" if "apex" in d else ""
+            print(f"    {name:<12} x {float(np.atleast_1d(d['x'])[-1]):.3f}, y {float(np.atleast_1d(d['y'])[-1]):.3f}{extra}")
+
+
+def _stochastic_args(args) -> dict:
+    return dict(eps=args.eps, theta0=args.theta0, vartheta0=args.vartheta0, random=tuple(args.random.split(",")),
+                mode=args.mode, dt=args.dt)
+
+
+def _cmd_mc(args) -> int:
+    from .montecarlo import monte_carlo
+
+    res = monte_carlo(_sigma(args.sigma), args.n, seed=args.seed, **_stochastic_args(args))
+    _print_moments(res)
+    _write_moments(res, args.out)
+    return 0
+
+
+def _cmd_pm(args) -> int:
+    from .perturbation import perturbation
+
+    res = perturbation(_sigma(args.sigma), order=args.order, **_stochastic_args(args))
+    _print_moments(res)
+    _write_moments(res, args.out)
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from .reproduce import reproduce
+
+    def progress(msg: str) -> None:
+        print(f"[reproduce] {msg}", file=sys.stderr, flush=True)
+
+    summary = reproduce(args.out, n=args.n, seed=args.seed, progress=progress)
+    print("table 2 (seconds):")
+    for row in summary["table2"]:
+        print(f"  {row['method']:<26} wall {row['wall_median_s']:.4f}  cpu {row['cpu_median_s']:.4f}  "
+              f"first call {row['first_call_s']:.3f}")
+    return 0
+
+
+def _add_stochastic(p) -> None:
+    p.add_argument("--sigma", default="0.05",
+                   help="relative std of each random parameter, e.g. 0.05, or per parameter eps=0.05,vartheta0=0.1")
+    p.add_argument("--eps", type=float, default=0.1, help="nominal static deflection (default 0.1)")
+    p.add_argument("--theta0", type=angle, default=math.pi / 6, help="nominal plant angle (default 30deg)")
+    p.add_argument("--vartheta0", type=float, default=None, help="nominal run-up speed (default: the ideal takeoff)")
+    p.add_argument("--random", default="eps,vartheta0", help="comma-separated random parameters (default eps,vartheta0)")
+    p.add_argument("--mode", choices=("spring", "release"), default="spring",
+                   help="spring: stay on the spring over [0, tau_f]; release: each sample releases and flies")
+    p.add_argument("--dt", type=float, default=1e-3, help="RK4 step (default 1e-3)")
+    p.add_argument("--out", metavar="DIR", help="write <method>.json and <method>.csv into DIR")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="polevault",
@@ -72,6 +168,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--plot", metavar="FILE", help="also draw the trajectory (the paper's Fig. 2) into FILE")
     p.set_defaults(func=_cmd_takeoff)
+
+    p = sub.add_parser("mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)")
+    _add_stochastic(p)
+    p.add_argument("--n", type=int, default=3000, help="number of samples (default 3000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.set_defaults(func=_cmd_mc)
+
+    p = sub.add_parser("pm", help="perturbation-method moments (order 1 or 2)")
+    _add_stochastic(p)
+    p.add_argument("--order", type=int, choices=(1, 2), default=1, help="Taylor order (default 1)")
+    p.set_defaults(func=_cmd_pm)
+
+    p = sub.add_parser("reproduce", help="reproduce the paper: figures 2-6, table2.csv, summary.json, report.md",
+                       description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution.")
+    p.add_argument("--out", default="out", help="output directory (default out/)")
+    p.add_argument("--n", type=int, default=3000, help="Monte Carlo samples per run (default 3000, as the paper)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.set_defaults(func=_cmd_reproduce)
     return parser
 
 

@@ -40,9 +40,9 @@ def run(system, z0, p, times, release, locate, states, event):
     Parameters
     ----------
     system : int
-        ``rk4.STATE``, ``rk4.SENS1`` or ``rk4.SENS2``.
+        ``rk4.STATE``, ``rk4.SENS1``, ``rk4.SENS2`` or ``rk4.CART``.
     z0 : (n,) float64 array
-        Initial (augmented) state; slots 0..3 are (r, r', theta, theta').
+        Initial (augmented) state; slots 0..3 are (r, r', theta, theta') (CART: (x, y, x', y')).
     p : (3,) float64 array
         Parameters (eps, vartheta0, theta0).
     times : (m,) float64 array
@@ -68,6 +68,7 @@ def run(system, z0, p, times, release, locate, states, event):
     n = z0.shape[0]
     store = states.shape[0] > 0
     work = np.empty((rk4.WORK_ROWS + 1, n))
+    tmp = np.empty(2)
     a = z0.copy()
     b = np.empty(n)
     if store:
@@ -80,10 +81,12 @@ def run(system, z0, p, times, release, locate, states, event):
             if not math.isfinite(b[i]):
                 event[:] = b
                 return NONFINITE, k + 1, times[k + 1]
-        if b[0] < R_MIN:
+        ra = rk4.radial(system, a, tmp)[0]
+        rb = rk4.radial(system, b, tmp)[0]
+        if rb < R_MIN:
             event[:] = b
             return COLLAPSE, k + 1, times[k + 1]
-        if release and a[0] < 1.0 and b[0] >= 1.0:
+        if release and ra < 1.0 and rb >= 1.0:
             if locate:
                 hs = rk4.locate_release(system, h, a, b, p, work, event)
                 return RELEASED, k + 1, times[k] + hs

@@ -16,7 +16,13 @@ from __future__ import annotations
 
 from . import _cache
 from .generated import cartesian, polar
-from .generated.cartesian import initial_state_cartesian, rhs_cartesian
+from .generated.cartesian import (
+    flight_cartesian,
+    initial_state_cartesian,
+    radial_cartesian,
+    release_cartesian,
+    rhs_cartesian,
+)
 from .generated.polar import (
     GRADIENT_LAYOUT,
     N_PARAM,

@@ -60,3 +60,82 @@ def trajectory_figure(traj=None, *, eps: float = 0.1, theta0: float = math.pi / 
 def save(fig, path) -> None:
     fig.savefig(path, dpi=120)
     _pyplot().close(fig)
+
+
+_STYLE = {"mc": dict(color="k", lw=1.5, label="Monte Carlo"), "pm1": dict(color="C0", lw=1.5, ls="--", label="PM order 1"),
+          "pm2": dict(color="C3", lw=1.2, ls=":", label="PM order 2")}
+
+
+def band_figure(results: dict, which: str):
+    """Figs. 3/4: mean and +-std band of x(t) or y(t), Monte Carlo against the perturbation method.
+
+    ``results`` maps method ("mc", "pm1", "pm2") -> :class:`Moments` at one sigma.
+    """
+    plt = _pyplot()
+    fig, (ax_mean, ax_std) = plt.subplots(1, 2, figsize=(10, 4))
+    sigma = next(iter(results.values())).problem.get("sigma", {})
+    for method, res in results.items():
+        mean, std = getattr(res, f"mean_{which}"), getattr(res, f"std_{which}")
+        style = _STYLE.get(method, dict(label=method))
+        ax_mean.plot(res.t, mean, **style)
+        if method == "mc":
+            ax_mean.fill_between(res.t, mean - std, mean + std, color="0.8", label="MC mean +- std")
+        else:
+            ax_mean.plot(res.t, mean - std, color=style.get("color"), lw=0.8, ls=style.get("ls"))
+            ax_mean.plot(res.t, mean + std, color=style.get("color"), lw=0.8, ls=style.get("ls"))
+        ax_std.plot(res.t, std, **style)
+    ax_mean.set_xlabel(r"$\tau$")
+    ax_mean.set_ylabel(rf"$E[{which}(\tau)]$ and $\pm$ std")
+    ax_std.set_xlabel(r"$\tau$")
+    ax_std.set_ylabel(rf"std of ${which}(\tau)$")
+    ax_mean.legend(fontsize=8)
+    ax_std.legend(fontsize=8)
+    fig.suptitle(f"{which}(t), sigma = {', '.join(f'{k} {v:.0%}' for k, v in sigma.items())}")
+    fig.tight_layout()
+    return fig
+
+
+def std_figure(results_by_sigma: dict):
+    """Fig. 5: std of x(t) and y(t) at each sigma, Monte Carlo against PM order 1 (and 2)."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for which, ax in zip("xy", axes):
+        for k, (sigma, results) in enumerate(results_by_sigma.items()):
+            for method, res in results.items():
+                style = dict(_STYLE.get(method, {}))
+                style["label"] = f"{style.get('label', method)}, sigma = {sigma:.0%}"
+                style["alpha"] = 1.0 if k == 0 else 0.6
+                style["lw"] = 1.5 if k == 0 else 2.5
+                ax.plot(res.t, getattr(res, f"std_{which}"), **style)
+        ax.set_xlabel(r"$\tau$")
+        ax.set_ylabel(f"std of {which}(t)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def apex_figure(samples_by_sigma: dict, release_by_sigma: dict):
+    """Fig. 6 (new): apex distribution, MC histogram against the PM normal approximations."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(samples_by_sigma), figsize=(5 * len(samples_by_sigma), 4))
+    axes = np.atleast_1d(axes)
+    from .kernels import RELEASE_NAMES
+
+    col = RELEASE_NAMES.index("apex")
+    for ax, (sigma, values) in zip(axes, samples_by_sigma.items()):
+        h = values[:, col]
+        ax.hist(h, bins=50, density=True, color="0.75", label=f"Monte Carlo (n = {len(h)})")
+        grid = np.linspace(h.min(), h.max(), 300)
+        for method in ("pm1", "pm2"):
+            res = release_by_sigma[sigma].get(method)
+            if res is None:
+                continue
+            mu, sd = res.release["apex"]
+            ax.plot(grid, np.exp(-0.5 * ((grid - mu) / sd) ** 2) / (sd * math.sqrt(2 * math.pi)),
+                    **_STYLE[method])
+        ax.set_xlabel("free-flight apex h")
+        ax.set_ylabel("density")
+        ax.set_title(f"sigma = {sigma:.0%}")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

@@ -8,6 +8,8 @@ across processes; a kernel passed as an argument would be recompiled in every ne
 * ``STATE`` (4 slots) -- ``kernels.rhs``
 * ``SENS1`` (16 slots) -- ``kernels.rhs_sens1``: state and first-order sensitivities
 * ``SENS2`` (40 slots) -- ``kernels.rhs_sens2``: and second-order sensitivities
+* ``CART`` (4 slots) -- ``kernels.rhs_cartesian``: the trig-free Cartesian form (x, y, x', y'), the
+  fast path of the sampling methods
 
 Running RK4 on an augmented system is exactly differentiating the RK4 map of the state, so the
 sensitivities are those of the discrete solution (DESIGN.md section 2).
@@ -17,7 +19,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .kernels import rhs, rhs_sens1, rhs_sens2
+from .kernels import radial_cartesian, rhs, rhs_cartesian, rhs_sens1, rhs_sens2
 
 # --- the method: classical RK4 tableau ------------------------------------------------------------
 RK4_C2 = 0.5
@@ -36,7 +38,8 @@ ORDER = 4
 STATE = 0
 SENS1 = 1
 SENS2 = 2
-SYSTEM_SIZE = (4, 16, 40)
+CART = 3
+SYSTEM_SIZE = (4, 16, 40, 4)
 
 #: rows of the work array a step needs: k1..k4 and a stage state
 WORK_ROWS = 5
@@ -58,8 +61,19 @@ def evaluate(system, z, p, out):
         rhs(z, p, out)
     elif system == SENS1:
         rhs_sens1(z, p, out)
-    else:
+    elif system == SENS2:
         rhs_sens2(z, p, out)
+    else:
+        rhs_cartesian(z, p, out)
+
+
+@numba.njit(cache=True, nogil=True)
+def radial(system, z, tmp):
+    """(r, r') of a system state; ``tmp`` is scratch of length >= 2."""
+    if system == CART:
+        radial_cartesian(z, tmp)
+        return tmp[0], tmp[1]
+    return z[0], z[1]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -112,23 +126,21 @@ def locate_release(system, h, z0, z1, p, work, out):
     the exact partial length, refined by safeguarded Newton on g = r - 1 (dg/dh = r' at the end).
     ``out`` receives the system state at the event.  Returns the partial length.
     """
-    k = work[WORK_ROWS]
-    evaluate(system, z0, p, k)
-    v0 = k[0]
-    evaluate(system, z1, p, k)
-    v1 = k[0]
+    tmp = work[WORK_ROWS]
+    r0, v0 = radial(system, z0, tmp)
+    r1, v1 = radial(system, z1, tmp)
     lo, hi = 0.0, h
-    hs = h * hermite_crossing(z0[0], v0, z1[0], v1, h)
+    hs = h * hermite_crossing(r0, v0, r1, v1, h)
     for _ in range(EVENT_MAX_ITER):
         step(system, hs, z0, p, work, out)
-        g = out[0] - 1.0
+        r, slope = radial(system, out, tmp)
+        g = r - 1.0
         if abs(g) <= EVENT_TOL:
             break
         if g < 0.0:
             lo = hs
         else:
             hi = hs
-        slope = out[1]
         trial = hs - g / slope if slope > 0.0 else -1.0
         if not (lo < trial < hi):
             trial = 0.5 * (lo + hi)

@@ -1,0 +1,243 @@
+"""Monte Carlo: seeded draws, a parallel jitted sample kernel, streaming moments.
+
+Every sample integrates the same RK4 as the perturbation method, on the same output-aligned step
+grid, so the two differ only by the method.  Samples with a parameter the model rejects, and samples
+whose integration fails, are excluded and counted by reason.
+"""
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Sequence
+
+import numba
+import numpy as np
+
+from . import integrate, kernels, moments, rk4, stochastic
+from .kernels import flight_cartesian, initial_state_cartesian, radial_cartesian, release_cartesian
+
+INVALID = 5  # a drawn parameter outside the model's domain (eps <= 0, vartheta0 <= 0, theta0 not in (0, pi/2))
+FAILURE_NAMES = {INVALID: "non-positive or out-of-range parameter", integrate.NO_RELEASE: "no release",
+                 integrate.COLLAPSE: "spring collapse", integrate.NONFINITE: "non-finite state"}
+CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
+T_MAX = 30.0
+
+
+@numba.njit(cache=True, nogil=True)
+def sample(p, times, grid_index, release, values):
+    """Integrate one parameter set (trig-free Cartesian form) and write its outputs into ``values``.
+
+    ``values`` (2 G [+ 6]): x at the G grid times, y at the grid times, then in release mode
+    (tau_f, x_f, y_f, x'_f, y'_f, apex).  ``grid_index[j]`` is the step index of grid time j in
+    ``times``.  Grid times after the release are in the ballistic flight.  Returns a status code.
+    """
+    g = grid_index.shape[0]
+    a = np.empty(4)
+    b = np.empty(4)
+    q = np.empty(4)
+    rad = np.empty(2)
+    work = np.empty((rk4.WORK_ROWS + 1, 4))
+    initial_state_cartesian(p, a)
+    j = 0
+    while j < g and grid_index[j] == 0:
+        values[j] = a[0]
+        values[g + j] = a[1]
+        j += 1
+    m = times.shape[0]
+    ra = 1.0
+    for k in range(m - 1):
+        if j == g and not release:
+            return integrate.OK
+        h = times[k + 1] - times[k]
+        rk4.step(rk4.CART, h, a, p, work, b)
+        for i in range(4):
+            if not math.isfinite(b[i]):
+                return integrate.NONFINITE
+        radial_cartesian(b, rad)
+        rb = rad[0]
+        if rb < integrate.R_MIN:
+            return integrate.COLLAPSE
+        if release and ra < 1.0 and rb >= 1.0:
+            hs = rk4.locate_release(rk4.CART, h, a, b, p, work, q)
+            tau = times[k] + hs
+            release_cartesian(tau, q, p, values[2 * g:])
+            for i in range(4):
+                a[i] = q[i]
+            while j < g:
+                flight_cartesian(times[grid_index[j]], tau, a, p, q)
+                values[j] = q[0]
+                values[g + j] = q[1]
+                j += 1
+            return integrate.RELEASED
+        while j < g and grid_index[j] == k + 1:
+            values[j] = b[0]
+            values[g + j] = b[1]
+            j += 1
+        a, b = b, a
+        ra = rb
+    return integrate.NO_RELEASE if release else integrate.OK
+
+
+@numba.njit(cache=True, parallel=True)
+def run_blocks(params, valid, times, grid_index, release, n_values, counts, means, m2s, status):
+    """Integrate samples in blocks of ``moments.BLOCK`` (in parallel) and reduce each block."""
+    n = params.shape[0]
+    n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
+    for blk in numba.prange(n_blocks):
+        i0 = blk * moments.BLOCK
+        i1 = min(n, i0 + moments.BLOCK)
+        values = np.zeros((i1 - i0, n_values))
+        ok = np.zeros(i1 - i0, dtype=np.bool_)
+        for i in range(i0, i1):
+            if not valid[i]:
+                status[i] = INVALID
+                continue
+            st = sample(params[i], times, grid_index, release, values[i - i0])
+            status[i] = st
+            ok[i - i0] = st == integrate.OK or st == integrate.RELEASED
+        moments.block_stats(values, ok, counts[blk:blk + 1], means[blk], m2s[blk])
+
+
+def step_grid(prob: stochastic.Problem, t_max: float = T_MAX) -> tuple[np.ndarray, np.ndarray]:
+    """Output-aligned step times (extended to ``t_max`` in release mode) and grid indices."""
+    times, index = integrate.grid_times(prob.t, prob.dt)
+    if prob.mode == "release" and times[-1] < t_max:
+        times = np.concatenate([times, integrate.uniform_times(t_max, prob.dt, times[-1])[1:]])
+    return times, index
+
+
+def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = math.pi / 6,
+                vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT, t=None,
+                mode: str = "spring", dt: float = 1e-3, seed: int = 0, chunk: int = CHUNK,
+                threads: int | None = None) -> moments.Moments:
+    """Monte Carlo moments of x(t), y(t) (and of the release outcomes in release mode).
+
+    Parameters
+    ----------
+    sigma : float or mapping
+        Relative standard deviation of every random parameter, or name -> value; in [0, 0.5).
+    n : int
+        Number of samples (>= 2).
+    eps, theta0, vartheta0 : float
+        Nominal parameters; ``vartheta0=None`` is the ideal takeoff speed for (eps, theta0).
+    random : sequence of {"eps", "vartheta0", "theta0"}
+        The random parameters (default eps and vartheta0, as in the paper).
+    t : array_like, optional
+        Output times (default 101 points on [0, T], T the nominal tau_f in spring mode and the nominal
+        apex time in release mode).
+    mode : {"spring", "release"}
+    dt : float
+        Largest RK4 step; each output interval is split into equal steps.
+    seed : int
+        Seed of :func:`numpy.random.default_rng`; the same seed gives identical moments for any
+        ``chunk`` (rounded to a multiple of 64) and any thread count.
+    threads : int, optional
+        Numba threads to use (default: Numba's setting).
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise ValueError(f"`n` must be an integer >= 2, got {n!r}")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"`chunk` must be a positive integer, got {chunk!r}")
+    if threads is not None and (not isinstance(threads, (int, np.integer)) or not 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
+        raise ValueError(f"`threads` must be an integer in [1, {numba.config.NUMBA_NUM_THREADS}], got {threads!r}")
+    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                              mode=mode, dt=dt)
+    start = time.perf_counter()
+    previous = numba.get_num_threads()
+    if threads is not None:
+        numba.set_num_threads(int(threads))
+    try:
+        count, mean, m2, status_counts = _run(prob, int(n), seed, int(chunk))
+    finally:
+        numba.set_num_threads(previous)
+    elapsed = time.perf_counter() - start
+    return _result(prob, count, mean, m2, status_counts, elapsed, "mc", n)
+
+
+def _run(prob: stochastic.Problem, n: int, seed, chunk: int):
+    release = prob.mode == "release"
+    times, index = step_grid(prob)
+    g = len(prob.t)
+    q = 2 * g + (kernels.N_RELEASE if release else 0)
+    chunk = max(moments.BLOCK, (chunk // moments.BLOCK) * moments.BLOCK)
+    rng = np.random.default_rng(seed)
+    merger = moments.Merger(q)
+    status_counts = np.zeros(INVALID + 1, dtype=np.int64)
+    done = 0
+    while done < n:
+        m = min(chunk, n - done)
+        params = stochastic.draw(prob, rng, m)
+        valid = stochastic.valid_mask(params)
+        n_blocks = (m + moments.BLOCK - 1) // moments.BLOCK
+        counts = np.zeros(n_blocks, dtype=np.int64)
+        means = np.empty((n_blocks, q))
+        m2s = np.empty((n_blocks, q))
+        status = np.empty(m, dtype=np.int64)
+        run_blocks(params, valid, times, index, release, q, counts, means, m2s, status)
+        for b in range(n_blocks):
+            merger.push(counts[b], means[b], m2s[b])
+        status_counts += np.bincount(status, minlength=INVALID + 1)
+        done += m
+    count, mean, m2 = merger.result()
+    return count, mean, m2, status_counts
+
+
+def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) -> moments.Moments:
+    g = len(prob.t)
+    failures = {FAILURE_NAMES[c]: int(status_counts[c]) for c in FAILURE_NAMES if status_counts[c]}
+    n_failed = int(sum(failures.values()))
+    if n_failed:
+        warnings.warn(f"{method}: {n_failed} of {n_requested} samples excluded ({failures})", RuntimeWarning,
+                      stacklevel=3)
+    if count < 2:
+        raise ValueError(f"only {count} of {n_requested} samples succeeded ({failures}); cannot form moments")
+    var = m2 / (count - 1)
+    std = np.sqrt(np.maximum(var, 0.0))
+    se_mean = std / math.sqrt(count)
+    se_std = std / math.sqrt(2.0 * (count - 1))
+    release = se_release = None
+    if prob.mode == "release":
+        release = {name: (float(mean[2 * g + i]), float(std[2 * g + i])) for i, name in enumerate(kernels.RELEASE_NAMES)}
+        se_release = {name: (float(se_mean[2 * g + i]), float(se_std[2 * g + i]))
+                      for i, name in enumerate(kernels.RELEASE_NAMES)}
+    se = {"mean_x": se_mean[:g], "std_x": se_std[:g], "mean_y": se_mean[g:2 * g], "std_y": se_std[g:2 * g]}
+    if se_release is not None:
+        se["release"] = se_release
+    return moments.Moments(method=method, mode=prob.mode, t=prob.t, mean_x=mean[:g], std_x=std[:g],
+                           mean_y=mean[g:2 * g], std_y=std[g:2 * g], release=release, n=int(count),
+                           n_failed=n_failed, elapsed_s=elapsed, problem=prob.describe(), failures=failures, se=se)
+
+
+@numba.njit(cache=True, parallel=True)
+def run_samples(params, valid, times, grid_index, release, values, status):
+    """Like :func:`run_blocks` but keeps every sample's values (for histograms)."""
+    for i in numba.prange(params.shape[0]):
+        if not valid[i]:
+            status[i] = INVALID
+            continue
+        status[i] = sample(params[i], times, grid_index, release, values[i])
+
+
+def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = math.pi / 6,
+                    vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT,
+                    dt: float = 1e-3, seed: int = 0) -> tuple[np.ndarray, dict]:
+    """Per-sample release outcomes (n_ok, 6) in the order of ``kernels.RELEASE_NAMES``.
+
+    The same draws as :func:`monte_carlo` with the same seed.  Failed samples are left out and
+    counted in the returned mapping reason -> count.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise ValueError(f"`n` must be an integer >= 2, got {n!r}")
+    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random,
+                              t=[0.0], mode="release", dt=dt)
+    times, _ = step_grid(prob)
+    params = stochastic.draw(prob, np.random.default_rng(seed), int(n))
+    valid = stochastic.valid_mask(params)
+    values = np.zeros((int(n), kernels.N_RELEASE))
+    status = np.empty(int(n), dtype=np.int64)
+    run_samples(params, valid, times, np.empty(0, dtype=np.int64), True, values, status)
+    ok = status == integrate.RELEASED
+    counts = np.bincount(status, minlength=INVALID + 1)
+    failures = {FAILURE_NAMES[c]: int(counts[c]) for c in FAILURE_NAMES if counts[c]}
+    return values[ok], failures

@@ -1,0 +1,147 @@
+"""The perturbation method (PM): moments from sensitivities of one augmented trajectory.
+
+The state and its sensitivities S = ds/dbeta (and S_jk at order 2) are integrated together by the
+same RK4 (DESIGN.md section 2).  With independent Gaussian parameters of variance v_n:
+
+* order 1: E[q] = q0, Var[q] = sum_n (q^n)^2 v_n
+* order 2: E[q] = q0 + 1/2 sum_n q^nn v_n, Var[q] = sum_n (q^n)^2 v_n + 1/2 sum_{n,m} (q^nm)^2 v_n v_m
+
+In release mode the grid times after the release use the generated flight kernels, whose derivatives
+include the moving release time, and the release outcomes use the event-sensitivity kernels.
+"""
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import integrate, kernels, moments, rk4, stochastic
+from .montecarlo import T_MAX, step_grid
+
+ORDERS = (1, 2)
+_SYSTEM = {1: rk4.SENS1, 2: rk4.SENS2}
+_SIZE = {1: kernels.N_SENS1, 2: kernels.N_SENS2}
+_OUTPUTS = {1: kernels.outputs_sens1, 2: kernels.outputs_sens2}
+_FLIGHT = {1: kernels.flight_sens1, 2: kernels.flight_sens2}
+_RELEASE = {1: kernels.release_sens1, 2: kernels.release_sens2}
+
+
+def _split(vec: np.ndarray, k: int, order: int):
+    """(values (k,), first (3, k), second (6, k) or None) from a kernel's layout."""
+    value = vec[:k]
+    first = vec[k:k + kernels.N_PARAM * k].reshape(kernels.N_PARAM, k)
+    second = vec[k + kernels.N_PARAM * k:].reshape(kernels.N_PAIR, k) if order == 2 else None
+    return value, first, second
+
+
+def propagate(value, first, second, variance):
+    """Mean, variance and per-parameter variance terms from derivatives.
+
+    ``first`` (3, ...) and ``second`` (6, ...) in the parameter and pair orders of :mod:`kernels`;
+    ``variance`` (3,) absolute parameter variances (0 for fixed ones).  Returns
+    ``(mean, var, terms)`` where ``terms`` maps a parameter index (or "interaction") to its part of
+    ``var``.
+    """
+    v = np.asarray(variance)
+    terms = {j: first[j] ** 2 * v[j] for j in range(kernels.N_PARAM) if v[j] > 0}
+    mean = np.array(value, dtype=float, copy=True)
+    if second is not None:
+        inter = np.zeros_like(mean)
+        for m, (j, k) in enumerate(kernels.PAIRS):
+            if v[j] == 0 or v[k] == 0:
+                continue
+            if j == k:
+                mean = mean + 0.5 * second[m] * v[j]
+                terms[j] = terms[j] + 0.5 * second[m] ** 2 * v[j] ** 2
+            else:
+                inter = inter + second[m] ** 2 * v[j] * v[k]
+        terms["interaction"] = inter
+    var = sum(terms.values()) if terms else np.zeros_like(mean)
+    return mean, var, terms
+
+
+def perturbation(sigma=0.05, *, order: int = 1, eps: float = 0.1, theta0: float = math.pi / 6,
+                 vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT, t=None,
+                 mode: str = "spring", dt: float = 1e-3) -> moments.Moments:
+    """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
+
+    Arguments as :func:`polevault.monte_carlo`; ``order`` is 1 or 2.  ``shares`` of the result gives,
+    for each random parameter (and at order 2 the "interaction" of pairs), its share of the variance of
+    x(t), y(t) and each release outcome.  ``elapsed_s`` times the augmented integration and the
+    moments, not the set-up (takeoff solve, validation).
+    """
+    if order not in ORDERS:
+        raise ValueError(f"`order` must be 1 or 2, got {order!r}")
+    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                              mode=mode, dt=dt)
+    start = time.perf_counter()
+    q, rel = augmented(prob, order)
+    variance = prob.variance
+    mean_q, var_q, terms_q = propagate(*_split_grid(q, order), variance)
+    g = len(prob.t)
+    std_q = np.sqrt(np.maximum(var_q, 0.0))
+    release = None
+    shares = {}
+    names = [kernels.PARAM_NAMES[j] if j != "interaction" else j for j in terms_q]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for key, name in zip(terms_q, names):
+            part = terms_q[key]
+            shares[name] = {"x": _ratio(part[0], var_q[0]), "y": _ratio(part[1], var_q[1])}
+    if rel is not None:
+        mean_r, var_r, terms_r = propagate(*_split(rel, kernels.N_RELEASE, order), variance)
+        release = {n: (float(mean_r[i]), float(math.sqrt(max(var_r[i], 0.0))))
+                   for i, n in enumerate(kernels.RELEASE_NAMES)}
+        for key, name in zip(terms_r, names):
+            for i, n in enumerate(kernels.RELEASE_NAMES):
+                shares[name][n] = float(_ratio(terms_r[key][i], var_r[i]))
+    elapsed = time.perf_counter() - start
+    return moments.Moments(method=f"pm{order}", mode=prob.mode, t=prob.t, mean_x=mean_q[0], std_x=std_q[0],
+                           mean_y=mean_q[1], std_y=std_q[1], release=release, n=1, n_failed=0,
+                           elapsed_s=elapsed, problem=prob.describe(), shares=shares)
+
+
+def _ratio(part, total):
+    part = np.asarray(part, dtype=float)
+    total = np.asarray(total, dtype=float)
+    out = np.divide(part, total, out=np.zeros_like(part), where=total > 0)
+    return out if out.ndim else float(out)
+
+
+def _split_grid(q: np.ndarray, order: int):
+    """q (G, n_slots) in the output layout -> value (4, G), first (3, 4, G), second (6, 4, G)."""
+    k = kernels.N_OUTPUT
+    value = q[:, :k].T
+    first = q[:, k:k + kernels.N_PARAM * k].reshape(-1, kernels.N_PARAM, k).transpose(1, 2, 0)
+    second = (q[:, k + kernels.N_PARAM * k:].reshape(-1, kernels.N_PAIR, k).transpose(1, 2, 0)
+              if order == 2 else None)
+    return value, first, second
+
+
+def augmented(prob: stochastic.Problem, order: int):
+    """Outputs with derivatives on the grid (G, slots) and, in release mode, the release vector."""
+    system, size = _SYSTEM[order], _SIZE[order]
+    p = prob.p0
+    z0 = np.empty(size)
+    (kernels.initial_sens1 if order == 1 else kernels.initial_sens2)(p, z0)
+    times, index = step_grid(prob, T_MAX)
+    release = prob.mode == "release"
+    last = int(index[-1]) + 1
+    states = np.empty((len(times) if release else last, size))
+    event = np.empty(size)
+    status, count, tau = integrate.run(system, z0, p, times if release else times[:last], release, True,
+                                       states, event)
+    integrate.raise_for_status(status, tau, f"nominal p={tuple(p)}")
+    n_slots = len(kernels.OUTPUT_LAYOUT[: kernels.N_OUTPUT * (1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0))])
+    q = np.empty((len(prob.t), n_slots))
+    for j, i in enumerate(index):
+        if i < count:
+            _OUTPUTS[order](states[i], p, q[j])
+        else:
+            _FLIGHT[order](prob.t[j], tau, event, p, q[j])
+    rel = None
+    if release:
+        rel = np.empty(kernels.N_RELEASE * (1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)))
+        _RELEASE[order](tau, event, p, rel)
+    return q, rel

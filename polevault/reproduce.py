@@ -1,0 +1,222 @@
+"""The paper's reproduction, the main job: figures 2-6, Table 2, a summary and a plain report."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import statistics
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from . import plots
+from .montecarlo import monte_carlo, release_samples
+from .perturbation import perturbation
+from .takeoff import solve_takeoff
+
+SIGMAS = (0.05, 0.10)
+PAPER = {"vartheta0": 0.432, "tau_f": 3.337, "h": 1.191, "mc_cpu_s": 45.45, "n": 3000}
+
+
+def _max_rel(a: np.ndarray, b: np.ndarray, floor: float) -> float:
+    """max |a - b| / max(|b|, floor) over the grid."""
+    return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), floor)))
+
+
+def _timed(fn, repeats: int):
+    first_start = time.perf_counter()
+    result = fn()
+    first = time.perf_counter() - first_start
+    walls, cpus = [], []
+    for _ in range(repeats):
+        w, c = time.perf_counter(), time.process_time()
+        fn()
+        walls.append(time.perf_counter() - w)
+        cpus.append(time.process_time() - c)
+    return result, first, statistics.median(walls), statistics.median(cpus)
+
+
+def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: float = 1e-3, repeats: int = 5,
+              progress: Callable[[str], None] | None = None) -> dict:
+    """Run the reproduction into ``out``; returns the summary (also written as summary.json)."""
+    say = progress or (lambda _msg: None)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+
+    say("takeoff: solving the boundary-value problem")
+    tk = solve_takeoff(0.1, math.pi / 6, dt=dt)
+    plots.save(plots.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png")
+    common = dict(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0, dt=dt)
+
+    say(f"table 2: CPU time, median of {repeats} repeats after warm-up")
+    rows = []
+    for label, fn in (
+        (f"Monte Carlo (n = {n})", lambda: monte_carlo(0.05, n, seed=seed, **common)),
+        ("perturbation, order 1", lambda: perturbation(0.05, order=1, **common)),
+        ("perturbation, order 2", lambda: perturbation(0.05, order=2, **common)),
+    ):
+        _, first, wall, cpu = _timed(fn, repeats)
+        rows.append({"method": label, "wall_median_s": wall, "cpu_median_s": cpu, "first_call_s": first,
+                     "jit_compile_s": max(first - wall, 0.0),  # compile or cache load
+                     "paper_cpu_s": PAPER["mc_cpu_s"] if label.startswith("Monte") else ""})
+    with open(out / "table2.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+
+    spring, release, hist = {}, {}, {}
+    for sigma in SIGMAS:
+        say(f"sigma = {sigma:.0%}: Monte Carlo (n = {n}) and perturbation, spring mode")
+        spring[sigma] = {
+            "mc": monte_carlo(sigma, n, seed=seed, **common),
+            "pm1": perturbation(sigma, order=1, **common),
+            "pm2": perturbation(sigma, order=2, **common),
+        }
+        say(f"sigma = {sigma:.0%}: release mode (each sample releases at its own tau_f)")
+        release[sigma] = {
+            "mc": monte_carlo(sigma, n, seed=seed, mode="release", **common),
+            "pm1": perturbation(sigma, order=1, mode="release", **common),
+            "pm2": perturbation(sigma, order=2, mode="release", **common),
+        }
+        hist[sigma], _ = release_samples(sigma, n, seed=seed, **common)
+
+    say("figures 3-6")
+    plots.save(plots.band_figure(spring[0.05], "x"), out / "fig3.png")
+    plots.save(plots.band_figure(spring[0.05], "y"), out / "fig4.png")
+    plots.save(plots.std_figure(spring), out / "fig5.png")
+    plots.save(plots.apex_figure(hist, release), out / "fig6.png")
+
+    summary = {
+        "takeoff": tk.to_dict(),
+        "paper": PAPER,
+        "n": n,
+        "seed": seed,
+        "dt": dt,
+        "spring": {},
+        "release": {},
+        "table2": rows,
+    }
+    for sigma in SIGMAS:
+        mc = spring[sigma]["mc"]
+        entry = {}
+        for m in ("pm1", "pm2"):
+            pm = spring[sigma][m]
+            entry[m] = {
+                "max_rel_diff_mean_x": _max_rel(pm.mean_x, mc.mean_x, 1e-3),
+                "max_rel_diff_mean_y": _max_rel(pm.mean_y, mc.mean_y, 1e-3),
+                "max_rel_diff_std_x": _max_rel(pm.std_x[1:], mc.std_x[1:], 1e-3),
+                "max_rel_diff_std_y": _max_rel(pm.std_y[1:], mc.std_y[1:], 1e-3),
+                "elapsed_s": pm.elapsed_s,
+            }
+        entry["mc"] = {"elapsed_s": mc.elapsed_s, "n_failed": mc.n_failed, "failures": mc.failures}
+        summary["spring"][f"{sigma:g}"] = entry
+        summary["release"][f"{sigma:g}"] = {m: {"release": r.release, "n_failed": r.n_failed,
+                                                "shares": {k: {o: v for o, v in d.items() if o not in ("x", "y")}
+                                                           for k, d in (r.shares or {}).items()} or None}
+                                            for m, r in release[sigma].items()}
+    summary["elapsed_s"] = time.perf_counter() - t_start
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+    (out / "report.md").write_text(report(summary))
+    say(f"done in {summary['elapsed_s']:.1f} s: {out}/")
+    return summary
+
+
+def _json_default(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(type(value))
+
+
+def report(s: dict) -> str:
+    """The reproduction in plain words beside the paper's claims."""
+    tk = s["takeoff"]
+    t2 = {row["method"]: row for row in s["table2"]}
+    mc_row = next(v for k, v in t2.items() if k.startswith("Monte"))
+    pm1_row = t2["perturbation, order 1"]
+    lines = [
+        "# Reproduction of \"The Perturbation Method for Dynamic Analysis of Pole Vaulting\"",
+        "",
+        f"Generated by `polevault reproduce` (n = {s['n']}, seed = {s['seed']}, RK4 dt = {s['dt']}).",
+        "",
+        "## Takeoff (Section 2, Fig. 2)",
+        "",
+        "| quantity | paper | polevault | note |",
+        "|---|---|---|---|",
+        f"| run-up speed vartheta0 | 0.432 | {tk['vartheta0']:.4f} | Newton shooting on x'(tau_f) = 0, {tk['iterations']} iterations |",
+        f"| release time tau_f | 3.337 | {tk['release_time']:.4f} | the paper's value comes from coarse fixed steps taking the first step past r = 1; the event located inside the step converges to 3.323 |",
+        f"| \"maximum height\" h | 1.191 | {tk['spring_peak_height']:.4f} (spring peak at tau = {tk['spring_peak_time']:.2f}) | the paper's h is the peak of y if the mass **stays on the spring** |",
+        f"| free-flight apex | - | {tk['apex_height']:.4f} | after the ideal release; equals vartheta0^2/(2 eps) + sin(theta0) |",
+        "",
+        "![Fig. 2](fig2.png)",
+        "",
+        "## Errata the derivation corrects",
+        "",
+        "- Eq. (1)/(4): the gravity term of the theta equation is -(eps/r) cos(theta) (theta from the horizontal, y = r sin(theta) is height); the paper prints sin(theta).",
+        "- Eq. (7): the release condition is r(tau_f) = 1, not r'(tau_f) = 1.",
+        "- Eq. (15): x^n = r^n cos(theta) - r theta^n sin(theta) (the paper prints +).",
+        "- Eq. (19): the two parameters use independent normals aleph_1, aleph_2.",
+        "",
+        "## Monte Carlo against the perturbation method (Section 4, Figs. 3-5)",
+        "",
+        "Spring mode, as the paper plots: every sample stays on the spring over [0, tau_f nominal].",
+        "Largest relative differences from Monte Carlo over the grid (std differences exclude t = 0, where both are 0):",
+        "",
+        "| sigma | method | mean x | mean y | std x | std y |",
+        "|---|---|---|---|---|---|",
+    ]
+    for sigma, entry in s["spring"].items():
+        for m in ("pm1", "pm2"):
+            e = entry[m]
+            lines.append(f"| {float(sigma):.0%} | {m.upper()} | {e['max_rel_diff_mean_x']:.2%} | {e['max_rel_diff_mean_y']:.2%} | "
+                         f"{e['max_rel_diff_std_x']:.2%} | {e['max_rel_diff_std_y']:.2%} |")
+    lines += [
+        "",
+        f"With n = {s['n']} the Monte Carlo standard error of a standard deviation is about "
+        f"{1 / math.sqrt(2 * (s['n'] - 1)):.1%} of it, so differences of that size are Monte Carlo noise, not PM error. "
+        "As the paper says, the agreement degrades as sigma grows; the second-order method corrects the mean.",
+        "",
+        "![Fig. 3](fig3.png)", "", "![Fig. 4](fig4.png)", "", "![Fig. 5](fig5.png)",
+        "",
+        "## Performance of the vault (release mode)",
+        "",
+        "Each sample releases at its own tau_f and flies. Mean +- std of the outcomes:",
+        "",
+        "| sigma | method | tau_f | apex h | x'_f | share of eps in Var h |",
+        "|---|---|---|---|---|---|",
+    ]
+    for sigma, entry in s["release"].items():
+        for m, r in entry.items():
+            rel = r["release"]
+            share = r["shares"]["eps"]["apex"] if r.get("shares") else None
+            lines.append(f"| {float(sigma):.0%} | {m.upper()} | {rel['tau_f'][0]:.4f} +- {rel['tau_f'][1]:.4f} | "
+                         f"{rel['apex'][0]:.4f} +- {rel['apex'][1]:.4f} | {rel['xdot_f'][0]:.4f} +- {rel['xdot_f'][1]:.4f} | "
+                         f"{'' if share is None else f'{share:.3f}'} |")
+    lines += [
+        "",
+        "At the ideal takeoff h = vartheta0^2/(2 eps) + sin(theta0), so with equal relative sigma the first-order "
+        "share of eps in the apex variance is exactly 0.2; the PM1 column shows it.",
+        "",
+        "![Fig. 6](fig6.png)",
+        "",
+        "## Table 2: computing time",
+        "",
+        "| method | wall (median) | CPU (median) | first call | JIT compile | paper CPU |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in s["table2"]:
+        lines.append(f"| {row['method']} | {row['wall_median_s']:.4f} s | {row['cpu_median_s']:.4f} s | "
+                     f"{row['first_call_s']:.3f} s | {row['jit_compile_s']:.3f} s | {row['paper_cpu_s'] or '-'} |")
+    lines += [
+        "",
+        f"The paper's Monte Carlo took 45.45 s of CPU; here it takes {mc_row['wall_median_s']:.3f} s wall, and the "
+        f"first-order perturbation method {pm1_row['wall_median_s'] * 1e3:.1f} ms.",
+        "",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,140 @@
+"""The stochastic model (Section 4 of the paper, corrected): which parameters are random, how much.
+
+beta_n = beta0_n (1 + sigma_n aleph_n) with independent standard normals aleph_n (the paper's
+eq. (19) reuses aleph_1 for both: an erratum).  sigma is relative, one float for every random
+parameter or a mapping per parameter.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import integrate, kernels, validate
+
+RANDOM_DEFAULT = ("eps", "vartheta0")
+MODES = ("spring", "release")
+N_GRID = 101
+SIGMA_MAX = 0.5
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Everything the drivers share: nominal parameters, random ones, the output grid."""
+
+    p0: np.ndarray  # (3,) nominal (eps, vartheta0, theta0)
+    random: tuple[str, ...]
+    index: tuple[int, ...]  # positions of the random parameters in p
+    sigma: dict  # relative sigma per random parameter
+    std: np.ndarray  # (3,) absolute std of every parameter (0 for fixed ones)
+    mode: str
+    t: np.ndarray  # output grid
+    dt: float
+    nominal_release_time: float
+    nominal_apex_time: float
+
+    @property
+    def variance(self) -> np.ndarray:
+        return self.std**2
+
+    def describe(self) -> dict:
+        return {"eps": float(self.p0[0]), "vartheta0": float(self.p0[1]), "theta0": float(self.p0[2]),
+                "random": list(self.random), "sigma": dict(self.sigma), "mode": self.mode, "dt": self.dt}
+
+
+def _sigma(sigma, random: tuple[str, ...]) -> dict:
+    if isinstance(sigma, Mapping):
+        unknown = set(sigma) - set(random)
+        if unknown:
+            raise ValueError(f"`sigma` names parameters that are not random: {sorted(unknown)} "
+                             f"(random: {list(random)})")
+        missing = [n for n in random if n not in sigma]
+        if missing:
+            raise ValueError(f"`sigma` must give a value for every random parameter, missing {missing}")
+        values = {n: sigma[n] for n in random}
+    else:
+        values = {n: sigma for n in random}
+    out = {}
+    for name, value in values.items():
+        x = validate.finite("sigma", value)
+        if not 0 <= x < SIGMA_MAX:
+            raise ValueError(f"`sigma` must be in [0, {SIGMA_MAX}), got {value!r}"
+                             + (f" for {name!r}" if isinstance(sigma, Mapping) else ""))
+        out[name] = x
+    return out
+
+
+def _random(random) -> tuple[str, ...]:
+    if isinstance(random, str):
+        random = (random,)
+    random = tuple(random)
+    if not random:
+        raise ValueError("`random` must name at least one parameter, got ()")
+    for name in random:
+        validate.choice("random", name, kernels.PARAM_NAMES)
+    if len(set(random)) != len(random):
+        raise ValueError(f"`random` must not repeat a parameter, got {random!r}")
+    return tuple(sorted(random, key=kernels.PARAM_NAMES.index))
+
+
+def _grid(t, horizon: float) -> np.ndarray:
+    if t is None:
+        return np.linspace(0.0, horizon, N_GRID)
+    arr = np.asarray(t, dtype=float)
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"`t` must be a non-empty 1-D sequence of times, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("`t` must be finite, got a NaN or infinite time")
+    if arr[0] < 0:
+        raise ValueError(f"`t` must be non-negative, got t[0] = {arr[0]!r}")
+    if arr.size > 1 and not np.all(np.diff(arr) > 0):
+        k = int(np.argmax(np.diff(arr) <= 0))
+        raise ValueError(f"`t` must be strictly increasing, got t[{k}] = {arr[k]!r} >= t[{k + 1}] = {arr[k + 1]!r}")
+    return arr
+
+
+def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random: Sequence[str],
+            t, mode: str, dt: float) -> Problem:
+    """Validate the common arguments of every driver and build the :class:`Problem`."""
+    validate.choice("mode", mode, MODES)
+    random = _random(random)
+    sig = _sigma(sigma, random)
+    dt = validate.dt(dt)
+    if vartheta0 is None:
+        from .takeoff import solve_takeoff
+
+        vartheta0 = solve_takeoff(eps, theta0, dt=dt).vartheta0
+    p0 = np.array(validate.params(eps, vartheta0, theta0))
+    from .takeoff import release
+
+    try:
+        rel = release(p0, dt=dt)
+    except integrate.IntegrationError as err:
+        raise ValueError(f"the nominal vault does not release: {err}") from None
+    apex_time = rel.tau_f + max(rel.outcomes["ydot_f"], 0.0) / p0[0]
+    horizon = rel.tau_f if mode == "spring" else apex_time
+    grid = _grid(t, horizon)
+    if grid[-1] > 0:
+        validate.dt(dt, grid[-1] if grid[0] == 0 else grid[-1])
+    std = np.zeros(3)
+    for name in random:
+        j = kernels.PARAM_INDEX[name]
+        std[j] = sig[name] * abs(p0[j])
+    return Problem(p0=p0, random=random, index=tuple(kernels.PARAM_INDEX[n] for n in random), sigma=sig,
+                   std=std, mode=mode, t=grid, dt=dt, nominal_release_time=rel.tau_f, nominal_apex_time=apex_time)
+
+
+def draw(prob: Problem, rng: np.random.Generator, n: int) -> np.ndarray:
+    """(n, 3) parameter samples; consecutive calls continue one stream (chunking-independent)."""
+    z = rng.standard_normal((n, len(prob.index)))
+    out = np.tile(prob.p0, (n, 1))
+    for col, j in enumerate(prob.index):
+        out[:, j] = prob.p0[j] * (1.0 + prob.sigma[kernels.PARAM_NAMES[j]] * z[:, col])
+    return out
+
+
+def valid_mask(params: np.ndarray) -> np.ndarray:
+    """Samples the model accepts: eps > 0, vartheta0 > 0, theta0 in (0, pi/2)."""
+    return (params[:, 0] > 0) & (params[:, 1] > 0) & (params[:, 2] > 0) & (params[:, 2] < math.pi / 2)

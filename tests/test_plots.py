@@ -1,0 +1,67 @@
+"""Figures: the paper's Fig. 2 (trajectory) is drawn with equal axes and saves to a PNG."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+matplotlib = pytest.importorskip("matplotlib")
+matplotlib.use("Agg")
+
+from polevault import plots, simulate  # noqa: E402
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def traj():
+    return simulate(0.1, math.pi / 6, 0.4317938021807541, mode="release")
+
+
+def test_trajectory_figure_has_equal_aspect_and_the_path(traj):
+    fig = plots.trajectory_figure(traj)
+    try:
+        assert isinstance(fig, matplotlib.figure.Figure)
+        (ax,) = fig.axes
+        assert ax.get_aspect() == 1.0  # "equal"
+        # the pole phase and the flight are drawn from the trajectory's own arrays
+        lines = ax.get_lines()
+        n = traj.n_pole
+        pole = lines[0]
+        np.testing.assert_array_equal(pole.get_xdata(), traj.x[:n])
+        np.testing.assert_array_equal(pole.get_ydata(), traj.y[:n])
+        flight = lines[1]
+        np.testing.assert_array_equal(flight.get_ydata(), traj.y[n - 1:])
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any("release" in s and f"{traj.release_time:.3f}" in s for s in labels)
+        assert any("apex" in s and f"{traj.apex_height:.3f}" in s for s in labels)
+        assert ax.get_xlabel() and ax.get_ylabel()
+    finally:
+        matplotlib.pyplot.close(fig)
+
+
+def test_save_writes_a_png(traj, tmp_path):
+    fig = plots.trajectory_figure(traj)
+    path = tmp_path / "vault.png"
+    plots.save(fig, path)
+    assert path.stat().st_size > 1000
+    assert path.read_bytes()[:8] == PNG_MAGIC
+    assert not matplotlib.pyplot.fignum_exists(fig.number)  # save closes the figure
+
+
+def test_figure_on_a_given_axes_and_from_parameters(tmp_path):
+    plt = matplotlib.pyplot
+    fig, ax = plt.subplots()
+    try:
+        out = plots.trajectory_figure(eps=0.12, theta0=math.radians(25), vartheta0=0.8, ax=ax)
+        assert out is fig
+        assert ax.get_aspect() == 1.0
+        assert "0.8000" in ax.get_title()
+        # drawn from a simulation of those parameters
+        ref = simulate(0.12, math.radians(25), 0.8)
+        np.testing.assert_allclose(ax.get_lines()[0].get_xdata(), ref.x[: ref.n_pole])
+        fig.savefig(tmp_path / "b.png")
+        assert (tmp_path / "b.png").stat().st_size > 0
+    finally:
+        plt.close(fig)

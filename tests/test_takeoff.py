@@ -1,0 +1,256 @@
+"""The takeoff TPBVP: paper reproduction, quadratic Newton, other unknowns, bad input."""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import polevault
+from polevault import integrate, kernels, rk4, takeoff
+from polevault.takeoff import release, solve_takeoff, spring_peak
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reference as ref  # noqa: E402
+
+EPS, TH0 = 0.1, math.pi / 6
+#: the paper's coarse-step values, and the converged release time
+PAPER_VARTHETA0, PAPER_TAU_F, PAPER_SPRING_PEAK, CONVERGED_TAU_F = 0.432, 3.337, 1.191, 3.323
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return solve_takeoff(EPS, TH0)
+
+
+@pytest.fixture(scope="module")
+def paper_reference():
+    v0 = ref.reference_takeoff(EPS, TH0)
+    return v0, ref.release_outcomes(EPS, v0, TH0)
+
+
+# --- paper reproduction -------------------------------------------------------------------------------
+def test_paper_vartheta0(paper, paper_reference):
+    assert round(paper.vartheta0, 3) == PAPER_VARTHETA0
+    assert paper.converged and paper.unknown == "vartheta0"
+    assert paper.vartheta0 == pytest.approx(paper_reference[0], abs=1e-9)
+    assert abs(paper.release["xdot"]) <= 1e-12
+
+
+def test_paper_release_time_and_state(paper, paper_reference):
+    out = paper_reference[1]
+    assert round(paper.release_time, 2) == 3.32
+    assert abs(paper.release_time - out["tau_f"]) < 1e-8
+    for k in ("x", "y", "ydot"):
+        assert paper.release[k] == pytest.approx(out[k + "_f"], abs=1e-8), k
+
+
+def test_paper_spring_peak_is_the_papers_h(paper):
+    """The paper's "h = 1.191" is the peak of y with the mass kept on the spring."""
+    t_ref, y_ref = ref.reference_spring_peak(EPS, paper.vartheta0, TH0)
+    assert abs(paper.spring_peak_height - PAPER_SPRING_PEAK) < 2e-3
+    assert paper.spring_peak_height == pytest.approx(y_ref, abs=1e-8)
+    assert paper.spring_peak_time == pytest.approx(t_ref, abs=1e-6)
+    assert paper.spring_peak_time == pytest.approx(4.6, abs=0.01)
+
+
+def test_paper_free_flight_apex(paper, paper_reference):
+    v0 = paper.vartheta0
+    closed_form = v0**2 / (2 * EPS) + math.sin(TH0)  # eps h = E at an ideal release
+    assert round(paper.apex_height, 3) == 1.432
+    assert paper.apex_height == pytest.approx(closed_form, abs=1e-8)
+    assert paper.apex_height == pytest.approx(paper_reference[1]["apex"], abs=1e-8)
+    assert paper.apex_time == pytest.approx(paper.release_time + paper.release["ydot"] / EPS, abs=1e-12)
+    # the stored energy is the initial one, which an ideal release turns entirely into height
+    assert paper.energy == pytest.approx(v0**2 / 2 + EPS * math.sin(TH0), abs=1e-9)
+    assert paper.energy == pytest.approx(EPS * paper.apex_height, abs=1e-9)
+
+
+def test_paper_tau_f_discrepancy_is_the_coarse_step_convention(paper):
+    """dt = 0.02 with "first step past the crossing" gives the paper's 3.337 (to 0.005); locating the
+    event inside the step at the same dt is already within 1e-4 of the converged 3.323."""
+    p = np.array([EPS, paper.vartheta0, TH0])
+    s0 = np.empty(4)
+    kernels.initial_state(p, s0)
+    times = integrate.uniform_times(30.0, 0.02)
+    results = {}
+    for locate in (False, True):
+        status, _, tau = integrate.run(rk4.STATE, s0, p, times, True, locate, np.empty((0, 4)), np.empty(4))
+        assert status == integrate.RELEASED
+        results[locate] = tau
+    tau_ref = ref.reference_release(EPS, paper.vartheta0, TH0)[0]
+    assert round(tau_ref, 3) == CONVERGED_TAU_F
+    assert abs(results[False] - PAPER_TAU_F) < 0.005
+    assert results[False] == pytest.approx(3.34, abs=1e-9)  # a grid point: 167 steps of 0.02
+    assert abs(results[True] - CONVERGED_TAU_F) < 1e-4
+    assert abs(results[True] - tau_ref) < 1e-7
+    assert abs(results[False] - tau_ref) > 100 * abs(results[True] - tau_ref)
+    # the same through the public release(): the coarse convention is an option, not the default
+    assert release(p, dt=0.02, locate=False).tau_f == pytest.approx(results[False], abs=1e-12)
+    assert release(p, dt=0.02).tau_f == pytest.approx(results[True], abs=1e-12)
+
+
+def test_release_outcomes_and_gradient_against_the_reference():
+    p = (EPS, 0.45, math.radians(35))
+    rel = release(p)
+    want = ref.release_outcomes(*p)
+    for name in kernels.RELEASE_NAMES:
+        assert rel.outcomes[name] == pytest.approx(want[name], abs=1e-9), name
+    assert rel.gradient.shape == (len(kernels.RELEASE_NAMES), 3)
+    # d xdot_f / d vartheta0 by central differences of the reference
+    h = 1e-5
+    fd = (ref.release_outcomes(p[0], p[1] + h, p[2])["xdot_f"] - ref.release_outcomes(p[0], p[1] - h, p[2])["xdot_f"]) / (2 * h)
+    assert rel.gradient[kernels.RELEASE_NAMES.index("xdot_f"), 1] == pytest.approx(fd, abs=1e-6)
+
+
+def test_spring_peak_function_against_reference():
+    p = (0.15, 0.5, math.radians(30))
+    t, y = spring_peak(p)
+    t_ref, y_ref = ref.reference_spring_peak(*p)
+    assert t == pytest.approx(t_ref, abs=1e-6) and y == pytest.approx(y_ref, abs=1e-9)
+
+
+def test_takeoff_to_dict_is_json_serialisable(paper):
+    d = paper.to_dict()
+    for key in ("eps", "theta0", "vartheta0", "release_time", "apex_height", "spring_peak_height", "residuals",
+                "iterations", "release"):
+        assert key in d
+    back = json.loads(json.dumps(d, default=float))
+    assert back["vartheta0"] == pytest.approx(paper.vartheta0, abs=0)
+
+
+# --- Newton ---------------------------------------------------------------------------------------------
+GRID = [(e, math.radians(t)) for e in np.linspace(0.05, 0.2, 4) for t in np.linspace(20.0, 45.0, 4)]
+FLOOR = 1e-13  # residuals below this are rounding, not Newton
+
+
+def _assert_quadratic(residuals, c=5.0):
+    res = np.asarray(residuals)
+    assert res[-1] <= 1e-12
+    checked = 0
+    for k in range(len(res) - 1):
+        if res[k + 1] > FLOOR:
+            assert res[k + 1] <= c * res[k] ** 2, (k, res)
+            checked += 1
+    return checked
+
+
+def test_newton_residuals_fall_quadratically_at_the_paper_case(paper):
+    res = paper.residuals
+    assert len(res) == paper.iterations
+    assert _assert_quadratic(res) >= 1
+    # the digits double: each residual is below the square of the previous one (times O(1))
+    assert res[1] < 1e-3 * res[0]
+
+
+@pytest.mark.parametrize("eps, theta0", GRID, ids=[f"eps={e:.2f}-th0={math.degrees(t):.1f}deg" for e, t in GRID])
+def test_newton_converges_quadratically_in_at_most_8_iterations(eps, theta0):
+    res = solve_takeoff(eps, theta0)
+    assert res.converged
+    assert res.iterations <= 8
+    _assert_quadratic(res.residuals)
+    # the solution is a takeoff of the independent reference: x' = 0 at its release
+    assert abs(ref.release_outcomes(eps, res.vartheta0, theta0)["xdot_f"]) < 1e-9
+
+
+def test_a_linear_method_would_fail_the_quadratic_check():
+    """Guard the guard: a geometric sequence (linear convergence, rate 0.1) is rejected."""
+    with pytest.raises(AssertionError):
+        _assert_quadratic([1e-2 * 0.1**k for k in range(12)])
+
+
+@pytest.mark.parametrize("start", [0.06, 1.2, 2.9])
+def test_bracketing_safeguard_recovers_from_a_poor_start(paper, start):
+    res = solve_takeoff(EPS, TH0, start=start)
+    assert res.converged
+    assert res.vartheta0 == pytest.approx(paper.vartheta0, abs=1e-10)
+
+
+def test_unknown_theta0_recovers_theta0(paper):
+    res = solve_takeoff(EPS, unknown="theta0", vartheta0=paper.vartheta0)
+    assert res.converged and res.unknown == "theta0"
+    assert res.theta0 == pytest.approx(TH0, abs=1e-9)
+    assert res.vartheta0 == paper.vartheta0 and res.eps == EPS
+
+
+def test_unknown_eps_recovers_eps(paper):
+    res = solve_takeoff(theta0=TH0, unknown="eps", vartheta0=paper.vartheta0)
+    assert res.converged and res.unknown == "eps"
+    assert res.eps == pytest.approx(EPS, abs=1e-9)
+
+
+@pytest.mark.parametrize("eps, theta0", [(0.07, math.radians(25)), (0.18, math.radians(40))])
+def test_other_unknowns_round_trip_off_the_paper_case(eps, theta0):
+    v0 = solve_takeoff(eps, theta0).vartheta0
+    assert solve_takeoff(eps, unknown="theta0", vartheta0=v0).theta0 == pytest.approx(theta0, abs=1e-9)
+    assert solve_takeoff(theta0=theta0, unknown="eps", vartheta0=v0).eps == pytest.approx(eps, abs=1e-9)
+
+
+# --- bad input --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(eps=0.0), r"`eps` must be > 0, got 0\.0"),
+    (dict(eps=-0.1), r"`eps` must be > 0, got -0\.1"),
+    (dict(eps=math.nan), r"`eps` must be finite, got nan"),
+    (dict(eps=math.inf), r"`eps` must be finite, got inf"),
+    (dict(eps="abc"), r"`eps` must be a real number, got 'abc'"),
+    (dict(theta0=0.0), r"`theta0` must be in \(0, pi/2\) rad, got 0\.0"),
+    (dict(theta0=math.pi / 2), r"`theta0` must be in \(0, pi/2\) rad, got 1\.57"),
+    (dict(theta0=-0.3), r"`theta0` must be in \(0, pi/2\) rad, got -0\.3"),
+    (dict(theta0=30.0), r"`theta0` must be in \(0, pi/2\) rad, got 30\.0"),
+    (dict(unknown="theta0", vartheta0=0.0), r"`vartheta0` must be > 0, got 0\.0"),
+    (dict(unknown="eps", vartheta0=-0.4), r"`vartheta0` must be > 0, got -0\.4"),
+    (dict(unknown="theta0"), r"`vartheta0` must be given when solving for 'theta0', got None"),
+    (dict(dt=0.0), r"`dt` must be > 0, got 0\.0"),
+    (dict(dt=-1e-3), r"`dt` must be > 0, got -0\.001"),
+    (dict(dt=30.0), r"`dt` must be smaller than the horizon 30, got 30\.0"),
+    (dict(dt=0.6, t_max=0.5), r"`dt` must be smaller than the horizon 0\.5, got 0\.6"),
+    (dict(unknown="speed"), r"`unknown` must be one of 'vartheta0', 'theta0', 'eps', got 'speed'"),
+    (dict(tol=0.0), r"`tol` must be > 0, got 0\.0"),
+    (dict(start=5.0), r"`start` must be in \(0\.05, 3\.0\), got 5\.0"),
+])
+def test_bad_input_raises_value_error_naming_parameter_rule_and_value(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        solve_takeoff(**kwargs)
+
+
+def _reference_xdot_signs(eps, theta0s, v0s):
+    return {np.sign(ref.release_outcomes(eps, v, t)["xdot_f"]) for t in theta0s for v in v0s}
+
+
+def test_no_takeoff_for_a_steep_plant_explains_the_range():
+    """At theta0 = 80 deg the mass always leaves moving backwards (x' < 0) for vartheta0 in (0.05, 3)."""
+    theta0 = math.radians(80)
+    lo, hi = takeoff.SEARCH_RANGE["vartheta0"]
+    assert _reference_xdot_signs(EPS, [theta0], np.linspace(lo + 1e-3, hi - 1e-3, 15)) == {-1.0}
+    with pytest.raises(ValueError, match=r"no takeoff solution for `vartheta0` in the searched range \(0\.05, 3\)"
+                                         r".*does not change sign"):
+        solve_takeoff(EPS, theta0)
+
+
+@pytest.mark.parametrize("vartheta0, sign", [(0.02, 1.0), (2.9, -1.0)])
+def test_no_plant_angle_for_a_run_up_too_slow_or_too_fast(vartheta0, sign):
+    """Too slow: the mass falls back (x'_f > 0, away from the pit) at every plant angle; too fast: it
+    is still moving forwards (x'_f < 0) at every plant angle.  Either way no theta0 in (5, 85) deg."""
+    lo, hi = takeoff.SEARCH_RANGE["theta0"]
+    assert _reference_xdot_signs(EPS, np.linspace(lo + 1e-3, hi - 1e-3, 12), [vartheta0]) == {sign}
+    with pytest.raises(ValueError, match=r"no takeoff solution for `theta0` in the searched range "
+                                         r"\(0\.0872665, 1\.48353\)"):
+        solve_takeoff(EPS, unknown="theta0", vartheta0=vartheta0)
+
+
+def test_never_releasing_raises_integration_error_not_nan():
+    with pytest.raises(polevault.IntegrationError, match=r"never released.*before tau = 1\b.*raise t_max") as info:
+        release((EPS, 0.432, TH0), t_max=1.0)
+    assert info.value.status == integrate.NO_RELEASE
+    with pytest.raises(polevault.IntegrationError, match="never released"):
+        solve_takeoff(EPS, TH0, t_max=1.0)
+
+
+def test_collapsing_spring_raises_integration_error():
+    p = (3.0, 1e-4, math.pi / 2 - 1e-6)  # heavy mass on a vertical pole, no run-up: falls onto the pivot
+    with pytest.raises(polevault.IntegrationError, match=r"spring collapsed \(r < 0\.001\).*eps=3") as info:
+        release(p)
+    assert info.value.status == integrate.COLLAPSE
