@@ -197,6 +197,9 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         print(f"polevault {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except RuntimeError as err:  # IntegrationError (no release, collapse), Newton not converging
+        print(f"polevault {args.command}: failed: {err}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -135,10 +135,13 @@ def solve_takeoff(eps: float = 0.1, theta0: float = math.pi / 6, *, unknown: str
         base["vartheta0"] = validate.positive("vartheta0", base["vartheta0"])
     lo, hi = SEARCH_RANGE[unknown]
     guess = {"eps": eps, "theta0": theta0, "vartheta0": vartheta0}[unknown]
+    label = "start"
     if start is None:
-        start = guess if guess is not None else _start(unknown, base["eps"] or 0.1, base["theta0"] or math.pi / 6,
-                                                       base["vartheta0"] or 0.4)
-    u = validate.in_open("start", start, lo, hi)
+        if guess is not None:
+            start, label = guess, unknown  # the unknown's given value is Newton's start
+        else:
+            start = _start(unknown, base["eps"] or 0.1, base["theta0"] or math.pi / 6, base["vartheta0"] or 0.4)
+    u = validate.in_open(label, start, lo, hi, f"the search range ({lo:.6g}, {hi:.6g}) of {unknown}")
 
     # Newton with a sign bracket: f(a) > 0 > f(b) (a, b ordered along u as found)
     pos, neg = None, None  # u values where x'_f > 0 and < 0
@@ -177,7 +180,7 @@ def solve_takeoff(eps: float = 0.1, theta0: float = math.pi / 6, *, unknown: str
             raise ValueError(
                 f"no takeoff solution for `{unknown}` in the searched range ({lo:.6g}, {hi:.6g}): "
                 f"the horizontal velocity at release does not change sign there "
-                f"(eps={base['eps']}, theta0={base['theta0']}, vartheta0={base['vartheta0']})")
+                f"({', '.join(f'{k}={v:.6g}' for k, v in base.items() if k != unknown)})")
         raise RuntimeError(f"Newton did not reach |xdot_f| <= {tol:g} in {max_iter} iterations "
                            f"(last residual {residuals[-1]:.3g} at {unknown}={u!r})")
     return _takeoff(unknown, u, base, dt, t_max, iterations, converged, residuals)
@@ -209,11 +212,11 @@ def _takeoff(unknown, u, base, dt, t_max, iterations, converged, residuals) -> T
     kernels.energy(np.asarray(rel.state), np.asarray(p), e)
     peak_t, peak_y = spring_peak(p, dt=dt, t_max=t_max)
     return Takeoff(
-        eps=p[0], theta0=p[2], vartheta0=p[1], unknown=unknown, release_time=rel.tau_f,
+        eps=float(p[0]), theta0=float(p[2]), vartheta0=float(p[1]), unknown=unknown, release_time=float(rel.tau_f),
         release={k: float(o[k + "_f"]) for k in ("x", "y", "xdot", "ydot")},
-        apex_height=float(o["apex"]), apex_time=rel.tau_f + float(o["ydot_f"]) / p[0],
-        spring_peak_height=peak_y, spring_peak_time=peak_t, iterations=iterations, converged=converged,
-        residuals=tuple(residuals), dt=dt, energy=float(e[0]))
+        apex_height=float(o["apex"]), apex_time=float(rel.tau_f + o["ydot_f"] / p[0]),
+        spring_peak_height=float(peak_y), spring_peak_time=float(peak_t), iterations=iterations, converged=converged,
+        residuals=tuple(float(r) for r in residuals), dt=dt, energy=float(e[0]))
 
 
 def spring_peak(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, float]:

@@ -177,6 +177,10 @@ def _strategies() -> SimpleNamespace:
 
 
 # --- fixtures -----------------------------------------------------------------------------------
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: takes several seconds (subprocesses, builds, installs)")
+
+
 @pytest.fixture(scope="session")
 def root() -> Path:
     """Project root directory."""

@@ -141,3 +141,10 @@ def test_console_script_help():
     assert "usage: polevault" in proc.stdout and "takeoff" in proc.stdout
     sub = subprocess.run([str(exe), "takeoff", "--help"], capture_output=True, text=True, timeout=120)
     assert sub.returncode == 0 and "--theta0" in sub.stdout and "--plot" in sub.stdout
+
+
+def test_integration_failure_exits_1_with_a_message_not_a_traceback(capsys):
+    """A step so coarse that the spring collapses is reported as a failure, exit code 1."""
+    assert cli.main(["takeoff", "--dt", "29"]) == 1
+    err = capsys.readouterr().err
+    assert "spring collapsed" in err and "Traceback" not in err

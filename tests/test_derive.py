@@ -262,18 +262,29 @@ def _chain_rule(expr: sp.Expr, ks: tuple[int, ...]) -> sp.Expr:
     return e.subs(dict(zip(funcs, M.STATE)))
 
 
-@pytest.mark.parametrize("name,expr", [
-    ("f_rdot", nondim.polar_rhs()[1]), ("f_thetadot", nondim.polar_rhs()[3]),
-    ("ydot", M.outputs_polar()[3]), ("apex", M.apex_height()),
-])
-def test_total_derivative_is_the_chain_rule(name, expr):
+def _same(a: sp.Expr, b: sp.Expr) -> bool:
+    """a == b after expansion (cheap), else after simplification."""
+    d = sp.expand(a - b)
+    return d == 0 or sp.simplify(d) == 0
+
+
+CHAIN_RULE_CASES = {
+    "f_rdot": lambda: nondim.polar_rhs()[1],
+    "f_thetadot": lambda: nondim.polar_rhs()[3],
+    "ydot": lambda: M.outputs_polar()[3],
+    "apex": M.apex_height,
+}
+
+
+@pytest.mark.parametrize("name", sorted(CHAIN_RULE_CASES))
+def test_total_derivative_is_the_chain_rule(name):
     """sensitivity.total_derivative (order 1 and 2) equals SymPy's chain rule with s = s(p)."""
+    expr = CHAIN_RULE_CASES[name]()
     for j in range(S.N_PARAM):
-        first = S.total_derivative(expr, j)
-        assert sp.simplify(first - _chain_rule(expr, (j,))) == 0
+        assert _same(S.total_derivative(expr, j), _chain_rule(expr, (j,))), (name, j)
     for j, k in ((0, 0), (0, 2), (1, 2), (2, 2)):
         second = S.total_derivative(S.total_derivative(expr, j), k)
-        assert sp.simplify(second - _chain_rule(expr, (j, k))) == 0, (name, j, k)
+        assert _same(second, _chain_rule(expr, (j, k))), (name, j, k)
 
 
 def test_x_second_derivative_closed_form():

@@ -209,7 +209,8 @@ def test_other_unknowns_round_trip_off_the_paper_case(eps, theta0):
     (dict(dt=0.6, t_max=0.5), r"`dt` must be smaller than the horizon 0\.5, got 0\.6"),
     (dict(unknown="speed"), r"`unknown` must be one of 'vartheta0', 'theta0', 'eps', got 'speed'"),
     (dict(tol=0.0), r"`tol` must be > 0, got 0\.0"),
-    (dict(start=5.0), r"`start` must be in \(0\.05, 3\.0\), got 5\.0"),
+    (dict(start=5.0), r"`start` must be in the search range \(0\.05, 3\) of vartheta0, got 5\.0"),
+    (dict(vartheta0=-1.0), r"`vartheta0` must be in the search range \(0\.05, 3\) of vartheta0, got -1\.0"),
 ])
 def test_bad_input_raises_value_error_naming_parameter_rule_and_value(kwargs, match):
     with pytest.raises(ValueError, match=match):

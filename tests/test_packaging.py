@@ -1,0 +1,140 @@
+"""Packaging tests: the runtime never loads SymPy, ``generated/`` cannot drift silently, and an
+installed (non-editable) polevault carries its kernels as ``polevault.generated`` with no top-level
+``generated`` or ``derive`` package.
+
+Every check runs in a subprocess, so the test process's own imports cannot hide a problem.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+#: files and folders of the working tree that are not part of the source distribution
+IGNORED = (".venv", ".git", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", ".hypothesis",
+           "out", "_work", "*.nbi", "*.nbc")
+
+
+def clean_env(**extra: str) -> dict[str, str]:
+    """os.environ without PYTHONPATH (and with ``extra``)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env.update(extra)
+    return env
+
+
+def run_python(code: str, cwd: Path, **env: str) -> dict:
+    """Run ``code`` with this interpreter; it must print one JSON object as its last line."""
+    proc = subprocess.run([sys.executable, "-c", code], cwd=cwd, env=clean_env(**env), capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, f"subprocess failed:\n{proc.stdout}\n{proc.stderr}"
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+# --- (a) the runtime does not load the symbolic stage ---------------------------------------------
+def test_import_polevault_does_not_load_sympy(tmp_path, root):
+    """`import polevault` (editable install, outside the project directory) loads neither sympy nor
+    derive, and maps polevault.generated onto the project's generated/ folder."""
+    info = run_python(
+        "import json, sys, importlib.util\n"
+        "import polevault, polevault.kernels, polevault.generated.polar as polar\n"
+        "print(json.dumps({'sympy': sorted(m for m in sys.modules if m == 'sympy' or m.startswith('sympy.')),\n"
+        "                  'derive': 'derive' in sys.modules,\n"
+        "                  'polar': polar.__file__,\n"
+        "                  'find_generated': importlib.util.find_spec('generated') is not None,\n"
+        "                  'find_derive': importlib.util.find_spec('derive') is not None}))\n",
+        cwd=tmp_path)
+    assert info["sympy"] == [], f"import polevault loaded {info['sympy'][:5]}"
+    assert info["derive"] is False
+    assert Path(info["polar"]).resolve() == (root / "generated" / "polar.py").resolve()
+    assert info["find_generated"] is False, "a top-level `generated` package is importable"
+    assert info["find_derive"] is False, "a top-level `derive` package is importable"
+
+
+# --- (b) drift check -----------------------------------------------------------------------------
+def test_drift_check_passes_and_detects_a_hand_edit(tmp_path, root):
+    """`python -m derive --check` passes on the committed tree, and in a copy of derive/ + generated/
+    (derive finds generated/ next to itself) with one generated file edited by hand it exits
+    non-zero and names exactly the edited file."""
+    copy = tmp_path / "project"
+    for folder in ("derive", "generated"):
+        shutil.copytree(root / folder, copy / folder, ignore=shutil.ignore_patterns(*IGNORED))
+    edited = copy / "generated" / "polar.py"
+    edited.write_text(edited.read_text().replace("out[0] = rdot", "out[0] = 1.0*rdot", 1) + "# hand edit\n")
+
+    cmd = [sys.executable, "-m", "derive", "--check"]
+    procs = {where: subprocess.Popen(cmd, cwd=cwd, env=clean_env(), stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True)
+             for where, cwd in (("committed", root), ("edited", copy))}
+    results = {where: (proc.wait(timeout=300), *proc.communicate()) for where, proc in procs.items()}
+
+    code, out, err = results["committed"]
+    assert code == 0, f"committed generated/ has drifted:\n{out}\n{err}"
+    assert "up to date" in out
+
+    code, out, err = results["edited"]
+    assert code != 0
+    drift = [line for line in err.splitlines() if line.startswith("drift:")]
+    assert len(drift) == 1, err
+    assert str(edited) in drift[0], f"the message must name {edited}: {drift}"
+    assert "cartesian.py" not in err and "__init__.py" not in err
+
+
+# --- (c) non-editable install --------------------------------------------------------------------
+def _pip_install_target(src: Path, target: Path) -> subprocess.CompletedProcess:
+    """pip install --no-deps --target; without build isolation when the venv can build wheels
+    (needs `wheel` next to an old setuptools), otherwise with it (pip fetches setuptools)."""
+    base = [sys.executable, "-m", "pip", "install", "--no-deps", "--no-input", "--disable-pip-version-check",
+            "--quiet", "--target", str(target)]
+    proc = subprocess.run([*base, "--no-build-isolation", str(src)], capture_output=True, text=True,
+                          timeout=300, env=clean_env())
+    if proc.returncode != 0:
+        shutil.rmtree(target, ignore_errors=True)
+        proc = subprocess.run([*base, str(src)], capture_output=True, text=True, timeout=300, env=clean_env())
+    return proc
+
+
+@pytest.mark.slow
+def test_non_editable_install_layout(tmp_path, root):
+    """`pip install --target` of the project installs polevault and polevault.generated only: the
+    kernels import (and run) from the target, and no top-level `generated` or `derive` is installed.
+
+    The project is copied first so that the in-tree build leaves the working tree untouched.
+    """
+    src, target = tmp_path / "src", tmp_path / "site"
+    shutil.copytree(root, src, ignore=shutil.ignore_patterns(*IGNORED))
+    proc = _pip_install_target(src, target)
+    assert proc.returncode == 0, f"pip install failed:\n{proc.stdout}\n{proc.stderr}"
+
+    top = sorted(p.name for p in target.iterdir())
+    assert "polevault" in top
+    assert "generated" not in top and "derive" not in top, top
+    assert (target / "polevault" / "generated" / "polar.py").is_file()
+    assert (target / "polevault" / "generated" / "cartesian.py").is_file()
+    records = [line.split(",")[0] for d in target.glob("polevault-*.dist-info") for line in
+               (d / "RECORD").read_text().splitlines()]
+    assert records and not any(r.startswith(("generated/", "derive/")) for r in records)
+
+    info = run_python(
+        "import json, sys, importlib.util\n"
+        "import numpy as np\n"
+        "import polevault, polevault.generated.polar as polar\n"
+        "out = np.empty(4)\n"
+        "polar.rhs(np.array([0.9, 0.1, 0.5, 0.2]), np.array([0.1, 0.432, 0.5]), out)\n"
+        "print(json.dumps({'polevault': polevault.__file__, 'polar': polar.__file__, 'rhs': out.tolist(),\n"
+        "                  'sympy': 'sympy' in sys.modules,\n"
+        "                  'generated': importlib.util.find_spec('generated') is not None,\n"
+        "                  'derive': importlib.util.find_spec('derive') is not None}))\n",
+        cwd=target, PYTHONPATH=str(target), NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    for key in ("polevault", "polar"):
+        assert Path(info[key]).resolve().is_relative_to(target.resolve()), f"{key} imported from {info[key]}"
+    assert info["sympy"] is False
+    assert info["generated"] is False and info["derive"] is False
+    import math
+    r, rd, th, thd, eps = 0.9, 0.1, 0.5, 0.2, 0.1
+    want = [rd, r * thd**2 + 1 - r - eps * math.sin(th), thd, -2 * rd * thd / r - eps * math.cos(th) / r]
+    assert info["rhs"] == pytest.approx(want, rel=1e-14, abs=1e-15)
