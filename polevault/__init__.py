@@ -9,12 +9,13 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from . import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
+from .quadrature import collocation
 from .integrate import IntegrationError
 from .moments import Moments
 from .montecarlo import monte_carlo, release_samples
-from .perturbation import perturbation
+from .perturb import perturbation
 from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
 
-__all__ = ["IntegrationError", "Moments", "Takeoff", "Trajectory", "kernels", "monte_carlo", "perturbation",
+__all__ = ["IntegrationError", "collocation", "Moments", "Takeoff", "Trajectory", "kernels", "monte_carlo", "perturbation",
            "release_samples", "simulate", "solve_takeoff"]

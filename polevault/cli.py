@@ -114,9 +114,18 @@ def _cmd_mc(args) -> int:
 
 
 def _cmd_pm(args) -> int:
-    from .perturbation import perturbation
+    from .perturb import perturbation
 
     res = perturbation(_sigma(args.sigma), order=args.order, **_stochastic_args(args))
+    _print_moments(res)
+    _write_moments(res, args.out)
+    return 0
+
+
+def _cmd_collocation(args) -> int:
+    from .quadrature import collocation
+
+    res = collocation(_sigma(args.sigma), q=args.q, **_stochastic_args(args))
     _print_moments(res)
     _write_moments(res, args.out)
     return 0
@@ -179,6 +188,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_stochastic(p)
     p.add_argument("--order", type=int, choices=(1, 2), default=1, help="Taylor order (default 1)")
     p.set_defaults(func=_cmd_pm)
+
+    p = sub.add_parser("collocation", help="Gauss-Hermite stochastic collocation moments (q^d deterministic runs)")
+    _add_stochastic(p)
+    p.add_argument("--q", type=int, default=5, help="nodes per random parameter (default 5)")
+    p.set_defaults(func=_cmd_collocation)
 
     p = sub.add_parser("reproduce", help="reproduce the paper: figures 2-6, table2.csv, summary.json, report.md",
                        description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution.")

@@ -13,7 +13,7 @@ import numpy as np
 
 from . import plots
 from .montecarlo import monte_carlo, release_samples
-from .perturbation import perturbation
+from .perturb import perturbation
 from .takeoff import solve_takeoff
 
 SIGMAS = (0.05, 0.10)

@@ -1,4 +1,5 @@
-"""The perturbation method (PM): moments from sensitivities of one augmented trajectory.
+"""The perturbation method (PM): moments from sensitivities of one augmented trajectory (module `perturb`;
+the function is exported as :func:`polevault.perturbation`).
 
 The state and its sensitivities S = ds/dbeta (and S_jk at order 2) are integrated together by the
 same RK4 (DESIGN.md section 2).  With independent Gaussian parameters of variance v_n:

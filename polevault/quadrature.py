@@ -1,0 +1,74 @@
+"""Stochastic collocation: tensor Gauss-Hermite quadrature over the random parameters.
+
+The same sample kernel as Monte Carlo is evaluated at the q^d tensor nodes of the probabilists'
+Gauss-Hermite rule instead of at random draws; moments are the quadrature sums.  With two or three
+Gaussian parameters this reaches Monte Carlo-200k accuracy in 9-25 deterministic runs.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import integrate, kernels, moments, stochastic
+from .montecarlo import FAILURE_NAMES, INVALID, run_samples, step_grid
+
+Q_MAX = 20
+
+
+def nodes(prob: stochastic.Problem, q: int) -> tuple[np.ndarray, np.ndarray]:
+    """(q^d, 3) parameter nodes and their normalised weights."""
+    x, w = np.polynomial.hermite_e.hermegauss(q)
+    w = w / w.sum()
+    d = len(prob.index)
+    params = np.tile(prob.p0, (q**d, 1))
+    weights = np.ones(q**d)
+    for row, combo in enumerate(itertools.product(range(q), repeat=d)):
+        for col, k in enumerate(combo):
+            j = prob.index[col]
+            params[row, j] = prob.p0[j] * (1.0 + prob.sigma[kernels.PARAM_NAMES[j]] * x[k])
+            weights[row] *= w[k]
+    return params, weights
+
+
+def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = math.pi / 6,
+                vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT, t=None,
+                mode: str = "spring", dt: float = 1e-3) -> moments.Moments:
+    """Gauss-Hermite collocation moments (method ``"gh{q}"``); arguments as :func:`monte_carlo`.
+
+    ``q`` nodes per random parameter (q^d model runs).  A node outside the model's domain (possible
+    for large sigma times the outer nodes) or a failing node raises ``ValueError``: a quadrature cannot
+    drop a node without bias.
+    """
+    if isinstance(q, bool) or not isinstance(q, (int, np.integer)) or not 1 <= q <= Q_MAX:
+        raise ValueError(f"`q` must be an integer in [1, {Q_MAX}], got {q!r}")
+    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                              mode=mode, dt=dt)
+    start = time.perf_counter()
+    params, weights = nodes(prob, int(q))
+    valid = stochastic.valid_mask(params)
+    release = prob.mode == "release"
+    times, index = step_grid(prob)
+    g = len(prob.t)
+    values = np.zeros((len(params), 2 * g + (kernels.N_RELEASE if release else 0)))
+    status = np.empty(len(params), dtype=np.int64)
+    run_samples(params, valid, times, index, release, values, status)
+    bad = ~np.isin(status, (integrate.OK, integrate.RELEASED))
+    if bad.any():
+        i = int(np.argmax(bad))
+        reason = FAILURE_NAMES.get(int(status[i]), "failure") if status[i] != INVALID else FAILURE_NAMES[INVALID]
+        raise ValueError(f"collocation node {i} (eps={params[i, 0]:.6g}, vartheta0={params[i, 1]:.6g}, "
+                         f"theta0={params[i, 2]:.6g}) failed: {reason}; {int(bad.sum())} of {len(params)} nodes "
+                         f"failed - lower `sigma` or `q` (got sigma={sigma!r}, q={q})")
+    mean = weights @ values
+    var = weights @ (values - mean) ** 2
+    std = np.sqrt(np.maximum(var, 0.0))
+    rel = None
+    if release:
+        rel = {n: (float(mean[2 * g + i]), float(std[2 * g + i])) for i, n in enumerate(kernels.RELEASE_NAMES)}
+    return moments.Moments(method=f"gh{q}", mode=prob.mode, t=prob.t, mean_x=mean[:g], std_x=std[:g],
+                           mean_y=mean[g:2 * g], std_y=std[g:2 * g], release=rel, n=len(params), n_failed=0,
+                           elapsed_s=time.perf_counter() - start, problem=prob.describe())

@@ -1,0 +1,72 @@
+"""Gauss-Hermite stochastic collocation: q-convergence, agreement with Monte Carlo, exactness."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import polevault as pv
+from polevault import quadrature as C
+from polevault import stochastic
+
+V0 = 0.4317938021807528  # ideal takeoff speed at eps = 0.1, theta0 = pi/6 (fixed to skip the solve)
+
+
+@pytest.fixture(scope="module")
+def mc_reference():
+    return pv.monte_carlo(0.05, 100_000, vartheta0=V0, seed=3)
+
+
+def test_q_convergence_differences_shrink():
+    """|gh(q) - gh(q+2)| of std_y decreases as q = 3, 5, 7, 9."""
+    res = {q: pv.collocation(0.10, q=q, vartheta0=V0) for q in (3, 5, 7, 9)}
+    d = [np.max(np.abs(res[a].std_y - res[b].std_y)) for a, b in ((3, 5), (5, 7), (7, 9))]
+    assert d[0] > d[1] > d[2]
+    assert d[2] < 1e-6
+
+
+def test_agrees_with_monte_carlo_within_4_standard_errors(mc_reference):
+    mc = mc_reference
+    gh = pv.collocation(0.05, q=5, vartheta0=V0)
+    for name in ("mean_x", "mean_y", "std_x", "std_y"):
+        diff = np.abs(getattr(gh, name) - getattr(mc, name))
+        assert np.all(diff <= 4 * mc.se[name] + 1e-12), name
+    assert gh.method == "gh5" and gh.n == 25
+
+
+def test_nodes_integrate_polynomials_exactly():
+    """q nodes integrate E[z^k] of a standard normal exactly for k <= 2q - 1 (the rule's degree)."""
+    prob = stochastic.problem(0.1, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=("eps", "vartheta0"),
+                              t=[0.0, 1.0], mode="spring", dt=1e-3)
+    q = 4
+    params, w = C.nodes(prob, q)
+    z_eps = (params[:, 0] / prob.p0[0] - 1) / 0.1
+    z_v = (params[:, 1] / prob.p0[1] - 1) / 0.1
+    assert math.isclose(w.sum(), 1.0, rel_tol=1e-14)
+    normal_moments = {0: 1, 1: 0, 2: 1, 3: 0, 4: 3, 5: 0, 6: 15, 7: 0}
+    for a in range(2 * q):
+        for b in range(2 * q - a):
+            exact = normal_moments[a] * normal_moments[b]
+            assert abs(w @ (z_eps**a * z_v**b) - exact) < 1e-10 * max(1, exact)
+
+
+def test_release_mode_gives_release_statistics(mc_reference):
+    gh = pv.collocation(0.05, q=5, vartheta0=V0, mode="release")
+    mc = pv.monte_carlo(0.05, 20_000, vartheta0=V0, mode="release", seed=1)
+    for name, (mu, sd) in gh.release.items():
+        se_mu, se_sd = mc.se["release"][name]
+        assert abs(mu - mc.release[name][0]) <= 4 * se_mu + 1e-12, name
+        assert abs(sd - mc.release[name][1]) <= 4 * se_sd + 1e-12, name
+
+
+@pytest.mark.parametrize("q", [0, 21, 2.5, True])
+def test_bad_q(q):
+    with pytest.raises(ValueError, match=r"`q` must be an integer in \[1, 20\], got"):
+        pv.collocation(0.05, q=q, vartheta0=V0)
+
+
+def test_node_outside_the_domain_raises():
+    """sigma = 0.45 puts outer nodes at eps <= 0: a quadrature cannot drop them, so it refuses."""
+    with pytest.raises(ValueError, match="failed: non-positive or out-of-range parameter"):
+        pv.collocation(0.45, q=9, vartheta0=V0)
