@@ -134,8 +134,8 @@ def augmented(prob: stochastic.Problem, order: int):
     status, count, tau = integrate.run(system, z0, p, times if release else times[:last], release, True,
                                        states, event)
     integrate.raise_for_status(status, tau, f"nominal p={tuple(p)}")
-    n_slots = len(kernels.OUTPUT_LAYOUT[: kernels.N_OUTPUT * (1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0))])
-    q = np.empty((len(prob.t), n_slots))
+    n_terms = 1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)  # value, first, second
+    q = np.empty((len(prob.t), kernels.N_OUTPUT * n_terms))
     for j, i in enumerate(index):
         if i < count:
             _OUTPUTS[order](states[i], p, q[j])
@@ -143,6 +143,6 @@ def augmented(prob: stochastic.Problem, order: int):
             _FLIGHT[order](prob.t[j], tau, event, p, q[j])
     rel = None
     if release:
-        rel = np.empty(kernels.N_RELEASE * (1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)))
+        rel = np.empty(kernels.N_RELEASE * n_terms)
         _RELEASE[order](tau, event, p, rel)
     return q, rel

@@ -88,10 +88,10 @@ def _grid(t, horizon: float) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise ValueError("`t` must be finite, got a NaN or infinite time")
     if arr[0] < 0:
-        raise ValueError(f"`t` must be non-negative, got t[0] = {arr[0]!r}")
+        raise ValueError(f"`t` must be non-negative, got t[0] = {float(arr[0])!r}")
     if arr.size > 1 and not np.all(np.diff(arr) > 0):
         k = int(np.argmax(np.diff(arr) <= 0))
-        raise ValueError(f"`t` must be strictly increasing, got t[{k}] = {arr[k]!r} >= t[{k + 1}] = {arr[k + 1]!r}")
+        raise ValueError(f"`t` must be strictly increasing, got t[{k}] = {float(arr[k])!r} >= t[{k + 1}] = {float(arr[k + 1])!r}")
     return arr
 
 
@@ -117,7 +117,7 @@ def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random
     horizon = rel.tau_f if mode == "spring" else apex_time
     grid = _grid(t, horizon)
     if grid[-1] > 0:
-        validate.dt(dt, grid[-1] if grid[0] == 0 else grid[-1])
+        validate.dt(dt, grid[-1])
     std = np.zeros(3)
     for name in random:
         j = kernels.PARAM_INDEX[name]

@@ -43,7 +43,7 @@ def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -
     event = np.empty(kernels.N_SENS1)
     status, _, tau = integrate.run(rk4.SENS1, z0, p, times, True, locate, np.empty((0, kernels.N_SENS1)), event)
     integrate.raise_for_status(status, tau, f"eps={p[0]:.6g}, vartheta0={p[1]:.6g}, theta0={p[2]:.6g}")
-    out = np.empty(len(kernels.RELEASE_LAYOUT[:24]))
+    out = np.empty(kernels.N_RELEASE * (1 + kernels.N_PARAM))
     kernels.release_sens1(tau, event, p, out)
     n = kernels.N_RELEASE
     grad = out[n:].reshape(kernels.N_PARAM, n).T.copy()
