@@ -57,13 +57,17 @@ def _cmd_takeoff(args) -> int:
 
 def _sigma(text: str):
     """0.05, or per parameter: eps=0.05,vartheta0=0.1."""
-    if "=" not in text:
-        return float(text)
-    out = {}
-    for part in text.split(","):
-        name, _, value = part.partition("=")
-        out[name.strip()] = float(value)
-    return out
+    try:
+        if "=" not in text:
+            return float(text)
+        out = {}
+        for part in text.split(","):
+            name, _, value = part.partition("=")
+            out[name.strip()] = float(value)
+        return out
+    except ValueError:
+        raise ValueError(f"`--sigma` must be a number or name=value pairs such as eps=0.05,vartheta0=0.1, "
+                         f"got {text!r}") from None
 
 
 def _write_moments(res, out_dir: str | None) -> None:

@@ -37,21 +37,21 @@ def _split(vec: np.ndarray, k: int, order: int):
     return value, first, second
 
 
-def propagate(value, first, second, variance):
+def propagate(value, first, second, variance, random_index):
     """Mean, variance and per-parameter variance terms from derivatives.
 
     ``first`` (3, ...) and ``second`` (6, ...) in the parameter and pair orders of :mod:`kernels`;
-    ``variance`` (3,) absolute parameter variances (0 for fixed ones).  Returns
-    ``(mean, var, terms)`` where ``terms`` maps a parameter index (or "interaction") to its part of
-    ``var``.
+    ``variance`` (3,) absolute parameter variances (0 for fixed ones); ``random_index`` the indices of
+    the random parameters (each gets a term, 0 when its sigma is 0).  Returns ``(mean, var, terms)``
+    where ``terms`` maps a parameter index (or "interaction") to its part of ``var``.
     """
     v = np.asarray(variance)
-    terms = {j: first[j] ** 2 * v[j] for j in range(kernels.N_PARAM) if v[j] > 0}
+    terms = {j: first[j] ** 2 * v[j] for j in random_index}
     mean = np.array(value, dtype=float, copy=True)
     if second is not None:
         inter = np.zeros_like(mean)
         for m, (j, k) in enumerate(kernels.PAIRS):
-            if v[j] == 0 or v[k] == 0:
+            if j not in terms or k not in terms:
                 continue
             if j == k:
                 mean = mean + 0.5 * second[m] * v[j]
@@ -73,14 +73,14 @@ def perturbation(sigma=0.05, *, order: int = 1, eps: float = 0.1, theta0: float 
     x(t), y(t) and each release outcome.  ``elapsed_s`` times the augmented integration and the
     moments, not the set-up (takeoff solve, validation).
     """
-    if order not in ORDERS:
+    if isinstance(order, bool) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {order!r}")
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
                               mode=mode, dt=dt)
     start = time.perf_counter()
     q, rel = augmented(prob, order)
     variance = prob.variance
-    mean_q, var_q, terms_q = propagate(*_split_grid(q, order), variance)
+    mean_q, var_q, terms_q = propagate(*_split_grid(q, order), variance, prob.index)
     g = len(prob.t)
     std_q = np.sqrt(np.maximum(var_q, 0.0))
     release = None
@@ -91,7 +91,7 @@ def perturbation(sigma=0.05, *, order: int = 1, eps: float = 0.1, theta0: float 
             part = terms_q[key]
             shares[name] = {"x": _ratio(part[0], var_q[0]), "y": _ratio(part[1], var_q[1])}
     if rel is not None:
-        mean_r, var_r, terms_r = propagate(*_split(rel, kernels.N_RELEASE, order), variance)
+        mean_r, var_r, terms_r = propagate(*_split(rel, kernels.N_RELEASE, order), variance, prob.index)
         release = {n: (float(mean_r[i]), float(math.sqrt(max(var_r[i], 0.0))))
                    for i, n in enumerate(kernels.RELEASE_NAMES)}
         for key, name in zip(terms_r, names):

@@ -60,7 +60,7 @@ def _sigma(sigma, random: tuple[str, ...]) -> dict:
     for name, value in values.items():
         x = validate.finite("sigma", value)
         if not 0 <= x < SIGMA_MAX:
-            raise ValueError(f"`sigma` must be in [0, {SIGMA_MAX}), got {value!r}"
+            raise ValueError(f"`sigma` must be in [0, {SIGMA_MAX}), got {x!r}"
                              + (f" for {name!r}" if isinstance(sigma, Mapping) else ""))
         out[name] = x
     return out

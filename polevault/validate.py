@@ -11,7 +11,7 @@ def finite(name: str, value) -> float:
     except (TypeError, ValueError):
         raise ValueError(f"`{name}` must be a real number, got {value!r}") from None
     if not math.isfinite(x):
-        raise ValueError(f"`{name}` must be finite, got {value!r}")
+        raise ValueError(f"`{name}` must be finite, got {x!r}")
     return x
 
 

@@ -148,3 +148,8 @@ def test_integration_failure_exits_1_with_a_message_not_a_traceback(capsys):
     assert cli.main(["takeoff", "--dt", "29"]) == 1
     err = capsys.readouterr().err
     assert "spring collapsed" in err and "Traceback" not in err
+
+
+def test_bad_sigma_names_the_option(capsys):
+    assert cli.main(["pm", "--sigma", "eps=abc", "--vartheta0", "0.4318"]) == 2
+    assert "`--sigma` must be a number or name=value pairs" in capsys.readouterr().err

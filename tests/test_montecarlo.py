@@ -1,0 +1,279 @@
+"""Monte Carlo: correctness against the SciPy reference on the same draws, determinism under chunking
+and threading, failures excluded and counted, validation, per-sample release outcomes, O(grid) memory.
+
+The draws are reproduced independently with numpy (beta0 (1 + sigma aleph), aleph from
+``default_rng(seed).standard_normal((n, n_random))``), so the reference moments are numpy moments
+of SciPy trajectories at exactly the parameters Monte Carlo sampled.
+"""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import textwrap
+import warnings
+from pathlib import Path
+
+import numba
+import numpy as np
+import pytest
+
+from polevault import kernels
+from polevault.montecarlo import CHUNK, monte_carlo, release_samples
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reference as ref  # noqa: E402
+
+EPS, THETA0 = 0.1, math.pi / 6
+V0 = 0.431793802181272  # the ideal takeoff speed (tests/test_takeoff.py checks it against the reference)
+INVALID = "non-positive or out-of-range parameter"
+
+
+def _draws(seed: int, n: int, sigma: dict, random=("eps", "vartheta0")) -> np.ndarray:
+    p0 = {"eps": EPS, "vartheta0": V0, "theta0": THETA0}
+    z = np.random.default_rng(seed).standard_normal((n, len(random)))
+    out = np.tile([EPS, V0, THETA0], (n, 1))
+    for col, name in enumerate(random):
+        j = kernels.PARAM_NAMES.index(name)
+        out[:, j] = p0[name] * (1 + sigma[name] * z[:, col])
+    return out
+
+
+# --- correctness against SciPy on the same samples ------------------------------------------------
+def test_spring_moments_match_scipy_on_the_same_draws():
+    n, seed, sigma = 40, 9, {"eps": 0.05, "vartheta0": 0.1}
+    mc = monte_carlo(sigma, n, eps=EPS, theta0=THETA0, vartheta0=V0, seed=seed)
+    params = _draws(seed, n, sigma)
+    xy = np.array([ref.cartesian(ref.reference_state(e, v, th, mc.t))[:, :2] for e, v, th in params])  # (n, G, 2)
+    assert mc.n == n and mc.n_failed == 0 and mc.failures == {}
+    np.testing.assert_allclose(mc.mean_x, xy[:, :, 0].mean(axis=0), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(mc.mean_y, xy[:, :, 1].mean(axis=0), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(mc.std_x, xy[:, :, 0].std(axis=0, ddof=1), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(mc.std_y, xy[:, :, 1].std(axis=0, ddof=1), rtol=0, atol=1e-9)
+    # standard errors: std / sqrt(n) for the mean, std / sqrt(2 (n - 1)) for the std
+    np.testing.assert_allclose(mc.se["mean_y"], mc.std_y / math.sqrt(n), rtol=1e-14)
+    np.testing.assert_allclose(mc.se["std_x"], mc.std_x / math.sqrt(2 * (n - 1)), rtol=1e-14)
+    assert mc.release is None and mc.method == "mc" and mc.mode == "spring"
+
+
+def test_release_moments_match_scipy_on_the_same_draws():
+    n, seed, sigma = 40, 10, {"eps": 0.05, "vartheta0": 0.05, "theta0": 0.02}
+    random = ("eps", "vartheta0", "theta0")
+    mc = monte_carlo(sigma, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=random, mode="release", seed=seed)
+    params = _draws(seed, n, sigma, random)
+    outs, xy = [], []
+    for e, v, th in params:
+        out = ref.release_outcomes(e, v, th)
+        outs.append([out[k] for k in kernels.RELEASE_NAMES])
+        tau = out["tau_f"]
+        on = mc.t < tau
+        pts = np.empty((len(mc.t), 2))
+        if on.any():
+            pts[on] = ref.cartesian(ref.reference_state(e, v, th, mc.t[on]))[:, :2]
+        s = mc.t[~on] - tau  # ballistic flight after each sample's own release
+        pts[~on, 0] = out["x_f"] + out["xdot_f"] * s
+        pts[~on, 1] = out["y_f"] + out["ydot_f"] * s - 0.5 * e * s**2
+        xy.append(pts)
+    outs, xy = np.array(outs), np.array(xy)
+    assert mc.n == n and mc.n_failed == 0
+    got = np.array([mc.release[k] for k in kernels.RELEASE_NAMES])
+    np.testing.assert_allclose(got[:, 0], outs.mean(axis=0), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got[:, 1], outs.std(axis=0, ddof=1), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(mc.mean_x, xy[:, :, 0].mean(axis=0), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(mc.std_y, xy[:, :, 1].std(axis=0, ddof=1), rtol=0, atol=1e-9)
+    se_mean, se_std = mc.se["release"]["apex"]
+    assert se_mean == pytest.approx(got[5, 1] / math.sqrt(n), rel=1e-14)
+    assert se_std == pytest.approx(got[5, 1] / math.sqrt(2 * (n - 1)), rel=1e-14)
+
+
+# --- determinism ------------------------------------------------------------------------------------
+def _arrays(m):
+    out = [m.mean_x, m.std_x, m.mean_y, m.std_y, m.se["mean_x"], m.se["std_y"]]
+    if m.release is not None:
+        out.append(np.array([m.release[k] for k in kernels.RELEASE_NAMES]))
+    return out
+
+
+@pytest.fixture(scope="module", params=["spring", "release"])
+def determinism_base(request):
+    kw = dict(eps=EPS, theta0=THETA0, vartheta0=V0, mode=request.param, dt=2e-3, seed=123)
+    n = 1000  # 15 full blocks of 64 and a partial one
+    return kw, n, monte_carlo(0.05, n, **kw)
+
+
+@pytest.mark.parametrize("variant", [
+    {"chunk": 64}, {"chunk": 192}, {"chunk": 100}, {"chunk": 640}, {"chunk": 10_000},
+    {"threads": 1}, {"threads": 2}, {"chunk": 64, "threads": 1}, {"chunk": 192, "threads": 2},
+], ids=lambda v: ",".join(f"{k}={x}" for k, x in v.items()))
+def test_same_seed_gives_bitwise_identical_moments(determinism_base, variant):
+    kw, n, base = determinism_base
+    if variant.get("threads", 1) > numba.config.NUMBA_NUM_THREADS:
+        raise AssertionError("this machine has fewer Numba threads than the test needs")
+    other = monte_carlo(0.05, n, **kw, **variant)
+    assert other.n == base.n and other.n_failed == base.n_failed
+    for a, b in zip(_arrays(other), _arrays(base)):
+        assert np.array_equal(a, b)
+
+
+def test_a_different_seed_gives_different_moments(determinism_base):
+    kw, n, base = determinism_base
+    other = monte_carlo(0.05, n, **{**kw, "seed": 124})
+    assert not np.array_equal(other.std_y, base.std_y)
+
+
+def test_single_chunk_equals_default_chunking():
+    kw = dict(eps=EPS, theta0=THETA0, vartheta0=V0, dt=1e-2, seed=5)
+    n = CHUNK + 300  # two chunks by default
+    split = monte_carlo(0.05, n, **kw)
+    whole = monte_carlo(0.05, n, chunk=2 * CHUNK, **kw)
+    for a, b in zip(_arrays(split), _arrays(whole)):
+        assert np.array_equal(a, b)
+
+
+def test_threads_setting_is_restored():
+    before = numba.get_num_threads()
+    monte_carlo(0.05, 64, vartheta0=V0, dt=1e-2, threads=1)
+    assert numba.get_num_threads() == before
+
+
+# --- failures ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("mode", ["spring", "release"])
+def test_non_positive_draws_are_excluded_counted_and_warned(mode):
+    n, seed, sigma = 3000, 3, 0.45
+    z = np.random.default_rng(seed).standard_normal((n, 1))
+    expected = int(np.sum(1 + sigma * z[:, 0] <= 0))  # eps <= 0
+    assert expected > 0
+    with pytest.warns(RuntimeWarning, match=rf"mc: {expected} of {n} samples excluded .*{INVALID}"):
+        mc = monte_carlo(sigma, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps",), mode=mode, dt=1e-2,
+                         seed=seed)
+    assert mc.failures == {INVALID: expected}
+    assert mc.n_failed == expected and mc.n == n - expected
+    for arr in (mc.mean_x, mc.std_x, mc.mean_y, mc.std_y):
+        assert np.all(np.isfinite(arr))
+    if mode == "release":
+        assert all(np.isfinite(v).all() for v in mc.release.values())
+    # the moments are those of the valid samples alone: x(0) = cos(theta0) for all of them
+    assert mc.mean_x[0] == pytest.approx(math.cos(THETA0), abs=1e-15) and mc.std_x[0] < 1e-12
+
+
+def test_no_valid_sample_raises():
+    # seed 125: the first two normals are both below -1/0.49, so both eps draws are negative
+    with pytest.warns(RuntimeWarning, match="2 of 2 samples excluded"):
+        with pytest.raises(ValueError, match=r"only 0 of 2 samples succeeded"):
+            monte_carlo(0.49, 2, vartheta0=V0, random=("eps",), dt=1e-2, seed=125)
+
+
+def test_no_warning_without_failures():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        mc = monte_carlo(0.05, 200, vartheta0=V0, dt=1e-2)
+    assert mc.n_failed == 0 and mc.failures == {}
+
+
+# --- validation -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("n", [1, 0, -5, 2.5, True, "100"])
+def test_n_must_be_an_integer_of_at_least_two(n):
+    with pytest.raises(ValueError, match=rf"`n` must be an integer >= 2, got {n!r}"):
+        monte_carlo(0.05, n, vartheta0=V0)
+    with pytest.raises(ValueError, match=rf"`n` must be an integer >= 2, got {n!r}"):
+        release_samples(0.05, n, vartheta0=V0)
+
+
+@pytest.mark.parametrize("sigma", [-0.05, 0.5, 1.0])
+def test_sigma_must_be_in_range(sigma):
+    with pytest.raises(ValueError, match=rf"`sigma` must be in \[0, 0.5\), got {sigma!r}"):
+        monte_carlo(sigma, 10, vartheta0=V0)
+
+
+def test_other_arguments_are_validated():
+    with pytest.raises(ValueError, match=r"`random` must be one of 'eps', 'vartheta0', 'theta0', got 'mass'"):
+        monte_carlo(0.05, 10, vartheta0=V0, random=("mass",))
+    with pytest.raises(ValueError, match=r"`t` must be strictly increasing, got t\[0\] = 1.0 >= t\[1\] = 1.0"):
+        monte_carlo(0.05, 10, vartheta0=V0, t=[1.0, 1.0])
+    with pytest.raises(ValueError, match=r"`t` must be non-negative, got t\[0\] = -0.1"):
+        monte_carlo(0.05, 10, vartheta0=V0, t=[-0.1, 1.0])
+    with pytest.raises(ValueError, match=r"`sigma` names parameters that are not random: \['theta0'\]"):
+        monte_carlo({"eps": 0.1, "vartheta0": 0.1, "theta0": 0.1}, 10, vartheta0=V0)
+    with pytest.raises(ValueError, match=r"`chunk` must be a positive integer, got 0"):
+        monte_carlo(0.05, 10, vartheta0=V0, chunk=0)
+    with pytest.raises(ValueError, match=r"`threads` must be an integer in \[1, \d+\], got 0"):
+        monte_carlo(0.05, 10, vartheta0=V0, threads=0)
+    with pytest.raises(ValueError, match=r"`mode` must be one of 'spring', 'release', got 'flight'"):
+        monte_carlo(0.05, 10, vartheta0=V0, mode="flight")
+
+
+def test_per_parameter_sigma_zero_fixes_that_parameter():
+    kw = dict(eps=EPS, theta0=THETA0, vartheta0=V0, dt=1e-2, seed=8, mode="release")
+    mixed = monte_carlo({"eps": 0.05, "vartheta0": 0.0}, 2000, **kw)
+    params = _draws(8, 2000, {"eps": 0.05, "vartheta0": 0.0})
+    assert np.all(params[:, 1] == V0)
+    # with vartheta0 fixed, the apex is a function of eps alone: compare to the eps-only closed form
+    # h = v^2/(2 eps) + sin(theta0) - x'_f^2/(2 eps) ~ v^2/(2 eps) + sin(theta0) up to O(sigma^2) terms
+    e = params[:, 0]
+    h = V0**2 / (2 * e) + math.sin(THETA0)
+    assert mixed.release["apex"][1] == pytest.approx(h.std(ddof=1), rel=0.02)
+
+
+# --- per-sample release outcomes ----------------------------------------------------------------------
+@pytest.mark.parametrize("random", [("eps", "vartheta0"), ("eps", "vartheta0", "theta0")])
+def test_release_samples_match_monte_carlo_release_statistics(random):
+    n, seed = 1500, 17
+    values, failures = release_samples(0.05, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=random, seed=seed)
+    mc = monte_carlo(0.05, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=random, mode="release", seed=seed)
+    assert values.shape == (n, kernels.N_RELEASE) and failures == {}
+    for i, name in enumerate(kernels.RELEASE_NAMES):
+        mean, std = mc.release[name]
+        assert values[:, i].mean() == pytest.approx(mean, rel=1e-12, abs=1e-12), name
+        assert values[:, i].std(ddof=1) == pytest.approx(std, rel=1e-12, abs=1e-12), name
+
+
+def test_release_samples_are_per_sample_scipy_outcomes():
+    n, seed = 12, 21
+    values, _ = release_samples(0.05, n, eps=EPS, theta0=THETA0, vartheta0=V0, seed=seed)
+    params = _draws(seed, n, {"eps": 0.05, "vartheta0": 0.05})
+    expect = np.array([[ref.release_outcomes(*p)[k] for k in kernels.RELEASE_NAMES] for p in params])
+    np.testing.assert_allclose(values, expect, rtol=0, atol=1e-9)
+
+
+def test_release_samples_count_failures():
+    n, seed = 3000, 3
+    z = np.random.default_rng(seed).standard_normal((n, 1))
+    expected = int(np.sum(1 + 0.45 * z[:, 0] <= 0))
+    values, failures = release_samples(0.45, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps",), seed=seed)
+    assert failures == {INVALID: expected}
+    assert values.shape == (n - expected, kernels.N_RELEASE)
+    assert np.all(np.isfinite(values))
+
+
+# --- memory -------------------------------------------------------------------------------------------
+_CHILD = textwrap.dedent("""
+    import resource, sys
+    import numpy as np
+    from polevault import monte_carlo
+    n = int(sys.argv[1])
+    res = monte_carlo(0.05, n, vartheta0={v0!r}, t=np.linspace(0.0, 1.0, 11), dt=1e-2, seed=0)
+    assert res.n + res.n_failed == n, (res.n, res.n_failed)
+    assert np.all(np.isfinite(res.std_y))
+    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)  # KiB on Linux
+""").format(v0=V0)
+
+
+def _peak_rss_kib(n: int) -> int:
+    proc = subprocess.run([sys.executable, "-c", _CHILD, str(n)], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return int(proc.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.slow
+def test_memory_is_independent_of_the_number_of_samples():
+    """Peak RSS of n = 1e6 exceeds n = 1e4 by < 50 MB: moments stream, samples are never stored.
+
+    The default workload (sigma 5 %, eps and vartheta0 random, spring mode, default chunk) with the
+    horizon shortened to t = linspace(0, 1, 11) and dt = 1e-2 so the million samples take seconds;
+    memory does not depend on either (the step grid is ~100 floats).  Storing every sample's outputs
+    (22 floats) would take 176 MB at n = 1e6, so the bound catches an O(n * grid) implementation.
+    Each n runs in its own child process (ru_maxrss is a process-lifetime peak).
+    """
+    small = _peak_rss_kib(10_000)
+    large = _peak_rss_kib(1_000_000)
+    assert large - small < 50 * 1024, f"peak RSS grew by {(large - small) / 1024:.1f} MB (n=1e4: {small / 1024:.1f} MB)"

@@ -1,0 +1,162 @@
+"""The reproduction (``polevault reproduce``) and the stochastic CLI commands ``mc`` and ``pm``.
+
+``reproduce`` runs once (module fixture, in-process through ``cli.main``, n = 500) and every artefact
+is checked: the figures are PNG files, table2.csv has the three method rows, summary.json parses and
+carries the takeoff, spring, release and table2 sections with values checked against independent
+references (SciPy takeoff, the closed-form apex share), report.md states the errata and the paper's
+3.337.  ``mc`` and ``pm`` write <method>.json and <method>.csv, compared with the library results.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from polevault import cli, monte_carlo, perturbation
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reference as ref  # noqa: E402
+
+FIGURES = ("fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig6.png")
+FILES = FIGURES + ("table2.csv", "summary.json", "report.md")
+V0 = 0.431793802181272
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    code = cli.main(["reproduce", "--out", str(out), "--n", "500"])
+    return code, out
+
+
+@pytest.fixture(scope="module")
+def summary(reproduced):
+    return json.loads((reproduced[1] / "summary.json").read_text())
+
+
+def test_reproduce_exits_zero_and_writes_every_file(reproduced):
+    code, out = reproduced
+    assert code == 0
+    missing = [name for name in FILES if not (out / name).is_file()]
+    assert not missing, f"missing {missing} in {sorted(p.name for p in out.iterdir())}"
+    for name in FIGURES:
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n", name
+        assert len(data) > 10_000, f"{name} is suspiciously small ({len(data)} bytes)"
+
+
+def test_table2_has_the_three_methods(reproduced):
+    with open(reproduced[1] / "table2.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["method"] for r in rows] == ["Monte Carlo (n = 500)", "perturbation, order 1", "perturbation, order 2"]
+    assert list(rows[0]) == ["method", "wall_median_s", "cpu_median_s", "first_call_s", "jit_compile_s", "paper_cpu_s"]
+    for r in rows:
+        for col in ("wall_median_s", "cpu_median_s", "first_call_s", "jit_compile_s"):
+            assert float(r[col]) >= 0.0, (r["method"], col)
+        assert float(r["wall_median_s"]) > 0.0
+    assert float(rows[0]["paper_cpu_s"]) == 45.45
+    assert rows[1]["paper_cpu_s"] == "" and rows[2]["paper_cpu_s"] == ""
+
+
+def test_summary_sections(summary):
+    for key in ("takeoff", "spring", "release", "table2"):
+        assert key in summary, key
+    assert summary["n"] == 500
+    assert set(summary["spring"]) == {"0.05", "0.1"} and set(summary["release"]) == {"0.05", "0.1"}
+    assert len(summary["table2"]) == 3
+    for sigma, entry in summary["spring"].items():
+        assert set(entry) == {"mc", "pm1", "pm2"}
+        assert entry["mc"]["n_failed"] == 0
+        for m in ("pm1", "pm2"):
+            assert all(math.isfinite(v) for v in entry[m].values())
+
+
+def test_summary_takeoff_matches_the_reference(summary):
+    tk = summary["takeoff"]
+    v = ref.reference_takeoff(0.1, math.pi / 6)
+    assert tk["vartheta0"] == pytest.approx(v, abs=1e-9)
+    rel = ref.release_outcomes(0.1, v, math.pi / 6)
+    assert tk["release_time"] == pytest.approx(rel["tau_f"], abs=1e-6)
+    assert tk["apex_height"] == pytest.approx(v**2 / 0.2 + 0.5, abs=1e-9)
+    assert tk["spring_peak_height"] == pytest.approx(ref.reference_spring_peak(0.1, v, math.pi / 6)[1], abs=1e-6)
+
+
+def test_summary_release_statistics(summary):
+    for sigma, entry in summary["release"].items():
+        assert set(entry) == {"mc", "pm1", "pm2"}
+        # closed form at the ideal takeoff: first-order share of eps in Var(apex) is 1/5
+        assert entry["pm1"]["shares"]["eps"]["apex"] == pytest.approx(0.2, abs=1e-6)
+        assert entry["mc"]["shares"] is None
+        for m in ("mc", "pm1", "pm2"):
+            mean, std = entry[m]["release"]["apex"]
+            assert 1.3 < mean < 1.6 and std > 0
+        # first-order std of the apex: sigma v^2/eps sqrt(5/4)
+        v = summary["takeoff"]["vartheta0"]
+        assert entry["pm1"]["release"]["apex"][1] == pytest.approx(float(sigma) * v**2 / 0.1 * math.sqrt(1.25),
+                                                                   rel=1e-6)
+
+
+def test_report_states_the_errata_and_the_paper_values(reproduced, summary):
+    text = (reproduced[1] / "report.md").read_text()
+    assert "Errata" in text
+    assert "3.337" in text and "0.432" in text and "1.191" in text
+    assert "cos(theta)" in text  # eq. (1)/(4) gravity term
+    assert "r(tau_f) = 1" in text  # eq. (7)
+    assert "independent normals" in text  # eq. (19)
+    assert f"{summary['takeoff']['release_time']:.4f}" in text
+    assert f"{summary['takeoff']['vartheta0']:.4f}" in text
+    for name in FIGURES:
+        assert f"({name})" in text, f"report does not embed {name}"
+
+
+# --- CLI mc and pm ------------------------------------------------------------------------------------
+def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    header = path.read_text().splitlines()[0].split(",")
+    return header, np.loadtxt(path, delimiter=",", skiprows=1)
+
+
+def test_cli_mc_writes_json_and_csv(tmp_path, capsys):
+    args = ["mc", "--n", "300", "--seed", "4", "--vartheta0", str(V0), "--dt", "0.01", "--out", str(tmp_path),
+            "--sigma", "eps=0.05,vartheta0=0.1"]
+    assert cli.main(args) == 0
+    printed = capsys.readouterr()
+    assert "mc: spring mode, n = 300" in printed.out
+    data = json.loads((tmp_path / "mc.json").read_text())
+    header, table = _read_csv(tmp_path / "mc.csv")
+    assert header == ["t", "mean_x", "std_x", "mean_y", "std_y"]
+    direct = monte_carlo({"eps": 0.05, "vartheta0": 0.1}, 300, vartheta0=V0, dt=0.01, seed=4)
+    assert data["method"] == "mc" and data["n"] == 300 and data["problem"]["sigma"] == {"eps": 0.05, "vartheta0": 0.1}
+    np.testing.assert_array_equal(np.array(data["std_y"]), direct.std_y)
+    assert table.shape == (101, 5)
+    np.testing.assert_allclose(table, np.column_stack([direct.t, direct.mean_x, direct.std_x, direct.mean_y,
+                                                       direct.std_y]), rtol=1e-15, atol=0)
+
+
+def test_cli_pm_release_writes_json_and_csv(tmp_path, capsys):
+    args = ["pm", "--order", "2", "--mode", "release", "--vartheta0", str(V0), "--random", "eps,vartheta0,theta0",
+            "--sigma", "0.03", "--theta0", "30deg", "--out", str(tmp_path)]
+    assert cli.main(args) == 0
+    printed = capsys.readouterr().out
+    assert "pm2: release mode" in printed and "apex" in printed
+    data = json.loads((tmp_path / "pm2.json").read_text())
+    header, table = _read_csv(tmp_path / "pm2.csv")
+    direct = perturbation(0.03, order=2, mode="release", vartheta0=V0, random=("eps", "vartheta0", "theta0"))
+    assert data["method"] == "pm2" and data["mode"] == "release"
+    assert set(data["shares"]) == {"eps", "vartheta0", "theta0", "interaction"}
+    assert data["release"]["apex"] == pytest.approx(list(direct.release["apex"]), rel=1e-14)
+    np.testing.assert_allclose(table[:, 4], direct.std_y, rtol=1e-15)
+    np.testing.assert_allclose(table[:, 0], direct.t, rtol=1e-15)
+
+
+def test_cli_reports_bad_arguments_with_the_value(capsys):
+    assert cli.main(["pm", "--sigma", "0.7", "--vartheta0", str(V0)]) == 2
+    assert "`sigma` must be in [0, 0.5), got 0.7" in capsys.readouterr().err
+    assert cli.main(["mc", "--n", "1", "--vartheta0", str(V0)]) == 2
+    assert "`n` must be an integer >= 2, got 1" in capsys.readouterr().err
+    assert cli.main(["mc", "--random", "eps,mass", "--vartheta0", str(V0)]) == 2
+    assert "got 'mass'" in capsys.readouterr().err

@@ -1,0 +1,211 @@
+"""The stochastic model: validation of the common arguments, the Problem, the draws, the valid mask.
+
+References: the SciPy solver of ``tests/reference.py`` (nominal release and apex time, the ideal
+takeoff speed) and numpy's own generator (the draws are beta0 (1 + sigma aleph) with independent
+standard normals aleph, taken from the stream in row order).
+"""
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from polevault import kernels, stochastic
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reference as ref  # noqa: E402
+
+EPS, THETA0 = 0.1, math.pi / 6
+
+
+@pytest.fixture(scope="module")
+def v_ideal() -> float:
+    return ref.reference_takeoff(EPS, THETA0)
+
+
+def make(sigma=0.05, *, random=stochastic.RANDOM_DEFAULT, t=None, mode="spring", vartheta0=0.4317938, dt=1e-3,
+         eps=EPS, theta0=THETA0):
+    return stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode,
+                              dt=dt)
+
+
+# --- the Problem ----------------------------------------------------------------------------------
+def test_default_vartheta0_is_the_ideal_takeoff(v_ideal):
+    prob = make(vartheta0=None)
+    assert prob.p0[1] == pytest.approx(v_ideal, abs=1e-9)
+    assert prob.p0[0] == EPS and prob.p0[2] == THETA0
+
+
+@pytest.mark.parametrize("mode", stochastic.MODES)
+def test_default_grid_spans_the_nominal_release_or_apex(v_ideal, mode):
+    prob = make(vartheta0=v_ideal, mode=mode)
+    rel = ref.release_outcomes(EPS, v_ideal, THETA0)
+    apex_time = rel["tau_f"] + rel["ydot_f"] / EPS  # y' = y'_f - eps (t - tau_f) vanishes at the apex
+    assert prob.nominal_release_time == pytest.approx(rel["tau_f"], abs=1e-9)
+    assert prob.nominal_apex_time == pytest.approx(apex_time, abs=1e-8)
+    horizon = rel["tau_f"] if mode == "spring" else apex_time
+    assert prob.t.shape == (101,)
+    assert prob.t[0] == 0.0 and prob.t[-1] == pytest.approx(horizon, abs=1e-8)
+    assert np.all(np.diff(prob.t) > 0)
+    assert prob.mode == mode
+
+
+def test_std_is_sigma_times_nominal_for_random_parameters_only():
+    prob = make({"eps": 0.05, "vartheta0": 0.1})
+    assert prob.std[0] == pytest.approx(0.05 * EPS, rel=1e-15)
+    assert prob.std[1] == pytest.approx(0.1 * 0.4317938, rel=1e-15)
+    assert prob.std[2] == 0.0
+    np.testing.assert_allclose(prob.variance, prob.std**2, rtol=0)
+    assert prob.sigma == {"eps": 0.05, "vartheta0": 0.1}
+
+
+def test_random_parameters_are_put_in_parameter_order():
+    prob = make(0.01, random=("theta0", "eps", "vartheta0"))
+    assert prob.random == ("eps", "vartheta0", "theta0")
+    assert prob.index == (0, 1, 2)
+    assert prob.std[2] == pytest.approx(0.01 * THETA0)
+    single = make(0.02, random="theta0")
+    assert single.random == ("theta0",) and single.index == (2,)
+    np.testing.assert_array_equal(single.std, [0.0, 0.0, 0.02 * THETA0])
+
+
+def test_custom_grid_is_kept():
+    t = np.array([0.0, 0.5, 1.25, 2.0])
+    prob = make(t=t)
+    np.testing.assert_array_equal(prob.t, t)
+
+
+def test_describe_is_plain():
+    d = make({"eps": 0.05, "vartheta0": 0.0}, mode="release").describe()
+    assert d == {"eps": EPS, "vartheta0": 0.4317938, "theta0": THETA0, "random": ["eps", "vartheta0"],
+                 "sigma": {"eps": 0.05, "vartheta0": 0.0}, "mode": "release", "dt": 1e-3}
+
+
+# --- validation -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("sigma, shown", [(-0.1, "-0.1"), (0.5, "0.5"), (0.7, "0.7"), (float("inf"), "inf")])
+def test_sigma_out_of_range_is_rejected_with_the_value(sigma, shown):
+    with pytest.raises(ValueError, match=rf"`sigma` must .*{shown}"):
+        make(sigma)
+
+
+def test_sigma_at_the_bounds():
+    assert make(0.0).std[0] == 0.0
+    assert make(0.4999).sigma["eps"] == 0.4999
+
+
+def test_sigma_mapping_out_of_range_names_the_parameter():
+    with pytest.raises(ValueError, match=r"`sigma` must be in \[0, 0.5\), got 0.6 for 'vartheta0'"):
+        make({"eps": 0.05, "vartheta0": 0.6})
+
+
+def test_sigma_mapping_naming_a_non_random_parameter_is_rejected():
+    with pytest.raises(ValueError, match=r"`sigma` names parameters that are not random: \['theta0'\]"):
+        make({"eps": 0.05, "vartheta0": 0.05, "theta0": 0.01})
+
+
+def test_sigma_mapping_missing_a_random_parameter_is_rejected():
+    with pytest.raises(ValueError, match=r"`sigma` must give a value for every random parameter.*vartheta0"):
+        make({"eps": 0.05})
+
+
+def test_sigma_not_a_number_is_rejected():
+    with pytest.raises(ValueError, match=r"`sigma` must be a real number, got 'big'"):
+        make("big")
+
+
+@pytest.mark.parametrize("random, match", [
+    (("eps", "mass"), r"`random` must be one of .*got 'mass'"),
+    ("k", r"`random` must be one of .*got 'k'"),
+    ((), r"`random` must name at least one parameter"),
+    (("eps", "eps"), r"`random` must not repeat a parameter, got \('eps', 'eps'\)"),
+])
+def test_bad_random_is_rejected(random, match):
+    with pytest.raises(ValueError, match=match):
+        make(random=random)
+
+
+@pytest.mark.parametrize("t, match", [
+    ([0.0, 1.0, 1.0, 2.0], r"`t` must be strictly increasing, got t\[1\] = 1.0 >= t\[2\] = 1.0"),
+    ([0.0, 2.0, 1.0], r"`t` must be strictly increasing, got t\[1\] = 2.0 >= t\[2\] = 1.0"),
+    ([-1.0, 0.0, 1.0], r"`t` must be non-negative, got t\[0\] = -1.0"),
+    ([0.0, float("nan")], r"`t` must be finite"),
+    ([], r"`t` must be a non-empty 1-D"),
+    ([[0.0, 1.0]], r"`t` must be a non-empty 1-D .*\(1, 2\)"),
+])
+def test_bad_grid_is_rejected(t, match):
+    with pytest.raises(ValueError, match=match):
+        make(t=t)
+
+
+def test_bad_mode_and_dt_are_rejected():
+    with pytest.raises(ValueError, match=r"`mode` must be one of 'spring', 'release', got 'flight'"):
+        make(mode="flight")
+    with pytest.raises(ValueError, match=r"`dt` must be > 0, got -0.001"):
+        make(dt=-1e-3)
+    with pytest.raises(ValueError, match=r"`dt` must be smaller than the horizon"):
+        make(t=[0.0, 0.5], dt=0.6)
+
+
+def test_bad_nominal_parameters_are_rejected():
+    with pytest.raises(ValueError, match=r"`eps` must be > 0, got -0.1"):
+        make(eps=-0.1)
+    with pytest.raises(ValueError, match=r"`theta0` must be in \(0, pi/2\) rad, got 2.0"):
+        make(theta0=2.0)
+
+
+# --- draws ----------------------------------------------------------------------------------------
+def test_draws_are_beta0_times_one_plus_sigma_independent_normals():
+    prob = make({"eps": 0.05, "vartheta0": 0.1})
+    draws = stochastic.draw(prob, np.random.default_rng(7), 1000)
+    z = np.random.default_rng(7).standard_normal((1000, 2))
+    assert draws.shape == (1000, 3)
+    np.testing.assert_allclose(draws[:, 0], EPS * (1 + 0.05 * z[:, 0]), rtol=1e-15)
+    np.testing.assert_allclose(draws[:, 1], 0.4317938 * (1 + 0.1 * z[:, 1]), rtol=1e-15)
+    assert np.all(draws[:, 2] == THETA0)
+
+
+def test_draws_have_the_requested_moments_and_independent_parameters():
+    prob = make({"eps": 0.05, "vartheta0": 0.1}, random=("eps", "vartheta0"))
+    n = 200_000
+    d = stochastic.draw(prob, np.random.default_rng(11), n)
+    rel = d[:, :2] / prob.p0[:2] - 1.0
+    se = 1.0 / math.sqrt(n)
+    assert abs(rel[:, 0].mean()) < 4 * 0.05 * se and abs(rel[:, 1].mean()) < 4 * 0.1 * se
+    assert rel[:, 0].std() == pytest.approx(0.05, rel=4 * math.sqrt(0.5 / n))
+    assert rel[:, 1].std() == pytest.approx(0.1, rel=4 * math.sqrt(0.5 / n))
+    # eq. (19) erratum: two independent normals, not aleph_1 twice
+    assert abs(np.corrcoef(rel[:, 0], rel[:, 1])[0, 1]) < 4 * se
+
+
+def test_consecutive_draws_continue_one_stream():
+    prob = make(0.05, random=("eps", "vartheta0", "theta0"))
+    rng = np.random.default_rng(3)
+    parts = [stochastic.draw(prob, rng, m) for m in (64, 1, 100, 35)]
+    whole = stochastic.draw(prob, np.random.default_rng(3), 200)
+    assert np.array_equal(np.vstack(parts), whole)
+
+
+def test_valid_mask():
+    half = math.pi / 2
+    params = np.array([
+        [0.1, 0.4, 0.5],    # ok
+        [0.0, 0.4, 0.5],    # eps = 0
+        [-0.1, 0.4, 0.5],   # eps < 0
+        [0.1, 0.0, 0.5],    # vartheta0 = 0
+        [0.1, -0.2, 0.5],   # vartheta0 < 0
+        [0.1, 0.4, 0.0],    # theta0 = 0
+        [0.1, 0.4, half],   # theta0 = pi/2
+        [0.1, 0.4, 1.6],    # theta0 > pi/2
+        [1e-9, 1e-9, 1e-9], # tiny but valid
+        [0.1, 0.4, half - 1e-12],
+    ])
+    np.testing.assert_array_equal(stochastic.valid_mask(params),
+                                  [True, False, False, False, False, False, False, False, True, True])
+
+
+def test_parameter_names_match_the_kernels():
+    assert kernels.PARAM_NAMES == ("eps", "vartheta0", "theta0")
+    assert set(stochastic.RANDOM_DEFAULT) == {"eps", "vartheta0"}
