@@ -16,7 +16,8 @@ import sympy as sp
 from . import model as M
 from . import nondim
 from . import sensitivity as S
-from .emit import Arg, Kernel
+from . import methods
+from .emit import Arg, Kernel, Step
 
 PAIR_NAMES = tuple(f"{M.PARAM_NAMES[a]},{M.PARAM_NAMES[b]}" for a, b in S.PAIRS)
 
@@ -113,6 +114,11 @@ def polar_kernels() -> tuple[Kernel, ...]:
                                      _z_arg(0), _p_arg()),
                           S.flight_outputs(), OUTPUT_LAYOUT[0],
                           "Ballistic flight (x, y, x', y') at time t after a release at tau_f in state s."))
+    for order, name in ((0, "step_state"), (1, "step_sens1"), (2, "step_sens2")):
+        rhs_exprs = f if order == 0 else _with_derivatives(f, order, S.total_derivative)
+        kernels.append(_rk4_step(name, _z_symbols(order), rhs_exprs,
+                                 f"One classical RK4 step of the {'state' if order == 0 else f'order-{order} augmented'} "
+                                 "system, all stages fused."))
     event = S.release_event()
     for order in (1, 2):
         stages = [tuple(zip(S.T1, event.first))]
@@ -135,8 +141,14 @@ def polar_kernels() -> tuple[Kernel, ...]:
     return tuple(kernels)
 
 
+def _rk4_step(name: str, state, rhs_exprs, summary: str, block: bool = False, state_names=()) -> Step:
+    return Step(name, tuple(state), tuple(M.PARAMS), tuple(rhs_exprs), methods.RK4_A,
+                methods.RK4_B, summary, block=block, state_names=tuple(state_names))
+
+
 def polar_metadata() -> dict[str, object]:
     return {
+        **methods.tableau_metadata(),
         "N_STATE": S.N_STATE,
         "N_PARAM": S.N_PARAM,
         "STATE_NAMES": M.STATE_NAMES,
@@ -185,11 +197,16 @@ def cartesian_kernels() -> tuple[Kernel, ...]:
                "Ballistic flight (x, y, x', y') at time t after a release at tau_f in Cartesian state u."),
         Kernel("release_cartesian", (tau_arg, state, _p_arg()), (S.TAU, x, y, xd, yd, y + yd**2 / (2 * M.eps)),
                S.RELEASE_NAMES, "Release outcomes (tau_f, x_f, y_f, x'_f, y'_f, apex) of a Cartesian state."),
+        _rk4_step("step_cartesian", M.CART_STATE, u, "One classical RK4 step of the Cartesian form, all stages fused."),
+        _rk4_step("step_block_cartesian", M.CART_STATE, u,
+                  "RK4 step of many samples at once (structure of arrays), vectorisable across samples.",
+                  block=True, state_names=("x", "y", "xdot", "ydot")),
     )
 
 
 def cartesian_metadata() -> dict[str, object]:
-    return {"N_STATE": 4, "STATE_NAMES": M.CART_STATE_NAMES, "PARAM_NAMES": M.PARAM_NAMES}
+    return {"N_STATE": 4, "STATE_NAMES": M.CART_STATE_NAMES, "PARAM_NAMES": M.PARAM_NAMES,
+            **methods.tableau_metadata()}
 
 
 CARTESIAN_DOC = (

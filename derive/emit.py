@@ -196,5 +196,106 @@ def emit_module(module_doc: str, kernels: Sequence[Kernel], metadata: dict[str, 
     parts = [header(module_doc, digest), "import math\n\nimport numba\n\n", f"INPUT_HASH = {digest!r}\n", meta_text]
     parts.append("KERNELS = " + repr(tuple(k.name for k in kernels)) + "\n")
     for k in kernels:
-        parts.append("\n\n" + emit_kernel(k))
+        parts.append("\n\n" + (emit_kernel(k) if isinstance(k, Kernel) else emit_step(k)))
     return "".join(parts)
+
+
+@dataclass(frozen=True)
+class Step:
+    """A fused explicit Runge-Kutta step of ``rhs`` printed as one kernel.
+
+    Scalar form ``name(h, z, p, out)``: ``out`` may alias ``z`` (every read precedes every write).
+    Block form (``block=True``) ``name(h, eps, *state_arrays)``: one sample per index ``i`` of the
+    1-D arrays (structure of arrays), updated in place; ``eps`` is per sample and the RHS may depend
+    on no other parameter.  Stage values live in locals, so nothing is allocated or stored between
+    stages and the block loop has no calls (the compiler can vectorise it across samples).
+    """
+
+    name: str
+    state: tuple[sp.Symbol, ...]
+    params: tuple[sp.Symbol, ...]
+    rhs: tuple[sp.Expr, ...]
+    a: tuple[tuple, ...]
+    b: tuple
+    summary: str
+    block: bool = False
+    state_names: tuple[str, ...] = ()
+
+    def fingerprint(self) -> str:
+        parts = [self.name, str(self.block), self.summary, repr(self.state_names)]
+        parts += [sp.srepr(s) for s in (*self.state, *self.params)]
+        parts += [sp.srepr(e) for e in self.rhs]
+        parts += [repr(self.a), repr(self.b)]
+        return "\n".join(parts)
+
+
+def _float(c) -> str:
+    return repr(float(c))
+
+
+def emit_step(step: Step) -> str:
+    """Source text of a fused RK4 (or any explicit tableau) step kernel."""
+    n = len(step.state)
+    names: dict[sp.Symbol, str] = {}
+    lines: list[str] = []
+    counter = sp.numbered_symbols("c")
+    stage0 = [f"z0_{i}" for i in range(n)]
+    ind = "        " if step.block else "    "
+    if step.block:
+        if set().union(*(e.free_symbols for e in step.rhs)) & (set(step.params) - {step.params[0]}):
+            raise ValueError(f"block step {step.name}: the RHS may depend on the first parameter only")
+        names[step.params[0]] = "eps_i"
+        lines.append(f"eps_i = eps[i]")
+        for i in range(n):
+            lines.append(f"z0_{i} = {step.state_names[i]}[i]")
+    else:
+        for j, sym in enumerate(step.params):
+            names[sym] = _var(sym)
+        for i in range(n):
+            lines.append(f"z0_{i} = z[{i}]")
+    k_names = []
+    for s in range(len(step.b)):
+        if s == 0:
+            zs = stage0
+        else:
+            zs = [f"z{s}_{i}" for i in range(n)]
+            for i in range(n):
+                terms = [f"{_float(a)}*k{t}_{i}" for t, a in enumerate(step.a[s]) if a != 0]
+                lines.append(f"z{s}_{i} = z0_{i} + h*({' + '.join(terms)})")
+        local = dict(names)
+        for i, sym in enumerate(step.state):
+            local[sym] = zs[i]
+        reps, reduced = sp.cse(list(step.rhs), symbols=counter, optimizations="basic", order="canonical")
+        for sym, _ in reps:
+            local[sym] = str(sym)
+        printer = KernelPrinter(local)
+        lines += [f"{sym} = {printer.doprint(e)}" for sym, e in reps]
+        lines += [f"k{s}_{i} = {printer.doprint(e)}" for i, e in enumerate(reduced)]
+        k_names.append(s)
+    for i in range(n):
+        combo = " + ".join(f"{_float(bw)}*k{s}_{i}" for s, bw in enumerate(step.b) if bw != 0)
+        target = f"{step.state_names[i]}[i]" if step.block else f"out[{i}]"
+        lines.append(f"{target} = z0_{i} + h*({combo})")
+    used_params = []
+    if not step.block:
+        body = "\n".join(lines)
+        for j, sym in enumerate(step.params):
+            if _uses(body, _var(sym)):
+                used_params.append(f"{_var(sym)} = p[{j}]")
+    slots = ", ".join(f"{i}: {sym}" for i, sym in enumerate(step.state))
+    if step.block:
+        sig = ", ".join(["h", "eps", *step.state_names])
+        doc = (f'    """{step.summary}\n\n    Parameters\n    ----------\n    h : float\n        the step\n'
+               f'    eps : float64 array, shape (n,)\n        eps of each sample\n'
+               f'    {", ".join(step.state_names)} : float64 arrays, shape (n,)\n'
+               f'        the state of each sample ({slots}), updated in place\n    """')
+        head = ["@numba.njit(cache=True, nogil=True, error_model='numpy')", f"def {step.name}({sig}):", doc,
+                f"    for i in range({step.state_names[0]}.shape[0]):"]
+    else:
+        doc = (f'    """{step.summary}\n\n    Parameters\n    ----------\n    h : float\n        the step\n'
+               f'    z : float64 array, shape ({n},)\n        slots {slots}\n'
+               f'    p : float64 array, shape ({len(step.params)},)\n'
+               f'        slots {", ".join(f"{j}: {sym}" for j, sym in enumerate(step.params))}\n'
+               f'    out : float64 array, shape ({n},), written (may be z itself)\n        slots {slots}\n    """')
+        head = ["@numba.njit(cache=True, nogil=True)", f"def {step.name}(h, z, p, out):", doc]
+    return "\n".join(head + [ind + line for line in used_params + lines]) + "\n"

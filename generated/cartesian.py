@@ -1,7 +1,7 @@
 # GENERATED FILE - DO NOT EDIT.
 # Generator: derive (polevault symbolic stage); regenerate with `make regenerate-equations` (python -m derive).
 # SymPy version: 1.14.0
-# Input hash: 79bb336c0e1ee0b5a394fe45e44d340b746bca5175c9c223bf8a205c81d0dc35
+# Input hash: abf76bb4a06981192ca75ce96b48ca09d65c062128b09b3a47775760cd64b0c2
 """Trig-free Cartesian form of the pole-vault model (one square root, one division per RHS).
 
 State u = (x, y, x', y'); parameters p = (eps, vartheta0, theta0).  derive proves these equations
@@ -11,11 +11,15 @@ import math
 
 import numba
 
-INPUT_HASH = '79bb336c0e1ee0b5a394fe45e44d340b746bca5175c9c223bf8a205c81d0dc35'
+INPUT_HASH = 'abf76bb4a06981192ca75ce96b48ca09d65c062128b09b3a47775760cd64b0c2'
 N_STATE = 4
 STATE_NAMES = ('x', 'y', 'xdot', 'ydot')
 PARAM_NAMES = ('eps', 'vartheta0', 'theta0')
-KERNELS = ('rhs_cartesian', 'initial_state_cartesian', 'radial_cartesian', 'flight_cartesian', 'release_cartesian')
+RK4_A = ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0))
+RK4_B = (0.16666666666666666, 0.3333333333333333, 0.3333333333333333, 0.16666666666666666)
+RK4_C = (0.0, 0.5, 0.5, 1.0)
+RK4_ORDER = 4
+KERNELS = ('rhs_cartesian', 'initial_state_cartesian', 'radial_cartesian', 'flight_cartesian', 'release_cartesian', 'step_cartesian', 'step_block_cartesian')
 
 
 @numba.njit(cache=True, nogil=True)
@@ -137,3 +141,118 @@ def release_cartesian(tau_f, u, p, out):
     out[3] = xdot
     out[4] = ydot
     out[5] = y + (0.5)*(ydot*ydot)/epsilon
+
+
+@numba.njit(cache=True, nogil=True)
+def step_cartesian(h, z, p, out):
+    """One classical RK4 step of the Cartesian form, all stages fused.
+
+    Parameters
+    ----------
+    h : float
+        the step
+    z : float64 array, shape (4,)
+        slots 0: x, 1: y, 2: xdot, 3: ydot
+    p : float64 array, shape (3,)
+        slots 0: epsilon, 1: vartheta_0, 2: theta_0
+    out : float64 array, shape (4,), written (may be z itself)
+        slots 0: x, 1: y, 2: xdot, 3: ydot
+    """
+    epsilon = p[0]
+    z0_0 = z[0]
+    z0_1 = z[1]
+    z0_2 = z[2]
+    z0_3 = z[3]
+    c0 = 1.0/math.sqrt((z0_0*z0_0) + (z0_1*z0_1))
+    k0_0 = z0_2
+    k0_1 = z0_3
+    k0_2 = z0_0*(c0 - 1.0)
+    k0_3 = c0*z0_1 - epsilon - z0_1
+    z1_0 = z0_0 + h*(0.5*k0_0)
+    z1_1 = z0_1 + h*(0.5*k0_1)
+    z1_2 = z0_2 + h*(0.5*k0_2)
+    z1_3 = z0_3 + h*(0.5*k0_3)
+    c1 = 1.0/math.sqrt((z1_0*z1_0) + (z1_1*z1_1))
+    k1_0 = z1_2
+    k1_1 = z1_3
+    k1_2 = z1_0*(c1 - 1.0)
+    k1_3 = c1*z1_1 - epsilon - z1_1
+    z2_0 = z0_0 + h*(0.5*k1_0)
+    z2_1 = z0_1 + h*(0.5*k1_1)
+    z2_2 = z0_2 + h*(0.5*k1_2)
+    z2_3 = z0_3 + h*(0.5*k1_3)
+    c2 = 1.0/math.sqrt((z2_0*z2_0) + (z2_1*z2_1))
+    k2_0 = z2_2
+    k2_1 = z2_3
+    k2_2 = z2_0*(c2 - 1.0)
+    k2_3 = c2*z2_1 - epsilon - z2_1
+    z3_0 = z0_0 + h*(1.0*k2_0)
+    z3_1 = z0_1 + h*(1.0*k2_1)
+    z3_2 = z0_2 + h*(1.0*k2_2)
+    z3_3 = z0_3 + h*(1.0*k2_3)
+    c3 = 1.0/math.sqrt((z3_0*z3_0) + (z3_1*z3_1))
+    k3_0 = z3_2
+    k3_1 = z3_3
+    k3_2 = z3_0*(c3 - 1.0)
+    k3_3 = c3*z3_1 - epsilon - z3_1
+    out[0] = z0_0 + h*(0.16666666666666666*k0_0 + 0.3333333333333333*k1_0 + 0.3333333333333333*k2_0 + 0.16666666666666666*k3_0)
+    out[1] = z0_1 + h*(0.16666666666666666*k0_1 + 0.3333333333333333*k1_1 + 0.3333333333333333*k2_1 + 0.16666666666666666*k3_1)
+    out[2] = z0_2 + h*(0.16666666666666666*k0_2 + 0.3333333333333333*k1_2 + 0.3333333333333333*k2_2 + 0.16666666666666666*k3_2)
+    out[3] = z0_3 + h*(0.16666666666666666*k0_3 + 0.3333333333333333*k1_3 + 0.3333333333333333*k2_3 + 0.16666666666666666*k3_3)
+
+
+@numba.njit(cache=True, nogil=True, error_model='numpy')
+def step_block_cartesian(h, eps, x, y, xdot, ydot):
+    """RK4 step of many samples at once (structure of arrays), vectorisable across samples.
+
+    Parameters
+    ----------
+    h : float
+        the step
+    eps : float64 array, shape (n,)
+        eps of each sample
+    x, y, xdot, ydot : float64 arrays, shape (n,)
+        the state of each sample (0: x, 1: y, 2: xdot, 3: ydot), updated in place
+    """
+    for i in range(x.shape[0]):
+        eps_i = eps[i]
+        z0_0 = x[i]
+        z0_1 = y[i]
+        z0_2 = xdot[i]
+        z0_3 = ydot[i]
+        c0 = 1.0/math.sqrt((z0_0*z0_0) + (z0_1*z0_1))
+        k0_0 = z0_2
+        k0_1 = z0_3
+        k0_2 = z0_0*(c0 - 1.0)
+        k0_3 = c0*z0_1 - eps_i - z0_1
+        z1_0 = z0_0 + h*(0.5*k0_0)
+        z1_1 = z0_1 + h*(0.5*k0_1)
+        z1_2 = z0_2 + h*(0.5*k0_2)
+        z1_3 = z0_3 + h*(0.5*k0_3)
+        c1 = 1.0/math.sqrt((z1_0*z1_0) + (z1_1*z1_1))
+        k1_0 = z1_2
+        k1_1 = z1_3
+        k1_2 = z1_0*(c1 - 1.0)
+        k1_3 = c1*z1_1 - eps_i - z1_1
+        z2_0 = z0_0 + h*(0.5*k1_0)
+        z2_1 = z0_1 + h*(0.5*k1_1)
+        z2_2 = z0_2 + h*(0.5*k1_2)
+        z2_3 = z0_3 + h*(0.5*k1_3)
+        c2 = 1.0/math.sqrt((z2_0*z2_0) + (z2_1*z2_1))
+        k2_0 = z2_2
+        k2_1 = z2_3
+        k2_2 = z2_0*(c2 - 1.0)
+        k2_3 = c2*z2_1 - eps_i - z2_1
+        z3_0 = z0_0 + h*(1.0*k2_0)
+        z3_1 = z0_1 + h*(1.0*k2_1)
+        z3_2 = z0_2 + h*(1.0*k2_2)
+        z3_3 = z0_3 + h*(1.0*k2_3)
+        c3 = 1.0/math.sqrt((z3_0*z3_0) + (z3_1*z3_1))
+        k3_0 = z3_2
+        k3_1 = z3_3
+        k3_2 = z3_0*(c3 - 1.0)
+        k3_3 = c3*z3_1 - eps_i - z3_1
+        x[i] = z0_0 + h*(0.16666666666666666*k0_0 + 0.3333333333333333*k1_0 + 0.3333333333333333*k2_0 + 0.16666666666666666*k3_0)
+        y[i] = z0_1 + h*(0.16666666666666666*k0_1 + 0.3333333333333333*k1_1 + 0.3333333333333333*k2_1 + 0.16666666666666666*k3_1)
+        xdot[i] = z0_2 + h*(0.16666666666666666*k0_2 + 0.3333333333333333*k1_2 + 0.3333333333333333*k2_2 + 0.16666666666666666*k3_2)
+        ydot[i] = z0_3 + h*(0.16666666666666666*k0_3 + 0.3333333333333333*k1_3 + 0.3333333333333333*k2_3 + 0.16666666666666666*k3_3)

@@ -67,7 +67,6 @@ def run(system, z0, p, times, release, locate, states, event):
     """
     n = z0.shape[0]
     store = states.shape[0] > 0
-    work = np.empty((rk4.WORK_ROWS + 1, n))
     tmp = np.empty(2)
     a = z0.copy()
     b = np.empty(n)
@@ -76,7 +75,7 @@ def run(system, z0, p, times, release, locate, states, event):
     m = times.shape[0]
     for k in range(m - 1):
         h = times[k + 1] - times[k]
-        rk4.step(system, h, a, p, work, b)
+        rk4.step(system, h, a, p, b)
         for i in range(4):
             if not math.isfinite(b[i]):
                 event[:] = b
@@ -88,7 +87,7 @@ def run(system, z0, p, times, release, locate, states, event):
             return COLLAPSE, k + 1, times[k + 1]
         if release and ra < 1.0 and rb >= 1.0:
             if locate:
-                hs = rk4.locate_release(system, h, a, b, p, work, event)
+                hs = rk4.locate_release(system, h, a, b, p, event)
                 return RELEASED, k + 1, times[k] + hs
             event[:] = b
             return RELEASED, k + 1, times[k + 1]

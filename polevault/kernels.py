@@ -22,6 +22,8 @@ from .generated.cartesian import (
     radial_cartesian,
     release_cartesian,
     rhs_cartesian,
+    step_block_cartesian,
+    step_cartesian,
 )
 from .generated.polar import (
     GRADIENT_LAYOUT,
@@ -59,6 +61,9 @@ from .generated.polar import (
     rhs,
     rhs_sens1,
     rhs_sens2,
+    step_sens1,
+    step_sens2,
+    step_state,
 )
 
 #: combined input hash of every generated module the runtime uses

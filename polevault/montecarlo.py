@@ -15,18 +15,29 @@ import numba
 import numpy as np
 
 from . import integrate, kernels, moments, rk4, stochastic
-from .kernels import flight_cartesian, initial_state_cartesian, radial_cartesian, release_cartesian
+from .kernels import (
+    flight_cartesian,
+    initial_state_cartesian,
+    radial_cartesian,
+    release_cartesian,
+    step_block_cartesian,
+)
 
 INVALID = 5  # a drawn parameter outside the model's domain (eps <= 0, vartheta0 <= 0, theta0 not in (0, pi/2))
 FAILURE_NAMES = {INVALID: "non-positive or out-of-range parameter", integrate.NO_RELEASE: "no release",
                  integrate.COLLAPSE: "spring collapse", integrate.NONFINITE: "non-finite state"}
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
 T_MAX = 30.0
+_RUNNING = -1
+_R2_MIN = integrate.R_MIN * integrate.R_MIN
+_BIG = 1e300
 
 
 @numba.njit(cache=True, nogil=True)
 def sample(p, times, grid_index, release, values):
     """Integrate one parameter set (trig-free Cartesian form) and write its outputs into ``values``.
+
+    The scalar reference of :func:`integrate_block` (the tests check the two agree).
 
     ``values`` (2 G [+ 6]): x at the G grid times, y at the grid times, then in release mode
     (tau_f, x_f, y_f, x'_f, y'_f, apex).  ``grid_index[j]`` is the step index of grid time j in
@@ -37,7 +48,6 @@ def sample(p, times, grid_index, release, values):
     b = np.empty(4)
     q = np.empty(4)
     rad = np.empty(2)
-    work = np.empty((rk4.WORK_ROWS + 1, 4))
     initial_state_cartesian(p, a)
     j = 0
     while j < g and grid_index[j] == 0:
@@ -50,7 +60,7 @@ def sample(p, times, grid_index, release, values):
         if j == g and not release:
             return integrate.OK
         h = times[k + 1] - times[k]
-        rk4.step(rk4.CART, h, a, p, work, b)
+        rk4.step(rk4.CART, h, a, p, b)
         for i in range(4):
             if not math.isfinite(b[i]):
                 return integrate.NONFINITE
@@ -59,7 +69,7 @@ def sample(p, times, grid_index, release, values):
         if rb < integrate.R_MIN:
             return integrate.COLLAPSE
         if release and ra < 1.0 and rb >= 1.0:
-            hs = rk4.locate_release(rk4.CART, h, a, b, p, work, q)
+            hs = rk4.locate_release(rk4.CART, h, a, b, p, q)
             tau = times[k] + hs
             release_cartesian(tau, q, p, values[2 * g:])
             for i in range(4):
@@ -79,24 +89,132 @@ def sample(p, times, grid_index, release, values):
     return integrate.NO_RELEASE if release else integrate.OK
 
 
+@numba.njit(cache=True, nogil=True)
+def integrate_block(params, valid, times, grid_index, release, values, status):
+    """Integrate a block of samples together (structure of arrays) and write their outputs.
+
+    The same outputs as :func:`sample` for each row of ``params``, but all samples advance through
+    the generated vectorisable block step ``step_block_cartesian``.  Per step, a branch-free pass
+    flags non-finite states, collapses and (release mode) crossings of r = 1; only a flagged block
+    takes the per-sample path, where the release is located inside the step exactly as in
+    :func:`sample` (same partial RK4 steps).  ``status`` receives one code per sample.
+    """
+    n = params.shape[0]
+    g = grid_index.shape[0]
+    x = np.empty(n)
+    y = np.empty(n)
+    xd = np.empty(n)
+    yd = np.empty(n)
+    eps = np.empty(n)
+    live = np.zeros(n, dtype=np.int64)  # 1 while the sample is integrated and recorded
+    px = np.empty(n)
+    py = np.empty(n)
+    pxd = np.empty(n)
+    pyd = np.empty(n)
+    u = np.empty(4)
+    z0 = np.empty(4)
+    z1 = np.empty(4)
+    q = np.empty(4)
+    n_live = 0
+    for i in range(n):
+        if valid[i]:
+            initial_state_cartesian(params[i], u)
+            eps[i] = params[i, 0]
+            live[i] = 1
+            status[i] = _RUNNING
+            n_live += 1
+        else:  # a benign stand-in that is integrated but never recorded
+            u[0], u[1], u[2], u[3] = 0.8, 0.6, 0.0, 0.0
+            eps[i] = 0.1
+            status[i] = INVALID
+        x[i], y[i], xd[i], yd[i] = u[0], u[1], u[2], u[3]
+    j = 0
+    while j < g and grid_index[j] == 0:
+        for i in range(n):
+            values[i, j] = x[i]
+            values[i, g + j] = y[i]
+        j += 1
+    m = times.shape[0]
+    for k in range(m - 1):
+        if n_live == 0 or (j == g and not release):
+            break
+        h = times[k + 1] - times[k]
+        if release:
+            for i in range(n):
+                px[i] = x[i]
+                py[i] = y[i]
+                pxd[i] = xd[i]
+                pyd[i] = yd[i]
+        step_block_cartesian(h, eps, x, y, xd, yd)
+        # branch-free scan (vectorisable): a NaN or inf anywhere reaches x, y within a step, so r^2
+        # outside [R_MIN^2, BIG] flags every failure; in release mode r^2 >= 1 flags the crossing
+        # (live samples are all still compressed, r < 1, before the step).
+        hi = 1.0 if release else _BIG
+        flags = 0  # an integer reduction vectorises; a float sum would not (no reassociation)
+        for i in range(n):
+            r2 = x[i] * x[i] + y[i] * y[i]
+            flags += live[i] & ((r2 < _R2_MIN) | (r2 >= hi) | (r2 != r2))
+        if flags > 0:
+            for i in range(n):
+                if live[i] == 0:
+                    continue
+                r2 = x[i] * x[i] + y[i] * y[i]
+                if not (abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) <= _BIG):
+                    status[i] = integrate.NONFINITE
+                elif not (r2 >= _R2_MIN):
+                    status[i] = integrate.COLLAPSE
+                elif release and r2 >= 1.0 and (px[i] * px[i] + py[i] * py[i]) < 1.0:
+                    z0[0], z0[1], z0[2], z0[3] = px[i], py[i], pxd[i], pyd[i]
+                    z1[0], z1[1], z1[2], z1[3] = x[i], y[i], xd[i], yd[i]
+                    hs = rk4.locate_release(rk4.CART, h, z0, z1, params[i], u)
+                    tau = times[k] + hs
+                    release_cartesian(tau, u, params[i], values[i, 2 * g:])
+                    for jj in range(j, g):
+                        flight_cartesian(times[grid_index[jj]], tau, u, params[i], q)
+                        values[i, jj] = q[0]
+                        values[i, g + jj] = q[1]
+                    status[i] = integrate.RELEASED
+                else:
+                    continue
+                live[i] = 0
+                n_live -= 1
+        while j < g and grid_index[j] == k + 1:
+            for i in range(n):
+                if live[i] != 0:
+                    values[i, j] = x[i]
+                    values[i, g + j] = y[i]
+            j += 1
+    for i in range(n):
+        if status[i] == _RUNNING:
+            status[i] = integrate.NO_RELEASE if release else integrate.OK
+
+
+@numba.njit(cache=True, nogil=True)
+def reduce_block(params, valid, times, grid_index, release, n_values, count, mean, m2, status):
+    """Integrate one block and reduce it to (count, mean, M2) in place."""
+    n = params.shape[0]
+    values = np.zeros((n, n_values))
+    integrate_block(params, valid, times, grid_index, release, values, status)
+    ok = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        ok[i] = status[i] == integrate.OK or status[i] == integrate.RELEASED
+    moments.block_stats(values, ok, count, mean, m2)
+
+
 @numba.njit(cache=True, parallel=True)
 def run_blocks(params, valid, times, grid_index, release, n_values, counts, means, m2s, status):
-    """Integrate samples in blocks of ``moments.BLOCK`` (in parallel) and reduce each block."""
+    """Integrate samples in blocks of ``moments.BLOCK`` (in parallel) and reduce each block.
+
+    The parallel loop body is one call: work inlined into a parfor body is compiled without the
+    loop vectorisation the block step relies on (measured 9.9 against 6.3 ns per sample-step).
+    """
     n = params.shape[0]
     n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
     for blk in numba.prange(n_blocks):
         i0 = blk * moments.BLOCK
         i1 = min(n, i0 + moments.BLOCK)
-        values = np.zeros((i1 - i0, n_values))
-        ok = np.zeros(i1 - i0, dtype=np.bool_)
-        for i in range(i0, i1):
-            if not valid[i]:
-                status[i] = INVALID
-                continue
-            st = sample(params[i], times, grid_index, release, values[i - i0])
-            status[i] = st
-            ok[i - i0] = st == integrate.OK or st == integrate.RELEASED
-        moments.block_stats(values, ok, counts[blk:blk + 1], means[blk], m2s[blk])
+        reduce_block(params[i0:i1], valid[i0:i1], times, grid_index, release, n_values, counts[blk:blk + 1],
+                     means[blk], m2s[blk], status[i0:i1])
 
 
 def step_grid(prob: stochastic.Problem, t_max: float = T_MAX) -> tuple[np.ndarray, np.ndarray]:
@@ -211,12 +329,13 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
 
 @numba.njit(cache=True, parallel=True)
 def run_samples(params, valid, times, grid_index, release, values, status):
-    """Like :func:`run_blocks` but keeps every sample's values (for histograms)."""
-    for i in numba.prange(params.shape[0]):
-        if not valid[i]:
-            status[i] = INVALID
-            continue
-        status[i] = sample(params[i], times, grid_index, release, values[i])
+    """Like :func:`run_blocks` but keeps every sample's values (for histograms and collocation)."""
+    n = params.shape[0]
+    n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
+    for blk in numba.prange(n_blocks):
+        i0 = blk * moments.BLOCK
+        i1 = min(n, i0 + moments.BLOCK)
+        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values[i0:i1], status[i0:i1])
 
 
 def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = math.pi / 6,

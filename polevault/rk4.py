@@ -1,7 +1,8 @@
 """Classical fixed-step RK4 on the generated systems, and event location inside a step.
 
-The method is data: the Butcher tableau below.  A step is a free function that knows nothing about
-stopping; drivers (:mod:`polevault.integrate`) decide that.  Three systems share one step through an
+The method is data: the Butcher tableau, from which derive prints one fused step kernel per system
+(all stages in locals, nothing stored between them).  A step is a free function that knows nothing
+about stopping; drivers (:mod:`polevault.integrate`) decide that.  Three systems share one step through an
 integer code, so every kernel is reached as a module-level global (Numba caches such functions
 across processes; a kernel passed as an argument would be recompiled in every new process):
 
@@ -19,20 +20,29 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .kernels import radial_cartesian, rhs, rhs_cartesian, rhs_sens1, rhs_sens2
+from .generated import polar
+from .kernels import (
+    radial_cartesian,
+    rhs,
+    rhs_cartesian,
+    rhs_sens1,
+    rhs_sens2,
+    step_cartesian,
+    step_sens1,
+    step_sens2,
+    step_state,
+)
 
-# --- the method: classical RK4 tableau ------------------------------------------------------------
-RK4_C2 = 0.5
-RK4_C3 = 0.5
-RK4_C4 = 1.0
-RK4_A21 = 0.5
-RK4_A32 = 0.5
-RK4_A43 = 1.0
-RK4_B1 = 1.0 / 6.0
-RK4_B2 = 1.0 / 3.0
-RK4_B3 = 1.0 / 3.0
-RK4_B4 = 1.0 / 6.0
-ORDER = 4
+# --- the method: classical RK4 tableau (derive is its source; the fused steps are printed from it) --
+RK4_A = polar.RK4_A
+RK4_B = polar.RK4_B
+RK4_C = polar.RK4_C
+ORDER = polar.RK4_ORDER
+RK4_C2, RK4_C3, RK4_C4 = RK4_C[1:]
+RK4_A21 = RK4_A[1][0]
+RK4_A32 = RK4_A[2][1]
+RK4_A43 = RK4_A[3][2]
+RK4_B1, RK4_B2, RK4_B3, RK4_B4 = RK4_B
 
 # --- systems ---------------------------------------------------------------------------------------
 STATE = 0
@@ -41,17 +51,9 @@ SENS2 = 2
 CART = 3
 SYSTEM_SIZE = (4, 16, 40, 4)
 
-#: rows of the work array a step needs: k1..k4 and a stage state
-WORK_ROWS = 5
-
 # --- event location ---------------------------------------------------------------------------------
 EVENT_TOL = 1e-14  # |r - 1| at the located release
 EVENT_MAX_ITER = 30
-
-
-def work_array(system: int) -> np.ndarray:
-    """Scratch space for :func:`step` and :func:`locate_release` on ``system``."""
-    return np.empty((WORK_ROWS + 1, SYSTEM_SIZE[system]))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -77,25 +79,16 @@ def radial(system, z, tmp):
 
 
 @numba.njit(cache=True, nogil=True)
-def step(system, h, z, p, work, out):
-    """One RK4 step of length ``h`` from ``z`` into ``out`` (``out`` may not alias ``z``).
-
-    ``work`` has at least :data:`WORK_ROWS` rows of the system's length.
-    """
-    n = z.shape[0]
-    k1, k2, k3, k4, stage = work[0], work[1], work[2], work[3], work[4]
-    evaluate(system, z, p, k1)
-    for i in range(n):
-        stage[i] = z[i] + h * RK4_A21 * k1[i]
-    evaluate(system, stage, p, k2)
-    for i in range(n):
-        stage[i] = z[i] + h * RK4_A32 * k2[i]
-    evaluate(system, stage, p, k3)
-    for i in range(n):
-        stage[i] = z[i] + h * RK4_A43 * k3[i]
-    evaluate(system, stage, p, k4)
-    for i in range(n):
-        out[i] = z[i] + h * (RK4_B1 * k1[i] + RK4_B2 * k2[i] + RK4_B3 * k3[i] + RK4_B4 * k4[i])
+def step(system, h, z, p, out):
+    """One RK4 step of length ``h`` from ``z`` into ``out`` (the generated fused step of the system)."""
+    if system == STATE:
+        step_state(h, z, p, out)
+    elif system == SENS1:
+        step_sens1(h, z, p, out)
+    elif system == SENS2:
+        step_sens2(h, z, p, out)
+    else:
+        step_cartesian(h, z, p, out)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -119,20 +112,20 @@ def hermite_crossing(r0, v0, r1, v1, h):
 
 
 @numba.njit(cache=True, nogil=True)
-def locate_release(system, h, z0, z1, p, work, out):
+def locate_release(system, h, z0, z1, p, out):
     """Partial step length in [0, h] at which r = 1 on the step z0 -> z1 (r0 < 1 <= r1).
 
     Brackets with the cubic Hermite interpolant of (r, r'), then lands on the event with RK4 steps of
     the exact partial length, refined by safeguarded Newton on g = r - 1 (dg/dh = r' at the end).
     ``out`` receives the system state at the event.  Returns the partial length.
     """
-    tmp = work[WORK_ROWS]
+    tmp = np.empty(2)
     r0, v0 = radial(system, z0, tmp)
     r1, v1 = radial(system, z1, tmp)
     lo, hi = 0.0, h
     hs = h * hermite_crossing(r0, v0, r1, v1, h)
     for _ in range(EVENT_MAX_ITER):
-        step(system, hs, z0, p, work, out)
+        step(system, hs, z0, p, out)
         r, slope = radial(system, out, tmp)
         g = r - 1.0
         if abs(g) <= EVENT_TOL:

@@ -238,14 +238,13 @@ def spring_peak(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, fl
     k = next((i for i in range(1, count) if ydot[i - 1] > 0 >= ydot[i]), None)
     if k is None:
         raise integrate.IntegrationError(f"y(t) has no maximum on the spring before tau = {t_max}", integrate.OK)
-    work = rk4.work_array(rk4.STATE)
     lo, hi = 0.0, times[k] - times[k - 1]
     z, out = np.empty(4), np.empty(4)
     for _ in range(80):
         mid = 0.5 * (lo + hi)
-        rk4.step(rk4.STATE, mid, states[k - 1], p, work, z)
+        rk4.step(rk4.STATE, mid, states[k - 1], p, z)
         kernels.outputs(z, p, out)
         lo, hi = (mid, hi) if out[3] > 0 else (lo, mid)
-    rk4.step(rk4.STATE, 0.5 * (lo + hi), states[k - 1], p, work, z)
+    rk4.step(rk4.STATE, 0.5 * (lo + hi), states[k - 1], p, z)
     kernels.outputs(z, p, out)
     return times[k - 1] + 0.5 * (lo + hi), float(out[1])

@@ -91,7 +91,8 @@ def _lambdify_reference(kernel, cols, n):
 
 
 def _all_kernel_ids():
-    return [(f, name) for f, mod in MODULES.items() for name in mod.KERNELS]
+    """Expression kernels (the fused RK4 steps are checked by test_step_kernels_*)."""
+    return [(f, name) for f, mod in MODULES.items() for name in mod.KERNELS if not name.startswith("step_")]
 
 
 @pytest.mark.parametrize("fname,name", _all_kernel_ids(), ids=[n for _, n in _all_kernel_ids()])
@@ -101,6 +102,7 @@ def test_kernel_matches_lambdify(fname, name, catalog_modules, helpers, call, rn
     n = 1000
     kernels = {k.name: k for k in catalog_modules[fname][1]}
     assert set(kernels) == set(MODULES[fname].KERNELS)
+    assert not name.startswith("step_")
     spec = kernels[name]
     values = []
     for a in spec.args:
@@ -513,6 +515,9 @@ def test_generated_module_exports(fname):
         kern = getattr(mod, name)
         assert hasattr(kern, "py_func"), f"{name} is not a Numba dispatcher"
         doc = kern.__doc__
+        if "updated in place" in doc:  # structure-of-arrays step: no out, arrays updated in place
+            assert "Parameters" in doc and "eps : float64 array" in doc, name
+            continue
         size = int(re.search(r"out : float64 array, shape \((\d+),\)", doc).group(1))
         slots = re.search(r"out : .*\n\s+slots (.*)", doc).group(1).split(", ")
         assert [s.split(": ")[0] for s in slots] == [str(i) for i in range(size)], name
@@ -555,3 +560,50 @@ def test_kernel_out_sizes_match_layouts(helpers):
     for name, size in sizes.items():
         assert helpers.out_size(getattr(P, name)) == size, name
     assert helpers.out_size(C.rhs_cartesian) == helpers.out_size(C.initial_state_cartesian) == 4
+
+
+def _rk4_reference(f, z, h):
+    """Classical RK4 written out with its textbook coefficients (independent of derive.methods)."""
+    k1 = f(z)
+    k2 = f(z + h / 2 * k1)
+    k3 = f(z + h / 2 * k2)
+    k4 = f(z + h * k3)
+    return z + h * (k1 + 2 * k2 + 2 * k3 + k4) / 6
+
+
+@pytest.mark.parametrize("fname,name", [(f, n) for f, mod in MODULES.items() for n in mod.KERNELS
+                                        if n.startswith("step_") and "block" not in n])
+def test_step_kernels_equal_rk4_of_lambdified_rhs(fname, name, catalog_modules, helpers, call, rng):
+    """Each fused step equals an RK4 step of lambdify(the step's own RHS expressions) to 1e-12,
+    at 200 random valid points and steps h in (0, 0.05]; ``out`` may alias ``z``."""
+    spec = {k.name: k for k in catalog_modules[fname][1]}[name]
+    n_state = len(spec.state)
+    fun = sp.lambdify([spec.state, spec.params], list(spec.rhs), "numpy")
+    arg = "u" if fname == "cartesian.py" else ("s" if n_state == N else "z")
+    zb = _arg_bounds(arg, n_state, False, helpers)
+    pb = _arg_bounds("p", 3, False, helpers)
+    kern = getattr(MODULES[fname], name)
+    for _ in range(200):
+        z = zb[:, 0] + (zb[:, 1] - zb[:, 0]) * rng.random(n_state)
+        p = pb[:, 0] + (pb[:, 1] - pb[:, 0]) * rng.random(3)
+        h = 0.05 * rng.random() + 1e-6
+        want = _rk4_reference(lambda v: np.array(fun(v, p), dtype=float), z, h)
+        got = call(kern, h, z, p)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+        inplace = z.copy()
+        kern(h, inplace, p, inplace)
+        np.testing.assert_array_equal(inplace, got)
+
+
+def test_block_step_equals_scalar_step_per_sample(rng):
+    """The structure-of-arrays step gives each sample exactly the scalar fused step's result."""
+    C = MODULES["cartesian.py"]
+    n = 257
+    x, y = rng.uniform(-1, 1, n), rng.uniform(0.5, 1.4, n)
+    xd, yd = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    eps = rng.uniform(0.05, 0.2, n)
+    want = np.empty((n, 4))
+    for i in range(n):
+        C.step_cartesian(1e-2, np.array([x[i], y[i], xd[i], yd[i]]), np.array([eps[i], 0.4, 0.5]), want[i])
+    C.step_block_cartesian(1e-2, eps, x, y, xd, yd)
+    np.testing.assert_allclose(np.column_stack([x, y, xd, yd]), want, rtol=1e-14, atol=1e-15)

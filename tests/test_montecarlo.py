@@ -277,3 +277,30 @@ def test_memory_is_independent_of_the_number_of_samples():
     small = _peak_rss_kib(10_000)
     large = _peak_rss_kib(1_000_000)
     assert large - small < 50 * 1024, f"peak RSS grew by {(large - small) / 1024:.1f} MB (n=1e4: {small / 1024:.1f} MB)"
+
+
+@pytest.mark.parametrize("mode", ["spring", "release"])
+def test_block_kernel_equals_the_scalar_sample_kernel(mode):
+    """integrate_block (structure of arrays, vectorised step) gives every sample exactly what the
+    scalar per-sample kernel gives, statuses included, with an invalid sample inside the block."""
+    import polevault.montecarlo as mcm
+    from polevault import stochastic as stoch
+
+    prob = stoch.problem(0.08, eps=0.1, theta0=math.pi / 6, vartheta0=0.4317938021807528,
+                         random=("eps", "vartheta0"), t=None, mode=mode, dt=1e-3)
+    times, index = mcm.step_grid(prob)
+    params = stoch.draw(prob, np.random.default_rng(5), 70)
+    params[3, 0] = -0.1  # eps <= 0: excluded
+    valid = stoch.valid_mask(params)
+    q = 2 * len(prob.t) + (6 if mode == "release" else 0)
+    got = np.zeros((70, q))
+    status = np.empty(70, dtype=np.int64)
+    mcm.integrate_block(params, valid, times, index, mode == "release", got, status)
+    assert status[3] == mcm.INVALID
+    for i in range(70):
+        if not valid[i]:
+            continue
+        want = np.zeros(q)
+        st = mcm.sample(params[i], times, index, mode == "release", want)
+        assert st == status[i]
+        np.testing.assert_array_equal(got[i], want)

@@ -54,7 +54,7 @@ def test_one_step_matches_a_hand_written_rk4_step_of_the_reference_rhs():
     h = 0.05
     z = _s0()
     out = np.empty(4)
-    rk4.step(rk4.STATE, h, z, P, rk4.work_array(rk4.STATE), out)
+    rk4.step(rk4.STATE, h, z, P, out)
 
     def f(s):
         return ref.rhs(0.0, s, EPS)
@@ -75,8 +75,8 @@ def test_augmented_step_carries_the_same_state(system, n):
     z[:4] = _s0()
     z[4:] = np.linspace(-1, 1, n - 4)
     out, plain = np.empty(n), np.empty(4)
-    rk4.step(system, 0.03, z, P, rk4.work_array(system), out)
-    rk4.step(rk4.STATE, 0.03, z[:4].copy(), P, rk4.work_array(rk4.STATE), plain)
+    rk4.step(system, 0.03, z, P, out)
+    rk4.step(rk4.STATE, 0.03, z[:4].copy(), P, plain)
     np.testing.assert_allclose(out[:4], plain, rtol=0, atol=1e-14)
 
 
@@ -166,15 +166,14 @@ def test_locate_release_returns_the_partial_step_that_lands_on_r_equals_one():
     assert status == integrate.RELEASED
     z0 = states[count - 1]
     h = times[count] - times[count - 1]
-    work = rk4.work_array(rk4.STATE)
     z1 = np.empty(4)
-    rk4.step(rk4.STATE, h, z0, P, work, z1)
+    rk4.step(rk4.STATE, h, z0, P, z1)
     assert z0[0] < 1.0 <= z1[0]
     out = np.empty(4)
-    hs = rk4.locate_release(rk4.STATE, h, z0, z1, P, work, out)
+    hs = rk4.locate_release(rk4.STATE, h, z0, z1, P, out)
     assert 0.0 < hs < h
     again = np.empty(4)
-    rk4.step(rk4.STATE, hs, z0, P, work, again)
+    rk4.step(rk4.STATE, hs, z0, P, again)
     np.testing.assert_array_equal(out, again)  # the event state is an RK4 step of the partial length
     assert abs(out[0] - 1.0) < 1e-13
 
