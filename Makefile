@@ -16,6 +16,10 @@ $(VENV)/.stamp-run: pyproject.toml | $(PY)
 	touch $@
 
 $(VENV)/.stamp-test: pyproject.toml | $(PY)
+	$(PY) -m pip install -q -e '.[test]'
+	touch $@
+
+$(VENV)/.stamp-bench: pyproject.toml | $(PY)
 	$(PY) -m pip install -q -e '.[test,bench]'
 	touch $@
 
@@ -31,7 +35,7 @@ regenerate-equations: $(VENV)/.stamp-test  ## rerun the symbolic stage into gene
 check-generated: $(VENV)/.stamp-test  ## fail when generated/ differs from what derive emits
 	$(PY) -m derive --check
 
-bench: $(VENV)/.stamp-test  ## side-by-side benchmarks into benchmarks/results.json
+bench: $(VENV)/.stamp-bench  ## side-by-side benchmarks into benchmarks/results.json (about 5 minutes)
 	$(PY) -m benchmarks
 
 clean:

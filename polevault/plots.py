@@ -63,7 +63,8 @@ def save(fig, path) -> None:
 
 
 _STYLE = {"mc": dict(color="k", lw=1.5, label="Monte Carlo"), "pm1": dict(color="C0", lw=1.5, ls="--", label="PM order 1"),
-          "pm2": dict(color="C3", lw=1.2, ls=":", label="PM order 2")}
+          "pm2": dict(color="C3", lw=1.2, ls=":", label="PM order 2"),
+          "gh5": dict(color="C2", lw=1.0, ls="-.", label="collocation GH q=5")}
 
 
 def band_figure(results: dict, which: str):
@@ -126,7 +127,7 @@ def apex_figure(samples_by_sigma: dict, release_by_sigma: dict):
         h = values[:, col]
         ax.hist(h, bins=50, density=True, color="0.75", label=f"Monte Carlo (n = {len(h)})")
         grid = np.linspace(h.min(), h.max(), 300)
-        for method in ("pm1", "pm2"):
+        for method in ("pm1", "pm2", "gh5"):
             res = release_by_sigma[sigma].get(method)
             if res is None:
                 continue

@@ -50,17 +50,18 @@ def test_reproduce_exits_zero_and_writes_every_file(reproduced):
         assert len(data) > 10_000, f"{name} is suspiciously small ({len(data)} bytes)"
 
 
-def test_table2_has_the_three_methods(reproduced):
+def test_table2_has_the_four_methods(reproduced):
     with open(reproduced[1] / "table2.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert [r["method"] for r in rows] == ["Monte Carlo (n = 500)", "perturbation, order 1", "perturbation, order 2"]
+    assert [r["method"] for r in rows] == ["Monte Carlo (n = 500)", "perturbation, order 1", "perturbation, order 2",
+                                           "collocation, Gauss-Hermite q = 5 (25 runs)"]
     assert list(rows[0]) == ["method", "wall_median_s", "cpu_median_s", "first_call_s", "jit_compile_s", "paper_cpu_s"]
     for r in rows:
         for col in ("wall_median_s", "cpu_median_s", "first_call_s", "jit_compile_s"):
             assert float(r[col]) >= 0.0, (r["method"], col)
         assert float(r["wall_median_s"]) > 0.0
     assert float(rows[0]["paper_cpu_s"]) == 45.45
-    assert rows[1]["paper_cpu_s"] == "" and rows[2]["paper_cpu_s"] == ""
+    assert all(r["paper_cpu_s"] == "" for r in rows[1:])
 
 
 def test_summary_sections(summary):
@@ -68,11 +69,11 @@ def test_summary_sections(summary):
         assert key in summary, key
     assert summary["n"] == 500
     assert set(summary["spring"]) == {"0.05", "0.1"} and set(summary["release"]) == {"0.05", "0.1"}
-    assert len(summary["table2"]) == 3
+    assert len(summary["table2"]) == 4
     for sigma, entry in summary["spring"].items():
-        assert set(entry) == {"mc", "pm1", "pm2"}
+        assert set(entry) == {"mc", "pm1", "pm2", "gh5"}
         assert entry["mc"]["n_failed"] == 0
-        for m in ("pm1", "pm2"):
+        for m in ("pm1", "pm2", "gh5"):
             assert all(math.isfinite(v) for v in entry[m].values())
 
 
@@ -88,11 +89,11 @@ def test_summary_takeoff_matches_the_reference(summary):
 
 def test_summary_release_statistics(summary):
     for sigma, entry in summary["release"].items():
-        assert set(entry) == {"mc", "pm1", "pm2"}
+        assert set(entry) == {"mc", "pm1", "pm2", "gh5"}
         # closed form at the ideal takeoff: first-order share of eps in Var(apex) is 1/5
         assert entry["pm1"]["shares"]["eps"]["apex"] == pytest.approx(0.2, abs=1e-6)
         assert entry["mc"]["shares"] is None
-        for m in ("mc", "pm1", "pm2"):
+        for m in ("mc", "pm1", "pm2", "gh5"):
             mean, std = entry[m]["release"]["apex"]
             assert 1.3 < mean < 1.6 and std > 0
         # first-order std of the apex: sigma v^2/eps sqrt(5/4)

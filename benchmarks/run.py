@@ -1,0 +1,312 @@
+"""``make bench``: every comparison of issue 5 in one process; prints a table, writes results.json
+and accuracy_cost.png.  Timings are medians of repeats after a warm-up, side by side in one run.
+
+Workload W: eps0 = 0.1, theta0 = pi/6, vartheta0 the takeoff solution, sigma = 5 % on eps and
+vartheta0, spring mode on [0, tau_f nominal], RK4 dt = 1e-3, moments of x and y on 101 points.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import polevault as pv
+from polevault import integrate, kernels, montecarlo, rk4, stochastic
+
+from . import peers
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+SIGMA = 0.05
+
+
+def median_time(fn, repeats: int) -> float:
+    fn()  # warm-up (JIT compile or cache load)
+    out = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t)
+    return statistics.median(out)
+
+
+@numba.njit(nogil=True)
+def _floor_block(times, eps, x, y, xd, yd):
+    for k in range(times.shape[0] - 1):
+        kernels.step_block_cartesian(times[k + 1] - times[k], eps, x, y, xd, yd)
+
+
+@numba.njit(parallel=True)
+def _floor(times, n_blocks, block):
+    for b in numba.prange(n_blocks):
+        x = np.full(block, 0.8660254037844386)
+        y = np.full(block, 0.5)
+        xd = np.full(block, -0.43)
+        yd = np.zeros(block)
+        eps = np.full(block, 0.1)
+        _floor_block(times, eps, x, y, xd, yd)
+
+
+def machine() -> dict:
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
+            "numba": numba.__version__, "numba_threads": numba.config.NUMBA_NUM_THREADS}
+
+
+def _child(code: str, env: dict | None = None) -> dict:
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                         env={**os.environ, **(env or {})}, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--ivp-n", type=int, default=200, help="samples for the solve_ivp loop (scaled to 3000)")
+    ap.add_argument("--quick", action="store_true", help="smaller scaling and accuracy sweeps")
+    args = ap.parse_args(argv)
+    res: dict = {"machine": machine(), "workload": "W: eps0=0.1, theta0=pi/6, vartheta0 ideal, sigma=5% on eps and "
+                 "vartheta0, spring mode, horizon tau_f, RK4 dt=1e-3, 101 grid points"}
+    say = lambda m: print(f"[bench] {m}", file=sys.stderr, flush=True)  # noqa: E731
+
+    tk = pv.solve_takeoff()
+    v0 = tk.vartheta0
+    W = dict(vartheta0=v0)
+    prob = stochastic.problem(SIGMA, eps=0.1, theta0=math.pi / 6, vartheta0=v0, random=("eps", "vartheta0"), t=None,
+                              mode="spring", dt=1e-3)
+    times, index = integrate.grid_times(prob.t, prob.dt)
+    steps = len(times) - 1
+    n = 3000
+    params = stochastic.draw(prob, np.random.default_rng(0), n)
+    ref = pv.monte_carlo(SIGMA, n, **W)
+
+    # ---- 1. Monte Carlo against the peers -------------------------------------------------------------
+    say("Monte Carlo n = 3000 against the peers")
+    rows = []
+    # polevault and the floor interleaved, so both see the same machine state
+    n_blocks = math.ceil(n / 64)
+    pv.monte_carlo(SIGMA, n, **W)
+    _floor(times, n_blocks, 64)
+    pv_times, floor_times = [], []
+    for _ in range(3 * args.repeats):
+        t = time.perf_counter()
+        pv.monte_carlo(SIGMA, n, **W)
+        pv_times.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        _floor(times, n_blocks, 64)
+        floor_times.append(time.perf_counter() - t)
+    t_pv, t_floor = statistics.median(pv_times), statistics.median(floor_times)
+    rows.append(("polevault monte_carlo", n, t_pv))
+    t_nj = median_time(lambda: peers.njit_polar(params, times, index), args.repeats)
+    rows.append(("njit(parallel) polar RK4, math.sin/cos", n, t_nj))
+    t_np = median_time(lambda: peers.numpy_rk4(params, times, index), max(1, args.repeats // 3))
+    rows.append(("NumPy RK4 vectorised across samples", n, t_np))
+    m = args.ivp_n
+    t_ivp_m = median_time(lambda: peers.solve_ivp_loop(params[:m], prob.t), 1)
+    t_ivp = t_ivp_m * n / m
+    rows.append((f"solve_ivp RK45 loop (n={m}, scaled to 3000)", n, t_ivp))
+    # the peers compute the same moments (sanity: they integrate the same equations)
+    checks = {}
+    for name, fn in (("njit_polar", lambda: peers.njit_polar(params, times, index)),
+                     ("numpy_rk4", lambda: peers.numpy_rk4(params, times, index))):
+        mx, sx, my, sy = fn()
+        checks[name] = float(max(np.max(np.abs(sy - ref.std_y)), np.max(np.abs(my - ref.mean_y))))
+    res["peer_agreement_max_abs"] = checks
+
+    # the floor: the generated block step alone, L1-resident blocks of 64, both cores, no checks,
+    # no recording, no statistics: the arithmetic of the trig-free RK4 step itself
+    floor_ns = t_floor / (n_blocks * 64 * steps) * 1e9
+    pv_ns = t_pv / (n * steps) * 1e9
+    res["mc"] = {
+        "rows": [{"method": a, "n": b, "median_s": c, "ratio_to_polevault": c / t_pv,
+                  "ns_per_sample_step": c / (b * steps) * 1e9} for a, b, c in rows],
+        "floor_ns_per_sample_step": floor_ns,
+        "polevault_over_floor": pv_ns / floor_ns,
+        "ratio_of_medians_of_interleaved_runs": True,
+        "steps": steps,
+    }
+
+    # ---- 2. perturbation cost -------------------------------------------------------------------------
+    say("perturbation cost")
+    p0 = prob.p0.copy()
+    s0 = np.empty(4)
+    kernels.initial_state(p0, s0)
+    last = int(index[-1]) + 1
+
+    def nominal():
+        st = np.empty((last, 4))
+        integrate.run(rk4.STATE, s0, p0, times[:last], False, True, st, np.empty(4))
+        q = np.empty(4)
+        for i in index:
+            kernels.outputs(st[i], p0, q)
+
+    t_nom = median_time(nominal, args.repeats * 3)
+    pm1 = statistics.median(pv.perturbation(SIGMA, order=1, **W).elapsed_s for _ in range(args.repeats * 3))
+    pm2 = statistics.median(pv.perturbation(SIGMA, order=2, **W).elapsed_s for _ in range(args.repeats * 3))
+    mc_el = statistics.median(pv.monte_carlo(SIGMA, n, **W).elapsed_s for _ in range(args.repeats))
+    res["pm"] = {"nominal_trajectory_s": t_nom, "pm1_s": pm1, "pm2_s": pm2, "mc3000_s": mc_el,
+                 "pm1_over_nominal": pm1 / t_nom, "mc_over_pm1": mc_el / pm1, "pm2_over_pm1": pm2 / pm1}
+
+    # ---- 3. scaling and memory ------------------------------------------------------------------------
+    say("scaling in n (subprocesses for peak memory)")
+    ns = [1000, 10000, 100000] if args.quick else [1000, 10000, 100000, 1000000]
+    scale = []
+    for k in ns:
+        code = ("import json, resource, polevault as pv\n"
+                f"pv.monte_carlo({SIGMA}, 1000, vartheta0={v0!r})\n"
+                f"r = pv.monte_carlo({SIGMA}, {k}, vartheta0={v0!r})\n"
+                "print(json.dumps({'s': r.elapsed_s, 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))")
+        scale.append({"n": k, **_child(code)})
+    slope = float(np.polyfit(np.log([s["n"] for s in scale[1:]]), np.log([s["s"] for s in scale[1:]]), 1)[0])
+    nthreads = {}
+    for th in (1, 2):
+        nthreads[th] = statistics.median(pv.monte_carlo(SIGMA, 20000, threads=th, **W).elapsed_s for _ in range(3))
+    res["scaling"] = {"runs": scale, "loglog_slope_1e4_up": slope,
+                      "rss_spread_mb": max(s["rss_mb"] for s in scale) - min(s["rss_mb"] for s in scale),
+                      "threads_s": nthreads, "speedup_2_threads": nthreads[1] / nthreads[2]}
+
+    # ---- 4. start-up -----------------------------------------------------------------------------------
+    say("start-up: warm and cold (empty NUMBA_CACHE_DIR) CLI commands")
+    exe = [sys.executable, "-m", "polevault"]
+    commands = {"takeoff": ["takeoff"], "mc": ["mc", "--n", "200"], "pm": ["pm"], "collocation": ["collocation"]}
+    startup = {}
+    with tempfile.TemporaryDirectory() as cold_dir:
+        for name, cmd in commands.items():
+            t = time.perf_counter()
+            subprocess.run(exe + cmd, check=True, capture_output=True, cwd=ROOT,
+                           env={**os.environ, "NUMBA_CACHE_DIR": cold_dir})
+            cold = time.perf_counter() - t
+            warm = []
+            for _ in range(3):
+                t = time.perf_counter()
+                subprocess.run(exe + cmd, check=True, capture_output=True, cwd=ROOT)
+                warm.append(time.perf_counter() - t)
+            startup[name] = {"cold_s": cold, "warm_median_s": statistics.median(warm)}
+    res["startup"] = startup
+
+    # ---- 5. release mode ------------------------------------------------------------------------------
+    say("release mode against spring mode")
+    t_rel = statistics.median(pv.monte_carlo(SIGMA, n, mode="release", t=prob.t, **W).elapsed_s
+                              for _ in range(args.repeats))
+    res["release"] = {"spring_s": mc_el, "release_s": t_rel, "ratio": t_rel / mc_el}
+
+    # ---- 6. accuracy per cost --------------------------------------------------------------------------
+    say("accuracy against cost (reference: collocation q = 12, checked against MC n = 1e6)")
+    res["accuracy"] = accuracy(prob, v0, quick=args.quick, t_nominal=t_nom)
+
+    (HERE / "results.json").write_text(json.dumps(res, indent=2, default=float))
+    print_table(res)
+    return 0
+
+
+def accuracy(prob, v0: float, *, quick: bool, t_nominal: float) -> dict:
+    W = dict(vartheta0=v0)
+    ref = pv.collocation(SIGMA, q=12, **W)
+    big = pv.monte_carlo(SIGMA, 100000 if quick else 1000000, seed=11, **W)
+    inside = np.abs(ref.std_y - big.std_y) <= 4 * big.se["std_y"] + 1e-12
+    scale = float(np.max(ref.std_y))
+
+    def err(r):
+        return float(np.max(np.abs(r.std_y - ref.std_y)) / scale)
+
+    out = {"reference": "gh12", "reference_vs_mc_within_4se_fraction": float(inside.mean()),
+           "mc_n_reference": big.n, "metric": "max_t |std_y - ref| / max_t ref std_y", "series": {}}
+    mc = []
+    for n in (100, 300, 1000, 3000, 10000, 30000, 100000):
+        e = [err(pv.monte_carlo(SIGMA, n, seed=s, **W)) for s in range(5)]
+        mc.append({"runs": n, "error": statistics.median(e)})
+    out["series"]["Monte Carlo (median of 5 seeds)"] = mc
+    for order in (1, 2):
+        r = pv.perturbation(SIGMA, order=order, **W)
+        out["series"][f"PM{order}"] = [{"runs": r.elapsed_s / t_nominal, "error": err(r),
+                                        "note": "runs = cost in nominal trajectories"}]
+    out["series"]["Gauss-Hermite collocation"] = [{"runs": q * q, "q": q, "error": err(pv.collocation(SIGMA, q=q, **W))}
+                                                  for q in range(2, 10)]
+    try:
+        import chaospy  # noqa: F401
+    except ImportError:
+        out["series"]["chaospy PCE"] = "chaospy not installed"
+    else:
+        pce = []
+        g = len(prob.t)
+        times, index = montecarlo.step_grid(prob)
+
+        def evaluate(params):
+            vals = np.zeros((len(params), 2 * g))
+            status = np.empty(len(params), dtype=np.int64)
+            montecarlo.run_samples(params, stochastic.valid_mask(params), times, index, False, vals, status)
+            return vals[:, g:]
+
+        for order in range(1, 7):
+            mean, std, runs = peers.chaospy_pce(order, prob, evaluate)
+            pce.append({"runs": runs, "order": order, "error": float(np.max(np.abs(std - ref.std_y)) / scale)})
+        out["series"]["chaospy PCE (pseudo-spectral)"] = pce
+    plot_accuracy(out)
+    return out
+
+
+def plot_accuracy(acc: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for (name, pts), marker in zip(acc["series"].items(), "osD^v"):
+        if isinstance(pts, str):
+            continue
+        ax.loglog([p["runs"] for p in pts], [max(p["error"], 1e-16) for p in pts], marker=marker, label=name)
+    ax.set_xlabel("model runs (PM: cost in nominal trajectories)")
+    ax.set_ylabel("max relative error of std y(t)")
+    ax.set_title("accuracy against cost, workload W (sigma = 5 %)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(HERE / "accuracy_cost.png", dpi=120)
+    plt.close(fig)
+
+
+def print_table(res: dict) -> None:
+    mc = res["mc"]
+    print(f"\nMonte Carlo on W (n = 3000, {mc['steps']} RK4 steps), {res['machine']['cpu']}, "
+          f"{res['machine']['cores']} cores")
+    print(f"  {'method':<46} {'n':>6} {'median s':>10} {'ratio':>8} {'ns/sample-step':>15}")
+    for row in mc["rows"]:
+        print(f"  {row['method']:<46} {row['n']:>6} {row['median_s']:>10.4f} {row['ratio_to_polevault']:>8.1f} "
+              f"{row['ns_per_sample_step']:>15.2f}")
+    print(f"  floor (generated block step alone, both cores): {mc['floor_ns_per_sample_step']:.2f} ns/sample-step; "
+          f"polevault / floor = {mc['polevault_over_floor']:.2f}")
+    pm = res["pm"]
+    print(f"perturbation: PM1 {pm['pm1_s'] * 1e3:.2f} ms = {pm['pm1_over_nominal']:.2f} x nominal trajectory "
+          f"({pm['nominal_trajectory_s'] * 1e3:.2f} ms); MC/PM1 = {pm['mc_over_pm1']:.1f}; PM2/PM1 = {pm['pm2_over_pm1']:.2f}")
+    sc = res["scaling"]
+    print(f"scaling: log-log slope {sc['loglog_slope_1e4_up']:.3f}; peak RSS spread {sc['rss_spread_mb']:.1f} MB "
+          f"over n = {[r['n'] for r in sc['runs']]}; 2 threads / 1 thread = {sc['speedup_2_threads']:.2f}")
+    for name, s in res["startup"].items():
+        print(f"start-up {name}: warm {s['warm_median_s']:.2f} s, cold {s['cold_s']:.1f} s")
+    print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
+    print("accuracy (max relative error of std_y):")
+    for name, pts in res["accuracy"]["series"].items():
+        if isinstance(pts, str):
+            print(f"  {name}: {pts}")
+            continue
+        print(f"  {name}: " + ", ".join(f"{p['runs']:.3g} runs -> {p['error']:.1e}" for p in pts))
