@@ -177,9 +177,11 @@ def main(argv=None) -> int:
                 "print(json.dumps({'s': r.elapsed_s, 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))")
         scale.append({"n": k, **_child(code)})
     slope = float(np.polyfit(np.log([s["n"] for s in scale[1:]]), np.log([s["s"] for s in scale[1:]]), 1)[0])
-    nthreads = {}
-    for th in (1, 2):
-        nthreads[th] = statistics.median(pv.monte_carlo(SIGMA, 20000, threads=th, **W).elapsed_s for _ in range(3))
+    runs: dict = {1: [], 2: []}
+    for _ in range(5):  # interleaved, so both see the same machine state
+        for th in (1, 2):
+            runs[th].append(pv.monte_carlo(SIGMA, 50000, threads=th, **W).elapsed_s)
+    nthreads = {th: statistics.median(v) for th, v in runs.items()}
     res["scaling"] = {"runs": scale, "loglog_slope_1e4_up": slope,
                       "rss_spread_mb": max(s["rss_mb"] for s in scale) - min(s["rss_mb"] for s in scale),
                       "threads_s": nthreads, "speedup_2_threads": nthreads[1] / nthreads[2]}
