@@ -2,15 +2,15 @@
 
 The method is data: the Butcher tableau, from which derive prints one fused step kernel per system
 (all stages in locals, nothing stored between them).  A step is a free function that knows nothing
-about stopping; drivers (:mod:`polevault.integrate`) decide that.  Three systems share one step through an
+about stopping; drivers (:mod:`polevault.integrate`) decide that.  The systems share one step through an
 integer code, so every kernel is reached as a module-level global (Numba caches such functions
 across processes; a kernel passed as an argument would be recompiled in every new process):
 
-* ``STATE`` (4 slots) -- ``kernels.rhs``
-* ``SENS1`` (16 slots) -- ``kernels.rhs_sens1``: state and first-order sensitivities
-* ``SENS2`` (40 slots) -- ``kernels.rhs_sens2``: and second-order sensitivities
-* ``CART`` (4 slots) -- ``kernels.rhs_cartesian``: the trig-free Cartesian form (x, y, x', y'), the
-  fast path of the sampling methods
+* ``STATE`` (4 slots) -- ``kernels.step_state``, the RK4 step of ``kernels.rhs``
+* ``SENS1`` (16 slots) -- ``kernels.step_sens1``: state and first-order sensitivities
+* ``SENS2`` (40 slots) -- ``kernels.step_sens2``: and second-order sensitivities
+* ``CART`` (4 slots) -- ``kernels.step_cartesian``: the trig-free Cartesian form (x, y, x', y'), the
+  scalar path of the sampling methods (Monte Carlo runs blocks through ``step_block_cartesian``)
 
 Running RK4 on an augmented system is exactly differentiating the RK4 map of the state, so the
 sensitivities are those of the discrete solution (DESIGN.md section 2).
@@ -20,13 +20,12 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .generated import polar
 from .kernels import (
+    RK4_A,
+    RK4_B,
+    RK4_C,
+    RK4_ORDER,
     radial_cartesian,
-    rhs,
-    rhs_cartesian,
-    rhs_sens1,
-    rhs_sens2,
     step_cartesian,
     step_sens1,
     step_sens2,
@@ -34,10 +33,7 @@ from .kernels import (
 )
 
 # --- the method: classical RK4 tableau (derive is its source; the fused steps are printed from it) --
-RK4_A = polar.RK4_A
-RK4_B = polar.RK4_B
-RK4_C = polar.RK4_C
-ORDER = polar.RK4_ORDER
+ORDER = RK4_ORDER
 RK4_C2, RK4_C3, RK4_C4 = RK4_C[1:]
 RK4_A21 = RK4_A[1][0]
 RK4_A32 = RK4_A[2][1]
@@ -49,24 +45,10 @@ STATE = 0
 SENS1 = 1
 SENS2 = 2
 CART = 3
-SYSTEM_SIZE = (4, 16, 40, 4)
 
 # --- event location ---------------------------------------------------------------------------------
 EVENT_TOL = 1e-14  # |r - 1| at the located release
 EVENT_MAX_ITER = 30
-
-
-@numba.njit(cache=True, nogil=True)
-def evaluate(system, z, p, out):
-    """dz/dtau of the chosen system into ``out``."""
-    if system == STATE:
-        rhs(z, p, out)
-    elif system == SENS1:
-        rhs_sens1(z, p, out)
-    elif system == SENS2:
-        rhs_sens2(z, p, out)
-    else:
-        rhs_cartesian(z, p, out)
 
 
 @numba.njit(cache=True, nogil=True)
