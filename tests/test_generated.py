@@ -191,37 +191,50 @@ def test_initial_sens2_matches_fd_of_initial_sens1(data, strategies, call, fd, a
                            names=P.STATE_LAYOUT[sl], label=f"initial_sens2 d/dp{k} of S_{j}")
 
 
+#: (order-1 kernel, order-2 kernel, its order-0 kernel, slot names): RHS and outputs share one layout
+SENS_FAMILIES = {
+    "rhs": ("rhs_sens1", "rhs_sens2", "rhs", "STATE_LAYOUT"),
+    "outputs": ("outputs_sens1", "outputs_sens2", "outputs", "OUTPUT_LAYOUT"),
+}
+
+
+@pytest.mark.parametrize("family", list(SENS_FAMILIES))
 @FD_SETTINGS
 @given(data=st.data())
-def test_rhs_sens1_matches_directional_fd_of_rhs(data, strategies, call, fd, assert_slots_close, helpers):
-    """rhs_sens1: slots 0:4 are rhs(s); slots of S_j' are d/dh rhs(s + h S_j, p + h e_j)."""
+def test_sens1_matches_directional_fd_of_order0(family, data, strategies, call, fd, assert_slots_close, helpers):
+    """Order 1 (rhs_sens1, outputs_sens1): slots 0:4 are the order-0 kernel at s; the slots of q^j are
+    d/dh of the order-0 kernel at (s + h S_j, p + h e_j)."""
+    k1, _, k0, layout = (getattr(P, n) for n in SENS_FAMILIES[family])
     z, p = data.draw(strategies.augmented(1)), data.draw(strategies.params())
     s = z[:N]
-    got = call(P.rhs_sens1, z, p)
-    assert_slots_close(got[:N], call(P.rhs, s, p), 1e-14, label="rhs_sens1[:4]")
+    got = call(k1, z, p)
+    assert_slots_close(got[:N], call(k0, s, p), 1e-14, label=f"{family} order 1 [:4]")
     for j in range(NP):
         Sj = z[helpers.sens1_slot(0, j):helpers.sens1_slot(0, j) + N]
-        want = fd(lambda t: call(P.rhs, s + t * Sj, p + t * unit(j)), H)
+        want = fd(lambda t: call(k0, s + t * Sj, p + t * unit(j)), H)
         sl = slice(helpers.sens1_slot(0, j), helpers.sens1_slot(0, j) + N)
-        assert_slots_close(got[sl], want, TOL_FD, names=P.STATE_LAYOUT[sl], label=f"rhs_sens1 S_{j}'")
+        assert_slots_close(got[sl], want, TOL_FD, names=layout[sl], label=f"{family} order 1, parameter {j}")
 
 
+@pytest.mark.parametrize("family", list(SENS_FAMILIES))
 @FD_SETTINGS
 @given(data=st.data())
-def test_rhs_sens2_matches_directional_fd_of_rhs_sens1(data, strategies, call, fd, assert_slots_close, helpers):
-    """rhs_sens2: slots 0:16 are rhs_sens1(z[:16]); the slot of S_(jk)' is the S_j' slot of
-    d/dh rhs_sens1(z1 + h dz1/dp_k, p + h e_k), with s moving along S_k and S_j along S_(jk)."""
+def test_sens2_matches_directional_fd_of_sens1(family, data, strategies, call, fd, assert_slots_close, helpers):
+    """Order 2 (rhs_sens2, outputs_sens2): slots 0:16 are the order-1 kernel at z[:16]; the slot of
+    q^(jk) is the q^j slot of d/dh order-1 kernel at (z1 + h dz1/dp_k, p + h e_k), with s moving along
+    S_k and S_j along S_(jk)."""
+    k1, k2, _, layout = (getattr(P, n) for n in SENS_FAMILIES[family])
     z, p = data.draw(strategies.augmented(2)), data.draw(strategies.params())
     z1 = z[:P.N_SENS1]
-    got = call(P.rhs_sens2, z, p)
-    assert_slots_close(got[:P.N_SENS1], call(P.rhs_sens1, z1, p), 1e-14, label="rhs_sens2[:16]")
+    got = call(k2, z, p)
+    assert_slots_close(got[:P.N_SENS1], call(k1, z1, p), 1e-14, label=f"{family} order 2 [:16]")
     for k in range(NP):
         dz1 = helpers.z1_direction(z, k)
-        d = fd(lambda t: call(P.rhs_sens1, z1 + t * dz1, p + t * unit(k)), H)
+        d = fd(lambda t: call(k1, z1 + t * dz1, p + t * unit(k)), H)
         for j in range(NP):
             sl = slice(helpers.sens2_slot(0, j, k), helpers.sens2_slot(0, j, k) + N)
             assert_slots_close(got[sl], d[helpers.sens1_slot(0, j):helpers.sens1_slot(0, j) + N], TOL_FD,
-                               names=P.STATE_LAYOUT[sl], label=f"rhs_sens2 S_({j}{k})'")
+                               names=layout[sl], label=f"{family} order 2, pair ({j}, {k})")
 
 
 def cartesian_outputs(s):
@@ -237,39 +250,6 @@ def test_outputs_is_the_cartesian_map(data, strategies, call, assert_slots_close
     """outputs(s) = (r cos, r sin, r' cos - r theta' sin, r' sin + r theta' cos) (numpy)."""
     s, p = data.draw(strategies.state()), data.draw(strategies.params())
     assert_slots_close(call(P.outputs, s, p), cartesian_outputs(s), 1e-14, label="outputs")
-
-
-@FD_SETTINGS
-@given(data=st.data())
-def test_outputs_sens1_matches_directional_fd_of_outputs(data, strategies, call, fd, assert_slots_close, helpers):
-    """outputs_sens1: slots 0:4 are outputs(s); q^j is d/dh outputs(s + h S_j, p + h e_j)."""
-    z, p = data.draw(strategies.augmented(1)), data.draw(strategies.params())
-    s = z[:N]
-    got = call(P.outputs_sens1, z, p)
-    assert_slots_close(got[:N], call(P.outputs, s, p), 1e-14, label="outputs_sens1[:4]")
-    for j in range(NP):
-        Sj = z[helpers.sens1_slot(0, j):helpers.sens1_slot(0, j) + N]
-        want = fd(lambda t: call(P.outputs, s + t * Sj, p + t * unit(j)), H)
-        sl = slice(helpers.sens1_slot(0, j), helpers.sens1_slot(0, j) + N)
-        assert_slots_close(got[sl], want, TOL_FD, names=P.OUTPUT_LAYOUT[sl], label=f"outputs_sens1 q^{j}")
-
-
-@FD_SETTINGS
-@given(data=st.data())
-def test_outputs_sens2_matches_directional_fd_of_outputs_sens1(data, strategies, call, fd, assert_slots_close,
-                                                               helpers):
-    """outputs_sens2: slots 0:16 are outputs_sens1; q^jk is the FD of q^j along dz1/dp_k, e_k."""
-    z, p = data.draw(strategies.augmented(2)), data.draw(strategies.params())
-    z1 = z[:P.N_SENS1]
-    got = call(P.outputs_sens2, z, p)
-    assert_slots_close(got[:P.N_SENS1], call(P.outputs_sens1, z1, p), 1e-14, label="outputs_sens2[:16]")
-    for k in range(NP):
-        dz1 = helpers.z1_direction(z, k)
-        d = fd(lambda t: call(P.outputs_sens1, z1 + t * dz1, p + t * unit(k)), H)
-        for j in range(NP):
-            sl = slice(helpers.sens2_slot(0, j, k), helpers.sens2_slot(0, j, k) + N)
-            assert_slots_close(got[sl], d[helpers.sens1_slot(0, j):helpers.sens1_slot(0, j) + N], TOL_FD,
-                               names=P.OUTPUT_LAYOUT[sl], label=f"outputs_sens2 q^({j}{k})")
 
 
 def _scalar_reference(name, s, p):
