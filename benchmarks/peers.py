@@ -119,10 +119,9 @@ def chaospy_pce(order: int, prob, evaluate):
     dist = chaospy.J(*[chaospy.Normal(0, 1) for _ in range(dims)])
     nodes, weights = chaospy.generate_quadrature(order, dist, rule="gaussian")
     expansion = chaospy.generate_expansion(order, dist)
-    params = np.tile(prob.p0, (nodes.shape[1], 1))
-    names = ("eps", "vartheta0", "theta0")
-    for row, j in enumerate(prob.index):
-        params[:, j] = prob.p0[j] * (1.0 + prob.sigma[names[j]] * nodes[row])
+    from polevault import stochastic
+
+    params = stochastic.scaled(prob, nodes.T)
     values = evaluate(params)
     model = chaospy.fit_quadrature(expansion, nodes, weights, values)
     return np.asarray(chaospy.E(model, dist)), np.asarray(chaospy.Std(model, dist)), nodes.shape[1]

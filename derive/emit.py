@@ -125,11 +125,11 @@ def emit_kernel(kernel: Kernel) -> str:
         reps, reduced = _cse_stage([e for _, e in stage], counter)
         for s, e in reps:
             names[s] = str(s)
-        printer = KernelPrinter(names)
+        printer = KernelPrinter(names)  # shares ``names``: later entries are seen by this printer too
         body += [f"{s} = {printer.doprint(e)}" for s, e in reps]
         for (sym, _), e in zip(stage, reduced):
             names[sym] = _var(sym)
-            body.append(f"{_var(sym)} = {KernelPrinter(names).doprint(e)}")
+            body.append(f"{_var(sym)} = {printer.doprint(e)}")
     reps, reduced = _cse_stage(kernel.outputs, counter)
     for s, _ in reps:
         names[s] = str(s)
@@ -245,15 +245,16 @@ def emit_step(step: Step) -> str:
         if set().union(*(e.free_symbols for e in step.rhs)) & (set(step.params) - {step.params[0]}):
             raise ValueError(f"block step {step.name}: the RHS may depend on the first parameter only")
         names[step.params[0]] = "eps_i"
-        lines.append(f"eps_i = eps[i]")
+        lines.append("eps_i = eps[i]")
         for i in range(n):
             lines.append(f"z0_{i} = {step.state_names[i]}[i]")
     else:
-        for j, sym in enumerate(step.params):
+        for sym in step.params:
             names[sym] = _var(sym)
         for i in range(n):
             lines.append(f"z0_{i} = z[{i}]")
-    k_names = []
+    # one CSE of the RHS, printed once per stage with that stage's variable names
+    reps, reduced = sp.cse(list(step.rhs), symbols=counter, optimizations="basic", order="canonical")
     for s in range(len(step.b)):
         if s == 0:
             zs = stage0
@@ -265,13 +266,11 @@ def emit_step(step: Step) -> str:
         local = dict(names)
         for i, sym in enumerate(step.state):
             local[sym] = zs[i]
-        reps, reduced = sp.cse(list(step.rhs), symbols=counter, optimizations="basic", order="canonical")
         for sym, _ in reps:
-            local[sym] = str(sym)
+            local[sym] = f"{sym}_{s}"
         printer = KernelPrinter(local)
-        lines += [f"{sym} = {printer.doprint(e)}" for sym, e in reps]
+        lines += [f"{sym}_{s} = {printer.doprint(e)}" for sym, e in reps]
         lines += [f"k{s}_{i} = {printer.doprint(e)}" for i, e in enumerate(reduced)]
-        k_names.append(s)
     for i in range(n):
         combo = " + ".join(f"{_float(bw)}*k{s}_{i}" for s, bw in enumerate(step.b) if bw != 0)
         target = f"{step.state_names[i]}[i]" if step.block else f"out[{i}]"

@@ -80,7 +80,7 @@ def sens1_rhs_matrix() -> tuple[tuple[sp.Expr, ...], ...]:
     return tuple(tuple(total_derivative(f[i], j) for i in range(N_STATE)) for j in range(N_PARAM))
 
 
-def _event_derivative(expr: sp.Expr, k: int) -> sp.Expr:
+def event_derivative(expr: sp.Expr, k: int) -> sp.Expr:
     """d expr / d p_k at the event, expr a function of (s, S1, p, tau, T1)."""
     f = nondim.polar_rhs()
     sdot = sens1_rhs_matrix()
@@ -92,11 +92,6 @@ def _event_derivative(expr: sp.Expr, k: int) -> sp.Expr:
     for j in range(N_PARAM):
         out += _d(expr, T1[j]) * T2[pair_index(j, k)]
     return out
-
-
-def event_derivative(expr: sp.Expr, k: int) -> sp.Expr:
-    """Public alias of the event total derivative (see module docstring)."""
-    return _event_derivative(expr, k)
 
 
 def _solve_linear(equation: sp.Expr, unknown: sp.Symbol) -> sp.Expr:
@@ -125,13 +120,6 @@ def release_event() -> EventSolution:
         equation = event_derivative(event_derivative(g, j), k)
         second.append(_solve_linear(equation, T2[pair_index(j, k)]))
     return EventSolution(first, tuple(second))
-
-
-def first_and_second(q: sp.Expr, deriv) -> tuple[tuple[sp.Expr, ...], tuple[sp.Expr, ...]]:
-    """(q^j for j) and (q^jk for PAIRS) with the given derivative operator."""
-    first = tuple(deriv(q, j) for j in range(N_PARAM))
-    second = tuple(deriv(first[j], k) for (j, k) in PAIRS)
-    return first, second
 
 
 def gradient(q: sp.Expr) -> tuple[sp.Expr, ...]:

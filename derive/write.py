@@ -20,7 +20,7 @@ def render() -> dict[str, str]:
     files = {}
     for name, (doc, kernels, meta) in catalog.modules().items():
         files[name] = emit_module(doc, kernels, meta)
-    digest = input_hash((), "".join(sorted(files)))
+    digest = input_hash((), "".join(f"{name}\n{files[name]}" for name in sorted(files)))
     files["__init__.py"] = header(INIT_DOC, digest)
     return files
 
@@ -35,7 +35,7 @@ def write(files: dict[str, str], directory: Path = GENERATED) -> list[str]:
             path.write_text(text)
             written.append(name)
     if written:
-        clear_numba_caches(ROOT)
+        clear_numba_caches(directory.parent)
     return written
 
 

@@ -13,19 +13,25 @@ from pathlib import Path
 STAMP = "generated-kernels.hash"
 
 
-def _cache_dirs() -> list[Path]:
+#: this project's source folders; under a shared NUMBA_CACHE_DIR Numba names cache folders
+#: "<folder>_<hash>", and only files below such a folder of ours are ours to delete
+OWN = ("polevault", "generated")
+
+
+def _cache_dirs() -> list[tuple[Path, bool]]:
+    """(folder, shared) pairs: our own __pycache__, and NUMBA_CACHE_DIR when set (shared with others)."""
     here = Path(__file__).resolve().parent
-    dirs = [here / "__pycache__"]
+    dirs = [(here / "__pycache__", False)]
     custom = os.environ.get("NUMBA_CACHE_DIR")
     if custom:
-        dirs.append(Path(custom))
+        dirs.append((Path(custom), True))
     return dirs
 
 
 def ensure_fresh(digest: str) -> bool:
     """Drop cache files built for other kernels. Returns True when caches were cleared."""
     cleared = False
-    for folder in _cache_dirs():
+    for folder, shared in _cache_dirs():
         stamp = folder / STAMP
         try:
             if stamp.exists() and stamp.read_text() == digest:
@@ -33,6 +39,9 @@ def ensure_fresh(digest: str) -> bool:
             if folder.is_dir():
                 for pattern in ("**/*.nbi", "**/*.nbc"):
                     for path in folder.glob(pattern):
+                        parts = path.relative_to(folder).parts[:-1]
+                        if shared and not any(part.split("_")[0] in OWN for part in parts):
+                            continue
                         path.unlink(missing_ok=True)
                         cleared = True
             folder.mkdir(parents=True, exist_ok=True)

@@ -104,7 +104,8 @@ def _print_moments(res) -> None:
 
 
 def _stochastic_args(args) -> dict:
-    return dict(eps=args.eps, theta0=args.theta0, vartheta0=args.vartheta0, random=tuple(args.random.split(",")),
+    return dict(eps=args.eps, theta0=args.theta0, vartheta0=args.vartheta0,
+                random=tuple(name.strip() for name in args.random.split(",")),
                 mode=args.mode, dt=args.dt)
 
 

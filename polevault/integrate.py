@@ -17,10 +17,11 @@ OK = 0  # horizon reached (spring mode)
 RELEASED = 1  # the spring re-extended to r = 1 (release mode)
 NO_RELEASE = 2  # the horizon was reached without a release
 COLLAPSE = 3  # r fell below R_MIN: the spring collapsed onto the pivot
-NONFINITE = 4  # the state became NaN or infinite
+NONFINITE = 4  # the state (or a sensitivity) became NaN or infinite
+NO_PEAK = 6  # y(t) has no maximum on the spring within the horizon (5 is montecarlo.INVALID)
 
 STATUS_NAMES = {OK: "ok", RELEASED: "released", NO_RELEASE: "no release", COLLAPSE: "spring collapse",
-                NONFINITE: "non-finite state"}
+                NONFINITE: "non-finite state", NO_PEAK: "no peak"}
 #: smallest spring length (over its free length) the model accepts before calling it a collapse
 R_MIN = 1e-3
 
@@ -76,7 +77,7 @@ def run(system, z0, p, times, release, locate, states, event):
     for k in range(m - 1):
         h = times[k + 1] - times[k]
         rk4.step(system, h, a, p, b)
-        for i in range(4):
+        for i in range(n):  # every slot: a NaN sensitivity must not pass as a result
             if not math.isfinite(b[i]):
                 event[:] = b
                 return NONFINITE, k + 1, times[k + 1]

@@ -14,7 +14,8 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from . import integrate, kernels, moments, rk4, stochastic
+from . import integrate, kernels, moments, rk4, stochastic, validate
+from .takeoff import T_MAX as T_RELEASE_MAX
 from .kernels import (
     flight_cartesian,
     initial_state_cartesian,
@@ -24,77 +25,23 @@ from .kernels import (
 )
 
 INVALID = 5  # a drawn parameter outside the model's domain (eps <= 0, vartheta0 <= 0, theta0 not in (0, pi/2))
-FAILURE_NAMES = {INVALID: "non-positive or out-of-range parameter", integrate.NO_RELEASE: "no release",
-                 integrate.COLLAPSE: "spring collapse", integrate.NONFINITE: "non-finite state"}
+FAILURE_NAMES = {INVALID: "non-positive or out-of-range parameter",
+                 **{c: integrate.STATUS_NAMES[c] for c in (integrate.NO_RELEASE, integrate.COLLAPSE, integrate.NONFINITE)}}
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
-T_MAX = 30.0
+T_MAX = T_RELEASE_MAX  # horizon within which every sample must release (release mode)
 _RUNNING = -1
 _R2_MIN = integrate.R_MIN * integrate.R_MIN
 _BIG = 1e300
 
 
 @numba.njit(cache=True, nogil=True)
-def sample(p, times, grid_index, release, values):
-    """Integrate one parameter set (trig-free Cartesian form) and write its outputs into ``values``.
-
-    The scalar reference of :func:`integrate_block` (the tests check the two agree).
-
-    ``values`` (2 G [+ 6]): x at the G grid times, y at the grid times, then in release mode
-    (tau_f, x_f, y_f, x'_f, y'_f, apex).  ``grid_index[j]`` is the step index of grid time j in
-    ``times``.  Grid times after the release are in the ballistic flight.  Returns a status code.
-    """
-    g = grid_index.shape[0]
-    a = np.empty(4)
-    b = np.empty(4)
-    q = np.empty(4)
-    rad = np.empty(2)
-    initial_state_cartesian(p, a)
-    j = 0
-    while j < g and grid_index[j] == 0:
-        values[j] = a[0]
-        values[g + j] = a[1]
-        j += 1
-    m = times.shape[0]
-    ra = 1.0
-    for k in range(m - 1):
-        if j == g and not release:
-            return integrate.OK
-        h = times[k + 1] - times[k]
-        rk4.step(rk4.CART, h, a, p, b)
-        for i in range(4):
-            if not math.isfinite(b[i]):
-                return integrate.NONFINITE
-        radial_cartesian(b, rad)
-        rb = rad[0]
-        if rb < integrate.R_MIN:
-            return integrate.COLLAPSE
-        if release and ra < 1.0 and rb >= 1.0:
-            hs = rk4.locate_release(rk4.CART, h, a, b, p, q)
-            tau = times[k] + hs
-            release_cartesian(tau, q, p, values[2 * g:])
-            for i in range(4):
-                a[i] = q[i]
-            while j < g:
-                flight_cartesian(times[grid_index[j]], tau, a, p, q)
-                values[j] = q[0]
-                values[g + j] = q[1]
-                j += 1
-            return integrate.RELEASED
-        while j < g and grid_index[j] == k + 1:
-            values[j] = b[0]
-            values[g + j] = b[1]
-            j += 1
-        a, b = b, a
-        ra = rb
-    return integrate.NO_RELEASE if release else integrate.OK
-
-
-@numba.njit(cache=True, nogil=True)
 def integrate_block(params, valid, times, grid_index, release, values, status):
     """Integrate a block of samples together (structure of arrays) and write their outputs.
 
-    The same outputs as :func:`sample` for each row of ``params``, but all samples advance through
-    the generated vectorisable block step ``step_block_cartesian``.  Per step, a branch-free pass
+    ``values`` (n, 2 G [+ 6]): per sample x at the G grid times, y at the grid times, then in release
+    mode (tau_f, x_f, y_f, x'_f, y'_f, apex); ``grid_index[j]`` is the step index of grid time j in
+    ``times``; grid times after a sample's release are in its ballistic flight.  All samples advance
+    through the generated vectorisable block step ``step_block_cartesian``.  Per step, a branch-free pass
     flags non-finite states, collapses and (release mode) crossings of r = 1; only a flagged block
     takes the per-sample path, where the release is located inside the step exactly as in
     :func:`sample` (same partial RK4 steps).  ``status`` receives one code per sample.
@@ -253,20 +200,19 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
     threads : int, optional
         Numba threads to use (default: Numba's setting).
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        raise ValueError(f"`n` must be an integer >= 2, got {n!r}")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ValueError(f"`chunk` must be a positive integer, got {chunk!r}")
-    if threads is not None and (not isinstance(threads, (int, np.integer)) or not 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
-        raise ValueError(f"`threads` must be an integer in [1, {numba.config.NUMBA_NUM_THREADS}], got {threads!r}")
+    n = validate.integer("n", n, 2)
+    chunk = validate.integer("chunk", chunk, 1)
+    seed = validate.integer("seed", seed, 0)
+    if threads is not None:
+        threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
                               mode=mode, dt=dt)
     start = time.perf_counter()
     previous = numba.get_num_threads()
     if threads is not None:
-        numba.set_num_threads(int(threads))
+        numba.set_num_threads(threads)
     try:
-        count, mean, m2, status_counts = _run(prob, int(n), seed, int(chunk))
+        count, mean, m2, status_counts = _run(prob, n, seed, chunk)
     finally:
         numba.set_num_threads(previous)
     elapsed = time.perf_counter() - start
@@ -301,15 +247,20 @@ def _run(prob: stochastic.Problem, n: int, seed, chunk: int):
     return count, mean, m2, status_counts
 
 
+def failures(status_counts: np.ndarray) -> dict:
+    """Reason -> count of the failed samples, from counts per status code."""
+    return {FAILURE_NAMES[c]: int(status_counts[c]) for c in FAILURE_NAMES if status_counts[c]}
+
+
 def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) -> moments.Moments:
     g = len(prob.t)
-    failures = {FAILURE_NAMES[c]: int(status_counts[c]) for c in FAILURE_NAMES if status_counts[c]}
-    n_failed = int(sum(failures.values()))
+    reasons = failures(status_counts)
+    n_failed = int(sum(reasons.values()))
     if n_failed:
-        warnings.warn(f"{method}: {n_failed} of {n_requested} samples excluded ({failures})", RuntimeWarning,
+        warnings.warn(f"{method}: {n_failed} of {n_requested} samples excluded ({reasons})", RuntimeWarning,
                       stacklevel=3)
     if count < 2:
-        raise ValueError(f"only {count} of {n_requested} samples succeeded ({failures}); cannot form moments")
+        raise ValueError(f"only {count} of {n_requested} samples succeeded ({reasons}); cannot form moments")
     var = m2 / (count - 1)
     std = np.sqrt(np.maximum(var, 0.0))
     se_mean = std / math.sqrt(count)
@@ -324,7 +275,7 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
         se["release"] = se_release
     return moments.Moments(method=method, mode=prob.mode, t=prob.t, mean_x=mean[:g], std_x=std[:g],
                            mean_y=mean[g:2 * g], std_y=std[g:2 * g], release=release, n=int(count),
-                           n_failed=n_failed, elapsed_s=elapsed, problem=prob.describe(), failures=failures, se=se)
+                           n_failed=n_failed, elapsed_s=elapsed, problem=prob.describe(), failures=reasons, se=se)
 
 
 @numba.njit(cache=True, parallel=True)
@@ -346,17 +297,15 @@ def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: floa
     The same draws as :func:`monte_carlo` with the same seed.  Failed samples are left out and
     counted in the returned mapping reason -> count.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        raise ValueError(f"`n` must be an integer >= 2, got {n!r}")
+    n = validate.integer("n", n, 2)
+    seed = validate.integer("seed", seed, 0)
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random,
                               t=[0.0], mode="release", dt=dt)
     times, _ = step_grid(prob)
-    params = stochastic.draw(prob, np.random.default_rng(seed), int(n))
+    params = stochastic.draw(prob, np.random.default_rng(seed), n)
     valid = stochastic.valid_mask(params)
-    values = np.zeros((int(n), kernels.N_RELEASE))
-    status = np.empty(int(n), dtype=np.int64)
+    values = np.zeros((n, kernels.N_RELEASE))
+    status = np.empty(n, dtype=np.int64)
     run_samples(params, valid, times, np.empty(0, dtype=np.int64), True, values, status)
     ok = status == integrate.RELEASED
-    counts = np.bincount(status, minlength=INVALID + 1)
-    failures = {FAILURE_NAMES[c]: int(counts[c]) for c in FAILURE_NAMES if counts[c]}
-    return values[ok], failures
+    return values[ok], failures(np.bincount(status, minlength=INVALID + 1))

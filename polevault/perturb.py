@@ -86,10 +86,9 @@ def perturbation(sigma=0.05, *, order: int = 1, eps: float = 0.1, theta0: float 
     release = None
     shares = {}
     names = [kernels.PARAM_NAMES[j] if j != "interaction" else j for j in terms_q]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        for key, name in zip(terms_q, names):
-            part = terms_q[key]
-            shares[name] = {"x": _ratio(part[0], var_q[0]), "y": _ratio(part[1], var_q[1])}
+    for key, name in zip(terms_q, names):
+        part = terms_q[key]
+        shares[name] = {"x": _ratio(part[0], var_q[0]), "y": _ratio(part[1], var_q[1])}
     if rel is not None:
         mean_r, var_r, terms_r = propagate(*_split(rel, kernels.N_RELEASE, order), variance, prob.index)
         release = {n: (float(mean_r[i]), float(math.sqrt(max(var_r[i], 0.0))))

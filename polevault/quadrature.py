@@ -13,8 +13,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import integrate, kernels, moments, stochastic
-from .montecarlo import FAILURE_NAMES, INVALID, run_samples, step_grid
+from . import integrate, kernels, moments, stochastic, validate
+from .montecarlo import FAILURE_NAMES, run_samples, step_grid
 
 Q_MAX = 20
 
@@ -23,15 +23,8 @@ def nodes(prob: stochastic.Problem, q: int) -> tuple[np.ndarray, np.ndarray]:
     """(q^d, 3) parameter nodes and their normalised weights."""
     x, w = np.polynomial.hermite_e.hermegauss(q)
     w = w / w.sum()
-    d = len(prob.index)
-    params = np.tile(prob.p0, (q**d, 1))
-    weights = np.ones(q**d)
-    for row, combo in enumerate(itertools.product(range(q), repeat=d)):
-        for col, k in enumerate(combo):
-            j = prob.index[col]
-            params[row, j] = prob.p0[j] * (1.0 + prob.sigma[kernels.PARAM_NAMES[j]] * x[k])
-            weights[row] *= w[k]
-    return params, weights
+    combos = np.array(list(itertools.product(range(q), repeat=len(prob.index))))
+    return stochastic.scaled(prob, x[combos]), np.prod(w[combos], axis=1)
 
 
 def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = math.pi / 6,
@@ -43,12 +36,11 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = mat
     for large sigma times the outer nodes) or a failing node raises ``ValueError``: a quadrature cannot
     drop a node without bias.
     """
-    if isinstance(q, bool) or not isinstance(q, (int, np.integer)) or not 1 <= q <= Q_MAX:
-        raise ValueError(f"`q` must be an integer in [1, {Q_MAX}], got {q!r}")
+    q = validate.integer("q", q, 1, Q_MAX)
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
                               mode=mode, dt=dt)
     start = time.perf_counter()
-    params, weights = nodes(prob, int(q))
+    params, weights = nodes(prob, q)
     valid = stochastic.valid_mask(params)
     release = prob.mode == "release"
     times, index = step_grid(prob)
@@ -59,7 +51,7 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = mat
     bad = ~np.isin(status, (integrate.OK, integrate.RELEASED))
     if bad.any():
         i = int(np.argmax(bad))
-        reason = FAILURE_NAMES.get(int(status[i]), "failure") if status[i] != INVALID else FAILURE_NAMES[INVALID]
+        reason = FAILURE_NAMES[int(status[i])]
         raise ValueError(f"collocation node {i} (eps={params[i, 0]:.6g}, vartheta0={params[i, 1]:.6g}, "
                          f"theta0={params[i, 2]:.6g}) failed: {reason}; {int(bad.sum())} of {len(params)} nodes "
                          f"failed - lower `sigma` or `q` (got sigma={sigma!r}, q={q})")

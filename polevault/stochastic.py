@@ -15,7 +15,7 @@ import numpy as np
 from . import integrate, kernels, validate
 
 RANDOM_DEFAULT = ("eps", "vartheta0")
-MODES = ("spring", "release")
+MODES = ("release", "spring")  # the order of trajectory.MODES, so messages read alike
 N_GRID = 101
 SIGMA_MAX = 0.5
 
@@ -32,8 +32,6 @@ class Problem:
     mode: str
     t: np.ndarray  # output grid
     dt: float
-    nominal_release_time: float
-    nominal_apex_time: float
 
     @property
     def variance(self) -> np.ndarray:
@@ -123,16 +121,20 @@ def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random
         j = kernels.PARAM_INDEX[name]
         std[j] = sig[name] * abs(p0[j])
     return Problem(p0=p0, random=random, index=tuple(kernels.PARAM_INDEX[n] for n in random), sigma=sig,
-                   std=std, mode=mode, t=grid, dt=dt, nominal_release_time=rel.tau_f, nominal_apex_time=apex_time)
+                   std=std, mode=mode, t=grid, dt=dt)
+
+
+def scaled(prob: Problem, z: np.ndarray) -> np.ndarray:
+    """(m, 3) parameters beta = beta0 (1 + sigma z) from standard-normal coordinates z (m, n_random)."""
+    out = np.tile(prob.p0, (len(z), 1))
+    for col, j in enumerate(prob.index):
+        out[:, j] = prob.p0[j] * (1.0 + prob.sigma[kernels.PARAM_NAMES[j]] * z[:, col])
+    return out
 
 
 def draw(prob: Problem, rng: np.random.Generator, n: int) -> np.ndarray:
     """(n, 3) parameter samples; consecutive calls continue one stream (chunking-independent)."""
-    z = rng.standard_normal((n, len(prob.index)))
-    out = np.tile(prob.p0, (n, 1))
-    for col, j in enumerate(prob.index):
-        out[:, j] = prob.p0[j] * (1.0 + prob.sigma[kernels.PARAM_NAMES[j]] * z[:, col])
-    return out
+    return scaled(prob, rng.standard_normal((n, len(prob.index))))
 
 
 def valid_mask(params: np.ndarray) -> np.ndarray:

@@ -36,6 +36,8 @@ class Release:
 
 def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -> Release:
     """Integrate the first-order augmented system to the release and evaluate the event kernels."""
+    t_max = validate.positive("t_max", t_max)
+    dt = validate.dt(dt, t_max)
     p = np.asarray(p, dtype=float)
     z0 = np.empty(kernels.N_SENS1)
     kernels.initial_sens1(p, z0)
@@ -121,8 +123,10 @@ def solve_takeoff(eps: float = 0.1, theta0: float = math.pi / 6, *, unknown: str
         Convergence when |x'_f| <= tol.
     """
     validate.choice("unknown", unknown, UNKNOWNS)
+    t_max = validate.positive("t_max", t_max)
     dt = validate.dt(dt, t_max)
     tol = validate.positive("tol", tol)
+    max_iter = validate.integer("max_iter", max_iter, 1)
     base = {"eps": eps, "theta0": theta0, "vartheta0": vartheta0}
     for name in UNKNOWNS:
         if name == unknown:
@@ -237,7 +241,7 @@ def spring_peak(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, fl
     ydot = q[:, 3]
     k = next((i for i in range(1, count) if ydot[i - 1] > 0 >= ydot[i]), None)
     if k is None:
-        raise integrate.IntegrationError(f"y(t) has no maximum on the spring before tau = {t_max}", integrate.OK)
+        raise integrate.IntegrationError(f"y(t) has no maximum on the spring before tau = {t_max}", integrate.NO_PEAK)
     lo, hi = 0.0, times[k] - times[k - 1]
     z, out = np.empty(4), np.empty(4)
     for _ in range(80):

@@ -38,8 +38,8 @@ class Trajectory:
     n_pole: int  # t[:n_pole] are on the pole (release mode: through the release instant)
     release_time: float | None = None
     release: dict | None = None  # x, y, xdot, ydot at the release
-    apex_time: float | None = None
-    apex_height: float | None = None
+    apex_time: float | None = None  # tau_f + y'_f/eps: the vertex of the flight parabola
+    apex_height: float | None = None  # y_f + y'_f^2/(2 eps) (the generated apex kernel)
 
     def to_dict(self) -> dict:
         out = {}
@@ -68,15 +68,15 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
         Horizon within which a release must happen.
     """
     validate.choice("mode", mode, MODES)
+    t_max = validate.positive("t_max", t_max)
     if vartheta0 is None:
         from .takeoff import solve_takeoff
 
         vartheta0 = solve_takeoff(eps, theta0, dt=dt).vartheta0
     eps, vartheta0, theta0 = validate.params(eps, vartheta0, theta0)
-    dt = validate.dt(dt)
     if t_end is not None:
         t_end = validate.positive("t_end", t_end)
-        validate.dt(dt, t_end)
+    dt = validate.dt(dt, t_end if t_end is not None else t_max)
     p = np.array([eps, vartheta0, theta0])
     where = f"eps={eps:.6g}, vartheta0={vartheta0:.6g}, theta0={theta0:.6g}"
     s0 = np.empty(4)
@@ -91,7 +91,6 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
 
     # release first: the spring-mode default horizon is tau_f, and release mode needs it anyway
     times = integrate.uniform_times(t_max, dt)
-    validate.dt(dt, t_max)
     states = np.empty((len(times), 4))
     event = np.empty(4)
     status, count, tau = integrate.run(rk4.STATE, s0, p, times, True, True, states, event)
@@ -99,10 +98,12 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     q = np.empty(4)
     kernels.outputs(event, p, q)
     release = dict(zip(kernels.OUTPUT_NAMES, map(float, q)))
-    apex_time = tau + max(q[3], 0.0) / eps
+    # the apex is the vertex of the flight parabola, h = y_f + y'_f^2/(2 eps) at tau_f + y'_f/eps, as in
+    # every other driver (the generated apex kernel); a mass falling at release has its vertex before tau_f
+    apex_time = tau + q[3] / eps
     h = np.empty(8)
     kernels.apex_height(event, p, h)
-    apex = float(h[0]) if q[3] > 0 else float(q[1])
+    apex = float(h[0])
     if mode == "spring":
         times = integrate.uniform_times(tau, dt)
         states = np.empty((len(times), 4))
@@ -110,7 +111,7 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
         integrate.raise_for_status(status, t_last, where)
         return _assemble(mode, p, dt, times, states, len(times), tau, release, apex_time, apex)
 
-    end = apex_time if t_end is None else t_end
+    end = max(apex_time, tau) if t_end is None else t_end
     pole_t = np.append(times[:count], tau)
     pole_s = np.vstack([states[:count], event])
     n_pole = len(pole_t)

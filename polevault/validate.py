@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+import numpy as np
+
 
 def finite(name: str, value) -> float:
     try:
@@ -33,11 +35,28 @@ def theta0(value) -> float:
     return in_open("theta0", value, 0.0, math.pi / 2, "(0, pi/2) rad")
 
 
+#: largest RK4 step accepted: the spring's period is 2 pi (nondimensional), and at dt = 0.1 RK4 is
+#: already only ~1e-6 accurate; larger steps give plausible-looking nonsense (dt = 2 "solves" the
+#: takeoff at vartheta0 = 0.386 instead of 0.432)
+DT_MAX = 0.1
+
+
 def dt(value, horizon: float | None = None) -> float:
     x = positive("dt", value)
     if horizon is not None and not x < horizon:
         raise ValueError(f"`dt` must be smaller than the horizon {horizon:.6g}, got {value!r}")
+    if x > DT_MAX:
+        raise ValueError(f"`dt` must be <= {DT_MAX} (the spring period is 2 pi; RK4 needs small steps), got {value!r}")
     return x
+
+
+def integer(name: str, value, lo: int, hi: int | None = None) -> int:
+    """An int (not a bool) in [lo, hi] (hi None: no upper bound)."""
+    shown = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
+    if (isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo
+            or (hi is not None and value > hi)):
+        raise ValueError(f"`{name}` must be an integer {shown}, got {value!r}")
+    return int(value)
 
 
 def choice(name: str, value, allowed: Iterable[str]) -> str:

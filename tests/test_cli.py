@@ -143,11 +143,23 @@ def test_console_script_help():
     assert sub.returncode == 0 and "--theta0" in sub.stdout and "--plot" in sub.stdout
 
 
-def test_integration_failure_exits_1_with_a_message_not_a_traceback(capsys):
-    """A step so coarse that the spring collapses is reported as a failure, exit code 1."""
-    assert cli.main(["takeoff", "--dt", "29"]) == 1
+def test_integration_failure_exits_1_with_a_message_not_a_traceback(capsys, monkeypatch):
+    """An IntegrationError (here: a collapse) is reported as a failure with its message, exit code 1."""
+    import polevault.takeoff
+    from polevault.integrate import COLLAPSE, IntegrationError
+
+    def collapse(*args, **kwargs):
+        raise IntegrationError("the spring collapsed (r < 0.001) at tau = 15", COLLAPSE)
+
+    monkeypatch.setattr(polevault.takeoff, "solve_takeoff", collapse)
+    assert cli.main(["takeoff"]) == 1
     err = capsys.readouterr().err
-    assert "spring collapsed" in err and "Traceback" not in err
+    assert "failed: the spring collapsed" in err and "Traceback" not in err
+
+
+def test_coarse_dt_is_refused(capsys):
+    assert cli.main(["takeoff", "--dt", "2"]) == 2
+    assert "`dt` must be <= 0.1" in capsys.readouterr().err
 
 
 def test_bad_sigma_names_the_option(capsys):

@@ -144,4 +144,4 @@ def test_failure_statuses_raise_integration_error_that_says_so(status, words):
 
 def test_status_names_cover_every_status():
     assert set(integrate.STATUS_NAMES) == {integrate.OK, integrate.RELEASED, integrate.NO_RELEASE,
-                                           integrate.COLLAPSE, integrate.NONFINITE}
+                                           integrate.COLLAPSE, integrate.NONFINITE, integrate.NO_PEAK}

@@ -194,11 +194,11 @@ def test_other_arguments_are_validated():
         monte_carlo(0.05, 10, vartheta0=V0, t=[-0.1, 1.0])
     with pytest.raises(ValueError, match=r"`sigma` names parameters that are not random: \['theta0'\]"):
         monte_carlo({"eps": 0.1, "vartheta0": 0.1, "theta0": 0.1}, 10, vartheta0=V0)
-    with pytest.raises(ValueError, match=r"`chunk` must be a positive integer, got 0"):
+    with pytest.raises(ValueError, match=r"`chunk` must be an integer >= 1, got 0"):
         monte_carlo(0.05, 10, vartheta0=V0, chunk=0)
     with pytest.raises(ValueError, match=r"`threads` must be an integer in \[1, \d+\], got 0"):
         monte_carlo(0.05, 10, vartheta0=V0, threads=0)
-    with pytest.raises(ValueError, match=r"`mode` must be one of 'spring', 'release', got 'flight'"):
+    with pytest.raises(ValueError, match=r"`mode` must be one of 'release', 'spring', got 'flight'"):
         monte_carlo(0.05, 10, vartheta0=V0, mode="flight")
 
 
@@ -281,8 +281,9 @@ def test_memory_is_independent_of_the_number_of_samples():
 
 @pytest.mark.parametrize("mode", ["spring", "release"])
 def test_block_kernel_equals_the_scalar_sample_kernel(mode):
-    """integrate_block (structure of arrays, vectorised step) gives every sample exactly what the
-    scalar per-sample kernel gives, statuses included, with an invalid sample inside the block."""
+    """integrate_block (structure of arrays, vectorised step) gives every sample what the scalar
+    driver integrate.run on the Cartesian system gives (grid values before the release, the generated
+    flight after it, the release outcomes), statuses included, with an invalid sample in the block."""
     import polevault.montecarlo as mcm
     from polevault import stochastic as stoch
 
@@ -297,10 +298,32 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     status = np.empty(70, dtype=np.int64)
     mcm.integrate_block(params, valid, times, index, mode == "release", got, status)
     assert status[3] == mcm.INVALID
+    from polevault import integrate, kernels, rk4
+
+    g = len(prob.t)
     for i in range(70):
         if not valid[i]:
             continue
-        want = np.zeros(q)
-        st = mcm.sample(params[i], times, index, mode == "release", want)
+        u0 = np.empty(4)
+        kernels.initial_state_cartesian(params[i], u0)
+        states = np.empty((len(times), 4))
+        event = np.empty(4)
+        st, count, tau = integrate.run(rk4.CART, u0, params[i], times, mode == "release", True, states, event)
         assert st == status[i]
-        np.testing.assert_array_equal(got[i], want)
+        want = np.zeros(q)
+        for j, k in enumerate(index):
+            if k < count:
+                want[j], want[g + j] = states[k, 0], states[k, 1]
+            else:
+                f = np.empty(4)
+                kernels.flight_cartesian(times[k], tau, event, params[i], f)
+                want[j], want[g + j] = f[0], f[1]
+        if mode == "release":
+            kernels.release_cartesian(tau, event, params[i], want[2 * g:])
+        np.testing.assert_allclose(got[i], want, rtol=1e-13, atol=1e-14)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, True])
+def test_seed_is_validated(seed):
+    with pytest.raises(ValueError, match=rf"`seed` must be an integer >= 0, got {seed!r}"):
+        monte_carlo(0.05, 64, vartheta0=V0, seed=seed)

@@ -138,3 +138,33 @@ def test_non_editable_install_layout(tmp_path, root):
     r, rd, th, thd, eps = 0.9, 0.1, 0.5, 0.2, 0.1
     want = [rd, r * thd**2 + 1 - r - eps * math.sin(th), thd, -2 * rd * thd / r - eps * math.cos(th) / r]
     assert info["rhs"] == pytest.approx(want, rel=1e-14, abs=1e-15)
+
+
+def test_stale_cache_guard_leaves_other_projects_caches_alone(tmp_path, monkeypatch):
+    """With a shared NUMBA_CACHE_DIR, a changed generated hash clears polevault's cache folders only."""
+    import polevault._cache as cache
+
+    ours = tmp_path / "polevault_0123" / "rk4.step-1.py311.nbi"
+    theirs = tmp_path / "otherproject_4567" / "f-1.py311.nbi"
+    for path in (ours, theirs):
+        path.parent.mkdir()
+        path.write_text("x")
+    (tmp_path / cache.STAMP).write_text("an old hash")
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(cache, "__file__", str(tmp_path / "pkg" / "_cache.py"))  # keep the real caches
+    assert cache.ensure_fresh("a new hash")
+    assert not ours.exists() and theirs.exists()
+    assert (tmp_path / cache.STAMP).read_text() == "a new hash"
+
+
+def test_init_hash_follows_the_generated_modules():
+    """generated/__init__.py's input hash changes when any generated module's text changes."""
+    from derive import write
+
+    files = write.render()
+    init = files.pop("__init__.py")
+    changed = dict(files, **{"polar.py": files["polar.py"] + "# edit\n"})
+    digest = write.input_hash((), "".join(f"{n}\n{changed[n]}" for n in sorted(changed)))
+    assert digest not in init
+    original = write.input_hash((), "".join(f"{n}\n{files[n]}" for n in sorted(files)))
+    assert original in init

@@ -44,8 +44,6 @@ def test_default_grid_spans_the_nominal_release_or_apex(v_ideal, mode):
     prob = make(vartheta0=v_ideal, mode=mode)
     rel = ref.release_outcomes(EPS, v_ideal, THETA0)
     apex_time = rel["tau_f"] + rel["ydot_f"] / EPS  # y' = y'_f - eps (t - tau_f) vanishes at the apex
-    assert prob.nominal_release_time == pytest.approx(rel["tau_f"], abs=1e-9)
-    assert prob.nominal_apex_time == pytest.approx(apex_time, abs=1e-8)
     horizon = rel["tau_f"] if mode == "spring" else apex_time
     assert prob.t.shape == (101,)
     assert prob.t[0] == 0.0 and prob.t[-1] == pytest.approx(horizon, abs=1e-8)
@@ -141,12 +139,14 @@ def test_bad_grid_is_rejected(t, match):
 
 
 def test_bad_mode_and_dt_are_rejected():
-    with pytest.raises(ValueError, match=r"`mode` must be one of 'spring', 'release', got 'flight'"):
+    with pytest.raises(ValueError, match=r"`mode` must be one of 'release', 'spring', got 'flight'"):
         make(mode="flight")
     with pytest.raises(ValueError, match=r"`dt` must be > 0, got -0.001"):
         make(dt=-1e-3)
-    with pytest.raises(ValueError, match=r"`dt` must be smaller than the horizon"):
-        make(t=[0.0, 0.5], dt=0.6)
+    with pytest.raises(ValueError, match=r"`dt` must be smaller than the horizon 0.05, got 0.08"):
+        make(t=[0.0, 0.05], dt=0.08)
+    with pytest.raises(ValueError, match=r"`dt` must be <= 0.1 .*, got 0.6"):
+        make(dt=0.6)
 
 
 def test_bad_nominal_parameters_are_rejected():

@@ -255,3 +255,16 @@ def test_collapsing_spring_raises_integration_error():
     with pytest.raises(polevault.IntegrationError, match=r"spring collapsed \(r < 0\.001\).*eps=3") as info:
         release(p)
     assert info.value.status == integrate.COLLAPSE
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(dt=2.0), r"`dt` must be <= 0\.1 .*got 2\.0"),
+    (dict(t_max=float("nan")), r"`t_max` must be finite, got nan"),
+    (dict(t_max=-1.0), r"`t_max` must be > 0, got -1\.0"),
+    (dict(max_iter=0), r"`max_iter` must be an integer >= 1, got 0"),
+    (dict(max_iter=2.5), r"`max_iter` must be an integer >= 1, got 2\.5"),
+])
+def test_solver_settings_are_validated(kwargs, match):
+    """A coarse dt would 'solve' the takeoff at a wrong speed (dt = 2 gives 0.386): refused."""
+    with pytest.raises(ValueError, match=match):
+        solve_takeoff(0.1, math.pi / 6, **kwargs)
