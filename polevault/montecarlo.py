@@ -43,8 +43,8 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
     ``times``; grid times after a sample's release are in its ballistic flight.  All samples advance
     through the generated vectorisable block step ``step_block_cartesian``.  Per step, a branch-free pass
     flags non-finite states, collapses and (release mode) crossings of r = 1; only a flagged block
-    takes the per-sample path, where the release is located inside the step exactly as in
-    :func:`sample` (same partial RK4 steps).  ``status`` receives one code per sample.
+    takes the per-sample path, where ``rk4.locate_release`` places the release inside the step with
+    the same partial RK4 steps as ``integrate.run``.  ``status`` receives one code per sample.
     """
     n = params.shape[0]
     g = grid_index.shape[0]
