@@ -34,11 +34,6 @@ from .kernels import (
 
 # --- the method: classical RK4 tableau (derive is its source; the fused steps are printed from it) --
 ORDER = RK4_ORDER
-RK4_C2, RK4_C3, RK4_C4 = RK4_C[1:]
-RK4_A21 = RK4_A[1][0]
-RK4_A32 = RK4_A[2][1]
-RK4_A43 = RK4_A[3][2]
-RK4_B1, RK4_B2, RK4_B3, RK4_B4 = RK4_B
 
 # --- systems ---------------------------------------------------------------------------------------
 STATE = 0

@@ -100,19 +100,20 @@ def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random
     random = _random(random)
     sig = _sigma(sigma, random)
     dt = validate.dt(dt)
-    if vartheta0 is None:
-        from .takeoff import solve_takeoff
+    from .takeoff import release, solve_takeoff
 
-        vartheta0 = solve_takeoff(eps, theta0, dt=dt).vartheta0
-    p0 = np.array(validate.params(eps, vartheta0, theta0))
-    from .takeoff import release
-
-    try:
-        rel = release(p0, dt=dt)
-    except integrate.IntegrationError as err:
-        raise ValueError(f"the nominal vault does not release: {err}") from None
-    apex_time = rel.tau_f + max(rel.outcomes["ydot_f"], 0.0) / p0[0]
-    horizon = rel.tau_f if mode == "spring" else apex_time
+    if vartheta0 is None:  # the takeoff solve has integrated the nominal release already
+        tk = solve_takeoff(eps, theta0, dt=dt)
+        p0 = np.array([tk.eps, tk.vartheta0, tk.theta0])
+        tau_f, ydot_f = tk.release_time, tk.release["ydot"]
+    else:
+        p0 = np.array(validate.params(eps, vartheta0, theta0))
+        try:
+            rel = release(p0, dt=dt)
+        except integrate.IntegrationError as err:
+            raise ValueError(f"the nominal vault does not release: {err}") from None
+        tau_f, ydot_f = rel.tau_f, rel.outcomes["ydot_f"]
+    horizon = tau_f if mode == "spring" else tau_f + max(ydot_f, 0.0) / p0[0]
     grid = _grid(t, horizon)
     if grid[-1] > 0:
         validate.dt(dt, grid[-1])

@@ -99,11 +99,12 @@ def _start(unknown: str, eps: float, theta0: float, vartheta0: float) -> float:
     return min(max(guess, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
 
 
-def _residual(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tuple[float, float]:
+def _residual(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tuple[float, float, Release]:
+    """x'_f, dx'_f/du and the release they came from, at ``unknown = u``."""
     values = dict(base, **{unknown: u})
     rel = release((values["eps"], values["vartheta0"], values["theta0"]), dt=dt, t_max=t_max)
     j = kernels.PARAM_INDEX[unknown]
-    return rel.outcomes["xdot_f"], rel.gradient[_XDOT, j]
+    return rel.outcomes["xdot_f"], rel.gradient[_XDOT, j], rel
 
 
 def solve_takeoff(eps: float = 0.1, theta0: float = math.pi / 6, *, unknown: str = "vartheta0",
@@ -154,7 +155,7 @@ def solve_takeoff(eps: float = 0.1, theta0: float = math.pi / 6, *, unknown: str
     iterations = 0
     scanned = False
     while iterations < max_iter:
-        f, df = _residual(unknown, u, base, dt, t_max)
+        f, df, rel = _residual(unknown, u, base, dt, t_max)
         iterations += 1
         residuals.append(abs(f))
         if abs(f) <= tol:
@@ -187,7 +188,7 @@ def solve_takeoff(eps: float = 0.1, theta0: float = math.pi / 6, *, unknown: str
                 f"({', '.join(f'{k}={v:.6g}' for k, v in base.items() if k != unknown)})")
         raise RuntimeError(f"Newton did not reach |xdot_f| <= {tol:g} in {max_iter} iterations "
                            f"(last residual {residuals[-1]:.3g} at {unknown}={u!r})")
-    return _takeoff(unknown, u, base, dt, t_max, iterations, converged, residuals)
+    return _takeoff(unknown, rel, dt, t_max, iterations, converged, residuals)
 
 
 def _scan(unknown: str, base: dict, dt: float, t_max: float, n: int = 24):
@@ -197,7 +198,7 @@ def _scan(unknown: str, base: dict, dt: float, t_max: float, n: int = 24):
     prev = None
     for u in grid:
         try:
-            f, _ = _residual(unknown, u, base, dt, t_max)
+            f, _, _ = _residual(unknown, u, base, dt, t_max)
         except integrate.IntegrationError:
             prev = None
             continue
@@ -207,10 +208,9 @@ def _scan(unknown: str, base: dict, dt: float, t_max: float, n: int = 24):
     return None
 
 
-def _takeoff(unknown, u, base, dt, t_max, iterations, converged, residuals) -> Takeoff:
-    values = dict(base, **{unknown: u})
-    p = (values["eps"], values["vartheta0"], values["theta0"])
-    rel = release(p, dt=dt, t_max=t_max)
+def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals) -> Takeoff:
+    """The result from the converged Newton iterate's release (no second integration)."""
+    p = rel.p
     o = rel.outcomes
     e = np.empty(8)
     kernels.energy(np.asarray(rel.state), np.asarray(p), e)

@@ -120,27 +120,21 @@ def test_kernel_matches_lambdify(fname, name, catalog_modules, helpers, call, rn
                            f"(worst relative error {err.max():.2e})")
 
 
-def test_rhs_matches_lambdify_of_polar_rhs(sample, call):
-    """Generated rhs equals lambdify(derive.nondim.polar_rhs()) at 1000 random valid points (1e-12)."""
+@pytest.mark.parametrize("form", ["polar", "cartesian"])
+def test_rhs_matches_lambdify_of_the_derived_equations(form, sample, call):
+    """Generated rhs (rhs_cartesian) equals lambdify(derive.nondim.polar_rhs() (cartesian_rhs())) at
+    1000 random valid points, |a - b| < 1e-12 max(1, |b|)."""
     from derive import model as M
     from derive import nondim
 
-    fun = sp.lambdify([M.STATE, M.PARAMS], list(nondim.polar_rhs()), "math")
-    states, params = sample.states(1000), sample.params(1000)
-    got = np.array([call(P.rhs, s, p) for s, p in zip(states, params)])
-    want = np.array([fun(s, p) for s, p in zip(states, params)])
-    np.testing.assert_array_less(np.abs(got - want), 1e-12 * np.maximum(1.0, np.abs(want)) + 1e-300)
-
-
-def test_rhs_cartesian_matches_lambdify_of_cartesian_rhs(sample, call):
-    """Generated rhs_cartesian equals lambdify(derive.nondim.cartesian_rhs()) at 1000 points (1e-12)."""
-    from derive import model as M
-    from derive import nondim
-
-    fun = sp.lambdify([M.CART_STATE, M.PARAMS], list(nondim.cartesian_rhs()), "math")
-    states, params = sample.cartesian(1000), sample.params(1000)
-    got = np.array([call(C.rhs_cartesian, u, p) for u, p in zip(states, params)])
-    want = np.array([fun(u, p) for u, p in zip(states, params)])
+    state, exprs, kernel, states = {
+        "polar": (M.STATE, nondim.polar_rhs, P.rhs, sample.states),
+        "cartesian": (M.CART_STATE, nondim.cartesian_rhs, C.rhs_cartesian, sample.cartesian),
+    }[form]
+    fun = sp.lambdify([state, M.PARAMS], list(exprs()), "math")
+    points, params = states(1000), sample.params(1000)
+    got = np.array([call(kernel, s, p) for s, p in zip(points, params)])
+    want = np.array([fun(s, p) for s, p in zip(points, params)])
     np.testing.assert_array_less(np.abs(got - want), 1e-12 * np.maximum(1.0, np.abs(want)) + 1e-300)
 
 

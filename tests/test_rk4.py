@@ -30,10 +30,12 @@ def _observed_orders(errors):
 
 # --- the method is data ------------------------------------------------------------------------------
 def test_tableau_satisfies_the_fourth_order_conditions():
-    c = np.array([0.0, rk4.RK4_C2, rk4.RK4_C3, rk4.RK4_C4])
+    c = np.array(rk4.RK4_C)
     a = np.zeros((4, 4))
-    a[1, 0], a[2, 1], a[3, 2] = rk4.RK4_A21, rk4.RK4_A32, rk4.RK4_A43
-    b = np.array([rk4.RK4_B1, rk4.RK4_B2, rk4.RK4_B3, rk4.RK4_B4])
+    for i, row in enumerate(rk4.RK4_A):  # explicit: row i holds a[i, :i]
+        assert len(row) == i
+        a[i, :i] = row
+    b = np.array(rk4.RK4_B)
     np.testing.assert_allclose(a.sum(axis=1), c, atol=1e-15)  # row-sum condition
     conditions = {  # Butcher's eight order conditions up to order 4
         "b.1": (b.sum(), 1.0),
