@@ -42,9 +42,9 @@ def median_time(fn, repeats: int) -> float:
 
 
 @numba.njit(nogil=True)
-def _floor_block(times, eps, x, y, xd, yd):
+def _floor_block(times, eps, x, y, xd, yd, w):
     for k in range(times.shape[0] - 1):
-        kernels.step_block_cartesian(times[k + 1] - times[k], eps, x, y, xd, yd)
+        kernels.step_block_lifted(times[k + 1] - times[k], eps, x, y, xd, yd, w)
 
 
 @numba.njit(parallel=True)
@@ -55,7 +55,8 @@ def _floor(times, n_blocks, block):
         xd = np.full(block, -0.43)
         yd = np.zeros(block)
         eps = np.full(block, 0.1)
-        _floor_block(times, eps, x, y, xd, yd)
+        w = np.ones(block)
+        _floor_block(times, eps, x, y, xd, yd, w)
 
 
 def machine() -> dict:

@@ -141,9 +141,10 @@ def polar_kernels() -> tuple[Kernel, ...]:
     return tuple(kernels)
 
 
-def _rk4_step(name: str, state, rhs_exprs, summary: str, block: bool = False, state_names=()) -> Step:
+def _rk4_step(name: str, state, rhs_exprs, summary: str, block: bool = False, state_names=(),
+              fma: bool = False) -> Step:
     return Step(name, tuple(state), tuple(M.PARAMS), tuple(rhs_exprs), methods.RK4_A,
-                methods.RK4_B, summary, block=block, state_names=tuple(state_names))
+                methods.RK4_B, summary, block=block, state_names=tuple(state_names), fma=fma)
 
 
 def polar_metadata() -> dict[str, object]:
@@ -198,21 +199,30 @@ def cartesian_kernels() -> tuple[Kernel, ...]:
         Kernel("release_cartesian", (tau_arg, state, _p_arg()), (S.TAU, x, y, xd, yd, y + yd**2 / (2 * M.eps)),
                S.RELEASE_NAMES, "Release outcomes (tau_f, x_f, y_f, x'_f, y'_f, apex) of a Cartesian state."),
         _rk4_step("step_cartesian", M.CART_STATE, u, "One classical RK4 step of the Cartesian form, all stages fused."),
-        _rk4_step("step_block_cartesian", M.CART_STATE, u,
-                  "RK4 step of many samples at once (structure of arrays), vectorisable across samples.",
-                  block=True, state_names=("x", "y", "xdot", "ydot")),
+        Kernel("rhs_lifted", (Arg("v", tuple(M.LIFTED_STATE)), _p_arg()), nondim.lifted_rhs(), M.LIFTED_STATE_NAMES,
+               "Polynomial RHS dv/dtau of the lifted state v = (x, y, x', y', w = 1/r)."),
+        Kernel("initial_state_lifted", (_p_arg(),), M.initial_state_lifted(), M.LIFTED_STATE_NAMES,
+               "Initial lifted state (cos theta0, sin theta0, -vartheta0, 0, w = 1/r = 1)."),
+        _rk4_step("step_block_lifted", M.LIFTED_STATE, nondim.lifted_rhs(),
+                  "RK4 step of many samples at once (structure of arrays) of the polynomial lifted form\n"
+                  "    (x, y, x', y', w = 1/r): no root, no division, vectorisable across samples; products and\n"
+                  "    sums may fuse into FMAs (fastmath 'contract' only).",
+                  block=True, state_names=M.LIFTED_STATE_NAMES, fma=True),
     )
 
 
 def cartesian_metadata() -> dict[str, object]:
     return {"N_STATE": 4, "STATE_NAMES": M.CART_STATE_NAMES, "PARAM_NAMES": M.PARAM_NAMES,
+            "N_LIFTED": 5, "LIFTED_STATE_NAMES": M.LIFTED_STATE_NAMES,
             **methods.tableau_metadata()}
 
 
 CARTESIAN_DOC = (
-    "Trig-free Cartesian form of the pole-vault model (one square root, one division per RHS).\n\n"
+    "Trig-free Cartesian form of the pole-vault model and its polynomial lift.\n\n"
     "State u = (x, y, x', y'); parameters p = (eps, vartheta0, theta0).  derive proves these equations\n"
-    "equal the polar ones under x = r cos(theta), y = r sin(theta) before emitting them.\n"
+    "equal the polar ones under x = r cos(theta), y = r sin(theta) before emitting them (one square\n"
+    "root, one division per RHS).  The lifted state (x, y, x', y', w) carries w = 1/r, which makes the\n"
+    "RHS polynomial; derive proves it equals the Cartesian RHS on w = 1/r, a manifold the flow keeps.\n"
 )
 
 

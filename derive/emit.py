@@ -209,6 +209,8 @@ class Step:
     1-D arrays (structure of arrays), updated in place; ``eps`` is per sample and the RHS may depend
     on no other parameter.  Stage values live in locals, so nothing is allocated or stored between
     stages and the block loop has no calls (the compiler can vectorise it across samples).
+    ``fma=True`` lets the compiler fuse a product and a sum into one fused multiply-add (numba's
+    fastmath flag 'contract', and no other): each fused operation rounds once instead of twice.
     """
 
     name: str
@@ -220,9 +222,10 @@ class Step:
     summary: str
     block: bool = False
     state_names: tuple[str, ...] = ()
+    fma: bool = False
 
     def fingerprint(self) -> str:
-        parts = [self.name, str(self.block), self.summary, repr(self.state_names)]
+        parts = [self.name, str(self.block), str(self.fma), self.summary, repr(self.state_names)]
         parts += [sp.srepr(s) for s in (*self.state, *self.params)]
         parts += [sp.srepr(e) for e in self.rhs]
         parts += [repr(self.a), repr(self.b)]
@@ -255,14 +258,25 @@ def emit_step(step: Step) -> str:
             lines.append(f"z0_{i} = z[{i}]")
     # one CSE of the RHS, printed once per stage with that stage's variable names
     reps, reduced = sp.cse(list(step.rhs), symbols=counter, optimizations="basic", order="canonical")
+    # the tableau scaled by h, once per call: each stage term is then one multiply-add
+    scaled: dict[float, str] = {}
+
+    def h_times(c) -> str:
+        c = float(c)
+        if c == 1.0:
+            return "h"
+        if c not in scaled:
+            scaled[c] = f"h{len(scaled)}"
+        return scaled[c]
+
     for s in range(len(step.b)):
         if s == 0:
             zs = stage0
         else:
             zs = [f"z{s}_{i}" for i in range(n)]
             for i in range(n):
-                terms = [f"{_float(a)}*k{t}_{i}" for t, a in enumerate(step.a[s]) if a != 0]
-                lines.append(f"z{s}_{i} = z0_{i} + h*({' + '.join(terms)})")
+                terms = "".join(f" + {h_times(a)}*k{t}_{i}" for t, a in enumerate(step.a[s]) if a != 0)
+                lines.append(f"z{s}_{i} = z0_{i}{terms}")
         local = dict(names)
         for i, sym in enumerate(step.state):
             local[sym] = zs[i]
@@ -272,9 +286,10 @@ def emit_step(step: Step) -> str:
         lines += [f"{sym}_{s} = {printer.doprint(e)}" for sym, e in reps]
         lines += [f"k{s}_{i} = {printer.doprint(e)}" for i, e in enumerate(reduced)]
     for i in range(n):
-        combo = " + ".join(f"{_float(bw)}*k{s}_{i}" for s, bw in enumerate(step.b) if bw != 0)
+        combo = "".join(f" + {h_times(bw)}*k{s}_{i}" for s, bw in enumerate(step.b) if bw != 0)
         target = f"{step.state_names[i]}[i]" if step.block else f"out[{i}]"
-        lines.append(f"{target} = z0_{i} + h*({combo})")
+        lines.append(f"{target} = z0_{i}{combo}")
+    prologue = [f"{name} = {_float(c)}*h" for c, name in scaled.items()]
     used_params = []
     if not step.block:
         body = "\n".join(lines)
@@ -288,8 +303,9 @@ def emit_step(step: Step) -> str:
                f'    eps : float64 array, shape (n,)\n        eps of each sample\n'
                f'    {", ".join(step.state_names)} : float64 arrays, shape (n,)\n'
                f'        the state of each sample ({slots}), updated in place\n    """')
-        head = ["@numba.njit(cache=True, nogil=True, error_model='numpy')", f"def {step.name}({sig}):", doc,
-                f"    for i in range({step.state_names[0]}.shape[0]):"]
+        flags = ", fastmath={'contract'}" if step.fma else ""
+        head = [f"@numba.njit(cache=True, nogil=True, error_model='numpy'{flags})", f"def {step.name}({sig}):", doc,
+                *(f"    {line}" for line in prologue), f"    for i in range({step.state_names[0]}.shape[0]):"]
     else:
         doc = (f'    """{step.summary}\n\n    Parameters\n    ----------\n    h : float\n        the step\n'
                f'    z : float64 array, shape ({n},)\n        slots {slots}\n'
@@ -297,4 +313,6 @@ def emit_step(step: Step) -> str:
                f'        slots {", ".join(f"{j}: {sym}" for j, sym in enumerate(step.params))}\n'
                f'    out : float64 array, shape ({n},), written (may be z itself)\n        slots {slots}\n    """')
         head = ["@numba.njit(cache=True, nogil=True)", f"def {step.name}(h, z, p, out):", doc]
+    if not step.block:
+        used_params += prologue
     return "\n".join(head + [ind + line for line in used_params + lines]) + "\n"

@@ -52,6 +52,11 @@ cx, cy, cxd, cyd = sp.symbols("x y xdot ydot", real=True)
 CART_STATE = (cx, cy, cxd, cyd)
 CART_STATE_NAMES = ("x", "y", "xdot", "ydot")
 
+#: lifted state (x, y, x', y', w) of the polynomial form: w = 1/r carried as a fifth state
+cw = sp.Symbol("w", positive=True)
+LIFTED_STATE = (cx, cy, cxd, cyd, cw)
+LIFTED_STATE_NAMES = ("x", "y", "xdot", "ydot", "w")
+
 
 def scaling() -> dict:
     """Dimensional quantities in terms of the nondimensional ones.
@@ -71,6 +76,12 @@ def initial_state() -> tuple[sp.Expr, ...]:
 def initial_state_cartesian() -> tuple[sp.Expr, ...]:
     """The same initial state in Cartesian coordinates u0(p)."""
     return (sp.cos(th0), sp.sin(th0), -v0, sp.Integer(0))
+
+
+def initial_state_lifted() -> tuple[sp.Expr, ...]:
+    """The same initial state in the lifted coordinates (x, y, x', y', w = 1/r)."""
+    x0, y0, xd0, yd0 = initial_state_cartesian()
+    return (x0, y0, xd0, yd0, sp.simplify(1 / sp.sqrt(x0**2 + y0**2)))
 
 
 def outputs_polar() -> tuple[sp.Expr, ...]:

@@ -137,3 +137,46 @@ def cartesian_matches_polar(u: tuple[sp.Expr, ...]) -> bool:
         diff = (cart.subs(to_polar) - pol).subs(r, rpos)
         ok &= sp.simplify(sp.trigsimp(sp.simplify(diff))) == 0
     return bool(ok)
+
+
+def _lift(expr: sp.Expr) -> sp.Expr:
+    """Write ``expr`` with w for 1/r = (x^2 + y^2)^(-1/2), collected over x and y."""
+    x, y = M.cx, M.cy
+    lifted = sp.expand(sp.powsimp(expr.subs(x**2 + y**2, 1 / M.cw**2), force=True))
+    return sp.collect(sp.factor_terms(lifted), [x, y], func=sp.factor)
+
+
+@lru_cache(maxsize=None)
+def lifted_rhs() -> tuple[sp.Expr, ...]:
+    """Polynomial form of the Cartesian equations: state (x, y, x', y', w) with w = 1/r.
+
+    The Cartesian accelerations need 1/r, one square root and one division per evaluation.  Carrying
+    w = 1/r as a fifth state (w' = d/dtau (1/r) = -(x x' + y y') w^3 along the motion) makes every
+    component a polynomial in (x, y, x', y', w, eps): no root, no division.  This is exact on the
+    manifold w r = 1, which the flow leaves invariant; a Runge-Kutta step leaves it only by its own
+    truncation error.  Checked here: the components are polynomials; on w = 1/r they equal the
+    Cartesian RHS; and w' equals the time derivative of 1/r along the Cartesian flow.
+    """
+    u = cartesian_rhs()
+    inv_r = 1 / sp.sqrt(M.cx**2 + M.cy**2)
+    w_dot = sum(sp.diff(inv_r, s) * ds for s, ds in zip(M.CART_STATE, u))
+    lifted = tuple(_lift(e) for e in (*u, w_dot))
+    if not all(e.is_polynomial(*M.LIFTED_STATE, M.eps) for e in lifted):
+        raise DerivationError(f"the lifted equations {lifted} are not polynomial")
+    if not lifted_matches_cartesian(lifted):
+        raise DerivationError("the lifted equations are not the Cartesian equations on w = 1/r")
+    return lifted
+
+
+def lifted_matches_cartesian(lifted: tuple[sp.Expr, ...]) -> bool:
+    """Check a lifted RHS against the Cartesian one on the invariant manifold w = 1/r.
+
+    The first four components at w = 1/r must equal ``cartesian_rhs()``; the fifth must equal the time
+    derivative of 1/r along the Cartesian flow, so that w - 1/r stays zero along every motion.
+    """
+    u = cartesian_rhs()
+    inv_r = 1 / sp.sqrt(M.cx**2 + M.cy**2)
+    on_manifold = [e.subs(M.cw, inv_r) for e in lifted]
+    d_inv_r = sum(sp.diff(inv_r, s) * ds for s, ds in zip(M.CART_STATE, u))
+    want = (*u, d_inv_r)
+    return len(lifted) == 5 and all(sp.simplify(a - b) == 0 for a, b in zip(on_manifold, want))

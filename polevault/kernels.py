@@ -19,10 +19,12 @@ from .generated import cartesian, polar
 from .generated.cartesian import (
     flight_cartesian,
     initial_state_cartesian,
+    initial_state_lifted,
     radial_cartesian,
     release_cartesian,
     rhs_cartesian,
-    step_block_cartesian,
+    rhs_lifted,
+    step_block_lifted,
     step_cartesian,
 )
 from .generated.polar import (

@@ -18,10 +18,9 @@ from . import integrate, kernels, moments, rk4, stochastic, validate
 from .takeoff import T_MAX as T_RELEASE_MAX
 from .kernels import (
     flight_cartesian,
-    initial_state_cartesian,
-    radial_cartesian,
+    initial_state_lifted,
     release_cartesian,
-    step_block_cartesian,
+    step_block_lifted,
 )
 
 INVALID = 5  # a drawn parameter outside the model's domain (eps <= 0, vartheta0 <= 0, theta0 not in (0, pi/2))
@@ -41,10 +40,11 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
     ``values`` (n, 2 G [+ 6]): per sample x at the G grid times, y at the grid times, then in release
     mode (tau_f, x_f, y_f, x'_f, y'_f, apex); ``grid_index[j]`` is the step index of grid time j in
     ``times``; grid times after a sample's release are in its ballistic flight.  All samples advance
-    through the generated vectorisable block step ``step_block_cartesian``.  Per step, a branch-free pass
-    flags non-finite states, collapses and (release mode) crossings of r = 1; only a flagged block
-    takes the per-sample path, where ``rk4.locate_release`` places the release inside the step with
-    the same partial RK4 steps as ``integrate.run``.  ``status`` receives one code per sample.
+    through the generated vectorisable block step ``step_block_lifted`` (the polynomial form with
+    w = 1/r as a fifth state).  Per step, a branch-free pass flags non-finite states, collapses and
+    (release mode) crossings of r = 1; only a flagged block takes the per-sample path, where
+    ``rk4.locate_release`` places the release inside the step with the partial RK4 steps of the
+    Cartesian form (``rk4.CART``).  ``status`` receives one code per sample.
     """
     n = params.shape[0]
     g = grid_index.shape[0]
@@ -52,29 +52,31 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
     y = np.empty(n)
     xd = np.empty(n)
     yd = np.empty(n)
+    w = np.empty(n)
     eps = np.empty(n)
     live = np.zeros(n, dtype=np.int64)  # 1 while the sample is integrated and recorded
     px = np.empty(n)
     py = np.empty(n)
     pxd = np.empty(n)
     pyd = np.empty(n)
-    u = np.empty(4)
+    u = np.empty(5)
+    ev = np.empty(4)
     z0 = np.empty(4)
     z1 = np.empty(4)
     q = np.empty(4)
     n_live = 0
     for i in range(n):
         if valid[i]:
-            initial_state_cartesian(params[i], u)
+            initial_state_lifted(params[i], u)
             eps[i] = params[i, 0]
             live[i] = 1
             status[i] = _RUNNING
             n_live += 1
         else:  # a benign stand-in that is integrated but never recorded
-            u[0], u[1], u[2], u[3] = 0.8, 0.6, 0.0, 0.0
+            u[0], u[1], u[2], u[3], u[4] = 0.8, 0.6, 0.0, 0.0, 1.0
             eps[i] = 0.1
             status[i] = INVALID
-        x[i], y[i], xd[i], yd[i] = u[0], u[1], u[2], u[3]
+        x[i], y[i], xd[i], yd[i], w[i] = u[0], u[1], u[2], u[3], u[4]
     j = 0
     while j < g and grid_index[j] == 0:
         for i in range(n):
@@ -92,7 +94,7 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
                 py[i] = y[i]
                 pxd[i] = xd[i]
                 pyd[i] = yd[i]
-        step_block_cartesian(h, eps, x, y, xd, yd)
+        step_block_lifted(h, eps, x, y, xd, yd, w)
         # branch-free scan (vectorisable): a NaN or inf anywhere reaches x, y within a step, so r^2
         # outside [R_MIN^2, BIG] flags every failure; in release mode r^2 >= 1 flags the crossing
         # (live samples are all still compressed, r < 1, before the step).
@@ -113,11 +115,11 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
                 elif release and r2 >= 1.0 and (px[i] * px[i] + py[i] * py[i]) < 1.0:
                     z0[0], z0[1], z0[2], z0[3] = px[i], py[i], pxd[i], pyd[i]
                     z1[0], z1[1], z1[2], z1[3] = x[i], y[i], xd[i], yd[i]
-                    hs = rk4.locate_release(rk4.CART, h, z0, z1, params[i], u)
+                    hs = rk4.locate_release(rk4.CART, h, z0, z1, params[i], ev)
                     tau = times[k] + hs
-                    release_cartesian(tau, u, params[i], values[i, 2 * g:])
+                    release_cartesian(tau, ev, params[i], values[i, 2 * g:])
                     for jj in range(j, g):
-                        flight_cartesian(times[grid_index[jj]], tau, u, params[i], q)
+                        flight_cartesian(times[grid_index[jj]], tau, ev, params[i], q)
                         values[i, jj] = q[0]
                         values[i, g + jj] = q[1]
                     status[i] = integrate.RELEASED

@@ -334,6 +334,44 @@ def test_cartesian_matches_polar_rejects_wrong_forms(wrong):
     assert nondim.cartesian_matches_polar(forms[wrong]) is False
 
 
+def test_lifted_rhs_is_the_polynomial_hand_form():
+    """lifted_rhs() = (x', y', x (w - 1), y (w - 1) - eps, -w^3 (x x' + y y')): no root, no division."""
+    w = M.cw
+    got = nondim.lifted_rhs()
+    want = (xd, yd, x * (w - 1), y * (w - 1) - eps, -w**3 * (x * xd + y * yd))
+    assert all(sp.expand(a - b) == 0 for a, b in zip(got, want, strict=True))
+    for e in got:
+        assert e.is_polynomial(*M.LIFTED_STATE, eps)
+        assert not e.has(sp.sqrt(x**2 + y**2)) and all(p.exp > 0 for p in e.atoms(sp.Pow))
+
+
+def test_lifted_form_keeps_w_equal_to_one_over_r():
+    """Independently of derive's check: along the lifted flow d/dtau (w^2 (x^2 + y^2)) = 0 on w r = 1,
+    so the manifold is invariant; and there the accelerations are the Cartesian ones."""
+    w = M.cw
+    f = nondim.lifted_rhs()
+    invariant = w**2 * (x**2 + y**2)
+    rate = sum(sp.diff(invariant, v) * fv for v, fv in zip(M.LIFTED_STATE, f))
+    assert sp.simplify(rate.subs(w, 1 / sp.sqrt(x**2 + y**2))) == 0
+    u = nondim.cartesian_rhs()
+    for a, b in zip(f[:4], u):
+        assert sp.simplify(a.subs(w, 1 / sp.sqrt(x**2 + y**2)) - b) == 0
+
+
+@pytest.mark.parametrize("wrong", ["w_rate_sign", "w_rate_power", "spring_in_w"])
+def test_lifted_check_rejects_wrong_lifts(wrong):
+    """nondim.lifted_matches_cartesian rejects lifts with a wrong w' (sign, power) or spring term."""
+    w = M.cw
+    good = list(nondim.lifted_rhs())
+    assert nondim.lifted_matches_cartesian(tuple(good)) is True
+    forms = {
+        "w_rate_sign": good[:4] + [w**3 * (x * xd + y * yd)],
+        "w_rate_power": good[:4] + [-w**2 * (x * xd + y * yd)],
+        "spring_in_w": [xd, yd, x * (1 - w), y * (1 - w) - eps, good[4]],
+    }
+    assert nondim.lifted_matches_cartesian(tuple(forms[wrong])) is False
+
+
 # --- (f) emission is pure and deterministic -------------------------------------------------------
 def test_render_is_pure_and_deterministic(tmp_path, monkeypatch):
     """write.render() twice gives identical dicts of texts, touches no file, and matches generated/."""

@@ -68,6 +68,7 @@ def _arg_bounds(name, size, event, helpers):
         "s": state,
         "z": state + [[-1.0, 1.0]] * (size - N),
         "u": [[-1.0, 1.0], [0.5, 1.4], [-1.0, 1.0], [-1.0, 1.0]],
+        "v": [[-1.0, 1.0], [0.5, 1.4], [-1.0, 1.0], [-1.0, 1.0], [0.7, 2.0]],  # lifted: w = 1/r off the manifold too
         "tau_f": [[2.5, 4.5]],
         "t": [[4.5, 6.5]],
     }
@@ -569,15 +570,40 @@ def test_step_kernels_equal_rk4_of_lambdified_rhs(fname, name, catalog_modules, 
         np.testing.assert_array_equal(inplace, got)
 
 
-def test_block_step_equals_scalar_step_per_sample(rng):
-    """The structure-of-arrays step gives each sample exactly the scalar fused step's result."""
-    C = MODULES["cartesian.py"]
-    n = 257
+def _lifted_block(n, rng, on_manifold=True):
     x, y = rng.uniform(-1, 1, n), rng.uniform(0.5, 1.4, n)
     xd, yd = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
-    eps = rng.uniform(0.05, 0.2, n)
-    want = np.empty((n, 4))
-    for i in range(n):
-        C.step_cartesian(1e-2, np.array([x[i], y[i], xd[i], yd[i]]), np.array([eps[i], 0.4, 0.5]), want[i])
-    C.step_block_cartesian(1e-2, eps, x, y, xd, yd)
-    np.testing.assert_allclose(np.column_stack([x, y, xd, yd]), want, rtol=1e-14, atol=1e-15)
+    w = 1 / np.hypot(x, y) if on_manifold else rng.uniform(0.7, 2.0, n)
+    return rng.uniform(0.05, 0.2, n), np.array([x, y, xd, yd, w])
+
+
+def test_block_step_is_rk4_of_the_lifted_rhs(catalog_modules, rng):
+    """The structure-of-arrays step gives each sample (off the manifold w = 1/r too, and for a block
+    length that is no multiple of the vector width) an RK4 step of lambdify(derive's lifted RHS)."""
+    spec = {k.name: k for k in catalog_modules["cartesian.py"][1]}["step_block_lifted"]
+    fun = sp.lambdify([spec.state, spec.params], list(spec.rhs), "numpy")
+    n, h = 257, 1e-2
+    eps, v = _lifted_block(n, rng, on_manifold=False)
+    want = np.array([_rk4_reference(lambda z: np.array(fun(z, (eps[i], 0.4, 0.5)), dtype=float), v[:, i], h)
+                     for i in range(n)])
+    C.step_block_lifted(h, eps, *v)  # updates the rows of v in place
+    np.testing.assert_allclose(v.T, want, rtol=1e-14, atol=1e-15)
+
+
+def test_lifted_step_agrees_with_the_cartesian_step_to_its_order(rng):
+    """From w = 1/r, one lifted RK4 step and one Cartesian RK4 step approximate the same motion: they
+    differ by O(h^5) (local truncation errors of two discretisations), and w r - 1 = O(h^5) after the
+    step.  Halving h must shrink both by about 2^5 = 32."""
+    n = 64
+    eps, v0 = _lifted_block(n, rng)
+    diffs, drifts = [], []
+    for h in (4e-2, 2e-2):
+        v = v0.copy()
+        C.step_block_lifted(h, eps, *v)
+        want = np.empty((n, 4))
+        for i in range(n):
+            C.step_cartesian(h, v0[:4, i].copy(), np.array([eps[i], 0.4, 0.5]), want[i])
+        diffs.append(np.max(np.abs(v[:4].T - want)))
+        drifts.append(np.max(np.abs(v[4] * np.hypot(v[0], v[1]) - 1)))
+    assert diffs[0] < 1e-6 and drifts[0] < 1e-6
+    assert diffs[0] / diffs[1] > 20 and drifts[0] / drifts[1] > 20, (diffs, drifts)

@@ -283,7 +283,12 @@ def test_memory_is_independent_of_the_number_of_samples():
 def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     """integrate_block (structure of arrays, vectorised step) gives every sample what the scalar
     driver integrate.run on the Cartesian system gives (grid values before the release, the generated
-    flight after it, the release outcomes), statuses included, with an invalid sample in the block."""
+    flight after it, the release outcomes), statuses included, with an invalid sample in the block.
+
+    The block integrates the lifted form (w = 1/r a fifth state), the scalar driver the Cartesian
+    form: two RK4 discretisations of the same motion, which differ by their truncation errors
+    (~dt^4 = 1e-12 here), not by rounding alone.  A driver error (a wrong grid slot, a missed or
+    misplaced release, a lost sample) is orders of magnitude larger."""
     import polevault.montecarlo as mcm
     from polevault import stochastic as stoch
 
@@ -320,7 +325,7 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
                 want[j], want[g + j] = f[0], f[1]
         if mode == "release":
             kernels.release_cartesian(tau, event, params[i], want[2 * g:])
-        np.testing.assert_allclose(got[i], want, rtol=1e-13, atol=1e-14)
+        np.testing.assert_allclose(got[i], want, rtol=0, atol=prob.dt**4)
 
 
 @pytest.mark.parametrize("seed", [-1, 1.5, True])

@@ -42,7 +42,8 @@ K = kernels.N_OUTPUT  # 4 outputs (x, y, x', y') per grid time
 R = kernels.N_RELEASE  # 6 release outcomes
 NP = kernels.N_PARAM
 ALL = ("eps", "vartheta0", "theta0")
-H_REL = 1e-6  # finite-difference step relative to each parameter
+H_REL = 1e-5  # finite-difference step relative to each parameter: near the optimum eps_mach^(1/3) of a
+# central difference (truncation ~ h^2, rounding ~ eps_mach / h); at 1e-6 rounding dominates the second derivatives
 FD_TOL = 1e-6
 DT_STAT = 1e-2
 
