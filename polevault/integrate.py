@@ -125,16 +125,15 @@ def grid_times(t_out: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     grid keeps every method (MC, PM, collocation) on the same discrete solution.
     """
     knots = np.concatenate(([0.0], np.asarray(t_out, dtype=float)))
-    pieces = [np.zeros(1)]
-    index = np.empty(len(t_out), dtype=np.int64)
-    count = 1
-    for j in range(1, len(knots)):
-        if knots[j] == knots[j - 1]:
-            index[j - 1] = count - 1
-            continue
-        seg = uniform_times(knots[j], dt, knots[j - 1])[1:]
-        seg[-1] = knots[j]
-        pieces.append(seg)
-        count += len(seg)
-        index[j - 1] = count - 1
-    return np.concatenate(pieces), index
+    start, end = knots[:-1], knots[1:]
+    # steps per interval, as uniform_times (none for a repeated output time); built in one pass
+    m = np.where(end > start, np.maximum(1, np.ceil((end - start) / dt - 1e-12)), 0).astype(np.int64)
+    index = np.cumsum(m)
+    first = np.repeat(index - m, m)  # index of each step's interval start
+    k = np.arange(1, index[-1] + 1 if len(index) else 1) - first  # 1..m within the interval
+    owner = np.repeat(np.arange(len(m)), m)
+    times = np.empty(len(k) + 1)
+    times[0] = 0.0
+    times[1:] = start[owner] + k * ((end - start)[owner] / m[owner])
+    times[index[m > 0]] = end[m > 0]  # each interval lands exactly on its output time
+    return times, index

@@ -31,6 +31,16 @@ T_MAX = T_RELEASE_MAX  # horizon within which every sample must release (release
 _RUNNING = -1
 _R2_MIN = integrate.R_MIN * integrate.R_MIN
 _BIG = 1e300
+# where a sample that is not (or no longer) integrated waits: the static equilibrium r = 1 - eps
+# hanging straight down from the pivot (eps = 0.1), which the per-step scan never flags
+_PARK_EPS = 0.1
+_PARK = (0.0, 1.0 - _PARK_EPS, 0.0, 0.0, 1.0 / (1.0 - _PARK_EPS))
+
+
+@numba.njit(cache=True, nogil=True)
+def _park(i, eps, x, y, xd, yd, w):
+    eps[i] = _PARK_EPS
+    x[i], y[i], xd[i], yd[i], w[i] = _PARK
 
 
 @numba.njit(cache=True, nogil=True)
@@ -69,14 +79,13 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
         if valid[i]:
             initial_state_lifted(params[i], u)
             eps[i] = params[i, 0]
+            x[i], y[i], xd[i], yd[i], w[i] = u[0], u[1], u[2], u[3], u[4]
             live[i] = 1
             status[i] = _RUNNING
             n_live += 1
-        else:  # a benign stand-in that is integrated but never recorded
-            u[0], u[1], u[2], u[3], u[4] = 0.8, 0.6, 0.0, 0.0, 1.0
-            eps[i] = 0.1
+        else:  # parked: integrated but never recorded
+            _park(i, eps, x, y, xd, yd, w)
             status[i] = INVALID
-        x[i], y[i], xd[i], yd[i], w[i] = u[0], u[1], u[2], u[3], u[4]
     j = 0
     while j < g and grid_index[j] == 0:
         for i in range(n):
@@ -96,19 +105,20 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
                 pyd[i] = yd[i]
         step_block_lifted(h, eps, x, y, xd, yd, w)
         # branch-free scan (vectorisable): a NaN or inf anywhere reaches x, y within a step, so r^2
-        # outside [R_MIN^2, BIG] flags every failure; in release mode r^2 >= 1 flags the crossing
-        # (live samples are all still compressed, r < 1, before the step).
+        # outside [R_MIN^2, BIG) (a NaN is outside every range) flags every failure; in release mode
+        # r^2 >= 1 flags the crossing (live samples are all still compressed, r < 1, before the step).
+        # Parked samples sit at an equilibrium inside the range, so no mask is needed.
         hi = 1.0 if release else _BIG
         flags = 0  # an integer reduction vectorises; a float sum would not (no reassociation)
         for i in range(n):
             r2 = x[i] * x[i] + y[i] * y[i]
-            flags += live[i] & ((r2 < _R2_MIN) | (r2 >= hi) | (r2 != r2))
+            flags += not (_R2_MIN <= r2 < hi)
         if flags > 0:
             for i in range(n):
                 if live[i] == 0:
                     continue
                 r2 = x[i] * x[i] + y[i] * y[i]
-                if not (abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) <= _BIG):
+                if not (abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) + abs(w[i]) <= _BIG):
                     status[i] = integrate.NONFINITE
                 elif not (r2 >= _R2_MIN):
                     status[i] = integrate.COLLAPSE
@@ -127,6 +137,7 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
                     continue
                 live[i] = 0
                 n_live -= 1
+                _park(i, eps, x, y, xd, yd, w)
         while j < g and grid_index[j] == k + 1:
             for i in range(n):
                 if live[i] != 0:
