@@ -159,10 +159,26 @@ def main(argv=None) -> int:
         for i in index:
             kernels.outputs(st[i], p0, q)
 
-    t_nom = median_time(nominal, args.repeats * 3)
-    pm1 = statistics.median(pv.perturbation(SIGMA, order=1, **W).elapsed_s for _ in range(args.repeats * 3))
-    pm2 = statistics.median(pv.perturbation(SIGMA, order=2, **W).elapsed_s for _ in range(args.repeats * 3))
-    mc_el = statistics.median(pv.monte_carlo(SIGMA, n, **W).elapsed_s for _ in range(args.repeats))
+    # interleaved, so every method sees the same machine state (this VM's speed drifts by up to 2x);
+    # spring and release Monte Carlo are timed here too, for section 5
+    def timed_nominal() -> float:
+        t = time.perf_counter()
+        nominal()
+        return time.perf_counter() - t
+
+    calls = {"nominal": timed_nominal,
+             "pm1": lambda: pv.perturbation(SIGMA, order=1, **W).elapsed_s,
+             "pm2": lambda: pv.perturbation(SIGMA, order=2, **W).elapsed_s,
+             "mc": lambda: pv.monte_carlo(SIGMA, n, **W).elapsed_s,
+             "mc_release": lambda: pv.monte_carlo(SIGMA, n, mode="release", t=prob.t, **W).elapsed_s}
+    for call in calls.values():
+        call()  # warm-up
+    samples: dict = {k: [] for k in calls}
+    for _ in range(3 * args.repeats):
+        for k, call in calls.items():
+            samples[k].append(call())
+    med = {k: statistics.median(v) for k, v in samples.items()}
+    t_nom, pm1, pm2, mc_el = med["nominal"], med["pm1"], med["pm2"], med["mc"]
     res["pm"] = {"nominal_trajectory_s": t_nom, "pm1_s": pm1, "pm2_s": pm2, "mc3000_s": mc_el,
                  "pm1_over_nominal": pm1 / t_nom, "mc_over_pm1": mc_el / pm1, "pm2_over_pm1": pm2 / pm1}
 
@@ -206,9 +222,7 @@ def main(argv=None) -> int:
     res["startup"] = startup
 
     # ---- 5. release mode ------------------------------------------------------------------------------
-    say("release mode against spring mode")
-    t_rel = statistics.median(pv.monte_carlo(SIGMA, n, mode="release", t=prob.t, **W).elapsed_s
-                              for _ in range(args.repeats))
+    t_rel = med["mc_release"]  # timed interleaved with spring mode in section 2
     res["release"] = {"spring_s": mc_el, "release_s": t_rel, "ratio": t_rel / mc_el}
 
     # ---- 6. accuracy per cost --------------------------------------------------------------------------

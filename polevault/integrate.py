@@ -74,14 +74,16 @@ def run(system, z0, p, times, release, locate, states, event):
     if store:
         states[0, :] = a
     m = times.shape[0]
+    ra = rk4.radial(system, a, tmp)[0]
     for k in range(m - 1):
         h = times[k + 1] - times[k]
         rk4.step(system, h, a, p, b)
-        for i in range(n):  # every slot: a NaN sensitivity must not pass as a result
-            if not math.isfinite(b[i]):
-                event[:] = b
-                return NONFINITE, k + 1, times[k + 1]
-        ra = rk4.radial(system, a, tmp)[0]
+        bad = False
+        for i in range(n):  # every slot: a NaN sensitivity must not pass as a result (branch-free)
+            bad |= not math.isfinite(b[i])
+        if bad:
+            event[:] = b
+            return NONFINITE, k + 1, times[k + 1]
         rb = rk4.radial(system, b, tmp)[0]
         if rb < R_MIN:
             event[:] = b
@@ -92,9 +94,13 @@ def run(system, z0, p, times, release, locate, states, event):
                 return RELEASED, k + 1, times[k] + hs
             event[:] = b
             return RELEASED, k + 1, times[k + 1]
+        # copy rather than swap the two buffers: swapping array references costs reference counting
         if store:
-            states[k + 1, :] = b
-        a, b = b, a
+            for i in range(n):
+                states[k + 1, i] = b[i]
+        for i in range(n):
+            a[i] = b[i]
+        ra = rb
     event[:] = a
     return (NO_RELEASE if release else OK), m, times[m - 1]
 

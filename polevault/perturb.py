@@ -16,17 +16,35 @@ import math
 import time
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from . import integrate, kernels, moments, rk4, stochastic
+from .kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
 from .montecarlo import T_MAX, step_grid
 
 ORDERS = (1, 2)
 _SYSTEM = {1: rk4.SENS1, 2: rk4.SENS2}
 _SIZE = {1: kernels.N_SENS1, 2: kernels.N_SENS2}
-_OUTPUTS = {1: kernels.outputs_sens1, 2: kernels.outputs_sens2}
-_FLIGHT = {1: kernels.flight_sens1, 2: kernels.flight_sens2}
 _RELEASE = {1: kernels.release_sens1, 2: kernels.release_sens2}
+
+
+@numba.njit(cache=True, nogil=True)
+def _grid_outputs(order, states, count, index, t, tau, event, p, q):
+    """q[j] = outputs with derivatives at grid time t[j]: from the stored state before the release
+    (step index index[j] < count), from the generated flight after it (one jitted loop: a Python
+    loop over the grid costs a dispatch per point)."""
+    for j in range(index.shape[0]):
+        i = index[j]
+        if i < count:
+            if order == 1:
+                outputs_sens1(states[i], p, q[j])
+            else:
+                outputs_sens2(states[i], p, q[j])
+        elif order == 1:
+            flight_sens1(t[j], tau, event, p, q[j])
+        else:
+            flight_sens2(t[j], tau, event, p, q[j])
 
 
 def _split(vec: np.ndarray, k: int, order: int):
@@ -135,11 +153,7 @@ def augmented(prob: stochastic.Problem, order: int):
     integrate.raise_for_status(status, tau, f"nominal p={tuple(p)}")
     n_terms = 1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)  # value, first, second
     q = np.empty((len(prob.t), kernels.N_OUTPUT * n_terms))
-    for j, i in enumerate(index):
-        if i < count:
-            _OUTPUTS[order](states[i], p, q[j])
-        else:
-            _FLIGHT[order](prob.t[j], tau, event, p, q[j])
+    _grid_outputs(order, states, count, index, np.asarray(prob.t, dtype=float), tau, event, p, q)
     rel = None
     if release:
         rel = np.empty(kernels.N_RELEASE * n_terms)
