@@ -211,6 +211,9 @@ class Step:
     stages and the block loop has no calls (the compiler can vectorise it across samples).
     ``fma=True`` lets the compiler fuse a product and a sum into one fused multiply-add (numba's
     fastmath flag 'contract', and no other): each fused operation rounds once instead of twice.
+    In the scalar form, sin and cos of an angle state come from the math library once per step (at
+    stage 0) and at the later stages from the addition theorem with the stage increment d (short
+    Taylor series of sin d and cos d - 1 while |d| < SHIFT_MAX, the library beyond).
     """
 
     name: str
@@ -236,6 +239,39 @@ def _float(c) -> str:
     return repr(float(c))
 
 
+#: below this stage increment |d| of an angle, sin and cos of (angle + d) come from the addition
+#: theorem with the truncated Taylor series of sin d, cos d - 1 (first omitted terms d^9/9! and
+#: d^10/10!: below 1e-19 at |d| = 1/32); above it, from the math library
+SHIFT_MAX = 0.03125
+
+
+def _angle_slots(step: Step) -> list[int]:
+    """State slots whose symbol appears (only) as the argument of sin or cos in the step's RHS."""
+    slots = []
+    for i, sym in enumerate(step.state):
+        calls = {f for e in step.rhs for f in e.atoms(sp.sin, sp.cos) if sym in f.free_symbols}
+        if calls and all(f.args[0] == sym for f in calls):
+            slots.append(i)
+    return slots
+
+
+def _shifted_trig(d: str, z: str, sin0: str, cos0: str, sin_out: str, cos_out: str) -> list[str]:
+    """Lines setting sin_out, cos_out = sin, cos of (angle0 + d), given sin0, cos0 of angle0."""
+    c3, c5, c7 = (_float(sp.Rational(sign, sp.factorial(k))) for sign, k in ((-1, 3), (1, 5), (-1, 7)))
+    c2, c4, c6, c8 = (_float(sp.Rational(sign, sp.factorial(k))) for sign, k in ((-1, 2), (1, 4), (-1, 6), (1, 8)))
+    return [
+        f"if abs({d}) < {_float(SHIFT_MAX)}:",
+        f"    dd = {d}*{d}",
+        f"    sd = {d} + {d}*dd*({c3} + dd*({c5} + dd*({c7})))",
+        f"    cm = dd*({c2} + dd*({c4} + dd*({c6} + dd*({c8}))))",
+        f"    {sin_out} = {sin0} + ({sin0}*cm + {cos0}*sd)",
+        f"    {cos_out} = {cos0} + ({cos0}*cm - {sin0}*sd)",
+        "else:",
+        f"    {sin_out} = math.sin({z})",
+        f"    {cos_out} = math.cos({z})",
+    ]
+
+
 def emit_step(step: Step) -> str:
     """Source text of a fused RK4 (or any explicit tableau) step kernel."""
     n = len(step.state)
@@ -256,8 +292,19 @@ def emit_step(step: Step) -> str:
             names[sym] = _var(sym)
         for i in range(n):
             lines.append(f"z0_{i} = z[{i}]")
+    # trigonometric functions of a state (an angle): sin and cos become per-stage variables, from the
+    # math library at stage 0 and by the addition theorem from stage 0's values at the later stages
+    rhs = list(step.rhs)
+    angles = [] if step.block else _angle_slots(step)
+    trig = {}
+    for i in angles:
+        sin_i, cos_i = sp.Symbol(f"_sin_of_slot_{i}"), sp.Symbol(f"_cos_of_slot_{i}")
+        if {sin_i, cos_i} & set().union(*(e.free_symbols for e in rhs)):
+            raise ValueError(f"step {step.name}: a symbol is named like the emitter's trig placeholders")
+        rhs = [e.subs({sp.sin(step.state[i]): sin_i, sp.cos(step.state[i]): cos_i}) for e in rhs]
+        trig[i] = (sin_i, cos_i)
     # one CSE of the RHS, printed once per stage with that stage's variable names
-    reps, reduced = sp.cse(list(step.rhs), symbols=counter, optimizations="basic", order="canonical")
+    reps, reduced = sp.cse(rhs, symbols=counter, optimizations="basic", order="canonical")
     # the tableau scaled by h, once per call: each stage term is then one multiply-add
     scaled: dict[float, str] = {}
 
@@ -272,14 +319,24 @@ def emit_step(step: Step) -> str:
     for s in range(len(step.b)):
         if s == 0:
             zs = stage0
+            for i in angles:
+                lines += [f"sin0_{i} = math.sin(z0_{i})", f"cos0_{i} = math.cos(z0_{i})"]
         else:
             zs = [f"z{s}_{i}" for i in range(n)]
             for i in range(n):
-                terms = "".join(f" + {h_times(a)}*k{t}_{i}" for t, a in enumerate(step.a[s]) if a != 0)
-                lines.append(f"z{s}_{i} = z0_{i}{terms}")
+                terms = " + ".join(f"{h_times(a)}*k{t}_{i}" for t, a in enumerate(step.a[s]) if a != 0)
+                if i in angles:
+                    lines.append(f"d{s}_{i} = {terms}")
+                    lines.append(f"z{s}_{i} = z0_{i} + d{s}_{i}")
+                    lines += _shifted_trig(f"d{s}_{i}", f"z{s}_{i}", f"sin0_{i}", f"cos0_{i}",
+                                           f"sin{s}_{i}", f"cos{s}_{i}")
+                else:
+                    lines.append(f"z{s}_{i} = z0_{i} + {terms}")
         local = dict(names)
         for i, sym in enumerate(step.state):
             local[sym] = zs[i]
+        for i, (sin_i, cos_i) in trig.items():
+            local[sin_i], local[cos_i] = f"sin{s}_{i}", f"cos{s}_{i}"
         for sym, _ in reps:
             local[sym] = f"{sym}_{s}"
         printer = KernelPrinter(local)

@@ -21,7 +21,8 @@ def render() -> dict[str, str]:
     for name, (doc, kernels, meta) in catalog.modules().items():
         files[name] = emit_module(doc, kernels, meta)
     digest = input_hash((), "".join(f"{name}\n{files[name]}" for name in sorted(files)))
-    files["__init__.py"] = header(INIT_DOC, digest)
+    # the package hash covers the full text of every module, so it changes with the emitter too
+    files["__init__.py"] = header(INIT_DOC, digest) + f"\nINPUT_HASH = {digest!r}\n"
     return files
 
 

@@ -15,6 +15,7 @@ docstring lists its slots.  See ``docs/kernels.md`` for the full table.
 from __future__ import annotations
 
 from . import _cache
+from . import generated
 from .generated import cartesian, polar
 from .generated.cartesian import (
     flight_cartesian,
@@ -72,8 +73,9 @@ from .generated.polar import (
     step_state,
 )
 
-#: combined input hash of every generated module the runtime uses
-GENERATED_HASH = polar.INPUT_HASH + cartesian.INPUT_HASH
+#: hash of the full text of every generated module (it changes with the specifications and with the
+#: emitter), against which the runtime's Numba caches are checked
+GENERATED_HASH = generated.INPUT_HASH
 _cache.ensure_fresh(GENERATED_HASH)
 
 N_OUTPUT = len(OUTPUT_NAMES)

@@ -424,3 +424,26 @@ def test_check_passes_under_different_hash_seeds(root):
         out, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, f"PYTHONHASHSEED={seed}: {out}\n{err}"
         assert "up to date" in out
+
+
+# --- (g) the emitted addition theorem for an angle's stage values ----------------------------------
+def test_shifted_trig_lines_give_sin_and_cos_of_the_shifted_angle():
+    """The lines emit._shifted_trig prints give sin, cos of (a + d) to within 3e-16 of a 50-digit
+    mpmath reference, on both sides of the switch to the math library (|d| = SHIFT_MAX)."""
+    import math
+    import mpmath
+
+    from derive import emit
+
+    lines = emit._shifted_trig("d", "z", "s0", "c0", "s1", "c1")
+    code = compile("\n".join(lines), "<shifted_trig>", "exec")
+    rng = np.random.default_rng(7)
+    mpmath.mp.dps = 50
+    worst = 0.0
+    for a in rng.uniform(-2.0, 2.0, 200):  # |a + d| < 2.3: half an ulp of the sum is below 2.3e-16
+        for d in (*rng.uniform(-emit.SHIFT_MAX, emit.SHIFT_MAX, 10), emit.SHIFT_MAX * 0.999, 0.05, -0.2, 1e-9):
+            env = {"math": math, "d": d, "z": a + d, "s0": math.sin(a), "c0": math.cos(a)}
+            exec(code, env)
+            exact = mpmath.mpf(a) + mpmath.mpf(d)
+            worst = max(worst, abs(env["s1"] - float(mpmath.sin(exact))), abs(env["c1"] - float(mpmath.cos(exact))))
+    assert worst < 3e-16, worst
