@@ -61,27 +61,56 @@ def merge(na, mean_a, m2_a, nb, mean_b, m2_b):
     return n
 
 
+@numba.njit(cache=True, nogil=True)
+def _push(levels, counts, means, m2s, depth, block_counts, block_means, block_m2s):
+    """Push blocks, in order, onto the binary-counter stack (entries 0..depth-1); returns the depth.
+
+    A new block enters at level 0; while the two top entries share a level, the newer merges into
+    the older one, which moves up a level (each merge combines two equal-size groups).
+    """
+    for b in range(block_counts.shape[0]):
+        levels[depth] = 0
+        counts[depth] = block_counts[b]
+        means[depth, :] = block_means[b]
+        m2s[depth, :] = block_m2s[b]
+        depth += 1
+        while depth >= 2 and levels[depth - 2] == levels[depth - 1]:
+            lo, hi = depth - 2, depth - 1
+            counts[lo] = merge(counts[lo], means[lo], m2s[lo], counts[hi], means[hi], m2s[hi])
+            levels[lo] += 1
+            depth -= 1
+    return depth
+
+
 class Merger:
     """Binary-counter merge of block statistics fed in block-index order."""
 
+    DEPTH = 64  # stack entries: enough for 2^63 blocks
+
     def __init__(self, q: int):
         self.q = q
-        self._stack: list[tuple[int, int, np.ndarray, np.ndarray]] = []  # (level, count, mean, m2)
+        self._levels = np.zeros(self.DEPTH, dtype=np.int64)
+        self._counts = np.zeros(self.DEPTH, dtype=np.int64)
+        self._means = np.zeros((self.DEPTH, q))
+        self._m2s = np.zeros((self.DEPTH, q))
+        self._depth = 0
 
     def push(self, count: int, mean: np.ndarray, m2: np.ndarray) -> None:
-        level, c, mu, s2 = 0, int(count), mean.copy(), m2.copy()
-        while self._stack and self._stack[-1][0] == level:
-            _, c0, mu0, s20 = self._stack.pop()
-            c = merge(c0, mu0, s20, c, mu, s2)
-            mu, s2 = mu0, s20
-            level += 1
-        self._stack.append((level, c, mu, s2))
+        """Push one block's (count, mean, M2)."""
+        self.push_blocks(np.array([count], dtype=np.int64), np.asarray(mean, dtype=float)[None, :],
+                         np.asarray(m2, dtype=float)[None, :])
+
+    def push_blocks(self, counts: np.ndarray, means: np.ndarray, m2s: np.ndarray) -> None:
+        """Push blocks (counts (B,), means (B, q), m2s (B, q)) in order, in one jitted pass."""
+        self._depth = _push(self._levels, self._counts, self._means, self._m2s, self._depth,
+                            np.asarray(counts, dtype=np.int64), means, m2s)
 
     def result(self) -> tuple[int, np.ndarray, np.ndarray]:
+        """(count, mean, M2) of everything pushed so far; the stack is left as it was."""
         c, mu, s2 = 0, np.zeros(self.q), np.zeros(self.q)
-        for _, c1, mu1, s21 in reversed(self._stack):
-            mu1, s21 = mu1.copy(), s21.copy()
-            c = merge(c1, mu1, s21, c, mu, s2)
+        for d in range(self._depth - 1, -1, -1):
+            mu1, s21 = self._means[d].copy(), self._m2s[d].copy()
+            c = merge(int(self._counts[d]), mu1, s21, c, mu, s2)
             mu, s2 = mu1, s21
         return c, mu, s2
 

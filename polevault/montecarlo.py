@@ -252,8 +252,7 @@ def _run(prob: stochastic.Problem, n: int, seed, chunk: int):
         m2s = np.empty((n_blocks, q))
         status = np.empty(m, dtype=np.int64)
         run_blocks(params, valid, times, index, release, q, counts, means, m2s, status)
-        for b in range(n_blocks):
-            merger.push(counts[b], means[b], m2s[b])
+        merger.push_blocks(counts, means, m2s)
         status_counts += np.bincount(status, minlength=INVALID + 1)
         done += m
     count, mean, m2 = merger.result()

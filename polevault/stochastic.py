@@ -100,7 +100,7 @@ def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random
     random = _random(random)
     sig = _sigma(sigma, random)
     dt = validate.dt(dt)
-    from .takeoff import release, solve_takeoff
+    from .takeoff import release_state, solve_takeoff
 
     if vartheta0 is None:  # the takeoff solve has integrated the nominal release already
         tk = solve_takeoff(eps, theta0, dt=dt)
@@ -109,10 +109,10 @@ def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random
     else:
         p0 = np.array(validate.params(eps, vartheta0, theta0))
         try:
-            rel = release(p0, dt=dt)
+            tau_f, q_f = release_state(p0, dt=dt)
         except integrate.IntegrationError as err:
             raise ValueError(f"the nominal vault does not release: {err}") from None
-        tau_f, ydot_f = rel.tau_f, rel.outcomes["ydot_f"]
+        ydot_f = q_f[3]
     horizon = tau_f if mode == "spring" else tau_f + max(ydot_f, 0.0) / p0[0]
     grid = _grid(t, horizon)
     if grid[-1] > 0:

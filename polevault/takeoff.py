@@ -52,6 +52,24 @@ def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -
     return Release(tuple(p), tau, tuple(event[:4]), dict(zip(kernels.RELEASE_NAMES, out[:n])), grad)
 
 
+def release_state(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, np.ndarray]:
+    """Release time and Cartesian outputs (x, y, x', y') at the release, from the state alone.
+
+    The same RK4 and event location as :func:`release` without the sensitivities (a quarter of the
+    slots), for callers that need only where and when the nominal vault releases.
+    """
+    p = np.asarray(p, dtype=float)
+    s0 = np.empty(kernels.N_STATE)
+    kernels.initial_state(p, s0)
+    times = integrate.uniform_times(t_max, dt)
+    event = np.empty(kernels.N_STATE)
+    status, _, tau = integrate.run(rk4.STATE, s0, p, times, True, True, np.empty((0, kernels.N_STATE)), event)
+    integrate.raise_for_status(status, tau, f"eps={p[0]:.6g}, vartheta0={p[1]:.6g}, theta0={p[2]:.6g}")
+    q = np.empty(kernels.N_OUTPUT)
+    kernels.outputs(event, p, q)
+    return tau, q
+
+
 @dataclass(frozen=True)
 class Takeoff:
     """The ideal takeoff: x' = 0 at the release.
