@@ -369,7 +369,8 @@ def emit_step(step: Step) -> str:
                f'    p : float64 array, shape ({len(step.params)},)\n'
                f'        slots {", ".join(f"{j}: {sym}" for j, sym in enumerate(step.params))}\n'
                f'    out : float64 array, shape ({n},), written (may be z itself)\n        slots {slots}\n    """')
-        head = ["@numba.njit(cache=True, nogil=True)", f"def {step.name}(h, z, p, out):", doc]
+        flags = ", fastmath={'contract'}" if step.fma else ""
+        head = [f"@numba.njit(cache=True, nogil=True{flags})", f"def {step.name}(h, z, p, out):", doc]
     if not step.block:
         used_params += prologue
     return "\n".join(head + [ind + line for line in used_params + lines]) + "\n"

@@ -1,7 +1,7 @@
 # GENERATED FILE - DO NOT EDIT.
 # Generator: derive (polevault symbolic stage); regenerate with `make regenerate-equations` (python -m derive).
 # SymPy version: 1.14.0
-# Input hash: a1423d6eee3da9b384c8d5c1bc83199c32b3d48dc48f38106bbfd006c1511c3a
+# Input hash: a4c9725701c3943de157532e1216f25a7f1549b81b0ac80b00bffcc440a1027b
 """Trig-free Cartesian form of the pole-vault model and its polynomial lift.
 
 State u = (x, y, x', y'); parameters p = (eps, vartheta0, theta0).  derive proves these equations
@@ -13,7 +13,7 @@ import math
 
 import numba
 
-INPUT_HASH = 'a1423d6eee3da9b384c8d5c1bc83199c32b3d48dc48f38106bbfd006c1511c3a'
+INPUT_HASH = 'a4c9725701c3943de157532e1216f25a7f1549b81b0ac80b00bffcc440a1027b'
 N_STATE = 4
 STATE_NAMES = ('x', 'y', 'xdot', 'ydot')
 PARAM_NAMES = ('eps', 'vartheta0', 'theta0')
@@ -147,7 +147,7 @@ def release_cartesian(tau_f, u, p, out):
     out[5] = y + (0.5)*(ydot*ydot)/epsilon
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, fastmath={'contract'})
 def step_cartesian(h, z, p, out):
     """One classical RK4 step of the Cartesian form, all stages fused.
 

@@ -1,7 +1,7 @@
 # GENERATED FILE - DO NOT EDIT.
 # Generator: derive (polevault symbolic stage); regenerate with `make regenerate-equations` (python -m derive).
 # SymPy version: 1.14.0
-# Input hash: 67431d7f9a5fd26f5a13c86e2936f99a9f585858cf85bfa93089deccf5d4b74b
+# Input hash: 69d318c5d5d59300886f833ab82442d47afa5fb170a35feebf8ffeda8174e4fb
 """Polar kernels of the pole-vault spring-mass model and their sensitivities.
 
 State s = (r, r', theta, theta'), parameters p = (eps, vartheta0, theta0); theta is measured from
@@ -13,7 +13,7 @@ import math
 
 import numba
 
-INPUT_HASH = '67431d7f9a5fd26f5a13c86e2936f99a9f585858cf85bfa93089deccf5d4b74b'
+INPUT_HASH = '69d318c5d5d59300886f833ab82442d47afa5fb170a35feebf8ffeda8174e4fb'
 RK4_A = ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0))
 RK4_B = (0.16666666666666666, 0.3333333333333333, 0.3333333333333333, 0.16666666666666666)
 RK4_C = (0.0, 0.5, 0.5, 1.0)
@@ -822,7 +822,7 @@ def flight(t, tau_f, s, p, out):
     out[3] = -c2*epsilon + c6
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, fastmath={'contract'})
 def step_state(h, z, p, out):
     """One classical RK4 step of the state system, all stages fused.
 
@@ -911,7 +911,7 @@ def step_state(h, z, p, out):
     out[3] = z0_3 + h1*k0_3 + h2*k1_3 + h2*k2_3 + h1*k3_3
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, fastmath={'contract'})
 def step_sens1(h, z, p, out):
     """One classical RK4 step of the order-1 augmented system, all stages fused.
 
@@ -1148,7 +1148,7 @@ def step_sens1(h, z, p, out):
     out[15] = z0_15 + h1*k0_15 + h2*k1_15 + h2*k2_15 + h1*k3_15
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, fastmath={'contract'})
 def step_sens2(h, z, p, out):
     """One classical RK4 step of the order-2 augmented system, all stages fused.
 
