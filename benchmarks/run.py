@@ -187,14 +187,17 @@ def main(argv=None) -> int:
     ns = [1000, 10000, 100000] if args.quick else [1000, 10000, 100000, 1000000]
     scale = []
     for k in ns:
-        code = ("import json, resource, polevault as pv\n"
+        # median of 3 runs of each size (one run of a second or more can catch a slow phase of this VM)
+        code = ("import json, resource, statistics, polevault as pv\n"
                 f"pv.monte_carlo({SIGMA}, 1000, vartheta0={v0!r})\n"
-                f"r = pv.monte_carlo({SIGMA}, {k}, vartheta0={v0!r})\n"
-                "print(json.dumps({'s': r.elapsed_s, 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))")
+                f"s = statistics.median(pv.monte_carlo({SIGMA}, {k}, vartheta0={v0!r}).elapsed_s for _ in range(3))\n"
+                "print(json.dumps({'s': s, 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))")
         scale.append({"n": k, **_child(code)})
     slope = float(np.polyfit(np.log([s["n"] for s in scale[1:]]), np.log([s["s"] for s in scale[1:]]), 1)[0])
     runs: dict = {1: [], 2: []}
-    for _ in range(5):  # interleaved, so both see the same machine state
+    for th in (1, 2):
+        pv.monte_carlo(SIGMA, 50000, threads=th, **W)  # warm-up: both threads awake
+    for _ in range(9):  # interleaved, so both see the same machine state
         for th in (1, 2):
             runs[th].append(pv.monte_carlo(SIGMA, 50000, threads=th, **W).elapsed_s)
     nthreads = {th: statistics.median(v) for th, v in runs.items()}
