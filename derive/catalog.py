@@ -188,6 +188,7 @@ def cartesian_kernels() -> tuple[Kernel, ...]:
     dt = S.TIME - S.TAU
     flight = (x + xd * dt, y + yd * dt - M.eps * dt**2 / 2, xd, yd - M.eps * dt)
     tau_arg = Arg("tau_f", (S.TAU,), scalar=True, doc="release time")
+    lifted = Arg("v", tuple(M.LIFTED_STATE))
     return (
         Kernel("rhs_cartesian", (state, _p_arg()), u, M.CART_STATE_NAMES,
                "Trig-free RHS du/dtau of the same model in Cartesian coordinates u = (x, y, x', y')."),
@@ -201,10 +202,14 @@ def cartesian_kernels() -> tuple[Kernel, ...]:
         Kernel("release_cartesian", (tau_arg, state, _p_arg()), (S.TAU, x, y, xd, yd, y + yd**2 / (2 * M.eps)),
                S.RELEASE_NAMES, "Release outcomes (tau_f, x_f, y_f, x'_f, y'_f, apex) of a Cartesian state."),
         _rk4_step("step_cartesian", M.CART_STATE, u, "One classical RK4 step of the Cartesian form, all stages fused."),
-        Kernel("rhs_lifted", (Arg("v", tuple(M.LIFTED_STATE)), _p_arg()), nondim.lifted_rhs(), M.LIFTED_STATE_NAMES,
+        Kernel("rhs_lifted", (lifted, _p_arg()), nondim.lifted_rhs(), M.LIFTED_STATE_NAMES,
                "Polynomial RHS dv/dtau of the lifted state v = (x, y, x', y', w = 1/r)."),
         Kernel("initial_state_lifted", (_p_arg(),), M.initial_state_lifted(), M.LIFTED_STATE_NAMES,
                "Initial lifted state (cos theta0, sin theta0, -vartheta0, 0, w = 1/r = 1)."),
+        Kernel("radial_lifted", (lifted,), (r, (x * xd + y * yd) / r), ("r", "rdot"),
+               "Spring length r and its rate r' of a lifted state (computed from x, y, x', y'; w is not used)."),
+        _rk4_step("step_lifted", M.LIFTED_STATE, nondim.lifted_rhs(),
+                  "One classical RK4 step of the lifted form, all stages fused (the scalar twin of the block step)."),
         _rk4_step("step_block_lifted", M.LIFTED_STATE, nondim.lifted_rhs(),
                   "RK4 step of many samples at once (structure of arrays) of the polynomial lifted form\n"
                   "    (x, y, x', y', w = 1/r): no root, no division, vectorisable across samples; products and\n"

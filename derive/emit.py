@@ -246,7 +246,8 @@ SHIFT_MAX = 0.03125
 
 
 def _angle_slots(step: Step) -> list[int]:
-    """State slots whose symbol appears (only) as the argument of sin or cos in the step's RHS."""
+    """State slots whose symbol enters sin and cos only as their whole argument (sin(theta), never
+    sin(2 theta)) in the step's RHS: their stage values can be shifted by the addition theorem."""
     slots = []
     for i, sym in enumerate(step.state):
         calls = {f for e in step.rhs for f in e.atoms(sp.sin, sp.cos) if sym in f.free_symbols}

@@ -1,7 +1,7 @@
 # GENERATED FILE - DO NOT EDIT.
 # Generator: derive (polevault symbolic stage); regenerate with `make regenerate-equations` (python -m derive).
 # SymPy version: 1.14.0
-# Input hash: a4c9725701c3943de157532e1216f25a7f1549b81b0ac80b00bffcc440a1027b
+# Input hash: dc7c041406409a82090d10c54e84ecccf2f4e773e3d8e885f726a2f0c58827b6
 """Trig-free Cartesian form of the pole-vault model and its polynomial lift.
 
 State u = (x, y, x', y'); parameters p = (eps, vartheta0, theta0).  derive proves these equations
@@ -13,7 +13,7 @@ import math
 
 import numba
 
-INPUT_HASH = 'a4c9725701c3943de157532e1216f25a7f1549b81b0ac80b00bffcc440a1027b'
+INPUT_HASH = 'dc7c041406409a82090d10c54e84ecccf2f4e773e3d8e885f726a2f0c58827b6'
 N_STATE = 4
 STATE_NAMES = ('x', 'y', 'xdot', 'ydot')
 PARAM_NAMES = ('eps', 'vartheta0', 'theta0')
@@ -23,7 +23,7 @@ RK4_A = ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0))
 RK4_B = (0.16666666666666666, 0.3333333333333333, 0.3333333333333333, 0.16666666666666666)
 RK4_C = (0.0, 0.5, 0.5, 1.0)
 RK4_ORDER = 4
-KERNELS = ('rhs_cartesian', 'initial_state_cartesian', 'radial_cartesian', 'flight_cartesian', 'release_cartesian', 'step_cartesian', 'rhs_lifted', 'initial_state_lifted', 'step_block_lifted')
+KERNELS = ('rhs_cartesian', 'initial_state_cartesian', 'radial_cartesian', 'flight_cartesian', 'release_cartesian', 'step_cartesian', 'rhs_lifted', 'initial_state_lifted', 'radial_lifted', 'step_lifted', 'step_block_lifted')
 
 
 @numba.njit(cache=True, nogil=True)
@@ -253,6 +253,96 @@ def initial_state_lifted(p, out):
     out[2] = -vartheta_0
     out[3] = 0.0
     out[4] = 1.0
+
+
+@numba.njit(cache=True, nogil=True)
+def radial_lifted(v, out):
+    """Spring length r and its rate r' of a lifted state (computed from x, y, x', y'; w is not used).
+
+    Parameters
+    ----------
+    v : float64 array, shape (5,)
+        slots 0: x, 1: y, 2: xdot, 3: ydot, 4: w
+    out : float64 array, shape (2,), written
+        slots 0: r, 1: rdot
+    """
+    x = v[0]
+    y = v[1]
+    xdot = v[2]
+    ydot = v[3]
+    c0 = math.sqrt((x*x) + (y*y))
+    out[0] = c0
+    out[1] = (x*xdot + y*ydot)/c0
+
+
+@numba.njit(cache=True, nogil=True, fastmath={'contract'})
+def step_lifted(h, z, p, out):
+    """One classical RK4 step of the lifted form, all stages fused (the scalar twin of the block step).
+
+    Parameters
+    ----------
+    h : float
+        the step
+    z : float64 array, shape (5,)
+        slots 0: x, 1: y, 2: xdot, 3: ydot, 4: w
+    p : float64 array, shape (3,)
+        slots 0: epsilon, 1: vartheta_0, 2: theta_0
+    out : float64 array, shape (5,), written (may be z itself)
+        slots 0: x, 1: y, 2: xdot, 3: ydot, 4: w
+    """
+    epsilon = p[0]
+    h0 = 0.5*h
+    h1 = 0.16666666666666666*h
+    h2 = 0.3333333333333333*h
+    z0_0 = z[0]
+    z0_1 = z[1]
+    z0_2 = z[2]
+    z0_3 = z[3]
+    z0_4 = z[4]
+    c0_0 = z0_4 - 1.0
+    k0_0 = z0_2
+    k0_1 = z0_3
+    k0_2 = c0_0*z0_0
+    k0_3 = c0_0*z0_1 - epsilon
+    k0_4 = -(z0_4*z0_4*z0_4)*(z0_0*z0_2 + z0_1*z0_3)
+    z1_0 = z0_0 + h0*k0_0
+    z1_1 = z0_1 + h0*k0_1
+    z1_2 = z0_2 + h0*k0_2
+    z1_3 = z0_3 + h0*k0_3
+    z1_4 = z0_4 + h0*k0_4
+    c0_1 = z1_4 - 1.0
+    k1_0 = z1_2
+    k1_1 = z1_3
+    k1_2 = c0_1*z1_0
+    k1_3 = c0_1*z1_1 - epsilon
+    k1_4 = -(z1_4*z1_4*z1_4)*(z1_0*z1_2 + z1_1*z1_3)
+    z2_0 = z0_0 + h0*k1_0
+    z2_1 = z0_1 + h0*k1_1
+    z2_2 = z0_2 + h0*k1_2
+    z2_3 = z0_3 + h0*k1_3
+    z2_4 = z0_4 + h0*k1_4
+    c0_2 = z2_4 - 1.0
+    k2_0 = z2_2
+    k2_1 = z2_3
+    k2_2 = c0_2*z2_0
+    k2_3 = c0_2*z2_1 - epsilon
+    k2_4 = -(z2_4*z2_4*z2_4)*(z2_0*z2_2 + z2_1*z2_3)
+    z3_0 = z0_0 + h*k2_0
+    z3_1 = z0_1 + h*k2_1
+    z3_2 = z0_2 + h*k2_2
+    z3_3 = z0_3 + h*k2_3
+    z3_4 = z0_4 + h*k2_4
+    c0_3 = z3_4 - 1.0
+    k3_0 = z3_2
+    k3_1 = z3_3
+    k3_2 = c0_3*z3_0
+    k3_3 = c0_3*z3_1 - epsilon
+    k3_4 = -(z3_4*z3_4*z3_4)*(z3_0*z3_2 + z3_1*z3_3)
+    out[0] = z0_0 + h1*k0_0 + h2*k1_0 + h2*k2_0 + h1*k3_0
+    out[1] = z0_1 + h1*k0_1 + h2*k1_1 + h2*k2_1 + h1*k3_1
+    out[2] = z0_2 + h1*k0_2 + h2*k1_2 + h2*k2_2 + h1*k3_2
+    out[3] = z0_3 + h1*k0_3 + h2*k1_3 + h2*k2_3 + h1*k3_3
+    out[4] = z0_4 + h1*k0_4 + h2*k1_4 + h2*k2_4 + h1*k3_4
 
 
 @numba.njit(cache=True, nogil=True, error_model='numpy', fastmath={'contract'})

@@ -41,9 +41,10 @@ def run(system, z0, p, times, release, locate, states, event):
     Parameters
     ----------
     system : int
-        ``rk4.STATE``, ``rk4.SENS1``, ``rk4.SENS2`` or ``rk4.CART``.
+        ``rk4.STATE``, ``rk4.SENS1``, ``rk4.SENS2``, ``rk4.CART`` or ``rk4.LIFT``.
     z0 : (n,) float64 array
-        Initial (augmented) state; slots 0..3 are (r, r', theta, theta') (CART: (x, y, x', y')).
+        Initial (augmented) state; slots 0..3 are (r, r', theta, theta') (CART: (x, y, x', y'); LIFT:
+        (x, y, x', y', w = 1/r)).
     p : (3,) float64 array
         Parameters (eps, vartheta0, theta0).
     times : (m,) float64 array
@@ -128,7 +129,8 @@ def grid_times(t_out: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Step times from 0 through every output time, each interval split into equal steps <= dt.
 
     Returns ``(times, index)`` with ``times[index[j]] == t_out[j]``.  Aligning steps to the output
-    grid keeps every method (MC, PM, collocation) on the same discrete solution.
+    grid keeps every method (MC, PM, collocation) on the same discrete solution.  ``t_out`` must be
+    finite, non-decreasing and >= 0 (the public drivers check it in ``stochastic``).
     """
     knots = np.concatenate(([0.0], np.asarray(t_out, dtype=float)))
     start, end = knots[:-1], knots[1:]

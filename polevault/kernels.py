@@ -22,11 +22,13 @@ from .generated.cartesian import (
     initial_state_cartesian,
     initial_state_lifted,
     radial_cartesian,
+    radial_lifted,
     release_cartesian,
     rhs_cartesian,
     rhs_lifted,
     step_block_lifted,
     step_cartesian,
+    step_lifted,
 )
 from .generated.polar import (
     GRADIENT_LAYOUT,

@@ -102,8 +102,14 @@ class Merger:
 
     def push_blocks(self, counts: np.ndarray, means: np.ndarray, m2s: np.ndarray) -> None:
         """Push blocks (counts (B,), means (B, q), m2s (B, q)) in order, in one jitted pass."""
-        self._depth = _push(self._levels, self._counts, self._means, self._m2s, self._depth,
-                            np.asarray(counts, dtype=np.int64), means, m2s)
+        counts = np.asarray(counts, dtype=np.int64)
+        means = np.ascontiguousarray(means, dtype=float)
+        m2s = np.ascontiguousarray(m2s, dtype=float)
+        b = counts.shape[0]
+        if counts.ndim != 1 or means.shape != (b, self.q) or m2s.shape != (b, self.q):
+            raise ValueError(f"push_blocks: counts (B,), means and m2s (B, {self.q}) expected, got "
+                             f"{counts.shape}, {means.shape}, {m2s.shape}")
+        self._depth = _push(self._levels, self._counts, self._means, self._m2s, self._depth, counts, means, m2s)
 
     def result(self) -> tuple[int, np.ndarray, np.ndarray]:
         """(count, mean, M2) of everything pushed so far; the stack is left as it was."""

@@ -1,7 +1,8 @@
 """Monte Carlo: seeded draws, a parallel jitted sample kernel, streaming moments.
 
-Every sample integrates the same RK4 as the perturbation method, on the same output-aligned step
-grid, so the two differ only by the method.  Samples with a parameter the model rejects, and samples
+Every sample integrates RK4 on the same output-aligned step grid as the perturbation method, in the
+polynomial lifted form of the same equations (the perturbation method runs the polar form; the two
+discretisations differ by their truncation errors, ~dt^4).  Samples with a parameter the model rejects, and samples
 whose integration fails, are excluded and counted by reason.
 """
 from __future__ import annotations
@@ -32,7 +33,8 @@ _RUNNING = -1
 _R2_MIN = integrate.R_MIN * integrate.R_MIN
 _BIG = 1e300
 # where a sample that is not (or no longer) integrated waits: the static equilibrium r = 1 - eps
-# hanging straight down from the pivot (eps = 0.1), which the per-step scan never flags
+# balanced straight above the pivot (eps = 0.1).  It is unstable in angle, but x'' = x (w - 1) keeps
+# x = 0 exactly, so the state stays there (r^2 = 0.81) and the per-step scan never flags it
 _PARK_EPS = 0.1
 _PARK = (0.0, 1.0 - _PARK_EPS, 0.0, 0.0, 1.0 / (1.0 - _PARK_EPS))
 
@@ -53,8 +55,8 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
     through the generated vectorisable block step ``step_block_lifted`` (the polynomial form with
     w = 1/r as a fifth state).  Per step, a branch-free pass flags non-finite states, collapses and
     (release mode) crossings of r = 1; only a flagged block takes the per-sample path, where
-    ``rk4.locate_release`` places the release inside the step with the partial RK4 steps of the
-    Cartesian form (``rk4.CART``).  ``status`` receives one code per sample.
+    ``rk4.locate_release`` places the release inside the step with partial RK4 steps of the same
+    lifted form (``rk4.LIFT``).  ``status`` receives one code per sample.
     """
     n = params.shape[0]
     g = grid_index.shape[0]
@@ -69,10 +71,11 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
     py = np.empty(n)
     pxd = np.empty(n)
     pyd = np.empty(n)
+    pw = np.empty(n)
     u = np.empty(5)
-    ev = np.empty(4)
-    z0 = np.empty(4)
-    z1 = np.empty(4)
+    ev = np.empty(5)
+    z0 = np.empty(5)
+    z1 = np.empty(5)
     q = np.empty(4)
     n_live = 0
     for i in range(n):
@@ -103,6 +106,7 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
                 py[i] = y[i]
                 pxd[i] = xd[i]
                 pyd[i] = yd[i]
+                pw[i] = w[i]
         step_block_lifted(h, eps, x, y, xd, yd, w)
         # branch-free scan (vectorisable): a NaN or inf anywhere reaches x, y within a step, so r^2
         # outside [R_MIN^2, BIG) (a NaN is outside every range) flags every failure; in release mode
@@ -123,13 +127,13 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
                 elif not (r2 >= _R2_MIN):
                     status[i] = integrate.COLLAPSE
                 elif release and r2 >= 1.0 and (px[i] * px[i] + py[i] * py[i]) < 1.0:
-                    z0[0], z0[1], z0[2], z0[3] = px[i], py[i], pxd[i], pyd[i]
-                    z1[0], z1[1], z1[2], z1[3] = x[i], y[i], xd[i], yd[i]
-                    hs = rk4.locate_release(rk4.CART, h, z0, z1, params[i], ev)
+                    z0[0], z0[1], z0[2], z0[3], z0[4] = px[i], py[i], pxd[i], pyd[i], pw[i]
+                    z1[0], z1[1], z1[2], z1[3], z1[4] = x[i], y[i], xd[i], yd[i], w[i]
+                    hs = rk4.locate_release(rk4.LIFT, h, z0, z1, params[i], ev)
                     tau = times[k] + hs
-                    release_cartesian(tau, ev, params[i], values[i, 2 * g:])
+                    release_cartesian(tau, ev[:4], params[i], values[i, 2 * g:])
                     for jj in range(j, g):
-                        flight_cartesian(times[grid_index[jj]], tau, ev, params[i], q)
+                        flight_cartesian(times[grid_index[jj]], tau, ev[:4], params[i], q)
                         values[i, jj] = q[0]
                         values[i, g + jj] = q[1]
                     status[i] = integrate.RELEASED

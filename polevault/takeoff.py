@@ -58,6 +58,8 @@ def release_state(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, 
     The same RK4 and event location as :func:`release` without the sensitivities (a quarter of the
     slots), for callers that need only where and when the nominal vault releases.
     """
+    t_max = validate.positive("t_max", t_max)
+    dt = validate.dt(dt, t_max)
     p = np.asarray(p, dtype=float)
     s0 = np.empty(kernels.N_STATE)
     kernels.initial_state(p, s0)

@@ -447,3 +447,39 @@ def test_shifted_trig_lines_give_sin_and_cos_of_the_shifted_angle():
             exact = mpmath.mpf(a) + mpmath.mpf(d)
             worst = max(worst, abs(env["s1"] - float(mpmath.sin(exact))), abs(env["c1"] - float(mpmath.cos(exact))))
     assert worst < 3e-16, worst
+
+
+def test_emitted_step_follows_any_explicit_tableau():
+    """emit_step with the 3/8 rule (rows with two and three terms, a negative coefficient) on the polar
+    RHS: the emitted kernel equals that tableau applied to lambdify(RHS) in NumPy, for steps on both
+    sides of the addition-theorem switch and for a negative step."""
+    import math
+
+    import numba
+
+    from derive import emit
+
+    a = ((), (sp.Rational(1, 3),), (sp.Rational(-1, 3), 1), (1, -1, 1))
+    b = (sp.Rational(1, 8), sp.Rational(3, 8), sp.Rational(3, 8), sp.Rational(1, 8))
+    f = nondim.polar_rhs()
+    step = emit.Step("step_38", tuple(M.STATE), tuple(M.PARAMS), f, a, b, "3/8 rule")
+    source = emit.emit_step(step).replace("cache=True, ", "")
+    namespace = {"math": math, "numba": numba}
+    exec(compile(source, "<step_38>", "exec"), namespace)
+    kernel = namespace["step_38"]
+    fun = sp.lambdify([M.STATE, M.PARAMS], list(f), "numpy")
+    af = [[float(c) for c in row] for row in a]
+    bf = [float(c) for c in b]
+    p = np.array([0.1, 0.43, 0.5])
+    rng = np.random.default_rng(3)
+    for h in (1e-3, 0.02, 0.3, -0.05):
+        for _ in range(20):
+            z = np.array([rng.uniform(0.6, 1.2), rng.uniform(-1, 1), rng.uniform(0.2, 1.4), rng.uniform(-2, 2)])
+            ks = []
+            for row in af:
+                zs = z + h * sum((c * k for c, k in zip(row, ks)), np.zeros(4))
+                ks.append(np.array(fun(zs, p), dtype=float))
+            want = z + h * sum(c * k for c, k in zip(bf, ks))
+            got = np.empty(4)
+            kernel(h, z, p, got)
+            np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-14)

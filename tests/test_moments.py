@@ -128,6 +128,55 @@ def test_merger_result_is_a_pure_function_of_the_block_sequence(rng):
         assert np.array_equal(other[1], ref[1]) and np.array_equal(other[2], ref[2])
 
 
+def _tree_reference(blocks):
+    """The binary-counter merge written out with Python lists (the order the Merger promises)."""
+    stack = []  # (level, count, mean, m2)
+    for c, mu, s2 in blocks:
+        level, c, mu, s2 = 0, int(c), mu.copy(), s2.copy()
+        while stack and stack[-1][0] == level:
+            _, c0, mu0, s20 = stack.pop()
+            c = moments.merge(c0, mu0, s20, c, mu, s2)
+            mu, s2 = mu0, s20
+            level += 1
+        stack.append((level, c, mu, s2))
+    c, mu, s2 = 0, np.zeros(Q), np.zeros(Q)
+    for _, c1, mu1, s21 in reversed(stack):
+        mu1, s21 = mu1.copy(), s21.copy()
+        c = moments.merge(c1, mu1, s21, c, mu, s2)
+        mu, s2 = mu1, s21
+    return c, mu, s2
+
+
+def test_push_blocks_equals_pushing_one_by_one_in_the_tree_order(rng):
+    """push_blocks over any grouping of the block sequence (zero-count blocks included) gives bitwise
+    the moments of one push per block and of the list-based binary-counter reference."""
+    values, ok = _data(rng, 64 * 45 + 7)
+    ok[64:128] = False  # an empty block
+    bounds = list(range(0, values.shape[0], 64)) + [values.shape[0]]
+    blocks = [_stats(values[a:b], ok[a:b]) for a, b in zip(bounds[:-1], bounds[1:])]
+    ref = _tree_reference(blocks)
+    single = moments.Merger(Q)
+    for blk in blocks:
+        single.push(*blk)
+    for cuts in ([0, len(blocks)], [0, 1, 2, 9, 30, len(blocks)], list(range(len(blocks) + 1))):
+        grouped = moments.Merger(Q)
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            grouped.push_blocks(np.array([blk[0] for blk in blocks[a:b]]),
+                                np.array([blk[1] for blk in blocks[a:b]]).reshape(-1, Q),
+                                np.array([blk[2] for blk in blocks[a:b]]).reshape(-1, Q))
+        for got in (grouped.result(), single.result()):
+            assert got[0] == ref[0]
+            assert np.array_equal(got[1], ref[1]) and np.array_equal(got[2], ref[2])
+
+
+def test_push_blocks_checks_shapes():
+    merger = moments.Merger(3)
+    with pytest.raises(ValueError, match="push_blocks"):
+        merger.push_blocks(np.array([1, 2]), np.zeros((1, 3)), np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="push_blocks"):
+        merger.push_blocks(np.array([1]), np.zeros((1, 4)), np.zeros((1, 4)))
+
+
 def test_merger_push_does_not_keep_references_to_caller_arrays(rng):
     values, ok = _data(rng, 128)
     c, mu, s2 = _stats(values[:64], ok[:64])

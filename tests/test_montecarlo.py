@@ -282,13 +282,9 @@ def test_memory_is_independent_of_the_number_of_samples():
 @pytest.mark.parametrize("mode", ["spring", "release"])
 def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     """integrate_block (structure of arrays, vectorised step) gives every sample what the scalar
-    driver integrate.run on the Cartesian system gives (grid values before the release, the generated
-    flight after it, the release outcomes), statuses included, with an invalid sample in the block.
-
-    The block integrates the lifted form (w = 1/r a fifth state), the scalar driver the Cartesian
-    form: two RK4 discretisations of the same motion, which differ by their truncation errors
-    (~dt^4 = 1e-12 here), not by rounding alone.  A driver error (a wrong grid slot, a missed or
-    misplaced release, a lost sample) is orders of magnitude larger."""
+    driver integrate.run on the same lifted system gives (grid values before the release, the
+    generated flight after it, the release outcomes), statuses included, with an invalid sample in
+    the block."""
     import polevault.montecarlo as mcm
     from polevault import stochastic as stoch
 
@@ -309,11 +305,11 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     for i in range(70):
         if not valid[i]:
             continue
-        u0 = np.empty(4)
-        kernels.initial_state_cartesian(params[i], u0)
-        states = np.empty((len(times), 4))
-        event = np.empty(4)
-        st, count, tau = integrate.run(rk4.CART, u0, params[i], times, mode == "release", True, states, event)
+        u0 = np.empty(5)
+        kernels.initial_state_lifted(params[i], u0)
+        states = np.empty((len(times), 5))
+        event = np.empty(5)
+        st, count, tau = integrate.run(rk4.LIFT, u0, params[i], times, mode == "release", True, states, event)
         assert st == status[i]
         want = np.zeros(q)
         for j, k in enumerate(index):
@@ -321,14 +317,59 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
                 want[j], want[g + j] = states[k, 0], states[k, 1]
             else:
                 f = np.empty(4)
-                kernels.flight_cartesian(times[k], tau, event, params[i], f)
+                kernels.flight_cartesian(times[k], tau, event[:4], params[i], f)
                 want[j], want[g + j] = f[0], f[1]
         if mode == "release":
-            kernels.release_cartesian(tau, event, params[i], want[2 * g:])
-        np.testing.assert_allclose(got[i], want, rtol=0, atol=prob.dt**4)
+            kernels.release_cartesian(tau, event[:4], params[i], want[2 * g:])
+        np.testing.assert_allclose(got[i], want, rtol=1e-13, atol=1e-14)
 
 
 @pytest.mark.parametrize("seed", [-1, 1.5, True])
 def test_seed_is_validated(seed):
     with pytest.raises(ValueError, match=rf"`seed` must be an integer >= 0, got {seed!r}"):
         monte_carlo(0.05, 64, vartheta0=V0, seed=seed)
+
+
+def test_parked_samples_stay_where_the_scan_never_flags_them():
+    """The parking state (a static equilibrium) stays inside the scan's range r^2 in [R_MIN^2, 1) for
+    the whole release horizon, at the default step and at the largest one."""
+    import polevault.montecarlo as mcm
+
+    for h, steps in ((1e-3, int(mcm.T_MAX / 1e-3)), (0.1, int(mcm.T_MAX / 0.1))):
+        v = [np.array([c]) for c in mcm._PARK]
+        eps = np.array([mcm._PARK_EPS])
+        lo = hi = v[0][0] ** 2 + v[1][0] ** 2
+        for _ in range(steps):
+            kernels.step_block_lifted(h, eps, *v)
+            r2 = v[0][0] ** 2 + v[1][0] ** 2
+            lo, hi = min(lo, r2), max(hi, r2)
+        assert mcm._R2_MIN <= lo and hi < 1.0, (h, lo, hi)
+
+
+@pytest.mark.parametrize("mode", ["spring", "release"])
+def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
+    """A sample whose spring collapses part-way (the collapse case of test_integrate) is reported as a
+    collapse, and every other sample of its block gets exactly what it gets without that sample."""
+    import polevault.montecarlo as mcm
+    from polevault import integrate
+    from polevault import stochastic as stoch
+
+    prob = stoch.problem(0.08, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=None,
+                         mode=mode, dt=1e-3)
+    times, index = mcm.step_grid(prob)
+    params = stoch.draw(prob, np.random.default_rng(11), 64)
+    q = 2 * len(prob.t) + (6 if mode == "release" else 0)
+    results = []
+    for bad in (False, True):
+        p = params.copy()
+        if bad:
+            p[17] = (3.0, 1e-4, math.pi / 2 - 1e-6)
+        values = np.zeros((64, q))
+        status = np.empty(64, dtype=np.int64)
+        mcm.integrate_block(p, stoch.valid_mask(p), times, index, mode == "release", values, status)
+        results.append((values, status))
+    (v0, s0), (v1, s1) = results
+    assert s1[17] == integrate.COLLAPSE
+    others = np.arange(64) != 17
+    np.testing.assert_array_equal(s1[others], s0[others])
+    np.testing.assert_array_equal(v1[others], v0[others])

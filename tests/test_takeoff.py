@@ -106,6 +106,26 @@ def test_release_outcomes_and_gradient_against_the_reference():
     assert rel.gradient[kernels.RELEASE_NAMES.index("xdot_f"), 1] == pytest.approx(fd, abs=1e-6)
 
 
+@pytest.mark.parametrize("p", [(EPS, 0.45, math.radians(35)), (0.08, 0.38, 0.52), (0.15, 0.5, math.radians(30))])
+def test_release_state_is_where_and_when_the_reference_releases(p):
+    """takeoff.release_state (state only, no sensitivities) against the SciPy reference, and against
+    release() of the augmented system (same RK4 and event location)."""
+    tau, q = takeoff.release_state(p)
+    want = ref.release_outcomes(*p)
+    assert tau == pytest.approx(want["tau_f"], abs=1e-9)
+    for i, name in enumerate(("x_f", "y_f", "xdot_f", "ydot_f")):
+        assert q[i] == pytest.approx(want[name], abs=1e-9), name
+    full = release(p)
+    assert tau == pytest.approx(full.tau_f, abs=1e-13)
+    assert q == pytest.approx([full.outcomes[n] for n in ("x_f", "y_f", "xdot_f", "ydot_f")], abs=1e-13)
+
+
+@pytest.mark.parametrize("kwargs, match", [({"dt": 0.0}, "dt"), ({"t_max": -1.0}, "t_max")])
+def test_release_state_validates(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        takeoff.release_state((EPS, 0.45, 0.5), **kwargs)
+
+
 def test_spring_peak_function_against_reference():
     p = (0.15, 0.5, math.radians(30))
     t, y = spring_peak(p)
