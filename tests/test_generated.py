@@ -554,7 +554,7 @@ def test_step_kernels_equal_rk4_of_lambdified_rhs(fname, name, catalog_modules, 
     spec = {k.name: k for k in catalog_modules[fname][1]}[name]
     n_state = len(spec.state)
     fun = sp.lambdify([spec.state, spec.params], list(spec.rhs), "numpy")
-    arg = "u" if fname == "cartesian.py" else ("s" if n_state == N else "z")
+    arg = ("v" if n_state == 5 else "u") if fname == "cartesian.py" else ("s" if n_state == N else "z")
     zb = _arg_bounds(arg, n_state, False, helpers)
     pb = _arg_bounds("p", 3, False, helpers)
     kern = getattr(MODULES[fname], name)
