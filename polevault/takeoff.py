@@ -34,17 +34,23 @@ class Release:
     gradient: np.ndarray  # (6, 3): d outcome / d p
 
 
-def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -> Release:
-    """Integrate the first-order augmented system to the release and evaluate the event kernels."""
+def _to_release(system: int, initial, size: int, p, dt: float, t_max: float, locate: bool = True):
+    """(p, tau_f, state at the release) of ``system`` started from ``initial(p)``; raises if it never releases."""
     t_max = validate.positive("t_max", t_max)
     dt = validate.dt(dt, t_max)
     p = np.asarray(p, dtype=float)
-    z0 = np.empty(kernels.N_SENS1)
-    kernels.initial_sens1(p, z0)
-    times = integrate.uniform_times(t_max, dt)
-    event = np.empty(kernels.N_SENS1)
-    status, _, tau = integrate.run(rk4.SENS1, z0, p, times, True, locate, np.empty((0, kernels.N_SENS1)), event)
+    z0 = np.empty(size)
+    initial(p, z0)
+    event = np.empty(size)
+    status, _, tau = integrate.run(system, z0, p, integrate.uniform_times(t_max, dt), True, locate,
+                                   np.empty((0, size)), event)
     integrate.raise_for_status(status, tau, f"eps={p[0]:.6g}, vartheta0={p[1]:.6g}, theta0={p[2]:.6g}")
+    return p, tau, event
+
+
+def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -> Release:
+    """Integrate the first-order augmented system to the release and evaluate the event kernels."""
+    p, tau, event = _to_release(rk4.SENS1, kernels.initial_sens1, kernels.N_SENS1, p, dt, t_max, locate)
     out = np.empty(kernels.N_RELEASE * (1 + kernels.N_PARAM))
     kernels.release_sens1(tau, event, p, out)
     n = kernels.N_RELEASE
@@ -58,15 +64,7 @@ def release_state(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, 
     The same RK4 and event location as :func:`release` without the sensitivities (a quarter of the
     slots), for callers that need only where and when the nominal vault releases.
     """
-    t_max = validate.positive("t_max", t_max)
-    dt = validate.dt(dt, t_max)
-    p = np.asarray(p, dtype=float)
-    s0 = np.empty(kernels.N_STATE)
-    kernels.initial_state(p, s0)
-    times = integrate.uniform_times(t_max, dt)
-    event = np.empty(kernels.N_STATE)
-    status, _, tau = integrate.run(rk4.STATE, s0, p, times, True, True, np.empty((0, kernels.N_STATE)), event)
-    integrate.raise_for_status(status, tau, f"eps={p[0]:.6g}, vartheta0={p[1]:.6g}, theta0={p[2]:.6g}")
+    p, tau, event = _to_release(rk4.STATE, kernels.initial_state, kernels.N_STATE, p, dt, t_max)
     q = np.empty(kernels.N_OUTPUT)
     kernels.outputs(event, p, q)
     return tau, q
