@@ -1,7 +1,7 @@
 # GENERATED FILE - DO NOT EDIT.
 # Generator: derive (polevault symbolic stage); regenerate with `make regenerate-equations` (python -m derive).
 # SymPy version: 1.14.0
-# Input hash: dc7c041406409a82090d10c54e84ecccf2f4e773e3d8e885f726a2f0c58827b6
+# Input hash: fb419af5e107384f9ca0d2ea27132be2b364d1d81f9c17004777f11f690a4d69
 """Trig-free Cartesian form of the pole-vault model and its polynomial lift.
 
 State u = (x, y, x', y'); parameters p = (eps, vartheta0, theta0).  derive proves these equations
@@ -13,7 +13,7 @@ import math
 
 import numba
 
-INPUT_HASH = 'dc7c041406409a82090d10c54e84ecccf2f4e773e3d8e885f726a2f0c58827b6'
+INPUT_HASH = 'fb419af5e107384f9ca0d2ea27132be2b364d1d81f9c17004777f11f690a4d69'
 N_STATE = 4
 STATE_NAMES = ('x', 'y', 'xdot', 'ydot')
 PARAM_NAMES = ('eps', 'vartheta0', 'theta0')
@@ -23,7 +23,7 @@ RK4_A = ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0))
 RK4_B = (0.16666666666666666, 0.3333333333333333, 0.3333333333333333, 0.16666666666666666)
 RK4_C = (0.0, 0.5, 0.5, 1.0)
 RK4_ORDER = 4
-KERNELS = ('rhs_cartesian', 'initial_state_cartesian', 'radial_cartesian', 'flight_cartesian', 'release_cartesian', 'step_cartesian', 'rhs_lifted', 'initial_state_lifted', 'radial_lifted', 'step_lifted', 'step_block_lifted')
+KERNELS = ('rhs_cartesian', 'initial_state_cartesian', 'flight_cartesian', 'release_cartesian', 'step_cartesian', 'rhs_lifted', 'initial_state_lifted', 'radial_lifted', 'step_lifted', 'step_block_lifted')
 
 
 @numba.njit(cache=True, nogil=True)
@@ -68,26 +68,6 @@ def initial_state_cartesian(p, out):
     out[1] = math.sin(theta_0)
     out[2] = -vartheta_0
     out[3] = 0.0
-
-
-@numba.njit(cache=True, nogil=True)
-def radial_cartesian(u, out):
-    """Spring length r and its rate r' of a Cartesian state (for the release event).
-
-    Parameters
-    ----------
-    u : float64 array, shape (4,)
-        slots 0: x, 1: y, 2: xdot, 3: ydot
-    out : float64 array, shape (2,), written
-        slots 0: r, 1: rdot
-    """
-    x = u[0]
-    y = u[1]
-    xdot = u[2]
-    ydot = u[3]
-    c0 = math.sqrt((x*x) + (y*y))
-    out[0] = c0
-    out[1] = (x*xdot + y*ydot)/c0
 
 
 @numba.njit(cache=True, nogil=True)
@@ -149,7 +129,8 @@ def release_cartesian(tau_f, u, p, out):
 
 @numba.njit(cache=True, nogil=True, fastmath={'contract'})
 def step_cartesian(h, z, p, out):
-    """One classical RK4 step of the Cartesian form, all stages fused.
+    """One classical RK4 step of the Cartesian form, all stages fused (the discretisation the lifted
+    step is checked against).
 
     Parameters
     ----------

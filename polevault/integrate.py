@@ -41,10 +41,9 @@ def run(system, z0, p, times, release, locate, states, event):
     Parameters
     ----------
     system : int
-        ``rk4.STATE``, ``rk4.SENS1``, ``rk4.SENS2``, ``rk4.CART`` or ``rk4.LIFT``.
+        ``rk4.STATE``, ``rk4.SENS1``, ``rk4.SENS2`` or ``rk4.LIFT``.
     z0 : (n,) float64 array
-        Initial (augmented) state; slots 0..3 are (r, r', theta, theta') (CART: (x, y, x', y'); LIFT:
-        (x, y, x', y', w = 1/r)).
+        Initial (augmented) state; slots 0..3 are (r, r', theta, theta') (LIFT: (x, y, x', y', w = 1/r)).
     p : (3,) float64 array
         Parameters (eps, vartheta0, theta0).
     times : (m,) float64 array

@@ -21,7 +21,6 @@ from .generated.cartesian import (
     flight_cartesian,
     initial_state_cartesian,
     initial_state_lifted,
-    radial_cartesian,
     radial_lifted,
     release_cartesian,
     rhs_cartesian,

@@ -9,7 +9,6 @@ across processes; a kernel passed as an argument would be recompiled in every ne
 * ``STATE`` (4 slots) -- ``kernels.step_state``, the RK4 step of ``kernels.rhs``
 * ``SENS1`` (16 slots) -- ``kernels.step_sens1``: state and first-order sensitivities
 * ``SENS2`` (40 slots) -- ``kernels.step_sens2``: and second-order sensitivities
-* ``CART`` (4 slots) -- ``kernels.step_cartesian``: the trig-free Cartesian form (x, y, x', y')
 * ``LIFT`` (5 slots) -- ``kernels.step_lifted``: the polynomial lifted form (x, y, x', y', w = 1/r), the
   scalar twin of ``kernels.step_block_lifted`` through which Monte Carlo runs blocks of samples; Monte
   Carlo locates a sample's release with it
@@ -27,9 +26,7 @@ from .kernels import (
     RK4_B,
     RK4_C,
     RK4_ORDER,
-    radial_cartesian,
     radial_lifted,
-    step_cartesian,
     step_lifted,
     step_sens1,
     step_sens2,
@@ -43,8 +40,7 @@ ORDER = RK4_ORDER
 STATE = 0
 SENS1 = 1
 SENS2 = 2
-CART = 3
-LIFT = 4
+LIFT = 3
 
 # --- event location ---------------------------------------------------------------------------------
 EVENT_TOL = 1e-14  # |r - 1| at the located release
@@ -54,9 +50,6 @@ EVENT_MAX_ITER = 30
 @numba.njit(cache=True, nogil=True)
 def radial(system, z, tmp):
     """(r, r') of a system state; ``tmp`` is scratch of length >= 2."""
-    if system == CART:
-        radial_cartesian(z, tmp)
-        return tmp[0], tmp[1]
     if system == LIFT:
         radial_lifted(z, tmp)
         return tmp[0], tmp[1]
@@ -72,8 +65,6 @@ def step(system, h, z, p, out):
         step_sens1(h, z, p, out)
     elif system == SENS2:
         step_sens2(h, z, p, out)
-    elif system == CART:
-        step_cartesian(h, z, p, out)
     else:
         step_lifted(h, z, p, out)
 
