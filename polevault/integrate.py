@@ -11,6 +11,7 @@ import numba
 import numpy as np
 
 from . import rk4
+from .kernels import flight, outputs
 
 # --- status codes (jitted code reports failure through these) ---------------------------------------
 OK = 0  # horizon reached (spring mode)
@@ -103,6 +104,20 @@ def run(system, z0, p, times, release, locate, states, event):
         ra = rb
     event[:] = a
     return (NO_RELEASE if release else OK), m, times[m - 1]
+
+
+@numba.njit(cache=True, nogil=True)
+def outputs_of(states, p, q):
+    """q[i] = Cartesian outputs (x, y, x', y') of the polar state states[i], for every row of q."""
+    for i in range(q.shape[0]):
+        outputs(states[i], p, q[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def flight_of(t, tau, event, p, q):
+    """q[i] = ballistic flight outputs at time t[i] after a release at tau in the polar state event."""
+    for i in range(q.shape[0]):
+        flight(t[i], tau, event, p, q[i])
 
 
 def raise_for_status(status: int, tau: float, where: str) -> None:

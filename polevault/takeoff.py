@@ -254,10 +254,10 @@ def spring_peak(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, fl
     status, count, tau = integrate.run(rk4.STATE, s, p, times, False, False, states, np.empty(4))
     integrate.raise_for_status(status, tau, f"p={tuple(p)}")
     q = np.empty((count, 4))
-    for i in range(count):
-        kernels.outputs(states[i], p, q[i])
+    integrate.outputs_of(states, p, q)
     ydot = q[:, 3]
-    k = next((i for i in range(1, count) if ydot[i - 1] > 0 >= ydot[i]), None)
+    turns = np.flatnonzero((ydot[:-1] > 0) & (ydot[1:] <= 0))
+    k = int(turns[0]) + 1 if len(turns) else None
     if k is None:
         raise integrate.IntegrationError(f"y(t) has no maximum on the spring before tau = {t_max}", integrate.NO_PEAK)
     lo, hi = 0.0, times[k] - times[k - 1]

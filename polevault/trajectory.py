@@ -91,7 +91,7 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
 
     # release first: the spring-mode default horizon is tau_f, and release mode needs it anyway
     times = integrate.uniform_times(t_max, dt)
-    states = np.empty((len(times), 4))
+    states = np.empty((len(times) if mode == "release" else 0, 4))  # spring mode needs only tau_f here
     event = np.empty(4)
     status, count, tau = integrate.run(rk4.STATE, s0, p, times, True, True, states, event)
     integrate.raise_for_status(status, tau, where)
@@ -122,8 +122,7 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
         keep = pole_t <= end
         pole_t, pole_s, n_pole = pole_t[keep], pole_s[keep], int(keep.sum())
     flight_q = np.empty((len(flight_t), 4))
-    for i, ti in enumerate(flight_t):
-        kernels.flight(ti, tau, event, p, flight_q[i])
+    integrate.flight_of(flight_t, tau, event, p, flight_q)
     traj = _assemble(mode, p, dt, pole_t, pole_s, n_pole, tau, release, apex_time, apex, flight_t, flight_q)
     return traj
 
@@ -132,8 +131,7 @@ def _assemble(mode, p, dt, t, states, n_pole, tau=None, release=None, apex_time=
               flight_t=None, flight_q=None) -> Trajectory:
     n = len(t)
     q = np.empty((n, 4))
-    for i in range(n):
-        kernels.outputs(states[i], p, q[i])
+    integrate.outputs_of(states, p, q)
     s = states[:n]
     if flight_t is not None and len(flight_t):
         fq = flight_q
