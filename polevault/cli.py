@@ -75,8 +75,6 @@ def _write_moments(res, out_dir: str | None) -> None:
         return
     from pathlib import Path
 
-    import numpy as np
-
     path = Path(out_dir)
     path.mkdir(parents=True, exist_ok=True)
     (path / f"{res.method}.json").write_text(json.dumps(res.to_dict(), indent=2))

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from . import _cache
 from . import generated
-from .generated import cartesian, polar
 from .generated.cartesian import (
     flight_cartesian,
     initial_state_cartesian,

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import integrate, kernels, moments, rk4, stochastic
 from .kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
-from .montecarlo import T_MAX, step_grid
+from .montecarlo import step_grid
 
 ORDERS = (1, 2)
 _SYSTEM = {1: rk4.SENS1, 2: rk4.SENS2}
@@ -99,7 +99,6 @@ def perturbation(sigma=0.05, *, order: int = 1, eps: float = 0.1, theta0: float 
     q, rel = augmented(prob, order)
     variance = prob.variance
     mean_q, var_q, terms_q = propagate(*_split_grid(q, order), variance, prob.index)
-    g = len(prob.t)
     std_q = np.sqrt(np.maximum(var_q, 0.0))
     release = None
     shares = {}
@@ -143,7 +142,7 @@ def augmented(prob: stochastic.Problem, order: int):
     p = prob.p0
     z0 = np.empty(size)
     (kernels.initial_sens1 if order == 1 else kernels.initial_sens2)(p, z0)
-    times, index = step_grid(prob, T_MAX)
+    times, index = step_grid(prob)
     release = prob.mode == "release"
     last = int(index[-1]) + 1
     states = np.empty((len(times) if release else last, size))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import plots
+from . import moments, plots
 from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
 from .quadrature import collocation
@@ -54,13 +54,14 @@ def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: floa
 
     say(f"table 2: CPU time, median of {repeats} repeats after warm-up")
     rows = []
-    for label, fn in (
-        (f"Monte Carlo (n = {n})", lambda: monte_carlo(0.05, n, seed=seed, **common)),
-        ("perturbation, order 1", lambda: perturbation(0.05, order=1, **common)),
-        ("perturbation, order 2", lambda: perturbation(0.05, order=2, **common)),
-        ("collocation, Gauss-Hermite q = 5 (25 runs)", lambda: collocation(0.05, q=5, **common)),
+    timed_results = {}  # the sigma = 5 % spring-mode results, reused below instead of recomputed
+    for key, label, fn in (
+        ("mc", f"Monte Carlo (n = {n})", lambda: monte_carlo(0.05, n, seed=seed, **common)),
+        ("pm1", "perturbation, order 1", lambda: perturbation(0.05, order=1, **common)),
+        ("pm2", "perturbation, order 2", lambda: perturbation(0.05, order=2, **common)),
+        ("gh5", "collocation, Gauss-Hermite q = 5 (25 runs)", lambda: collocation(0.05, q=5, **common)),
     ):
-        _, first, wall, cpu = _timed(fn, repeats)
+        timed_results[key], first, wall, cpu = _timed(fn, repeats)
         rows.append({"method": label, "wall_median_s": wall, "cpu_median_s": cpu, "first_call_s": first,
                      "jit_compile_s": max(first - wall, 0.0),  # compile or cache load
                      "paper_cpu_s": PAPER["mc_cpu_s"] if label.startswith("Monte") else ""})
@@ -74,7 +75,7 @@ def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: floa
     spring, release, hist = {}, {}, {}
     for sigma in SIGMAS:
         say(f"sigma = {sigma:.0%}: Monte Carlo (n = {n}) and perturbation, spring mode")
-        spring[sigma] = {
+        spring[sigma] = timed_results if sigma == 0.05 else {
             "mc": monte_carlo(sigma, n, seed=seed, **common),
             "pm1": perturbation(sigma, order=1, **common),
             "pm2": perturbation(sigma, order=2, **common),
@@ -124,18 +125,10 @@ def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: floa
                                                            for k, d in (r.shares or {}).items()} or None}
                                             for m, r in release[sigma].items()}
     summary["elapsed_s"] = time.perf_counter() - t_start
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+    (out / "summary.json").write_text(json.dumps(moments.plain(summary), indent=2))
     (out / "report.md").write_text(report(summary))
     say(f"done in {summary['elapsed_s']:.1f} s: {out}/")
     return summary
-
-
-def _json_default(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(type(value))
 
 
 def report(s: dict) -> str:

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import integrate, kernels, validate
+from .trajectory import MODES  # the same modes as a single trajectory
 
 RANDOM_DEFAULT = ("eps", "vartheta0")
-MODES = ("release", "spring")  # the order of trajectory.MODES, so messages read alike
 N_GRID = 101
 SIGMA_MAX = 0.5
 
