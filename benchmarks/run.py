@@ -152,12 +152,10 @@ def main(argv=None) -> int:
     kernels.initial_state(p0, s0)
     last = int(index[-1]) + 1
 
-    def nominal():
+    def nominal():  # the state trajectory and its outputs on the grid, as PM does it for the augmented one
         st = np.empty((last, 4))
         integrate.run(rk4.STATE, s0, p0, times[:last], False, True, st, np.empty(4))
-        q = np.empty(4)
-        for i in index:
-            kernels.outputs(st[i], p0, q)
+        integrate.outputs_of(st[index], p0, np.empty((len(index), 4)))
 
     # interleaved, so every method sees the same machine state (this VM's speed drifts by up to 2x);
     # spring and release Monte Carlo are timed here too, for section 5

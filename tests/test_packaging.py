@@ -157,14 +157,24 @@ def test_stale_cache_guard_leaves_other_projects_caches_alone(tmp_path, monkeypa
     assert (tmp_path / cache.STAMP).read_text() == "a new hash"
 
 
-def test_init_hash_follows_the_generated_modules():
-    """generated/__init__.py's input hash changes when any generated module's text changes."""
+def test_init_hash_follows_the_generated_modules(monkeypatch):
+    """generated/__init__.py's INPUT_HASH (the one the runtime's cache guard checks) changes when a
+    module's emitted text changes with its kernel specifications unchanged (an emitter-only change),
+    while that module's own specification hash stays the same."""
+    import re
+
     from derive import write
 
-    files = write.render()
-    init = files.pop("__init__.py")
-    changed = dict(files, **{"polar.py": files["polar.py"] + "# edit\n"})
-    digest = write.input_hash((), "".join(f"{n}\n{changed[n]}" for n in sorted(changed)))
-    assert digest not in init
-    original = write.input_hash((), "".join(f"{n}\n{files[n]}" for n in sorted(files)))
-    assert original in init
+    from polevault import generated, kernels
+
+    def hashes(files):
+        return {name: re.search(r"^INPUT_HASH = '([0-9a-f]{64})'$", text, re.M).group(1)
+                for name, text in files.items()}
+
+    before = hashes(write.render())
+    real = write.emit_module
+    monkeypatch.setattr(write, "emit_module", lambda doc, ks, meta: real(doc, ks, meta) + "# an emitter change\n")
+    after = hashes(write.render())
+    assert after["__init__.py"] != before["__init__.py"]
+    assert after["polar.py"] == before["polar.py"] and after["cartesian.py"] == before["cartesian.py"]
+    assert before["__init__.py"] == generated.INPUT_HASH == kernels.GENERATED_HASH
