@@ -10,7 +10,7 @@ import polevault as pv
 from polevault import quadrature as C
 from polevault import stochastic
 
-V0 = 0.4317938021807528  # ideal takeoff speed at eps = 0.1, theta0 = pi/6 (fixed to skip the solve)
+V0 = 0.4317938021807528  # an input near the ideal takeoff speed at eps = 0.1, theta0 = pi/6 (fixed to skip the solve)
 
 
 @pytest.fixture(scope="module")

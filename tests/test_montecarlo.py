@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
 
 EPS, THETA0 = 0.1, math.pi / 6
-V0 = 0.431793802181272  # the ideal takeoff speed (tests/test_takeoff.py checks it against the reference)
+V0 = 0.431793802181272  # an input: the ideal takeoff speed of the SciPy reference, reference.reference_takeoff(0.1, pi/6)
 INVALID = "non-positive or out-of-range parameter"
 
 
