@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 import polevault as pv
-from polevault import integrate, kernels, montecarlo, rk4, stochastic
+from polevault import integrate, kernels, montecarlo, quadrature, rk4, stochastic
 
 from . import peers
 
@@ -265,13 +265,9 @@ def accuracy(prob, v0: float, *, quick: bool, t_nominal: float) -> dict:
     else:
         pce = []
         g = len(prob.t)
-        times, index = montecarlo.step_grid(prob)
 
-        def evaluate(params):
-            vals = np.zeros((len(params), 2 * g))
-            status = np.empty(len(params), dtype=np.int64)
-            montecarlo.run_samples(params, stochastic.valid_mask(params), times, index, False, vals, status)
-            return vals[:, g:]
+        def evaluate(params):  # std_y needs y on the grid only; a failed node raises
+            return quadrature.node_values(prob, params)[:, g:2 * g]
 
         for order in range(1, 7):
             mean, std, runs = peers.chaospy_pce(order, prob, evaluate)

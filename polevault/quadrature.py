@@ -41,20 +41,9 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = mat
                               mode=mode, dt=dt)
     start = time.perf_counter()
     params, weights = nodes(prob, q)
-    valid = stochastic.valid_mask(params)
     release = prob.mode == "release"
-    times, index = step_grid(prob)
     g = len(prob.t)
-    values = np.zeros((len(params), 2 * g + (kernels.N_RELEASE if release else 0)))
-    status = np.empty(len(params), dtype=np.int64)
-    run_samples(params, valid, times, index, release, values, status)
-    bad = ~np.isin(status, (integrate.OK, integrate.RELEASED))
-    if bad.any():
-        i = int(np.argmax(bad))
-        reason = FAILURE_NAMES[int(status[i])]
-        raise ValueError(f"collocation node {i} (eps={params[i, 0]:.6g}, vartheta0={params[i, 1]:.6g}, "
-                         f"theta0={params[i, 2]:.6g}) failed: {reason}; {int(bad.sum())} of {len(params)} nodes "
-                         f"failed - lower `sigma` or `q` (got sigma={sigma!r}, q={q})")
+    values = node_values(prob, params, hint=f" - lower `sigma` or `q` (got sigma={sigma!r}, q={q})")
     mean = weights @ values
     var = weights @ (values - mean) ** 2
     std = np.sqrt(np.maximum(var, 0.0))
@@ -64,3 +53,21 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = mat
     return moments.Moments(method=f"gh{q}", mode=prob.mode, t=prob.t, mean_x=mean[:g], std_x=std[:g],
                            mean_y=mean[g:2 * g], std_y=std[g:2 * g], release=rel, n=len(params), n_failed=0,
                            elapsed_s=time.perf_counter() - start, problem=prob.describe())
+
+
+def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") -> np.ndarray:
+    """Outputs at deterministic parameter points (n, 3): x on the grid, y on the grid, then in release
+    mode the release outcomes, through the Monte Carlo sample kernel.  A failed point raises
+    ``ValueError`` naming it: a quadrature or a polynomial fit cannot drop a point without bias."""
+    release = prob.mode == "release"
+    times, index = step_grid(prob)
+    values = np.zeros((len(params), 2 * len(prob.t) + (kernels.N_RELEASE if release else 0)))
+    status = np.empty(len(params), dtype=np.int64)
+    run_samples(params, stochastic.valid_mask(params), times, index, release, values, status)
+    bad = ~np.isin(status, (integrate.OK, integrate.RELEASED))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"collocation node {i} (eps={params[i, 0]:.6g}, vartheta0={params[i, 1]:.6g}, "
+                         f"theta0={params[i, 2]:.6g}) failed: {FAILURE_NAMES[int(status[i])]}; {int(bad.sum())} "
+                         f"of {len(params)} nodes failed{hint}")
+    return values
