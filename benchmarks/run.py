@@ -31,14 +31,17 @@ ROOT = HERE.parent
 SIGMA = 0.05
 
 
-def median_time(fn, repeats: int) -> float:
-    fn()  # warm-up (JIT compile or cache load)
+def median_time(fn, repeats: int, warm: bool = True) -> tuple[float, object]:
+    """(median wall time of ``repeats`` calls, the last result); ``warm`` first calls once untimed
+    (JIT compile or cache load; pointless for pure-Python peers)."""
+    if warm:
+        fn()
     out = []
     for _ in range(repeats):
         t = time.perf_counter()
-        fn()
+        result = fn()
         out.append(time.perf_counter() - t)
-    return statistics.median(out)
+    return statistics.median(out), result
 
 
 @numba.njit(nogil=True)
@@ -116,19 +119,17 @@ def main(argv=None) -> int:
         floor_times.append(time.perf_counter() - t)
     t_pv, t_floor = statistics.median(pv_times), statistics.median(floor_times)
     rows.append(("polevault monte_carlo", n, t_pv))
-    t_nj = median_time(lambda: peers.njit_polar(params, times, index), args.repeats)
+    t_nj, out_nj = median_time(lambda: peers.njit_polar(params, times, index), args.repeats)
     rows.append(("njit(parallel) polar RK4, math.sin/cos", n, t_nj))
-    t_np = median_time(lambda: peers.numpy_rk4(params, times, index), max(1, args.repeats // 3))
+    t_np, out_np = median_time(lambda: peers.numpy_rk4(params, times, index), max(1, args.repeats // 3))
     rows.append(("NumPy RK4 vectorised across samples", n, t_np))
     m = args.ivp_n
-    t_ivp_m = median_time(lambda: peers.solve_ivp_loop(params[:m], prob.t), 1)
+    t_ivp_m, _ = median_time(lambda: peers.solve_ivp_loop(params[:m], prob.t), 1, warm=False)
     t_ivp = t_ivp_m * n / m
     rows.append((f"solve_ivp RK45 loop (n={m}, scaled to 3000)", n, t_ivp))
     # the peers compute the same moments (sanity: they integrate the same equations)
     checks = {}
-    for name, fn in (("njit_polar", lambda: peers.njit_polar(params, times, index)),
-                     ("numpy_rk4", lambda: peers.numpy_rk4(params, times, index))):
-        mx, sx, my, sy = fn()
+    for name, (mx, sx, my, sy) in (("njit_polar", out_nj), ("numpy_rk4", out_np)):
         checks[name] = float(max(np.max(np.abs(sy - ref.std_y)), np.max(np.abs(my - ref.mean_y))))
     res["peer_agreement_max_abs"] = checks
 
