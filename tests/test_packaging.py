@@ -86,16 +86,32 @@ def test_drift_check_passes_and_detects_a_hand_edit(tmp_path, root):
 
 # --- (c) non-editable install --------------------------------------------------------------------
 def _pip_install_target(src: Path, target: Path) -> subprocess.CompletedProcess:
-    """pip install --no-deps --target; without build isolation when the venv can build wheels
-    (needs `wheel` next to an old setuptools), otherwise with it (pip fetches setuptools)."""
-    base = [sys.executable, "-m", "pip", "install", "--no-deps", "--no-input", "--disable-pip-version-check",
-            "--quiet", "--target", str(target)]
-    proc = subprocess.run([*base, "--no-build-isolation", str(src)], capture_output=True, text=True,
-                          timeout=300, env=clean_env())
-    if proc.returncode != 0:
-        shutil.rmtree(target, ignore_errors=True)
-        proc = subprocess.run([*base, str(src)], capture_output=True, text=True, timeout=300, env=clean_env())
+    """pip install --no-deps --target without build isolation, so that nothing is fetched from the network.
+
+    Skips (with pip's reason) when this environment cannot build the project itself: the ``test`` extra
+    installs the setuptools that pyproject.toml's build-system asks for.
+    """
+    cmd = [sys.executable, "-m", "pip", "install", "--no-deps", "--no-input", "--disable-pip-version-check",
+           "--quiet", "--no-build-isolation", "--target", str(target), str(src)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=clean_env())
+    if proc.returncode != 0 and not _can_build_here():
+        pytest.skip("this environment cannot build polevault without build isolation (install the `test` extra: "
+                    f"it brings setuptools>=77); pip said: {proc.stderr.strip().splitlines()[-1:]}")
     return proc
+
+
+def _can_build_here() -> bool:
+    """True when this interpreter has the setuptools that pyproject.toml's build-system requires."""
+    import re
+    from importlib.metadata import PackageNotFoundError, version
+
+    pyproject = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
+    floor = re.search(r'requires = \["setuptools>=(\d+)', pyproject)
+    try:
+        have = int(version("setuptools").split(".")[0])
+    except PackageNotFoundError:
+        return False
+    return floor is not None and have >= int(floor.group(1))
 
 
 @pytest.mark.slow
@@ -118,6 +134,10 @@ def test_non_editable_install_layout(tmp_path, root):
     records = [line.split(",")[0] for d in target.glob("polevault-*.dist-info") for line in
                (d / "RECORD").read_text().splitlines()]
     assert records and not any(r.startswith(("generated/", "derive/")) for r in records)
+    # the licence is an SPDX expression (no deprecated table) and its text ships with the wheel
+    dist_info = next(target.glob("polevault-*.dist-info"))
+    assert "License-Expression: MIT" in (dist_info / "METADATA").read_text().splitlines()
+    assert "MIT License" in (dist_info / "licenses" / "LICENSE").read_text()
 
     info = run_python(
         "import json, sys, importlib.util\n"
