@@ -1,5 +1,5 @@
-"""``make bench``: every comparison of issue 5 in one process; prints a table, writes results.json
-and accuracy_cost.png.  Timings are medians of repeats after a warm-up, side by side in one run.
+"""``make bench``: polevault against its peers, side by side in one process; prints a table, writes
+results.json and accuracy_cost.png.  Timings are medians of repeats after a warm-up, side by side in one run.
 
 Workload W: eps0 = 0.1, theta0 = pi/6, vartheta0 the takeoff solution, sigma = 5 % on eps and
 vartheta0, spring mode on [0, tau_f nominal], RK4 dt = 1e-3, moments of x and y on 101 points.

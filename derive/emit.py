@@ -3,7 +3,7 @@
 A :class:`Kernel` names its arguments and the symbol held in every slot of each array argument,
 optional staged local definitions (a stage may use the locals of earlier stages), and the output
 expressions written to ``out``.  :func:`emit_kernel` applies common-subexpression elimination per
-stage and prints a ``@numba.njit(cache=True)`` function obeying the kernel contract of DESIGN.md:
+stage and prints a ``@numba.njit(cache=True)`` function obeying the kernel contract of docs/kernels.md:
 scalars and 1-D float64 arrays in, results into the caller-owned ``out``, ``None`` returned, no
 allocation, no exceptions.  :func:`emit_module` joins kernels under the provenance header.
 """

@@ -2,7 +2,7 @@
 
 A point mass ``m`` rides a linear spring (stiffness ``k``, free length ``R0``) that pivots at the
 origin.  ``R`` is the spring length and ``theta`` its angle from the horizontal x axis, so the mass
-is at ``x = R cos(theta)``, ``y = R sin(theta)`` and ``y`` is height (DESIGN.md section 1).
+is at ``x = R cos(theta)``, ``y = R sin(theta)`` and ``y`` is height (docs/model.md, section 1).
 
 Everything here is plain SymPy data; no equations are solved in this module.
 """
@@ -117,6 +117,6 @@ def paper_printed_rhs() -> tuple[sp.Expr, ...]:
     return (rd, r * thd**2 + (1 - r) - eps * sp.sin(th), thd, -2 * rd * thd / r - eps * sp.sin(th) / r)
 
 
-#: the corrected form DESIGN.md gives, against which the derivation is checked
+#: the corrected form of docs/model.md (section 1), against which the derivation is checked
 def design_rhs() -> tuple[sp.Expr, ...]:
     return (rd, r * thd**2 + (1 - r) - eps * sp.sin(th), thd, -2 * rd * thd / r - eps * sp.cos(th) / r)

@@ -1,9 +1,9 @@
 """Nondimensionalisation: from the dimensional equations to the state RHS f(s, p).
 
-tau = t sqrt(k/m), r = R/R0, eps = m g/(k R0), vartheta0 = V0/(R0 sqrt(k/m)) (DESIGN.md section 1).
+tau = t sqrt(k/m), r = R/R0, eps = m g/(k R0), vartheta0 = V0/(R0 sqrt(k/m)) (docs/model.md, section 1).
 Each ``*_rhs`` function derives the first-order system and checks it three ways: the dimensional
 equations scaled by hand, the dimensionless Lagrangian's own equations, and (for the polar form) the
-closed form DESIGN.md states.  A mismatch raises, so a wrong derivation cannot be emitted.
+closed form docs/model.md states.  A mismatch raises, so a wrong derivation cannot be emitted.
 """
 from __future__ import annotations
 
@@ -100,7 +100,7 @@ def polar_rhs() -> tuple[sp.Expr, ...]:
     if not lagrange.same_equations(f, direct):
         raise DerivationError(f"scaled equations {f} differ from the dimensionless Lagrangian's {direct}")
     if not lagrange.same_equations(f, M.design_rhs()):
-        raise DerivationError(f"derived equations {f} differ from DESIGN.md's {M.design_rhs()}")
+        raise DerivationError(f"derived equations {f} differ from the closed form {M.design_rhs()}")
     return f
 
 

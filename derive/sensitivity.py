@@ -1,6 +1,6 @@
 """Sensitivity systems, output derivatives and event derivatives (order 1 and 2).
 
-Notation (DESIGN.md section 2).  s = (r, r', theta, theta') the state, p = (eps, vartheta0, theta0)
+Notation (docs/model.md, section 4).  s = (r, r', theta, theta') the state, p = (eps, vartheta0, theta0)
 the parameters, f(s, p) the state RHS.  S_j = ds/dp_j and S_jk = d^2 s/dp_j dp_k (j <= k) are held in
 plain symbols so that every derivative below is an ordinary expression that can be emitted.
 

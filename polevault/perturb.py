@@ -2,7 +2,7 @@
 the function is exported as :func:`polevault.perturbation`).
 
 The state and its sensitivities S = ds/dbeta (and S_jk at order 2) are integrated together by the
-same RK4 (DESIGN.md section 2).  With independent Gaussian parameters of variance v_n:
+same RK4 (docs/model.md, section 4).  With independent Gaussian parameters of variance v_n:
 
 * order 1: E[q] = q0, Var[q] = sum_n (q^n)^2 v_n
 * order 2: E[q] = q0 + 1/2 sum_n q^nn v_n, Var[q] = sum_n (q^n)^2 v_n + 1/2 sum_{n,m} (q^nm)^2 v_n v_m

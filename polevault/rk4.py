@@ -14,7 +14,7 @@ across processes; a kernel passed as an argument would be recompiled in every ne
   Carlo locates a sample's release with it
 
 Running RK4 on an augmented system is exactly differentiating the RK4 map of the state, so the
-sensitivities are those of the discrete solution (DESIGN.md section 2).
+sensitivities are those of the discrete solution (docs/model.md, section 4).
 """
 from __future__ import annotations
 

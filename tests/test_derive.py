@@ -1,6 +1,6 @@
 """Tests of the symbolic stage ``derive`` (SymPy): equations, errata, sensitivities, emission.
 
-Reference expressions are written out by hand here (from DESIGN.md section 1), never taken from the
+Reference expressions are written out by hand here (from docs/model.md, section 1), never taken from the
 module under test; numerical checks integrate lambdified expressions with SciPy.
 """
 from __future__ import annotations
@@ -32,7 +32,7 @@ def is_zero(expr: sp.Expr) -> bool:
 
 
 def hand_polar_rhs(gravity=sp.cos):
-    """DESIGN.md's nondimensional polar RHS, typed in by hand (``gravity`` in the theta equation)."""
+    """The nondimensional polar RHS of docs/model.md, typed in by hand (``gravity`` in the theta equation)."""
     return (rd, r * thd**2 + (1 - r) - eps * sp.sin(th), thd, -2 * rd * thd / r - eps * gravity(th) / r)
 
 
@@ -85,7 +85,7 @@ def test_same_equations_detects_a_difference():
 
 # --- (b) nondimensional polar form and the eq. (4) erratum ----------------------------------------
 def test_polar_rhs_equals_design_form():
-    """nondim.polar_rhs() equals the DESIGN.md form typed in here, slot by slot."""
+    """nondim.polar_rhs() equals the docs/model.md form typed in here, slot by slot."""
     f = nondim.polar_rhs()
     assert len(f) == 4
     for got, want in zip(f, hand_polar_rhs(), strict=True):
@@ -158,7 +158,7 @@ def _takeoff(exprs, eps0=0.1, theta0=np.pi / 6):
 
 def test_takeoff_with_derived_equations_matches_paper_numbers():
     """With the derived equations the takeoff speed is the paper's 0.432, tau_f ~ 3.323 (converged)
-    and the apex equals the energy prediction vartheta0^2/(2 eps) + sin(theta0) (DESIGN.md)."""
+    and the apex equals the energy prediction vartheta0^2/(2 eps) + sin(theta0) (docs/model.md)."""
     speed, tau, apex, _ = _takeoff(nondim.polar_rhs())
     assert speed == pytest.approx(0.432, abs=1e-3)
     assert tau == pytest.approx(3.323, abs=1e-3)
@@ -177,7 +177,7 @@ def test_takeoff_with_paper_eq4_gives_wrong_speed():
 
 def test_on_spring_peak_height_is_papers_h():
     """The paper's h = 1.191 is the peak of y(tau) if the mass stays on the spring: ~1.1925 at
-    tau ~ 4.6 (DESIGN.md), well below the free-flight apex ~1.432."""
+    tau ~ 4.6 (docs/model.md, section 2), well below the free-flight apex ~1.432."""
     speed, *_ = _takeoff(nondim.polar_rhs())
     fun = sp.lambdify([M.STATE, M.PARAMS], list(nondim.polar_rhs()), "math")
     p = (0.1, speed, np.pi / 6)

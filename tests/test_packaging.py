@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -198,3 +199,22 @@ def test_init_hash_follows_the_generated_modules(monkeypatch):
     assert after["__init__.py"] != before["__init__.py"]
     assert after["polar.py"] == before["polar.py"] and after["cartesian.py"] == before["cartesian.py"]
     assert before["__init__.py"] == generated.INPUT_HASH == kernels.GENERATED_HASH
+
+
+# --- (d) the repository stands on its own -------------------------------------------------------------
+#: text that points at files or trackers outside the repository (built up so this file does not match)
+OUTSIDE = re.compile("DESIGN" + r"\.md|\bissue\s+#?\d+", re.IGNORECASE)
+TEXT_SUFFIXES = {".py", ".md", ".toml", ".cff", ".txt", ".cfg", ""}
+
+
+def test_no_text_points_outside_the_repository(root):
+    """Code, tests, benchmarks and docs never refer to a design file or an issue number that a reader of
+    the repository cannot open (the model and its errata are in docs/model.md)."""
+    folders = ("polevault", "derive", "generated", "tests", "benchmarks", "docs", ".ci")
+    files = [p for folder in folders for p in (root / folder).rglob("*")
+             if p.is_file() and p.suffix in TEXT_SUFFIXES and "__pycache__" not in p.parts]
+    files += [root / name for name in ("README.md", "pyproject.toml", "Makefile", "CITATION.cff")]
+    hits = [f"{p.relative_to(root)}:{n}: {line.strip()}" for p in files if p.is_file()
+            for n, line in enumerate(p.read_text(errors="replace").splitlines(), 1) if OUTSIDE.search(line)]
+    assert not hits, "references to files outside the repository:\n" + "\n".join(hits)
+    assert (root / "docs" / "model.md").is_file()
