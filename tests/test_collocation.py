@@ -1,14 +1,21 @@
-"""Gauss-Hermite stochastic collocation: q-convergence, agreement with Monte Carlo, exactness."""
+"""Gauss-Hermite stochastic collocation: q-convergence, agreement with Monte Carlo, exactness, and
+equality with an independent tensor Gauss-Hermite sum over SciPy trajectories (tests/reference.py)."""
 from __future__ import annotations
 
+import itertools
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import polevault as pv
 from polevault import quadrature as C
-from polevault import stochastic
+from polevault import kernels, stochastic
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reference as ref  # noqa: E402
 
 V0 = 0.4317938021807528  # an input near the ideal takeoff speed at eps = 0.1, theta0 = pi/6 (fixed to skip the solve)
 
@@ -33,6 +40,55 @@ def test_agrees_with_monte_carlo_within_4_standard_errors(mc_reference):
         diff = np.abs(getattr(gh, name) - getattr(mc, name))
         assert np.all(diff <= 4 * mc.se[name] + 1e-12), name
     assert gh.method == "gh5" and gh.n == 25
+
+
+def _tensor_gauss_hermite(fun, q: int, nominal: tuple[float, ...], sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """(mean, std) of ``fun(*params)`` over independent relative normals p_i = nominal_i (1 + sigma z_i),
+    as a tensor sum of SciPy's probabilists' Gauss-Hermite rule (q nodes per parameter)."""
+    from scipy.special import roots_hermitenorm
+
+    z, w = roots_hermitenorm(q)
+    w = w / math.sqrt(2 * math.pi)  # the rule integrates against exp(-z^2/2): normalise to the N(0, 1) density
+    values, weights = [], []
+    for idx in itertools.product(range(q), repeat=len(nominal)):
+        values.append(fun(*(p * (1 + sigma * z[i]) for p, i in zip(nominal, idx))))
+        weights.append(math.prod(w[i] for i in idx))
+    values, weights = np.array(values), np.array(weights)
+    mean = weights @ values
+    return mean, np.sqrt(weights @ (values - mean) ** 2)
+
+
+#: the RK4 error at dt = 1e-3 is ~1e-12 on these outputs, so 1e-9 is a real check (a 0.5 % error in a
+#: std of ~0.05 is 2.5e-4, and a rule with the wrong weights or nodes is off by far more)
+TOL_GH = 1e-9
+
+
+def test_spring_moments_equal_a_tensor_gauss_hermite_sum_of_scipy_trajectories():
+    t = np.array([0.0, 0.8, 1.6, 2.4, 3.2])
+    gh = pv.collocation(0.05, q=5, vartheta0=V0, t=t)
+
+    def xy(e, v):
+        return ref.cartesian(ref.reference_state(e, v, math.pi / 6, t))[:, :2].T.ravel()  # x on t, then y on t
+
+    mean, std = _tensor_gauss_hermite(xy, 5, (0.1, V0), 0.05)
+    g = len(t)
+    for name, got, want in (("mean_x", gh.mean_x, mean[:g]), ("mean_y", gh.mean_y, mean[g:]),
+                            ("std_x", gh.std_x, std[:g]), ("std_y", gh.std_y, std[g:])):
+        np.testing.assert_allclose(got, want, rtol=0, atol=TOL_GH, err_msg=name)
+    assert np.min(std[g + 1:]) > 1e-3  # the spread compared is not negligible
+
+
+def test_release_moments_equal_a_tensor_gauss_hermite_sum_of_scipy_releases():
+    gh = pv.collocation(0.05, q=4, vartheta0=V0, mode="release", random=("eps", "vartheta0", "theta0"))
+
+    def outcomes(e, v, th):
+        out = ref.release_outcomes(e, v, th)
+        return [out[k] for k in ("tau_f", "x_f", "y_f", "xdot_f", "ydot_f", "apex")]
+
+    mean, std = _tensor_gauss_hermite(outcomes, 4, (0.1, V0, math.pi / 6), 0.05)
+    for i, name in enumerate(kernels.RELEASE_NAMES):
+        assert gh.release[name][0] == pytest.approx(mean[i], rel=0, abs=TOL_GH), name
+        assert gh.release[name][1] == pytest.approx(std[i], rel=0, abs=TOL_GH), name
 
 
 def test_nodes_integrate_polynomials_exactly():

@@ -375,13 +375,38 @@ def test_pm1_std_agrees_with_monte_carlo_at_one_percent(mc_1pct, v_ideal):
     _std_within(pm, mc_1pct)
 
 
-def test_pm2_mean_agrees_with_monte_carlo_at_one_percent(mc_1pct, v_ideal):
-    # PM1's mean (the nominal trajectory) is biased by 1/2 q'' var, a few standard errors here; PM2's is not
-    pm = perturbation(0.01, order=2, eps=EPS, theta0=THETA0, vartheta0=v_ideal, dt=DT_STAT)
-    _std_within(pm, mc_1pct)
-    for out in ("x", "y"):
-        diff = np.abs(getattr(pm, f"mean_{out}") - getattr(mc_1pct, f"mean_{out}"))
-        assert np.all(diff <= 4 * mc_1pct.se[f"mean_{out}"] + 1e-12), out
+def _gauss_hermite_reference(v0: float, sigma: float, t: np.ndarray, q: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """(mean, std) of (x on t, then y on t) over eps, vartheta0 relative normals: a tensor Gauss-Hermite sum
+    of SciPy trajectories, exact to ~1e-10 here (no sampling noise, unlike Monte Carlo)."""
+    from scipy.special import roots_hermitenorm
+
+    z, w = roots_hermitenorm(q)
+    w = w / math.sqrt(2 * math.pi)
+    values, weights = [], []
+    for a in range(q):
+        for b in range(q):
+            c = ref.cartesian(ref.reference_state(EPS * (1 + sigma * z[a]), v0 * (1 + sigma * z[b]), THETA0, t))
+            values.append(np.r_[c[:, 0], c[:, 1]])
+            weights.append(w[a] * w[b])
+    values, weights = np.array(values), np.array(weights)
+    mean = weights @ values
+    return mean, np.sqrt(weights @ (values - mean) ** 2)
+
+
+def test_pm2_mean_removes_the_pm1_bias_at_one_percent(mc_1pct, v_ideal):
+    """At sigma = 1 % PM1's mean (the nominal trajectory) is biased by 1/2 q'' var, ~1e-4: within Monte
+    Carlo's noise, so the contrast is made against a noise-free quadrature reference instead.  PM2's
+    error is O(sigma^4) and must be a thousand times smaller."""
+    t = np.array([0.0, 0.8, 1.6, 2.4, 3.2])
+    mean, _ = _gauss_hermite_reference(v_ideal, 0.01, t)
+    errors = {}
+    for order in (1, 2):
+        pm = perturbation(0.01, order=order, eps=EPS, theta0=THETA0, vartheta0=v_ideal, t=t, dt=DT_STAT)
+        errors[order] = float(np.max(np.abs(np.r_[pm.mean_x, pm.mean_y] - mean)))
+    assert errors[1] > 1e-5, errors  # a real bias, far above the reference's and RK4's ~1e-10
+    assert errors[2] < 1e-3 * errors[1], errors
+    pm2 = perturbation(0.01, order=2, eps=EPS, theta0=THETA0, vartheta0=v_ideal, dt=DT_STAT)
+    _std_within(pm2, mc_1pct)
 
 
 def test_pm1_with_random_theta0_agrees_with_monte_carlo(v_ideal):
