@@ -203,15 +203,25 @@ def test_other_arguments_are_validated():
 
 
 def test_per_parameter_sigma_zero_fixes_that_parameter():
-    kw = dict(eps=EPS, theta0=THETA0, vartheta0=V0, dt=1e-2, seed=8, mode="release")
-    mixed = monte_carlo({"eps": 0.05, "vartheta0": 0.0}, 2000, **kw)
-    params = _draws(8, 2000, {"eps": 0.05, "vartheta0": 0.0})
-    assert np.all(params[:, 1] == V0)
-    # with vartheta0 fixed, the apex is a function of eps alone: compare to the eps-only closed form
-    # h = v^2/(2 eps) + sin(theta0) - x'_f^2/(2 eps) ~ v^2/(2 eps) + sin(theta0) up to O(sigma^2) terms
-    e = params[:, 0]
-    h = V0**2 / (2 * e) + math.sin(THETA0)
-    assert mixed.release["apex"][1] == pytest.approx(h.std(ddof=1), rel=0.02)
+    """sigma = 0 for vartheta0 keeps every sample's run-up speed at V0 while eps varies as documented.
+
+    Checked on the library's own per-sample release states, by energy conservation (a closed form,
+    independent of the draws): eps = y'_f^2 / (2 (h - y_f)) from the flight, and the energy at the
+    release (r = 1), (x'_f^2 + y'_f^2)/2 + eps y_f, equals the start's V0^2/2 + eps sin(theta0).
+    """
+    sigma, n, seed = {"eps": 0.05, "vartheta0": 0.0}, 2000, 8
+    kw = dict(eps=EPS, theta0=THETA0, vartheta0=V0, seed=seed)
+    values, failures = release_samples(sigma, n, **kw)
+    assert values.shape == (n, kernels.N_RELEASE) and failures == {}
+    col = {name: values[:, i] for i, name in enumerate(kernels.RELEASE_NAMES)}
+    eps = col["ydot_f"] ** 2 / (2 * (col["apex"] - col["y_f"]))
+    speed = np.sqrt(col["xdot_f"] ** 2 + col["ydot_f"] ** 2 + 2 * eps * (col["y_f"] - math.sin(THETA0)))
+    np.testing.assert_allclose(speed, V0, rtol=1e-9)  # vartheta0 fixed: one speed for every sample
+    np.testing.assert_allclose(eps, _draws(seed, n, sigma)[:, 0], rtol=1e-9)  # eps drawn as documented
+    assert eps.std() > 0.04 * EPS
+    mixed = monte_carlo(sigma, n, mode="release", **kw)
+    for name in ("apex", "xdot_f"):
+        assert mixed.release[name] == pytest.approx((col[name].mean(), col[name].std(ddof=1)), rel=1e-12), name
 
 
 # --- per-sample release outcomes ----------------------------------------------------------------------

@@ -102,6 +102,57 @@ def test_summary_release_statistics(summary):
                                                                    rel=1e-6)
 
 
+def _release_gauss_hermite(v: float, sigma: float, q: int = 5) -> dict:
+    """name -> (mean, std) of the release outcomes over eps, vartheta0 relative normals (theta0 fixed, as in
+    the reproduction): a tensor Gauss-Hermite sum of SciPy releases, independent of polevault."""
+    from scipy.special import roots_hermitenorm
+
+    z, w = roots_hermitenorm(q)
+    w = w / math.sqrt(2 * math.pi)
+    names = ("tau_f", "x_f", "y_f", "xdot_f", "ydot_f", "apex")
+    rows, weights = [], []
+    for a in range(q):
+        for b in range(q):
+            out = ref.release_outcomes(0.1 * (1 + sigma * z[a]), v * (1 + sigma * z[b]), math.pi / 6)
+            rows.append([out[k] for k in names])
+            weights.append(w[a] * w[b])
+    rows, weights = np.array(rows), np.array(weights)
+    mean = weights @ rows
+    std = np.sqrt(weights @ (rows - mean) ** 2)
+    return {k: (float(mean[i]), float(std[i])) for i, k in enumerate(names)}
+
+
+def test_summary_pm1_release_is_the_closed_form_at_the_ideal_takeoff(summary):
+    """PM1's means are the nominal release: tau_f of SciPy, x'_f = 0 and the energy apex
+    vartheta0^2/(2 eps) + sin(theta0); its apex std is sigma v^2/eps sqrt(5/4) (checked above)."""
+    v = summary["takeoff"]["vartheta0"]
+    tau_ref, _ = ref.reference_release(0.1, v, math.pi / 6)
+    for sigma, entry in summary["release"].items():
+        rel = entry["pm1"]["release"]
+        assert rel["apex"][0] == pytest.approx(v**2 / 0.2 + 0.5, rel=0, abs=1e-9), sigma
+        assert rel["tau_f"][0] == pytest.approx(tau_ref, rel=0, abs=1e-8), sigma
+        assert abs(rel["xdot_f"][0]) < 1e-9, sigma
+
+
+def test_summary_release_moments_match_a_quadrature_of_scipy_releases(summary):
+    """gh5 equals the same q = 5 tensor Gauss-Hermite rule summed over SciPy releases (RK4 and SciPy agree
+    to ~1e-11 on these outcomes), Monte Carlo is within 4 standard errors of it, and PM2's apex mean is closer to it
+    than PM1's by a factor O(sigma^2) (PM1 misses the 1/2 h'' var term, O(sigma^2); PM2's remainder is
+    O(sigma^4); measured ratio ~14 sigma^2 here)."""
+    v, n = summary["takeoff"]["vartheta0"], summary["n"]
+    for sigma, entry in summary["release"].items():
+        exact = _release_gauss_hermite(v, float(sigma))
+        for name, (mean, std) in exact.items():
+            got_mean, got_std = entry["gh5"]["release"][name]
+            assert got_mean == pytest.approx(mean, rel=0, abs=1e-9), (sigma, name)
+            assert got_std == pytest.approx(std, rel=0, abs=1e-9), (sigma, name)
+            mc_mean, mc_std = entry["mc"]["release"][name]
+            assert abs(mc_mean - mean) <= 4 * std / math.sqrt(n), (sigma, name)
+            assert abs(mc_std - std) <= 4 * std / math.sqrt(2 * (n - 1)), (sigma, name)
+        err = {m: abs(entry[m]["release"]["apex"][0] - exact["apex"][0]) for m in ("pm1", "pm2")}
+        assert err["pm2"] < 20 * float(sigma) ** 2 * err["pm1"], (sigma, err)
+
+
 def test_report_states_the_errata_and_the_paper_values(reproduced, summary):
     text = (reproduced[1] / "report.md").read_text()
     assert "Errata" in text
