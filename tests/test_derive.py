@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,9 @@ from scipy.optimize import brentq
 from derive import lagrange, nondim, write
 from derive import model as M
 from derive import sensitivity as S
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reference as ref  # noqa: E402
 
 r, rd, th, thd = M.STATE
 eps, v0, th0 = M.PARAMS
@@ -157,11 +161,13 @@ def _takeoff(exprs, eps0=0.1, theta0=np.pi / 6):
 
 
 def test_takeoff_with_derived_equations_matches_paper_numbers():
-    """With the derived equations the takeoff speed is the paper's 0.432, tau_f ~ 3.323 (converged)
-    and the apex equals the energy prediction vartheta0^2/(2 eps) + sin(theta0) (docs/model.md)."""
+    """With the derived equations the takeoff speed is the paper's 0.432, vartheta0 and tau_f equal the
+    SciPy reference's (converged tau_f ~ 3.323, not the paper's 3.337) and the apex equals the energy prediction vartheta0^2/(2 eps) + sin(theta0) (docs/model.md)."""
     speed, tau, apex, _ = _takeoff(nondim.polar_rhs())
-    assert speed == pytest.approx(0.432, abs=1e-3)
-    assert tau == pytest.approx(3.323, abs=1e-3)
+    assert speed == pytest.approx(0.432, abs=1e-3)  # the paper's (three-digit) value
+    # the hand-written equations of tests/reference.py give the same takeoff and release, to solver accuracy
+    assert speed == pytest.approx(ref.reference_takeoff(0.1, np.pi / 6), rel=0, abs=1e-9)
+    assert tau == pytest.approx(ref.reference_release(0.1, speed, np.pi / 6)[0], rel=0, abs=1e-8)
     assert apex == pytest.approx(speed**2 / 0.2 + np.sin(np.pi / 6), rel=1e-8)
     assert apex == pytest.approx(1.432, abs=1e-3)
 

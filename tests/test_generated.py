@@ -14,6 +14,7 @@ Finite differences are central, (F(x + h d) - F(x - h d)) / (2 h), with h = 1e-6
 from __future__ import annotations
 
 import re
+import sys
 from itertools import product
 from pathlib import Path
 
@@ -26,6 +27,9 @@ from scipy.integrate import solve_ivp
 
 from polevault.generated import cartesian as C
 from polevault.generated import polar as P
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reference as ref  # noqa: E402
 
 #: finite-difference step for kernels, and the tolerances of the FD comparisons
 H = 1e-6
@@ -445,12 +449,19 @@ def test_flight_sens2_matches_fd_of_flight_sens1(p, call, assert_slots_close, he
                                label=f"flight_sens2 d/dp{k} of d/dp{j} at p = {p}")
 
 
-def test_nominal_release_matches_design_numbers(call):
-    """At the paper's point the release is near-ideal: tau_f ~ 3.323, x'_f ~ 0, apex ~ 1.432."""
-    o = _release_sens(1, (0.1, 0.432, np.pi / 6), call)
-    assert o[0] == pytest.approx(3.323, abs=2e-3)
-    assert abs(o[3]) < 1e-3
-    assert o[5] == pytest.approx(1.432, abs=2e-3)
+def test_nominal_release_matches_the_scipy_reference(call, assert_slots_close):
+    """At the paper's point the value slots of release_sens1/2 are the release of tests/reference.py (its
+    own hand-written equations, DOP853 at 1e-12), and at the reference's ideal takeoff speed the release
+    has x'_f = 0 and the energy apex vartheta0^2/(2 eps) + sin(theta0)."""
+    names = ("tau_f", "x_f", "y_f", "xdot_f", "ydot_f", "apex")
+    p = (0.1, 0.432, float(np.pi / 6))
+    want = [ref.release_outcomes(*p)[k] for k in names]
+    for order in (1, 2):
+        assert_slots_close(_release_sens(order, p, call)[:6], want, 1e-9, names=names, label=f"release_sens{order}")
+    v = ref.reference_takeoff(0.1, float(np.pi / 6))
+    o = _release_sens(1, (0.1, v, float(np.pi / 6)), call)
+    assert abs(o[3]) < 1e-9
+    assert o[5] == pytest.approx(v**2 / 0.2 + 0.5, rel=0, abs=1e-9)
 
 
 # --- (d) headers and metadata --------------------------------------------------------------------
