@@ -138,15 +138,17 @@ def test_release_time_richardson_ratios():
 
 
 def test_first_step_past_the_crossing_is_only_first_order():
-    """The coarse convention (no location) converges like dt, which is why it must not be used."""
+    """The coarse convention (no location) stops at the first step time past the crossing: late by more
+    than nothing and at most one step (an error of order dt), which is why it must not be used."""
     tau_ref, _ = ref.reference_release(EPS, V0, TH0)
     errors = []
     for dt in DTS:
         times = integrate.uniform_times(30.0, dt)
         status, _, tau = integrate.run(rk4.STATE, _s0(), P, times, True, False, np.empty((0, 4)), np.empty(4))
         assert status == integrate.RELEASED
-        errors.append(abs(tau - tau_ref))
-    assert max(errors) > 1e-4
+        assert 0 < tau - tau_ref <= dt, (dt, tau - tau_ref)
+        assert tau in times  # a step time, not a located point
+        errors.append(tau - tau_ref)
     assert min(errors) > 100 * abs(_located_release(DTS[-1])[0] - tau_ref)
 
 
