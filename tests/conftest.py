@@ -15,6 +15,7 @@ z[16 + 4 m + i] = d^2 s_i / d p_j d p_k with (j, k) = PAIRS[m].
 """
 from __future__ import annotations
 
+import os
 import re
 import sys
 from collections.abc import Callable, Iterable
@@ -174,6 +175,35 @@ def _strategies() -> SimpleNamespace:
     return SimpleNamespace(state=lambda: vec(STATE_BOUNDS), params=lambda: vec(PARAM_BOUNDS),
                            augmented=augmented, cartesian=lambda: vec(CART_BOUNDS),
                            floats=lambda lo, hi: st.floats(lo, hi, allow_nan=False, allow_infinity=False))
+
+
+# --- Hypothesis profiles ------------------------------------------------------------------------
+def _load_hypothesis_profile() -> str:
+    """"ci" (derandomized: the same examples in every run, so CI cannot flake) when the CI environment
+    variable is set, else "dev" (Hypothesis's random search).  Loaded at import, before the test modules
+    build their ``settings`` objects, which inherit it."""
+    from hypothesis import settings
+
+    # recent Hypothesis versions load a similar built-in "ci" profile on their own; older ones do not
+    settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True)
+    settings.register_profile("dev", parent=settings.get_profile("default"))
+    name = "ci" if os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no") else "dev"
+    settings.load_profile(name)
+    return name
+
+
+HYPOTHESIS_PROFILE = _load_hypothesis_profile()
+
+
+def pytest_report_header(config):
+    return f"hypothesis profile: {HYPOTHESIS_PROFILE}"
+
+
+def pytest_terminal_summary(terminalreporter):
+    from hypothesis import settings
+
+    terminalreporter.write_line(f"hypothesis profile: {HYPOTHESIS_PROFILE} "
+                                f"(derandomize={settings.default.derandomize}; set CI=1 for the CI profile)")
 
 
 # --- fixtures -----------------------------------------------------------------------------------

@@ -13,7 +13,9 @@ Finite differences are central, (F(x + h d) - F(x - h d)) / (2 h), with h = 1e-6
 """
 from __future__ import annotations
 
+import os
 import re
+import subprocess
 import sys
 from itertools import product
 from pathlib import Path
@@ -42,6 +44,21 @@ FD_SETTINGS = settings(max_examples=80, deadline=None)
 
 N, NP = P.N_STATE, P.N_PARAM
 MODULES = {"polar.py": P, "cartesian.py": C}
+
+
+def test_hypothesis_is_derandomized_when_ci_is_set(root):
+    """With CI set, conftest loads the derandomized profile before this module builds FD_SETTINGS, so the
+    property tests draw the same examples in every CI run (a fresh process: the profile is chosen at import)."""
+    code = ("import sys; sys.path[:0] = ['tests']\n"
+            "import conftest, test_generated\n"
+            "from hypothesis import settings\n"
+            "print(conftest.HYPOTHESIS_PROFILE, settings.default.derandomize, test_generated.FD_SETTINGS.derandomize)")
+    base = {k: v for k, v in os.environ.items() if k != "CI"}
+    for env, want in (({**base, "CI": "true"}, "ci True True"), (base, "dev False False")):
+        proc = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True,
+                              timeout=120)
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.strip().splitlines()[-1] == want, (env.get("CI"), proc.stdout)
 
 
 def unit(j: int, n: int = NP) -> np.ndarray:

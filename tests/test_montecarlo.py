@@ -7,7 +7,9 @@ of SciPy trajectories at exactly the parameters Monte Carlo sampled.
 """
 from __future__ import annotations
 
+import json
 import math
+import os
 import subprocess
 import sys
 import textwrap
@@ -107,12 +109,43 @@ def determinism_base(request):
 ], ids=lambda v: ",".join(f"{k}={x}" for k, x in v.items()))
 def test_same_seed_gives_bitwise_identical_moments(determinism_base, variant):
     kw, n, base = determinism_base
-    if variant.get("threads", 1) > numba.config.NUMBA_NUM_THREADS:
-        raise AssertionError("this machine has fewer Numba threads than the test needs")
-    other = monte_carlo(0.05, n, **kw, **variant)
-    assert other.n == base.n and other.n_failed == base.n_failed
-    for a, b in zip(_arrays(other), _arrays(base)):
+    threads = variant.get("threads", 1)
+    if threads > numba.config.NUMBA_NUM_THREADS:
+        # Numba's pool is sized at start-up from the cores: a smaller machine runs this in a child
+        # process with the pool it needs, instead of failing or skipping
+        counts, arrays = _moments_in_child(n, {**kw, **variant}, threads)
+    else:
+        other = monte_carlo(0.05, n, **kw, **variant)
+        counts, arrays = (other.n, other.n_failed), _arrays(other)
+    assert counts == (base.n, base.n_failed)
+    for a, b in zip(arrays, _arrays(base), strict=True):
         assert np.array_equal(a, b)
+
+
+_MOMENTS_CHILD = textwrap.dedent("""
+    import json, sys
+    import numba
+    from polevault import kernels
+    from polevault.montecarlo import monte_carlo
+    n, kw = int(sys.argv[1]), json.loads(sys.argv[2])
+    assert numba.config.NUMBA_NUM_THREADS >= kw["threads"], numba.config.NUMBA_NUM_THREADS
+    m = monte_carlo(0.05, n, **kw)
+    arrays = [m.mean_x, m.std_x, m.mean_y, m.std_y, m.se["mean_x"], m.se["std_y"]]
+    out = [a.tolist() for a in arrays]
+    if m.release is not None:
+        out.append([list(m.release[k]) for k in kernels.RELEASE_NAMES])
+    print(json.dumps({"counts": [m.n, m.n_failed], "arrays": out}))  # floats round-trip exactly through repr
+""")
+
+
+def _moments_in_child(n: int, kw: dict, threads: int) -> tuple[tuple[int, int], list[np.ndarray]]:
+    """Monte Carlo moments computed in a fresh process whose Numba pool has ``threads`` threads."""
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
+    proc = subprocess.run([sys.executable, "-c", _MOMENTS_CHILD, str(n), json.dumps(kw)], capture_output=True,
+                          text=True, timeout=600, env=env)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout.strip().splitlines()[-1])
+    return tuple(data["counts"]), [np.array(a) for a in data["arrays"]]
 
 
 def test_a_different_seed_gives_different_moments(determinism_base):
