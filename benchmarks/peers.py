@@ -125,3 +125,59 @@ def chaospy_pce(order: int, prob, evaluate):
     values = evaluate(params)
     model = chaospy.fit_quadrature(expansion, nodes, weights, values)
     return np.asarray(chaospy.E(model, dist)), np.asarray(chaospy.Std(model, dist)), nodes.shape[1]
+
+
+def _jax_ensemble():
+    """The jitted JAX ensemble function, built once per process (float64 on the CPU)."""
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    jax.config.update("jax_platforms", "cpu")
+    import jax.numpy as jnp
+    from jax import lax
+
+    def f(s, eps):
+        r, rd, th, thd = s
+        return jnp.stack([rd, r * thd * thd + 1.0 - r - eps * jnp.sin(th), thd,
+                          -(2.0 * rd * thd + eps * jnp.cos(th)) / r])
+
+    def one(p, hs, slot, n_out):
+        eps, v0, th0 = p[0], p[1], p[2]
+        s0 = jnp.stack([1.0, -v0 * jnp.cos(th0), th0, v0 * jnp.sin(th0)])
+        # row n_out is a scratch row that takes the steps not on the output grid
+        buf = jnp.zeros((n_out + 1, 2)).at[slot[0]].set(jnp.stack([s0[0] * jnp.cos(s0[2]), s0[0] * jnp.sin(s0[2])]))
+
+        def step(carry, inp):
+            s, buf = carry
+            h, j = inp
+            k1 = f(s, eps)
+            k2 = f(s + 0.5 * h * k1, eps)
+            k3 = f(s + 0.5 * h * k2, eps)
+            k4 = f(s + h * k3, eps)
+            s = s + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            buf = buf.at[j].set(jnp.stack([s[0] * jnp.cos(s[2]), s[0] * jnp.sin(s[2])]))
+            return (s, buf), None
+
+        (_, buf), _ = lax.scan(step, (s0, buf), (hs, slot[1:]))
+        return buf[:n_out]
+
+    return jax.jit(jax.vmap(one, in_axes=(0, None, None, None)), static_argnums=3)
+
+
+_JAX = []
+
+
+def jax_vmap_rk4(params: np.ndarray, times: np.ndarray, index: np.ndarray):
+    """JAX: RK4 by ``lax.scan`` over the same step times, ``jax.vmap`` over samples, float64, CPU, jitted.
+
+    The first call compiles (the benchmark's warm-up); later calls with the same shapes reuse it.
+    """
+    if not _JAX:
+        _JAX.append(_jax_ensemble())
+    import jax.numpy as jnp
+
+    n_out = len(index)
+    slot = np.full(len(times), n_out, dtype=np.int64)  # step k's state goes to row slot[k]
+    slot[index] = np.arange(n_out)
+    xy = np.asarray(_JAX[0](jnp.asarray(params), jnp.asarray(np.diff(times)), jnp.asarray(slot), n_out))
+    return _moments(xy[:, :, 0], xy[:, :, 1])

@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 import polevault as pv
-from polevault import integrate, kernels, montecarlo, quadrature, rk4, stochastic
+from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
 from . import peers
 
@@ -106,16 +106,17 @@ def main(argv=None) -> int:
     say("Monte Carlo n = 3000 against the peers")
     rows = []
     # polevault and the floor interleaved, so both see the same machine state
-    n_blocks = math.ceil(n / 64)
+    block = moments.BLOCK  # the floor integrates the same blocks of samples as monte_carlo
+    n_blocks = math.ceil(n / block)
     pv.monte_carlo(SIGMA, n, **W)
-    _floor(times, n_blocks, 64)
+    _floor(times, n_blocks, block)
     pv_times, floor_times = [], []
     for _ in range(3 * args.repeats):
         t = time.perf_counter()
         pv.monte_carlo(SIGMA, n, **W)
         pv_times.append(time.perf_counter() - t)
         t = time.perf_counter()
-        _floor(times, n_blocks, 64)
+        _floor(times, n_blocks, block)
         floor_times.append(time.perf_counter() - t)
     t_pv, t_floor = statistics.median(pv_times), statistics.median(floor_times)
     rows.append(("polevault monte_carlo", n, t_pv))
@@ -123,19 +124,29 @@ def main(argv=None) -> int:
     rows.append(("njit(parallel) polar RK4, math.sin/cos", n, t_nj))
     t_np, out_np = median_time(lambda: peers.numpy_rk4(params, times, index), max(1, args.repeats // 3))
     rows.append(("NumPy RK4 vectorised across samples", n, t_np))
+    peer_outputs = {"njit_polar": out_nj, "numpy_rk4": out_np}
+    try:
+        import jax  # noqa: F401  (optional: the `bench` extra)
+    except ImportError:
+        say("jax not installed: no JAX row (pip install jax, or the `bench` extra)")
+    else:
+        t_jax, peer_outputs["jax_vmap_rk4"] = median_time(lambda: peers.jax_vmap_rk4(params, times, index),
+                                                          args.repeats)
+        rows.append(("JAX vmap + lax.scan RK4, float64, CPU, jit", n, t_jax))
     m = args.ivp_n
     t_ivp_m, _ = median_time(lambda: peers.solve_ivp_loop(params[:m], prob.t), 1, warm=False)
     t_ivp = t_ivp_m * n / m
     rows.append((f"solve_ivp RK45 loop (n={m}, scaled to 3000)", n, t_ivp))
     # the peers compute the same moments (sanity: they integrate the same equations)
     checks = {}
-    for name, (mx, sx, my, sy) in (("njit_polar", out_nj), ("numpy_rk4", out_np)):
-        checks[name] = float(max(np.max(np.abs(sy - ref.std_y)), np.max(np.abs(my - ref.mean_y))))
+    for name, (mx, sx, my, sy) in peer_outputs.items():
+        checks[name] = float(max(np.max(np.abs(sy - ref.std_y)), np.max(np.abs(my - ref.mean_y)),
+                                 np.max(np.abs(sx - ref.std_x)), np.max(np.abs(mx - ref.mean_x))))
     res["peer_agreement_max_abs"] = checks
 
-    # the floor: the generated block step alone, L1-resident blocks of 64, both cores, no checks,
-    # no recording, no statistics: the arithmetic of the trig-free RK4 step itself
-    floor_ns = t_floor / (n_blocks * 64 * steps) * 1e9
+    # the floor: the generated block step alone, L1-resident blocks of moments.BLOCK, both cores, no
+    # checks, no recording, no statistics: the arithmetic of the trig-free RK4 step itself
+    floor_ns = t_floor / (n_blocks * block * steps) * 1e9
     pv_ns = t_pv / (n * steps) * 1e9
     res["mc"] = {
         "rows": [{"method": a, "n": b, "median_s": c, "ratio_to_polevault": c / t_pv,
@@ -148,15 +159,10 @@ def main(argv=None) -> int:
 
     # ---- 2. perturbation cost -------------------------------------------------------------------------
     say("perturbation cost")
-    p0 = prob.p0.copy()
-    s0 = np.empty(4)
-    kernels.initial_state(p0, s0)
-    last = int(index[-1]) + 1
+    eps0, v0_, th0 = prob.p0
 
-    def nominal():  # the state trajectory and its outputs on the grid, as PM does it for the augmented one
-        st = np.empty((last, 4))
-        integrate.run(rk4.STATE, s0, p0, times[:last], False, True, st, np.empty(4))
-        integrate.outputs_of(st[index], p0, np.empty((len(index), 4)))
+    def nominal():  # the nominal trajectory's outputs on the grid: what PM integrates, without sensitivities
+        trajectory.spring_outputs(prob.t, eps=eps0, theta0=th0, vartheta0=v0_, dt=prob.dt)
 
     # interleaved, so every method sees the same machine state (this VM's speed drifts by up to 2x);
     # spring and release Monte Carlo are timed here too, for section 5
@@ -229,14 +235,16 @@ def main(argv=None) -> int:
 
     # ---- 6. accuracy per cost --------------------------------------------------------------------------
     say("accuracy against cost (reference: collocation q = 12, checked against MC n = 1e6)")
-    res["accuracy"] = accuracy(prob, v0, quick=args.quick, t_nominal=t_nom)
+    res["accuracy"] = accuracy(prob, v0, quick=args.quick, pm_cost={1: pm1 / t_nom, 2: pm2 / t_nom})
 
     (HERE / "results.json").write_text(json.dumps(res, indent=2, default=float))
     print_table(res)
     return 0
 
 
-def accuracy(prob, v0: float, *, quick: bool, t_nominal: float) -> dict:
+def accuracy(prob, v0: float, *, quick: bool, pm_cost: dict) -> dict:
+    """Error of std_y against collocation q = 12 for every method and its cost in model runs; PM's cost
+    (``pm_cost``, order -> nominal trajectories) is the ratio of the medians of section 2, as in the table."""
     W = dict(vartheta0=v0)
     ref = pv.collocation(SIGMA, q=12, **W)
     big = pv.monte_carlo(SIGMA, 100000 if quick else 1000000, seed=11, **W)
@@ -255,8 +263,8 @@ def accuracy(prob, v0: float, *, quick: bool, t_nominal: float) -> dict:
     out["series"]["Monte Carlo (median of 5 seeds)"] = mc
     for order in (1, 2):
         r = pv.perturbation(SIGMA, order=order, **W)
-        out["series"][f"PM{order}"] = [{"runs": r.elapsed_s / t_nominal, "error": err(r),
-                                        "note": "runs = cost in nominal trajectories"}]
+        out["series"][f"PM{order}"] = [{"runs": pm_cost[order], "error": err(r),
+                                        "note": "runs = cost in nominal trajectories (medians of section 2)"}]
     out["series"]["Gauss-Hermite collocation"] = [{"runs": q * q, "q": q, "error": err(pv.collocation(SIGMA, q=q, **W))}
                                                   for q in range(2, 10)]
     try:
@@ -265,10 +273,9 @@ def accuracy(prob, v0: float, *, quick: bool, t_nominal: float) -> dict:
         out["series"]["chaospy PCE"] = "chaospy not installed"
     else:
         pce = []
-        g = len(prob.t)
 
         def evaluate(params):  # std_y needs y on the grid only; a failed node raises
-            return quadrature.node_values(prob, params)[:, g:2 * g]
+            return quadrature.node_outputs(prob, params)["y"]
 
         for order in range(1, 7):
             mean, std, runs = peers.chaospy_pce(order, prob, evaluate)
@@ -307,6 +314,8 @@ def print_table(res: dict) -> None:
     for row in mc["rows"]:
         print(f"  {row['method']:<46} {row['n']:>6} {row['median_s']:>10.4f} {row['ratio_to_polevault']:>8.1f} "
               f"{row['ns_per_sample_step']:>15.2f}")
+    agree = ", ".join(f"{k} {v:.1e}" for k, v in res["peer_agreement_max_abs"].items())
+    print(f"  peers' moments against polevault's (max abs difference): {agree}")
     print(f"  floor (generated block step alone, both cores): {mc['floor_ns_per_sample_step']:.2f} ns/sample-step; "
           f"polevault / floor = {mc['polevault_over_floor']:.2f}")
     pm = res["pm"]

@@ -71,3 +71,15 @@ def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") ->
                          f"theta0={params[i, 2]:.6g}) failed: {FAILURE_NAMES[int(status[i])]}; {int(bad.sum())} "
                          f"of {len(params)} nodes failed{hint}")
     return values
+
+
+def node_outputs(prob: stochastic.Problem, params: np.ndarray) -> dict[str, np.ndarray]:
+    """:func:`node_values` by name: ``"x"`` and ``"y"`` (n, G) on the problem's grid ``prob.t``, and in
+    release mode each release outcome of ``kernels.RELEASE_NAMES`` (n,).  A failed point raises
+    ``ValueError``, as in :func:`node_values`."""
+    values = node_values(prob, params)
+    g = len(prob.t)
+    out = {"x": values[:, :g], "y": values[:, g:2 * g]}
+    if prob.mode == "release":
+        out.update({name: values[:, 2 * g + i] for i, name in enumerate(kernels.RELEASE_NAMES)})
+    return out

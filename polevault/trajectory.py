@@ -147,3 +147,40 @@ def _assemble(mode, p, dt, t, states, n_pole, tau=None, release=None, apex_time=
     return Trajectory(mode=mode, eps=float(p[0]), theta0=float(p[2]), vartheta0=float(p[1]), dt=dt,
                       t=np.asarray(t, dtype=float), n_pole=n_pole, release_time=tau, release=release,
                       apex_time=apex_time, apex_height=apex, **arrays)
+
+
+def spring_outputs(t, *, eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float,
+                   dt: float = 1e-3) -> dict[str, np.ndarray]:
+    """Outputs of one vault that stays on the spring, at the output times ``t``.
+
+    The steps are aligned to ``t`` (each interval split into equal steps <= ``dt``), exactly as in
+    :func:`~polevault.monte_carlo`, :func:`~polevault.perturbation` and :func:`~polevault.collocation`,
+    so this is the nominal trajectory those methods perturb, at the cost of one integration.
+
+    Parameters
+    ----------
+    t : (G,) array_like
+        Output times, non-negative and strictly increasing.
+    eps, theta0, vartheta0 : float
+        The vault's parameters (theta0 in radians, in (0, pi/2)).
+    dt : float
+        Largest RK4 step.
+
+    Returns
+    -------
+    dict
+        ``"t"`` (G,) and ``"x"``, ``"y"``, ``"xdot"``, ``"ydot"`` (G,) each (``kernels.OUTPUT_NAMES``).
+    """
+    eps, vartheta0, theta0 = validate.params(eps, vartheta0, theta0)
+    t = validate.times(t)
+    dt = validate.dt(dt)
+    p = np.array([eps, vartheta0, theta0])
+    times, index = integrate.grid_times(t, dt)
+    s0 = np.empty(4)
+    kernels.initial_state(p, s0)
+    states = np.empty((len(times), 4))
+    status, _, tau = integrate.run(rk4.STATE, s0, p, times, False, True, states, np.empty(4))
+    integrate.raise_for_status(status, tau, f"eps={eps:.6g}, vartheta0={vartheta0:.6g}, theta0={theta0:.6g}")
+    q = np.empty((len(t), 4))
+    integrate.outputs_of(states[index], p, q)
+    return {"t": t, **{name: np.ascontiguousarray(q[:, i]) for i, name in enumerate(kernels.OUTPUT_NAMES)}}

@@ -69,3 +69,22 @@ def choice(name: str, value, allowed: Iterable[str]) -> str:
 def params(eps, vartheta0, theta0_) -> tuple[float, float, float]:
     """Validated (eps, vartheta0, theta0)."""
     return positive("eps", eps), positive("vartheta0", vartheta0), theta0(theta0_)
+
+
+def times(value) -> np.ndarray:
+    """A non-empty, finite, non-negative, strictly increasing 1-D grid of output times ``t``."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"`t` must be a sequence of real times, got {value!r}") from None
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"`t` must be a non-empty 1-D sequence of times, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("`t` must be finite, got a NaN or infinite time")
+    if arr[0] < 0:
+        raise ValueError(f"`t` must be non-negative, got t[0] = {float(arr[0])!r}")
+    if arr.size > 1 and not np.all(np.diff(arr) > 0):
+        k = int(np.argmax(np.diff(arr) <= 0))
+        raise ValueError(f"`t` must be strictly increasing, got t[{k}] = {float(arr[k])!r} >= "
+                         f"t[{k + 1}] = {float(arr[k + 1])!r}")
+    return arr

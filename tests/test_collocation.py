@@ -116,6 +116,26 @@ def test_release_mode_gives_release_statistics(mc_reference):
         assert abs(sd - mc.release[name][1]) <= 4 * se_sd + 1e-12, name
 
 
+@pytest.mark.parametrize("mode", ["spring", "release"])
+def test_node_outputs_name_the_values_of_each_point(mode):
+    """node_outputs: x and y on the grid and the release outcomes by name, equal to SciPy at each point."""
+    t = np.array([0.0, 1.0, 2.0])
+    prob = stochastic.problem(0.05, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=("eps", "vartheta0"), t=t,
+                              mode=mode, dt=1e-3)
+    params, _ = C.nodes(prob, 2)
+    out = C.node_outputs(prob, params)
+    extra = set(kernels.RELEASE_NAMES) if mode == "release" else set()
+    assert set(out) == {"x", "y"} | extra
+    for k, (e, v, th) in enumerate(params):
+        xy = ref.cartesian(ref.reference_state(e, v, th, t))
+        np.testing.assert_allclose(out["x"][k], xy[:, 0], rtol=0, atol=1e-10)
+        np.testing.assert_allclose(out["y"][k], xy[:, 1], rtol=0, atol=1e-10)
+        if mode == "release":
+            rel = ref.release_outcomes(e, v, th)
+            assert [out[name][k] for name in kernels.RELEASE_NAMES] == pytest.approx(
+                [rel[name] for name in kernels.RELEASE_NAMES], rel=0, abs=1e-9)
+
+
 @pytest.mark.parametrize("q", [0, 21, 2.5, True])
 def test_bad_q(q):
     with pytest.raises(ValueError, match=r"`q` must be an integer in \[1, 20\], got"):

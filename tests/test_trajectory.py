@@ -224,3 +224,31 @@ def test_no_release_before_t_max_raises(mode):
 def test_collapsing_spring_raises(mode, t_end):
     with pytest.raises(polevault.IntegrationError, match=r"spring collapsed"):
         simulate(3.0, math.pi / 2 - 1e-6, 1e-4, mode=mode, t_end=t_end)
+
+
+# --- spring_outputs: the nominal trajectory on an output grid -------------------------------------------
+def test_spring_outputs_match_scipy_and_are_the_nominal_of_the_stochastic_methods(v_ideal):
+    from polevault import perturbation
+    from polevault.trajectory import spring_outputs
+
+    t = np.linspace(0.0, 3.3, 34)
+    out = spring_outputs(t, eps=EPS, theta0=TH0, vartheta0=v_ideal, dt=1e-3)
+    assert set(out) == {"t", "x", "y", "xdot", "ydot"}
+    want = ref.cartesian(ref.reference_state(EPS, v_ideal, TH0, t))
+    for i, name in enumerate(("x", "y", "xdot", "ydot")):
+        np.testing.assert_allclose(out[name], want[:, i], rtol=0, atol=1e-10, err_msg=name)
+    # PM1's mean is the nominal trajectory on the same output-aligned steps: equal to rounding
+    pm1 = perturbation(0.05, order=1, eps=EPS, theta0=TH0, vartheta0=v_ideal, t=t, dt=1e-3)
+    np.testing.assert_allclose(out["y"], pm1.mean_y, rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize("t, message", [([1.0, 0.5], "`t` must be strictly increasing"),
+                                        ([-1.0, 0.5], "`t` must be non-negative"),
+                                        ([[0.0, 1.0]], "`t` must be a non-empty 1-D sequence"),
+                                        (["a"], "`t` must be a sequence of real times, got"),
+                                        ([0.0, float("nan")], "`t` must be finite")])
+def test_spring_outputs_validates_the_grid(t, message, v_ideal):
+    from polevault.trajectory import spring_outputs
+
+    with pytest.raises(ValueError, match=message.replace("[", r"\[")):
+        spring_outputs(t, vartheta0=v_ideal)
