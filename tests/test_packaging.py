@@ -218,3 +218,16 @@ def test_no_text_points_outside_the_repository(root):
             for n, line in enumerate(p.read_text(errors="replace").splitlines(), 1) if OUTSIDE.search(line)]
     assert not hits, "references to files outside the repository:\n" + "\n".join(hits)
     assert (root / "docs" / "model.md").is_file()
+
+
+def test_licence_and_citation_files_agree_with_the_package(root):
+    """LICENSE is the MIT text pyproject.toml declares; CITATION.cff cites this version and the paper."""
+    import polevault
+
+    assert (root / "LICENSE").read_text().startswith("MIT License")
+    assert re.search(r'^license = "MIT"$', (root / "pyproject.toml").read_text(), re.M)
+    cff = (root / "CITATION.cff").read_text()
+    assert re.search(r"^cff-version: 1\.2\.0$", cff, re.M)
+    assert re.search(rf"^version: {re.escape(polevault.__version__)}$", cff, re.M)
+    assert re.search(r"^license: MIT$", cff, re.M)
+    assert 'title: "The Perturbation Method for Dynamic Analysis of Pole Vaulting"' in cff
