@@ -1,25 +1,79 @@
-"""Command line: ``polevault <command>`` (also ``python -m polevault``)."""
+"""Command line: ``polevault <command>`` (also ``python -m polevault``).
+
+Every failure is one line on stderr: ``polevault <command>: error: ...`` with exit status 2 for a
+usage error (an argument or output path, found before anything is computed), ``... failed: ...``
+with 1 for a failure while running, ``... interrupted`` with 130 on Ctrl-C.  ``--debug`` (or
+``POLEVAULT_DEBUG=1``) lets an unexpected error's traceback through, for bug reports.
+"""
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import os
+import re
 import sys
+import warnings
+from contextlib import contextmanager
+from pathlib import Path
 
 import numpy as np
 
+from . import __version__, outputs, validate
+
+EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED = 2, 1, 130
+DEBUG_ENV = "POLEVAULT_DEBUG"
+#: a value that argparse would otherwise take for an option: -5deg, -1e-3, -.5, -inf
+_NEGATIVE_VALUE = re.compile(r"-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
+class Angle(float):
+    """An angle in radians that remembers the text it was read from (for the degrees hint)."""
+
+    text: str = ""
+    plain: bool = False  # typed without a unit, so read as radians
+
 
 def angle(text: str) -> float:
-    """An angle in radians, or in degrees with a ``deg`` suffix ("30deg")."""
+    """An angle in radians, or in degrees with a ``deg`` suffix ("30deg"); any number is accepted here
+    (the range is the library's to check, with its message)."""
     t = text.strip().lower()
+    unit = next((u for u in ("deg", "°") if t.endswith(u)), "")
     try:
-        if t.endswith("deg"):
-            return math.radians(float(t[:-3]))
-        if t.endswith("°"):
-            return math.radians(float(t[:-1]))
-        return float(t)
+        value = float(t[:len(t) - len(unit)])
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an angle such as 30deg or 0.5236 (rad), got {text!r}") from None
+    result = Angle(math.radians(value) if unit else value)
+    result.text, result.plain = text.strip(), not unit
+    return result
+
+
+def _theta0(value: float) -> float:
+    """The plant angle as a plain float; a plain number > pi/2 that is a valid angle in degrees gets a hint."""
+    if getattr(value, "plain", False) and math.pi / 2 < value <= 90:
+        try:
+            validate.theta0(float(value))
+        except ValueError as err:
+            raise ValueError(f"{err}; a plain number is radians: for degrees write {value.text}deg") from None
+    return float(value)
+
+
+def number(text: str) -> float:
+    """Any real number ("0.1", "-1e-3", "inf"); the range is the library's to check."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def integer(text: str) -> int | float:
+    """An integer in any notation ("3000", "3e3", "4.0"); any other number is passed on for the library to
+    reject with its message ("`n` must be an integer >= 2, got 2.5")."""
+    try:
+        return int(text)
+    except ValueError:
+        x = number(text)
+    return int(x) if x.is_integer() and abs(x) < 2**53 else x
 
 
 def _table(rows: list[tuple[str, str]]) -> str:
@@ -30,7 +84,12 @@ def _table(rows: list[tuple[str, str]]) -> str:
 def _cmd_takeoff(args) -> int:
     from .takeoff import solve_takeoff
 
-    res = solve_takeoff(args.eps, args.theta0, unknown=args.unknown, vartheta0=args.vartheta0, dt=args.dt)
+    if args.plot:
+        from .plots import image_format
+
+        image_format(args.plot, "--plot")
+        outputs.check_file(args.plot, "--plot")
+    res = solve_takeoff(args.eps, _theta0(args.theta0), unknown=args.unknown, vartheta0=args.vartheta0, dt=args.dt)
     if args.json:
         print(json.dumps(res.to_dict(), indent=2, default=float))
     else:
@@ -56,32 +115,42 @@ def _cmd_takeoff(args) -> int:
 
 
 def _sigma(text: str):
-    """0.05, or per parameter: eps=0.05,vartheta0=0.1."""
+    """0.05, or per parameter: eps=0.05,vartheta0=0.1 (each name once)."""
+    rule = f"`--sigma` must be a number or name=value pairs such as eps=0.05,vartheta0=0.1, got {text!r}"
     try:
         if "=" not in text:
             return float(text)
         out = {}
         for part in text.split(","):
             name, _, value = part.partition("=")
-            out[name.strip()] = float(value)
+            name = name.strip()
+            if not name:
+                raise ValueError
+            if name in out:
+                raise ValueError(f"`--sigma` names {name!r} twice, got {text!r}")
+            out[name] = float(value)
         return out
-    except ValueError:
-        raise ValueError(f"`--sigma` must be a number or name=value pairs such as eps=0.05,vartheta0=0.1, "
-                         f"got {text!r}") from None
+    except ValueError as err:
+        raise ValueError(str(err) if str(err).startswith("`--sigma`") else rule) from None
+
+
+def _moment_files(out_dir: str | None, method: str) -> list[Path]:
+    """The json and csv ``method`` writes into ``out_dir``, checked before computing ([] without --out)."""
+    if not out_dir:
+        return []
+    return outputs.check_files(out_dir, (f"{method}.json", f"{method}.csv"), "--out")
 
 
 def _write_moments(res, out_dir: str | None) -> None:
     if not out_dir:
         return
-    from pathlib import Path
-
-    path = Path(out_dir)
-    path.mkdir(parents=True, exist_ok=True)
-    (path / f"{res.method}.json").write_text(json.dumps(res.to_dict(), indent=2))
-    cols = [res.t, res.mean_x, res.std_x, res.mean_y, res.std_y]
-    np.savetxt(path / f"{res.method}.csv", np.column_stack(cols), delimiter=",",
-               header="t,mean_x,std_x,mean_y,std_y", comments="")
-    print(f"wrote {path / (res.method + '.json')} and {path / (res.method + '.csv')}", file=sys.stderr)
+    json_path, csv_path = Path(out_dir) / f"{res.method}.json", Path(out_dir) / f"{res.method}.csv"
+    with outputs.staged() as stage:  # both files or neither
+        stage.write_text(json_path, json.dumps(res.to_dict(), indent=2))
+        with stage.open(csv_path) as fh:
+            cols = [res.t, res.mean_x, res.std_x, res.mean_y, res.std_y]
+            np.savetxt(fh, np.column_stack(cols), delimiter=",", header="t,mean_x,std_x,mean_y,std_y", comments="")
+    print(f"wrote {json_path} and {csv_path}", file=sys.stderr)
 
 
 def _print_moments(res) -> None:
@@ -102,7 +171,7 @@ def _print_moments(res) -> None:
 
 
 def _stochastic_args(args) -> dict:
-    return dict(eps=args.eps, theta0=args.theta0, vartheta0=args.vartheta0,
+    return dict(eps=args.eps, theta0=_theta0(args.theta0), vartheta0=args.vartheta0,
                 random=tuple(name.strip() for name in args.random.split(",")),
                 mode=args.mode, dt=args.dt)
 
@@ -110,6 +179,7 @@ def _stochastic_args(args) -> dict:
 def _cmd_mc(args) -> int:
     from .montecarlo import monte_carlo
 
+    _moment_files(args.out, "mc")
     res = monte_carlo(_sigma(args.sigma), args.n, seed=args.seed, **_stochastic_args(args))
     _print_moments(res)
     _write_moments(res, args.out)
@@ -119,6 +189,7 @@ def _cmd_mc(args) -> int:
 def _cmd_pm(args) -> int:
     from .perturb import perturbation
 
+    _moment_files(args.out, f"pm{args.order}")
     res = perturbation(_sigma(args.sigma), order=args.order, **_stochastic_args(args))
     _print_moments(res)
     _write_moments(res, args.out)
@@ -128,6 +199,7 @@ def _cmd_pm(args) -> int:
 def _cmd_collocation(args) -> int:
     from .quadrature import collocation
 
+    _moment_files(args.out, f"gh{args.q}")
     res = collocation(_sigma(args.sigma), q=args.q, **_stochastic_args(args))
     _print_moments(res)
     _write_moments(res, args.out)
@@ -135,7 +207,9 @@ def _cmd_collocation(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from .reproduce import reproduce
+    from .reproduce import FILES, reproduce
+
+    outputs.check_files(args.out, FILES, "--out")
 
     def progress(msg: str) -> None:
         print(f"[reproduce] {msg}", file=sys.stderr, flush=True)
@@ -151,72 +225,155 @@ def _cmd_reproduce(args) -> int:
 def _add_stochastic(p) -> None:
     p.add_argument("--sigma", default="0.05",
                    help="relative std of each random parameter, e.g. 0.05, or per parameter eps=0.05,vartheta0=0.1")
-    p.add_argument("--eps", type=float, default=0.1, help="nominal static deflection (default 0.1)")
+    p.add_argument("--eps", type=number, default=0.1, help="nominal static deflection (default 0.1)")
     p.add_argument("--theta0", type=angle, default=math.pi / 6, help="nominal plant angle (default 30deg)")
-    p.add_argument("--vartheta0", type=float, default=None, help="nominal run-up speed (default: the ideal takeoff)")
+    p.add_argument("--vartheta0", type=number, default=None, help="nominal run-up speed (default: the ideal takeoff)")
     p.add_argument("--random", default="eps,vartheta0", help="comma-separated random parameters (default eps,vartheta0)")
     p.add_argument("--mode", choices=("spring", "release"), default="spring",
                    help="spring: stay on the spring over [0, tau_f]; release: each sample releases and flies")
-    p.add_argument("--dt", type=float, default=1e-3, help="RK4 step (default 1e-3)")
-    p.add_argument("--out", metavar="DIR", help="write <method>.json and <method>.csv into DIR")
+    p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
+    p.add_argument("--out", metavar="DIR", help="write <method>.json and <method>.csv into DIR (created if missing)")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors as one line (no usage block) and exit status 2."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+_DEBUG_HELP = f"on an unexpected error, show the Python traceback (for bug reports; also {DEBUG_ENV}=1)"
+_EPILOG = (f"Exit status: 0 done, 1 failed while running, 2 usage error (found before computing), "
+           f"130 interrupted (Ctrl-C); every error is one line on stderr. --debug or {DEBUG_ENV}=1 shows the "
+           f"traceback of an unexpected error.")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="polevault",
         description="Pole-vault spring-mass model (Perturbation Method for Dynamic Analysis of Pole Vaulting): "
-                    "takeoff solver, Monte Carlo and perturbation uncertainty propagation.")
+                    "takeoff solver, Monte Carlo and perturbation uncertainty propagation.",
+        epilog=_EPILOG)
+    parser.add_argument("--version", action="version", version=f"polevault {__version__}")
+    parser.add_argument("--debug", dest="debug_all", action="store_true", help=_DEBUG_HELP)
+    common = _Parser(add_help=False)
+    common.add_argument("--debug", action="store_true", help=_DEBUG_HELP)
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("takeoff", help="solve the ideal takeoff (x' = 0 at release) and print it",
-                       description="Solve the takeoff boundary-value problem by Newton shooting.")
-    p.add_argument("--eps", type=float, default=0.1, help="static deflection over free length (default 0.1)")
+    p = sub.add_parser("takeoff", help="solve the ideal takeoff (x' = 0 at release) and print it", parents=[common],
+                       description="Solve the takeoff boundary-value problem by Newton shooting.", epilog=_EPILOG)
+    p.add_argument("--eps", type=number, default=0.1, help="static deflection over free length (default 0.1)")
     p.add_argument("--theta0", type=angle, default=math.pi / 6,
                    help="plant angle from the horizontal: radians, or degrees as 30deg (default 30deg)")
-    p.add_argument("--vartheta0", type=float, default=None,
+    p.add_argument("--vartheta0", type=number, default=None,
                    help="run-up speed; needed when solving for theta0 or eps")
     p.add_argument("--unknown", choices=("vartheta0", "theta0", "eps"), default="vartheta0",
                    help="which parameter to solve for (default vartheta0)")
-    p.add_argument("--dt", type=float, default=1e-3, help="RK4 step (default 1e-3)")
+    p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--plot", metavar="FILE", help="also draw the trajectory (the paper's Fig. 2) into FILE")
+    p.add_argument("--plot", metavar="FILE",
+                   help="also draw the trajectory (the paper's Fig. 2) into FILE; its extension (.png, .pdf, .svg, ...) "
+                        "sets the format")
     p.set_defaults(func=_cmd_takeoff)
 
-    p = sub.add_parser("mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)")
+    p = sub.add_parser("mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)", parents=[common],
+                       epilog=_EPILOG)
     _add_stochastic(p)
-    p.add_argument("--n", type=int, default=3000, help="number of samples (default 3000)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--n", type=integer, default=3000, help="number of samples (default 3000)")
+    p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
     p.set_defaults(func=_cmd_mc)
 
-    p = sub.add_parser("pm", help="perturbation-method moments (order 1 or 2)")
+    p = sub.add_parser("pm", help="perturbation-method moments (order 1 or 2)", parents=[common], epilog=_EPILOG)
     _add_stochastic(p)
-    p.add_argument("--order", type=int, choices=(1, 2), default=1, help="Taylor order (default 1)")
+    p.add_argument("--order", type=integer, default=1, metavar="{1,2}", help="Taylor order (default 1)")
     p.set_defaults(func=_cmd_pm)
 
-    p = sub.add_parser("collocation", help="Gauss-Hermite stochastic collocation moments (q^d deterministic runs)")
+    p = sub.add_parser("collocation", help="Gauss-Hermite stochastic collocation moments (q^d deterministic runs)",
+                       parents=[common], epilog=_EPILOG)
     _add_stochastic(p)
-    p.add_argument("--q", type=int, default=5, help="nodes per random parameter (default 5)")
+    p.add_argument("--q", type=integer, default=5, help="nodes per random parameter (default 5)")
     p.set_defaults(func=_cmd_collocation)
 
     p = sub.add_parser("reproduce", help="reproduce the paper: figures 2-6, table2.csv, summary.json, report.md",
-                       description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution.")
-    p.add_argument("--out", default="out", help="output directory (default out/)")
-    p.add_argument("--n", type=int, default=3000, help="Monte Carlo samples per run (default 3000, as the paper)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+                       description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution.",
+                       parents=[common], epilog=_EPILOG)
+    p.add_argument("--out", default="out", help="output directory (default out/, created if missing)")
+    p.add_argument("--n", type=integer, default=3000, help="Monte Carlo samples per run (default 3000, as the paper)")
+    p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
     p.set_defaults(func=_cmd_reproduce)
     return parser
 
 
+def _negative_values_attached(argv: list[str]) -> list[str]:
+    """``--theta0 -5deg`` as ``--theta0=-5deg``: argparse takes a value starting with "-" for an option
+    unless it is a plain negative number; any number must reach the library to be rejected by its rule."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok == "--":
+            return out + argv[i:]
+        if (tok.startswith("--") and "=" not in tok and i + 1 < len(argv)
+                and _NEGATIVE_VALUE.match(argv[i + 1])):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
+@contextmanager
+def _warnings_as_lines(prog: str):
+    """Library warnings as one line each (``polevault mc: warning: ...``), not file:line plus source."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"{prog}: warning: {message}", file=sys.stderr, flush=True)
+
+    previous = warnings.showwarning
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = previous
+
+
+def _failure(err: BaseException) -> str:
+    """One line for an exception that is not a usage error."""
+    if isinstance(err, MemoryError):
+        return f"out of memory{f' ({err})' if str(err) else ''}"
+    if isinstance(err, (RuntimeError, OSError)):  # IntegrationError, Newton not converging; disk, permissions
+        return str(err) or type(err).__name__
+    return f"internal error {type(err).__name__}: {err} (please report it; --debug shows the traceback)"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except ValueError as err:
-        print(f"polevault {args.command}: error: {err}", file=sys.stderr)
-        return 2
-    except RuntimeError as err:  # IntegrationError (no release, collapse), Newton not converging
-        print(f"polevault {args.command}: failed: {err}", file=sys.stderr)
-        return 1
+    args = parser.parse_args(_negative_values_attached(sys.argv[1:] if argv is None else list(argv)))
+    prog = f"polevault {args.command}"
+    debug = args.debug or args.debug_all or os.environ.get(DEBUG_ENV, "") not in ("", "0")
+    with _warnings_as_lines(prog):
+        try:
+            return args.func(args)
+        except ValueError as err:  # validation: the message names the parameter, the rule and the value
+            if debug:
+                raise
+            print(f"{prog}: error: {err}", file=sys.stderr)
+            return EXIT_USAGE
+        except KeyboardInterrupt:
+            if debug:
+                raise
+            print(f"{prog}: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        except BrokenPipeError:  # stdout closed early (`polevault mc | head`): nothing left to say
+            try:
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            except (OSError, ValueError):
+                pass
+            return EXIT_FAILED
+        except Exception as err:
+            if debug:
+                raise
+            print(f"{prog}: failed: {_failure(err)}", file=sys.stderr)
+            return EXIT_FAILED
 
 
 if __name__ == "__main__":

@@ -2,8 +2,11 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
+
+from . import outputs
 
 
 def _pyplot():
@@ -57,9 +60,37 @@ def trajectory_figure(traj=None, *, eps: float = 0.1, theta0: float = math.pi / 
     return fig
 
 
-def save(fig, path) -> None:
-    fig.savefig(path, dpi=120)
-    _pyplot().close(fig)
+def image_formats() -> tuple[str, ...]:
+    """The file extensions matplotlib can write (png, pdf, svg, ...), without the dot, sorted."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return tuple(sorted(FigureCanvasBase.get_supported_filetypes()))
+
+
+def image_format(path, name: str = "path") -> str:
+    """The image format named by the extension of ``path``; ``ValueError`` (naming ``name``) for none or an
+    unknown one.  A known extension is required so the file written is the one named: matplotlib would
+    append ".png" to "fig" and write "fig.png"."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    formats = image_formats()
+    if suffix not in formats:
+        raise ValueError(f"`{name}` must end in an image extension ({', '.join('.' + f for f in formats)}), "
+                         f"got {str(path)!r}")
+    return suffix
+
+
+def save(fig, path, *, stage: outputs.Stage | None = None) -> None:
+    """Write ``fig`` to ``path`` in the format of its extension and close it.
+
+    The file appears complete or not at all (written under a temporary name, then renamed); with
+    ``stage`` the rename waits for ``stage``'s commit.  Missing parent directories are created.
+    """
+    try:
+        fmt = image_format(path)
+        with (stage.open(path, "wb") if stage is not None else outputs.atomic(path, "wb")) as fh:
+            fig.savefig(fh, format=fmt, dpi=120)
+    finally:
+        _pyplot().close(fig)
 
 
 _STYLE = {"mc": dict(color="k", lw=1.5, label="Monte Carlo"), "pm1": dict(color="C0", lw=1.5, ls="--", label="PM order 1"),

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import moments, plots
+from . import moments, outputs, plots, validate
 from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
 from .quadrature import collocation
@@ -19,6 +19,9 @@ from .takeoff import solve_takeoff
 
 SIGMAS = (0.05, 0.10)
 PAPER = {"vartheta0": 0.432, "tau_f": 3.337, "h": 1.191, "mc_cpu_s": 45.45, "n": 3000}
+FIGURES = ("fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig6.png")
+#: everything ``reproduce`` writes into its output directory
+FILES = FIGURES + ("table2.csv", "summary.json", "report.md")
 
 
 def _max_rel(a: np.ndarray, b: np.ndarray, floor: float) -> float:
@@ -41,15 +44,30 @@ def _timed(fn, repeats: int):
 
 def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: float = 1e-3, repeats: int = 5,
               progress: Callable[[str], None] | None = None) -> dict:
-    """Run the reproduction into ``out``; returns the summary (also written as summary.json)."""
-    say = progress or (lambda _msg: None)
+    """Run the reproduction into ``out``; returns the summary (also written as summary.json).
+
+    The arguments and ``out`` are checked before anything is computed; the files (:data:`FILES`) are
+    written under temporary names and renamed together at the end, so an interrupted or failed run
+    leaves ``out`` as it was.
+    """
+    n = validate.integer("n", n, 2)
+    seed = validate.integer("seed", seed, 0)
+    dt = validate.dt(dt)
+    repeats = validate.integer("repeats", repeats, 1)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    outputs.check_files(out, FILES, "out")
+    with outputs.staged() as stage:
+        return _reproduce(out, stage, n, seed, dt, repeats, progress or (lambda _msg: None))
+
+
+def _reproduce(out: Path, stage: outputs.Stage, n: int, seed: int, dt: float, repeats: int,
+               say: Callable[[str], None]) -> dict:
     t_start = time.perf_counter()
 
     say("takeoff: solving the boundary-value problem")
     tk = solve_takeoff(0.1, math.pi / 6, dt=dt)
-    plots.save(plots.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png")
+    plots.save(plots.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png",
+               stage=stage)
     common = dict(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0, dt=dt)
 
     say(f"table 2: CPU time, median of {repeats} repeats after warm-up")
@@ -65,7 +83,7 @@ def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: floa
         rows.append({"method": label, "wall_median_s": wall, "cpu_median_s": cpu, "first_call_s": first,
                      "jit_compile_s": max(first - wall, 0.0),  # compile or cache load
                      "paper_cpu_s": PAPER["mc_cpu_s"] if label.startswith("Monte") else ""})
-    with open(out / "table2.csv", "w", newline="") as fh:
+    with stage.open(out / "table2.csv", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         for row in rows:
@@ -91,10 +109,10 @@ def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: floa
         hist[sigma], _ = release_samples(sigma, n, seed=seed, **common)
 
     say("figures 3-6")
-    plots.save(plots.band_figure(spring[0.05], "x"), out / "fig3.png")
-    plots.save(plots.band_figure(spring[0.05], "y"), out / "fig4.png")
-    plots.save(plots.std_figure(spring), out / "fig5.png")
-    plots.save(plots.apex_figure(hist, release), out / "fig6.png")
+    plots.save(plots.band_figure(spring[0.05], "x"), out / "fig3.png", stage=stage)
+    plots.save(plots.band_figure(spring[0.05], "y"), out / "fig4.png", stage=stage)
+    plots.save(plots.std_figure(spring), out / "fig5.png", stage=stage)
+    plots.save(plots.apex_figure(hist, release), out / "fig6.png", stage=stage)
 
     summary = {
         "takeoff": tk.to_dict(),
@@ -125,8 +143,8 @@ def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: floa
                                                            for k, d in (r.shares or {}).items()} or None}
                                             for m, r in release[sigma].items()}
     summary["elapsed_s"] = time.perf_counter() - t_start
-    (out / "summary.json").write_text(json.dumps(moments.plain(summary), indent=2))
-    (out / "report.md").write_text(report(summary))
+    stage.write_text(out / "summary.json", json.dumps(moments.plain(summary), indent=2))
+    stage.write_text(out / "report.md", report(summary))
     say(f"done in {summary['elapsed_s']:.1f} s: {out}/")
     return summary
 

@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from polevault import cli
@@ -165,3 +166,338 @@ def test_coarse_dt_is_refused(capsys):
 def test_bad_sigma_names_the_option(capsys):
     assert cli.main(["pm", "--sigma", "eps=abc", "--vartheta0", "0.4318"]) == 2
     assert "`--sigma` must be a number or name=value pairs" in capsys.readouterr().err
+
+
+# --- one line per error, output paths checked before computing, atomic outputs ----------------------
+V0 = 0.431793802181272
+STOCHASTIC = ("mc", "pm", "collocation")
+CHEAP = {"mc": ["--n", "300", "--dt", "0.01"], "pm": ["--dt", "0.01"], "collocation": ["--q", "3", "--dt", "0.01"]}
+COMPUTE = {"takeoff": ("polevault.takeoff", "solve_takeoff"), "mc": ("polevault.montecarlo", "monte_carlo"),
+           "pm": ("polevault.perturb", "perturbation"), "collocation": ("polevault.quadrature", "collocation"),
+           "reproduce": ("polevault.reproduce", "solve_takeoff")}
+
+
+def _exit(argv) -> int:
+    """cli.main's exit status, whether it returns it or argparse raises SystemExit."""
+    try:
+        return cli.main(argv)
+    except SystemExit as stop:
+        return stop.code
+
+
+def _one_line(capsys, prefix: str) -> str:
+    """The single line on stderr, which must start with ``prefix``."""
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, f"expected one line on stderr, got:\n{captured.err}"
+    assert lines[0].startswith(prefix), lines[0]
+    assert "Traceback" not in captured.err
+    return lines[0]
+
+
+@pytest.fixture
+def no_compute(monkeypatch):
+    """Make every command's computation fail loudly: errors must be found before it starts."""
+    import importlib
+
+    def forbid(command):
+        module, name = COMPUTE[command]
+
+        def computed(*args, **kwargs):
+            raise AssertionError(f"{command} started computing before rejecting its arguments")
+
+        monkeypatch.setattr(importlib.import_module(module), name, computed)
+    return forbid
+
+
+def _bad_dirs(tmp_path) -> dict:
+    afile = tmp_path / "afile"
+    afile.write_text("keep")
+    return {"a file": afile, "under a file": afile / "sub", "/proc/x": Path("/proc/x"),
+            "an unwritable directory": Path("/proc")}
+
+
+@pytest.mark.parametrize("command", STOCHASTIC)
+@pytest.mark.parametrize("case", ["a file", "under a file", "/proc/x", "an unwritable directory"])
+def test_out_path_errors_exit_2_before_computing(capsys, tmp_path, no_compute, command, case):
+    no_compute(command)
+    target = _bad_dirs(tmp_path)[case]
+    assert _exit([command, "--vartheta0", str(V0), "--out", str(target)]) == 2
+    line = _one_line(capsys, f"polevault {command}: error: `--out`")
+    assert str(target) in line
+    assert (tmp_path / "afile").read_text() == "keep"
+
+
+def test_out_read_only_directory_is_refused(capsys, tmp_path, no_compute):
+    import os
+
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        if os.access(ro, os.W_OK):  # root ignores permission bits (the /proc case above covers it)
+            pytest.skip("permission bits do not apply to this user")
+        no_compute("mc")
+        assert _exit(["mc", "--out", str(ro)]) == 2
+        assert "not writable" in _one_line(capsys, "polevault mc: error: `--out`")
+    finally:
+        ro.chmod(0o755)
+
+
+def test_out_target_that_is_a_directory_leaves_nothing_half_written(capsys, tmp_path, no_compute):
+    no_compute("mc")
+    (tmp_path / "mc.csv").mkdir()
+    assert _exit(["mc", "--vartheta0", str(V0), "--out", str(tmp_path)]) == 2
+    line = _one_line(capsys, "polevault mc: error: `--out`")
+    assert "mc.csv" in line and "directory" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mc.csv"]
+
+
+def test_out_creates_missing_directories(capsys, tmp_path):
+    out = tmp_path / "new" / "deeper"
+    assert _exit(["mc", *CHEAP["mc"], "--vartheta0", str(V0), "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["mc.csv", "mc.json"]
+    assert f"wrote {out / 'mc.json'} and {out / 'mc.csv'}" in capsys.readouterr().err
+
+
+def test_a_failing_write_leaves_no_partial_file(capsys, tmp_path, monkeypatch):
+    """The disk filling up half-way through mc.csv: exit 1, one line, neither mc.json nor mc.csv nor a temp."""
+    def full(fh, *args, **kwargs):
+        fh.write("t,mean_x")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(cli.np, "savetxt", full)
+    (tmp_path / "mc.json").write_text("old")
+    assert _exit(["mc", *CHEAP["mc"], "--vartheta0", str(V0), "--out", str(tmp_path)]) == 1
+    assert "No space left on device" in _one_line(capsys, "polevault mc: failed: ")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mc.json"]
+    assert (tmp_path / "mc.json").read_text() == "old"
+
+
+def test_collocation_out_writes_json_and_csv(capsys, tmp_path):
+    from polevault import collocation
+
+    args = ["collocation", "--q", "3", "--dt", "0.01", "--vartheta0", str(V0), "--sigma", "0.04", "--out", str(tmp_path)]
+    assert cli.main(args) == 0
+    assert "gh3: spring mode" in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gh3.csv", "gh3.json"]
+    direct = collocation(0.04, q=3, vartheta0=V0, dt=0.01)
+    data = json.loads((tmp_path / "gh3.json").read_text())
+    assert data["method"] == "gh3" and data["n"] == 9
+    table = np.loadtxt(tmp_path / "gh3.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(table, np.column_stack([direct.t, direct.mean_x, direct.std_x, direct.mean_y,
+                                                       direct.std_y]), rtol=1e-15, atol=0)
+
+
+# --- --plot -----------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name, magic", [("fig.png", b"\x89PNG"), ("fig.PDF", b"%PDF"), ("fig.svg", b"<?xml")])
+def test_plot_format_follows_the_extension_and_the_name_is_the_real_one(capsys, tmp_path, name, magic):
+    path = tmp_path / "sub" / name  # a missing parent directory is created
+    assert cli.main(["takeoff", "--plot", str(path)]) == 0
+    assert path.read_bytes()[:len(magic)] == magic
+    assert sorted(p.name for p in path.parent.iterdir()) == [name]
+    assert capsys.readouterr().err.strip().splitlines()[-1] == f"wrote {path}"
+
+
+@pytest.mark.parametrize("case", ["no extension", "unknown extension", "a directory", "missing parent under a file",
+                                  "/proc/x.png"])
+def test_plot_path_errors_exit_2_before_computing(capsys, tmp_path, no_compute, case):
+    no_compute("takeoff")
+    (tmp_path / "afile").write_text("keep")
+    (tmp_path / "adir.png").mkdir()
+    target = {"no extension": tmp_path / "fig", "unknown extension": tmp_path / "fig.txt",
+              "a directory": tmp_path / "adir.png", "missing parent under a file": tmp_path / "afile" / "x.png",
+              "/proc/x.png": Path("/proc/x.png")}[case]
+    assert _exit(["takeoff", "--plot", str(target)]) == 2
+    line = _one_line(capsys, "polevault takeoff: error: `--plot`")
+    assert str(target) in line
+    if "extension" in case:
+        assert ".png" in line and ".pdf" in line  # says which names are accepted
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir.png", "afile"]
+
+
+# --- angles, numbers, --sigma -----------------------------------------------------------------------
+@pytest.mark.parametrize("command", ["takeoff", *STOCHASTIC])
+@pytest.mark.parametrize("value, got", [("-5deg", "got -0.0872664"), ("-0.2", "got -0.2"), ("-1e-3", "got -0.001"),
+                                        ("-inf", "got -inf"), ("100deg", "got 1.745")])
+def test_any_number_for_theta0_is_rejected_by_the_rule(capsys, command, value, got):
+    assert _exit([command, "--theta0", value, "--vartheta0", str(V0)]) == 2
+    line = _one_line(capsys, f"polevault {command}: error: ")
+    assert "`theta0` must be" in line and got in line
+    assert "deg?" not in line and "write" not in line  # no degrees hint: these were not degrees by mistake
+
+
+@pytest.mark.parametrize("value", ["90", "45", "1.6"])
+def test_theta0_plain_number_that_looks_like_degrees_gets_a_hint(capsys, value):
+    assert _exit(["takeoff", "--theta0", value]) == 2
+    line = _one_line(capsys, "polevault takeoff: error: `theta0` must be in (0, pi/2) rad")
+    assert f"{value}deg" in line
+
+
+@pytest.mark.parametrize("command, args, words", [
+    ("mc", ["--n", "abc"], ["--n", "abc"]),
+    ("mc", ["--n", "-5"], ["`n`", "-5"]),
+    ("mc", ["--n", "2.5"], ["`n`", "2.5"]),
+    ("mc", ["--n", "1e300"], ["`n`"]),
+    ("mc", ["--seed", "-1"], ["`seed`", "-1"]),
+    ("mc", ["--seed", "1.5"], ["`seed`", "1.5"]),
+    ("mc", ["--seed", "x"], ["--seed", "'x'"]),
+    ("mc", ["--dt", "-1e-3"], ["`dt` must be > 0", "-0.001"]),
+    ("mc", ["--dt", "nan"], ["`dt` must be finite"]),
+    ("mc", ["--dt", "fast"], ["--dt", "'fast'"]),
+    ("mc", ["--eps", "-1e-2"], ["`eps` must be > 0", "-0.01"]),
+    ("mc", ["--vartheta0", "-4e-1"], ["`vartheta0` must be > 0", "-0.4"]),
+    ("mc", ["--sigma", "-1e-2"], ["`sigma` must be in [0, 0.5)", "-0.01"]),
+    ("mc", ["--random", "eps,,vartheta0"], ["`random`", "''"]),
+    ("mc", ["--random", "eps,eps"], ["`random`", "repeat"]),
+    ("mc", ["--mode", "fly"], ["--mode", "'fly'"]),
+    ("pm", ["--order", "3"], ["`order` must be 1 or 2, got 3"]),
+    ("pm", ["--order", "-1"], ["`order` must be 1 or 2, got -1"]),
+    ("pm", ["--order", "two"], ["--order", "'two'"]),
+    ("collocation", ["--q", "0"], ["`q` must be an integer", "got 0"]),
+    ("collocation", ["--q", "-3"], ["`q` must be an integer", "got -3"]),
+    ("collocation", ["--q", "2.5"], ["`q` must be an integer", "got 2.5"]),
+    ("collocation", ["--q", "many"], ["--q", "'many'"]),
+    ("takeoff", ["--dt", "-1e-4"], ["`dt` must be > 0", "-0.0001"]),
+    ("takeoff", ["--unknown", "mass"], ["--unknown", "'mass'"]),
+    ("takeoff", ["--eps"], ["--eps", "expected one argument"]),
+    ("reproduce", ["--n", "-1e3"], ["`n`", "-1000"]),
+    ("reproduce", ["--seed", "-1"], ["`seed`", "-1"]),
+])
+def test_every_numeric_option_fails_with_one_line(capsys, command, args, words):
+    base = [] if command in ("takeoff", "reproduce") else ["--vartheta0", str(V0)]
+    assert _exit([command, *base, *args]) == 2
+    line = _one_line(capsys, f"polevault {command}: error: ")
+    for word in words:
+        assert word in line, (word, line)
+
+
+def test_integral_numbers_in_any_notation_are_integers(capsys):
+    assert cli.main(["mc", "--n", "3e2", "--seed", "4.0", "--dt", "0.01", "--vartheta0", str(V0)]) == 0
+    assert "mc: spring mode, n = 300" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("text, words", [
+    ("eps=0.05,eps=0.1", ["`--sigma`", "'eps'", "twice"]),
+    ("eps=0.05, eps =0.1,vartheta0=0.1", ["`--sigma`", "'eps'", "twice"]),
+    ("foo=0.05", ["foo"]),
+    ("eps=0.05,=0.1", ["`--sigma`"]),
+    ("eps=0.05,", ["`--sigma`"]),
+    ("0.05,0.1", ["`--sigma`"]),
+])
+def test_sigma_duplicates_and_unknown_names_give_one_line(capsys, no_compute, text, words):
+    assert _exit(["pm", "--vartheta0", str(V0), "--sigma", text]) == 2
+    line = _one_line(capsys, "polevault pm: error: ")
+    for word in words:
+        assert word in line, (word, line)
+
+
+# --- unexpected errors, Ctrl-C, --debug, --version, warnings ----------------------------------------
+@pytest.mark.parametrize("exc, words", [
+    (TypeError("unsupported operand"), ["TypeError: unsupported operand", "--debug"]),
+    (MemoryError(), ["out of memory"]),
+    (OSError(5, "Input/output error"), ["Input/output error"]),
+    (ZeroDivisionError("float division by zero"), ["ZeroDivisionError", "--debug"]),
+])
+def test_unexpected_exceptions_become_one_line_exit_1(capsys, monkeypatch, exc, words):
+    import polevault.takeoff
+
+    def boom(*args, **kwargs):
+        raise exc
+
+    monkeypatch.setattr(polevault.takeoff, "solve_takeoff", boom)
+    monkeypatch.delenv("POLEVAULT_DEBUG", raising=False)
+    assert _exit(["takeoff"]) == 1
+    line = _one_line(capsys, "polevault takeoff: failed: ")
+    for word in words:
+        assert word in line, (word, line)
+
+
+@pytest.mark.parametrize("how", ["flag", "global flag", "env"])
+def test_debug_keeps_the_traceback(capsys, monkeypatch, how):
+    import polevault.takeoff
+
+    def boom(*args, **kwargs):
+        raise TypeError("unsupported operand")
+
+    monkeypatch.setattr(polevault.takeoff, "solve_takeoff", boom)
+    monkeypatch.delenv("POLEVAULT_DEBUG", raising=False)
+    argv = {"flag": ["takeoff", "--debug"], "global flag": ["--debug", "takeoff"], "env": ["takeoff"]}[how]
+    if how == "env":
+        monkeypatch.setenv("POLEVAULT_DEBUG", "1")
+    with pytest.raises(TypeError, match="unsupported operand"):
+        cli.main(argv)
+
+
+def test_help_mentions_debug_and_exit_statuses(capsys):
+    assert _exit(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert "POLEVAULT_DEBUG" in out and "--debug" in out and "130" in out
+    assert _exit(["mc", "--help"]) == 0
+    assert "--debug" in capsys.readouterr().out
+
+
+def test_keyboard_interrupt_in_process_exits_130_with_one_line(capsys, monkeypatch, tmp_path):
+    import polevault.montecarlo
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(polevault.montecarlo, "monte_carlo", interrupted)
+    assert _exit(["mc", "--out", str(tmp_path / "new")]) == 130
+    assert _one_line(capsys, "polevault mc: ") == "polevault mc: interrupted"
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_a_long_monte_carlo_subprocess(tmp_path):
+    import os
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = subprocess.Popen([sys.executable, "-m", "polevault", "mc", "--n", "2000000", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "POLEVAULT_DEBUG": ""})
+    try:
+        stat = Path(f"/proc/{proc.pid}/stat")
+        cpu = 0.0
+        while proc.poll() is None and cpu < 1.5:  # importing takes ~0.4 s of CPU: by 1.5 s it computes
+            time.sleep(0.2)
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            cpu = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        assert proc.poll() is None, "the run ended before it could be interrupted"
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, stderr
+    assert stderr.strip().splitlines() == ["polevault mc: interrupted"], stderr
+    assert stdout == ""
+    assert list(out.iterdir()) == []
+
+
+def test_version(capsys):
+    import polevault
+
+    assert _exit(["--version"]) == 0
+    assert capsys.readouterr().out == f"polevault {polevault.__version__}\n"
+
+
+def test_library_warnings_are_one_line(capsys, monkeypatch):
+    import warnings
+
+    import polevault.montecarlo
+
+    real = polevault.montecarlo.monte_carlo
+
+    def warn_then_run(*args, **kwargs):
+        warnings.warn("mc: 3 of 300 samples excluded ({'collapse': 3})", RuntimeWarning, stacklevel=2)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(polevault.montecarlo, "monte_carlo", warn_then_run)
+    assert _exit(["mc", *CHEAP["mc"], "--vartheta0", str(V0)]) == 0
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "polevault mc: warning: mc: 3 of 300 samples excluded ({'collapse': 3})"]

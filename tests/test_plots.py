@@ -65,3 +65,37 @@ def test_figure_on_a_given_axes_and_from_parameters(tmp_path):
         assert (tmp_path / "b.png").stat().st_size > 0
     finally:
         plt.close(fig)
+
+
+# --- save: the format from a known extension, written atomically ------------------------------------
+@pytest.mark.parametrize("name", ["vault", "vault.txt", "vault.png.bak"])
+def test_save_requires_a_known_image_extension(traj, tmp_path, name):
+    fig = plots.trajectory_figure(traj)
+    with pytest.raises(ValueError, match=r"`path` must end in an image extension \(.*\), got ") as info:
+        plots.save(fig, tmp_path / name)
+    assert ".png" in str(info.value) and ".pdf" in str(info.value) and repr(str(tmp_path / name)) in str(info.value)
+    assert list(tmp_path.iterdir()) == []
+    assert not matplotlib.pyplot.fignum_exists(fig.number)
+
+
+def test_save_pdf_and_a_new_directory(traj, tmp_path):
+    path = tmp_path / "new" / "vault.pdf"
+    plots.save(plots.trajectory_figure(traj), path)
+    assert path.read_bytes()[:4] == b"%PDF"
+    assert [p.name for p in path.parent.iterdir()] == ["vault.pdf"]
+
+
+def test_a_failing_save_keeps_the_previous_file_and_leaves_no_temporary(traj, tmp_path, monkeypatch):
+    path = tmp_path / "vault.png"
+    path.write_bytes(b"previous")
+    fig = plots.trajectory_figure(traj)
+
+    def half_then_fail(target, *args, **kwargs):
+        target.write(b"\x89PNG half")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(fig, "savefig", half_then_fail)
+    with pytest.raises(KeyboardInterrupt):
+        plots.save(fig, path)
+    assert [p.name for p in tmp_path.iterdir()] == ["vault.png"]
+    assert path.read_bytes() == b"previous"

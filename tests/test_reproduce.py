@@ -161,3 +161,80 @@ def test_cli_reports_bad_arguments_with_the_value(capsys):
     assert "`n` must be an integer >= 2, got 1" in capsys.readouterr().err
     assert cli.main(["mc", "--random", "eps,mass", "--vartheta0", str(V0)]) == 2
     assert "got 'mass'" in capsys.readouterr().err
+
+
+# --- reproduce: arguments and output paths checked before computing, nothing partial left ------------
+def test_reproduce_leaves_only_its_files(reproduced):
+    assert sorted(p.name for p in reproduced[1].iterdir()) == sorted(FILES)  # no temporary names left
+
+
+@pytest.mark.parametrize("args, words", [(["--seed", "-1"], ["`seed`", "-1"]), (["--n", "1"], ["`n`", "got 1"])])
+def test_reproduce_rejects_bad_arguments_before_writing_anything(tmp_path, capsys, args, words):
+    out = tmp_path / "out"
+    assert cli.main(["reproduce", "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("polevault reproduce: error: "), err
+    assert all(word in err[0] for word in words), err
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def _reproduce_must_not_compute(monkeypatch):
+    import polevault.reproduce
+
+    def computed(*args, **kwargs):
+        raise AssertionError("reproduce started computing before checking --out")
+
+    monkeypatch.setattr(polevault.reproduce, "solve_takeoff", computed)
+
+
+@pytest.mark.parametrize("case", ["a file", "/proc/x", "an unwritable directory", "a figure name is a directory"])
+def test_reproduce_out_errors_exit_2_before_computing(tmp_path, capsys, monkeypatch, case):
+    _reproduce_must_not_compute(monkeypatch)
+    (tmp_path / "afile").write_text("keep")
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "fig4.png").mkdir()
+    target = {"a file": tmp_path / "afile", "/proc/x": Path("/proc/x"), "an unwritable directory": Path("/proc"),
+              "a figure name is a directory": tmp_path / "out"}[case]
+    assert _exit_code(["reproduce", "--out", str(target)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("polevault reproduce: error: `--out`"), err
+    assert str(target) in err[0]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["fig4.png"]
+
+
+def _exit_code(argv) -> int:
+    try:
+        return cli.main(argv)
+    except SystemExit as stop:
+        return stop.code
+
+
+def test_reproduce_interrupted_half_way_leaves_no_file(tmp_path, capsys, monkeypatch):
+    """Ctrl-C after fig2 and the Monte Carlo timing: exit 130, one line, the output directory as before."""
+    import polevault.reproduce
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(polevault.reproduce, "perturbation", interrupted)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "report.md").write_text("previous run")
+    assert cli.main(["reproduce", "--out", str(out), "--n", "100"]) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "polevault reproduce: interrupted"
+    assert sorted(p.name for p in out.iterdir()) == ["report.md"]
+    assert (out / "report.md").read_text() == "previous run"
+
+
+def test_reproduce_api_checks_out_before_computing(tmp_path, monkeypatch):
+    from polevault.reproduce import reproduce
+
+    _reproduce_must_not_compute(monkeypatch)
+    (tmp_path / "afile").write_text("keep")
+    with pytest.raises(ValueError, match="`out` must be a directory"):
+        reproduce(tmp_path / "afile")
+    with pytest.raises(ValueError, match="`repeats` must be an integer >= 1, got 0"):
+        reproduce(tmp_path / "out", repeats=0)
+    with pytest.raises(ValueError, match="`dt` must be > 0"):
+        reproduce(tmp_path / "out", dt=-1e-3)
+    assert not (tmp_path / "out").exists()
