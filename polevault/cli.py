@@ -12,7 +12,9 @@ import json
 import math
 import os
 import re
+import signal
 import sys
+import threading
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
@@ -21,7 +23,7 @@ import numpy as np
 
 from . import __version__, outputs, validate
 
-EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED = 2, 1, 130
+EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 1, 130, 143
 DEBUG_ENV = "POLEVAULT_DEBUG"
 #: a value that argparse would otherwise take for an option: -5deg, -1e-3, -.5, -inf
 _NEGATIVE_VALUE = re.compile(r"-(\d|\.\d|inf|nan)", re.IGNORECASE)
@@ -244,8 +246,8 @@ class _Parser(argparse.ArgumentParser):
 
 _DEBUG_HELP = f"on an unexpected error, show the Python traceback (for bug reports; also {DEBUG_ENV}=1)"
 _EPILOG = (f"Exit status: 0 done, 1 failed while running, 2 usage error (found before computing), "
-           f"130 interrupted (Ctrl-C); every error is one line on stderr. --debug or {DEBUG_ENV}=1 shows the "
-           f"traceback of an unexpected error.")
+           f"130 interrupted (Ctrl-C), 143 terminated (SIGTERM); every error is one line on stderr, and no output "
+           f"file is left half-written. --debug or {DEBUG_ENV}=1 shows the traceback of an unexpected error.")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -336,6 +338,26 @@ def _warnings_as_lines(prog: str):
         warnings.showwarning = previous
 
 
+class _Terminated(BaseException):
+    """SIGTERM as an exception, so the outputs in progress are discarded as on Ctrl-C."""
+
+
+@contextmanager
+def _sigterm_raises():
+    if threading.current_thread() is not threading.main_thread():  # signal handlers live in the main thread
+        yield
+        return
+
+    def terminate(signum, frame):
+        raise _Terminated
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _failure(err: BaseException) -> str:
     """One line for an exception that is not a usage error."""
     if isinstance(err, MemoryError):
@@ -350,7 +372,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(_negative_values_attached(sys.argv[1:] if argv is None else list(argv)))
     prog = f"polevault {args.command}"
     debug = args.debug or args.debug_all or os.environ.get(DEBUG_ENV, "") not in ("", "0")
-    with _warnings_as_lines(prog):
+    with _warnings_as_lines(prog), _sigterm_raises():
         try:
             return args.func(args)
         except ValueError as err:  # validation: the message names the parameter, the rule and the value
@@ -363,6 +385,9 @@ def main(argv: list[str] | None = None) -> int:
                 raise
             print(f"{prog}: interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED
+        except _Terminated:
+            print(f"{prog}: terminated", file=sys.stderr)
+            return EXIT_TERMINATED
         except BrokenPipeError:  # stdout closed early (`polevault mc | head`): nothing left to say
             try:
                 os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

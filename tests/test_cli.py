@@ -450,7 +450,8 @@ def test_keyboard_interrupt_in_process_exits_130_with_one_line(capsys, monkeypat
 
 
 @pytest.mark.slow
-def test_ctrl_c_during_a_long_monte_carlo_subprocess(tmp_path):
+@pytest.mark.parametrize("signame, code, word", [("SIGINT", 130, "interrupted"), ("SIGTERM", 143, "terminated")])
+def test_ctrl_c_or_sigterm_during_a_long_monte_carlo_subprocess(tmp_path, signame, code, word):
     import os
     import signal
     import time
@@ -468,13 +469,13 @@ def test_ctrl_c_during_a_long_monte_carlo_subprocess(tmp_path):
             fields = stat.read_text().rsplit(")", 1)[1].split()
             cpu = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
         assert proc.poll() is None, "the run ended before it could be interrupted"
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(getattr(signal, signame))
         stdout, stderr = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 130, stderr
-    assert stderr.strip().splitlines() == ["polevault mc: interrupted"], stderr
+    assert proc.returncode == code, stderr
+    assert stderr.strip().splitlines() == [f"polevault mc: {word}"], stderr
     assert stdout == ""
     assert list(out.iterdir()) == []
 
