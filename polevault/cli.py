@@ -119,21 +119,25 @@ def _cmd_takeoff(args) -> int:
 def _sigma(text: str):
     """0.05, or per parameter: eps=0.05,vartheta0=0.1 (each name once)."""
     rule = f"`--sigma` must be a number or name=value pairs such as eps=0.05,vartheta0=0.1, got {text!r}"
-    try:
-        if "=" not in text:
-            return float(text)
-        out = {}
-        for part in text.split(","):
-            name, _, value = part.partition("=")
-            name = name.strip()
-            if not name:
-                raise ValueError
-            if name in out:
-                raise ValueError(f"`--sigma` names {name!r} twice, got {text!r}")
-            out[name] = float(value)
-        return out
-    except ValueError as err:
-        raise ValueError(str(err) if str(err).startswith("`--sigma`") else rule) from None
+
+    def value_of(part: str) -> float:
+        try:
+            return float(part)
+        except ValueError:
+            raise ValueError(rule) from None
+
+    if "=" not in text:
+        return value_of(text)
+    out = {}
+    for part in text.split(","):
+        name, _, value = part.partition("=")
+        name = name.strip()
+        if not name:
+            raise ValueError(rule)
+        if name in out:  # a dict would keep the last one silently
+            raise ValueError(f"`--sigma` names {name!r} twice, got {text!r}")
+        out[name] = value_of(value)
+    return out
 
 
 def _moment_files(out_dir: str | None, method: str) -> list[Path]:
@@ -273,8 +277,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--plot", metavar="FILE",
-                   help="also draw the trajectory (the paper's Fig. 2) into FILE; its extension (.png, .pdf, .svg, ...) "
-                        "sets the format")
+                   help="also draw the trajectory (the paper's Fig. 2) into FILE; its extension "
+                        "(.png, .pdf, .svg, ...) sets the format")
     p.set_defaults(func=_cmd_takeoff)
 
     p = sub.add_parser("mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)", parents=[common],
@@ -328,7 +332,7 @@ def _negative_values_attached(argv: list[str]) -> list[str]:
 def _warnings_as_lines(prog: str):
     """Library warnings as one line each (``polevault mc: warning: ...``), not file:line plus source."""
     def show(message, category, filename, lineno, file=None, line=None):
-        print(f"{prog}: warning: {message}", file=sys.stderr, flush=True)
+        print(f"{prog}: warning: {_line(message)}", file=sys.stderr, flush=True)
 
     previous = warnings.showwarning
     warnings.showwarning = show
@@ -358,13 +362,19 @@ def _sigterm_raises():
         signal.signal(signal.SIGTERM, previous)
 
 
+def _line(message, limit: int = 400) -> str:
+    """``message`` on one line, cut at ``limit`` characters (a Numba typing error runs to pages)."""
+    text = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
 def _failure(err: BaseException) -> str:
     """One line for an exception that is not a usage error."""
     if isinstance(err, MemoryError):
-        return f"out of memory{f' ({err})' if str(err) else ''}"
+        return f"out of memory{f' ({_line(err)})' if str(err) else ''}"
     if isinstance(err, (RuntimeError, OSError)):  # IntegrationError, Newton not converging; disk, permissions
-        return str(err) or type(err).__name__
-    return f"internal error {type(err).__name__}: {err} (please report it; --debug shows the traceback)"
+        return _line(err) or type(err).__name__
+    return f"internal error {type(err).__name__}: {_line(err)} (please report it; --debug shows the traceback)"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -378,7 +388,7 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as err:  # validation: the message names the parameter, the rule and the value
             if debug:
                 raise
-            print(f"{prog}: error: {err}", file=sys.stderr)
+            print(f"{prog}: error: {_line(err, 2000)}", file=sys.stderr)
             return EXIT_USAGE
         except KeyboardInterrupt:
             if debug:

@@ -277,7 +277,8 @@ def test_a_failing_write_leaves_no_partial_file(capsys, tmp_path, monkeypatch):
 def test_collocation_out_writes_json_and_csv(capsys, tmp_path):
     from polevault import collocation
 
-    args = ["collocation", "--q", "3", "--dt", "0.01", "--vartheta0", str(V0), "--sigma", "0.04", "--out", str(tmp_path)]
+    args = ["collocation", "--q", "3", "--dt", "0.01", "--vartheta0", str(V0), "--sigma", "0.04",
+            "--out", str(tmp_path)]
     assert cli.main(args) == 0
     assert "gh3: spring mode" in capsys.readouterr().out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["gh3.csv", "gh3.json"]
@@ -398,6 +399,9 @@ def test_sigma_duplicates_and_unknown_names_give_one_line(capsys, no_compute, te
     (MemoryError(), ["out of memory"]),
     (OSError(5, "Input/output error"), ["Input/output error"]),
     (ZeroDivisionError("float division by zero"), ["ZeroDivisionError", "--debug"]),
+    (TypeError("Failed in nopython mode pipeline\n\nNo implementation of function\n" + "x" * 5000),
+     ["TypeError: Failed in nopython mode pipeline No implementation", "..."]),
+    (RuntimeError("Newton did not converge\nafter 50 iterations"), ["Newton did not converge after 50 iterations"]),
 ])
 def test_unexpected_exceptions_become_one_line_exit_1(capsys, monkeypatch, exc, words):
     import polevault.takeoff

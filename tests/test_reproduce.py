@@ -178,6 +178,13 @@ def test_reproduce_rejects_bad_arguments_before_writing_anything(tmp_path, capsy
     assert not out.exists() or list(out.iterdir()) == []
 
 
+def _exit_code(argv) -> int:
+    try:
+        return cli.main(argv)
+    except SystemExit as stop:
+        return stop.code
+
+
 def _reproduce_must_not_compute(monkeypatch):
     import polevault.reproduce
 
@@ -200,13 +207,6 @@ def test_reproduce_out_errors_exit_2_before_computing(tmp_path, capsys, monkeypa
     assert len(err) == 1 and err[0].startswith("polevault reproduce: error: `--out`"), err
     assert str(target) in err[0]
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["fig4.png"]
-
-
-def _exit_code(argv) -> int:
-    try:
-        return cli.main(argv)
-    except SystemExit as stop:
-        return stop.code
 
 
 def test_reproduce_interrupted_half_way_leaves_no_file(tmp_path, capsys, monkeypatch):
