@@ -23,7 +23,8 @@ def _existing_ancestor(path: Path) -> Path:
 
 
 def _temporary_name(directory: Path, name: str) -> Path:
-    return directory / f".{name}.{secrets.token_hex(4)}.part"
+    # hidden, unique, and within the 255-byte name limit even for a long ``name``
+    return directory / f".{name[:200]}.{secrets.token_hex(4)}.part"
 
 
 def _create_exclusive(path: Path) -> int:

@@ -320,7 +320,7 @@ def test_plot_path_errors_exit_2_before_computing(capsys, tmp_path, no_compute, 
 # --- angles, numbers, --sigma -----------------------------------------------------------------------
 @pytest.mark.parametrize("command", ["takeoff", *STOCHASTIC])
 @pytest.mark.parametrize("value, got", [("-5deg", "got -0.0872664"), ("-0.2", "got -0.2"), ("-1e-3", "got -0.001"),
-                                        ("-inf", "got -inf"), ("100deg", "got 1.745")])
+                                        ("-inf", "got -inf"), ("100deg", "got 1.745"), ("100", "got 100.0")])
 def test_any_number_for_theta0_is_rejected_by_the_rule(capsys, command, value, got):
     assert _exit([command, "--theta0", value, "--vartheta0", str(V0)]) == 2
     line = _one_line(capsys, f"polevault {command}: error: ")
@@ -506,3 +506,20 @@ def test_library_warnings_are_one_line(capsys, monkeypatch):
     assert _exit(["mc", *CHEAP["mc"], "--vartheta0", str(V0)]) == 0
     assert capsys.readouterr().err.strip().splitlines() == [
         "polevault mc: warning: mc: 3 of 300 samples excluded ({'collapse': 3})"]
+
+
+def test_a_closed_stdout_ends_quietly(capsys, monkeypatch):
+    """``polevault takeoff | head -1``: the reader went away; no message, no traceback, status 1."""
+    def closed(*args, **kwargs):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(cli, "_table", closed)
+    assert _exit(["takeoff"]) == 1
+    assert capsys.readouterr().err == ""
+
+
+def test_a_long_output_name_is_written(tmp_path, capsys):
+    """A 244-character name (the limit is 255): the temporary name must fit too."""
+    path = tmp_path / ("f" * 240 + ".png")
+    assert _exit(["takeoff", "--plot", str(path)]) == 0
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
