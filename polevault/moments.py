@@ -17,11 +17,19 @@ BLOCK = 64
 
 @numba.njit(cache=True, nogil=True)
 def block_stats(values, ok, count, mean, m2):
-    """Count, mean and M2 of the rows of ``values`` (n, q) where ``ok``; two-pass within the block."""
+    """Count, mean and M2 of the rows of ``values`` (n, q) where ``ok``; two passes within the block.
+
+    The mean is shifted by the block's first row: mean = v0 + (sum of (v - v0)) / c.  Identical rows
+    (a zero-spread study) then give exactly v0 and M2 = 0, which a plain sum / c does not, and the
+    deviations are smaller than the values, so the sums also lose less to rounding.
+    """
     n, q = values.shape
     c = 0
+    first = -1
     for i in range(n):
         if ok[i]:
+            if first < 0:
+                first = i
             c += 1
     count[0] = c
     for j in range(q):
@@ -29,12 +37,12 @@ def block_stats(values, ok, count, mean, m2):
         m2[j] = 0.0
     if c == 0:
         return
-    for i in range(n):
+    for i in range(first + 1, n):
         if ok[i]:
             for j in range(q):
-                mean[j] += values[i, j]
+                mean[j] += values[i, j] - values[first, j]
     for j in range(q):
-        mean[j] /= c
+        mean[j] = values[first, j] + mean[j] / c
     for i in range(n):
         if ok[i]:
             for j in range(q):
@@ -147,8 +155,27 @@ class Moments:
     se: dict | None = None
     shares: dict | None = None
 
+    def __post_init__(self):
+        # frozen all the way down: every array (also inside se and shares) is a read-only copy, so
+        # neither the caller's arrays nor the result can be changed through the other
+        for f in fields(self):
+            object.__setattr__(self, f.name, frozen(getattr(self, f.name)))
+
     def to_dict(self) -> dict:
         return {f.name: plain(getattr(self, f.name)) for f in fields(self)}
+
+
+def frozen(value):
+    """``value`` with every numpy array (inside dicts, lists, tuples) replaced by a read-only copy."""
+    if isinstance(value, np.ndarray):
+        out = value.copy()
+        out.flags.writeable = False
+        return out
+    if isinstance(value, dict):
+        return {k: frozen(v) for k, v in value.items()}
+    if isinstance(value, (tuple, list)):
+        return type(value)(frozen(v) for v in value)
+    return value
 
 
 def plain(value):

@@ -7,7 +7,9 @@ parameter or a mapping per parameter.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+import numbers
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +20,20 @@ from .trajectory import MODES  # the same modes as a single trajectory
 RANDOM_DEFAULT = ("eps", "vartheta0")
 N_GRID = 101
 SIGMA_MAX = 0.5
+#: the model's domain of a sampled parameter (open intervals): what :func:`valid_mask` accepts.  Wider
+#: than the nominal domain of :data:`validate.DOMAIN` at small eps, whose bound is about the cost of the
+#: flight to the apex (a grid ~ 1/eps), not about the model: a sample is integrated on a fixed grid.
+SAMPLE_DOMAIN = {"eps": (0.0, 1.0, "(0, 1)"), "vartheta0": (0.0, math.inf, "(0, inf)"),
+                 "theta0": (0.0, math.pi / 2, "(0, pi/2)")}
+#: one rule for every method (Monte Carlo, perturbation, collocation) when a Gaussian parameter can
+#: leave SAMPLE_DOMAIN: above P_OUTSIDE_MAX of its probability outside, the methods would answer
+#: different questions (Monte Carlo drops those samples, the perturbation method extrapolates the
+#: Gaussian, collocation cannot place its nodes), so every method raises ValueError; above
+#: P_OUTSIDE_WARN every method warns (RuntimeWarning).  A relative sigma < 0.5 keeps a parameter
+#: bounded only below by 0 under 2.3 %, so the error bites where a bound is near: theta0 near 0 or
+#: pi/2, eps near 1.
+P_OUTSIDE_MAX = 0.05
+P_OUTSIDE_WARN = 1e-6
 
 
 @dataclass(frozen=True)
@@ -32,6 +48,7 @@ class Problem:
     mode: str
     t: np.ndarray  # output grid
     dt: float
+    release_time: float | None = None  # nominal tau_f (sizes the estimate of the work)
 
     @property
     def variance(self) -> np.ndarray:
@@ -67,6 +84,9 @@ def _sigma(sigma, random: tuple[str, ...]) -> dict:
 def _random(random) -> tuple[str, ...]:
     if isinstance(random, str):
         random = (random,)
+    if not isinstance(random, Iterable) or isinstance(random, (bytes, bytearray)):
+        raise ValueError(f"`random` must be a parameter name or a sequence of them "
+                         f"({', '.join(map(repr, kernels.PARAM_NAMES))}), got {validate.show(random)}")
     random = tuple(random)
     if not random:
         raise ValueError("`random` must name at least one parameter, got ()")
@@ -80,7 +100,19 @@ def _random(random) -> tuple[str, ...]:
 def _grid(t, horizon: float) -> np.ndarray:
     if t is None:
         return np.linspace(0.0, horizon, N_GRID)
-    arr = np.asarray(t, dtype=float)
+    what = "`t` must be a non-empty 1-D sequence of real times"
+    if isinstance(t, (str, bytes)):
+        raise ValueError(f"{what}, got {t!r}")
+    raw = np.asarray(t)
+    if raw.dtype.kind == "c":
+        raise ValueError("`t` must be real times, got a complex value")
+    items = raw.flat if isinstance(t, np.ndarray) else np.asarray(t, dtype=object).flat
+    if raw.dtype.kind == "b" or any(isinstance(v, (bool, np.bool_)) for v in items):
+        raise ValueError(f"{what}, got a boolean")
+    if raw.dtype.kind not in "iuf":
+        bad = next((v for v in raw.flat if not isinstance(v, numbers.Real)), None)
+        raise ValueError(f"{what}, got {validate.show(bad)}" if bad is not None else f"{what}, got {t!r}")
+    arr = np.array(raw, dtype=float)  # a copy: the Problem must not share the caller's array
     if arr.ndim != 1 or arr.size == 0:
         raise ValueError(f"`t` must be a non-empty 1-D sequence of times, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -114,15 +146,40 @@ def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random
             raise ValueError(f"the nominal vault does not release: {err}") from None
         ydot_f = q_f[3]
     horizon = tau_f if mode == "spring" else tau_f + max(ydot_f, 0.0) / p0[0]
+    # the steps are aligned to the output times (each interval split into steps <= dt), so a grid
+    # shorter than dt is integrated in shorter steps: there is nothing to check against dt
     grid = _grid(t, horizon)
-    if grid[-1] > 0:
-        validate.dt(dt, grid[-1])
     std = np.zeros(3)
     for name in random:
         j = kernels.PARAM_INDEX[name]
         std[j] = sig[name] * abs(p0[j])
+    _check_domain(p0, std, random, sig)
     return Problem(p0=p0, random=random, index=tuple(kernels.PARAM_INDEX[n] for n in random), sigma=sig,
-                   std=std, mode=mode, t=grid, dt=dt)
+                   std=std, mode=mode, t=grid, dt=dt, release_time=float(tau_f))
+
+
+def outside_probability(mean: float, std: float, lo: float, hi: float) -> float:
+    """P(N(mean, std^2) outside (lo, hi))."""
+    if std == 0:
+        return 0.0 if lo < mean < hi else 1.0
+    below = 0.5 * math.erfc((mean - lo) / (std * math.sqrt(2.0))) if math.isfinite(lo) else 0.0
+    above = 0.5 * math.erfc((hi - mean) / (std * math.sqrt(2.0))) if math.isfinite(hi) else 0.0
+    return below + above
+
+
+def _check_domain(p0: np.ndarray, std: np.ndarray, random: tuple[str, ...], sig: dict) -> None:
+    """The rule of P_OUTSIDE_MAX / P_OUTSIDE_WARN, the same for every method."""
+    for name in random:
+        j = kernels.PARAM_INDEX[name]
+        lo, hi, text = SAMPLE_DOMAIN[name]
+        prob = outside_probability(float(p0[j]), float(std[j]), lo, hi)
+        msg = (f"`sigma` puts {prob:.2g} of `{name}` outside its domain {text} (sigma = {sig[name]:g} of "
+               f"{name} = {p0[j]:.6g})")
+        if prob > P_OUTSIDE_MAX:
+            raise ValueError(f"{msg}, more than the {P_OUTSIDE_MAX:g} every method accepts; lower `sigma`")
+        if prob > P_OUTSIDE_WARN:
+            warnings.warn(f"{msg}: Monte Carlo excludes those samples, the perturbation method and "
+                          "collocation extrapolate the Gaussian", RuntimeWarning, stacklevel=4)
 
 
 def scaled(prob: Problem, z: np.ndarray) -> np.ndarray:
@@ -139,5 +196,6 @@ def draw(prob: Problem, rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 def valid_mask(params: np.ndarray) -> np.ndarray:
-    """Samples the model accepts: eps > 0, vartheta0 > 0, theta0 in (0, pi/2)."""
-    return (params[:, 0] > 0) & (params[:, 1] > 0) & (params[:, 2] > 0) & (params[:, 2] < math.pi / 2)
+    """Samples the model accepts (SAMPLE_DOMAIN): eps in (0, 1), vartheta0 > 0, theta0 in (0, pi/2)."""
+    return ((params[:, 0] > 0) & (params[:, 0] < 1.0) & (params[:, 1] > 0) & (params[:, 2] > 0)
+            & (params[:, 2] < math.pi / 2))

@@ -1,33 +1,78 @@
-"""Validation at the public boundary: messages name the parameter, the rule and the value received."""
+"""Validation at the public boundary: messages name the parameter, the rule and the value received.
+
+Numbers are shown as plain Python numbers (a numpy scalar is shown as its ``.item()``), booleans
+and complex values are never accepted as numbers, and the model parameters are checked against
+their physically meaningful domain (:data:`DOMAIN`).
+"""
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable
 
 import numpy as np
 
 
+def show(value) -> str:
+    """``repr`` of ``value`` with numpy scalars as plain Python numbers (never "np.float64(...)")."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    return repr(value)
+
+
+def _is_bool(value) -> bool:
+    return isinstance(value, (bool, np.bool_))
+
+
 def finite(name: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"`{name}` must be a real number, got {value!r}") from None
+    """A finite real number; bools, complex values and strings are rejected."""
+    if _is_bool(value) or isinstance(value, (complex, np.complexfloating)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"`{name}` must be a real number, got {show(value)}")
+    x = float(value)
     if not math.isfinite(x):
         raise ValueError(f"`{name}` must be finite, got {x!r}")
     return x
 
 
+#: physically meaningful domain (lo, hi, lo_closed, hi_closed) of the named model parameters, applied by
+#: :func:`positive` (and so by :func:`params`) whenever a parameter of that name is validated:
+#: * eps = m g / (k R0) is the static deflection over the free length: eps >= 1 means the mass's own
+#:   weight would compress the spring beyond its length (the pole folds onto the pivot).  Below 1e-3 the
+#:   flight to the apex lasts y'_f / eps > 1000 spring periods per unit of y'_f, so the trajectory grid
+#:   grows as 1/eps (eps = 1e-12 asks for 1e15 steps) while the vault itself tends to that of a rigid
+#:   pole; real vaults have eps ~ 0.05-0.3 (the paper: 0.1) and the inverse takeoff searches (0.005, 0.6).
+#: * vartheta0 = V0 / (R0 sqrt(k/m)) is the run-up speed in units of the spring's speed: above 10 the
+#:   run-up energy vartheta0^2 / 2 is 100 times the most the spring can store (1/2 at r = 0), so the
+#:   mass swings over the pivot instead of vaulting, and one RK4 step of 1e-3 turns the spring by more
+#:   than a hundredth of a radian; the paper's speed is 0.432 and the takeoff search range is (0.05, 3).
+DOMAIN = {"eps": (1e-3, 1.0, True, False), "vartheta0": (0.0, 10.0, False, True)}
+
+
+def domain_text(name: str) -> str:
+    """The domain of a named parameter as an interval, e.g. "[0.001, 1)"."""
+    lo, hi, lo_closed, hi_closed = DOMAIN[name]
+    return f"{'[' if lo_closed else '('}{lo:g}, {hi:g}{']' if hi_closed else ')'}"
+
+
+def in_domain(name: str, x: float) -> bool:
+    lo, hi, lo_closed, hi_closed = DOMAIN[name]
+    return (lo <= x if lo_closed else lo < x) and (x <= hi if hi_closed else x < hi)
+
+
 def positive(name: str, value) -> float:
+    """A finite number > 0; a model parameter named in :data:`DOMAIN` must also lie in its domain."""
     x = finite(name, value)
     if x <= 0:
-        raise ValueError(f"`{name}` must be > 0, got {value!r}")
+        raise ValueError(f"`{name}` must be > 0, got {show(value)}")
+    if name in DOMAIN and not in_domain(name, x):
+        raise ValueError(f"`{name}` must be in {domain_text(name)}, got {show(value)}")
     return x
 
 
 def in_open(name: str, value, lo: float, hi: float, shown: str | None = None) -> float:
     x = finite(name, value)
     if not lo < x < hi:
-        raise ValueError(f"`{name}` must be in {shown or f'({lo}, {hi})'}, got {value!r}")
+        raise ValueError(f"`{name}` must be in {shown or f'({lo:g}, {hi:g})'}, got {show(value)}")
     return x
 
 
@@ -39,33 +84,41 @@ def theta0(value) -> float:
 #: already only ~1e-6 accurate; larger steps give plausible-looking nonsense (dt = 2 "solves" the
 #: takeoff at vartheta0 = 0.386 instead of 0.432)
 DT_MAX = 0.1
+#: smallest RK4 step accepted: RK4's global error is ~1e-12 at dt = 1e-3 and ~dt^4 below, while the
+#: rounding error accumulated over the 1/dt steps of a vault grows; below 1e-6 (3e7 steps to tau = 30)
+#: a smaller step only makes the result slower and no more accurate
+DT_MIN = 1e-6
 
 
 def dt(value, horizon: float | None = None) -> float:
     x = positive("dt", value)
     if horizon is not None and not x < horizon:
-        raise ValueError(f"`dt` must be smaller than the horizon {horizon:.6g}, got {value!r}")
+        raise ValueError(f"`dt` must be smaller than the horizon {horizon:.6g}, got {show(value)}")
     if x > DT_MAX:
-        raise ValueError(f"`dt` must be <= {DT_MAX} (the spring period is 2 pi; RK4 needs small steps), got {value!r}")
+        raise ValueError(f"`dt` must be <= {DT_MAX} (the spring period is 2 pi; RK4 needs small steps), "
+                         f"got {show(value)}")
+    if x < DT_MIN:
+        raise ValueError(f"`dt` must be >= {DT_MIN:g} (smaller RK4 steps add rounding error, not accuracy), "
+                         f"got {show(value)}")
     return x
 
 
 def integer(name: str, value, lo: int, hi: int | None = None) -> int:
     """An int (not a bool) in [lo, hi] (hi None: no upper bound)."""
-    shown = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
-    if (isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo
+    bounds = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
+    if (_is_bool(value) or not isinstance(value, (int, np.integer)) or value < lo
             or (hi is not None and value > hi)):
-        raise ValueError(f"`{name}` must be an integer {shown}, got {value!r}")
+        raise ValueError(f"`{name}` must be an integer {bounds}, got {show(value)}")
     return int(value)
 
 
 def choice(name: str, value, allowed: Iterable[str]) -> str:
     allowed = tuple(allowed)
-    if value not in allowed:
-        raise ValueError(f"`{name}` must be one of {', '.join(map(repr, allowed))}, got {value!r}")
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"`{name}` must be one of {', '.join(map(repr, allowed))}, got {show(value)}")
     return value
 
 
 def params(eps, vartheta0, theta0_) -> tuple[float, float, float]:
-    """Validated (eps, vartheta0, theta0)."""
+    """Validated (eps, vartheta0, theta0), each in its domain (:data:`DOMAIN`, theta0 in (0, pi/2))."""
     return positive("eps", eps), positive("vartheta0", vartheta0), theta0(theta0_)

@@ -143,8 +143,7 @@ def test_bad_mode_and_dt_are_rejected():
         make(mode="flight")
     with pytest.raises(ValueError, match=r"`dt` must be > 0, got -0.001"):
         make(dt=-1e-3)
-    with pytest.raises(ValueError, match=r"`dt` must be smaller than the horizon 0.05, got 0.08"):
-        make(t=[0.0, 0.05], dt=0.08)
+    assert make(t=[0.0, 0.05], dt=0.08).t[-1] == 0.05  # steps aligned to t: one step of 0.05, nothing to refuse
     with pytest.raises(ValueError, match=r"`dt` must be <= 0.1 .*, got 0.6"):
         make(dt=0.6)
 
@@ -209,3 +208,103 @@ def test_valid_mask():
 def test_parameter_names_match_the_kernels():
     assert kernels.PARAM_NAMES == ("eps", "vartheta0", "theta0")
     assert set(stochastic.RANDOM_DEFAULT) == {"eps", "vartheta0"}
+
+
+# --- hostile input: every message names the parameter and shows plain numbers -----------------------
+@pytest.mark.parametrize("random", [None, 5, 2.5, ("eps", 3)])
+def test_random_that_is_not_names_is_rejected_by_name(random):
+    with pytest.raises(ValueError, match=r"`random` must"):
+        make(random=random)
+
+
+@pytest.mark.parametrize("t, match", [
+    ([0.0, 1j], r"`t` must be real times, got a complex value"),
+    (["a"], r"`t` must be a non-empty 1-D sequence of real times, got 'a'"),
+    ([0.0, True], r"`t` must be .*real times"),
+    ("0.5", r"`t` must be a non-empty 1-D sequence of real times"),
+])
+def test_grid_of_non_numbers_is_rejected_by_name(t, match):
+    with pytest.raises(ValueError, match=match):
+        make(t=t)
+
+
+def test_grid_shorter_than_the_default_step_is_integrated_not_blamed_on_dt():
+    # the steps are aligned to the output times (each interval split into steps <= dt), so an output
+    # grid that ends before one default step is one short step, not a `dt` the user never set
+    prob = make(t=[1e-9])
+    assert prob.t.tolist() == [1e-9] and prob.dt == 1e-3
+
+
+def test_caller_grid_is_copied_not_shared():
+    t = np.array([0.0, 0.5, 1.0])
+    prob = make(t=t)
+    t[1] = 0.7
+    assert prob.t[1] == 0.5
+
+
+@pytest.mark.parametrize("kwargs, name", [(dict(eps=True), "eps"), (dict(vartheta0=True), "vartheta0"),
+                                          (dict(theta0=np.bool_(True)), "theta0"), (dict(dt=True), "dt"),
+                                          (dict(sigma=True), "sigma"), (dict(eps=0.1 + 0j), "eps"),
+                                          (dict(eps=np.complex128(0.1)), "eps"), (dict(sigma="0.05"), "sigma")])
+def test_bools_complex_and_strings_are_not_numbers(kwargs, name):
+    with pytest.raises(ValueError, match=rf"`{name}` must be a real number, got"):
+        make(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(sigma=np.float64(0.7)), r"`sigma` must be in \[0, 0.5\), got 0.7$"),
+    (dict(eps=np.float64(-0.1)), r"`eps` must be > 0, got -0.1$"),
+    (dict(theta0=np.float32(2.0)), r"`theta0` must be in \(0, pi/2\) rad, got 2.0$"),
+    (dict(dt=np.float64(0.6)), r"`dt` must be <= 0.1 .*, got 0.6$"),
+])
+def test_numpy_scalars_are_shown_as_plain_numbers(kwargs, match):
+    with pytest.raises(ValueError, match=match) as err:
+        make(**kwargs)
+    assert "np." not in str(err.value)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(eps=1.0), r"`eps` must be in \[0.001, 1\), got 1.0"),
+    (dict(eps=3.0), r"`eps` must be in \[0.001, 1\), got 3.0"),
+    (dict(eps=1e-300), r"`eps` must be in \[0.001, 1\), got 1e-300"),
+    (dict(eps=1e-12), r"`eps` must be in \[0.001, 1\), got 1e-12"),
+    (dict(vartheta0=11.0), r"`vartheta0` must be in \(0, 10\], got 11.0"),
+    (dict(dt=1e-9), r"`dt` must be >= 1e-06 .*, got 1e-09"),
+])
+def test_parameters_outside_their_physical_domain_are_rejected(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        make(**kwargs)
+
+
+# --- one rule for a Gaussian parameter that leaves its domain --------------------------------------
+def _p_outside(mu, s, lo, hi):
+    """P(N(mu, s^2) outside (lo, hi)), from the normal CDF via math.erfc (independent of the code)."""
+    return 0.5 * math.erfc((mu - lo) / (s * math.sqrt(2))) + 0.5 * math.erfc((hi - mu) / (s * math.sqrt(2)))
+
+
+def test_much_of_a_distribution_outside_the_domain_is_rejected():
+    # theta0 = 1.4 with 10 %: 11 % of the plant angles would lie above pi/2
+    p = _p_outside(1.4, 0.14, 0.0, math.pi / 2)
+    assert p > stochastic.P_OUTSIDE_MAX
+    with pytest.raises(ValueError, match=rf"`sigma` puts {p:.2g} of `theta0` outside its domain \(0, pi/2\)"):
+        make({"theta0": 0.1}, random=("theta0",), theta0=1.4)
+
+
+def test_a_small_part_of_a_distribution_outside_the_domain_warns():
+    # eps with 25 %: N(0.1, 0.025^2) has 3.2e-5 outside (0, 1); above the warning level, below the error
+    p = _p_outside(0.1, 0.025, 0.0, 1.0)
+    assert stochastic.P_OUTSIDE_WARN < p < stochastic.P_OUTSIDE_MAX
+    with pytest.warns(RuntimeWarning, match=rf"`sigma` puts {p:.2g} of `eps` outside its domain \(0, 1\)"):
+        make({"eps": 0.25}, random=("eps",))
+
+
+def test_a_negligible_tail_is_silent():
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        make(0.05)  # the paper's 5 %: the tails outside the domain are below 1e-80
+
+
+def test_valid_mask_rejects_a_static_deflection_beyond_the_length():
+    params = np.array([[0.999, 0.4, 0.5], [1.0, 0.4, 0.5], [1.5, 0.4, 0.5]])
+    np.testing.assert_array_equal(stochastic.valid_mask(params), [True, False, False])
