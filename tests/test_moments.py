@@ -213,3 +213,41 @@ def test_moments_to_dict_is_json_serialisable():
     assert d["release"]["apex"] == [1.0, 0.1]
     assert d["shares"]["eps"]["x"] == [0.0, 0.5, 1.0]
     assert d["n"] == 5 and d["method"] == "mc"
+
+
+def test_block_stats_of_identical_rows_is_exact():
+    # a zero-spread study: the mean must be the value itself and M2 exactly 0 (a sum / count is not)
+    for value in (0.1, 0.8660254037844386, 1.4317938, -3.3e-7, 1e300):
+        values = np.full((64, Q), value)
+        count, mean, m2 = _stats(values, np.ones(64, dtype=bool))
+        assert count == 64 and np.all(mean == value) and np.all(m2 == 0.0), value
+
+
+def test_merger_of_identical_blocks_is_exact():
+    values = np.full((64 * 37 + 5, Q), 0.8660254037844386)
+    ok = np.ones(len(values), dtype=bool)
+    for bounds in (list(range(0, len(values), 64)) + [len(values)], [0, 64, 128, len(values)]):
+        count, mean, m2 = _merged(values, ok, bounds)
+        assert count == len(values) and np.all(mean == values[0]) and np.all(m2 == 0.0)
+
+
+def _moments(**kw):
+    base = dict(method="mc", mode="release", t=np.linspace(0, 1, 3), mean_x=np.zeros(3), std_x=np.ones(3),
+                mean_y=np.zeros(3), std_y=np.ones(3), release={"tau_f": (3.3, 0.1)}, n=10, n_failed=0,
+                elapsed_s=0.1, se={"mean_x": np.zeros(3), "release": {"tau_f": (0.01, 0.01)}},
+                shares={"eps": {"x": np.ones(3), "tau_f": 1.0}})
+    return moments.Moments(**(base | kw))
+
+
+def test_moments_arrays_are_read_only():
+    res = _moments()
+    for arr in (res.t, res.mean_x, res.std_x, res.mean_y, res.std_y, res.se["mean_x"], res.shares["eps"]["x"]):
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0] = 5.0
+
+
+def test_moments_do_not_freeze_the_callers_arrays():
+    mine = np.zeros(3)
+    res = _moments(mean_x=mine)
+    mine[0] = 1.0  # still writable, and the result does not see it
+    assert res.mean_x[0] == 0.0
