@@ -14,17 +14,26 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import integrate, kernels, moments, stochastic, validate
-from .montecarlo import FAILURE_NAMES, run_samples, step_grid
+from .montecarlo import FAILURE_NAMES, run_samples, step_grid, warn_work
 
 Q_MAX = 20
 
 
 def nodes(prob: stochastic.Problem, q: int) -> tuple[np.ndarray, np.ndarray]:
-    """(q^d, 3) parameter nodes and their normalised weights."""
+    """(q^d, 3) parameter nodes and their normalised weights, d the random parameters with sigma > 0.
+
+    A parameter with sigma = 0 gets no quadrature dimension: it would repeat every node q times at
+    the same value, whose weights sum to 1 only up to rounding, and so would not contribute exactly
+    nothing (with every sigma 0 the rule is the nominal point alone, weight 1).
+    """
     x, w = np.polynomial.hermite_e.hermegauss(q)
     w = w / w.sum()
-    combos = np.array(list(itertools.product(range(q), repeat=len(prob.index))))
-    return stochastic.scaled(prob, x[combos]), np.prod(w[combos], axis=1)
+    spread = [col for col, j in enumerate(prob.index) if prob.sigma[kernels.PARAM_NAMES[j]] > 0]
+    combos = np.array(list(itertools.product(range(q), repeat=len(spread))), dtype=np.int64)
+    combos = combos.reshape(q ** len(spread), len(spread))
+    z = np.zeros((len(combos), len(prob.index)))
+    z[:, spread] = x[combos]
+    return stochastic.scaled(prob, z), np.prod(w[combos], axis=1)
 
 
 def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = math.pi / 6,
@@ -32,19 +41,21 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = mat
                 mode: str = "spring", dt: float = 1e-3) -> moments.Moments:
     """Gauss-Hermite collocation moments (method ``"gh{q}"``); arguments as :func:`monte_carlo`.
 
-    ``q`` nodes per random parameter (q^d model runs).  A node outside the model's domain (possible
+    ``q`` (2 to 20) nodes per random parameter with sigma > 0 (q^d model runs).  A node outside the model's domain (possible
     for large sigma times the outer nodes) or a failing node raises ``ValueError``: a quadrature cannot
     drop a node without bias.
     """
-    q = validate.integer("q", q, 1, Q_MAX)
+    q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
                               mode=mode, dt=dt)
     start = time.perf_counter()
     params, weights = nodes(prob, q)
     release = prob.mode == "release"
     g = len(prob.t)
-    values = node_values(prob, params, hint=f" - lower `sigma` or `q` (got sigma={sigma!r}, q={q})")
-    mean = weights @ values
+    values = node_values(prob, params, hint=f" - lower `sigma` or `q` (got sigma={prob.sigma}, q={q})")
+    # shifted by the first node (the weights sum to 1 only up to rounding): identical values give
+    # exactly that value and a variance of exactly 0
+    mean = values[0] + weights @ (values - values[0])
     var = weights @ (values - mean) ** 2
     std = np.sqrt(np.maximum(var, 0.0))
     rel = None
@@ -61,6 +72,7 @@ def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") ->
     ``ValueError`` naming it: a quadrature or a polynomial fit cannot drop a point without bias."""
     release = prob.mode == "release"
     times, index = step_grid(prob)
+    warn_work(prob, index, len(params), f"{len(params)} model runs")
     values = np.zeros((len(params), 2 * len(prob.t) + (kernels.N_RELEASE if release else 0)))
     status = np.empty(len(params), dtype=np.int64)
     run_samples(params, stochastic.valid_mask(params), times, index, release, values, status)

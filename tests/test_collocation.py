@@ -62,7 +62,7 @@ def test_release_mode_gives_release_statistics(mc_reference):
 
 @pytest.mark.parametrize("q", [0, 21, 2.5, True])
 def test_bad_q(q):
-    with pytest.raises(ValueError, match=r"`q` must be an integer in \[1, 20\], got"):
+    with pytest.raises(ValueError, match=r"`q` must be an integer in \[2, 20\], got"):
         pv.collocation(0.05, q=q, vartheta0=V0)
 
 
@@ -70,3 +70,35 @@ def test_node_outside_the_domain_raises():
     """sigma = 0.45 puts outer nodes at eps <= 0: a quadrature cannot drop them, so it refuses."""
     with pytest.raises(ValueError, match="failed: non-positive or out-of-range parameter"):
         pv.collocation(0.45, q=9, vartheta0=V0)
+
+
+def test_q_one_is_rejected():
+    # one node per parameter is the nominal point alone: std 0 whatever sigma is
+    with pytest.raises(ValueError, match=r"`q` must be an integer in \[2, 20\], got 1"):
+        pv.collocation(0.05, q=1, vartheta0=V0)
+
+
+@pytest.mark.parametrize("mode", ["spring", "release"])
+def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
+    gh = pv.collocation(0.0, q=5, vartheta0=V0, mode=mode, dt=1e-2)
+    prob = stochastic.problem(0.0, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=stochastic.RANDOM_DEFAULT,
+                              t=None, mode=mode, dt=1e-2)
+    nominal = C.node_values(prob, prob.p0[None, :])[0]
+    g = len(prob.t)
+    assert np.array_equal(gh.mean_x, nominal[:g]) and np.array_equal(gh.mean_y, nominal[g:2 * g])
+    assert np.all(gh.std_x == 0.0) and np.all(gh.std_y == 0.0)
+    if mode == "release":
+        assert all(gh.release[n][1] == 0.0 for n in gh.release)
+
+
+def test_a_zero_sigma_parameter_contributes_exactly_nothing():
+    part = pv.collocation({"eps": 0.05, "vartheta0": 0.0}, q=5, vartheta0=V0, mode="release", dt=1e-2)
+    alone = pv.collocation(0.05, q=5, vartheta0=V0, random=("eps",), mode="release", dt=1e-2)
+    for name in ("mean_x", "std_x", "mean_y", "std_y"):
+        assert np.array_equal(getattr(part, name), getattr(alone, name)), name
+    assert part.release == alone.release
+
+
+def test_much_of_theta0_outside_its_domain_raises_as_in_every_method():
+    with pytest.raises(ValueError, match=r"`sigma` puts .* of `theta0` outside its domain"):
+        pv.collocation({"theta0": 0.1}, q=3, theta0=1.4, vartheta0=V0, random=("theta0",), dt=1e-2)
