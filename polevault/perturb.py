@@ -2,7 +2,7 @@
 the function is exported as :func:`polevault.perturbation`).
 
 The state and its sensitivities S = ds/dbeta (and S_jk at order 2) are integrated together by the
-same RK4 (DESIGN.md section 2).  With independent Gaussian parameters of variance v_n:
+same RK4.  With independent Gaussian parameters of variance v_n:
 
 * order 1: E[q] = q0, Var[q] = sum_n (q^n)^2 v_n
 * order 2: E[q] = q0 + 1/2 sum_n q^nn v_n, Var[q] = sum_n (q^n)^2 v_n + 1/2 sum_{n,m} (q^nm)^2 v_n v_m
@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from . import integrate, kernels, moments, rk4, stochastic
+from . import budget, integrate, kernels, march, moments, rk4, stochastic, validate
 from .kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
 from .montecarlo import step_grid
 
@@ -91,8 +91,8 @@ def perturbation(sigma=0.05, *, order: int = 1, eps: float = 0.1, theta0: float 
     x(t), y(t) and each release outcome.  ``elapsed_s`` times the augmented integration and the
     moments, not the set-up (takeoff solve, validation).
     """
-    if isinstance(order, bool) or order not in ORDERS:
-        raise ValueError(f"`order` must be 1 or 2, got {order!r}")
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
+        raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
                               mode=mode, dt=dt)
     start = time.perf_counter()
@@ -137,7 +137,10 @@ def _split_grid(q: np.ndarray, order: int):
 
 
 def augmented(prob: stochastic.Problem, order: int):
-    """Outputs with derivatives on the grid (G, slots) and, in release mode, the release vector."""
+    """Outputs with derivatives on the grid (G, slots) and, in release mode, the release vector.
+
+    The augmented state is marched in bounded segments and kept only at the grid's step indices
+    (before the release), so memory is O(grid), not O(steps)."""
     system, size = _SYSTEM[order], _SIZE[order]
     p = prob.p0
     z0 = np.empty(size)
@@ -145,14 +148,17 @@ def augmented(prob: stochastic.Problem, order: int):
     times, index = step_grid(prob)
     release = prob.mode == "release"
     last = int(index[-1]) + 1
-    states = np.empty((len(times) if release else last, size))
-    event = np.empty(size)
-    status, count, tau = integrate.run(system, z0, p, times if release else times[:last], release, True,
-                                       states, event)
-    integrate.raise_for_status(status, tau, f"nominal p={tuple(p)}")
+    steps = (math.ceil(prob.release_time / prob.dt) if release and prob.release_time else last)
+    budget.warn_duration(steps * budget.NS_PER_STEP[order] * 1e-9, f"pm{order} over {steps} steps", stacklevel=4)
+    status, count, tau, event, kept = march.march(system, z0, p, march.slices(times if release else times[:last]),
+                                                  release, keep=index)
+    integrate.raise_for_status(status, tau, f"nominal p={tuple(map(float, p))}")
     n_terms = 1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)  # value, first, second
     q = np.empty((len(prob.t), kernels.N_OUTPUT * n_terms))
-    _grid_outputs(order, states, count, index, np.asarray(prob.t, dtype=float), tau, event, p, q)
+    # kept[j] is the state at grid time j: _grid_outputs reads row index[j] of its states argument
+    rows = np.arange(len(index), dtype=np.int64)
+    grid_count = int(np.searchsorted(index, count, side="left"))  # grid times reached before the release
+    _grid_outputs(order, kept, grid_count, rows, np.asarray(prob.t, dtype=float), tau, event, p, q)
     rel = None
     if release:
         rel = np.empty(kernels.N_RELEASE * n_terms)

@@ -428,3 +428,55 @@ def test_pm2_mean_is_closer_to_monte_carlo_than_pm1_at_ten_percent(ten_percent):
         assert np.max(np.abs(e2)) < 0.3 * np.max(np.abs(e1)), out
         # PM1's error is a real bias, far above the Monte Carlo noise
         assert rms1 > 5 * np.sqrt(np.mean(mc.se[f"mean_{out}"] ** 2)), out
+
+
+# --- zero spread, integer order, domain rule, bounded storage ----------------------------------------
+@pytest.mark.parametrize("order", [1.0, 2.0, np.float64(1.0)])
+def test_order_must_be_an_integer(order):
+    with pytest.raises(ValueError, match=r"`order` must be 1 or 2, got "):
+        perturbation(0.05, order=order, vartheta0=0.43)
+
+
+def test_order_accepts_numpy_integers():
+    assert perturbation(0.05, order=np.int64(2), vartheta0=0.43, dt=1e-2).method == "pm2"
+
+
+@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("mode", ["spring", "release"])
+def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(v_ideal, order, mode):
+    pm = perturbation(0.0, order=order, vartheta0=v_ideal, mode=mode, dt=1e-2)
+    q, rel = augmented(_problem(mode, v_ideal, sigma=0.0, dt=1e-2), order)
+    assert np.array_equal(pm.mean_x, q[:, 0]) and np.array_equal(pm.mean_y, q[:, 1])
+    assert np.all(pm.std_x == 0.0) and np.all(pm.std_y == 0.0)
+    if mode == "release":
+        for i, name in enumerate(kernels.RELEASE_NAMES):
+            assert pm.release[name] == (rel[i], 0.0)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_a_zero_sigma_parameter_contributes_exactly_nothing(v_ideal, order):
+    part = perturbation({"eps": 0.05, "vartheta0": 0.0}, order=order, vartheta0=v_ideal, mode="release", dt=1e-2)
+    alone = perturbation(0.05, order=order, vartheta0=v_ideal, random=("eps",), mode="release", dt=1e-2)
+    for name in ("mean_x", "std_x", "mean_y", "std_y"):
+        assert np.array_equal(getattr(part, name), getattr(alone, name)), name
+    assert part.release == alone.release
+
+
+def test_much_of_theta0_outside_its_domain_raises_as_in_every_method():
+    with pytest.raises(ValueError, match=r"`sigma` puts .* of `theta0` outside its domain"):
+        perturbation({"theta0": 0.1}, theta0=1.4, vartheta0=0.43, random=("theta0",), dt=1e-2)
+
+
+def test_a_long_spring_horizon_keeps_only_the_grid_states(v_ideal):
+    import tracemalloc
+
+    t = np.linspace(0.0, 300.0, 101)  # 3e5 steps: every SENS2 state would be 96 MB
+    tracemalloc.start()
+    try:
+        pm = perturbation(0.05, order=2, vartheta0=v_ideal, t=t)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 45e6
+    short = perturbation(0.05, order=2, vartheta0=v_ideal, t=t[:3])
+    np.testing.assert_array_equal(pm.std_x[:3], short.std_x)  # the same steps, bit for bit
