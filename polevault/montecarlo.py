@@ -15,7 +15,7 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from . import integrate, kernels, moments, rk4, stochastic, validate
+from . import budget, integrate, kernels, moments, rk4, stochastic, validate
 from .takeoff import T_MAX as T_RELEASE_MAX
 from .kernels import (
     flight_cartesian,
@@ -24,7 +24,7 @@ from .kernels import (
     step_block_lifted,
 )
 
-INVALID = 5  # a drawn parameter outside the model's domain (eps <= 0, vartheta0 <= 0, theta0 not in (0, pi/2))
+INVALID = 5  # a drawn parameter outside the model's domain (stochastic.SAMPLE_DOMAIN)
 FAILURE_NAMES = {INVALID: "non-positive or out-of-range parameter",
                  **{c: integrate.STATUS_NAMES[c] for c in (integrate.NO_RELEASE, integrate.COLLAPSE, integrate.NONFINITE)}}
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
@@ -181,12 +181,36 @@ def run_blocks(params, valid, times, grid_index, release, n_values, counts, mean
                      means[blk], m2s[blk], status[i0:i1])
 
 
+def step_count(t_out: np.ndarray, dt: float) -> int:
+    """Number of steps :func:`integrate.grid_times` makes for ``t_out`` (computed without making them)."""
+    d = np.diff(np.concatenate(([0.0], np.asarray(t_out, dtype=float))))
+    return int(np.sum(np.where(d > 0, np.maximum(1.0, np.ceil(d / dt - 1e-12)), 0.0)))
+
+
 def step_grid(prob: stochastic.Problem, t_max: float = T_MAX) -> tuple[np.ndarray, np.ndarray]:
-    """Output-aligned step times (extended to ``t_max`` in release mode) and grid indices."""
+    """Output-aligned step times (extended to ``t_max`` in release mode) and grid indices.
+
+    Raises ``ValueError`` before allocating when the grid cannot fit memory."""
+    steps = step_count(prob.t, prob.dt)
+    budget.require_memory(steps * budget.GRID_BYTES_PER_STEP,
+                          f"the step grid to t = {float(prob.t[-1]):.6g} at `dt` = {prob.dt:g} ({steps} steps)",
+                          "shorten `t` or raise `dt`")
     times, index = integrate.grid_times(prob.t, prob.dt)
     if prob.mode == "release" and times[-1] < t_max:
         times = np.concatenate([times, integrate.uniform_times(t_max, prob.dt, times[-1])[1:]])
     return times, index
+
+
+def warn_work(prob: stochastic.Problem, index: np.ndarray, n_samples: int, what: str) -> None:
+    """Warn (budget.warn_duration) before an ensemble estimated to run for more than a few minutes:
+    samples times the steps each integrates (to its release in release mode) at NS_PER_SAMPLE_STEP."""
+    if prob.mode == "release" and prob.release_time is not None:
+        steps = math.ceil(prob.release_time / prob.dt)
+    else:
+        steps = int(index[-1]) if len(index) else 0
+    cores = max(1, numba.get_num_threads())
+    seconds = n_samples * steps * budget.NS_PER_SAMPLE_STEP * 1e-9 / cores
+    budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4)
 
 
 def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = math.pi / 6,
@@ -200,9 +224,11 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
     sigma : float or mapping
         Relative standard deviation of every random parameter, or name -> value; in [0, 0.5).
     n : int
-        Number of samples (>= 2).
+        Number of samples (>= 2).  A run estimated to take more than a few minutes warns first
+        (``RuntimeWarning`` with the estimate, see :mod:`polevault.budget`).
     eps, theta0, vartheta0 : float
-        Nominal parameters; ``vartheta0=None`` is the ideal takeoff speed for (eps, theta0).
+        Nominal parameters, in their domain: eps in [1e-3, 1), vartheta0 in (0, 10], theta0 in
+        (0, pi/2) (see :data:`polevault.validate.DOMAIN`); ``vartheta0=None`` is the ideal takeoff speed.
     random : sequence of {"eps", "vartheta0", "theta0"}
         The random parameters (default eps and vartheta0, as in the paper).
     t : array_like, optional
@@ -239,6 +265,7 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
 def _run(prob: stochastic.Problem, n: int, seed, chunk: int):
     release = prob.mode == "release"
     times, index = step_grid(prob)
+    warn_work(prob, index, n, f"mc with {n} samples")
     g = len(prob.t)
     q = 2 * g + (kernels.N_RELEASE if release else 0)
     chunk = max(moments.BLOCK, (chunk // moments.BLOCK) * moments.BLOCK)
@@ -317,7 +344,8 @@ def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: floa
     seed = validate.integer("seed", seed, 0)
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random,
                               t=[0.0], mode="release", dt=dt)
-    times, _ = step_grid(prob)
+    times, index = step_grid(prob)
+    warn_work(prob, index, n, f"release_samples with {n} samples")
     params = stochastic.draw(prob, np.random.default_rng(seed), n)
     valid = stochastic.valid_mask(params)
     values = np.zeros((n, kernels.N_RELEASE))

@@ -348,7 +348,7 @@ def test_parked_samples_stay_where_the_scan_never_flags_them():
 
 @pytest.mark.parametrize("mode", ["spring", "release"])
 def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
-    """A sample whose spring collapses part-way (the collapse case of test_integrate) is reported as a
+    """A sample whose spring collapses part-way (a heavy mass on a vertical pole) is reported as a
     collapse, and every other sample of its block gets exactly what it gets without that sample."""
     import polevault.montecarlo as mcm
     from polevault import integrate
@@ -363,7 +363,7 @@ def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
     for bad in (False, True):
         p = params.copy()
         if bad:
-            p[17] = (3.0, 1e-4, math.pi / 2 - 1e-6)
+            p[17] = (0.9, 1e-4, math.pi / 2 - 1e-6)  # r swings towards 1 - 2 eps < 0
         values = np.zeros((64, q))
         status = np.empty(64, dtype=np.int64)
         mcm.integrate_block(p, stoch.valid_mask(p), times, index, mode == "release", values, status)
@@ -373,3 +373,65 @@ def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
     others = np.arange(64) != 17
     np.testing.assert_array_equal(s1[others], s0[others])
     np.testing.assert_array_equal(v1[others], v0[others])
+
+
+# --- zero spread, resources, hostile input ----------------------------------------------------------
+@pytest.mark.parametrize("mode", ["spring", "release"])
+def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
+    from polevault import quadrature, stochastic
+
+    mc = monte_carlo(0.0, 200, vartheta0=V0, mode=mode, dt=1e-2)
+    prob = stochastic.problem(0.0, eps=EPS, theta0=THETA0, vartheta0=V0, random=stochastic.RANDOM_DEFAULT,
+                              t=None, mode=mode, dt=1e-2)
+    nominal = quadrature.node_values(prob, prob.p0[None, :])[0]  # the same kernel at the nominal point
+    g = len(prob.t)
+    assert np.array_equal(mc.mean_x, nominal[:g]) and np.array_equal(mc.mean_y, nominal[g:2 * g])
+    assert np.all(mc.std_x == 0.0) and np.all(mc.std_y == 0.0)
+    if mode == "release":
+        for i, name in enumerate(kernels.RELEASE_NAMES):
+            assert mc.release[name] == (nominal[2 * g + i], 0.0)
+
+
+def test_zero_sigma_parameter_is_drawn_exactly_at_its_nominal_value():
+    from polevault import stochastic
+
+    prob = stochastic.problem({"eps": 0.05, "vartheta0": 0.0}, eps=EPS, theta0=THETA0, vartheta0=V0,
+                              random=stochastic.RANDOM_DEFAULT, t=None, mode="spring", dt=1e-2)
+    draws = stochastic.draw(prob, np.random.default_rng(1), 500)
+    assert np.all(draws[:, 1] == V0) and np.all(draws[:, 2] == THETA0)
+
+
+def test_result_arrays_are_read_only():
+    mc = monte_carlo(0.05, 64, vartheta0=V0, dt=1e-2)
+    for arr in (mc.t, mc.mean_x, mc.std_y, mc.se["std_x"]):
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0] = 0.0
+
+
+def test_a_horizon_whose_step_grid_cannot_fit_memory_is_refused_before_starting():
+    with pytest.raises(ValueError, match=r"the step grid .* would need [0-9.]+ TiB of memory"):
+        monte_carlo(0.05, 64, vartheta0=V0, t=[0.0, 1e9])
+
+
+def test_a_run_of_days_warns_with_its_estimated_duration_before_starting():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the warning aborts the run before any sample is integrated
+        with pytest.raises(RuntimeWarning, match=r"mc with 1000000000000 samples .* estimated to take about "
+                                                 r"[0-9.]+ days"):
+            monte_carlo(0.05, 10**12, vartheta0=V0)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(random=None), r"`random` must"), (dict(random=5), r"`random` must"),
+    (dict(t=[0.0, 1j]), r"`t` must be real times"), (dict(t=["a"]), r"`t` must be .*real times, got 'a'"),
+    (dict(seed=np.True_), r"`seed` must be an integer >= 0, got True"),
+    (dict(n=np.int64(1)), r"`n` must be an integer >= 2, got 1$"),
+])
+def test_hostile_input_is_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        monte_carlo(**(dict(sigma=0.05, n=64, vartheta0=V0, dt=1e-2) | kwargs))
+
+
+def test_much_of_theta0_outside_its_domain_raises_as_in_every_method():
+    with pytest.raises(ValueError, match=r"`sigma` puts .* of `theta0` outside its domain"):
+        monte_carlo({"theta0": 0.1}, 64, theta0=1.4, vartheta0=V0, random=("theta0",), dt=1e-2)
