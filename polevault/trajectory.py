@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import integrate, kernels, rk4, validate
+from . import budget, integrate, kernels, march, rk4, validate
 
 MODES = ("release", "spring")
 
@@ -48,6 +48,11 @@ class Trajectory:
         return out
 
 
+#: bytes a returned trajectory needs per point: t and the 8 state and output arrays, plus the state and
+#: output buffers they are assembled from
+BYTES_PER_POINT = 18 * 8
+
+
 def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | None = None, *,
              mode: str = "release", t_end: float | None = None, dt: float = 1e-3,
              t_max: float = 30.0) -> Trajectory:
@@ -56,16 +61,22 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     Parameters
     ----------
     eps, theta0, vartheta0 : float
-        Static deflection, plant angle (rad, in (0, pi/2)) and run-up speed; ``vartheta0=None`` takes
-        the ideal takeoff speed for (eps, theta0).
+        Static deflection (in [1e-3, 1)), plant angle (rad, in (0, pi/2)) and run-up speed (in (0, 10]);
+        see :data:`polevault.validate.DOMAIN`.  ``vartheta0=None`` takes the ideal takeoff speed for
+        (eps, theta0).
     mode : {"release", "spring"}
         ``"release"``: the mass lets go at the first upward crossing of r = 1 and flies ballistically;
-        ``t_end`` defaults to the apex.  ``"spring"``: the mass stays on the spring up to ``t_end``,
-        which defaults to the release time tau_f of the same vault.
+        ``t_end`` defaults to the apex (a ``t_end`` before the release ends the pole phase there).
+        ``"spring"``: the mass stays on the spring up to ``t_end``, which defaults to the release time
+        tau_f of the same vault.
     dt : float
-        RK4 step (steps are shortened slightly so the grid lands on ``t_end``).
+        RK4 step, in [1e-6, 0.1] (steps are shortened slightly so the grid lands on ``t_end``).
     t_max : float
-        Horizon within which a release must happen.
+        Horizon within which a release must happen.  It costs no memory: the release is located by
+        marching in bounded segments, and only the returned points are stored.
+
+    A trajectory whose points cannot fit the available memory is refused (``ValueError`` giving the
+    size) before it is stored; one estimated to take more than a few minutes warns first.
     """
     validate.choice("mode", mode, MODES)
     t_max = validate.positive("t_max", t_max)
@@ -83,17 +94,12 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     kernels.initial_state(p, s0)
 
     if mode == "spring" and t_end is not None:
-        times = integrate.uniform_times(t_end, dt)
-        states = np.empty((len(times), 4))
-        status, count, tau = integrate.run(rk4.STATE, s0, p, times, False, True, states, np.empty(4))
-        integrate.raise_for_status(status, tau, where)
+        times, states = _pole(s0, p, t_end, dt, where)
         return _assemble(mode, p, dt, times, states, len(times))
 
-    # release first: the spring-mode default horizon is tau_f, and release mode needs it anyway
-    times = integrate.uniform_times(t_max, dt)
-    states = np.empty((len(times) if mode == "release" else 0, 4))  # spring mode needs only tau_f here
-    event = np.empty(4)
-    status, count, tau = integrate.run(rk4.STATE, s0, p, times, True, True, states, event)
+    # locate the release first, storing nothing: the spring-mode default horizon is tau_f, and the size
+    # of a release-mode trajectory is known only once tau_f and the apex are
+    status, count, tau, event, _ = march.march(rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True)
     integrate.raise_for_status(status, tau, where)
     q = np.empty(4)
     kernels.outputs(event, p, q)
@@ -105,26 +111,40 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     kernels.apex_height(event, p, h)
     apex = float(h[0])
     if mode == "spring":
-        times = integrate.uniform_times(tau, dt)
-        states = np.empty((len(times), 4))
-        status, _, t_last = integrate.run(rk4.STATE, s0, p, times, False, True, states, np.empty(4))
-        integrate.raise_for_status(status, t_last, where)
+        times, states = _pole(s0, p, tau, dt, where)
         return _assemble(mode, p, dt, times, states, len(times), tau, release, apex_time, apex)
 
     end = max(apex_time, tau) if t_end is None else t_end
-    pole_t = np.append(times[:count], tau)
-    pole_s = np.vstack([states[:count], event])
-    n_pole = len(pole_t)
-    if end > tau:
-        flight_t = integrate.uniform_times(end, dt, tau)[1:]
-    else:
-        flight_t = np.empty(0)
-        keep = pole_t <= end
-        pole_t, pole_s, n_pole = pole_t[keep], pole_s[keep], int(keep.sum())
+    if end < tau:  # the pole phase alone, landing on t_end (steps shortened as in spring mode)
+        times, states = _pole(s0, p, end, dt, where)
+        return _assemble(mode, p, dt, times, states, len(times), tau, release, apex_time, apex)
+    n_flight = march.uniform_count(end, dt, tau) if end > tau else 0
+    _require(count + 1 + n_flight, f"the trajectory to t = {end:.6g} at `dt` = {dt:g}")
+    # the same steps again, now keeping them (bit-identical: the same segments from the same start)
+    status, _, _, _, pole_s = march.march(rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True,
+                                          keep=np.arange(count))
+    pole_t = np.append(march.uniform_head(t_max, dt, count), tau)
+    pole_s = np.vstack([pole_s, event])
+    flight_t = integrate.uniform_times(end, dt, tau)[1:] if end > tau else np.empty(0)
     flight_q = np.empty((len(flight_t), 4))
     integrate.flight_of(flight_t, tau, event, p, flight_q)
-    traj = _assemble(mode, p, dt, pole_t, pole_s, n_pole, tau, release, apex_time, apex, flight_t, flight_q)
-    return traj
+    return _assemble(mode, p, dt, pole_t, pole_s, len(pole_t), tau, release, apex_time, apex, flight_t, flight_q)
+
+
+def _require(points: int, what: str) -> None:
+    budget.require_memory(points * BYTES_PER_POINT, f"{what} ({points} points)", "shorten `t_end` or raise `dt`")
+
+
+def _pole(s0: np.ndarray, p: np.ndarray, t_end: float, dt: float, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """Times and states on the spring from 0 to exactly t_end, refused before storing when too large."""
+    n = march.uniform_count(t_end, dt)
+    _require(n + 1, f"the trajectory to t = {t_end:.6g} at `dt` = {dt:g}")
+    budget.warn_duration(n * budget.NS_PER_STEP[0] * 1e-9, f"simulate over {n} steps", stacklevel=4)
+    times = integrate.uniform_times(t_end, dt)
+    states = np.empty((len(times), 4))
+    status, _, t_last = integrate.run(rk4.STATE, s0, p, times, False, True, states, np.empty(4))
+    integrate.raise_for_status(status, t_last, where)
+    return times, states
 
 
 def _assemble(mode, p, dt, t, states, n_pole, tau=None, release=None, apex_time=None, apex=None,

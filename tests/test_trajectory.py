@@ -223,4 +223,66 @@ def test_no_release_before_t_max_raises(mode):
 @pytest.mark.parametrize("mode, t_end", [("release", None), ("spring", 5.0)])
 def test_collapsing_spring_raises(mode, t_end):
     with pytest.raises(polevault.IntegrationError, match=r"spring collapsed"):
-        simulate(3.0, math.pi / 2 - 1e-6, 1e-4, mode=mode, t_end=t_end)
+        simulate(0.9, math.pi / 2 - 1e-6, 1e-4, mode=mode, t_end=t_end)  # r swings to 1 - 2 eps < 0
+
+
+# --- landing on t_end, bounded storage, the physical domain ----------------------------------------
+def test_release_mode_lands_exactly_on_a_t_end_inside_the_pole_phase(v_ideal):
+    t_end = 3.0004567  # before the release at 3.323, not on a step of 1e-3
+    traj = simulate(EPS, TH0, v_ideal, mode="release", t_end=t_end)
+    assert traj.t[-1] == t_end and traj.n_pole == len(traj.t)
+    exact = ref.reference_state(EPS, v_ideal, TH0, np.array([t_end]))[0]
+    got = np.array([traj.r[-1], traj.rdot[-1], traj.theta[-1], traj.thetadot[-1]])
+    assert np.abs(got - exact).max() < 1e-8
+
+
+@pytest.mark.parametrize("t_end", [3.6543219, 3.3229671154794, 4.4])
+def test_release_mode_lands_exactly_on_a_t_end_in_flight_with_the_closed_form(v_ideal, t_end):
+    traj = simulate(EPS, TH0, v_ideal, mode="release", t_end=t_end)
+    assert traj.t[-1] == t_end
+    rel = ref.release_outcomes(EPS, v_ideal, TH0)
+    s = t_end - rel["tau_f"]
+    assert s > 0
+    assert traj.x[-1] == pytest.approx(rel["x_f"] + rel["xdot_f"] * s, abs=1e-8)
+    assert traj.y[-1] == pytest.approx(rel["y_f"] + rel["ydot_f"] * s - 0.5 * EPS * s**2, abs=1e-8)
+
+
+def _peak_bytes(fn):
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        out = fn()
+        return out, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_a_long_release_horizon_does_not_allocate_for_all_of_it(v_ideal):
+    short = simulate(EPS, TH0, v_ideal)
+    traj, peak = _peak_bytes(lambda: simulate(EPS, TH0, v_ideal, t_max=2e4))  # 2e7 steps of 1e-3
+    assert peak < 50e6  # the kept trajectory is ~4400 points; t_max alone would be 2e7 states (640 MB)
+    assert traj.release_time == pytest.approx(short.release_time, abs=1e-12)
+    assert len(traj.t) == len(short.t)
+
+
+@pytest.mark.parametrize("kwargs", [dict(mode="spring", t_end=1e9), dict(mode="release", t_end=1e9)])
+def test_a_trajectory_that_cannot_fit_memory_is_refused_with_its_size(v_ideal, kwargs):
+    with pytest.raises(ValueError, match=r"would need [0-9.]+ [TP]iB of memory, more than the"):
+        simulate(EPS, TH0, v_ideal, **kwargs)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(eps=1e-12), r"`eps` must be in \[0.001, 1\), got 1e-12"),
+    (dict(eps=1.0), r"`eps` must be in \[0.001, 1\), got 1.0"),
+    (dict(dt=1e-9), r"`dt` must be >= 1e-06"),
+    (dict(eps=True), r"`eps` must be a real number, got True"),
+    (dict(vartheta0=1j), r"`vartheta0` must be a real number, got 1j"),
+    (dict(t_end=np.float64(-1.0)), r"`t_end` must be > 0, got -1.0$"),
+    (dict(t_max=False), r"`t_max` must be a real number, got False"),
+    (dict(mode=None), r"`mode` must be one of 'release', 'spring', got None"),
+])
+def test_hostile_input_is_named(kwargs, match):
+    args = dict(eps=EPS, theta0=TH0, vartheta0=0.432) | kwargs
+    with pytest.raises(ValueError, match=match):
+        simulate(**args)
