@@ -63,7 +63,7 @@ def _sigma(sigma, random: tuple[str, ...]) -> dict:
     if isinstance(sigma, Mapping):
         unknown = set(sigma) - set(random)
         if unknown:
-            raise ValueError(f"`sigma` names parameters that are not random: {sorted(unknown)} "
+            raise ValueError(f"`sigma` names parameters that are not random: {sorted(map(str, unknown))} "
                              f"(random: {list(random)})")
         missing = [n for n in random if n not in sigma]
         if missing:
@@ -93,7 +93,7 @@ def _random(random) -> tuple[str, ...]:
     for name in random:
         validate.choice("random", name, kernels.PARAM_NAMES)
     if len(set(random)) != len(random):
-        raise ValueError(f"`random` must not repeat a parameter, got {random!r}")
+        raise ValueError(f"`random` must not repeat a parameter, got {tuple(map(str, random))!r}")
     return tuple(sorted(random, key=kernels.PARAM_NAMES.index))
 
 

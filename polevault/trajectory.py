@@ -41,6 +41,14 @@ class Trajectory:
     apex_time: float | None = None  # tau_f + y'_f/eps: the vertex of the flight parabola
     apex_height: float | None = None  # y_f + y'_f^2/(2 eps) (the generated apex kernel)
 
+    def __post_init__(self):
+        # frozen all the way down: the arrays are read-only views (no copy: a trajectory can be large)
+        for name, value in self.__dict__.items():
+            if isinstance(value, np.ndarray):
+                view = value.view()
+                view.flags.writeable = False
+                object.__setattr__(self, name, view)
+
     def to_dict(self) -> dict:
         out = {}
         for name, value in self.__dict__.items():

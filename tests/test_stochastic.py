@@ -308,3 +308,8 @@ def test_a_negligible_tail_is_silent():
 def test_valid_mask_rejects_a_static_deflection_beyond_the_length():
     params = np.array([[0.999, 0.4, 0.5], [1.0, 0.4, 0.5], [1.5, 0.4, 0.5]])
     np.testing.assert_array_equal(stochastic.valid_mask(params), [True, False, False])
+
+
+def test_sigma_mapping_with_keys_of_mixed_types_is_named():
+    with pytest.raises(ValueError, match=r"`sigma` names parameters that are not random: \['5', 'theta0'\]"):
+        make({"eps": 0.05, "vartheta0": 0.05, "theta0": 0.01, 5: 0.1})

@@ -286,3 +286,9 @@ def test_hostile_input_is_named(kwargs, match):
     args = dict(eps=EPS, theta0=TH0, vartheta0=0.432) | kwargs
     with pytest.raises(ValueError, match=match):
         simulate(**args)
+
+
+def test_trajectory_arrays_are_read_only(vault):
+    for name in ("t", "r", "x", "ydot"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(vault, name)[0] = 0.0
