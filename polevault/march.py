@@ -92,3 +92,52 @@ def march(system: int, z0: np.ndarray, p: np.ndarray, pieces: Iterable[np.ndarra
         z[:] = event  # the state at the piece's last time: the next piece starts there
         offset += m - 1
     return status, count, tau, event, kept
+
+
+class AlignedGrid:
+    """The output-aligned steps of :func:`integrate.grid_times` (optionally extended by uniform steps
+    to ``t_max``, as ``montecarlo.step_grid`` does in release mode), made one piece at a time.
+
+    ``index[j]`` is the step index of output time j and ``count`` the number of steps; :meth:`pieces`
+    yields the step times bit-identical to the whole array, in O(SEGMENT) memory.
+    """
+
+    def __init__(self, t_out: np.ndarray, dt: float, t_max: float | None = None):
+        knots = np.concatenate(([0.0], np.asarray(t_out, dtype=float)))
+        self._start, self._end = knots[:-1], knots[1:]
+        d = self._end - self._start
+        self._m = np.where(d > 0, np.maximum(1, np.ceil(d / dt - 1e-12)), 0).astype(np.int64)
+        self.index = np.cumsum(self._m)
+        last = self.index[-1]
+        t_last = float(knots[-1])
+        self._extra = uniform_count(t_max, dt, t_last) if t_max is not None and t_last < t_max else 0
+        self._t_last, self._t_max = t_last, t_max
+        self.count = int(last + self._extra)
+
+    def times(self, s0: int, s1: int) -> np.ndarray:
+        """Step times s0..s1 (inclusive)."""
+        s = np.arange(s0, s1 + 1, dtype=np.int64)
+        out = np.empty(len(s))
+        last = self.index[-1]
+        grid = s <= last
+        sg = s[grid]
+        j = np.searchsorted(self.index, sg, side="left")  # the interval whose end step is >= s
+        jj = np.minimum(j, len(self._m) - 1)
+        m = self._m[jj]
+        k = sg - (self.index[jj] - m)
+        vals = self._start[jj] + k * ((self._end[jj] - self._start[jj]) / np.maximum(m, 1))
+        ends = sg == self.index[jj]
+        vals[ends] = self._end[jj][ends]  # each interval lands exactly on its output time
+        vals[sg == 0] = 0.0
+        out[grid] = vals
+        if self._extra:
+            se = s[~grid] - last
+            ext = se * ((self._t_max - self._t_last) / self._extra) + self._t_last
+            ext[se == self._extra] = self._t_max
+            out[~grid] = ext
+        return out
+
+    def pieces(self, size: int = SEGMENT) -> Iterator[np.ndarray]:
+        """Consecutive pieces of at most ``size`` steps sharing their end points."""
+        for a in range(0, max(self.count, 1), size):
+            yield self.times(a, min(self.count, a + size))

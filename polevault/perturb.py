@@ -21,7 +21,7 @@ import numpy as np
 
 from . import budget, integrate, kernels, march, moments, rk4, stochastic, validate
 from .kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
-from .montecarlo import step_grid
+from .montecarlo import T_MAX as T_RELEASE_MAX
 
 ORDERS = (1, 2)
 _SYSTEM = {1: rk4.SENS1, 2: rk4.SENS2}
@@ -139,19 +139,19 @@ def _split_grid(q: np.ndarray, order: int):
 def augmented(prob: stochastic.Problem, order: int):
     """Outputs with derivatives on the grid (G, slots) and, in release mode, the release vector.
 
-    The augmented state is marched in bounded segments and kept only at the grid's step indices
-    (before the release), so memory is O(grid), not O(steps)."""
+    The augmented state is marched in bounded segments of the step grid of ``montecarlo.step_grid``
+    and kept only at the grid's step indices (before the release), so memory is O(grid), not O(steps)."""
     system, size = _SYSTEM[order], _SIZE[order]
     p = prob.p0
     z0 = np.empty(size)
     (kernels.initial_sens1 if order == 1 else kernels.initial_sens2)(p, z0)
-    times, index = step_grid(prob)
     release = prob.mode == "release"
-    last = int(index[-1]) + 1
-    steps = (math.ceil(prob.release_time / prob.dt) if release and prob.release_time else last)
+    # the same steps as montecarlo.step_grid, made a segment at a time (never the whole grid)
+    grid = march.AlignedGrid(prob.t, prob.dt, T_RELEASE_MAX if release else None)
+    index = grid.index
+    steps = math.ceil(prob.release_time / prob.dt) if release and prob.release_time else grid.count
     budget.warn_duration(steps * budget.NS_PER_STEP[order] * 1e-9, f"pm{order} over {steps} steps", stacklevel=4)
-    status, count, tau, event, kept = march.march(system, z0, p, march.slices(times if release else times[:last]),
-                                                  release, keep=index)
+    status, count, tau, event, kept = march.march(system, z0, p, grid.pieces(), release, keep=index)
     integrate.raise_for_status(status, tau, f"nominal p={tuple(map(float, p))}")
     n_terms = 1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)  # value, first, second
     q = np.empty((len(prob.t), kernels.N_OUTPUT * n_terms))

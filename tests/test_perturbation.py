@@ -477,6 +477,6 @@ def test_a_long_spring_horizon_keeps_only_the_grid_states(v_ideal):
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert peak < 45e6
+    assert peak < 15e6  # the SENS2 states alone would be 96 MB, the step grid 19 MB
     short = perturbation(0.05, order=2, vartheta0=v_ideal, t=t[:3])
     np.testing.assert_array_equal(pm.std_x[:3], short.std_x)  # the same steps, bit for bit

@@ -292,3 +292,48 @@ def test_trajectory_arrays_are_read_only(vault):
     for name in ("t", "r", "x", "ydot"):
         with pytest.raises(ValueError, match="read-only"):
             getattr(vault, name)[0] = 0.0
+
+
+@pytest.mark.parametrize("t_end, dt, t0", [(30.0, 1e-3, 0.0), (6.37, 0.02, 3.32), (1.0, 1.0 / 3, 0.0), (1e-9, 1e-3, 0.0)])
+def test_uniform_segments_are_the_uniform_times_piece_by_piece(t_end, dt, t0):
+    from polevault import integrate, march
+
+    whole = integrate.uniform_times(t_end, dt, t0)
+    for size in (1, 7, 1 << 14):
+        pieces = list(march.uniform_segments(t_end, dt, t0, size))
+        assert np.array_equal(np.concatenate([pieces[0]] + [p[1:] for p in pieces[1:]]), whole)
+        assert max(len(p) for p in pieces) <= size + 1
+    for count in (1, len(whole) // 2, len(whole)):
+        assert np.array_equal(march.uniform_head(t_end, dt, count, t0), whole[:count])
+
+
+@pytest.mark.parametrize("t, dt, t_max", [([0.0, 0.5, 1.25, 2.0], 1e-3, None), (np.linspace(0, 4.4, 101), 1e-3, 30.0),
+                                          ([0.3], 0.1, 30.0), ([1e-9], 1e-3, None), ([0.0], 1e-3, 30.0),
+                                          ([0.0, 1.0, 1.0 + 1e-12, 7.0], 1e-3, None)])
+def test_aligned_grid_pieces_are_the_step_grid(t, dt, t_max):
+    from polevault import integrate, march
+
+    times, index = integrate.grid_times(np.asarray(t, dtype=float), dt)
+    if t_max is not None and times[-1] < t_max:
+        times = np.concatenate([times, integrate.uniform_times(t_max, dt, times[-1])[1:]])
+    grid = march.AlignedGrid(np.asarray(t, dtype=float), dt, t_max)
+    assert np.array_equal(grid.index, index) and grid.count == len(times) - 1
+    for size in (7, 1 << 14):
+        pieces = list(grid.pieces(size))
+        assert np.array_equal(np.concatenate([pieces[0]] + [p[1:] for p in pieces[1:]]), times)
+
+
+def test_march_in_segments_is_bit_identical_to_one_run(v_ideal):
+    from polevault import integrate, kernels, march, rk4
+
+    p = np.array([EPS, v_ideal, TH0])
+    z0 = np.empty(kernels.N_SENS1)
+    kernels.initial_sens1(p, z0)
+    times = integrate.uniform_times(30.0, 1e-3)
+    states = np.empty((len(times), len(z0)))
+    event = np.empty(len(z0))
+    status, count, tau = integrate.run(rk4.SENS1, z0, p, times, True, True, states, event)
+    keep = np.array([0, 1, 999, 1000, 2047, count - 1])
+    got = march.march(rk4.SENS1, z0, p, march.slices(times, 1000), True, keep=keep)
+    assert got[:3] == (status, count, tau) and np.array_equal(got[3], event)
+    assert np.array_equal(got[4], states[keep])
