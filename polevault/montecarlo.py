@@ -265,10 +265,13 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
 def _run(prob: stochastic.Problem, n: int, seed, chunk: int):
     release = prob.mode == "release"
     times, index = step_grid(prob)
-    warn_work(prob, index, n, f"mc with {n} samples")
     g = len(prob.t)
     q = 2 * g + (kernels.N_RELEASE if release else 0)
     chunk = max(moments.BLOCK, (chunk // moments.BLOCK) * moments.BLOCK)
+    m = min(chunk, n)  # per chunk: the draws, parameters, mask and status, and per block its moments
+    budget.require_memory(m * (8 * (len(prob.index) + 3) + 9) + 2 * (m // moments.BLOCK + 1) * q * 8 * 2,
+                          f"a chunk of {m} samples", "lower `chunk`")
+    warn_work(prob, index, n, f"mc with {n} samples")
     rng = np.random.default_rng(seed)
     merger = moments.Merger(q)
     status_counts = np.zeros(INVALID + 1, dtype=np.int64)
@@ -345,6 +348,8 @@ def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: floa
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random,
                               t=[0.0], mode="release", dt=dt)
     times, index = step_grid(prob)
+    budget.require_memory(n * (8 * (len(prob.index) + 3 + kernels.N_RELEASE) + 9) * 2,
+                          f"the release outcomes of {n} samples", "lower `n`")
     warn_work(prob, index, n, f"release_samples with {n} samples")
     params = stochastic.draw(prob, np.random.default_rng(seed), n)
     valid = stochastic.valid_mask(params)

@@ -435,3 +435,10 @@ def test_hostile_input_is_named(kwargs, match):
 def test_much_of_theta0_outside_its_domain_raises_as_in_every_method():
     with pytest.raises(ValueError, match=r"`sigma` puts .* of `theta0` outside its domain"):
         monte_carlo({"theta0": 0.1}, 64, theta0=1.4, vartheta0=V0, random=("theta0",), dt=1e-2)
+
+
+def test_samples_kept_in_memory_that_cannot_fit_are_refused_before_drawing():
+    with pytest.raises(ValueError, match=r"the release outcomes of 100000000000000 samples would need [0-9.]+ PiB"):
+        release_samples(0.05, 10**14, vartheta0=V0)
+    with pytest.raises(ValueError, match=r"a chunk of 100000000000000 samples would need [0-9.]+ PiB"):
+        monte_carlo(0.05, 10**14, vartheta0=V0, chunk=10**14)
