@@ -1,52 +1,162 @@
-"""Guard against stale Numba caches after ``generated/`` changes.
+"""Cache policy of polevault's Numba kernels: where they are cached, which cached files are dropped, and
+when they compile in memory instead.
 
-Numba keys a cached function on its own source file only: a runtime driver that inlined an old
-kernel would keep running the old machine code after a regeneration (or a ``git pull``).  On import
-we compare the generated modules' input hashes with the ones the caches were built for and, when they
-differ, delete the runtime's cache files so Numba recompiles against the new kernels.
+Numba caches the functions of one source folder in one cache folder, the first that is writable of
+``$NUMBA_CACHE_DIR/<name>_<sha1 of the source folder's path>``, the source folder's ``__pycache__`` and
+the user's cache folder (``~/.cache/numba/<name>_<sha1>``).  Each of these belongs to one installation,
+so the guard touches only the cache folders of this installation's ``polevault`` and
+``polevault.generated`` sources, never another project's or another checkout's:
+
+* stale: each cache folder's records file names the key it was built for (the generated kernels' hash
+  and the text of the folder's jitted modules); on a new key its cache files are deleted.  Numba keys a
+  cached function on its own file only, so a driver that inlined an old kernel would keep old code.
+* damaged: every cache file must match a checksum recorded by the process that wrote it; a damaged or
+  unrecorded file is deleted before Numba can load it, and Numba recompiles it (one warning).
+* read-only: with no writable cache folder for our sources, or a NUMBA_CACHE_DIR that is not writable,
+  our functions compile in memory for this process (one warning) instead of failing or caching elsewhere.
+
+:func:`prepare` runs at ``import polevault`` before any generated module is imported, so before Numba
+decorates (and locates a cache for) any of our functions; see ``docs/cache.md``.
 """
 from __future__ import annotations
 
+import glob
+import hashlib
+import inspect
 import os
+import warnings
+from collections.abc import Iterable
 from pathlib import Path
 
-STAMP = "generated-kernels.hash"
+from numba.core import config
+from numba.core.caching import FunctionCache
+from numba.core.dispatcher import Dispatcher
+
+from . import _cache_records as records
+
+#: the stamp of earlier versions, kept in polevault's own __pycache__
+LEGACY_STAMP = "generated-kernels.hash"
+
+#: absolute source folder -> its verified cache folder, or None to compile its functions in memory
+_FOLDERS: dict[str, Path | None] = {}
 
 
-#: this project's source folders; under a shared NUMBA_CACHE_DIR Numba names cache folders
-#: "<folder>_<hash>", and only files below such a folder of ours are ours to delete
-OWN = ("polevault", "generated")
+class CacheWarning(UserWarning):
+    """polevault dropped Numba cache files, or compiles its kernels without a cache."""
 
 
-def _cache_dirs() -> list[tuple[Path, bool]]:
-    """(folder, shared) pairs: our own __pycache__, and NUMBA_CACHE_DIR when set (shared with others)."""
-    here = Path(__file__).resolve().parent
-    dirs = [(here / "__pycache__", False)]
-    custom = os.environ.get("NUMBA_CACHE_DIR")
-    if custom:
-        dirs.append((Path(custom), True))
-    return dirs
+class RecordingCache(FunctionCache):
+    """Numba's per-function cache, which also records the checksums of the files it writes."""
+
+    def save_overload(self, sig, data) -> None:
+        super().save_overload(sig, data)
+        folder, base = Path(self.cache_path), self._impl.filename_base
+        records.append(folder, [folder / f"{base}.nbi", *folder.glob(f"{glob.escape(base)}.*.nbc")])
 
 
-def ensure_fresh(digest: str) -> bool:
-    """Drop cache files built for other kernels. Returns True when caches were cleared."""
-    cleared = False
-    for folder, shared in _cache_dirs():
-        stamp = folder / STAMP
-        try:
-            if stamp.exists() and stamp.read_text() == digest:
-                continue
-            if folder.is_dir():
-                for pattern in ("**/*.nbi", "**/*.nbc"):
-                    for path in folder.glob(pattern):
-                        parts = path.relative_to(folder).parts[:-1]
-                        if shared and not any(part.split("_")[0] in OWN for part in parts):
-                            continue
-                        path.unlink(missing_ok=True)
-                        cleared = True
-            folder.mkdir(parents=True, exist_ok=True)
-            stamp.write_text(digest)
-        except OSError:
-            # a read-only install cannot hold caches either; Numba then compiles in memory
-            continue
-    return cleared
+def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
+    """Check the cache folders of ``sources`` (the folders of our jitted modules) and choose how their
+    functions are cached in this process; warns once (:class:`CacheWarning`) when anything went wrong."""
+    config.reload_config()  # NUMBA_CACHE_DIR as it is now, as Numba reads it when it compiles
+    dropped: list[str] = []
+    in_memory: list[str] = []
+    reasons: list[str] = []
+    for source in sources:
+        source = os.path.abspath(source)
+        folder, reason = locate(source)
+        if folder is not None:
+            try:
+                dropped += check(folder, cache_key(kernels_hash, Path(source)))
+            except OSError as exc:
+                folder, reason = None, f"cannot repair {folder} ({exc})"
+        if folder is None:
+            in_memory.append(source)
+            if reason not in reasons:
+                reasons.append(reason)
+        _FOLDERS[source] = folder
+    _hook_numba()
+    notes = []
+    if dropped:
+        notes.append(f"dropped damaged Numba cache files, which are compiled again: {'; '.join(dropped)}")
+    if in_memory:
+        notes.append(f"no writable Numba cache folder for {', '.join(in_memory)} ({'; '.join(reasons)}): "
+                     "compiling in memory for this run; set NUMBA_CACHE_DIR to a writable folder to keep "
+                     "the compiled kernels")
+    if notes:
+        warnings.warn("polevault: " + ". ".join(notes), CacheWarning, stacklevel=3)
+
+
+def locate(source: str) -> tuple[Path | None, str]:
+    """The cache folder Numba would use for functions defined in ``source``, or None and why there is none.
+
+    Numba's own locator chain decides (it creates the folder and checks that it can write there); a
+    NUMBA_CACHE_DIR that Numba had to pass over counts as none, since caching elsewhere was not asked for.
+    """
+    probe = _probe_function(Path(source) / "__init__.py")
+    try:
+        folder = Path(os.path.abspath(FunctionCache(probe).cache_path))
+    except RuntimeError:
+        return None, "its __pycache__, NUMBA_CACHE_DIR and the user cache folder are not writable"
+    wanted = config.CACHE_DIR
+    if wanted and not folder.is_relative_to(os.path.abspath(wanted)):
+        return None, f"NUMBA_CACHE_DIR={wanted} is not writable"
+    return folder, ""
+
+
+def _probe_function(file: Path):
+    """A function that Numba would take as defined in ``file`` (which must exist)."""
+    namespace: dict = {}
+    exec(compile("def probe():\n    pass\n", str(file), "exec"), namespace)
+    return namespace["probe"]
+
+
+def cache_key(kernels_hash: str, source: Path) -> str:
+    """The generated kernels' hash and the text of ``source``'s modules that use Numba: a change to either
+    may change machine code that Numba inlined into a cached function of another file."""
+    digest = hashlib.sha256(kernels_hash.encode())
+    for path in sorted(source.glob("*.py")):
+        text = path.read_bytes()
+        if b"numba" in text:
+            digest.update(path.name.encode() + b"\0" + text + b"\0")
+    return digest.hexdigest()
+
+
+def check(folder: Path, key: str) -> list[str]:
+    """Delete the cache files in ``folder`` that are stale, damaged or unrecorded; returns what to report
+    (stale files, and files dropped because the records are missing, are dropped in silence)."""
+    (folder / LEGACY_STAMP).unlink(missing_ok=True)
+    found = records.read(folder)
+    files = records.cache_files(folder)
+    if found.key != key:
+        for path in files:
+            path.unlink(missing_ok=True)
+        records.rewrite(folder, key, {})
+        if not found.readable and files:
+            return [f"{folder / records.NAME} is unreadable, so all {len(files)} files in {folder}"]
+        return []
+    sums = {path: records.checksum(path) for path in files}
+    bad = [path for path, crc in sums.items() if crc not in found.sums.get(path.name, ())]
+    for path in bad:
+        path.unlink(missing_ok=True)
+    if bad or found.lines > 2 * len(files) + 64:  # also compacts the lines of superseded versions
+        records.rewrite(folder, key, {path.name: crc for path, crc in sums.items() if path not in bad})
+    return [str(path) for path in bad]
+
+
+def _hook_numba() -> None:
+    """Make Numba cache our functions through :class:`RecordingCache`, or not at all where we compile in
+    memory; functions of other packages keep Numba's own caching."""
+    if getattr(Dispatcher.enable_caching, "polevault", False):
+        return
+    numba_enable_caching = Dispatcher.enable_caching
+
+    def enable_caching(self) -> None:
+        source = os.path.dirname(os.path.abspath(inspect.getfile(self.py_func)))
+        if source not in _FOLDERS:
+            numba_enable_caching(self)
+        elif _FOLDERS[source] is not None:
+            self._cache = RecordingCache(self.py_func)
+        # else: keep the NullCache every dispatcher starts with, i.e. compile in memory
+
+    enable_caching.polevault = True
+    Dispatcher.enable_caching = enable_caching

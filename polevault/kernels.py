@@ -14,9 +14,15 @@ docstring lists its slots.  See ``docs/kernels.md`` for the full table.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from . import _cache
 from . import generated
-from .generated.cartesian import (
+
+# before any generated module is imported: Numba chooses each function's cache when it decorates it
+_cache.prepare(generated.INPUT_HASH, (Path(__file__).parent, Path(generated.__file__).parent))
+
+from .generated.cartesian import (  # noqa: E402
     flight_cartesian,
     initial_state_cartesian,
     initial_state_lifted,
@@ -28,7 +34,7 @@ from .generated.cartesian import (
     step_cartesian,
     step_lifted,
 )
-from .generated.polar import (
+from .generated.polar import (  # noqa: E402
     GRADIENT_LAYOUT,
     N_PARAM,
     N_SENS1,
@@ -74,9 +80,8 @@ from .generated.polar import (
 )
 
 #: hash of the full text of every generated module (it changes with the specifications and with the
-#: emitter), against which the runtime's Numba caches are checked
+#: emitter), part of the key against which the runtime's Numba caches are checked
 GENERATED_HASH = generated.INPUT_HASH
-_cache.ensure_fresh(GENERATED_HASH)
 
 N_OUTPUT = len(OUTPUT_NAMES)
 N_RELEASE = len(RELEASE_NAMES)

@@ -140,23 +140,6 @@ def test_non_editable_install_layout(tmp_path, root):
     assert info["rhs"] == pytest.approx(want, rel=1e-14, abs=1e-15)
 
 
-def test_stale_cache_guard_leaves_other_projects_caches_alone(tmp_path, monkeypatch):
-    """With a shared NUMBA_CACHE_DIR, a changed generated hash clears polevault's cache folders only."""
-    import polevault._cache as cache
-
-    ours = tmp_path / "polevault_0123" / "rk4.step-1.py311.nbi"
-    theirs = tmp_path / "otherproject_4567" / "f-1.py311.nbi"
-    for path in (ours, theirs):
-        path.parent.mkdir()
-        path.write_text("x")
-    (tmp_path / cache.STAMP).write_text("an old hash")
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(cache, "__file__", str(tmp_path / "pkg" / "_cache.py"))  # keep the real caches
-    assert cache.ensure_fresh("a new hash")
-    assert not ours.exists() and theirs.exists()
-    assert (tmp_path / cache.STAMP).read_text() == "a new hash"
-
-
 def test_init_hash_follows_the_generated_modules(monkeypatch):
     """generated/__init__.py's INPUT_HASH (the one the runtime's cache guard checks) changes when a
     module's emitted text changes with its kernel specifications unchanged (an emitter-only change),

@@ -1,0 +1,94 @@
+"""Checksums of a folder's Numba cache files, kept in one text file beside them.
+
+The first line names the kernels the folder was built for (the cache key); every later line holds the
+CRC-32 of one version of one cache file, appended by the process that wrote that version.  Appends are
+single small writes, so processes that compile at the same time do not lose each other's lines, and a
+file is accepted when its checksum matches any line for its name.
+"""
+from __future__ import annotations
+
+import os
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+NAME = "polevault-cache.sums"
+HEADER = "polevault-cache-sums 1"
+#: the files Numba writes: one index per function and one data file per compiled signature
+SUFFIXES = (".nbi", ".nbc")
+
+
+@dataclass
+class Records:
+    """What a records file says; ``key`` is None when there is none or it cannot be read."""
+
+    key: str | None
+    sums: dict[str, set[int]] = field(default_factory=dict)
+    readable: bool = True
+    lines: int = 0
+
+
+def checksum(path: Path) -> int:
+    """CRC-32 of a file's bytes (damage detection, not security: whoever can damage a file can edit its line)."""
+    return zlib.crc32(path.read_bytes())
+
+
+def cache_files(folder: Path) -> list[Path]:
+    """Numba's cache files in ``folder`` (not below it: Numba keeps one flat folder per source folder)."""
+    try:
+        return sorted(p for p in folder.iterdir() if p.suffix in SUFFIXES)
+    except FileNotFoundError:
+        return []
+
+
+def read(folder: Path) -> Records:
+    """Parse the records file of ``folder``; an absent file is readable and empty, a garbled one is not."""
+    try:
+        raw = (folder / NAME).read_bytes()
+    except FileNotFoundError:
+        return Records(None)
+    try:
+        lines = raw.decode("ascii").splitlines()
+        head = lines[0].rsplit(" ", 1)
+        if len(head) != 2 or head[0] != HEADER:
+            raise ValueError("no header")
+        sums: dict[str, set[int]] = {}
+        for line in lines[1:]:
+            crc, name = line.split(" ", 1)
+            sums.setdefault(name, set()).add(int(crc, 16))
+    except (UnicodeDecodeError, ValueError, IndexError):
+        return Records(None, readable=False)
+    return Records(head[1], sums, lines=len(lines))
+
+
+def _line(crc: int, name: str) -> str:
+    return f"{crc:08x} {name}\n"
+
+
+def rewrite(folder: Path, key: str, sums: dict[str, int]) -> None:
+    """Replace the records file atomically with ``key`` and one line per file in ``sums``."""
+    text = f"{HEADER} {key}\n" + "".join(_line(crc, name) for name, crc in sorted(sums.items()))
+    tmp = folder / f"{NAME}.{os.getpid()}.tmp"
+    tmp.write_text(text, encoding="ascii")
+    os.replace(tmp, folder / NAME)
+
+
+def append(folder: Path, paths: list[Path]) -> None:
+    """Record the current checksums of ``paths``; does nothing without a records file (the guard starts
+    one at import, and a line without a header would make the whole file unreadable)."""
+    lines = []
+    for path in paths:
+        try:
+            lines.append(_line(checksum(path), path.name))
+        except FileNotFoundError:
+            continue
+    if not lines:
+        return
+    try:
+        fd = os.open(folder / NAME, os.O_WRONLY | os.O_APPEND)
+    except FileNotFoundError:
+        return
+    try:
+        os.write(fd, "".join(lines).encode("ascii"))
+    finally:
+        os.close(fd)
