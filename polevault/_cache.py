@@ -77,7 +77,7 @@ def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
     _hook_numba()
     notes = []
     if dropped:
-        notes.append(f"dropped damaged Numba cache files, which are compiled again: {'; '.join(dropped)}")
+        notes.append(f"dropped damaged Numba cache files (they are compiled again): {'; '.join(dropped)}")
     if in_memory:
         notes.append(f"no writable Numba cache folder for {', '.join(in_memory)} ({'; '.join(reasons)}): "
                      "compiling in memory for this run; set NUMBA_CACHE_DIR to a writable folder to keep "
@@ -132,7 +132,7 @@ def check(folder: Path, key: str) -> list[str]:
             path.unlink(missing_ok=True)
         records.rewrite(folder, key, {})
         if not found.readable and files:
-            return [f"{folder / records.NAME} is unreadable, so all {len(files)} files in {folder}"]
+            return [f"the {len(files)} file(s) in {folder}, whose checksum file {records.NAME} is unreadable"]
         return []
     sums = {path: records.checksum(path) for path in files}
     bad = [path for path, crc in sums.items() if crc not in found.sums.get(path.name, ())]

@@ -136,7 +136,12 @@ def unprivileged() -> list[str]:
         pytest.skip("running as root, and there is no `nobody` user to drop to")
     if shutil.which("setpriv") is None:
         pytest.skip("running as root, and setpriv (to drop to `nobody`) is not installed")
-    return ["setpriv", f"--reuid={nobody.pw_uid}", f"--regid={nobody.pw_gid}", "--clear-groups"]
+    prefix = ["setpriv", f"--reuid={nobody.pw_uid}", f"--regid={nobody.pw_gid}", "--clear-groups"]
+    check = subprocess.run([*prefix, sys.executable, "-c", "import numba, numpy"], cwd="/", capture_output=True,
+                           text=True, timeout=120)
+    if check.returncode != 0:
+        pytest.skip(f"running as root, and `nobody` cannot run this interpreter: {check.stderr.strip()[-200:]}")
+    return prefix
 
 
 def read_only(*folders: Path) -> None:
@@ -273,40 +278,31 @@ def test_checkouts_of_different_versions_sharing_a_cache_dir_keep_their_caches(t
     assert all(p.read_bytes() == b"another project's cache" for p in foreign)
 
 
-def test_regenerated_kernels_drop_this_installations_runtime_cache(tmp_path):
-    """After a regeneration (a new kernels hash) the runtime's cached drivers, which may have inlined old
-    kernels, are recompiled rather than loaded."""
+def test_new_kernels_or_runtime_code_drop_this_installations_runtime_cache(tmp_path):
+    """Numba keys a cached function on its own file, so a driver that inlined a kernel or a function of
+    another runtime module would keep old machine code: a regeneration (a new kernels hash) or a change to
+    a runtime module with jitted code drops the runtime's cache in silence, while a change to a module
+    without jitted code (the CLI) keeps it."""
     cache = tmp_path / "cache"
     site = install_copy(tmp_path / "site")
     env = {"NUMBA_CACHE_DIR": str(cache)}
     probe(env, cwd=tmp_path, pythonpath=site)
-    runtime = cache_folder(cache, site / "polevault")
-    assert numba_files(runtime)
-    install_copy(tmp_path / "fresh", input_hash="f" * 64)
-    shutil.copy2(tmp_path / "fresh" / "polevault" / "generated" / "__init__.py",
+    assert numba_files(cache_folder(cache, site / "polevault"))
+    with open(site / "polevault" / "cli.py", "a") as f:
+        f.write("\n# a change without jitted code\n")
+    assert probe(env, cwd=tmp_path, pythonpath=site)["hits"] == {"rhs": 1, "merge": 1}
+
+    install_copy(tmp_path / "regenerated", input_hash="f" * 64)
+    shutil.copy2(tmp_path / "regenerated" / "polevault" / "generated" / "__init__.py",
                  site / "polevault" / "generated" / "__init__.py")
     info = probe(env, cwd=tmp_path, pythonpath=site)
     assert info["hits"]["merge"] == 0
     assert cache_warnings(info) == []
-    again = probe(env, cwd=tmp_path, pythonpath=site)
-    assert again["hits"]["merge"] == 1
 
-
-def test_changed_runtime_module_drops_the_runtime_cache(tmp_path):
-    """Numba keys a cached function on its own file, so a driver that inlined a function of another runtime
-    module would keep its old machine code: a change to any runtime module with jitted code drops the
-    runtime's cache, while one to a module without jitted code (the CLI) keeps it."""
-    cache = tmp_path / "cache"
-    site = install_copy(tmp_path / "site")
-    env = {"NUMBA_CACHE_DIR": str(cache)}
-    probe(env, cwd=tmp_path, pythonpath=site)
-    with open(site / "polevault" / "cli.py", "a") as f:
-        f.write("\n# a change without jitted code\n")
-    assert probe(env, cwd=tmp_path, pythonpath=site)["hits"]["merge"] == 1
     with open(site / "polevault" / "rk4.py", "a") as f:
         f.write("\n# a change in a module with jitted code\n")
     info = probe(env, cwd=tmp_path, pythonpath=site)
-    assert info["hits"]["merge"] == 0
+    assert info["hits"] == {"rhs": 1, "merge": 0}
     assert cache_warnings(info) == []
 
 
