@@ -20,16 +20,17 @@ decorates (and locates a cache for) any of our functions; see ``docs/cache.md``.
 """
 from __future__ import annotations
 
-import glob
+import contextlib
 import hashlib
 import inspect
 import os
 import warnings
+import zlib
 from collections.abc import Iterable
 from pathlib import Path
 
 from numba.core import config
-from numba.core.caching import FunctionCache
+from numba.core.caching import FunctionCache, IndexDataCacheFile
 from numba.core.dispatcher import Dispatcher
 
 from . import _cache_records as records
@@ -45,13 +46,37 @@ class CacheWarning(UserWarning):
     """polevault dropped Numba cache files, or compiles its kernels without a cache."""
 
 
-class RecordingCache(FunctionCache):
-    """Numba's per-function cache, which also records the checksums of the files it writes."""
+class _ChecksumWriter:
+    """A binary file that also computes the CRC-32 of what is written to it."""
 
-    def save_overload(self, sig, data) -> None:
-        super().save_overload(sig, data)
-        folder, base = Path(self.cache_path), self._impl.filename_base
-        records.append(folder, [folder / f"{base}.nbi", *folder.glob(f"{glob.escape(base)}.*.nbc")])
+    def __init__(self, file) -> None:
+        self.file, self.crc = file, 0
+
+    def write(self, data: bytes) -> int:
+        self.crc = zlib.crc32(data, self.crc)
+        return self.file.write(data)
+
+
+class _RecordingFile(IndexDataCacheFile):
+    """Numba's index and data files of one function, recording each file's checksum before the file
+    takes its name, so that no reader ever sees an unrecorded version (Numba writes a temporary file and
+    renames it)."""
+
+    @contextlib.contextmanager
+    def _open_for_write(self, filepath):
+        with super()._open_for_write(filepath) as file:
+            writer = _ChecksumWriter(file)
+            yield writer
+            records.add(Path(filepath).parent, Path(filepath).name, writer.crc)
+
+
+class RecordingCache(FunctionCache):
+    """Numba's per-function cache, writing through :class:`_RecordingFile`."""
+
+    def __init__(self, py_func) -> None:
+        super().__init__(py_func)
+        self._cache_file = _RecordingFile(cache_path=self._cache_path, filename_base=self._impl.filename_base,
+                                          source_stamp=self._impl.locator.get_source_stamp())
 
 
 def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
@@ -77,7 +102,7 @@ def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
     _hook_numba()
     notes = []
     if dropped:
-        notes.append(f"dropped damaged Numba cache files (they are compiled again): {'; '.join(dropped)}")
+        notes.append(f"dropped damaged or unrecorded Numba cache files, to compile again: {'; '.join(dropped)}")
     if in_memory:
         notes.append(f"no writable Numba cache folder for {', '.join(in_memory)} ({'; '.join(reasons)}): "
                      "compiling in memory for this run; set NUMBA_CACHE_DIR to a writable folder to keep "
@@ -125,8 +150,10 @@ def check(folder: Path, key: str) -> list[str]:
     """Delete the cache files in ``folder`` that are stale, damaged or unrecorded; returns what to report
     (stale files, and files dropped because the records are missing, are dropped in silence)."""
     (folder / LEGACY_STAMP).unlink(missing_ok=True)
-    found = records.read(folder)
     files = records.cache_files(folder)
+    # checksums before records: a file written meanwhile was recorded before it took its name
+    sums = {path: records.checksum(path) for path in files}
+    found = records.read(folder)
     if found.key != key:
         for path in files:
             path.unlink(missing_ok=True)
@@ -134,11 +161,10 @@ def check(folder: Path, key: str) -> list[str]:
         if not found.readable and files:
             return [f"the {len(files)} file(s) in {folder}, whose checksum file {records.NAME} is unreadable"]
         return []
-    sums = {path: records.checksum(path) for path in files}
     bad = [path for path, crc in sums.items() if crc not in found.sums.get(path.name, ())]
     for path in bad:
         path.unlink(missing_ok=True)
-    if bad or found.lines > 2 * len(files) + 64:  # also compacts the lines of superseded versions
+    if found.lines > 2 * len(files) + 64:  # drop the lines of superseded versions
         records.rewrite(folder, key, {path.name: crc for path, crc in sums.items() if path not in bad})
     return [str(path) for path in bad]
 

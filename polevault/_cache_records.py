@@ -73,22 +73,14 @@ def rewrite(folder: Path, key: str, sums: dict[str, int]) -> None:
     os.replace(tmp, folder / NAME)
 
 
-def append(folder: Path, paths: list[Path]) -> None:
-    """Record the current checksums of ``paths``; does nothing without a records file (the guard starts
-    one at import, and a line without a header would make the whole file unreadable)."""
-    lines = []
-    for path in paths:
-        try:
-            lines.append(_line(checksum(path), path.name))
-        except FileNotFoundError:
-            continue
-    if not lines:
-        return
+def add(folder: Path, name: str, crc: int) -> None:
+    """Record one version of one file; does nothing without a records file (the guard starts one at
+    import, and lines without a header would make the whole file unreadable)."""
     try:
         fd = os.open(folder / NAME, os.O_WRONLY | os.O_APPEND)
     except FileNotFoundError:
         return
     try:
-        os.write(fd, "".join(lines).encode("ascii"))
+        os.write(fd, _line(crc, name).encode("ascii"))  # one small append: concurrent writers do not mix
     finally:
         os.close(fd)

@@ -250,6 +250,23 @@ def test_unreadable_bookkeeping_file_drops_the_cache_with_one_warning(primed, tm
     assert again["hits"] == {"rhs": 1, "merge": 1}
 
 
+def test_processes_compiling_at_once_leave_a_cache_that_passes_the_check(tmp_path):
+    """Processes that start together on an empty cache (as a parallel warm-up does) each record what they
+    write, so the next run finds nothing to drop and loads everything."""
+    cache = tmp_path / "cache"
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
+    env.update(NUMBA_CACHE_DIR=str(cache))
+    procs = [subprocess.Popen([sys.executable, "-c", PROBE], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(3)]
+    for proc in procs:
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err[-2000:]
+        check_results(json.loads(out.strip().splitlines()[-1]))
+    info = probe({"NUMBA_CACHE_DIR": str(cache)}, cwd=tmp_path)
+    assert cache_warnings(info) == []
+    assert info["hits"] == {"rhs": 1, "merge": 1}
+
+
 # --- a shared NUMBA_CACHE_DIR --------------------------------------------------------------------------
 def test_checkouts_of_different_versions_sharing_a_cache_dir_keep_their_caches(tmp_path):
     """Two installations with different kernels and a third project share one NUMBA_CACHE_DIR: running
