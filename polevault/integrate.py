@@ -35,9 +35,68 @@ class IntegrationError(RuntimeError):
         self.status = status
 
 
-@numba.njit(cache=True, nogil=True)
-def run(system, z0, p, times, release, locate, states, event):
+def _run(z0, p, times, release, locate, states, event):
+    """The driver of one system (see :func:`run`); copied per system by ``rk4.specialise``."""
+    n = z0.shape[0]
+    store = states.shape[0] > 0
+    tmp = np.empty(2)
+    a = z0.copy()
+    b = np.empty(n)
+    # element loops, not slice assignment: a slice copy brings in Numba's shape-mismatch error path,
+    # whose string formatting costs more to compile than the rest of the driver
+    if store:
+        for i in range(n):
+            states[0, i] = a[i]
+    m = times.shape[0]
+    ra = _radial(a, tmp)[0]  # noqa: F821  (bound per system by rk4.specialise)
+    for k in range(m - 1):
+        h = times[k + 1] - times[k]
+        _step(h, a, p, b)  # noqa: F821
+        bad = False
+        for i in range(n):  # every slot: a NaN sensitivity must not pass as a result (branch-free)
+            bad |= not math.isfinite(b[i])
+        if bad:
+            _copy(b, event)
+            return NONFINITE, k + 1, times[k + 1]
+        rb = _radial(b, tmp)[0]  # noqa: F821
+        if rb < R_MIN:
+            _copy(b, event)
+            return COLLAPSE, k + 1, times[k + 1]
+        if release and ra < 1.0 and rb >= 1.0:
+            if locate:
+                hs = _locate(h, a, b, p, event)  # noqa: F821
+                return RELEASED, k + 1, times[k] + hs
+            _copy(b, event)
+            return RELEASED, k + 1, times[k + 1]
+        # copy rather than swap the two buffers: swapping array references costs reference counting
+        if store:
+            for i in range(n):
+                states[k + 1, i] = b[i]
+        for i in range(n):
+            a[i] = b[i]
+        ra = rb
+    _copy(a, event)
+    return (NO_RELEASE if release else OK), m, times[m - 1]
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _copy(src, dst):
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+#: per system: ``run_<system>(z0, p, times, release, locate, states, event)``, the jitted driver of
+#: :func:`run` compiled with that system's kernels only
+RUNS = tuple(rk4.specialise(_run, s, _step=rk4.STEPS[s], _radial=rk4.RADIALS[s], _locate=rk4.LOCATES[s])
+             for s in range(len(rk4.STEPS)))
+run_state, run_sens1, run_sens2, run_lifted = RUNS
+
+
+def run(system: int, z0, p, times, release, locate, states, event) -> tuple[int, int, float]:
     """March ``system`` from ``z0`` over ``times`` (times[0] is the start).
+
+    Calls the system's own jitted driver ``run_<system>`` (:data:`RUNS`), which jitted callers call
+    directly.
 
     Parameters
     ----------
@@ -67,43 +126,7 @@ def run(system, z0, p, times, release, locate, states, event):
     tau : float
         Release time, or the last time reached.
     """
-    n = z0.shape[0]
-    store = states.shape[0] > 0
-    tmp = np.empty(2)
-    a = z0.copy()
-    b = np.empty(n)
-    if store:
-        states[0, :] = a
-    m = times.shape[0]
-    ra = rk4.radial(system, a, tmp)[0]
-    for k in range(m - 1):
-        h = times[k + 1] - times[k]
-        rk4.step(system, h, a, p, b)
-        bad = False
-        for i in range(n):  # every slot: a NaN sensitivity must not pass as a result (branch-free)
-            bad |= not math.isfinite(b[i])
-        if bad:
-            event[:] = b
-            return NONFINITE, k + 1, times[k + 1]
-        rb = rk4.radial(system, b, tmp)[0]
-        if rb < R_MIN:
-            event[:] = b
-            return COLLAPSE, k + 1, times[k + 1]
-        if release and ra < 1.0 and rb >= 1.0:
-            if locate:
-                hs = rk4.locate_release(system, h, a, b, p, event)
-                return RELEASED, k + 1, times[k] + hs
-            event[:] = b
-            return RELEASED, k + 1, times[k + 1]
-        # copy rather than swap the two buffers: swapping array references costs reference counting
-        if store:
-            for i in range(n):
-                states[k + 1, i] = b[i]
-        for i in range(n):
-            a[i] = b[i]
-        ra = rb
-    event[:] = a
-    return (NO_RELEASE if release else OK), m, times[m - 1]
+    return RUNS[system](z0, p, times, release, locate, states, event)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -48,8 +48,9 @@ def merge(na, mean_a, m2_a, nb, mean_b, m2_b):
     if nb == 0:
         return na
     if na == 0:
-        mean_a[:] = mean_b
-        m2_a[:] = m2_b
+        for j in range(mean_a.shape[0]):  # element loops: a slice copy compiles Numba's shape-error path
+            mean_a[j] = mean_b[j]
+            m2_a[j] = m2_b[j]
         return nb
     n = na + nb
     fb = nb / n
@@ -71,8 +72,9 @@ def _push(levels, counts, means, m2s, depth, block_counts, block_means, block_m2
     for b in range(block_counts.shape[0]):
         levels[depth] = 0
         counts[depth] = block_counts[b]
-        means[depth, :] = block_means[b]
-        m2s[depth, :] = block_m2s[b]
+        for j in range(means.shape[1]):  # element loops, as in merge
+            means[depth, j] = block_means[b, j]
+            m2s[depth, j] = block_m2s[b, j]
         depth += 1
         while depth >= 2 and levels[depth - 2] == levels[depth - 1]:
             lo, hi = depth - 2, depth - 1

@@ -129,7 +129,7 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
                 elif release and r2 >= 1.0 and (px[i] * px[i] + py[i] * py[i]) < 1.0:
                     z0[0], z0[1], z0[2], z0[3], z0[4] = px[i], py[i], pxd[i], pyd[i], pw[i]
                     z1[0], z1[1], z1[2], z1[3], z1[4] = x[i], y[i], xd[i], yd[i], w[i]
-                    hs = rk4.locate_release(rk4.LIFT, h, z0, z1, params[i], ev)
+                    hs = rk4.locate_release_lifted(h, z0, z1, params[i], ev)
                     tau = times[k] + hs
                     release_cartesian(tau, ev[:4], params[i], values[i, 2 * g:])
                     for jj in range(j, g):

@@ -1,0 +1,81 @@
+"""Start-up cost: a command compiles only the kernels it runs, and a second process compiles nothing.
+
+Every check runs in fresh subprocesses sharing an empty ``NUMBA_CACHE_DIR``, so nothing compiled or
+cached by the test process (or an earlier run) can hide a problem.  A kernel's dispatcher lists a
+signature once it has been compiled (directly or as the callee of another function being compiled)
+or loaded from the cache, and counts a cache miss for each compile; loading a caller from the cache
+compiles none of its callees.
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.slow
+
+_REPORT = """
+import json
+from polevault import integrate, kernels, rk4
+names = ("step_state", "step_sens1", "step_sens2", "step_lifted", "step_block_lifted")
+steps = {name: bool(getattr(kernels, name).signatures) for name in names}  # compiled or loaded
+step_misses = {name: sum(getattr(kernels, name).stats.cache_misses.values()) for name in names}
+drivers = {f.__name__: {"hits": sum(f.stats.cache_hits.values()), "misses": sum(f.stats.cache_misses.values())}
+           for f in (*getattr(integrate, "RUNS", ()), *getattr(rk4, "LOCATES", ()))}
+print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers": drivers}))
+"""
+
+
+def _child(code: str, cache_dir) -> dict:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
+    proc = subprocess.run([sys.executable, "-c", code + _REPORT], capture_output=True, text=True, env=env,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_takeoff_compiles_only_the_state_and_first_order_steps(tmp_path):
+    """The takeoff runs the first-order system (Newton) and the state (spring peak); compiling its
+    driver must not compile the 40-slot second-order step nor the lifted steps of Monte Carlo."""
+    got = _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)
+    assert got["compiled_steps"] == {"step_state": True, "step_sens1": True, "step_sens2": False,
+                                     "step_lifted": False, "step_block_lifted": False}
+
+
+def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_drivers(tmp_path):
+    """Monte Carlo at a given vartheta0 runs the lifted form (and the state, for the nominal release
+    time that sets the default grid), no polar sensitivities; a later process that needs the takeoff
+    drivers (default vartheta0) loads them from the cache instead of compiling them."""
+    got = _child("import polevault as pv\npv.monte_carlo(0.05, 64, vartheta0=0.432)\n", tmp_path)
+    assert got["compiled_steps"] == {"step_state": True, "step_sens1": False, "step_sens2": False,
+                                     "step_lifted": True, "step_block_lifted": True}
+    _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)  # compiles and caches the takeoff drivers
+    again = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", tmp_path)
+    for name in ("run_sens1", "run_state"):
+        assert again["drivers"][name] == {"hits": 1, "misses": 0}, name
+    assert not any(again["step_misses"].values())  # every kernel came from the cache
+
+
+def test_the_system_dispatchers_refuse_jitted_callers_with_the_function_to_call():
+    """``rk4.step(system, ...)`` is for Python; in jitted code it must fail at compile time naming the
+    per-system function, not compile every system's kernel."""
+    code = """
+import numba, numpy as np
+from polevault import rk4
+@numba.njit
+def f(z):
+    rk4.locate_release(rk4.LIFT, 0.1, z, z, z, z)
+try:
+    f(np.ones(5))
+except numba.core.errors.TypingError as err:
+    print(json.dumps({"message": str(err)}))
+"""
+    env = dict(os.environ)
+    proc = subprocess.run([sys.executable, "-c", "import json\n" + code], capture_output=True, text=True, env=env,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    message = json.loads(proc.stdout.strip().splitlines()[-1])["message"]
+    assert "locate_release_lifted" in message and "Python callers" in message
