@@ -162,7 +162,8 @@ def _takeoff(exprs, eps0=0.1, theta0=np.pi / 6):
 
 def test_takeoff_with_derived_equations_matches_paper_numbers():
     """With the derived equations the takeoff speed is the paper's 0.432, vartheta0 and tau_f equal the
-    SciPy reference's (converged tau_f ~ 3.323, not the paper's 3.337) and the apex equals the energy prediction vartheta0^2/(2 eps) + sin(theta0) (docs/model.md)."""
+    SciPy reference's (converged tau_f ~ 3.323, not the paper's 3.337) and the apex equals the energy
+    prediction vartheta0^2/(2 eps) + sin(theta0) (docs/model.md)."""
     speed, tau, apex, _ = _takeoff(nondim.polar_rhs())
     assert speed == pytest.approx(0.432, abs=1e-3)  # the paper's (three-digit) value
     # the hand-written equations of tests/reference.py give the same takeoff and release, to solver accuracy
