@@ -222,7 +222,12 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
     Parameters
     ----------
     sigma : float or mapping
-        Relative standard deviation of every random parameter, or name -> value; in [0, 0.5).
+        Relative standard deviation of every random parameter, or name -> value; in [0, 0.5).  The same
+        rule holds in every method (Monte Carlo, perturbation, collocation): a parameter whose Gaussian
+        puts more than ``stochastic.P_OUTSIDE_MAX`` (5 %) of its probability outside the model's domain
+        (``stochastic.SAMPLE_DOMAIN``: eps in (0, 1), vartheta0 > 0, theta0 in (0, pi/2)) raises
+        ``ValueError``; more than ``stochastic.P_OUTSIDE_WARN`` (1e-6) warns (``RuntimeWarning``).
+        sigma = 0 gives exactly the nominal trajectory with std exactly 0.
     n : int
         Number of samples (>= 2).  A run estimated to take more than a few minutes warns first
         (``RuntimeWarning`` with the estimate, see :mod:`polevault.budget`).

@@ -127,7 +127,12 @@ def _grid(t, horizon: float) -> np.ndarray:
 
 def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random: Sequence[str],
             t, mode: str, dt: float) -> Problem:
-    """Validate the common arguments of every driver and build the :class:`Problem`."""
+    """Validate the common arguments of every driver and build the :class:`Problem`.
+
+    The nominal parameters must lie in their domain (``validate.DOMAIN``); a random parameter whose
+    distribution leaves ``SAMPLE_DOMAIN`` with probability above P_OUTSIDE_MAX raises, above
+    P_OUTSIDE_WARN warns (the rule of every method).  The grid ``t`` is copied.
+    """
     validate.choice("mode", mode, MODES)
     random = _random(random)
     sig = _sigma(sigma, random)

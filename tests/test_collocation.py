@@ -102,3 +102,9 @@ def test_a_zero_sigma_parameter_contributes_exactly_nothing():
 def test_much_of_theta0_outside_its_domain_raises_as_in_every_method():
     with pytest.raises(ValueError, match=r"`sigma` puts .* of `theta0` outside its domain"):
         pv.collocation({"theta0": 0.1}, q=3, theta0=1.4, vartheta0=V0, random=("theta0",), dt=1e-2)
+
+
+def test_a_small_part_of_a_distribution_outside_the_domain_warns_as_in_every_method():
+    # P(outside) = 3.2e-5 (0.5 erfc(4 / sqrt 2)); q = 5 keeps every node inside (outer node at 2.86 sigma)
+    with pytest.warns(RuntimeWarning, match=r"`sigma` puts 3.2e-05 of `eps` outside its domain \(0, 1\)"):
+        pv.collocation({"eps": 0.25}, q=5, vartheta0=V0, random=("eps",), dt=1e-2)

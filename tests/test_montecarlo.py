@@ -442,3 +442,8 @@ def test_samples_kept_in_memory_that_cannot_fit_are_refused_before_drawing():
         release_samples(0.05, 10**14, vartheta0=V0)
     with pytest.raises(ValueError, match=r"a chunk of 100000000000000 samples would need [0-9.]+ PiB"):
         monte_carlo(0.05, 10**14, vartheta0=V0, chunk=10**14)
+
+
+def test_a_small_part_of_a_distribution_outside_the_domain_warns_as_in_every_method():
+    with pytest.warns(RuntimeWarning, match=r"`sigma` puts 3.2e-05 of `eps` outside its domain \(0, 1\)"):
+        monte_carlo({"eps": 0.25}, 64, vartheta0=V0, random=("eps",), dt=1e-2)

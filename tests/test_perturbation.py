@@ -480,3 +480,8 @@ def test_a_long_spring_horizon_keeps_only_the_grid_states(v_ideal):
     assert peak < 15e6  # the SENS2 states alone would be 96 MB, the step grid 19 MB
     short = perturbation(0.05, order=2, vartheta0=v_ideal, t=t[:3])
     np.testing.assert_array_equal(pm.std_x[:3], short.std_x)  # the same steps, bit for bit
+
+
+def test_a_small_part_of_a_distribution_outside_the_domain_warns_as_in_every_method():
+    with pytest.warns(RuntimeWarning, match=r"`sigma` puts 3.2e-05 of `eps` outside its domain \(0, 1\)"):
+        perturbation({"eps": 0.25}, vartheta0=0.43, random=("eps",), dt=1e-2)
