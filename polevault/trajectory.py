@@ -95,7 +95,8 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     eps, vartheta0, theta0 = validate.params(eps, vartheta0, theta0)
     if t_end is not None:
         t_end = validate.positive("t_end", t_end)
-    dt = validate.dt(dt, t_end if t_end is not None else t_max)
+    # not checked against t_end: the steps are shortened to land on it (a t_end < dt is one short step)
+    dt = validate.dt(dt, t_max)
     p = np.array([eps, vartheta0, theta0])
     where = f"eps={eps:.6g}, vartheta0={vartheta0:.6g}, theta0={theta0:.6g}"
     s0 = np.empty(4)

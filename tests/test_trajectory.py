@@ -196,7 +196,7 @@ def test_trajectory_is_a_frozen_dataclass_with_json_to_dict(vault):
     (dict(vartheta0=-0.43), r"`vartheta0` must be > 0, got -0\.43"),
     (dict(dt=0.0), r"`dt` must be > 0, got 0\.0"),
     (dict(dt=-0.01), r"`dt` must be > 0, got -0\.01"),
-    (dict(mode="spring", t_end=1.0, dt=1.0), r"`dt` must be smaller than the horizon 1, got 1\.0"),
+    (dict(mode="spring", t_end=1.0, dt=1.0), r"`dt` must be <= 0\.1 .*, got 1\.0"),
     (dict(dt=40.0), r"`dt` must be smaller than the horizon 30, got 40\.0"),
     (dict(t_end=-2.0), r"`t_end` must be > 0, got -2\.0"),
     (dict(mode="flight"), r"`mode` must be one of 'release', 'spring', got 'flight'"),
@@ -337,3 +337,11 @@ def test_march_in_segments_is_bit_identical_to_one_run(v_ideal):
     got = march.march(rk4.SENS1, z0, p, march.slices(times, 1000), True, keep=keep)
     assert got[:3] == (status, count, tau) and np.array_equal(got[3], event)
     assert np.array_equal(got[4], states[keep])
+
+
+@pytest.mark.parametrize("mode", ["spring", "release"])
+def test_a_t_end_shorter_than_the_default_step_is_one_short_step_not_blamed_on_dt(v_ideal, mode):
+    traj = simulate(EPS, TH0, v_ideal, mode=mode, t_end=1e-6)
+    assert traj.t.tolist() == [0.0, 1e-6]
+    exact = ref.reference_state(EPS, v_ideal, TH0, np.array([1e-6]))[0]
+    assert np.abs(np.array([traj.r[-1], traj.rdot[-1], traj.theta[-1], traj.thetadot[-1]]) - exact).max() < 1e-12
