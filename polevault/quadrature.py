@@ -41,9 +41,10 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = mat
                 mode: str = "spring", dt: float = 1e-3) -> moments.Moments:
     """Gauss-Hermite collocation moments (method ``"gh{q}"``); arguments as :func:`monte_carlo`.
 
-    ``q`` (2 to 20) nodes per random parameter with sigma > 0 (q^d model runs).  A node outside the model's domain (possible
-    for large sigma times the outer nodes) or a failing node raises ``ValueError``: a quadrature cannot
-    drop a node without bias.
+    ``q`` (2 to 20) nodes per random parameter with sigma > 0 (q^d model runs).  A node outside the
+    model's domain (possible for large sigma times the outer nodes) or a failing node raises
+    ``ValueError``: a quadrature cannot drop a node without bias.  sigma = 0 gives exactly the nominal
+    trajectory with std exactly 0.
     """
     q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,

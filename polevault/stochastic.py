@@ -103,7 +103,10 @@ def _grid(t, horizon: float) -> np.ndarray:
     what = "`t` must be a non-empty 1-D sequence of real times"
     if isinstance(t, (str, bytes)):
         raise ValueError(f"{what}, got {t!r}")
-    raw = np.asarray(t)
+    try:
+        raw = np.asarray(t)
+    except (TypeError, ValueError):  # ragged nesting
+        raise ValueError(f"{what}, got {t!r}") from None
     if raw.dtype.kind == "c":
         raise ValueError("`t` must be real times, got a complex value")
     items = raw.flat if isinstance(t, np.ndarray) else np.asarray(t, dtype=object).flat

@@ -313,3 +313,8 @@ def test_valid_mask_rejects_a_static_deflection_beyond_the_length():
 def test_sigma_mapping_with_keys_of_mixed_types_is_named():
     with pytest.raises(ValueError, match=r"`sigma` names parameters that are not random: \['5', 'theta0'\]"):
         make({"eps": 0.05, "vartheta0": 0.05, "theta0": 0.01, 5: 0.1})
+
+
+def test_ragged_grid_is_rejected_by_name():
+    with pytest.raises(ValueError, match=r"`t` must be a non-empty 1-D sequence of real times, got \[0.0, \[1.0"):
+        make(t=[0.0, [1.0, 2.0]])

@@ -294,7 +294,8 @@ def test_trajectory_arrays_are_read_only(vault):
             getattr(vault, name)[0] = 0.0
 
 
-@pytest.mark.parametrize("t_end, dt, t0", [(30.0, 1e-3, 0.0), (6.37, 0.02, 3.32), (1.0, 1.0 / 3, 0.0), (1e-9, 1e-3, 0.0)])
+@pytest.mark.parametrize("t_end, dt, t0", [(30.0, 1e-3, 0.0), (6.37, 0.02, 3.32), (1.0, 1.0 / 3, 0.0),
+                                           (1e-9, 1e-3, 0.0)])
 def test_uniform_segments_are_the_uniform_times_piece_by_piece(t_end, dt, t0):
     from polevault import integrate, march
 
