@@ -121,7 +121,8 @@ def locate(source: str) -> tuple[Path | None, str]:
     try:
         folder = Path(os.path.abspath(FunctionCache(probe).cache_path))
     except RuntimeError:
-        return None, "its __pycache__, NUMBA_CACHE_DIR and the user cache folder are not writable"
+        tried = f"NUMBA_CACHE_DIR={config.CACHE_DIR}, " if config.CACHE_DIR else ""
+        return None, f"{tried}its __pycache__ and the user cache folder are not writable"
     wanted = config.CACHE_DIR
     if wanted and not folder.is_relative_to(os.path.abspath(wanted)):
         return None, f"NUMBA_CACHE_DIR={wanted} is not writable"

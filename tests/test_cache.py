@@ -183,6 +183,38 @@ def test_matching_cache_is_loaded_and_left_untouched(primed, tmp_path):
     assert numba_files(cache) == before
 
 
+def test_every_jitted_function_caches_through_the_guard(tmp_path):
+    """Whichever runtime module is imported first, the guard has chosen the cache folders before Numba
+    decorates any of polevault's functions: each one caches through the recording cache (a function cached
+    past the guard would write files the next run has to drop as unrecorded)."""
+    modules = sorted(p.stem for p in (ROOT / "polevault").glob("*.py") if "numba" in p.read_text())
+    code = """
+import importlib, json, sys
+from numba.core.dispatcher import Dispatcher
+importlib.import_module("polevault." + sys.argv[1])
+from polevault import _cache
+seen = {}
+for name, module in list(sys.modules.items()):
+    if name.startswith("polevault"):
+        for attr, value in vars(module).items():
+            if isinstance(value, Dispatcher) and value.py_func.__module__.startswith("polevault"):
+                seen[f"{value.py_func.__module__}.{attr}"] = type(value._cache).__name__
+print(json.dumps(seen))
+"""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
+    env.update(NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    procs = {module: subprocess.Popen([sys.executable, "-c", code, module], cwd=tmp_path, env=env,
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for module in modules}
+    for module, proc in procs.items():
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err[-2000:]
+        seen = json.loads(out.strip().splitlines()[-1])
+        assert seen, f"importing polevault.{module} defined no jitted function"
+        wrong = {name: kind for name, kind in seen.items() if kind != "RecordingCache"}
+        assert not wrong, f"after importing polevault.{module} first: {wrong}"
+
+
 # --- damaged files -------------------------------------------------------------------------------------
 def _truncate(path: Path) -> None:
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
