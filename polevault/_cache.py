@@ -24,6 +24,7 @@ import contextlib
 import hashlib
 import inspect
 import os
+import re
 import warnings
 import zlib
 from collections.abc import Iterable
@@ -35,6 +36,8 @@ from numba.core.dispatcher import Dispatcher
 
 from . import _cache_records as records
 
+#: a decorator that makes a jitted function, at the start of a line
+JITTED = re.compile(rb"^[ \t]*@(numba\.)?(n?jit|vectorize|guvectorize|cfunc|stencil)\b", re.M)
 #: the stamp of earlier versions, kept in polevault's own __pycache__
 LEGACY_STAMP = "generated-kernels.hash"
 
@@ -137,12 +140,12 @@ def _probe_function(file: Path):
 
 
 def cache_key(kernels_hash: str, source: Path) -> str:
-    """The generated kernels' hash and the text of ``source``'s modules that use Numba: a change to either
-    may change machine code that Numba inlined into a cached function of another file."""
+    """The generated kernels' hash and the text of ``source``'s modules with jitted functions: a change to
+    either may change machine code that Numba inlined into a cached function of another file."""
     digest = hashlib.sha256(kernels_hash.encode())
     for path in sorted(source.glob("*.py")):
         text = path.read_bytes()
-        if b"numba" in text:
+        if JITTED.search(text):
             digest.update(path.name.encode() + b"\0" + text + b"\0")
     return digest.hexdigest()
 

@@ -398,3 +398,29 @@ def test_read_only_install_caches_in_the_user_cache_folder(shared_tmp):
     second = probe(env, cwd=shared_tmp, user=user, pythonpath=site)
     assert second["hits"] == {"rhs": 1, "merge": 1}
     assert cache_warnings(second) == []
+
+
+# --- the records file ----------------------------------------------------------------------------------
+def test_records_file_round_trip_and_garbage(tmp_path):
+    """Records written and appended read back (every recorded version of a file is accepted); an absent
+    file is empty, garbage of any kind is unreadable, and appending never creates a headerless file."""
+    import zlib
+
+    from polevault import _cache_records as records
+
+    assert records.read(tmp_path) == records.Records(None)
+    records.add(tmp_path, "f-1.py311.nbi", 1)
+    assert not (tmp_path / records.NAME).exists()
+
+    records.rewrite(tmp_path, "k" * 64, {"f-1.py311.nbi": 0xDEADBEEF})
+    records.add(tmp_path, "f-1.py311.nbi", 7)
+    records.add(tmp_path, "f-1.py311.1.nbc", zlib.crc32(b"data"))
+    found = records.read(tmp_path)
+    assert found.readable and found.key == "k" * 64 and found.lines == 4
+    assert found.sums == {"f-1.py311.nbi": {0xDEADBEEF, 7}, "f-1.py311.1.nbc": {zlib.crc32(b"data")}}
+
+    header = f"{records.HEADER} {'k' * 64}\n".encode()
+    for garbage in (bytes(range(256)), b"", b"polevault-cache-sums 2 key\n", header + b"zz f.nbi\n",
+                    header + b"0000000f\n", header + "0000000f f\u00e9.nbi\n".encode()):
+        (tmp_path / records.NAME).write_bytes(garbage)
+        assert records.read(tmp_path) == records.Records(None, readable=False), garbage
