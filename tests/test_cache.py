@@ -72,6 +72,7 @@ def check_results(info: dict) -> None:
 
 
 def cache_warnings(info: dict) -> list[str]:
+    """The warnings of a probe run that are about the cache."""
     return [w for w in info["warnings"] if "cache" in w.lower()]
 
 
@@ -145,14 +146,14 @@ def unprivileged() -> list[str]:
 
 
 def read_only(*folders: Path) -> None:
+    """Take write permission away from everyone on ``folders`` and everything below (reading stays)."""
     for folder in folders:
         for path in [folder, *folder.rglob("*")]:
-            mode = path.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH)
-            path.chmod(mode | stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH | (stat.S_IXUSR | stat.S_IXGRP |
-                                                                          stat.S_IXOTH if path.is_dir() else 0))
+            path.chmod(0o555 if path.is_dir() else 0o444)
 
 
 def writable_by_all(*folders: Path) -> None:
+    """Let everyone write on ``folders`` (created if missing) and everything below."""
     for folder in folders:
         folder.mkdir(parents=True, exist_ok=True)
         for path in [folder, *folder.rglob("*")]:
