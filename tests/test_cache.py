@@ -72,6 +72,7 @@ def check_results(info: dict) -> None:
 
 
 def cache_warnings(info: dict) -> list[str]:
+    """The warnings of a probe run that are about the cache."""
     return [w for w in info["warnings"] if "cache" in w.lower()]
 
 
@@ -145,14 +146,14 @@ def unprivileged() -> list[str]:
 
 
 def read_only(*folders: Path) -> None:
+    """Take write permission away from everyone on ``folders`` and everything below (reading stays)."""
     for folder in folders:
         for path in [folder, *folder.rglob("*")]:
-            mode = path.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH)
-            path.chmod(mode | stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH | (stat.S_IXUSR | stat.S_IXGRP |
-                                                                          stat.S_IXOTH if path.is_dir() else 0))
+            path.chmod(0o555 if path.is_dir() else 0o444)
 
 
 def writable_by_all(*folders: Path) -> None:
+    """Let everyone write on ``folders`` (created if missing) and everything below."""
     for folder in folders:
         folder.mkdir(parents=True, exist_ok=True)
         for path in [folder, *folder.rglob("*")]:
@@ -181,6 +182,38 @@ def test_matching_cache_is_loaded_and_left_untouched(primed, tmp_path):
     assert info["hits"] == {"rhs": 1, "merge": 1}
     assert cache_warnings(info) == []
     assert numba_files(cache) == before
+
+
+def test_every_jitted_function_caches_through_the_guard(tmp_path):
+    """Whichever runtime module is imported first, the guard has chosen the cache folders before Numba
+    decorates any of polevault's functions: each one caches through the recording cache (a function cached
+    past the guard would write files the next run has to drop as unrecorded)."""
+    modules = sorted(p.stem for p in (ROOT / "polevault").glob("*.py") if "numba" in p.read_text())
+    code = """
+import importlib, json, sys
+from numba.core.dispatcher import Dispatcher
+importlib.import_module("polevault." + sys.argv[1])
+from polevault import _cache
+seen = {}
+for name, module in list(sys.modules.items()):
+    if name.startswith("polevault"):
+        for attr, value in vars(module).items():
+            if isinstance(value, Dispatcher) and value.py_func.__module__.startswith("polevault"):
+                seen[f"{value.py_func.__module__}.{attr}"] = type(value._cache).__name__
+print(json.dumps(seen))
+"""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
+    env.update(NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    procs = {module: subprocess.Popen([sys.executable, "-c", code, module], cwd=tmp_path, env=env,
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for module in modules}
+    for module, proc in procs.items():
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err[-2000:]
+        seen = json.loads(out.strip().splitlines()[-1])
+        assert seen, f"importing polevault.{module} defined no jitted function"
+        wrong = {name: kind for name, kind in seen.items() if kind != "RecordingCache"}
+        assert not wrong, f"after importing polevault.{module} first: {wrong}"
 
 
 # --- damaged files -------------------------------------------------------------------------------------
@@ -366,3 +399,29 @@ def test_read_only_install_caches_in_the_user_cache_folder(shared_tmp):
     second = probe(env, cwd=shared_tmp, user=user, pythonpath=site)
     assert second["hits"] == {"rhs": 1, "merge": 1}
     assert cache_warnings(second) == []
+
+
+# --- the records file ----------------------------------------------------------------------------------
+def test_records_file_round_trip_and_garbage(tmp_path):
+    """Records written and appended read back (every recorded version of a file is accepted); an absent
+    file is empty, garbage of any kind is unreadable, and appending never creates a headerless file."""
+    import zlib
+
+    from polevault import _cache_records as records
+
+    assert records.read(tmp_path) == records.Records(None)
+    records.add(tmp_path, "f-1.py311.nbi", 1)
+    assert not (tmp_path / records.NAME).exists()
+
+    records.rewrite(tmp_path, "k" * 64, {"f-1.py311.nbi": 0xDEADBEEF})
+    records.add(tmp_path, "f-1.py311.nbi", 7)
+    records.add(tmp_path, "f-1.py311.1.nbc", zlib.crc32(b"data"))
+    found = records.read(tmp_path)
+    assert found.readable and found.key == "k" * 64 and found.lines == 4
+    assert found.sums == {"f-1.py311.nbi": {0xDEADBEEF, 7}, "f-1.py311.1.nbc": {zlib.crc32(b"data")}}
+
+    header = f"{records.HEADER} {'k' * 64}\n".encode()
+    for garbage in (bytes(range(256)), b"", b"polevault-cache-sums 2 key\n", header + b"zz f.nbi\n",
+                    header + b"0000000f\n", header + "0000000f f\u00e9.nbi\n".encode()):
+        (tmp_path / records.NAME).write_bytes(garbage)
+        assert records.read(tmp_path) == records.Records(None, readable=False), garbage
