@@ -30,7 +30,8 @@ def _table(rows: list[tuple[str, str]]) -> str:
 def _cmd_takeoff(args) -> int:
     from .takeoff import solve_takeoff
 
-    res = solve_takeoff(args.eps, args.theta0, unknown=args.unknown, vartheta0=args.vartheta0, dt=args.dt)
+    res = solve_takeoff(args.eps, args.theta0, unknown=args.unknown, vartheta0=args.vartheta0, dt=args.dt,
+                        t_max=args.t_max)
     if args.json:
         print(json.dumps(res.to_dict(), indent=2, default=float))
     else:
@@ -169,14 +170,18 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("takeoff", help="solve the ideal takeoff (x' = 0 at release) and print it",
                        description="Solve the takeoff boundary-value problem by Newton shooting.")
-    p.add_argument("--eps", type=float, default=0.1, help="static deflection over free length (default 0.1)")
-    p.add_argument("--theta0", type=angle, default=math.pi / 6,
+    # eps and theta0 default to None here so that, for the unknown, only a value the user gave is a start
+    p.add_argument("--eps", type=float, default=None, help="static deflection over free length (default 0.1)")
+    p.add_argument("--theta0", type=angle, default=None,
                    help="plant angle from the horizontal: radians, or degrees as 30deg (default 30deg)")
     p.add_argument("--vartheta0", type=float, default=None,
                    help="run-up speed; needed when solving for theta0 or eps")
     p.add_argument("--unknown", choices=("vartheta0", "theta0", "eps"), default="vartheta0",
-                   help="which parameter to solve for (default vartheta0)")
+                   help="which parameter to solve for (default vartheta0); its own option, if given, is "
+                        "Newton's start, else the only takeoff in its search range is wanted")
     p.add_argument("--dt", type=float, default=1e-3, help="RK4 step (default 1e-3)")
+    p.add_argument("--t-max", type=float, default=30.0,
+                   help="horizon within which the release must happen (default 30)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--plot", metavar="FILE", help="also draw the trajectory (the paper's Fig. 2) into FILE")
     p.set_defaults(func=_cmd_takeoff)

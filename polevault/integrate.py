@@ -6,6 +6,7 @@ side) turns into an exception with a message that says what happened.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numba
 import numpy as np
@@ -120,17 +121,61 @@ def flight_of(t, tau, event, p, q):
         flight(t[i], tau, event, p, q[i])
 
 
-def raise_for_status(status: int, tau: float, where: str) -> None:
-    """Raise :class:`IntegrationError` for a failed run; ``where`` names the parameters."""
+def raise_for_status(status: int, tau: float, where: str, *, horizon: str | None = None) -> None:
+    """Raise :class:`IntegrationError` for a failed run; ``where`` names the parameters.
+
+    ``horizon`` names the caller's option that sets the end of the integration (e.g. ``"t_max"``); the
+    no-release hint points at it when there is one, and names no option when the horizon is fixed.
+    """
     if status in (OK, RELEASED):
         return
     if status == NO_RELEASE:
-        msg = f"the mass never released (no upward crossing of r = 1) before tau = {tau:.6g} ({where}); raise t_max"
+        hint = f"a longer horizon (`{horizon}`) helps if the vault is merely slow" if horizon else (
+            "the run-up is too slow or too fast for the spring to re-extend in that time")
+        msg = (f"the mass never released (no upward crossing of r = 1) by tau = {tau:.6g}, the end of the horizon "
+               f"({where}); {hint}")
     elif status == COLLAPSE:
         msg = f"the spring collapsed (r < {R_MIN}) at tau = {tau:.6g} ({where})"
     else:
         msg = f"the state became non-finite at tau = {tau:.6g} ({where})"
     raise IntegrationError(msg, status)
+
+
+#: steps per segment when marching towards an event at an unknown time: memory is bounded by a segment
+#: (a few hundred kB for the widest system), not by the horizon
+SEGMENT = 4096
+
+
+def segments(t_end: float, dt: float, t0: float = 0.0, size: int = SEGMENT) -> Iterator[np.ndarray]:
+    """The times of :func:`uniform_times` (bit for bit) in successive pieces of at most ``size`` steps.
+
+    Each piece starts at the previous piece's last time, so :func:`run` can continue from its end state.
+    """
+    n = max(1, math.ceil((t_end - t0) / dt - 1e-12))
+    h = (t_end - t0) / n  # np.linspace's step: the same times as uniform_times
+    for i0 in range(0, n, size):
+        i1 = min(i0 + size, n)
+        times = np.arange(i0, i1 + 1) * h + t0
+        if i1 == n:
+            times[-1] = t_end
+        yield times
+
+
+def run_to_release(system, z0, p, t_end: float, dt: float, locate: bool, event) -> tuple[int, float]:
+    """:func:`run` in release mode over ``uniform_times(t_end, dt)``, segment by segment, storing nothing.
+
+    Stops at the segment holding the release (or a failure).  Returns ``(status, tau)`` as :func:`run`;
+    ``event`` receives the state at the release (or at the last time reached).
+    """
+    z = np.array(z0, dtype=float)
+    none = np.empty((0, z.shape[0]))
+    status, tau = NO_RELEASE, 0.0
+    for times in segments(t_end, dt):
+        status, _, tau = run(system, z, p, times, True, locate, none, event)
+        if status != NO_RELEASE:
+            break
+        z[:] = event  # the state at the segment's end
+    return status, tau
 
 
 def uniform_times(t_end: float, dt: float, t0: float = 0.0) -> np.ndarray:

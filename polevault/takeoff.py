@@ -1,10 +1,13 @@
 """The takeoff two-point boundary-value problem (the paper's TPBVP) by shooting with Newton.
 
 Unknown u (vartheta0 by default; theta0 or eps likewise) such that the horizontal velocity at the
-release vanishes: x'(tau_f(u); u) = 0.  The derivative dx'_f/du comes from the generated event
-sensitivities (the moving release time included), so Newton converges quadratically; a bracket
-kept from the signs seen so far stops it from wandering, and a coarse scan finds a bracket when
-Newton's start is poor.
+release vanishes: x'(tau_f(u); u) = 0.  The release map u -> x'_f can have several roots in the searched
+range, and jumps where the release switches branch (the spring's re-extension turns tangent and the
+release moves to a later crossing).  So a scan of the range (state only, cheap) first collects every
+sign change; Newton, kept inside each sign bracket, then tells a root (|x'_f| -> 0) from a jump (the
+bracket shrinks while |x'_f| does not).  The derivative dx'_f/du comes from the generated event
+sensitivities (the moving release time included), so Newton converges quadratically.  With a start the
+root nearest it is returned; without one the root must be the only one.
 """
 from __future__ import annotations
 
@@ -42,10 +45,13 @@ def _to_release(system: int, initial, size: int, p, dt: float, t_max: float, loc
     z0 = np.empty(size)
     initial(p, z0)
     event = np.empty(size)
-    status, _, tau = integrate.run(system, z0, p, integrate.uniform_times(t_max, dt), True, locate,
-                                   np.empty((0, size)), event)
-    integrate.raise_for_status(status, tau, f"eps={p[0]:.6g}, vartheta0={p[1]:.6g}, theta0={p[2]:.6g}")
+    status, tau = integrate.run_to_release(system, z0, p, t_max, dt, locate, event)
+    integrate.raise_for_status(status, tau, _where(p), horizon="t_max")
     return p, tau, event
+
+
+def _where(p) -> str:
+    return f"eps={p[0]:.6g}, vartheta0={p[1]:.6g}, theta0={p[2]:.6g}"
 
 
 def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -> Release:
@@ -76,7 +82,8 @@ class Takeoff:
 
     ``apex_height`` is the free-flight apex after the release (y_f + y'_f^2/(2 eps)); the paper's
     "maximum height h = 1.191" is ``spring_peak_height``, the highest point of y if the mass stays on
-    the spring, reached at ``spring_peak_time``.
+    the spring, reached at ``spring_peak_time``.  ``other_roots`` are the further takeoffs the scan of
+    the searched range found (a start chose between them).
     """
 
     eps: float
@@ -94,27 +101,51 @@ class Takeoff:
     residuals: tuple[float, ...]  # |x'_f| after each Newton iterate
     dt: float
     energy: float = field(default=float("nan"))
+    other_roots: tuple[float, ...] = ()
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
-def _start(unknown: str, eps: float, theta0: float, vartheta0: float) -> float:
-    """Newton's default start.
+class NoTakeoff(ValueError):
+    """No takeoff in the searched range; ``jumps`` holds (u, x'_f left of u, x'_f right of u) for each
+    place where x'_f changes sign without passing through zero (the release switches branch there)."""
 
-    For vartheta0: a fit of the solutions over eps in [0.05, 0.2], theta0 in [20, 45] deg,
-    vartheta0 ~ 0.432 (eps/0.1)^0.25 exp(-1.9 (theta0 - pi/6)) (within 5 % there); the residual is
-    monotone around the root, so Newton starts close and on the right branch.  For theta0 the same
-    fit solved for theta0; for eps it solved for eps.
-    """
-    lo, hi = SEARCH_RANGE[unknown]
-    if unknown == "vartheta0":
-        guess = 0.432 * (eps / 0.1) ** 0.25 * math.exp(-1.9 * (theta0 - math.pi / 6))
-    elif unknown == "theta0":
-        guess = math.pi / 6 - math.log(vartheta0 / (0.432 * (eps / 0.1) ** 0.25)) / 1.9
-    else:
-        guess = 0.1 * (vartheta0 / 0.432 * math.exp(1.9 * (theta0 - math.pi / 6))) ** 4
-    return min(max(guess, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
+    def __init__(self, message: str, unknown: str, jumps: tuple = ()):
+        super().__init__(message)
+        self.unknown = unknown
+        self.jumps = tuple(jumps)
+
+
+class AmbiguousTakeoff(ValueError):
+    """Several takeoffs in the searched range and no start to choose between them (``roots``)."""
+
+    def __init__(self, message: str, unknown: str, roots: tuple):
+        super().__init__(message)
+        self.unknown = unknown
+        self.roots = tuple(roots)
+
+
+#: points of the scan of the searched range (a root pair closer than its spacing shows no sign change)
+SCAN_POINTS = 60
+#: a sign bracket this narrow (relative to the searched range) with |x'_f| >= JUMP_MIN at both ends is a jump
+JUMP_WIDTH = 1e-9
+JUMP_MIN = 1e-6
+
+
+@dataclass
+class _Bracket:
+    """One sign change of x'_f found by the scan, and what Newton made of it."""
+
+    lo: float
+    f_lo: float
+    hi: float
+    f_hi: float
+    kind: str = "open"  # "root", "jump" (no zero inside: the release map is discontinuous), "open" (budget ran out)
+    u: float = math.nan  # the root, the jump, or Newton's last iterate
+    rel: Release | None = None
+    residuals: list = field(default_factory=list)
+    failure: str = ""  # an integration failure met inside the bracket
 
 
 def _residual(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tuple[float, float, Release]:
@@ -125,7 +156,34 @@ def _residual(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tu
     return rel.outcomes["xdot_f"], rel.gradient[_XDOT, j], rel
 
 
-def solve_takeoff(eps: float = 0.1, theta0: float = math.pi / 6, *, unknown: str = "vartheta0",
+def _known(eps, theta0, vartheta0, unknown: str) -> dict:
+    """The validated known parameters (the unknown's entry is None)."""
+    base = {"eps": None, "theta0": None, "vartheta0": None}
+    if unknown != "eps":
+        base["eps"] = validate.positive("eps", 0.1 if eps is None else eps)
+    if unknown != "theta0":
+        base["theta0"] = validate.theta0(math.pi / 6 if theta0 is None else theta0)
+    if unknown != "vartheta0":
+        if vartheta0 is None:
+            raise ValueError(f"`vartheta0` must be given when solving for {unknown!r}, got None")
+        base["vartheta0"] = validate.positive("vartheta0", vartheta0)
+    return base
+
+
+def _newton_start(unknown: str, start, given) -> float | None:
+    """Newton's start (``start``, else the unknown's own argument), checked against the searched range."""
+    label, value = ("start", start) if start is not None else (unknown, given)
+    if value is None:
+        return None
+    x = validate.finite(label, value)
+    lo, hi = SEARCH_RANGE[unknown]
+    if not lo < x < hi:
+        raise ValueError(f"`{label}` is Newton's start for {unknown} and must lie in its searched range "
+                         f"({lo:.6g}, {hi:.6g}), got {x!r}")
+    return x
+
+
+def solve_takeoff(eps: float | None = None, theta0: float | None = None, *, unknown: str = "vartheta0",
                   vartheta0: float | None = None, dt: float = 1e-3, tol: float = 1e-12,
                   max_iter: int = 40, start: float | None = None, t_max: float = T_MAX) -> Takeoff:
     """Solve x'(tau_f) = 0 for ``unknown`` given the other two parameters.
@@ -133,100 +191,200 @@ def solve_takeoff(eps: float = 0.1, theta0: float = math.pi / 6, *, unknown: str
     Parameters
     ----------
     eps, theta0, vartheta0 : float
-        The known parameters (the unknown's value, if given, is ignored unless ``start`` is None:
-        then it is Newton's start).  theta0 in radians, in (0, pi/2).
+        The known parameters; eps and theta0 default to the paper's 0.1 and pi/6 when known.  theta0 in
+        radians, in (0, pi/2).  The unknown's own argument, if given and ``start`` is None, is Newton's
+        start.
     unknown : {"vartheta0", "theta0", "eps"}
     dt : float
         RK4 step; the release is located inside its step.
     tol : float
         Convergence when |x'_f| <= tol.
+    max_iter : int
+        Newton iterations allowed per sign bracket.
+    start : float, optional
+        Newton's start, in ``SEARCH_RANGE[unknown]``: the root nearest it is returned.  Without a start
+        the range's only root is returned, and several raise :class:`AmbiguousTakeoff` listing them.
+    t_max : float
+        Horizon within which the release must happen.
+
+    Raises
+    ------
+    NoTakeoff
+        x'_f does not change sign in the searched range, or only by jumping (no root).
+    AmbiguousTakeoff
+        Several roots and no start.
+    RuntimeError
+        The iteration budget ran out before the chosen root was reached.
     """
     validate.choice("unknown", unknown, UNKNOWNS)
     t_max = validate.positive("t_max", t_max)
     dt = validate.dt(dt, t_max)
     tol = validate.positive("tol", tol)
     max_iter = validate.integer("max_iter", max_iter, 1)
-    base = {"eps": eps, "theta0": theta0, "vartheta0": vartheta0}
-    for name in UNKNOWNS:
-        if name == unknown:
-            continue
-        if base[name] is None:
-            raise ValueError(f"`{name}` must be given when solving for {unknown!r}, got None")
-    base["eps"] = validate.positive("eps", base["eps"]) if unknown != "eps" else base["eps"]
-    base["theta0"] = validate.theta0(base["theta0"]) if unknown != "theta0" else base["theta0"]
-    if unknown != "vartheta0":
-        base["vartheta0"] = validate.positive("vartheta0", base["vartheta0"])
+    base = _known(eps, theta0, vartheta0, unknown)
+    u0 = _newton_start(unknown, start, {"eps": eps, "theta0": theta0, "vartheta0": vartheta0}[unknown])
+    found, values = _sign_changes(unknown, base, dt, t_max, tol)
+    brackets = [_refine(unknown, b, u0, base, dt, t_max, tol, max_iter) for b in found]
+    candidates = [b for b in brackets if b.kind != "jump"]
+    if not candidates:
+        raise NoTakeoff(_no_root_message(unknown, base, brackets, values), unknown,
+                        [(b.u, b.f_lo, b.f_hi) for b in brackets])
+    if u0 is None and len(candidates) > 1:
+        shown = ", ".join(f"{b.u:.10g}" for b in candidates)
+        raise AmbiguousTakeoff(
+            f"several takeoff solutions for `{unknown}` in the searched range {_range(unknown)}: {shown} "
+            f"({_known_text(unknown, base)}); pass `{unknown}` near the one you want as Newton's start",
+            unknown, [b.u for b in candidates])
+    pick = min(candidates, key=lambda b: abs(b.u - u0)) if u0 is not None else candidates[0]
+    if pick.kind == "open":
+        raise RuntimeError(
+            f"the iteration budget ran out (max_iter = {max_iter}) before |x'_f| <= {tol:g}: "
+            f"|x'_f| = {pick.residuals[-1]:.3g} at {unknown} = {pick.u:.10g}; x'_f changes sign in "
+            f"({pick.lo:.10g}, {pick.hi:.10g}), so raise `max_iter` (or `tol`)")
+    others = tuple(float(b.u) for b in candidates if b is not pick and b.kind == "root")
+    return _takeoff(unknown, pick.rel, dt, t_max, len(pick.residuals), True, pick.residuals, others)
+
+
+def _range(unknown: str) -> str:
     lo, hi = SEARCH_RANGE[unknown]
-    guess = {"eps": eps, "theta0": theta0, "vartheta0": vartheta0}[unknown]
-    label = "start"
-    if start is None:
-        if guess is not None:
-            start, label = guess, unknown  # the unknown's given value is Newton's start
-        else:
-            start = _start(unknown, base["eps"] or 0.1, base["theta0"] or math.pi / 6, base["vartheta0"] or 0.4)
-    u = validate.in_open(label, start, lo, hi, f"the search range ({lo:.6g}, {hi:.6g}) of {unknown}")
-
-    # Newton with a sign bracket: f(a) > 0 > f(b) (a, b ordered along u as found)
-    pos, neg = None, None  # u values where x'_f > 0 and < 0
-    residuals: list[float] = []
-    converged = False
-    iterations = 0
-    scanned = False
-    while iterations < max_iter:
-        f, df, rel = _residual(unknown, u, base, dt, t_max)
-        iterations += 1
-        residuals.append(abs(f))
-        if abs(f) <= tol:
-            converged = True
-            break
-        if f > 0:
-            pos = u
-        else:
-            neg = u
-        trial = u - f / df if df != 0 and math.isfinite(df) else math.nan
-        if pos is not None and neg is not None:
-            a, b = min(pos, neg), max(pos, neg)
-            if not (a < trial < b):
-                trial = 0.5 * (a + b)
-        elif not (lo < trial < hi):
-            if scanned:
-                break
-            bracket = _scan(unknown, base, dt, t_max)
-            scanned = True
-            if bracket is None:
-                break
-            pos, neg = bracket
-            trial = 0.5 * (pos + neg)
-        u = trial
-    if not converged:
-        if pos is None or neg is None:
-            raise ValueError(
-                f"no takeoff solution for `{unknown}` in the searched range ({lo:.6g}, {hi:.6g}): "
-                f"the horizontal velocity at release does not change sign there "
-                f"({', '.join(f'{k}={v:.6g}' for k, v in base.items() if k != unknown)})")
-        raise RuntimeError(f"Newton did not reach |xdot_f| <= {tol:g} in {max_iter} iterations "
-                           f"(last residual {residuals[-1]:.3g} at {unknown}={u!r})")
-    return _takeoff(unknown, rel, dt, t_max, iterations, converged, residuals)
+    return f"({lo:.6g}, {hi:.6g})"
 
 
-def _scan(unknown: str, base: dict, dt: float, t_max: float, n: int = 24):
-    """(u with x'_f > 0, u with x'_f < 0), adjacent on a coarse scan of the range, or None."""
+def _known_text(unknown: str, base: dict) -> str:
+    return ", ".join(f"{k}={v:.6g}" for k, v in base.items() if k != unknown)
+
+
+def _sign_changes(unknown: str, base: dict, dt: float, t_max: float, tol: float) -> tuple[list[_Bracket], list]:
+    """Brackets of every sign change of x'_f found by a scan of the range, and the scanned values (the
+    IntegrationError where the integration failed).
+
+    A point where the integration fails (no release, collapse) breaks the chain: no bracket spans it.
+    If it fails everywhere, that failure is raised (it is not about this unknown).  A cell whose ends
+    have one sign may still hide a pair of roots (:func:`_may_hide_roots`, from x'_f and dx'_f/du at the
+    ends): it is halved until the sign change shows, or SUBDIVIDE levels deep.
+    """
     lo, hi = SEARCH_RANGE[unknown]
-    grid = np.linspace(lo, hi, n + 2)[1:-1]
-    prev = None
-    for u in grid:
+    grid = np.linspace(lo, hi, SCAN_POINTS + 2)[1:-1]
+    points = [_point(unknown, float(u), base, dt, t_max) for u in grid]
+    values = [pt[1] if pt[2] is None else pt[2] for pt in points]  # x'_f, or the failure
+    if all(pt[2] is not None for pt in points):
+        err = points[0][2]
+        raise integrate.IntegrationError(f"{err}; and so at every scanned {unknown} in {_range(unknown)}",
+                                         err.status)
+    out: list[_Bracket] = []
+    budget = [SUBDIVIDE_POINTS]
+    for a, b in zip(points[:-1], points[1:]):
+        _cell(unknown, a, b, base, dt, t_max, tol, SUBDIVIDE, budget, out)
+    last = points[-1]
+    if last[2] is None and abs(last[1]) <= tol:
+        out.append(_Bracket(last[0], last[1], last[0], last[1]))
+    return out, values
+
+
+#: halvings of a scan cell that looks as if it hides a pair of roots, and the points they may add in all
+SUBDIVIDE = 6
+SUBDIVIDE_POINTS = 60
+
+
+def _point(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tuple:
+    """(u, x'_f, failure or None, dx'_f/du) at one scan point."""
+    try:
+        f, df, _ = _residual(unknown, u, base, dt, t_max)
+    except integrate.IntegrationError as err:
+        return u, math.nan, err, math.nan
+    return u, float(f), None, float(df)
+
+
+def _cell(unknown: str, a: tuple, b: tuple, base: dict, dt: float, t_max: float, tol: float, depth: int,
+          budget: list, out: list) -> None:
+    """Append the brackets of scan cell [a, b] (points from :func:`_point`) to ``out``; ``budget[0]`` is
+    the number of points subdivision may still add."""
+    (ua, fa, ea, da), (ub, fb, eb, db) = a, b
+    if ea is not None or eb is not None:
+        return
+    if abs(fa) <= tol:  # a scan point on the root: a bracket of width 0 (Newton confirms it at once)
+        out.append(_Bracket(ua, fa, ua, fa))
+    elif (fa > 0) != (fb > 0):
+        if abs(fb) > tol:
+            out.append(_Bracket(ua, fa, ub, fb))
+    elif depth > 0 and budget[0] > 0 and _may_hide_roots(fa, da, fb, db, ub - ua):
+        budget[0] -= 1
+        m = _point(unknown, 0.5 * (ua + ub), base, dt, t_max)
+        _cell(unknown, a, m, base, dt, t_max, tol, depth - 1, budget, out)
+        _cell(unknown, m, b, base, dt, t_max, tol, depth - 1, budget, out)
+
+
+def _may_hide_roots(fa: float, da: float, fb: float, db: float, h: float) -> bool:
+    """Whether f, of one sign at both ends of a cell of width h, may cross zero twice inside: the tangent
+    at an end crosses zero inside the cell, or the cubic Hermite interpolant of (f, f') changes sign."""
+    if (da and 0 < -fa / da < h) or (db and 0 < fb / db < h):
+        return True
+    t = np.linspace(0.0, 1.0, 17)[1:-1]
+    cubic = ((2 * t**3 - 3 * t**2 + 1) * fa + (t**3 - 2 * t**2 + t) * h * da + (3 * t**2 - 2 * t**3) * fb
+             + (t**3 - t**2) * h * db)
+    return bool(np.any(np.sign(cubic) == -np.sign(fa)))
+
+
+def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, tol: float,
+            max_iter: int) -> _Bracket:
+    """Newton inside the bracket (bisection when a step leaves it or stalls): a root, a jump, or open."""
+    pos, neg = (b.lo, b.hi) if b.f_lo > 0 else (b.hi, b.lo)
+    f_pos, f_neg = max(b.f_lo, b.f_hi), min(b.f_lo, b.f_hi)
+    if b.lo == b.hi:
+        u = b.lo
+    elif u0 is not None and b.lo < u0 < b.hi:
+        u = u0
+    else:  # regula falsi: where the chord through the bracket's ends crosses zero
+        u = b.lo - b.f_lo * (b.hi - b.lo) / (b.f_hi - b.f_lo)
+    span = SEARCH_RANGE[unknown][1] - SEARCH_RANGE[unknown][0]
+    last = math.inf
+    while len(b.residuals) < max_iter:
         try:
-            f, _, _ = _residual(unknown, u, base, dt, t_max)
-        except integrate.IntegrationError:
-            prev = None
-            continue
-        if prev is not None and (prev[1] > 0) != (f > 0):
-            return (prev[0], u) if prev[1] > 0 else (u, prev[0])
-        prev = (u, f)
-    return None
+            f, df, rel = _residual(unknown, u, base, dt, t_max)
+        except integrate.IntegrationError as err:  # the release fails inside: a discontinuity as well
+            b.kind, b.u, b.failure = "jump", u, str(err)
+            return b
+        b.residuals.append(abs(f))
+        b.u, b.rel = u, rel
+        if abs(f) <= tol:
+            b.kind = "root"
+            return b
+        if f > 0:
+            pos, f_pos = u, f
+        else:
+            neg, f_neg = u, f
+        a, c = min(pos, neg), max(pos, neg)
+        if c - a <= JUMP_WIDTH * span and min(f_pos, -f_neg) >= JUMP_MIN:
+            b.kind, b.u = "jump", 0.5 * (a + c)
+            b.f_lo, b.f_hi = (f_pos, f_neg) if pos < neg else (f_neg, f_pos)
+            return b
+        trial = u - f / df if df != 0 and math.isfinite(df) else math.nan
+        if not (a < trial < c) or abs(f) > 0.5 * last:  # left the bracket, or Newton is not contracting
+            trial = 0.5 * (a + c)
+        last = abs(f)
+        u = trial
+    return b
 
 
-def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals) -> Takeoff:
+def _no_root_message(unknown: str, base: dict, brackets: list[_Bracket], values: list) -> str:
+    head = f"no takeoff solution for `{unknown}` in the searched range {_range(unknown)}"
+    known = _known_text(unknown, base)
+    if brackets:
+        shown = "; ".join(
+            f"near {unknown} = {b.u:.6g} from {b.f_lo:+.3g} to {b.f_hi:+.3g} across a point where {b.failure}"
+            if b.failure else f"at {unknown} = {b.u:.6g} it jumps from {b.f_lo:+.3g} to {b.f_hi:+.3g}"
+            for b in brackets)
+        return (f"{head}: x'_f (the horizontal velocity at release) changes sign only across discontinuities "
+                f"of the release map (the release switches branch), never through zero ({known}): {shown}")
+    finite = [v for v in values if not isinstance(v, Exception)]
+    sign = "positive" if finite and finite[0] > 0 else "negative"
+    failed = [v for v in values if isinstance(v, Exception)]
+    tail = f"; it fails at {len(failed)} of them, e.g. {failed[0]}" if failed else ""
+    return (f"{head}: the horizontal velocity at release does not change sign there (x'_f stays {sign} over "
+            f"{len(values)} scanned points{tail}; {known})")
+
+
+def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals, others=()) -> Takeoff:
     """The result from the converged Newton iterate's release (no second integration)."""
     p = rel.p
     o = rel.outcomes
@@ -238,35 +396,54 @@ def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals)
         release={k: float(o[k + "_f"]) for k in ("x", "y", "xdot", "ydot")},
         apex_height=float(o["apex"]), apex_time=float(rel.tau_f + o["ydot_f"] / p[0]),
         spring_peak_height=float(peak_y), spring_peak_time=float(peak_t), iterations=iterations, converged=converged,
-        residuals=tuple(float(r) for r in residuals), dt=dt, energy=float(e[0]))
+        residuals=tuple(float(r) for r in residuals), dt=dt, energy=float(e[0]), other_roots=tuple(others))
 
 
 def spring_peak(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, float]:
-    """(time, height) of the first maximum of y(t) when the mass stays on the spring.
+    """(time, height) of the first maximum of y(t) after the start when the mass stays on the spring.
 
-    Found on the step where y' turns from + to -, refined by bisection on the RK4 partial step.
+    The start is not a maximum: y'(0) = 0 exactly (the mass arrives horizontally) and y''(0) = -eps, so
+    its rounding (+2.8e-17 for some inputs) must not count as y' turning from + to -.  The peak is on the
+    first later step where y' turns from + to -, refined by bisection on the RK4 partial step.  The
+    march goes segment by segment and stops there (memory does not grow with ``t_max``).
     """
+    t_max = validate.positive("t_max", t_max)
+    dt = validate.dt(dt, t_max)
     p = np.asarray(p, dtype=float)
-    s = np.empty(4)
-    kernels.initial_state(p, s)
-    times = integrate.uniform_times(t_max, dt)
-    states = np.empty((len(times), 4))
-    status, count, tau = integrate.run(rk4.STATE, s, p, times, False, False, states, np.empty(4))
-    integrate.raise_for_status(status, tau, f"p={tuple(p)}")
-    q = np.empty((count, 4))
-    integrate.outputs_of(states, p, q)
-    ydot = q[:, 3]
-    turns = np.flatnonzero((ydot[:-1] > 0) & (ydot[1:] <= 0))
-    k = int(turns[0]) + 1 if len(turns) else None
-    if k is None:
-        raise integrate.IntegrationError(f"y(t) has no maximum on the spring before tau = {t_max}", integrate.NO_PEAK)
-    lo, hi = 0.0, times[k] - times[k - 1]
+    z = np.empty(4)
+    kernels.initial_state(p, z)
+    end = np.empty(4)
+    previous = 0.0  # y' at the segment's first time: exactly 0 at the start
+    for times in integrate.segments(t_max, dt):
+        states = np.empty((len(times), 4))
+        status, _, tau = integrate.run(rk4.STATE, z, p, times, False, False, states, end)
+        integrate.raise_for_status(status, tau, _where(p), horizon="t_max")
+        q = np.empty((len(times), 4))
+        integrate.outputs_of(states, p, q)
+        ydot = q[:, 3]
+        ydot[0] = previous
+        turns = np.flatnonzero((ydot[:-1] > 0) & (ydot[1:] <= 0))
+        if len(turns):
+            k = int(turns[0])
+            return _peak_in_step(states[k], float(times[k]), float(times[k + 1] - times[k]), p)
+        previous = float(ydot[-1])
+        z = states[-1].copy()
+    raise integrate.IntegrationError(f"y(t) has no maximum on the spring by tau = {t_max:.6g} ({_where(p)}); a "
+                                     f"longer horizon (`t_max`) may reach one", integrate.NO_PEAK)
+
+
+def _peak_in_step(z0: np.ndarray, t0: float, h: float, p: np.ndarray) -> tuple[float, float]:
+    """(time, y) where y' = 0 on the RK4 step of length h from z0 at t0 (y' > 0 at its start, <= 0 at its end)."""
+    lo, hi = 0.0, h
     z, out = np.empty(4), np.empty(4)
     for _ in range(80):
         mid = 0.5 * (lo + hi)
-        rk4.step(rk4.STATE, mid, states[k - 1], p, z)
+        if mid in (lo, hi):
+            break
+        rk4.step(rk4.STATE, mid, z0, p, z)
         kernels.outputs(z, p, out)
         lo, hi = (mid, hi) if out[3] > 0 else (lo, mid)
-    rk4.step(rk4.STATE, 0.5 * (lo + hi), states[k - 1], p, z)
+    mid = 0.5 * (lo + hi)
+    rk4.step(rk4.STATE, mid, z0, p, z)
     kernels.outputs(z, p, out)
-    return times[k - 1] + 0.5 * (lo + hi), float(out[1])
+    return t0 + mid, float(out[1])

@@ -174,6 +174,9 @@ def test_newton_converges_quadratically_in_at_most_8_iterations(eps, theta0):
     _assert_quadratic(res.residuals)
     # the solution is a takeoff of the independent reference: x' = 0 at its release
     assert abs(ref.release_outcomes(eps, res.vartheta0, theta0)["xdot_f"]) < 1e-9
+    t_ref, y_ref = ref.reference_spring_peak(eps, res.vartheta0, theta0)
+    assert res.spring_peak_height == pytest.approx(y_ref, abs=1e-8)
+    assert res.spring_peak_time == pytest.approx(t_ref, abs=1e-6)
 
 
 def test_a_linear_method_would_fail_the_quadratic_check():
@@ -189,17 +192,35 @@ def test_bracketing_safeguard_recovers_from_a_poor_start(paper, start):
     assert res.vartheta0 == pytest.approx(paper.vartheta0, abs=1e-10)
 
 
-def test_unknown_theta0_recovers_theta0(paper):
-    res = solve_takeoff(EPS, unknown="theta0", vartheta0=paper.vartheta0)
-    assert res.converged and res.unknown == "theta0"
-    assert res.theta0 == pytest.approx(TH0, abs=1e-9)
+def _assert_real_newton(res, answer, value):
+    """Newton took steps: it started away from the answer and converged quadratically to it."""
+    assert res.converged and res.iterations >= 2
+    assert res.residuals[0] > 1e-6  # the first iterate is not the answer
+    _assert_quadratic(res.residuals)
+    assert value == pytest.approx(answer, abs=1e-9)
+
+
+@pytest.mark.parametrize("start", [None, 0.2, math.radians(60)])
+def test_unknown_theta0_recovers_theta0(paper, start):
+    res = solve_takeoff(EPS, unknown="theta0", vartheta0=paper.vartheta0, start=start)
+    assert res.unknown == "theta0"
+    _assert_real_newton(res, TH0, res.theta0)
     assert res.vartheta0 == paper.vartheta0 and res.eps == EPS
 
 
-def test_unknown_eps_recovers_eps(paper):
-    res = solve_takeoff(theta0=TH0, unknown="eps", vartheta0=paper.vartheta0)
-    assert res.converged and res.unknown == "eps"
-    assert res.eps == pytest.approx(EPS, abs=1e-9)
+@pytest.mark.parametrize("start", [None, 0.03, 0.25])
+def test_unknown_eps_recovers_eps(paper, start):
+    res = solve_takeoff(theta0=TH0, unknown="eps", vartheta0=paper.vartheta0, start=start)
+    assert res.unknown == "eps"
+    _assert_real_newton(res, EPS, res.eps)
+    assert res.theta0 == TH0
+
+
+def test_the_unknowns_own_argument_is_newtons_start(paper):
+    """solve_takeoff(theta0=..., unknown="theta0") starts Newton there (as start= would)."""
+    a = solve_takeoff(EPS, math.radians(40), unknown="theta0", vartheta0=paper.vartheta0)
+    b = solve_takeoff(EPS, unknown="theta0", vartheta0=paper.vartheta0, start=math.radians(40))
+    assert a.residuals == b.residuals and a.theta0 == pytest.approx(TH0, abs=1e-9)
 
 
 @pytest.mark.parametrize("eps, theta0", [(0.07, math.radians(25)), (0.18, math.radians(40))])
@@ -229,8 +250,12 @@ def test_other_unknowns_round_trip_off_the_paper_case(eps, theta0):
     (dict(dt=0.6, t_max=0.5), r"`dt` must be smaller than the horizon 0\.5, got 0\.6"),
     (dict(unknown="speed"), r"`unknown` must be one of 'vartheta0', 'theta0', 'eps', got 'speed'"),
     (dict(tol=0.0), r"`tol` must be > 0, got 0\.0"),
-    (dict(start=5.0), r"`start` must be in the search range \(0\.05, 3\) of vartheta0, got 5\.0"),
-    (dict(vartheta0=-1.0), r"`vartheta0` must be in the search range \(0\.05, 3\) of vartheta0, got -1\.0"),
+    (dict(start=5.0), r"`start` is Newton's start for vartheta0 and must lie in its searched range "
+                      r"\(0\.05, 3\), got 5\.0"),
+    (dict(vartheta0=-1.0), r"`vartheta0` is Newton's start for vartheta0 and must lie in its searched range "
+                           r"\(0\.05, 3\), got -1\.0"),
+    (dict(vartheta0=7), r"`vartheta0` is Newton's start for vartheta0 .*got 7\b"),
+    (dict(unknown="eps", vartheta0=0.4, start=0.9), r"`start` is Newton's start for eps .*\(0\.005, 0\.6\), got 0\.9"),
 ])
 def test_bad_input_raises_value_error_naming_parameter_rule_and_value(kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -263,11 +288,22 @@ def test_no_plant_angle_for_a_run_up_too_slow_or_too_fast(vartheta0, sign):
 
 
 def test_never_releasing_raises_integration_error_not_nan():
-    with pytest.raises(polevault.IntegrationError, match=r"never released.*before tau = 1\b.*raise t_max") as info:
+    with pytest.raises(polevault.IntegrationError, match=r"never released.*by tau = 1, the end of the horizon.*"
+                                                         r"longer horizon \(`t_max`\)") as info:
         release((EPS, 0.432, TH0), t_max=1.0)
     assert info.value.status == integrate.NO_RELEASE
-    with pytest.raises(polevault.IntegrationError, match="never released"):
+    # the scan meets releases before tau = 1 only at high speeds (x'_f < 0 there): no root, and why
+    with pytest.raises(takeoff.NoTakeoff, match=r"does not change sign.*never released.*`t_max`"):
         solve_takeoff(EPS, TH0, t_max=1.0)
+    with pytest.raises(polevault.IntegrationError, match=r"never released.*`t_max`.*every scanned vartheta0"):
+        solve_takeoff(EPS, TH0, t_max=0.5)
+
+
+def test_the_no_release_hint_names_no_option_unless_told():
+    """raise_for_status is shared by drivers without a horizon option: the default hint names none."""
+    with pytest.raises(polevault.IntegrationError) as info:
+        integrate.raise_for_status(integrate.NO_RELEASE, 30.0, "eps=0.1")
+    assert "t_max" not in str(info.value) and "the end of the horizon" in str(info.value)
 
 
 def test_collapsing_spring_raises_integration_error():
@@ -288,3 +324,132 @@ def test_solver_settings_are_validated(kwargs, match):
     """A coarse dt would 'solve' the takeoff at a wrong speed (dt = 2 gives 0.386): refused."""
     with pytest.raises(ValueError, match=match):
         solve_takeoff(0.1, math.pi / 6, **kwargs)
+
+
+# --- the spring peak ------------------------------------------------------------------------------
+@pytest.mark.parametrize("kwargs", [dict(eps=0.13), dict(theta0=math.radians(35)), dict(start=0.4)],
+                         ids=["eps=0.13", "theta0=35deg", "start=0.4"])
+def test_spring_peak_is_not_the_start_where_y_prime_rounds_positive(kwargs):
+    """y'(0) = 0 analytically; rounded to +2.8e-17 it once made tau = 0 the "peak" (h = 0.5 = sin 30 deg)."""
+    res = solve_takeoff(**kwargs)
+    t_ref, y_ref = ref.reference_spring_peak(res.eps, res.vartheta0, res.theta0)
+    assert res.spring_peak_time == pytest.approx(t_ref, abs=1e-6)
+    assert res.spring_peak_height == pytest.approx(y_ref, abs=1e-8)
+
+
+def test_spring_peak_over_random_inputs_against_the_reference():
+    """A few hundred random parameter sets (seeded): the first maximum of y after the start, as SciPy's
+    event on y' = 0 (direction -1, the start ignored) finds it, in height and time."""
+    rng = np.random.default_rng(20261214)
+    n = 300
+    eps = rng.uniform(0.01, 0.5, n)
+    theta0 = rng.uniform(math.radians(5), math.radians(80), n)
+    vartheta0 = rng.uniform(0.05, 1.2, n)
+    bad = []
+    for p in zip(eps, vartheta0, theta0):
+        t, y = spring_peak(p)
+        t_ref, y_ref = ref.reference_spring_peak(*p)
+        if abs(t - t_ref) > 1e-6 or abs(y - y_ref) > 1e-8:
+            bad.append((p, (t, y), (t_ref, y_ref)))
+    assert not bad, f"{len(bad)} of {n} wrong, e.g. {bad[:3]}"
+
+
+def test_spring_peak_after_newton_from_random_starts():
+    """solve_takeoff from random starts (the peak detector once depended on the last bits of vartheta0)."""
+    rng = np.random.default_rng(7)
+    t_ref, y_ref = ref.reference_spring_peak(EPS, ref.reference_takeoff(EPS, TH0), TH0)
+    for start in rng.uniform(0.1, 2.9, 12):
+        res = solve_takeoff(EPS, TH0, start=float(start))
+        assert (res.spring_peak_time, res.spring_peak_height) == (pytest.approx(t_ref, abs=1e-6),
+                                                                  pytest.approx(y_ref, abs=1e-8)), start
+
+
+def _peak_memory(fn):
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        out = fn()
+        return out, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+@pytest.mark.parametrize("fn", [spring_peak, release, takeoff.release_state], ids=lambda f: f.__name__)
+def test_memory_is_bounded_by_a_segment_not_by_t_max(fn):
+    """A long horizon costs nothing once the event is found: t_max = 3000 (3e6 steps, 96 MB of states
+    for the whole horizon) uses well under 4 MB and gives the t_max = 30 answer."""
+    p = (EPS, 0.432, TH0)
+    short = fn(p)
+    long, peak = _peak_memory(lambda: fn(p, t_max=3000.0))
+    assert peak < 4e6, peak
+    a = short[0] if fn is spring_peak else (short.tau_f if fn is release else short[0])
+    b = long[0] if fn is spring_peak else (long.tau_f if fn is release else long[0])
+    assert b == pytest.approx(a, abs=1e-12)
+
+
+# --- the inverse map: non-existence, jumps, several roots -------------------------------------------
+def test_a_jump_of_the_release_map_is_reported_as_such():
+    """eps = 0.5: x'_f jumps from about +0.66 (vartheta0 0.65) to -0.95 (0.7) where the release switches
+    branch; there is no takeoff, and the message says so instead of "Newton did not converge"."""
+    assert ref.release_outcomes(0.5, 0.65, TH0)["xdot_f"] > 0.5 > -0.5 > ref.release_outcomes(0.5, 0.7, TH0)["xdot_f"]
+    with pytest.raises(takeoff.NoTakeoff, match=r"no takeoff solution for `vartheta0`.*discontinuities.*never through zero.*"
+                                                  r"at vartheta0 = 0\.6\d+ it jumps from \+0\.\d+ to -0\.\d+") as info:
+        solve_takeoff(0.5, TH0)
+    assert info.value.unknown == "vartheta0" and len(info.value.jumps) == 1
+    u, left, right = info.value.jumps[0]
+    assert 0.65 < u < 0.7 and left > 0.1 and right < -0.1
+    # the reference agrees that x'_f changes sign across u without coming near zero
+    lo, hi = ref.release_outcomes(0.5, u - 1e-7, TH0)["xdot_f"], ref.release_outcomes(0.5, u + 1e-7, TH0)["xdot_f"]
+    assert lo > 0.1 and hi < -0.1
+
+
+def test_max_iter_1_says_the_budget_ran_out_not_that_there_is_no_sign_change():
+    with pytest.raises(RuntimeError, match=r"iteration budget.*max_iter = 1") as info:
+        solve_takeoff(EPS, TH0, max_iter=1)
+    assert "does not change sign" not in str(info.value)
+
+
+def test_several_roots_with_no_start_are_reported_and_a_start_picks_one():
+    """eps 0.2, theta0 10 deg: solving eps back from the takeoff speed once returned eps = 0.338.
+    With no start both roots are listed; a start near either returns that one."""
+    theta0 = math.radians(10)
+    v0 = solve_takeoff(0.2, theta0).vartheta0
+    assert abs(ref.release_outcomes(0.2, v0, theta0)["xdot_f"]) < 1e-9
+    try:
+        back = solve_takeoff(theta0=theta0, unknown="eps", vartheta0=v0)
+    except takeoff.AmbiguousTakeoff as err:
+        assert err.unknown == "eps" and len(err.roots) >= 2
+        assert min(abs(r - 0.2) for r in err.roots) < 1e-8
+        assert "pass `eps` near the one you want as Newton's start" in str(err)
+        for r in err.roots:  # each listed root is a takeoff of the reference
+            assert abs(ref.release_outcomes(r, v0, theta0)["xdot_f"]) < 1e-8
+        back = solve_takeoff(theta0=theta0, unknown="eps", vartheta0=v0, start=0.21)
+    assert back.eps == pytest.approx(0.2, abs=1e-8)
+
+
+def _back_solve(unknown: str, want: float, **kwargs) -> float:
+    """Solve ``unknown`` with the default start; if that is ambiguous, the wanted root must be listed."""
+    try:
+        res = solve_takeoff(unknown=unknown, **kwargs)
+    except takeoff.AmbiguousTakeoff as err:
+        assert min(abs(r - want) for r in err.roots) < 1e-8, (err.roots, want)
+        res = solve_takeoff(unknown=unknown, start=want, **kwargs)
+    return getattr(res, unknown)
+
+
+def test_round_trip_through_the_three_unknowns():
+    from hypothesis import assume, given, settings
+    from hypothesis import strategies as st
+
+    @settings(derandomize=True, max_examples=60, deadline=None)
+    @given(st.floats(0.02, 0.45), st.floats(math.radians(8), math.radians(70)))
+    def check(eps, theta0):
+        try:
+            v0 = solve_takeoff(eps, theta0).vartheta0
+        except (ValueError, polevault.IntegrationError):
+            assume(False)  # no (unique) forward takeoff there: nothing to round-trip
+        assert _back_solve("theta0", theta0, eps=eps, vartheta0=v0) == pytest.approx(theta0, abs=1e-8)
+        assert _back_solve("eps", eps, theta0=theta0, vartheta0=v0) == pytest.approx(eps, abs=1e-8)
+
+    check()
