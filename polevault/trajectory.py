@@ -90,11 +90,13 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
         return _assemble(mode, p, dt, times, states, len(times))
 
     # release first: the spring-mode default horizon is tau_f, and release mode needs it anyway
-    times = integrate.uniform_times(t_max, dt)
-    states = np.empty((len(times) if mode == "release" else 0, 4))  # spring mode needs only tau_f here
+    # (segment by segment: memory follows tau_f, not t_max; spring mode needs only tau_f here)
     event = np.empty(4)
-    status, count, tau = integrate.run(rk4.STATE, s0, p, times, True, True, states, event)
-    integrate.raise_for_status(status, tau, where)
+    if mode == "release":
+        status, tau, times, states = integrate.run_to_release(rk4.STATE, s0, p, t_max, dt, True, event, keep=True)
+    else:
+        status, tau = integrate.run_to_release(rk4.STATE, s0, p, t_max, dt, True, event)
+    integrate.raise_for_status(status, tau, where, horizon="t_max")
     q = np.empty(4)
     kernels.outputs(event, p, q)
     release = dict(zip(kernels.OUTPUT_NAMES, map(float, q)))
@@ -112,8 +114,8 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
         return _assemble(mode, p, dt, times, states, len(times), tau, release, apex_time, apex)
 
     end = max(apex_time, tau) if t_end is None else t_end
-    pole_t = np.append(times[:count], tau)
-    pole_s = np.vstack([states[:count], event])
+    pole_t = np.append(times, tau)
+    pole_s = np.vstack([states, event])
     n_pole = len(pole_t)
     if end > tau:
         flight_t = integrate.uniform_times(end, dt, tau)[1:]

@@ -71,11 +71,59 @@ def test_theta0_in_degrees_equals_radians(capsys):
     assert cli.angle("45°") == pytest.approx(math.pi / 4)
 
 
-def test_other_unknowns_from_the_command_line(capsys, v_ideal):
-    d = _json(capsys, "--unknown", "theta0", "--vartheta0", repr(v_ideal), "--eps", "0.1")
-    assert d["theta0"] == pytest.approx(math.pi / 6, abs=1e-9)
-    d = _json(capsys, "--unknown", "eps", "--vartheta0", repr(v_ideal), "--theta0", "30deg")
-    assert d["eps"] == pytest.approx(0.1, abs=1e-9)
+def _assert_newton_stepped(d):
+    """Newton started away from the answer (the first residual is not the answer's) and took steps."""
+    assert d["converged"] is True and d["iterations"] >= 2 and len(d["residuals"]) == d["iterations"]
+    assert d["residuals"][0] > 1e-6 and d["residuals"][-1] <= 1e-12
+
+
+@pytest.mark.parametrize("start", [[], ["--theta0", "50deg"], ["--theta0", "0.2"]], ids=["no-start", "50deg", "0.2"])
+def test_theta0_from_the_command_line(capsys, v_ideal, start):
+    d = _json(capsys, "--unknown", "theta0", "--vartheta0", repr(v_ideal), "--eps", "0.1", *start)
+    assert d["theta0"] == pytest.approx(math.pi / 6, abs=1e-9) and d["unknown"] == "theta0"
+    _assert_newton_stepped(d)
+
+
+@pytest.mark.parametrize("start", [[], ["--eps", "0.3"], ["--eps", "0.02"]], ids=["no-start", "0.3", "0.02"])
+def test_eps_from_the_command_line(capsys, v_ideal, start):
+    d = _json(capsys, "--unknown", "eps", "--vartheta0", repr(v_ideal), "--theta0", "30deg", *start)
+    assert d["eps"] == pytest.approx(0.1, abs=1e-9) and d["unknown"] == "eps"
+    _assert_newton_stepped(d)
+
+
+def test_several_roots_are_listed_and_the_unknowns_option_picks_one(capsys):
+    """eps 0.2, theta0 10 deg: the takeoff speed has a second eps (about 0.35); without a start both
+    are listed (exit 2), and --eps near one returns it."""
+    theta0 = math.radians(10)
+    v0 = _json(capsys, "--eps", "0.2", "--theta0", "10deg")["vartheta0"]
+    assert abs(ref.release_outcomes(0.2, v0, theta0)["xdot_f"]) < 1e-9
+    assert cli.main(["takeoff", "--unknown", "eps", "--vartheta0", repr(v0), "--theta0", "10deg"]) == 2
+    err = capsys.readouterr().err
+    assert "several takeoff solutions for `eps`" in err and "pass `eps` near the one you want" in err
+    assert "0.2" in err
+    d = _json(capsys, "--unknown", "eps", "--vartheta0", repr(v0), "--theta0", "10deg", "--eps", "0.25")
+    assert d["eps"] == pytest.approx(0.2, abs=1e-8)
+
+
+@pytest.mark.parametrize("args", [["--eps", "0.13"], ["--theta0", "35deg"]])
+def test_spring_peak_is_the_first_maximum_after_the_start(capsys, args):
+    """These inputs once printed "spring peak 0.5 at tau = 0" (y'(0) rounding to +2.8e-17)."""
+    d = _json(capsys, *args)
+    t_ref, y_ref = ref.reference_spring_peak(d["eps"], d["vartheta0"], d["theta0"])
+    assert d["spring_peak_time"] == pytest.approx(t_ref, abs=1e-6)
+    assert d["spring_peak_height"] == pytest.approx(y_ref, abs=1e-8)
+
+
+def test_t_max_is_an_option_and_the_no_release_message_names_it(capsys):
+    """The hint "a longer horizon (`t_max`)" must point at an option the command has."""
+    assert cli.main(["takeoff", "--t-max", "0.5"]) == 1  # no release anywhere: an integration failure
+    err = capsys.readouterr().err
+    assert "never released" in err and "(`t_max`)" in err and "Traceback" not in err
+    assert cli.main(["takeoff", "--theta0", "60deg"]) == 2
+    err = capsys.readouterr().err
+    assert "raise t_max" not in err and "no takeoff solution for `vartheta0`" in err
+    d = _json(capsys, "--t-max", "60")
+    assert d["vartheta0"] == pytest.approx(ref.reference_takeoff(0.1, math.pi / 6), abs=1e-9)
 
 
 def test_plot_writes_the_file(capsys, tmp_path):
@@ -95,6 +143,10 @@ def test_plot_writes_the_file(capsys, tmp_path):
     (["--unknown", "theta0"], "`vartheta0` must be given"),
     (["--unknown", "theta0", "--vartheta0", "-1"], "`vartheta0` must be > 0, got -1.0"),
     (["--theta0", "80deg"], "no takeoff solution for `vartheta0` in the searched range (0.05, 3)"),
+    (["--vartheta0", "7"], "`vartheta0` is Newton's start for vartheta0 and must lie in its searched range (0.05, 3), "
+                           "got 7.0"),
+    (["--eps", "0.5"], "changes sign only across discontinuities of the release map"),
+    (["--t-max", "-1"], "`t_max` must be > 0, got -1.0"),
 ])
 def test_bad_input_exits_2_naming_the_parameter(capsys, args, match):
     assert cli.main(["takeoff", *args]) == 2
@@ -140,7 +192,7 @@ def test_console_script_help():
     assert proc.returncode == 0, proc.stderr
     assert "usage: polevault" in proc.stdout and "takeoff" in proc.stdout
     sub = subprocess.run([str(exe), "takeoff", "--help"], capture_output=True, text=True, timeout=120)
-    assert sub.returncode == 0 and "--theta0" in sub.stdout and "--plot" in sub.stdout
+    assert sub.returncode == 0 and "--theta0" in sub.stdout and "--plot" in sub.stdout and "--t-max" in sub.stdout
 
 
 def test_integration_failure_exits_1_with_a_message_not_a_traceback(capsys, monkeypatch):

@@ -216,7 +216,7 @@ def test_bad_input_without_vartheta0_is_still_named():
 
 @pytest.mark.parametrize("mode", ["release", "spring"])
 def test_no_release_before_t_max_raises(mode):
-    with pytest.raises(polevault.IntegrationError, match=r"never released.*tau = 1\b.*vartheta0=0\.432"):
+    with pytest.raises(polevault.IntegrationError, match=r"never released.*tau = 1\b.*vartheta0=0\.432.*longer horizon \(`t_max`\)"):
         simulate(EPS, TH0, 0.432, mode=mode, t_max=1.0)
 
 
@@ -224,3 +224,22 @@ def test_no_release_before_t_max_raises(mode):
 def test_collapsing_spring_raises(mode, t_end):
     with pytest.raises(polevault.IntegrationError, match=r"spring collapsed"):
         simulate(3.0, math.pi / 2 - 1e-6, 1e-4, mode=mode, t_end=t_end)
+
+
+@pytest.mark.parametrize("mode", ["release", "spring"])
+def test_a_long_horizon_costs_no_memory_once_released(mode):
+    """The release is at tau 3.3: t_max = 3000 (3e6 steps, about 120 MB for the whole horizon) keeps only
+    what the trajectory needs, and gives the t_max = 30 trajectory."""
+    import tracemalloc
+
+    short = simulate(0.1, math.pi / 6, 0.432, mode=mode)
+    tracemalloc.start()
+    try:
+        long = simulate(0.1, math.pi / 6, 0.432, mode=mode, t_max=3000.0)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 8e6, peak
+    assert long.release_time == pytest.approx(short.release_time, abs=1e-12)
+    assert long.t.shape == short.t.shape and long.n_pole == short.n_pole
+    assert np.allclose(long.y, short.y, rtol=0, atol=1e-12)
