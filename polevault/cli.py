@@ -47,7 +47,8 @@ def _cmd_takeoff(args) -> int:
             ("free-flight apex h", f"{res.apex_height:.6f} at tau = {res.apex_time:.4f}"),
             ("spring peak (paper's h)", f"{res.spring_peak_height:.6f} at tau = {res.spring_peak_time:.4f}"),
             ("Newton iterations", f"{res.iterations} (|x'_f|: {', '.join(f'{r:.1e}' for r in res.residuals)})"),
-        ]))
+        ] + ([(f"other {res.unknown} found", ", ".join(f"{u:.6g}" for u in res.other_roots))]
+             if res.other_roots else [])))
     if args.plot:
         from .plots import save, trajectory_figure
 

@@ -161,20 +161,22 @@ def segments(t_end: float, dt: float, t0: float = 0.0, size: int = SEGMENT) -> I
         yield times
 
 
-def run_to_release(system, z0, p, t_end: float, dt: float, locate: bool, event, keep: bool = False):
+def run_to_release(system, z0, p, t_end: float, dt: float, locate: bool, event, keep: bool = False,
+                   size: int = SEGMENT):
     """:func:`run` in release mode over ``uniform_times(t_end, dt)``, segment by segment.
 
     Stops at the segment holding the release (or a failure), so memory follows the release time, not
     ``t_end``.  ``event`` receives the state at the release (or at the last time reached).  Returns
     ``(status, tau)`` as :func:`run`; with ``keep`` also ``(times, states)``, every time reached before
     the release and the state there (as ``times[:count]``, ``states[:count]`` of one :func:`run`).
+    ``size`` is the steps per segment.
     """
     z = np.array(z0, dtype=float)
     n = z.shape[0]
     none = np.empty((0, n))
     kept_t, kept_s = [], []
     status, tau = NO_RELEASE, 0.0
-    for times in segments(t_end, dt):
+    for times in segments(t_end, dt, size=size):
         states = np.empty((len(times), n)) if keep else none
         status, count, tau = run(system, z, p, times, True, locate, states, event)
         if keep:  # a segment's first time is the previous one's last: keep it once

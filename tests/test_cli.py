@@ -103,6 +103,10 @@ def test_several_roots_are_listed_and_the_unknowns_option_picks_one(capsys):
     assert "0.2" in err
     d = _json(capsys, "--unknown", "eps", "--vartheta0", repr(v0), "--theta0", "10deg", "--eps", "0.25")
     assert d["eps"] == pytest.approx(0.2, abs=1e-8)
+    (other,) = d["other_roots"]  # the table shows it too
+    assert abs(ref.release_outcomes(other, v0, theta0)["xdot_f"]) < 1e-8 and other > 0.3
+    assert cli.main(["takeoff", "--unknown", "eps", "--vartheta0", repr(v0), "--theta0", "10deg", "--eps", "0.25"]) == 0
+    assert float(_row(capsys.readouterr().out, "other eps found")) == pytest.approx(other, abs=1e-6)
 
 
 @pytest.mark.parametrize("args", [["--eps", "0.13"], ["--theta0", "35deg"]])

@@ -131,7 +131,7 @@ def test_success_statuses_do_not_raise(status):
 
 
 @pytest.mark.parametrize("status, words", [
-    (integrate.NO_RELEASE, r"never released.*tau = 2\.5.*eps=0\.1.*t_max"),
+    (integrate.NO_RELEASE, r"never released.*by tau = 2\.5, the end of the horizon.*eps=0\.1.*too slow or too fast"),
     (integrate.COLLAPSE, r"collapsed.*tau = 2\.5.*eps=0\.1"),
     (integrate.NONFINITE, r"non-finite.*tau = 2\.5.*eps=0\.1"),
 ])
@@ -145,3 +145,27 @@ def test_failure_statuses_raise_integration_error_that_says_so(status, words):
 def test_status_names_cover_every_status():
     assert set(integrate.STATUS_NAMES) == {integrate.OK, integrate.RELEASED, integrate.NO_RELEASE,
                                            integrate.COLLAPSE, integrate.NONFINITE, integrate.NO_PEAK}
+
+
+def test_the_no_release_hint_names_the_callers_horizon_option():
+    with pytest.raises(polevault.IntegrationError, match=r"a longer horizon \(`t_max`\) helps"):
+        integrate.raise_for_status(integrate.NO_RELEASE, 2.5, "eps=0.1", horizon="t_max")
+
+
+@pytest.mark.parametrize("size", [1, 7, 1000, 3322, 3323, 4096, 10**6])
+def test_segments_are_uniform_times_bit_for_bit_and_run_to_release_equals_one_run(size):
+    """Marching in segments (any size, the release at a segment's first or last step included) is the
+    same computation as one run over the whole grid: same times, release time, event and kept states."""
+    p = np.array([0.1, 0.432, math.pi / 6])
+    s0 = np.empty(4)
+    kernels.initial_state(p, s0)
+    times = integrate.uniform_times(30.0, 1e-3)
+    pieces = list(integrate.segments(30.0, 1e-3, size=size))
+    assert np.array_equal(np.concatenate([pieces[0]] + [q[1:] for q in pieces[1:]]), times)
+    states, event = np.empty((len(times), 4)), np.empty(4)
+    status, count, tau = integrate.run(rk4.STATE, s0, p, times, True, True, states, event)
+    got = np.empty(4)
+    status2, tau2, kept_t, kept_s = integrate.run_to_release(rk4.STATE, s0, p, 30.0, 1e-3, True, got, keep=True,
+                                                            size=size)
+    assert (status2, tau2) == (status, tau) and np.array_equal(got, event)
+    assert np.array_equal(kept_t, times[:count]) and np.array_equal(kept_s, states[:count])

@@ -393,8 +393,9 @@ def test_a_jump_of_the_release_map_is_reported_as_such():
     """eps = 0.5: x'_f jumps from about +0.66 (vartheta0 0.65) to -0.95 (0.7) where the release switches
     branch; there is no takeoff, and the message says so instead of "Newton did not converge"."""
     assert ref.release_outcomes(0.5, 0.65, TH0)["xdot_f"] > 0.5 > -0.5 > ref.release_outcomes(0.5, 0.7, TH0)["xdot_f"]
-    with pytest.raises(takeoff.NoTakeoff, match=r"no takeoff solution for `vartheta0`.*discontinuities.*never through zero.*"
-                                                  r"at vartheta0 = 0\.6\d+ it jumps from \+0\.\d+ to -0\.\d+") as info:
+    match = (r"no takeoff solution for `vartheta0`.*discontinuities.*never through zero.*"
+             r"at vartheta0 = 0\.6\d+ it jumps from \+0\.\d+ to -0\.\d+")
+    with pytest.raises(takeoff.NoTakeoff, match=match) as info:
         solve_takeoff(0.5, TH0)
     assert info.value.unknown == "vartheta0" and len(info.value.jumps) == 1
     u, left, right = info.value.jumps[0]

@@ -216,7 +216,8 @@ def test_bad_input_without_vartheta0_is_still_named():
 
 @pytest.mark.parametrize("mode", ["release", "spring"])
 def test_no_release_before_t_max_raises(mode):
-    with pytest.raises(polevault.IntegrationError, match=r"never released.*tau = 1\b.*vartheta0=0\.432.*longer horizon \(`t_max`\)"):
+    with pytest.raises(polevault.IntegrationError,
+                       match=r"never released.*tau = 1\b.*vartheta0=0\.432.*longer horizon \(`t_max`\)"):
         simulate(EPS, TH0, 0.432, mode=mode, t_max=1.0)
 
 
