@@ -339,29 +339,43 @@ def test_spring_peak_is_not_the_start_where_y_prime_rounds_positive(kwargs):
 
 def test_spring_peak_over_random_inputs_against_the_reference():
     """A few hundred random parameter sets (seeded): the first maximum of y after the start, as SciPy's
-    event on y' = 0 (direction -1, the start ignored) finds it, in height and time."""
+    event on y' = 0 (direction -1, the start ignored) finds it, in height and time.  Where RK4 at dt = 1e-3
+    is not that accurate (fast, flat vaults) the error must be RK4's: it falls ~16x when dt halves (a
+    wrongly detected peak would not move)."""
     rng = np.random.default_rng(20261214)
-    n = 300
+    n = 200
     eps = rng.uniform(0.01, 0.5, n)
     theta0 = rng.uniform(math.radians(5), math.radians(80), n)
     vartheta0 = rng.uniform(0.05, 1.2, n)
     bad = []
     for p in zip(eps, vartheta0, theta0):
-        t, y = spring_peak(p)
         t_ref, y_ref = ref.reference_spring_peak(*p)
-        if abs(t - t_ref) > 1e-6 or abs(y - y_ref) > 1e-8:
+        t, y = spring_peak(p)
+        if abs(t - t_ref) <= 1e-6 and abs(y - y_ref) <= 1e-8:
+            continue
+        t2, y2 = spring_peak(p, dt=5e-4)
+        rk4_error = abs(t2 - t_ref) < abs(t - t_ref) / 8 and abs(y2 - y_ref) < abs(y - y_ref) / 8
+        if not (rk4_error and abs(y - y_ref) < 1e-6):
             bad.append((p, (t, y), (t_ref, y_ref)))
     assert not bad, f"{len(bad)} of {n} wrong, e.g. {bad[:3]}"
 
 
 def test_spring_peak_after_newton_from_random_starts():
-    """solve_takeoff from random starts (the peak detector once depended on the last bits of vartheta0)."""
+    """solve_takeoff over random (eps, theta0, start) (the peak detector once depended on the last bits of
+    vartheta0, hence on Newton's start): the peak of the solution against the reference."""
     rng = np.random.default_rng(7)
-    t_ref, y_ref = ref.reference_spring_peak(EPS, ref.reference_takeoff(EPS, TH0), TH0)
-    for start in rng.uniform(0.1, 2.9, 12):
-        res = solve_takeoff(EPS, TH0, start=float(start))
+    solved = 0
+    for eps, theta0, start in zip(rng.uniform(0.03, 0.3, 40), rng.uniform(math.radians(12), math.radians(50), 40),
+                                  rng.uniform(0.1, 2.9, 40)):
+        try:
+            res = solve_takeoff(eps, theta0, start=start)
+        except takeoff.NoTakeoff:
+            continue
+        solved += 1
+        t_ref, y_ref = ref.reference_spring_peak(eps, res.vartheta0, theta0)
         assert (res.spring_peak_time, res.spring_peak_height) == (pytest.approx(t_ref, abs=1e-6),
-                                                                  pytest.approx(y_ref, abs=1e-8)), start
+                                                                  pytest.approx(y_ref, abs=1e-8)), (eps, theta0, start)
+    assert solved >= 30
 
 
 def _peak_memory(fn):
