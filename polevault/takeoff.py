@@ -3,9 +3,10 @@
 Unknown u (vartheta0 by default; theta0 or eps likewise) such that the horizontal velocity at the
 release vanishes: x'(tau_f(u); u) = 0.  The release map u -> x'_f can have several roots in the searched
 range, and jumps where the release switches branch (the spring's re-extension turns tangent and the
-release moves to a later crossing).  So a scan of the range (state only, cheap) first collects every
-sign change; Newton, kept inside each sign bracket, then tells a root (|x'_f| -> 0) from a jump (the
-bracket shrinks while |x'_f| does not).  The derivative dx'_f/du comes from the generated event
+release moves to a later crossing).  So a scan of the range (x'_f and dx'_f/du at SCAN_POINTS points,
+halving the cells that may hide a pair of roots) first collects every sign change; Newton, kept inside
+each sign bracket, then tells a root (|x'_f| -> 0) from a jump (the bracket shrinks while |x'_f| does
+not).  The derivative dx'_f/du comes from the generated event
 sensitivities (the moving release time included), so Newton converges quadratically.  With a start the
 root nearest it is returned; without one the root must be the only one.
 """
@@ -258,13 +259,13 @@ def _sign_changes(unknown: str, base: dict, dt: float, t_max: float, tol: float)
     """Brackets of every sign change of x'_f found by a scan of the range, and the scanned values (the
     IntegrationError where the integration failed).
 
-    A point where the integration fails (no release, collapse) breaks the chain: no bracket spans it.
-    If it fails everywhere, that failure is raised (it is not about this unknown).  A cell whose ends
-    have one sign may still hide a pair of roots (:func:`_may_hide_roots`, from x'_f and dx'_f/du at the
-    ends): it is halved until the sign change shows, or SUBDIVIDE levels deep.
+    A point where the integration fails (no release, collapse) breaks the chain: no bracket spans it,
+    and a cell with one failing end is halved towards the failing region's edge.  If it fails
+    everywhere, that failure is raised (it is not about this unknown).  A cell whose ends have one sign
+    may still hide a pair of roots (:func:`_may_hide_roots`, from x'_f and dx'_f/du at the ends): it is
+    halved until the sign change shows, or SUBDIVIDE levels deep.
     """
-    lo, hi = SEARCH_RANGE[unknown]
-    grid = np.linspace(lo, hi, SCAN_POINTS + 2)[1:-1]
+    grid = _scan_grid(unknown)
     points = [_point(unknown, float(u), base, dt, t_max) for u in grid]
     values = [pt[1] if pt[2] is None else pt[2] for pt in points]  # x'_f, or the failure
     if all(pt[2] is not None for pt in points):
@@ -281,6 +282,17 @@ def _sign_changes(unknown: str, base: dict, dt: float, t_max: float, tol: float)
     return out, values
 
 
+def _scan_grid(unknown: str) -> np.ndarray:
+    """SCAN_POINTS points spanning the open search range, its ends nudged inside (a root near an end is
+    bracketed too)."""
+    lo, hi = SEARCH_RANGE[unknown]
+    grid = np.linspace(lo, hi, SCAN_POINTS)
+    grid[[0, -1]] = lo + SCAN_END * (hi - lo), hi - SCAN_END * (hi - lo)
+    return grid
+
+
+#: how far inside the open search range the scan's first and last points are (relative to its width)
+SCAN_END = 1e-6
 #: halvings of a scan cell that looks as if it hides a pair of roots, and the points they may add in all
 SUBDIVIDE = 6
 SUBDIVIDE_POINTS = 60
@@ -301,6 +313,9 @@ def _cell(unknown: str, a: tuple, b: tuple, base: dict, dt: float, t_max: float,
     the number of points subdivision may still add."""
     (ua, fa, ea, da), (ub, fb, eb, db) = a, b
     if ea is not None or eb is not None:
+        # the integration fails at one end: halve, so a root next to the failing region still shows
+        if (ea is None or eb is None) and depth > 0 and budget[0] > 0:
+            _halve(unknown, a, b, base, dt, t_max, tol, depth, budget, out)
         return
     if abs(fa) <= tol:  # a scan point on the root: a bracket of width 0 (Newton confirms it at once)
         out.append(_Bracket(ua, fa, ua, fa))
@@ -308,10 +323,16 @@ def _cell(unknown: str, a: tuple, b: tuple, base: dict, dt: float, t_max: float,
         if abs(fb) > tol:
             out.append(_Bracket(ua, fa, ub, fb))
     elif depth > 0 and budget[0] > 0 and _may_hide_roots(fa, da, fb, db, ub - ua):
-        budget[0] -= 1
-        m = _point(unknown, 0.5 * (ua + ub), base, dt, t_max)
-        _cell(unknown, a, m, base, dt, t_max, tol, depth - 1, budget, out)
-        _cell(unknown, m, b, base, dt, t_max, tol, depth - 1, budget, out)
+        _halve(unknown, a, b, base, dt, t_max, tol, depth, budget, out)
+
+
+def _halve(unknown: str, a: tuple, b: tuple, base: dict, dt: float, t_max: float, tol: float, depth: int,
+           budget: list, out: list) -> None:
+    """:func:`_cell` on both halves of [a, b]."""
+    budget[0] -= 1
+    m = _point(unknown, 0.5 * (a[0] + b[0]), base, dt, t_max)
+    _cell(unknown, a, m, base, dt, t_max, tol, depth - 1, budget, out)
+    _cell(unknown, m, b, base, dt, t_max, tol, depth - 1, budget, out)
 
 
 def _may_hide_roots(fa: float, da: float, fb: float, db: float, h: float) -> bool:

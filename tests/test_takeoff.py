@@ -453,12 +453,24 @@ def _back_solve(unknown: str, want: float, **kwargs) -> float:
     return getattr(res, unknown)
 
 
+@pytest.mark.parametrize("eps, theta0_deg, unknown", [(0.23826712975053616, 6.203288922597148, "theta0"),
+                                                     (0.01314528135830971, 24.01846069007811, "eps")])
+def test_round_trip_with_the_root_between_the_range_end_and_the_first_scan_cell(eps, theta0_deg, unknown):
+    """theta0 = 6.2 deg (range from 5 deg) and eps = 0.013 (range from 0.005) lay below a scan that
+    started one cell inside the range: the first came back as theta0 = 10.5 deg, the second as no root."""
+    theta0 = math.radians(theta0_deg)
+    v0 = solve_takeoff(eps, theta0).vartheta0
+    want = {"eps": eps, "theta0": theta0}[unknown]
+    known = {"theta0": theta0} if unknown == "eps" else {"eps": eps}
+    assert _back_solve(unknown, want, vartheta0=v0, **known) == pytest.approx(want, abs=1e-8)
+
+
 def test_round_trip_through_the_three_unknowns():
     from hypothesis import assume, given, settings
     from hypothesis import strategies as st
 
     @settings(derandomize=True, max_examples=60, deadline=None)
-    @given(st.floats(0.02, 0.45), st.floats(math.radians(8), math.radians(70)))
+    @given(st.floats(0.008, 0.5), st.floats(math.radians(5.5), math.radians(75)))
     def check(eps, theta0):
         try:
             v0 = solve_takeoff(eps, theta0).vartheta0
