@@ -437,8 +437,10 @@ def test_several_roots_with_no_start_are_reported_and_a_start_picks_one():
         assert err.unknown == "eps" and len(err.roots) >= 2
         assert min(abs(r - 0.2) for r in err.roots) < 1e-8
         assert "pass `eps` near the one you want as Newton's start" in str(err)
-        for r in err.roots:  # each listed root is a takeoff of the reference
+        for r in err.roots:  # each listed root is a takeoff of the reference, and a start near it returns it
             assert abs(ref.release_outcomes(r, v0, theta0)["xdot_f"]) < 1e-8
+            near = solve_takeoff(theta0=theta0, unknown="eps", vartheta0=v0, start=r * 1.05)
+            assert near.eps == pytest.approx(r, abs=1e-9) and len(near.other_roots) == len(err.roots) - 1
         back = solve_takeoff(theta0=theta0, unknown="eps", vartheta0=v0, start=0.21)
     assert back.eps == pytest.approx(0.2, abs=1e-8)
 
