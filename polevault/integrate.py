@@ -143,12 +143,19 @@ def flight_of(t, tau, event, p, q):
         flight(t[i], tau, event, p, q[i])
 
 
-def raise_for_status(status: int, tau: float, where: str) -> None:
-    """Raise :class:`IntegrationError` for a failed run; ``where`` names the parameters."""
+def raise_for_status(status: int, tau: float, where: str, *, horizon: str | None = None) -> None:
+    """Raise :class:`IntegrationError` for a failed run; ``where`` names the parameters.
+
+    ``horizon`` names the caller's option that sets the end of the integration (e.g. ``"t_max"``); the
+    no-release hint points at it when there is one, and names no option when the horizon is fixed.
+    """
     if status in (OK, RELEASED):
         return
     if status == NO_RELEASE:
-        msg = f"the mass never released (no upward crossing of r = 1) before tau = {tau:.6g} ({where}); raise t_max"
+        hint = f"a longer horizon (`{horizon}`) helps if the vault is merely slow" if horizon else (
+            "the run-up is too slow or too fast for the spring to re-extend in that time")
+        msg = (f"the mass never released (no upward crossing of r = 1) by tau = {tau:.6g}, the end of the horizon "
+               f"({where}); {hint}")
     elif status == COLLAPSE:
         msg = f"the spring collapsed (r < {R_MIN}) at tau = {tau:.6g} ({where})"
     else:

@@ -109,7 +109,7 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     # locate the release first, storing nothing: the spring-mode default horizon is tau_f, and the size
     # of a release-mode trajectory is known only once tau_f and the apex are
     status, count, tau, event, _ = march.march(rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True)
-    integrate.raise_for_status(status, tau, where)
+    integrate.raise_for_status(status, tau, where, horizon="t_max")
     q = np.empty(4)
     kernels.outputs(event, p, q)
     release = dict(zip(kernels.OUTPUT_NAMES, map(float, q)))

@@ -216,7 +216,8 @@ def test_bad_input_without_vartheta0_is_still_named():
 
 @pytest.mark.parametrize("mode", ["release", "spring"])
 def test_no_release_before_t_max_raises(mode):
-    with pytest.raises(polevault.IntegrationError, match=r"never released.*tau = 1\b.*vartheta0=0\.432"):
+    with pytest.raises(polevault.IntegrationError,
+                       match=r"never released.*tau = 1\b.*vartheta0=0\.432.*longer horizon \(`t_max`\)"):
         simulate(EPS, TH0, 0.432, mode=mode, t_max=1.0)
 
 
@@ -374,3 +375,22 @@ def test_a_t_end_shorter_than_the_default_step_is_one_short_step_not_blamed_on_d
     assert traj.t.tolist() == [0.0, 1e-6]
     exact = ref.reference_state(EPS, v_ideal, TH0, np.array([1e-6]))[0]
     assert np.abs(np.array([traj.r[-1], traj.rdot[-1], traj.theta[-1], traj.thetadot[-1]]) - exact).max() < 1e-12
+
+
+@pytest.mark.parametrize("mode", ["release", "spring"])
+def test_a_long_horizon_costs_no_memory_once_released(mode):
+    """The release is at tau 3.3: t_max = 3000 (3e6 steps, about 120 MB for the whole horizon) keeps only
+    what the trajectory needs, and gives the t_max = 30 trajectory."""
+    import tracemalloc
+
+    short = simulate(0.1, math.pi / 6, 0.432, mode=mode)
+    tracemalloc.start()
+    try:
+        long = simulate(0.1, math.pi / 6, 0.432, mode=mode, t_max=3000.0)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 8e6, peak
+    assert long.release_time == pytest.approx(short.release_time, abs=1e-12)
+    assert long.t.shape == short.t.shape and long.n_pole == short.n_pole
+    assert np.allclose(long.y, short.y, rtol=0, atol=1e-12)
