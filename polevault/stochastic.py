@@ -7,7 +7,6 @@ parameter or a mapping per parameter.
 from __future__ import annotations
 
 import math
-import numbers
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -100,32 +99,7 @@ def _random(random) -> tuple[str, ...]:
 def _grid(t, horizon: float) -> np.ndarray:
     if t is None:
         return np.linspace(0.0, horizon, N_GRID)
-    what = "`t` must be a non-empty 1-D sequence of real times"
-    if isinstance(t, (str, bytes)):
-        raise ValueError(f"{what}, got {t!r}")
-    try:
-        raw = np.asarray(t)
-    except (TypeError, ValueError):  # ragged nesting
-        raise ValueError(f"{what}, got {t!r}") from None
-    if raw.dtype.kind == "c":
-        raise ValueError("`t` must be real times, got a complex value")
-    items = raw.flat if isinstance(t, np.ndarray) else np.asarray(t, dtype=object).flat
-    if raw.dtype.kind == "b" or any(isinstance(v, (bool, np.bool_)) for v in items):
-        raise ValueError(f"{what}, got a boolean")
-    if raw.dtype.kind not in "iuf":
-        bad = next((v for v in raw.flat if not isinstance(v, numbers.Real)), None)
-        raise ValueError(f"{what}, got {validate.show(bad)}" if bad is not None else f"{what}, got {t!r}")
-    arr = np.array(raw, dtype=float)  # a copy: the Problem must not share the caller's array
-    if arr.ndim != 1 or arr.size == 0:
-        raise ValueError(f"`t` must be a non-empty 1-D sequence of times, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError("`t` must be finite, got a NaN or infinite time")
-    if arr[0] < 0:
-        raise ValueError(f"`t` must be non-negative, got t[0] = {float(arr[0])!r}")
-    if arr.size > 1 and not np.all(np.diff(arr) > 0):
-        k = int(np.argmax(np.diff(arr) <= 0))
-        raise ValueError(f"`t` must be strictly increasing, got t[{k}] = {float(arr[k])!r} >= t[{k + 1}] = {float(arr[k + 1])!r}")
-    return arr
+    return validate.times(t)
 
 
 def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random: Sequence[str],

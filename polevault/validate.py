@@ -124,12 +124,24 @@ def params(eps, vartheta0, theta0_) -> tuple[float, float, float]:
     return positive("eps", eps), positive("vartheta0", vartheta0), theta0(theta0_)
 
 
-def times(value) -> np.ndarray:
-    """A non-empty, finite, non-negative, strictly increasing 1-D grid of output times ``t``."""
+def times(t) -> np.ndarray:
+    """A copy of the output grid ``t`` as floats: non-empty, 1-D, real, finite, non-negative, strictly increasing."""
+    what = "`t` must be a non-empty 1-D sequence of real times"
+    if isinstance(t, (str, bytes)):
+        raise ValueError(f"{what}, got {t!r}")
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"`t` must be a sequence of real times, got {value!r}") from None
+        raw = np.asarray(t)
+    except (TypeError, ValueError):  # ragged nesting
+        raise ValueError(f"{what}, got {t!r}") from None
+    if raw.dtype.kind == "c":
+        raise ValueError("`t` must be real times, got a complex value")
+    items = raw.flat if isinstance(t, np.ndarray) else np.asarray(t, dtype=object).flat
+    if raw.dtype.kind == "b" or any(isinstance(v, (bool, np.bool_)) for v in items):
+        raise ValueError(f"{what}, got a boolean")
+    if raw.dtype.kind not in "iuf":
+        bad = next((v for v in raw.flat if not isinstance(v, numbers.Real)), None)
+        raise ValueError(f"{what}, got {show(bad)}" if bad is not None else f"{what}, got {t!r}")
+    arr = np.array(raw, dtype=float)  # a copy: a result must not share the caller's array
     if arr.ndim != 1 or arr.size == 0:
         raise ValueError(f"`t` must be a non-empty 1-D sequence of times, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):

@@ -246,7 +246,7 @@ def test_spring_outputs_match_scipy_and_are_the_nominal_of_the_stochastic_method
 @pytest.mark.parametrize("t, message", [([1.0, 0.5], "`t` must be strictly increasing"),
                                         ([-1.0, 0.5], "`t` must be non-negative"),
                                         ([[0.0, 1.0]], "`t` must be a non-empty 1-D sequence"),
-                                        (["a"], "`t` must be a sequence of real times, got"),
+                                        (["a"], "`t` must be a non-empty 1-D sequence of real times, got"),
                                         ([0.0, float("nan")], "`t` must be finite")])
 def test_spring_outputs_validates_the_grid(t, message, v_ideal):
     from polevault.trajectory import spring_outputs
