@@ -16,7 +16,6 @@ import math
 import time
 from collections.abc import Sequence
 
-import numba
 import numpy as np
 
 from . import integrate, kernels, moments, rk4, stochastic
@@ -29,22 +28,21 @@ _SIZE = {1: kernels.N_SENS1, 2: kernels.N_SENS2}
 _RELEASE = {1: kernels.release_sens1, 2: kernels.release_sens2}
 
 
-@numba.njit(cache=True, nogil=True)
-def _grid_outputs(order, states, count, index, t, tau, event, p, q):
+def _grid_outputs(states, count, index, t, tau, event, p, q):
     """q[j] = outputs with derivatives at grid time t[j]: from the stored state before the release
     (step index index[j] < count), from the generated flight after it (one jitted loop: a Python
-    loop over the grid costs a dispatch per point)."""
+    loop over the grid costs a dispatch per point).  One copy per order (``_GRID_OUTPUTS``), so
+    order 1 does not compile the order-2 kernels."""
     for j in range(index.shape[0]):
         i = index[j]
         if i < count:
-            if order == 1:
-                outputs_sens1(states[i], p, q[j])
-            else:
-                outputs_sens2(states[i], p, q[j])
-        elif order == 1:
-            flight_sens1(t[j], tau, event, p, q[j])
+            _outputs(states[i], p, q[j])  # noqa: F821  (bound per order by rk4.specialise)
         else:
-            flight_sens2(t[j], tau, event, p, q[j])
+            _flight(t[j], tau, event, p, q[j])  # noqa: F821
+
+
+_GRID_OUTPUTS = {1: rk4.specialise(_grid_outputs, rk4.SENS1, _outputs=outputs_sens1, _flight=flight_sens1),
+                 2: rk4.specialise(_grid_outputs, rk4.SENS2, _outputs=outputs_sens2, _flight=flight_sens2)}
 
 
 def _split(vec: np.ndarray, k: int, order: int):
@@ -152,7 +150,7 @@ def augmented(prob: stochastic.Problem, order: int):
     integrate.raise_for_status(status, tau, f"nominal p={tuple(p)}")
     n_terms = 1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)  # value, first, second
     q = np.empty((len(prob.t), kernels.N_OUTPUT * n_terms))
-    _grid_outputs(order, states, count, index, np.asarray(prob.t, dtype=float), tau, event, p, q)
+    _GRID_OUTPUTS[order](states, count, index, np.asarray(prob.t, dtype=float), tau, event, p, q)
     rel = None
     if release:
         rel = np.empty(kernels.N_RELEASE * n_terms)

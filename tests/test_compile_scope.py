@@ -22,10 +22,11 @@ import json
 from polevault import integrate, kernels, rk4
 names = ("step_state", "step_sens1", "step_sens2", "step_lifted", "step_block_lifted")
 steps = {name: bool(getattr(kernels, name).signatures) for name in names}  # compiled or loaded
+order2 = {name: bool(getattr(kernels, name).signatures) for name in ("outputs_sens2", "flight_sens2", "release_sens2")}
 step_misses = {name: sum(getattr(kernels, name).stats.cache_misses.values()) for name in names}
 drivers = {f.__name__: {"hits": sum(f.stats.cache_hits.values()), "misses": sum(f.stats.cache_misses.values())}
            for f in (*getattr(integrate, "RUNS", ()), *getattr(rk4, "LOCATES", ()))}
-print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers": drivers}))
+print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers": drivers, "order2": order2}))
 """
 
 
@@ -57,6 +58,13 @@ def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_dr
     for name in ("run_sens1", "run_state"):
         assert again["drivers"][name] == {"hits": 1, "misses": 0}, name
     assert not any(again["step_misses"].values())  # every kernel came from the cache
+
+
+def test_first_order_perturbation_compiles_no_second_order_kernel(tmp_path):
+    """PM1 (release mode: grid outputs before and after the release) needs the order-1 kernels only."""
+    got = _child("import polevault as pv\npv.perturbation(0.05, order=1, vartheta0=0.432, mode='release')\n", tmp_path)
+    assert got["compiled_steps"]["step_sens1"] and not got["compiled_steps"]["step_sens2"]
+    assert got["order2"] == {"outputs_sens2": False, "flight_sens2": False, "release_sens2": False}
 
 
 def test_the_system_dispatchers_refuse_jitted_callers_with_the_function_to_call():
