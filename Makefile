@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: reproduce test regenerate-equations check-generated bench clean
+.PHONY: reproduce test warm regenerate-equations check-generated bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -23,10 +23,20 @@ $(VENV)/.stamp-bench: pyproject.toml | $(PY)
 	$(PY) -m pip install -q -e '.[test,bench]'
 	touch $@
 
+# compile every Numba kernel into the cache once, in parallel processes (one per core), before the
+# first run; redone when a source changes.  Needs an install (either stamp above).
+$(VENV)/.stamp-warm: pyproject.toml $(wildcard polevault/*.py generated/*.py)
+	$(PY) -m polevault.warm
+	touch $@
+
+warm: $(VENV)/.stamp-warm  ## fill the Numba cache (after an install), in parallel processes
+
 reproduce: $(VENV)/.stamp-run  ## set up, then reproduce the paper into $(OUT)/
+	@$(MAKE) --no-print-directory warm
 	$(PY) -m polevault reproduce --out $(OUT)
 
 test: $(VENV)/.stamp-test  ## set up with the test extras, then run the test suite
+	@$(MAKE) --no-print-directory warm
 	$(PY) -m pytest -q
 
 regenerate-equations: $(VENV)/.stamp-test  ## rerun the symbolic stage into generated/

@@ -1,0 +1,97 @@
+"""Fill the Numba cache ahead of the first real run: ``python -m polevault.warm``.
+
+Each group runs small problems through the public API, so exactly the signatures that real runs use
+are compiled and cached; later processes load them instead of compiling (seconds per command).  The
+groups compile disjoint kernel sets and run in parallel processes (compilation is single-threaded):
+
+* ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers)
+* ``ensembles``: Monte Carlo, release samples and collocation (the lifted block kernels)
+* ``order2``: second-order perturbation (the 40-slot system and its output kernels)
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+#: the paper's takeoff speed at eps = 0.1, theta0 = pi/6 (close enough: only the signatures matter)
+_VARTHETA0 = 0.432
+_GRID = np.linspace(0.0, 3.3, 11)  # an explicit grid: no nominal release time to compute
+
+
+def _takeoff() -> None:
+    from . import perturbation, simulate, solve_takeoff
+
+    solve_takeoff()
+    for mode in ("spring", "release"):
+        simulate(vartheta0=_VARTHETA0, mode=mode)
+        perturbation(0.05, order=1, vartheta0=_VARTHETA0, mode=mode)
+
+
+def _ensembles() -> None:
+    from . import collocation, monte_carlo, release_samples
+
+    for mode in ("spring", "release"):
+        monte_carlo(0.05, 64, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
+        collocation(0.05, q=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
+    release_samples(0.05, 64, vartheta0=_VARTHETA0)
+
+
+def _order2() -> None:
+    from . import perturbation
+
+    for mode in ("spring", "release"):
+        perturbation(0.05, order=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
+
+
+GROUPS = {"takeoff": _takeoff, "ensembles": _ensembles, "order2": _order2}
+
+
+def warm(group: str) -> None:
+    """Compile (or load) the kernels of one group in this process."""
+    if group not in GROUPS:
+        raise ValueError(f"`group` must be one of {', '.join(GROUPS)}, got {group!r}")
+    GROUPS[group]()
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m polevault.warm", description=__doc__.splitlines()[0])
+    ap.add_argument("--group", choices=list(GROUPS), help="warm one group in this process (default: all, in parallel)")
+    ap.add_argument("--jobs", type=int, default=min(len(GROUPS), os.cpu_count() or 1),
+                    help="parallel processes for all groups (default: one per core, at most one per group)")
+    args = ap.parse_args(argv)
+    if args.group:
+        warm(args.group)
+        return 0
+    if args.jobs < 1:
+        ap.error(f"`--jobs` must be >= 1, got {args.jobs}")
+    start = time.perf_counter()
+    # the largest groups first, so that two workers finish close together
+    pending = ["ensembles", "order2", "takeoff"]
+    running: list[tuple[str, subprocess.Popen]] = []
+    failed = []
+    while pending or running:
+        while pending and len(running) < args.jobs:
+            group = pending.pop(0)
+            running.append((group, subprocess.Popen([sys.executable, "-m", "polevault.warm", "--group", group])))
+        finished = [(group, proc) for group, proc in running if proc.poll() is not None]
+        if not finished:
+            time.sleep(0.05)
+            continue
+        for group, proc in finished:
+            running.remove((group, proc))
+            if proc.returncode != 0:
+                failed.append(group)
+    if failed:
+        print(f"warm: group(s) {', '.join(failed)} failed", file=sys.stderr)
+        return 1
+    print(f"warm: Numba cache ready in {time.perf_counter() - start:.1f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
