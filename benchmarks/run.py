@@ -14,7 +14,6 @@ import platform
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -24,7 +23,7 @@ import numpy as np
 import polevault as pv
 from polevault import integrate, kernels, montecarlo, quadrature, rk4, stochastic
 
-from . import peers
+from . import peers, startup
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -204,24 +203,8 @@ def main(argv=None) -> int:
                       "rss_spread_mb": max(s["rss_mb"] for s in scale) - min(s["rss_mb"] for s in scale),
                       "threads_s": nthreads, "speedup_2_threads": nthreads[1] / nthreads[2]}
 
-    # ---- 4. start-up -----------------------------------------------------------------------------------
-    say("start-up: warm and cold (empty NUMBA_CACHE_DIR) CLI commands")
-    exe = [sys.executable, "-m", "polevault"]
-    commands = {"takeoff": ["takeoff"], "mc": ["mc", "--n", "200"], "pm": ["pm"], "collocation": ["collocation"]}
-    startup = {}
-    with tempfile.TemporaryDirectory() as cold_dir:
-        for name, cmd in commands.items():
-            t = time.perf_counter()
-            subprocess.run(exe + cmd, check=True, capture_output=True, cwd=ROOT,
-                           env={**os.environ, "NUMBA_CACHE_DIR": cold_dir})
-            cold = time.perf_counter() - t
-            warm = []
-            for _ in range(3):
-                t = time.perf_counter()
-                subprocess.run(exe + cmd, check=True, capture_output=True, cwd=ROOT)
-                warm.append(time.perf_counter() - t)
-            startup[name] = {"cold_s": cold, "warm_median_s": statistics.median(warm)}
-    res["startup"] = startup
+    # ---- 4. start-up: cold (empty Numba cache) and warm CLI commands, in benchmarks/startup.py ------------
+    res["startup"] = startup.measure(say)
 
     # ---- 5. release mode ------------------------------------------------------------------------------
     t_rel = med["mc_release"]  # timed interleaved with spring mode in section 2
@@ -315,8 +298,7 @@ def print_table(res: dict) -> None:
     sc = res["scaling"]
     print(f"scaling: log-log slope {sc['loglog_slope_1e4_up']:.3f}; peak RSS spread {sc['rss_spread_mb']:.1f} MB "
           f"over n = {[r['n'] for r in sc['runs']]}; 2 threads / 1 thread = {sc['speedup_2_threads']:.2f}")
-    for name, s in res["startup"].items():
-        print(f"start-up {name}: warm {s['warm_median_s']:.2f} s, cold {s['cold_s']:.1f} s")
+    print("\n".join(startup.lines(res["startup"])))
     print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():

@@ -1,0 +1,87 @@
+"""Start-up of the CLI commands: cold (an empty Numba cache: the first run after an install or an
+upgrade) beside warm (the same command again, loading the cache), each in a fresh subprocess.
+
+Every command gets its own empty ``NUMBA_CACHE_DIR``, so no command profits from another's
+compilation; warm is the median of three later runs in that directory.  CPU time (user + system
+of the child) is reported beside wall time: compilation is single-threaded, so on a busy machine
+the CPU time is what the same run costs on an idle one.  ``warm_cache`` times ``python -m
+polevault.warm`` (what ``make reproduce`` and ``make test`` run first) into another empty directory.
+
+Run alone with ``python -m benchmarks.startup``: it replaces the ``startup`` entry of results.json.
+"""
+from __future__ import annotations
+
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+#: command name -> CLI arguments (``mc`` with a small n: start-up, not throughput)
+COMMANDS = {"takeoff": ["takeoff"], "mc": ["mc", "--n", "200"], "pm": ["pm"], "collocation": ["collocation"]}
+WARM_REPEATS = 3
+
+
+def _timed(args: list[str], cache_dir: str) -> tuple[float, float]:
+    """(wall s, CPU s) of one subprocess ``python args`` with ``NUMBA_CACHE_DIR=cache_dir``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run([sys.executable, *args], check=True, capture_output=True, cwd=ROOT,
+                   env={**os.environ, "NUMBA_CACHE_DIR": cache_dir})
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def command(args: list[str]) -> dict:
+    """Cold and warm figures of one ``python -m polevault`` command."""
+    with tempfile.TemporaryDirectory() as cache_dir:
+        cold_wall, cold_cpu = _timed(["-m", "polevault", *args], cache_dir)
+        warm = [_timed(["-m", "polevault", *args], cache_dir) for _ in range(WARM_REPEATS)]
+    return {"cold_s": cold_wall, "cold_cpu_s": cold_cpu,
+            "warm_median_s": statistics.median(w for w, _ in warm),
+            "warm_median_cpu_s": statistics.median(c for _, c in warm)}
+
+
+def measure(say=lambda _msg: None) -> dict:
+    """Start-up figures of every command in :data:`COMMANDS`, and of warming the whole cache."""
+    out: dict = {"commands": {}, "note": "cold = empty NUMBA_CACHE_DIR per command; warm = median of "
+                 f"{WARM_REPEATS} later runs; *_cpu_s = user + system CPU time of the child process"}
+    for name, args in COMMANDS.items():
+        say(f"start-up: {name}")
+        out["commands"][name] = command(args)
+    say("start-up: python -m polevault.warm (parallel processes)")
+    with tempfile.TemporaryDirectory() as cache_dir:
+        wall, cpu = _timed(["-m", "polevault.warm"], cache_dir)
+    out["warm_cache"] = {"wall_s": wall, "cpu_s": cpu, "cores": os.cpu_count()}
+    return out
+
+
+def lines(res: dict) -> list[str]:
+    """The start-up rows of the printed table."""
+    rows = [f"start-up {name}: cold {s['cold_s']:.1f} s (CPU {s['cold_cpu_s']:.1f} s), warm {s['warm_median_s']:.2f} s "
+            f"(CPU {s['warm_median_cpu_s']:.2f} s)" for name, s in res["commands"].items()]
+    w = res["warm_cache"]
+    rows.append(f"start-up: filling the cache (python -m polevault.warm) {w['wall_s']:.1f} s (CPU {w['cpu_s']:.1f} s)")
+    return rows
+
+
+def main() -> int:
+    say = lambda m: print(f"[bench] {m}", file=sys.stderr, flush=True)  # noqa: E731
+    res = measure(say)
+    path = HERE / "results.json"
+    results = json.loads(path.read_text()) if path.exists() else {}
+    results["startup"] = res
+    path.write_text(json.dumps(results, indent=2, default=float))
+    print("\n".join(lines(res)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
