@@ -2,7 +2,8 @@
 
 Each group runs small problems through the public API, so exactly the signatures that real runs use
 are compiled and cached; later processes load them instead of compiling (seconds per command).  The
-groups compile disjoint kernel sets and run in parallel processes (compilation is single-threaded):
+groups compile (nearly) disjoint kernel sets and run in parallel processes (compilation is single-threaded;
+each group also compiles the small state driver that every problem uses for its nominal release):
 
 * ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers)
 * ``ensembles``: Monte Carlo, release samples and collocation (the lifted block kernels)
@@ -61,8 +62,9 @@ def warm(group: str) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m polevault.warm", description=__doc__.splitlines()[0])
     ap.add_argument("--group", choices=list(GROUPS), help="warm one group in this process (default: all, in parallel)")
-    ap.add_argument("--jobs", type=int, default=min(len(GROUPS), os.cpu_count() or 1),
-                    help="parallel processes for all groups (default: one per core, at most one per group)")
+    ap.add_argument("--jobs", type=int, default=len(GROUPS),
+                    help="parallel processes for all groups (default: one per group; on two cores the third "
+                         "process evens out the unequal groups)")
     args = ap.parse_args(argv)
     if args.group:
         warm(args.group)
