@@ -12,8 +12,7 @@ each group also compiles the small state driver that every problem uses for its 
 from __future__ import annotations
 
 import argparse
-import os
-import subprocess
+import multiprocessing
 import sys
 import time
 
@@ -50,6 +49,8 @@ def _order2() -> None:
 
 
 GROUPS = {"takeoff": _takeoff, "ensembles": _ensembles, "order2": _order2}
+#: compile CPU seconds of each group measured on the 2-core development machine (only the order matters)
+_SIZE = {"ensembles": 9.1, "order2": 7.4, "takeoff": 4.7}
 
 
 def warm(group: str) -> None:
@@ -57,6 +58,28 @@ def warm(group: str) -> None:
     if group not in GROUPS:
         raise ValueError(f"`group` must be one of {', '.join(GROUPS)}, got {group!r}")
     GROUPS[group]()
+
+
+def _warm_ok(group: str) -> tuple[str, bool]:
+    try:
+        warm(group)
+    except Exception as err:  # reported by the parent; the other groups go on
+        print(f"warm: {group}: {type(err).__name__}: {err}", file=sys.stderr)
+        return group, False
+    return group, True
+
+
+def run_parallel(jobs: int) -> list[tuple[str, bool]]:
+    """Warm every group in ``jobs`` worker processes; returns (group, succeeded) pairs.
+
+    Workers are forked where the platform allows it: they inherit this process's imports (Numba
+    and the package, about 0.6 s each) and compile nothing before the fork.
+    """
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else None)
+    order = sorted(GROUPS, key=_SIZE.get, reverse=True)  # the largest first: the workers finish together
+    with context.Pool(min(jobs, len(order))) as pool:
+        return list(pool.imap_unordered(_warm_ok, order, chunksize=1))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,22 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.jobs < 1:
         ap.error(f"`--jobs` must be >= 1, got {args.jobs}")
     start = time.perf_counter()
-    # the largest groups first, so that two workers finish close together
-    pending = ["ensembles", "order2", "takeoff"]
-    running: list[tuple[str, subprocess.Popen]] = []
-    failed = []
-    while pending or running:
-        while pending and len(running) < args.jobs:
-            group = pending.pop(0)
-            running.append((group, subprocess.Popen([sys.executable, "-m", "polevault.warm", "--group", group])))
-        finished = [(group, proc) for group, proc in running if proc.poll() is not None]
-        if not finished:
-            time.sleep(0.05)
-            continue
-        for group, proc in finished:
-            running.remove((group, proc))
-            if proc.returncode != 0:
-                failed.append(group)
+    failed = [group for group, ok in run_parallel(args.jobs) if not ok]
     if failed:
         print(f"warm: group(s) {', '.join(failed)} failed", file=sys.stderr)
         return 1
