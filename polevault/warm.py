@@ -12,11 +12,14 @@ each group also compiles the small state driver that every problem uses for its 
 from __future__ import annotations
 
 import argparse
+import math
 import multiprocessing
 import sys
 import time
 
 import numpy as np
+
+from . import kernels
 
 #: the paper's takeoff speed at eps = 0.1, theta0 = pi/6 (close enough: only the signatures matter)
 _VARTHETA0 = 0.432
@@ -35,6 +38,14 @@ def _takeoff() -> None:
 def _ensembles() -> None:
     from . import collocation, monte_carlo, release_samples
 
+    # the kernels first, under the signatures the sample kernel calls them with: meanwhile the takeoff
+    # worker caches the state driver that every problem needs for its nominal release
+    p = np.array([0.1, _VARTHETA0, math.pi / 6])
+    v, out, ones = np.empty(5), np.empty(5), np.ones(64)
+    kernels.initial_state_lifted(p, v)
+    kernels.step_lifted(1e-3, v, p, out)
+    kernels.radial_lifted(v, np.empty(2))
+    kernels.step_block_lifted(1e-3, 0.1 * ones, *(ones.copy() for _ in range(5)))
     for mode in ("spring", "release"):
         monte_carlo(0.05, 64, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
         collocation(0.05, q=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
@@ -44,6 +55,16 @@ def _ensembles() -> None:
 def _order2() -> None:
     from . import perturbation
 
+    # the large order-2 kernels first (as for the ensembles), under the signatures of the drivers
+    p = np.array([0.1, _VARTHETA0, math.pi / 6])
+    z, out = np.empty(kernels.N_SENS2), np.empty(kernels.N_SENS2)
+    kernels.initial_sens2(p, z)
+    kernels.step_sens2(1e-3, z, p, out)
+    terms = 1 + kernels.N_PARAM + kernels.N_PAIR  # value, first and second derivatives
+    q = np.empty((2, kernels.N_OUTPUT * terms))  # rows of a grid array, as the drivers pass them
+    kernels.outputs_sens2(z, p, q[0])
+    kernels.flight_sens2(3.5, 3.3, z, p, q[1])
+    kernels.release_sens2(3.3, z, p, np.empty(kernels.N_RELEASE * terms))
     for mode in ("spring", "release"):
         perturbation(0.05, order=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
 
