@@ -67,6 +67,8 @@ def specialise(template: Callable, system: int, inline: str = "never", **kernels
     ``_radial``, ...); ``kernels`` binds them for this copy.  The copy shares the template's code
     (and source file, from which Numba keys and invalidates its cache) under its own name, so every
     system gets its own cache entry.  Typing binds the kernels once: nothing is passed at run time.
+    ``inline="always"`` inlines the copy into its jitted callers (at Numba IR level), which saves a
+    separate compilation for a small function such as the event locator.
     """
     name = f"{template.__name__.lstrip('_')}_{SYSTEM_NAMES[system]}"
     namespace = dict(template.__globals__, **kernels)
@@ -90,10 +92,12 @@ def by_system(table: tuple, name: str, doc: str) -> Callable:
     f.__name__ = f.__qualname__ = name
     f.__doc__ = doc
 
+    own = ", ".join(dict.fromkeys(g.py_func.__name__ for g in table))  # each function once, in system order
+
     @overload(f)
     def _in_jitted_code(system, *args):
         raise TypingError(f"rk4.{name}(system, ...) is for Python callers; jitted code calls the system's own "
-                          f"function ({', '.join(f'{name}_{s}' for s in SYSTEM_NAMES)} or the generated kernel)")
+                          f"function ({own})")
 
     return f
 
