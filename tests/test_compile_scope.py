@@ -87,3 +87,44 @@ except numba.core.errors.TypingError as err:
     assert proc.returncode == 0, proc.stderr
     message = json.loads(proc.stdout.strip().splitlines()[-1])["message"]
     assert "locate_release_lifted" in message and "Python callers" in message
+
+
+_MISSES = """
+import json, sys
+from numba.core.dispatcher import Dispatcher
+import polevault as pv
+pv.solve_takeoff()
+pv.simulate(mode="release")
+for mode in ("spring", "release"):
+    pv.monte_carlo(0.05, 64, mode=mode)
+    pv.collocation(0.05, q=2, mode=mode)
+    for order in (1, 2):
+        pv.perturbation(0.05, order=order, mode=mode)
+pv.release_samples(0.05, 64)
+misses = {}
+for name, module in list(sys.modules.items()):
+    if name.startswith("polevault"):
+        for obj in vars(module).values():
+            if isinstance(obj, Dispatcher) and sum(obj.stats.cache_misses.values()):
+                misses[obj.py_func.__qualname__] = sum(obj.stats.cache_misses.values())
+print(json.dumps(misses))
+"""
+
+
+def test_warm_fills_the_cache_with_every_kernel_the_public_api_runs(tmp_path):
+    """After ``python -m polevault.warm`` a new process runs every driver of the public API (default
+    arguments, both modes) without compiling anything: the warm-up compiled the same signatures."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    warm = subprocess.run([sys.executable, "-m", "polevault.warm"], capture_output=True, text=True, env=env,
+                          timeout=900)
+    assert warm.returncode == 0, warm.stderr
+    proc = subprocess.run([sys.executable, "-c", _MISSES], capture_output=True, text=True, env=env, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout.strip().splitlines()[-1]) == {}
+
+
+def test_warm_rejects_an_unknown_group():
+    from polevault import warm
+
+    with pytest.raises(ValueError, match="`group` must be one of takeoff, ensembles, order2, got 'x'"):
+        warm.warm("x")
