@@ -16,7 +16,6 @@ import math
 import time
 from collections.abc import Sequence
 
-import numba
 import numpy as np
 
 from . import budget, integrate, kernels, march, moments, rk4, stochastic, validate
@@ -29,22 +28,21 @@ _SIZE = {1: kernels.N_SENS1, 2: kernels.N_SENS2}
 _RELEASE = {1: kernels.release_sens1, 2: kernels.release_sens2}
 
 
-@numba.njit(cache=True, nogil=True)
-def _grid_outputs(order, states, count, index, t, tau, event, p, q):
+def _grid_outputs(states, count, index, t, tau, event, p, q):
     """q[j] = outputs with derivatives at grid time t[j]: from the stored state before the release
     (step index index[j] < count), from the generated flight after it (one jitted loop: a Python
-    loop over the grid costs a dispatch per point)."""
+    loop over the grid costs a dispatch per point).  One copy per order (``_GRID_OUTPUTS``), so
+    order 1 does not compile the order-2 kernels."""
     for j in range(index.shape[0]):
         i = index[j]
         if i < count:
-            if order == 1:
-                outputs_sens1(states[i], p, q[j])
-            else:
-                outputs_sens2(states[i], p, q[j])
-        elif order == 1:
-            flight_sens1(t[j], tau, event, p, q[j])
+            _outputs(states[i], p, q[j])  # noqa: F821  (bound per order by rk4.specialise)
         else:
-            flight_sens2(t[j], tau, event, p, q[j])
+            _flight(t[j], tau, event, p, q[j])  # noqa: F821
+
+
+_GRID_OUTPUTS = {1: rk4.specialise(_grid_outputs, rk4.SENS1, _outputs=outputs_sens1, _flight=flight_sens1),
+                 2: rk4.specialise(_grid_outputs, rk4.SENS2, _outputs=outputs_sens2, _flight=flight_sens2)}
 
 
 def _split(vec: np.ndarray, k: int, order: int):
@@ -158,7 +156,7 @@ def augmented(prob: stochastic.Problem, order: int):
     # kept[j] is the state at grid time j: _grid_outputs reads row index[j] of its states argument
     rows = np.arange(len(index), dtype=np.int64)
     grid_count = int(np.searchsorted(index, count, side="left"))  # grid times reached before the release
-    _grid_outputs(order, kept, grid_count, rows, np.asarray(prob.t, dtype=float), tau, event, p, q)
+    _GRID_OUTPUTS[order](kept, grid_count, rows, np.asarray(prob.t, dtype=float), tau, event, p, q)
     rel = None
     if release:
         rel = np.empty(kernels.N_RELEASE * n_terms)

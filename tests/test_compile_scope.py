@@ -22,10 +22,11 @@ import json
 from polevault import integrate, kernels, rk4
 names = ("step_state", "step_sens1", "step_sens2", "step_lifted", "step_block_lifted")
 steps = {name: bool(getattr(kernels, name).signatures) for name in names}  # compiled or loaded
+order2 = {name: bool(getattr(kernels, name).signatures) for name in ("outputs_sens2", "flight_sens2", "release_sens2")}
 step_misses = {name: sum(getattr(kernels, name).stats.cache_misses.values()) for name in names}
 drivers = {f.__name__: {"hits": sum(f.stats.cache_hits.values()), "misses": sum(f.stats.cache_misses.values())}
            for f in (*getattr(integrate, "RUNS", ()), *getattr(rk4, "LOCATES", ()))}
-print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers": drivers}))
+print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers": drivers, "order2": order2}))
 """
 
 
@@ -59,6 +60,13 @@ def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_dr
     assert not any(again["step_misses"].values())  # every kernel came from the cache
 
 
+def test_first_order_perturbation_compiles_no_second_order_kernel(tmp_path):
+    """PM1 (release mode: grid outputs before and after the release) needs the order-1 kernels only."""
+    got = _child("import polevault as pv\npv.perturbation(0.05, order=1, vartheta0=0.432, mode='release')\n", tmp_path)
+    assert got["compiled_steps"]["step_sens1"] and not got["compiled_steps"]["step_sens2"]
+    assert got["order2"] == {"outputs_sens2": False, "flight_sens2": False, "release_sens2": False}
+
+
 def test_the_system_dispatchers_refuse_jitted_callers_with_the_function_to_call():
     """``rk4.step(system, ...)`` is for Python; in jitted code it must fail at compile time naming the
     per-system function, not compile every system's kernel."""
@@ -79,3 +87,44 @@ except numba.core.errors.TypingError as err:
     assert proc.returncode == 0, proc.stderr
     message = json.loads(proc.stdout.strip().splitlines()[-1])["message"]
     assert "locate_release_lifted" in message and "Python callers" in message
+
+
+_MISSES = """
+import json, sys
+from numba.core.dispatcher import Dispatcher
+import polevault as pv
+pv.solve_takeoff()
+pv.simulate(mode="release")
+for mode in ("spring", "release"):
+    pv.monte_carlo(0.05, 64, mode=mode)
+    pv.collocation(0.05, q=2, mode=mode)
+    for order in (1, 2):
+        pv.perturbation(0.05, order=order, mode=mode)
+pv.release_samples(0.05, 64)
+misses = {}
+for name, module in list(sys.modules.items()):
+    if name.startswith("polevault"):
+        for obj in vars(module).values():
+            if isinstance(obj, Dispatcher) and sum(obj.stats.cache_misses.values()):
+                misses[obj.py_func.__qualname__] = sum(obj.stats.cache_misses.values())
+print(json.dumps(misses))
+"""
+
+
+def test_warm_fills_the_cache_with_every_kernel_the_public_api_runs(tmp_path):
+    """After ``python -m polevault.warm`` a new process runs every driver of the public API (default
+    arguments, both modes) without compiling anything: the warm-up compiled the same signatures."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    warm = subprocess.run([sys.executable, "-m", "polevault.warm"], capture_output=True, text=True, env=env,
+                          timeout=900)
+    assert warm.returncode == 0, warm.stderr
+    proc = subprocess.run([sys.executable, "-c", _MISSES], capture_output=True, text=True, env=env, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout.strip().splitlines()[-1]) == {}
+
+
+def test_warm_rejects_an_unknown_group():
+    from polevault import warm
+
+    with pytest.raises(ValueError, match="`group` must be one of takeoff, ensembles, order2, got 'x'"):
+        warm.warm("x")

@@ -1,0 +1,128 @@
+"""Fill the Numba cache ahead of the first real run: ``python -m polevault.warm``.
+
+Each group runs small problems through the public API, so exactly the signatures that real runs use
+are compiled and cached; later processes load them instead of compiling (seconds per command).  The
+groups compile (nearly) disjoint kernel sets and run in parallel processes (compilation is single-threaded;
+each group also compiles the small state driver that every problem uses for its nominal release):
+
+* ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers)
+* ``ensembles``: Monte Carlo, release samples and collocation (the lifted block kernels)
+* ``order2``: second-order perturbation (the 40-slot system and its output kernels)
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import multiprocessing
+import sys
+import time
+
+import numpy as np
+
+from . import kernels
+
+#: the paper's takeoff speed at eps = 0.1, theta0 = pi/6 (close enough: only the signatures matter)
+_VARTHETA0 = 0.432
+_GRID = np.linspace(0.0, 3.3, 11)  # an explicit grid: no nominal release time to compute
+
+
+def _takeoff() -> None:
+    from . import perturbation, simulate, solve_takeoff
+
+    solve_takeoff()
+    for mode in ("spring", "release"):
+        simulate(vartheta0=_VARTHETA0, mode=mode)
+        perturbation(0.05, order=1, vartheta0=_VARTHETA0, mode=mode)
+
+
+def _ensembles() -> None:
+    from . import collocation, monte_carlo, release_samples
+
+    # the kernels first, under the signatures the sample kernel calls them with: meanwhile the takeoff
+    # worker caches the state driver that every problem needs for its nominal release
+    p = np.array([0.1, _VARTHETA0, math.pi / 6])
+    v, out, ones = np.empty(5), np.empty(5), np.ones(64)
+    kernels.initial_state_lifted(p, v)
+    kernels.step_lifted(1e-3, v, p, out)
+    kernels.radial_lifted(v, np.empty(2))
+    kernels.step_block_lifted(1e-3, 0.1 * ones, *(ones.copy() for _ in range(5)))
+    for mode in ("spring", "release"):
+        monte_carlo(0.05, 64, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
+        collocation(0.05, q=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
+    release_samples(0.05, 64, vartheta0=_VARTHETA0)
+
+
+def _order2() -> None:
+    from . import perturbation
+
+    # the large order-2 kernels first (as for the ensembles), under the signatures of the drivers
+    p = np.array([0.1, _VARTHETA0, math.pi / 6])
+    z, out = np.empty(kernels.N_SENS2), np.empty(kernels.N_SENS2)
+    kernels.initial_sens2(p, z)
+    kernels.step_sens2(1e-3, z, p, out)
+    terms = 1 + kernels.N_PARAM + kernels.N_PAIR  # value, first and second derivatives
+    q = np.empty((2, kernels.N_OUTPUT * terms))  # rows of a grid array, as the drivers pass them
+    kernels.outputs_sens2(z, p, q[0])
+    kernels.flight_sens2(3.5, 3.3, z, p, q[1])
+    kernels.release_sens2(3.3, z, p, np.empty(kernels.N_RELEASE * terms))
+    for mode in ("spring", "release"):
+        perturbation(0.05, order=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
+
+
+GROUPS = {"takeoff": _takeoff, "ensembles": _ensembles, "order2": _order2}
+#: compile CPU seconds of each group measured on the 2-core development machine (only the order matters)
+_SIZE = {"ensembles": 9.1, "order2": 7.4, "takeoff": 4.7}
+
+
+def warm(group: str) -> None:
+    """Compile (or load) the kernels of one group in this process."""
+    if group not in GROUPS:
+        raise ValueError(f"`group` must be one of {', '.join(GROUPS)}, got {group!r}")
+    GROUPS[group]()
+
+
+def _warm_ok(group: str) -> tuple[str, bool]:
+    try:
+        warm(group)
+    except Exception as err:  # reported by the parent; the other groups go on
+        print(f"warm: {group}: {type(err).__name__}: {err}", file=sys.stderr)
+        return group, False
+    return group, True
+
+
+def run_parallel(jobs: int) -> list[tuple[str, bool]]:
+    """Warm every group in ``jobs`` worker processes; returns (group, succeeded) pairs.
+
+    Workers are forked where the platform allows it: they inherit this process's imports (Numba
+    and the package, about 0.6 s each) and compile nothing before the fork.
+    """
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else None)
+    order = sorted(GROUPS, key=_SIZE.get, reverse=True)  # the largest first: the workers finish together
+    with context.Pool(min(jobs, len(order))) as pool:
+        return list(pool.imap_unordered(_warm_ok, order, chunksize=1))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m polevault.warm", description=__doc__.splitlines()[0])
+    ap.add_argument("--group", choices=list(GROUPS), help="warm one group in this process (default: all, in parallel)")
+    ap.add_argument("--jobs", type=int, default=len(GROUPS),
+                    help="parallel processes for all groups (default: one per group; on two cores the third "
+                         "process evens out the unequal groups)")
+    args = ap.parse_args(argv)
+    if args.group:
+        warm(args.group)
+        return 0
+    if args.jobs < 1:
+        ap.error(f"`--jobs` must be >= 1, got {args.jobs}")
+    start = time.perf_counter()
+    failed = [group for group, ok in run_parallel(args.jobs) if not ok]
+    if failed:
+        print(f"warm: group(s) {', '.join(failed)} failed", file=sys.stderr)
+        return 1
+    print(f"warm: Numba cache ready in {time.perf_counter() - start:.1f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
