@@ -114,12 +114,12 @@ def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random
     random = _random(random)
     sig = _sigma(sigma, random)
     dt = validate.dt(dt)
-    from .takeoff import release_state, solve_takeoff
+    from .takeoff import ideal_release, release_state
 
     if vartheta0 is None:  # the takeoff solve has integrated the nominal release already
-        tk = solve_takeoff(eps, theta0, dt=dt)
-        p0 = np.array([tk.eps, tk.vartheta0, tk.theta0])
-        tau_f, ydot_f = tk.release_time, tk.release["ydot"]
+        rel = ideal_release(eps, theta0, dt=dt)
+        p0 = np.array(rel.p)
+        tau_f, ydot_f = rel.tau_f, rel.outcomes["ydot_f"]
     else:
         p0 = np.array(validate.params(eps, vartheta0, theta0))
         try:

@@ -216,6 +216,20 @@ def solve_takeoff(eps: float | None = None, theta0: float | None = None, *, unkn
     RuntimeError
         The iteration budget ran out before the chosen root was reached.
     """
+    pick, others = _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max)
+    return _takeoff(unknown, pick.rel, dt, t_max, len(pick.residuals), True, pick.residuals, others)
+
+
+def ideal_release(eps: float | None = None, theta0: float | None = None, *, unknown: str = "vartheta0",
+                  vartheta0: float | None = None, dt: float = 1e-3, t_max: float = T_MAX) -> Release:
+    """The :class:`Release` of the ideal takeoff, as :func:`solve_takeoff` solves it, without the
+    spring peak and the other reporting: for drivers that need only the solved parameters and where and
+    when the nominal vault releases (a cold start then compiles no spring-peak kernels)."""
+    return _solve(eps, theta0, unknown, vartheta0, dt, 1e-12, 40, None, t_max)[0].rel
+
+
+def _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max) -> tuple[_Bracket, tuple]:
+    """The chosen root's bracket and the other roots found (validation, scan, Newton per bracket)."""
     validate.choice("unknown", unknown, UNKNOWNS)
     t_max = validate.positive("t_max", t_max)
     dt = validate.dt(dt, t_max)
@@ -242,7 +256,7 @@ def solve_takeoff(eps: float | None = None, theta0: float | None = None, *, unkn
             f"|x'_f| = {pick.residuals[-1]:.3g} at {unknown} = {pick.u:.10g}; x'_f changes sign in "
             f"({pick.lo:.10g}, {pick.hi:.10g}), so raise `max_iter` (or `tol`)")
     others = tuple(float(b.u) for b in candidates if b is not pick and b.kind == "root")
-    return _takeoff(unknown, pick.rel, dt, t_max, len(pick.residuals), True, pick.residuals, others)
+    return pick, others
 
 
 def _range(unknown: str) -> str:

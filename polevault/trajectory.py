@@ -89,9 +89,9 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     validate.choice("mode", mode, MODES)
     t_max = validate.positive("t_max", t_max)
     if vartheta0 is None:
-        from .takeoff import solve_takeoff
+        from .takeoff import ideal_release
 
-        vartheta0 = solve_takeoff(eps, theta0, dt=dt).vartheta0
+        vartheta0 = ideal_release(eps, theta0, dt=dt).p[1]
     eps, vartheta0, theta0 = validate.params(eps, vartheta0, theta0)
     if t_end is not None:
         t_end = validate.positive("t_end", t_end)

@@ -60,6 +60,14 @@ def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_dr
     assert not any(again["step_misses"].values())  # every kernel came from the cache
 
 
+def test_monte_carlo_at_the_ideal_takeoff_compiles_no_spring_peak(tmp_path):
+    """With the default vartheta0 the drivers need the solved takeoff's release only (first-order
+    Newton), not the spring peak the takeoff report adds: the polar state step is not compiled."""
+    got = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", tmp_path)
+    assert got["compiled_steps"] == {"step_state": False, "step_sens1": True, "step_sens2": False,
+                                     "step_lifted": True, "step_block_lifted": True}
+
+
 def test_first_order_perturbation_compiles_no_second_order_kernel(tmp_path):
     """PM1 (release mode: grid outputs before and after the release) needs the order-1 kernels only."""
     got = _child("import polevault as pv\npv.perturbation(0.05, order=1, vartheta0=0.432, mode='release')\n", tmp_path)
