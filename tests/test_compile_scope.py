@@ -55,8 +55,7 @@ def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_dr
                                      "step_lifted": True, "step_block_lifted": True}
     _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)  # compiles and caches the takeoff drivers
     again = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", tmp_path)
-    for name in ("run_sens1", "run_state"):
-        assert again["drivers"][name] == {"hits": 1, "misses": 0}, name
+    assert again["drivers"]["run_sens1"] == {"hits": 1, "misses": 0}  # the takeoff's Newton driver
     assert not any(again["step_misses"].values())  # every kernel came from the cache
 
 

@@ -468,10 +468,11 @@ def test_round_trip_with_the_root_between_the_range_end_and_the_first_scan_cell(
 
 
 def test_round_trip_through_the_three_unknowns():
-    from hypothesis import assume, given, settings
+    from hypothesis import HealthCheck, assume, given, settings
     from hypothesis import strategies as st
 
-    @settings(derandomize=True, max_examples=60, deadline=None)
+    # derandomized; the timing-based health check alone could fail it on a loaded machine
+    @settings(derandomize=True, max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
     @given(st.floats(0.008, 0.5), st.floats(math.radians(5.5), math.radians(75)))
     def check(eps, theta0):
         try:
