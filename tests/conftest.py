@@ -260,3 +260,21 @@ def fd_fixture():
 def assert_slots_close_fixture():
     """``assert_slots_close(actual, expected, tol, names=None, skip=(), label="")``."""
     return assert_slots_close
+
+
+def _peak_memory(fn: Callable):
+    """(fn(), peak bytes traced by tracemalloc while it ran)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        out = fn()
+        return out, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+@pytest.fixture(scope="session", name="peak_memory")
+def peak_memory_fixture():
+    """``peak_memory(fn) -> (fn(), peak bytes)``: what a call allocates at most (tracemalloc)."""
+    return _peak_memory

@@ -492,16 +492,9 @@ def test_much_of_theta0_outside_its_domain_raises_as_in_every_method():
         perturbation({"theta0": 0.1}, theta0=1.4, vartheta0=0.43, random=("theta0",), dt=1e-2)
 
 
-def test_a_long_spring_horizon_keeps_only_the_grid_states(v_ideal):
-    import tracemalloc
-
+def test_a_long_spring_horizon_keeps_only_the_grid_states(v_ideal, peak_memory):
     t = np.linspace(0.0, 300.0, 101)  # 3e5 steps: every SENS2 state would be 96 MB
-    tracemalloc.start()
-    try:
-        pm = perturbation(0.05, order=2, vartheta0=v_ideal, t=t)
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
+    pm, peak = peak_memory(lambda: perturbation(0.05, order=2, vartheta0=v_ideal, t=t))
     assert peak < 15e6  # the SENS2 states alone would be 96 MB, the step grid 19 MB
     short = perturbation(0.05, order=2, vartheta0=v_ideal, t=t[:3])
     np.testing.assert_array_equal(pm.std_x[:3], short.std_x)  # the same steps, bit for bit

@@ -378,24 +378,13 @@ def test_spring_peak_after_newton_from_random_starts():
     assert solved >= 30
 
 
-def _peak_memory(fn):
-    import tracemalloc
-
-    tracemalloc.start()
-    try:
-        out = fn()
-        return out, tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-
-
 @pytest.mark.parametrize("fn", [spring_peak, release, takeoff.release_state], ids=lambda f: f.__name__)
-def test_memory_is_bounded_by_a_segment_not_by_t_max(fn):
+def test_memory_is_bounded_by_a_segment_not_by_t_max(fn, peak_memory):
     """A long horizon costs nothing once the event is found: t_max = 3000 (3e6 steps, 96 MB of states
     for the whole horizon) uses well under 4 MB and gives the t_max = 30 answer."""
     p = (EPS, 0.432, TH0)
     short = fn(p)
-    long, peak = _peak_memory(lambda: fn(p, t_max=3000.0))
+    long, peak = peak_memory(lambda: fn(p, t_max=3000.0))
     assert peak < 4e6, peak
     a = short[0] if fn is spring_peak else (short.tau_f if fn is release else short[0])
     b = long[0] if fn is spring_peak else (long.tau_f if fn is release else long[0])

@@ -276,25 +276,6 @@ def test_release_mode_lands_exactly_on_a_t_end_in_flight_with_the_closed_form(v_
     assert traj.y[-1] == pytest.approx(rel["y_f"] + rel["ydot_f"] * s - 0.5 * EPS * s**2, abs=1e-8)
 
 
-def _peak_bytes(fn):
-    import tracemalloc
-
-    tracemalloc.start()
-    try:
-        out = fn()
-        return out, tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-
-
-def test_a_long_release_horizon_does_not_allocate_for_all_of_it(v_ideal):
-    short = simulate(EPS, TH0, v_ideal)
-    traj, peak = _peak_bytes(lambda: simulate(EPS, TH0, v_ideal, t_max=2e4))  # 2e7 steps of 1e-3
-    assert peak < 50e6  # the kept trajectory is ~4400 points; t_max alone would be 2e7 states (640 MB)
-    assert traj.release_time == pytest.approx(short.release_time, abs=1e-12)
-    assert len(traj.t) == len(short.t)
-
-
 @pytest.mark.parametrize("kwargs", [dict(mode="spring", t_end=1e9), dict(mode="release", t_end=1e9)])
 def test_a_trajectory_that_cannot_fit_memory_is_refused_with_its_size(v_ideal, kwargs):
     with pytest.raises(ValueError, match=r"would need [0-9.]+ [TP]iB of memory, more than the"):
@@ -378,18 +359,11 @@ def test_a_t_end_shorter_than_the_default_step_is_one_short_step_not_blamed_on_d
 
 
 @pytest.mark.parametrize("mode", ["release", "spring"])
-def test_a_long_horizon_costs_no_memory_once_released(mode):
+def test_a_long_horizon_costs_no_memory_once_released(mode, peak_memory):
     """The release is at tau 3.3: t_max = 3000 (3e6 steps, about 120 MB for the whole horizon) keeps only
     what the trajectory needs, and gives the t_max = 30 trajectory."""
-    import tracemalloc
-
     short = simulate(0.1, math.pi / 6, 0.432, mode=mode)
-    tracemalloc.start()
-    try:
-        long = simulate(0.1, math.pi / 6, 0.432, mode=mode, t_max=3000.0)
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
+    long, peak = peak_memory(lambda: simulate(0.1, math.pi / 6, 0.432, mode=mode, t_max=3000.0))
     assert peak < 8e6, peak
     assert long.release_time == pytest.approx(short.release_time, abs=1e-12)
     assert long.t.shape == short.t.shape and long.n_pole == short.n_pole
