@@ -375,9 +375,16 @@ def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, 
     while len(b.residuals) < max_iter:
         try:
             f, df, rel = _residual(unknown, u, base, dt, t_max)
-        except integrate.IntegrationError as err:  # the release fails inside: a discontinuity as well
-            b.kind, b.u, b.failure = "jump", u, str(err)
-            return b
+        except integrate.IntegrationError as err:
+            # a failing point does not say on which side the root is: look for a sign change between it
+            # and either end before calling the bracket a discontinuity
+            clean = _clean_side(unknown, (pos, f_pos), (neg, f_neg), u, base, dt, t_max, JUMP_WIDTH * span)
+            if clean is None:
+                b.kind, b.u, b.failure = "jump", u, str(err)
+                return b
+            (pos, f_pos), (neg, f_neg) = clean
+            u, last = pos - f_pos * (neg - pos) / (f_neg - f_pos), math.inf
+            continue
         b.residuals.append(abs(f))
         b.u, b.rel = u, rel
         if abs(f) <= tol:
@@ -398,6 +405,27 @@ def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, 
         last = abs(f)
         u = trial
     return b
+
+
+def _clean_side(unknown: str, positive: tuple, negative: tuple, bad: float, base: dict, dt: float,
+                t_max: float, width: float):
+    """A sign bracket ((u, f > 0), (u, f < 0)) without failing points at its ends, between ``bad`` (a point
+    where the release fails) and one of the known ends, found by bisection towards each end in turn;
+    None when x'_f keeps the end's sign up to the failing region on both sides (no root beside it)."""
+    for e, f_e in (positive, negative):
+        x = bad
+        while abs(x - e) > width:
+            m = 0.5 * (e + x)
+            try:
+                f = _residual(unknown, m, base, dt, t_max)[0]
+            except integrate.IntegrationError:
+                x = m  # the failing region reaches m: keep bisecting towards the end
+                continue
+            if (f > 0) == (f_e > 0):
+                e, f_e = m, f
+            else:  # a sign change between the end's side and m, with both ends integrable
+                return ((e, f_e), (m, f)) if f_e > 0 else ((m, f), (e, f_e))
+    return None
 
 
 def _no_root_message(unknown: str, base: dict, brackets: list[_Bracket], values: list) -> str:

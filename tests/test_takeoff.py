@@ -472,3 +472,15 @@ def test_round_trip_through_the_three_unknowns():
         assert _back_solve("eps", eps, theta0=theta0, vartheta0=v0) == pytest.approx(eps, abs=1e-8)
 
     check()
+
+
+def test_a_spring_collapse_inside_a_sign_bracket_does_not_hide_its_root():
+    """At eps = 0.408 the bracket of x'_f(theta0) around theta0 = 0.28007 also holds a collapsing vault
+    (theta0 ~ 0.2804); a Newton iterate landing there made the whole bracket a "jump", so the back solve
+    returned the other root 0.2411 as if it were the only one (found by the round-trip property)."""
+    eps, theta0 = 0.408203125, 0.2800694115793265
+    v0 = solve_takeoff(eps, theta0).vartheta0
+    with pytest.raises(takeoff.AmbiguousTakeoff) as err:
+        solve_takeoff(eps=eps, unknown="theta0", vartheta0=v0)
+    assert min(abs(r - theta0) for r in err.value.roots) < 1e-8
+    assert solve_takeoff(eps=eps, unknown="theta0", vartheta0=v0, start=0.279).theta0 == pytest.approx(theta0, abs=1e-8)
