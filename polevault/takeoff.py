@@ -400,6 +400,11 @@ def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, 
             b.f_lo, b.f_hi = (f_pos, f_neg) if pos < neg else (f_neg, f_pos)
             return b
         trial = u - f / df if df != 0 and math.isfinite(df) else math.nan
+        if abs(f) < JUMP_MIN and (abs(trial - u) <= 2 * math.ulp(u) or c - a <= 4 * math.ulp(c)):
+            # u cannot resolve the root further (a steep x'_f: |f| above tol at adjacent floats): as close
+            # as floating point gets, and continuous (a jump keeps |f| >= JUMP_MIN on both sides)
+            b.kind = "root"
+            return b
         if not (a < trial < c) or abs(f) > 0.5 * last:  # left the bracket, or Newton is not contracting
             trial = 0.5 * (a + c)
         last = abs(f)

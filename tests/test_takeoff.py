@@ -484,3 +484,12 @@ def test_a_spring_collapse_inside_a_sign_bracket_does_not_hide_its_root():
         solve_takeoff(eps=eps, unknown="theta0", vartheta0=v0)
     assert min(abs(r - theta0) for r in err.value.roots) < 1e-8
     assert solve_takeoff(eps=eps, unknown="theta0", vartheta0=v0, start=0.279).theta0 == pytest.approx(theta0, abs=1e-8)
+
+
+def test_a_root_steeper_than_the_tolerance_allows_is_found_at_floating_point_resolution():
+    """At (eps 0.455, theta0 0.352) x'_f is so steep in vartheta0 near its root that adjacent floats give
+    |x'_f| ~ 1e-11 > tol: Newton stalled there until the budget ran out (a RuntimeError) instead of
+    returning the root as closely as floating point resolves it."""
+    res = solve_takeoff(0.455078125, 0.3515625)
+    assert res.converged and abs(res.release["xdot"]) < 1e-10
+    assert res.residuals[-1] > 1e-12  # the case really is beyond tol: the test would not pass on tol alone
