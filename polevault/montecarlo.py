@@ -7,10 +7,14 @@ whose integration fails, are excluded and counted by reason.
 """
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import threading
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
@@ -37,6 +41,7 @@ _BIG = 1e300
 # x = 0 exactly, so the state stays there (r^2 = 0.81) and the per-step scan never flags it
 _PARK_EPS = 0.1
 _PARK = (0.0, 1.0 - _PARK_EPS, 0.0, 0.0, 1.0 / (1.0 - _PARK_EPS))
+_SHARE_BLOCKS = 8  # most blocks a worker thread takes at once (8 x 64 samples)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -154,31 +159,128 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
 
 
 @numba.njit(cache=True, nogil=True)
-def reduce_block(params, valid, times, grid_index, release, n_values, count, mean, m2, status):
-    """Integrate one block and reduce it to (count, mean, M2) in place."""
-    n = params.shape[0]
-    values = np.zeros((n, n_values))
-    integrate_block(params, valid, times, grid_index, release, values, status)
-    ok = np.zeros(n, dtype=np.bool_)
-    for i in range(n):
-        ok[i] = status[i] == integrate.OK or status[i] == integrate.RELEASED
-    moments.block_stats(values, ok, count, mean, m2)
+def reduce_blocks(params, valid, times, grid_index, release, n_values, counts, means, m2s, status, b0, b1):
+    """Integrate blocks ``b0`` to ``b1`` (of ``moments.BLOCK`` samples) and reduce each to (count, mean,
+    M2) in place, without the GIL.
 
-
-@numba.njit(cache=True, parallel=True)
-def run_blocks(params, valid, times, grid_index, release, n_values, counts, means, m2s, status):
-    """Integrate samples in blocks of ``moments.BLOCK`` (in parallel) and reduce each block.
-
-    The parallel loop body is one call: work inlined into a parfor body is compiled without the
-    loop vectorisation the block step relies on (measured 9.9 against 6.3 ns per sample-step).
+    A serial loop: the threads of :func:`share_blocks` run ranges of blocks side by side (a Numba
+    ``prange`` loop would cost about 2 s of parallel-loop compilation on every cold start).  One jitted
+    level above :func:`integrate_block`: Numba re-optimises a caller's callees with it, so every level
+    adds compile time.
     """
     n = params.shape[0]
-    n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
-    for blk in numba.prange(n_blocks):
+    for blk in range(b0, b1):
         i0 = blk * moments.BLOCK
         i1 = min(n, i0 + moments.BLOCK)
-        reduce_block(params[i0:i1], valid[i0:i1], times, grid_index, release, n_values, counts[blk:blk + 1],
-                     means[blk], m2s[blk], status[i0:i1])
+        values = np.zeros((i1 - i0, n_values))
+        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values, status[i0:i1])
+        ok = np.zeros(i1 - i0, dtype=np.bool_)
+        for i in range(i1 - i0):
+            ok[i] = status[i0 + i] == integrate.OK or status[i0 + i] == integrate.RELEASED
+        moments.block_stats(values, ok, counts[blk:blk + 1], means[blk], m2s[blk])
+
+
+@numba.njit(cache=True, nogil=True)
+def integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1):
+    """:func:`integrate_block` over blocks ``b0`` to ``b1``, keeping every sample's values; no GIL."""
+    n = params.shape[0]
+    for blk in range(b0, b1):
+        i0 = blk * moments.BLOCK
+        i1 = min(n, i0 + moments.BLOCK)
+        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values[i0:i1], status[i0:i1])
+
+
+def default_threads() -> int:
+    """Worker threads when ``threads`` is not given: Numba's ``NUMBA_NUM_THREADS`` setting (by default
+    the machine's cores)."""
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))
+
+
+def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) -> None:
+    """Call ``work(b0, b1)`` over the ranges that cover blocks 0 to ``n_blocks``, from ``threads`` threads.
+
+    The threads take the next range of a few blocks from a shared counter (dynamic sharing: blocks
+    whose samples release early, or fail, cost less).  ``work`` must release the GIL (a ``nogil``
+    kernel) and write only into its own blocks, so the result does not depend on the thread count.
+    """
+    threads = min(threads, n_blocks)
+    if threads <= 1:
+        work(0, n_blocks)
+        return
+    size = max(1, min(_SHARE_BLOCKS, n_blocks // (4 * threads)))  # ranges small against a thread's share
+    lock = threading.Lock()
+    taken = [0]
+
+    def worker() -> None:
+        while True:
+            with lock:
+                b0 = taken[0]
+                taken[0] = min(n_blocks, b0 + size)
+            if b0 >= n_blocks:
+                return
+            work(b0, min(n_blocks, b0 + size))
+
+    with ThreadPoolExecutor(threads, thread_name_prefix="polevault-mc") as pool:
+        for future in [pool.submit(worker) for _ in range(threads)]:
+            future.result()
+
+
+def run_blocks(params, valid, times, grid_index, release: bool, n_values: int, counts, means, m2s, status,
+               threads: int | None = None) -> None:
+    """Integrate samples in blocks of ``moments.BLOCK`` on ``threads`` threads and reduce each block
+    to ``counts[b]``, ``means[b]``, ``m2s[b]``; ``status`` receives one code per sample."""
+    n_blocks = (params.shape[0] + moments.BLOCK - 1) // moments.BLOCK
+    share_blocks(n_blocks, threads or default_threads(),
+                 lambda b0, b1: reduce_blocks(params, valid, times, grid_index, release, n_values, counts, means,
+                                              m2s, status, b0, b1))
+
+
+def _compile_ensemble_kernel(kernel) -> None:
+    """Compile (and cache) ``kernel`` under the signature :func:`run_blocks` or :func:`run_samples` calls
+    it with, on empty arrays (no block runs)."""
+    f8, i8, none = np.zeros((0, kernels.N_PARAM)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.bool_)
+    if kernel is reduce_blocks:
+        kernel(f8, none, np.zeros(1), i8, False, 2, i8.copy(), np.zeros((0, 2)), np.zeros((0, 2)), i8.copy(), 0, 0)
+    else:
+        kernel(f8, none, np.zeros(1), i8, False, np.zeros((0, 2)), i8.copy(), 0, 0)
+
+
+def _cache_is_cold(kernel) -> bool:
+    """True when ``kernel`` is neither compiled in this process nor in its (writable) disk cache."""
+    cache = getattr(kernel, "_cache", None)
+    cache_file = getattr(cache, "_cache_file", None)
+    index = getattr(cache_file, "_index_path", None)
+    return not kernel.signatures and index is not None and not os.path.exists(index)
+
+
+@contextlib.contextmanager
+def compiling_ahead(kernel) -> Iterator[None]:
+    """On a cold cache, compile the ensemble ``kernel`` (:func:`reduce_blocks` or :func:`integrate_blocks`)
+    in a forked child while the body runs (the nominal problem: the takeoff and release drivers), then
+    wait for it: the kernel is loaded from the cache it wrote.  Compilation is single-threaded, so this
+    uses a second core for the longest compilation of a cold Monte Carlo or collocation run.
+
+    Does nothing on a warm cache, when the functions compile in memory (no cache to hand over), without
+    ``os.fork`` or with other threads running (a forked child gets only the calling thread).
+    """
+    if not (hasattr(os, "fork") and threading.active_count() == 1 and _cache_is_cold(kernel)):
+        yield
+        return
+    pid = os.fork()
+    if pid == 0:  # the child: compile, write the cache, leave without running the parent's exit handlers
+        code = 1
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, 1)
+            os.dup2(null, 2)
+            _compile_ensemble_kernel(kernel)
+            code = 0
+        finally:
+            os._exit(code)
+    try:
+        yield
+    finally:
+        os.waitpid(pid, 0)  # whatever the child's outcome, the kernel then loads or compiles here
 
 
 def step_count(t_out: np.ndarray, dt: float) -> int:
@@ -208,7 +310,7 @@ def warn_work(prob: stochastic.Problem, index: np.ndarray, n_samples: int, what:
         steps = math.ceil(prob.release_time / prob.dt)
     else:
         steps = int(index[-1]) if len(index) else 0
-    cores = max(1, numba.get_num_threads())
+    cores = default_threads()
     seconds = n_samples * steps * budget.NS_PER_SAMPLE_STEP * 1e-9 / cores
     budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4)
 
@@ -246,28 +348,24 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
         Seed of :func:`numpy.random.default_rng`; the same seed gives identical moments for any
         ``chunk`` (rounded to a multiple of 64) and any thread count.
     threads : int, optional
-        Numba threads to use (default: Numba's setting).
+        Worker threads, in [1, ``NUMBA_NUM_THREADS``] (default: Numba's ``NUMBA_NUM_THREADS`` setting,
+        which defaults to the machine's cores).
     """
     n = validate.integer("n", n, 2)
     chunk = validate.integer("chunk", chunk, 1)
     seed = validate.integer("seed", seed, 0)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
-    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                              mode=mode, dt=dt)
+    with compiling_ahead(reduce_blocks):
+        prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                                  mode=mode, dt=dt)
     start = time.perf_counter()
-    previous = numba.get_num_threads()
-    if threads is not None:
-        numba.set_num_threads(threads)
-    try:
-        count, mean, m2, status_counts = _run(prob, n, seed, chunk)
-    finally:
-        numba.set_num_threads(previous)
+    count, mean, m2, status_counts = _run(prob, n, seed, chunk, threads)
     elapsed = time.perf_counter() - start
     return _result(prob, count, mean, m2, status_counts, elapsed, "mc", n)
 
 
-def _run(prob: stochastic.Problem, n: int, seed, chunk: int):
+def _run(prob: stochastic.Problem, n: int, seed, chunk: int, threads: int | None = None):
     release = prob.mode == "release"
     times, index = step_grid(prob)
     g = len(prob.t)
@@ -290,7 +388,7 @@ def _run(prob: stochastic.Problem, n: int, seed, chunk: int):
         means = np.empty((n_blocks, q))
         m2s = np.empty((n_blocks, q))
         status = np.empty(m, dtype=np.int64)
-        run_blocks(params, valid, times, index, release, q, counts, means, m2s, status)
+        run_blocks(params, valid, times, index, release, q, counts, means, m2s, status, threads)
         merger.push_blocks(counts, means, m2s)
         status_counts += np.bincount(status, minlength=INVALID + 1)
         done += m
@@ -329,15 +427,11 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
                            n_failed=n_failed, elapsed_s=elapsed, problem=prob.describe(), failures=reasons, se=se)
 
 
-@numba.njit(cache=True, parallel=True)
-def run_samples(params, valid, times, grid_index, release, values, status):
+def run_samples(params, valid, times, grid_index, release: bool, values, status, threads: int | None = None) -> None:
     """Like :func:`run_blocks` but keeps every sample's values (for histograms and collocation)."""
-    n = params.shape[0]
-    n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
-    for blk in numba.prange(n_blocks):
-        i0 = blk * moments.BLOCK
-        i1 = min(n, i0 + moments.BLOCK)
-        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values[i0:i1], status[i0:i1])
+    n_blocks = (params.shape[0] + moments.BLOCK - 1) // moments.BLOCK
+    share_blocks(n_blocks, threads or default_threads(),
+                 lambda b0, b1: integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1))
 
 
 def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = math.pi / 6,
@@ -350,8 +444,9 @@ def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: floa
     """
     n = validate.integer("n", n, 2)
     seed = validate.integer("seed", seed, 0)
-    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random,
-                              t=[0.0], mode="release", dt=dt)
+    with compiling_ahead(integrate_blocks):
+        prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random,
+                                  t=[0.0], mode="release", dt=dt)
     times, index = step_grid(prob)
     budget.require_memory(n * (8 * (len(prob.index) + 3 + kernels.N_RELEASE) + 9) * 2,
                           f"the release outcomes of {n} samples", "lower `n`")

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import integrate, kernels, moments, stochastic, validate
-from .montecarlo import FAILURE_NAMES, run_samples, step_grid, warn_work
+from .montecarlo import FAILURE_NAMES, compiling_ahead, integrate_blocks, run_samples, step_grid, warn_work
 
 Q_MAX = 20
 
@@ -47,8 +47,9 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = mat
     trajectory with std exactly 0.
     """
     q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
-    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                              mode=mode, dt=dt)
+    with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
+        prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                                  mode=mode, dt=dt)
     start = time.perf_counter()
     params, weights = nodes(prob, q)
     release = prob.mode == "release"

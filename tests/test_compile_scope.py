@@ -136,3 +136,68 @@ def test_warm_rejects_an_unknown_group():
 
     with pytest.raises(ValueError, match="`group` must be one of takeoff, ensembles, order2, got 'x'"):
         warm.warm("x")
+
+
+_PARALLEL = """
+import json, sys
+import numba
+from numba.core.dispatcher import Dispatcher
+import polevault as pv
+pv.monte_carlo(0.05, 640, vartheta0=0.432, mode="release", threads=2)
+pv.collocation(0.05, q=2, vartheta0=0.432)
+parallel = sorted(obj.py_func.__qualname__ for name, module in list(sys.modules.items()) if name.startswith("polevault")
+                  for obj in vars(module).values()
+                  if isinstance(obj, Dispatcher) and obj.targetoptions.get("parallel") and obj.signatures)
+try:
+    layer = numba.threading_layer()  # raises until a parallel region has launched Numba's thread pool
+except ValueError:
+    layer = None
+print(json.dumps({"parallel": parallel, "layer": layer}))
+"""
+
+
+def test_ensembles_compile_no_parallel_loop(tmp_path):
+    """Monte Carlo and collocation share blocks of samples among Python threads running a serial
+    ``nogil`` kernel: a cold run compiles no ``parallel=True`` function (a ``prange`` loop costs about
+    2 s of compilation) and never launches Numba's threading layer."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-c", _PARALLEL], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout.strip().splitlines()[-1]) == {"parallel": [], "layer": None}
+
+
+_AHEAD = """
+import json, os, sys
+forks = []
+os.register_at_fork(before=lambda: forks.append(1))
+from numba.core.caching import NullCache
+import polevault as pv
+from polevault import montecarlo as mcm
+if sys.argv[1] == "nocache":  # as when the functions compile in memory (a read-only cache folder)
+    mcm.reduce_blocks._cache = NullCache()
+m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
+k = mcm.reduce_blocks
+print(json.dumps({"forks": len(forks), "hits": sum(k.stats.cache_hits.values()),
+                  "misses": sum(k.stats.cache_misses.values()), "std_y": m.std_y.tolist()}))
+"""
+
+
+def _ahead(tmp_path, how: str) -> dict:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-c", _AHEAD, how], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="compiling ahead needs os.fork")
+def test_cold_monte_carlo_compiles_its_kernel_in_a_child_and_a_warm_one_does_not_fork(tmp_path):
+    """On a cold cache the block kernel compiles in one forked child beside the nominal problem and
+    the parent loads it from the cache (a hit, no miss); a warm cache forks nothing; without a cache to
+    hand over, nothing forks either and the kernel compiles in the process.  The moments are the same."""
+    cold = _ahead(tmp_path, "cache")
+    assert (cold["forks"], cold["hits"], cold["misses"]) == (1, 1, 0)
+    warm = _ahead(tmp_path, "cache")
+    assert (warm["forks"], warm["hits"], warm["misses"]) == (0, 1, 0)
+    memory = _ahead(tmp_path / "other", "nocache")
+    assert (memory["forks"], memory["hits"], memory["misses"]) == (0, 0, 1)
+    assert cold["std_y"] == warm["std_y"] == memory["std_y"]

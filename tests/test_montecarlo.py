@@ -106,6 +106,7 @@ def determinism_base(request):
 @pytest.mark.parametrize("variant", [
     {"chunk": 64}, {"chunk": 192}, {"chunk": 100}, {"chunk": 640}, {"chunk": 10_000},
     {"threads": 1}, {"threads": 2}, {"chunk": 64, "threads": 1}, {"chunk": 192, "threads": 2},
+    {"threads": 3}, {"chunk": 100, "threads": 3}, {"chunk": 640, "threads": 3},
 ], ids=lambda v: ",".join(f"{k}={x}" for k, x in v.items()))
 def test_same_seed_gives_bitwise_identical_moments(determinism_base, variant):
     kw, n, base = determinism_base
@@ -161,6 +162,60 @@ def test_single_chunk_equals_default_chunking():
     whole = monte_carlo(0.05, n, chunk=2 * CHUNK, **kw)
     for a, b in zip(_arrays(split), _arrays(whole)):
         assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3, 5])
+@pytest.mark.parametrize("n_blocks", [0, 1, 2, 7, 64, 301])
+def test_share_blocks_runs_every_block_once(threads, n_blocks):
+    """The worker threads take ranges from a shared counter: together they cover every block exactly
+    once, in ranges of consecutive blocks, whatever the thread count."""
+    import threading
+
+    from polevault.montecarlo import share_blocks
+
+    seen = np.zeros(n_blocks, dtype=np.int64)
+    lock = threading.Lock()
+
+    def work(b0, b1):
+        assert 0 <= b0 < b1 <= n_blocks or n_blocks == 0
+        with lock:
+            seen[b0:b1] += 1
+
+    share_blocks(n_blocks, threads, work)
+    assert np.array_equal(seen, np.ones(n_blocks, dtype=np.int64))
+
+
+def test_share_blocks_passes_on_a_worker_error():
+    from polevault.montecarlo import share_blocks
+
+    def work(b0, b1):
+        if b0 <= 5 < b1:
+            raise RuntimeError("block 5")
+
+    with pytest.raises(RuntimeError, match="block 5"):
+        share_blocks(40, 2, work)
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_run_samples_gives_every_sample_the_same_values_on_any_thread_count(threads):
+    """release_samples and collocation keep every sample: each block is written by one thread only."""
+    from polevault import integrate
+    from polevault import montecarlo as mcm
+    from polevault import stochastic as stoch
+
+    prob = stoch.problem(0.05, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"),
+                         t=np.linspace(0.0, 2.0, 5), mode="release",
+                         dt=5e-3)
+    params = stoch.draw(prob, np.random.default_rng(7), 1000)
+    times, index = mcm.step_grid(prob)
+    out = []
+    for th in (1, threads):
+        values = np.zeros((len(params), 2 * 5 + kernels.N_RELEASE))
+        status = np.empty(len(params), dtype=np.int64)
+        mcm.run_samples(params, stoch.valid_mask(params), times, index, True, values, status, threads=th)
+        out.append((values, status))
+    assert np.all(out[0][1] == integrate.RELEASED)
+    assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
 
 
 def test_threads_setting_is_restored():
