@@ -1,4 +1,4 @@
-"""Monte Carlo: seeded draws, a parallel jitted sample kernel, streaming moments.
+"""Monte Carlo: seeded draws, a jitted block kernel run by worker threads, streaming moments.
 
 Every sample integrates RK4 on the same output-aligned step grid as the perturbation method, in the
 polynomial lifted form of the same equations (the perturbation method runs the polar form; the two
@@ -253,8 +253,16 @@ def _cache_is_cold(kernel) -> bool:
     return not kernel.signatures and index is not None and not os.path.exists(index)
 
 
+def _compile_reduction(q: int = 2) -> None:
+    """Compile (or load) the block statistics (the child compiling :func:`reduce_blocks` needs them after
+    about 2 s, and loads them from the cache) and the parent's block-merging kernels."""
+    moments.block_stats(np.zeros((0, q)), np.zeros(0, dtype=np.bool_), np.zeros(1, dtype=np.int64), np.zeros(q),
+                        np.zeros(q))
+    moments.Merger(q).push_blocks(np.zeros(0, dtype=np.int64), np.zeros((0, q)), np.zeros((0, q)))
+
+
 @contextlib.contextmanager
-def compiling_ahead(kernel) -> Iterator[None]:
+def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iterator[None]:
     """On a cold cache, compile the ensemble ``kernel`` (:func:`reduce_blocks` or :func:`integrate_blocks`)
     in a forked child while the body runs (the nominal problem: the takeoff and release drivers), then
     wait for it: the kernel is loaded from the cache it wrote.  Compilation is single-threaded, so this
@@ -262,6 +270,8 @@ def compiling_ahead(kernel) -> Iterator[None]:
 
     Does nothing on a warm cache, when the functions compile in memory (no cache to hand over), without
     ``os.fork`` or with other threads running (a forked child gets only the calling thread).
+    ``meanwhile`` runs before the body, only when a child compiles: kernels the parent needs later, and
+    callees of ``kernel`` that the child then finds in the cache instead of compiling them.
     """
     if not (hasattr(os, "fork") and threading.active_count() == 1 and _cache_is_cold(kernel)):
         yield
@@ -278,6 +288,8 @@ def compiling_ahead(kernel) -> Iterator[None]:
         finally:
             os._exit(code)
     try:
+        if meanwhile is not None:
+            meanwhile()
         yield
     finally:
         os.waitpid(pid, 0)  # whatever the child's outcome, the kernel then loads or compiles here
@@ -356,7 +368,7 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
     seed = validate.integer("seed", seed, 0)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
-    with compiling_ahead(reduce_blocks):
+    with compiling_ahead(reduce_blocks, _compile_reduction):
         prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
                                   mode=mode, dt=dt)
     start = time.perf_counter()

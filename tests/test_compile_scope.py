@@ -4,7 +4,9 @@ Every check runs in fresh subprocesses sharing an empty ``NUMBA_CACHE_DIR``, so 
 cached by the test process (or an earlier run) can hide a problem.  A kernel's dispatcher lists a
 signature once it has been compiled (directly or as the callee of another function being compiled)
 or loaded from the cache, and counts a cache miss for each compile; loading a caller from the cache
-compiles none of its callees.
+compiles none of its callees.  On a cold cache an ensemble compiles its block kernel in a forked
+child (``montecarlo.compiling_ahead``), so a function counts as compiled when the process lists it or
+the cache folder holds it.
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -35,7 +38,13 @@ def _child(code: str, cache_dir) -> dict:
     proc = subprocess.run([sys.executable, "-c", code + _REPORT], capture_output=True, text=True, env=env,
                           timeout=600)
     assert proc.returncode == 0, proc.stderr
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    got = json.loads(proc.stdout.strip().splitlines()[-1])
+    # a cold ensemble run compiles its block kernel (and so the lifted steps) in a forked child: what
+    # either process compiled is in the cache folder, one index file per function
+    cached = {path.name.split("-")[0].split(".")[-1] for path in Path(cache_dir).rglob("*.nbi")}
+    for group in ("compiled_steps", "order2"):
+        got[group] = {name: done or name in cached for name, done in got[group].items()}
+    return got
 
 
 def test_takeoff_compiles_only_the_state_and_first_order_steps(tmp_path):
@@ -49,14 +58,15 @@ def test_takeoff_compiles_only_the_state_and_first_order_steps(tmp_path):
 def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_drivers(tmp_path):
     """Monte Carlo at a given vartheta0 runs the lifted form (and the state, for the nominal release
     time that sets the default grid), no polar sensitivities; a later process that needs the takeoff
-    drivers (default vartheta0) loads them from the cache instead of compiling them."""
+    driver (default vartheta0: the first-order Newton solve, no state run) loads it from the cache
+    instead of compiling it."""
     got = _child("import polevault as pv\npv.monte_carlo(0.05, 64, vartheta0=0.432)\n", tmp_path)
     assert got["compiled_steps"] == {"step_state": True, "step_sens1": False, "step_sens2": False,
                                      "step_lifted": True, "step_block_lifted": True}
     _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)  # compiles and caches the takeoff drivers
     again = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", tmp_path)
-    for name in ("run_sens1", "run_state"):
-        assert again["drivers"][name] == {"hits": 1, "misses": 0}, name
+    assert again["drivers"]["run_sens1"] == {"hits": 1, "misses": 0}
+    assert again["drivers"]["run_state"] == {"hits": 0, "misses": 0}  # the ideal takeoff needs no spring peak
     assert not any(again["step_misses"].values())  # every kernel came from the cache
 
 
