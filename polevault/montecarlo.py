@@ -261,6 +261,13 @@ def _compile_reduction(q: int = 2) -> None:
     moments.Merger(q).push_blocks(np.zeros(0, dtype=np.int64), np.zeros((0, q)), np.zeros((0, q)))
 
 
+def _numba_pool_launched() -> bool:
+    """True once a Numba parallel region has started its native (OpenMP, TBB or workqueue) threads."""
+    from numba.np.ufunc import parallel
+
+    return bool(getattr(parallel, "_is_initialized", True))  # unknown (another Numba): assume launched
+
+
 @contextlib.contextmanager
 def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iterator[None]:
     """On a cold cache, compile the ensemble ``kernel`` (:func:`reduce_blocks` or :func:`integrate_blocks`)
@@ -269,11 +276,13 @@ def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iter
     uses a second core for the longest compilation of a cold Monte Carlo or collocation run.
 
     Does nothing on a warm cache, when the functions compile in memory (no cache to hand over), without
-    ``os.fork`` or with other threads running (a forked child gets only the calling thread).
+    ``os.fork`` or with other threads running (a forked child gets only the calling thread), Numba's
+    native thread pool included (launched by a parallel region elsewhere in the process).
     ``meanwhile`` runs before the body, only when a child compiles: kernels the parent needs later, and
     callees of ``kernel`` that the child then finds in the cache instead of compiling them.
     """
-    if not (hasattr(os, "fork") and threading.active_count() == 1 and _cache_is_cold(kernel)):
+    if not (hasattr(os, "fork") and threading.active_count() == 1 and not _numba_pool_launched()
+            and _cache_is_cold(kernel)):
         yield
         return
     pid = os.fork()

@@ -211,3 +211,32 @@ def test_cold_monte_carlo_compiles_its_kernel_in_a_child_and_a_warm_one_does_not
     memory = _ahead(tmp_path / "other", "nocache")
     assert (memory["forks"], memory["hits"], memory["misses"]) == (0, 0, 1)
     assert cold["std_y"] == warm["std_y"] == memory["std_y"]
+
+
+def test_no_compile_ahead_after_a_numba_parallel_region(tmp_path):
+    """A process whose Numba thread pool runs (native threads a forked child would not have) compiles
+    the block kernel itself: no fork, a miss, the same moments as with the child."""
+    code = """
+import json, os
+import numba, numpy as np
+forks = []
+os.register_at_fork(before=lambda: forks.append(1))
+@numba.njit(parallel=True)
+def total(a):
+    s = 0.0
+    for i in numba.prange(a.shape[0]):
+        s += a[i]
+    return s
+total(np.ones(1000))
+import polevault as pv
+from polevault import montecarlo as mcm
+m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
+k = mcm.reduce_blocks
+print(json.dumps({"forks": len(forks), "misses": sum(k.stats.cache_misses.values()), "std_y": m.std_y.tolist()}))
+"""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert (got["forks"], got["misses"]) == (0, 1)
+    assert got["std_y"] == _ahead(tmp_path / "other", "cache")["std_y"]
