@@ -4,7 +4,9 @@ Every check runs in fresh subprocesses sharing an empty ``NUMBA_CACHE_DIR``, so 
 cached by the test process (or an earlier run) can hide a problem.  A kernel's dispatcher lists a
 signature once it has been compiled (directly or as the callee of another function being compiled)
 or loaded from the cache, and counts a cache miss for each compile; loading a caller from the cache
-compiles none of its callees.
+compiles none of its callees.  On a cold cache an ensemble compiles its block kernel in a forked
+child (``montecarlo.compiling_ahead``), so a function counts as compiled when the process lists it or
+the cache folder holds it.
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -35,7 +38,13 @@ def _child(code: str, cache_dir) -> dict:
     proc = subprocess.run([sys.executable, "-c", code + _REPORT], capture_output=True, text=True, env=env,
                           timeout=600)
     assert proc.returncode == 0, proc.stderr
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    got = json.loads(proc.stdout.strip().splitlines()[-1])
+    # a cold ensemble run compiles its block kernel (and so the lifted steps) in a forked child: what
+    # either process compiled is in the cache folder, one index file per function
+    cached = {path.name.split("-")[0].split(".")[-1] for path in Path(cache_dir).rglob("*.nbi")}
+    for group in ("compiled_steps", "order2"):
+        got[group] = {name: done or name in cached for name, done in got[group].items()}
+    return got
 
 
 def test_takeoff_compiles_only_the_state_and_first_order_steps(tmp_path):
@@ -49,13 +58,15 @@ def test_takeoff_compiles_only_the_state_and_first_order_steps(tmp_path):
 def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_drivers(tmp_path):
     """Monte Carlo at a given vartheta0 runs the lifted form (and the state, for the nominal release
     time that sets the default grid), no polar sensitivities; a later process that needs the takeoff
-    drivers (default vartheta0) loads them from the cache instead of compiling them."""
+    driver (default vartheta0: the first-order Newton solve, no state run) loads it from the cache
+    instead of compiling it."""
     got = _child("import polevault as pv\npv.monte_carlo(0.05, 64, vartheta0=0.432)\n", tmp_path)
     assert got["compiled_steps"] == {"step_state": True, "step_sens1": False, "step_sens2": False,
                                      "step_lifted": True, "step_block_lifted": True}
     _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)  # compiles and caches the takeoff drivers
     again = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", tmp_path)
-    assert again["drivers"]["run_sens1"] == {"hits": 1, "misses": 0}  # the takeoff's Newton driver
+    assert again["drivers"]["run_sens1"] == {"hits": 1, "misses": 0}
+    assert again["drivers"]["run_state"] == {"hits": 0, "misses": 0}  # the ideal takeoff needs no spring peak
     assert not any(again["step_misses"].values())  # every kernel came from the cache
 
 
@@ -135,3 +146,97 @@ def test_warm_rejects_an_unknown_group():
 
     with pytest.raises(ValueError, match="`group` must be one of takeoff, ensembles, order2, got 'x'"):
         warm.warm("x")
+
+
+_PARALLEL = """
+import json, sys
+import numba
+from numba.core.dispatcher import Dispatcher
+import polevault as pv
+pv.monte_carlo(0.05, 640, vartheta0=0.432, mode="release", threads=2)
+pv.collocation(0.05, q=2, vartheta0=0.432)
+parallel = sorted(obj.py_func.__qualname__ for name, module in list(sys.modules.items()) if name.startswith("polevault")
+                  for obj in vars(module).values()
+                  if isinstance(obj, Dispatcher) and obj.targetoptions.get("parallel") and obj.signatures)
+try:
+    layer = numba.threading_layer()  # raises until a parallel region has launched Numba's thread pool
+except ValueError:
+    layer = None
+print(json.dumps({"parallel": parallel, "layer": layer}))
+"""
+
+
+def test_ensembles_compile_no_parallel_loop(tmp_path):
+    """Monte Carlo and collocation share blocks of samples among Python threads running a serial
+    ``nogil`` kernel: a cold run compiles no ``parallel=True`` function (a ``prange`` loop costs about
+    2 s of compilation) and never launches Numba's threading layer."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-c", _PARALLEL], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout.strip().splitlines()[-1]) == {"parallel": [], "layer": None}
+
+
+_AHEAD = """
+import json, os, sys
+forks = []
+os.register_at_fork(before=lambda: forks.append(1))
+from numba.core.caching import NullCache
+import polevault as pv
+from polevault import montecarlo as mcm
+if sys.argv[1] == "nocache":  # as when the functions compile in memory (a read-only cache folder)
+    mcm.reduce_blocks._cache = NullCache()
+m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
+k = mcm.reduce_blocks
+print(json.dumps({"forks": len(forks), "hits": sum(k.stats.cache_hits.values()),
+                  "misses": sum(k.stats.cache_misses.values()), "std_y": m.std_y.tolist()}))
+"""
+
+
+def _ahead(tmp_path, how: str) -> dict:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-c", _AHEAD, how], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="compiling ahead needs os.fork")
+def test_cold_monte_carlo_compiles_its_kernel_in_a_child_and_a_warm_one_does_not_fork(tmp_path):
+    """On a cold cache the block kernel compiles in one forked child beside the nominal problem and
+    the parent loads it from the cache (a hit, no miss); a warm cache forks nothing; without a cache to
+    hand over, nothing forks either and the kernel compiles in the process.  The moments are the same."""
+    cold = _ahead(tmp_path, "cache")
+    assert (cold["forks"], cold["hits"], cold["misses"]) == (1, 1, 0)
+    warm = _ahead(tmp_path, "cache")
+    assert (warm["forks"], warm["hits"], warm["misses"]) == (0, 1, 0)
+    memory = _ahead(tmp_path / "other", "nocache")
+    assert (memory["forks"], memory["hits"], memory["misses"]) == (0, 0, 1)
+    assert cold["std_y"] == warm["std_y"] == memory["std_y"]
+
+
+def test_no_compile_ahead_after_a_numba_parallel_region(tmp_path):
+    """A process whose Numba thread pool runs (native threads a forked child would not have) compiles
+    the block kernel itself: no fork, a miss, the same moments as with the child."""
+    code = """
+import json, os
+import numba, numpy as np
+forks = []
+os.register_at_fork(before=lambda: forks.append(1))
+@numba.njit(parallel=True)
+def total(a):
+    s = 0.0
+    for i in numba.prange(a.shape[0]):
+        s += a[i]
+    return s
+total(np.ones(1000))
+import polevault as pv
+from polevault import montecarlo as mcm
+m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
+k = mcm.reduce_blocks
+print(json.dumps({"forks": len(forks), "misses": sum(k.stats.cache_misses.values()), "std_y": m.std_y.tolist()}))
+"""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert (got["forks"], got["misses"]) == (0, 1)
+    assert got["std_y"] == _ahead(tmp_path / "other", "cache")["std_y"]
