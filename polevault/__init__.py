@@ -14,8 +14,9 @@ from .integrate import IntegrationError
 from .moments import Moments
 from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
+from .stochastic import Study
 from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
 
 __all__ = ["IntegrationError", "collocation", "Moments", "Takeoff", "Trajectory", "kernels", "monte_carlo", "perturbation",
-           "release_samples", "simulate", "solve_takeoff"]
+           "release_samples", "simulate", "solve_takeoff", "Study"]

@@ -53,8 +53,10 @@ def angle(text: str) -> float:
 def _theta0(value: float) -> float:
     """The plant angle as a plain float; a plain number > pi/2 that is a valid angle in degrees gets a hint."""
     if getattr(value, "plain", False) and math.pi / 2 < value <= 90:
+        from .parameters import SPACE
+
         try:
-            validate.theta0(float(value))
+            SPACE.check("theta0", float(value))
         except ValueError as err:
             raise ValueError(f"{err}; a plain number is radians: for degrees write {value.text}deg") from None
     return float(value)

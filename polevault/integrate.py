@@ -11,18 +11,19 @@ import numba
 import numpy as np
 
 from . import rk4
+from .status import Status, names as status_names
 from .kernels import flight, outputs
 
-# --- status codes (jitted code reports failure through these) ---------------------------------------
-OK = 0  # horizon reached (spring mode)
-RELEASED = 1  # the spring re-extended to r = 1 (release mode)
-NO_RELEASE = 2  # the horizon was reached without a release
-COLLAPSE = 3  # r fell below R_MIN: the spring collapsed onto the pivot
-NONFINITE = 4  # the state (or a sensitivity) became NaN or infinite
-NO_PEAK = 6  # y(t) has no maximum on the spring within the horizon (5 is montecarlo.INVALID)
+# --- status codes: int aliases of status.Status for jitted code (see polevault.status) -----------------
+OK = int(Status.OK)
+RELEASED = int(Status.RELEASED)
+NO_RELEASE = int(Status.NO_RELEASE)
+COLLAPSE = int(Status.COLLAPSE)
+NONFINITE = int(Status.NONFINITE)
+NO_PEAK = int(Status.NO_PEAK)
 
-STATUS_NAMES = {OK: "ok", RELEASED: "released", NO_RELEASE: "no release", COLLAPSE: "spring collapse",
-                NONFINITE: "non-finite state", NO_PEAK: "no peak"}
+#: code -> message of the statuses one integration reports (a view of ``status.MESSAGES``)
+STATUS_NAMES = status_names((OK, RELEASED, NO_RELEASE, COLLAPSE, NONFINITE, NO_PEAK))
 #: smallest spring length (over its free length) the model accepts before calling it a collapse
 R_MIN = 1e-3
 

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field, fields
 import numba
 import numpy as np
 
+from .kernels import RELEASE_NAMES
+
 BLOCK = 64
 
 
@@ -165,6 +167,49 @@ class Moments:
 
     def to_dict(self) -> dict:
         return {f.name: plain(getattr(self, f.name)) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class ValueLayout:
+    """The layout of one sample's flat value row: x on the G grid times, y on the grid times, then in
+    release mode the release outcomes (``kernels.RELEASE_NAMES``).  Every method evaluates rows in this
+    layout (the sample kernel writes it); :meth:`split` and :meth:`moments` read it by name."""
+
+    g: int  # grid times
+    release: bool
+
+    @classmethod
+    def of(cls, study) -> "ValueLayout":
+        """The layout of a study's rows (its grid and mode)."""
+        return cls(len(study.t), study.mode == "release")
+
+    @property
+    def width(self) -> int:
+        return 2 * self.g + (len(RELEASE_NAMES) if self.release else 0)
+
+    def split(self, values: np.ndarray) -> dict[str, np.ndarray]:
+        """Views of the last axis of ``values`` (..., width) by name: "x" and "y" (..., G), and in
+        release mode each release outcome (...)."""
+        g = self.g
+        out = {"x": values[..., :g], "y": values[..., g:2 * g]}
+        if self.release:
+            out.update({name: values[..., 2 * g + i] for i, name in enumerate(RELEASE_NAMES)})
+        return out
+
+    def moments(self, mean: np.ndarray, std: np.ndarray, *, se_mean: np.ndarray | None = None,
+                se_std: np.ndarray | None = None, **fields) -> "Moments":
+        """The :class:`Moments` of flat mean and std rows (and, for Monte Carlo, their standard errors);
+        ``fields`` are the other fields of the result (method, mode, t, n, n_failed, elapsed_s, ...)."""
+        m, s = self.split(mean), self.split(std)
+        release = ({n: (float(m[n]), float(s[n])) for n in RELEASE_NAMES} if self.release else None)
+        se = None
+        if se_mean is not None:
+            em, es = self.split(se_mean), self.split(se_std)
+            se = {"mean_x": em["x"], "std_x": es["x"], "mean_y": em["y"], "std_y": es["y"]}
+            if self.release:
+                se["release"] = {n: (float(em[n]), float(es[n])) for n in RELEASE_NAMES}
+        return Moments(mean_x=m["x"], std_x=s["x"], mean_y=m["y"], std_y=s["y"], release=release, se=se,
+                       **fields)
 
 
 def frozen(value):

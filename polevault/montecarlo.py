@@ -16,6 +16,9 @@ import numba
 import numpy as np
 
 from . import budget, integrate, kernels, moments, rk4, stochastic, validate
+from .parameters import SPACE
+from .status import SAMPLE_FAILURES, Status, names as status_names
+from .stochastic import DEFAULT
 from .takeoff import T_MAX as T_RELEASE_MAX
 from .kernels import (
     flight_cartesian,
@@ -24,9 +27,9 @@ from .kernels import (
     step_block_lifted,
 )
 
-INVALID = 5  # a drawn parameter outside the model's domain (stochastic.SAMPLE_DOMAIN)
-FAILURE_NAMES = {INVALID: "non-positive or out-of-range parameter",
-                 **{c: integrate.STATUS_NAMES[c] for c in (integrate.NO_RELEASE, integrate.COLLAPSE, integrate.NONFINITE)}}
+INVALID = int(Status.INVALID)  # a drawn parameter outside the model's sampling domain (parameters.SPACE)
+#: code -> reason of the ways a sample fails (a view of ``status.MESSAGES``)
+FAILURE_NAMES = status_names(SAMPLE_FAILURES)
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
 T_MAX = T_RELEASE_MAX  # horizon within which every sample must release (release mode)
 _RUNNING = -1
@@ -213,16 +216,19 @@ def warn_work(prob: stochastic.Problem, index: np.ndarray, n_samples: int, what:
     budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4)
 
 
-def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = math.pi / 6,
-                vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT, t=None,
-                mode: str = "spring", dt: float = 1e-3, seed: int = 0, chunk: int = CHUNK,
+def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = DEFAULT, theta0: float = DEFAULT,
+                vartheta0: float | None = DEFAULT, random: Sequence[str] = DEFAULT, t=DEFAULT, mode: str = DEFAULT,
+                dt: float = DEFAULT, seed: int = 0, chunk: int = CHUNK,
                 threads: int | None = None) -> moments.Moments:
     """Monte Carlo moments of x(t), y(t) (and of the release outcomes in release mode).
 
     Parameters
     ----------
-    sigma : float or mapping
-        Relative standard deviation of every random parameter, or name -> value; in [0, 0.5).  The same
+    sigma : float, mapping or Study
+        A :class:`polevault.Study` (``pv.monte_carlo(study, n=3000)``), which fixes every study keyword
+        below (eps, theta0, vartheta0, random, t, mode, dt: giving one with it raises ``ValueError``);
+        else the relative standard deviation of every random parameter, or name -> value; in [0, 0.5),
+        and the keywords (defaults as :class:`polevault.Study`) describe the study.  The same
         rule holds in every method (Monte Carlo, perturbation, collocation): a parameter whose Gaussian
         puts more than ``stochastic.P_OUTSIDE_MAX`` (5 %) of its probability outside the model's domain
         (``stochastic.SAMPLE_DOMAIN``: eps in (0, 1), vartheta0 > 0, theta0 in (0, pi/2)) raises
@@ -233,15 +239,17 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
         (``RuntimeWarning`` with the estimate, see :mod:`polevault.budget`).
     eps, theta0, vartheta0 : float
         Nominal parameters, in their domain: eps in [1e-3, 1), vartheta0 in (0, 10], theta0 in
-        (0, pi/2) (see :data:`polevault.validate.DOMAIN`); ``vartheta0=None`` is the ideal takeoff speed.
+        (0, pi/2) (see :data:`polevault.parameters.SPACE`); ``vartheta0=None`` (the default) is the ideal
+        takeoff speed; eps defaults to 0.1 and theta0 to pi/6.
     random : sequence of {"eps", "vartheta0", "theta0"}
         The random parameters (default eps and vartheta0, as in the paper).
     t : array_like, optional
         Output times (default 101 points on [0, T], T the nominal tau_f in spring mode and the nominal
         apex time in release mode).
     mode : {"spring", "release"}
+        Default "spring".
     dt : float
-        Largest RK4 step; each output interval is split into equal steps.
+        Largest RK4 step (default 1e-3); each output interval is split into equal steps.
     seed : int
         Seed of :func:`numpy.random.default_rng`; the same seed gives identical moments for any
         ``chunk`` (rounded to a multiple of 64) and any thread count.
@@ -253,8 +261,8 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = 
     seed = validate.integer("seed", seed, 0)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
-    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                              mode=mode, dt=dt)
+    prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                               mode=mode, dt=dt)
     start = time.perf_counter()
     previous = numba.get_num_threads()
     if threads is not None:
@@ -304,7 +312,6 @@ def failures(status_counts: np.ndarray) -> dict:
 
 
 def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) -> moments.Moments:
-    g = len(prob.t)
     reasons = failures(status_counts)
     n_failed = int(sum(reasons.values()))
     if n_failed:
@@ -316,17 +323,9 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
     std = np.sqrt(np.maximum(var, 0.0))
     se_mean = std / math.sqrt(count)
     se_std = std / math.sqrt(2.0 * (count - 1))
-    release = se_release = None
-    if prob.mode == "release":
-        release = {name: (float(mean[2 * g + i]), float(std[2 * g + i])) for i, name in enumerate(kernels.RELEASE_NAMES)}
-        se_release = {name: (float(se_mean[2 * g + i]), float(se_std[2 * g + i]))
-                      for i, name in enumerate(kernels.RELEASE_NAMES)}
-    se = {"mean_x": se_mean[:g], "std_x": se_std[:g], "mean_y": se_mean[g:2 * g], "std_y": se_std[g:2 * g]}
-    if se_release is not None:
-        se["release"] = se_release
-    return moments.Moments(method=method, mode=prob.mode, t=prob.t, mean_x=mean[:g], std_x=std[:g],
-                           mean_y=mean[g:2 * g], std_y=std[g:2 * g], release=release, n=int(count),
-                           n_failed=n_failed, elapsed_s=elapsed, problem=prob.describe(), failures=reasons, se=se)
+    return moments.ValueLayout.of(prob).moments(
+        mean, std, se_mean=se_mean, se_std=se_std, method=method, mode=prob.mode, t=prob.t, n=int(count),
+        n_failed=n_failed, elapsed_s=elapsed, problem=prob.describe(), failures=reasons)
 
 
 @numba.njit(cache=True, parallel=True)
@@ -353,12 +352,12 @@ def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: floa
     prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random,
                               t=[0.0], mode="release", dt=dt)
     times, index = step_grid(prob)
-    budget.require_memory(n * (8 * (len(prob.index) + 3 + kernels.N_RELEASE) + 9) * 2,
+    budget.require_memory(n * (8 * (len(prob.index) + len(SPACE) + kernels.N_RELEASE) + 9) * 2,
                           f"the release outcomes of {n} samples", "lower `n`")
     warn_work(prob, index, n, f"release_samples with {n} samples")
     params = stochastic.draw(prob, np.random.default_rng(seed), n)
     valid = stochastic.valid_mask(params)
-    values = np.zeros((n, kernels.N_RELEASE))
+    values = np.zeros((n, moments.ValueLayout(0, True).width))  # no grid: the release outcomes only
     status = np.empty(n, dtype=np.int64)
     run_samples(params, valid, times, np.empty(0, dtype=np.int64), True, values, status)
     ok = status == integrate.RELEASED

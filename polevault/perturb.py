@@ -21,6 +21,7 @@ import numpy as np
 from . import budget, integrate, kernels, march, moments, rk4, stochastic, validate
 from .kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
 from .montecarlo import T_MAX as T_RELEASE_MAX
+from .stochastic import DEFAULT
 
 ORDERS = (1, 2)
 _SYSTEM = {1: rk4.SENS1, 2: rk4.SENS2}
@@ -79,20 +80,21 @@ def propagate(value, first, second, variance, random_index):
     return mean, var, terms
 
 
-def perturbation(sigma=0.05, *, order: int = 1, eps: float = 0.1, theta0: float = math.pi / 6,
-                 vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT, t=None,
-                 mode: str = "spring", dt: float = 1e-3) -> moments.Moments:
+def perturbation(sigma=0.05, *, order: int = 1, eps: float = DEFAULT, theta0: float = DEFAULT,
+                 vartheta0: float | None = DEFAULT, random: Sequence[str] = DEFAULT, t=DEFAULT, mode: str = DEFAULT,
+                 dt: float = DEFAULT) -> moments.Moments:
     """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
 
-    Arguments as :func:`polevault.monte_carlo`; ``order`` is 1 or 2.  ``shares`` of the result gives,
+    Arguments as :func:`polevault.monte_carlo` (a :class:`polevault.Study` as ``sigma``, or ``sigma`` and
+    the study keywords); ``order`` is 1 or 2.  ``shares`` of the result gives,
     for each random parameter (and at order 2 the "interaction" of pairs), its share of the variance of
     x(t), y(t) and each release outcome.  ``elapsed_s`` times the augmented integration and the
     moments, not the set-up (takeoff solve, validation).
     """
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
-    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                              mode=mode, dt=dt)
+    prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                               mode=mode, dt=dt)
     start = time.perf_counter()
     q, rel = augmented(prob, order)
     variance = prob.variance

@@ -13,14 +13,17 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import integrate, kernels, moments, stochastic, validate
+from . import moments, stochastic, validate
 from .montecarlo import FAILURE_NAMES, run_samples, step_grid, warn_work
+from .parameters import SPACE
+from .status import SUCCESS
+from .stochastic import DEFAULT
 
 Q_MAX = 20
 
 
 def nodes(prob: stochastic.Problem, q: int) -> tuple[np.ndarray, np.ndarray]:
-    """(q^d, 3) parameter nodes and their normalised weights, d the random parameters with sigma > 0.
+    """(q^d, n_param) parameter nodes and their normalised weights, d the random parameters with sigma > 0.
 
     A parameter with sigma = 0 gets no quadrature dimension: it would repeat every node q times at
     the same value, whose weights sum to 1 only up to rounding, and so would not contribute exactly
@@ -28,7 +31,7 @@ def nodes(prob: stochastic.Problem, q: int) -> tuple[np.ndarray, np.ndarray]:
     """
     x, w = np.polynomial.hermite_e.hermegauss(q)
     w = w / w.sum()
-    spread = [col for col, j in enumerate(prob.index) if prob.sigma[kernels.PARAM_NAMES[j]] > 0]
+    spread = [col for col, name in enumerate(prob.random) if prob.sigma[name] > 0]
     combos = np.array(list(itertools.product(range(q), repeat=len(spread))), dtype=np.int64)
     combos = combos.reshape(q ** len(spread), len(spread))
     z = np.zeros((len(combos), len(prob.index)))
@@ -36,10 +39,11 @@ def nodes(prob: stochastic.Problem, q: int) -> tuple[np.ndarray, np.ndarray]:
     return stochastic.scaled(prob, z), np.prod(w[combos], axis=1)
 
 
-def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = math.pi / 6,
-                vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT, t=None,
-                mode: str = "spring", dt: float = 1e-3) -> moments.Moments:
-    """Gauss-Hermite collocation moments (method ``"gh{q}"``); arguments as :func:`monte_carlo`.
+def collocation(sigma=0.05, *, q: int = 5, eps: float = DEFAULT, theta0: float = DEFAULT,
+                vartheta0: float | None = DEFAULT, random: Sequence[str] = DEFAULT, t=DEFAULT, mode: str = DEFAULT,
+                dt: float = DEFAULT) -> moments.Moments:
+    """Gauss-Hermite collocation moments (method ``"gh{q}"``); arguments as :func:`monte_carlo` (a
+    :class:`polevault.Study` as ``sigma``, or ``sigma`` and the study keywords).
 
     ``q`` (2 to 20) nodes per random parameter with sigma > 0 (q^d model runs).  A node outside the
     model's domain (possible for large sigma times the outer nodes) or a failing node raises
@@ -47,41 +51,36 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = 0.1, theta0: float = mat
     trajectory with std exactly 0.
     """
     q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
-    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                              mode=mode, dt=dt)
+    prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                               mode=mode, dt=dt)
     start = time.perf_counter()
     params, weights = nodes(prob, q)
-    release = prob.mode == "release"
-    g = len(prob.t)
     values = node_values(prob, params, hint=f" - lower `sigma` or `q` (got sigma={prob.sigma}, q={q})")
     # shifted by the first node (the weights sum to 1 only up to rounding): identical values give
     # exactly that value and a variance of exactly 0
     mean = values[0] + weights @ (values - values[0])
     var = weights @ (values - mean) ** 2
     std = np.sqrt(np.maximum(var, 0.0))
-    rel = None
-    if release:
-        rel = {n: (float(mean[2 * g + i]), float(std[2 * g + i])) for i, n in enumerate(kernels.RELEASE_NAMES)}
-    return moments.Moments(method=f"gh{q}", mode=prob.mode, t=prob.t, mean_x=mean[:g], std_x=std[:g],
-                           mean_y=mean[g:2 * g], std_y=std[g:2 * g], release=rel, n=len(params), n_failed=0,
-                           elapsed_s=time.perf_counter() - start, problem=prob.describe())
+    return moments.ValueLayout.of(prob).moments(mean, std, method=f"gh{q}", mode=prob.mode, t=prob.t,
+                                                n=len(params), n_failed=0, elapsed_s=time.perf_counter() - start,
+                                                problem=prob.describe())
 
 
 def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") -> np.ndarray:
-    """Outputs at deterministic parameter points (n, 3): x on the grid, y on the grid, then in release
+    """Outputs at deterministic parameter points (n, n_param): x on the grid, y on the grid, then in release
     mode the release outcomes, through the Monte Carlo sample kernel.  A failed point raises
     ``ValueError`` naming it: a quadrature or a polynomial fit cannot drop a point without bias."""
     release = prob.mode == "release"
     times, index = step_grid(prob)
     warn_work(prob, index, len(params), f"{len(params)} model runs")
-    values = np.zeros((len(params), 2 * len(prob.t) + (kernels.N_RELEASE if release else 0)))
+    values = np.zeros((len(params), moments.ValueLayout.of(prob).width))
     status = np.empty(len(params), dtype=np.int64)
     run_samples(params, stochastic.valid_mask(params), times, index, release, values, status)
-    bad = ~np.isin(status, (integrate.OK, integrate.RELEASED))
+    bad = ~np.isin(status, SUCCESS)
     if bad.any():
         i = int(np.argmax(bad))
-        raise ValueError(f"collocation node {i} (eps={params[i, 0]:.6g}, vartheta0={params[i, 1]:.6g}, "
-                         f"theta0={params[i, 2]:.6g}) failed: {FAILURE_NAMES[int(status[i])]}; {int(bad.sum())} "
+        raise ValueError(f"collocation node {i} ({SPACE.where(params[i])}) failed: "
+                         f"{FAILURE_NAMES[int(status[i])]}; {int(bad.sum())} "
                          f"of {len(params)} nodes failed{hint}")
     return values
 
@@ -90,9 +89,4 @@ def node_outputs(prob: stochastic.Problem, params: np.ndarray) -> dict[str, np.n
     """:func:`node_values` by name: ``"x"`` and ``"y"`` (n, G) on the problem's grid ``prob.t``, and in
     release mode each release outcome of ``kernels.RELEASE_NAMES`` (n,).  A failed point raises
     ``ValueError``, as in :func:`node_values`."""
-    values = node_values(prob, params)
-    g = len(prob.t)
-    out = {"x": values[:, :g], "y": values[:, g:2 * g]}
-    if prob.mode == "release":
-        out.update({name: values[:, 2 * g + i] for i, name in enumerate(kernels.RELEASE_NAMES)})
-    return out
+    return moments.ValueLayout.of(prob).split(node_values(prob, params))

@@ -7,23 +7,24 @@ parameter or a mapping per parameter.
 from __future__ import annotations
 
 import math
+import sys
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import integrate, kernels, validate
+from . import integrate, streams, validate
+from .parameters import SPACE
 from .trajectory import MODES  # the same modes as a single trajectory
 
 RANDOM_DEFAULT = ("eps", "vartheta0")
 N_GRID = 101
 SIGMA_MAX = 0.5
-#: the model's domain of a sampled parameter (open intervals): what :func:`valid_mask` accepts.  Wider
-#: than the nominal domain of :data:`validate.DOMAIN` at small eps, whose bound is about the cost of the
+#: the model's domain of a sampled parameter (open intervals, from ``parameters.SPACE``): what
+#: :func:`valid_mask` accepts.  Wider than the nominal domain at small eps, whose bound is about the cost of the
 #: flight to the apex (a grid ~ 1/eps), not about the model: a sample is integrated on a fixed grid.
-SAMPLE_DOMAIN = {"eps": (0.0, 1.0, "(0, 1)"), "vartheta0": (0.0, math.inf, "(0, inf)"),
-                 "theta0": (0.0, math.pi / 2, "(0, pi/2)")}
+SAMPLE_DOMAIN = {name: (*p.sample, p.sample_shown) for name, p in SPACE.items()}
 #: one rule for every method (Monte Carlo, perturbation, collocation) when a Gaussian parameter can
 #: leave SAMPLE_DOMAIN: above P_OUTSIDE_MAX of its probability outside, the methods would answer
 #: different questions (Monte Carlo drops those samples, the perturbation method extrapolates the
@@ -35,27 +36,115 @@ P_OUTSIDE_MAX = 0.05
 P_OUTSIDE_WARN = 1e-6
 
 
-@dataclass(frozen=True)
-class Problem:
-    """Everything the drivers share: nominal parameters, random ones, the output grid."""
+class _Default:
+    """The default of a driver's study keyword: given or not is told apart from every value."""
 
-    p0: np.ndarray  # (3,) nominal (eps, vartheta0, theta0)
+    def __repr__(self) -> str:
+        return "<study default>"
+
+
+#: the default of the study keywords of the drivers (eps=, mode=, ...); a Study fixes them instead
+DEFAULT = _Default()
+
+
+@dataclass(frozen=True)
+class NormalMarginal:
+    """A Gaussian parameter nominal (1 + cv aleph): the marginal ``sigma`` describes."""
+
+    nominal: float
+    cv: float  # relative standard deviation
+
+    @property
+    def std(self) -> float:
+        return self.cv * abs(self.nominal)
+
+    def from_normal(self, z: np.ndarray) -> np.ndarray:
+        """The parameter's values at standard-normal coordinates z."""
+        return self.nominal * (1.0 + self.cv * z)
+
+    def central_moments(self) -> tuple[float, float, float, float]:
+        """Central moments of order 1 to 4."""
+        v = self.std**2
+        return 0.0, v, 0.0, 3.0 * v * v
+
+    def to_dict(self) -> dict:
+        return {"kind": "normal", "mean": self.nominal, "cv": self.cv, "std": self.std}
+
+
+@dataclass(frozen=True, eq=False, init=False)
+class Study:
+    """One uncertainty study, described once and handed to every method.
+
+    ``Study(sigma=0.05, *, eps=0.1, theta0=pi/6, vartheta0=None, random=("eps", "vartheta0"), t=None,
+    mode="spring", dt=1e-3)`` validates its arguments once (the messages of every driver), solves the
+    nominal vault (``vartheta0=None``: the ideal takeoff) and fixes the output grid.  Pass it as the first
+    argument of :func:`polevault.monte_carlo`, :func:`polevault.perturbation` or
+    :func:`polevault.collocation` instead of ``sigma`` (with no study keyword beside it).
+
+    Attributes
+    ----------
+    p0 : (n_param,) read-only array
+        Nominal parameters in the order of ``parameters.SPACE``.
+    random : tuple of str
+        The random parameters, in that order; ``index`` their slots in ``p0``.
+    sigma : dict
+        Relative standard deviation of each random parameter.
+    marginals : dict
+        name -> the distribution of each random parameter (with ``sigma``: :class:`NormalMarginal`),
+        each with ``from_normal(z)`` and ``central_moments()``.
+    correlation : None
+        Correlation of the random parameters (None: independent).
+    std : (n_param,) read-only array
+        Absolute standard deviation of every parameter (0 for fixed ones).
+    t : read-only array
+        Output grid (default 101 points on [0, T], T the nominal tau_f in spring mode and the nominal
+        apex time in release mode).
+    mode, dt, release_time
+        ``"spring"`` or ``"release"``, the largest RK4 step, and the nominal tau_f.
+    """
+
+    p0: np.ndarray
     random: tuple[str, ...]
-    index: tuple[int, ...]  # positions of the random parameters in p
-    sigma: dict  # relative sigma per random parameter
-    std: np.ndarray  # (3,) absolute std of every parameter (0 for fixed ones)
+    index: tuple[int, ...]  # slots of the random parameters in p0
+    sigma: dict
+    marginals: dict
+    correlation: np.ndarray | None
+    std: np.ndarray
     mode: str
-    t: np.ndarray  # output grid
+    t: np.ndarray
     dt: float
-    release_time: float | None = None  # nominal tau_f (sizes the estimate of the work)
+    release_time: float | None
+
+    def __init__(self, sigma=0.05, *, eps: float = SPACE["eps"].default, theta0: float = SPACE["theta0"].default,
+                 vartheta0: float | None = SPACE["vartheta0"].default, random: Sequence[str] = RANDOM_DEFAULT,
+                 t=None, mode: str = "spring", dt: float = 1e-3):
+        for name, value in _build(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                                  mode=mode, dt=dt).items():
+            object.__setattr__(self, name, value)
 
     @property
     def variance(self) -> np.ndarray:
         return self.std**2
 
+    @property
+    def nominal(self) -> dict[str, float]:
+        """name -> nominal value of every parameter."""
+        return SPACE.values(self.p0)
+
     def describe(self) -> dict:
-        return {"eps": float(self.p0[0]), "vartheta0": float(self.p0[1]), "theta0": float(self.p0[2]),
-                "random": list(self.random), "sigma": dict(self.sigma), "mode": self.mode, "dt": self.dt}
+        """The study as results record it (``Moments.problem``)."""
+        return {**self.nominal, "random": list(self.random), "sigma": dict(self.sigma), "mode": self.mode,
+                "dt": self.dt}
+
+    def to_dict(self) -> dict:
+        """Everything that defines the study, as plain Python (for JSON)."""
+        return {**self.describe(), "t": self.t.tolist(), "release_time": self.release_time,
+                "marginals": {n: m.to_dict() for n, m in self.marginals.items()},
+                "correlation": None if self.correlation is None else self.correlation.tolist()}
+
+
+#: the name the drivers' internals used before the Study was public (one concept)
+Problem = Study
 
 
 def _sigma(sigma, random: tuple[str, ...]) -> dict:
@@ -85,15 +174,15 @@ def _random(random) -> tuple[str, ...]:
         random = (random,)
     if not isinstance(random, Iterable) or isinstance(random, (bytes, bytearray)):
         raise ValueError(f"`random` must be a parameter name or a sequence of them "
-                         f"({', '.join(map(repr, kernels.PARAM_NAMES))}), got {validate.show(random)}")
+                         f"({', '.join(map(repr, SPACE.names))}), got {validate.show(random)}")
     random = tuple(random)
     if not random:
         raise ValueError("`random` must name at least one parameter, got ()")
     for name in random:
-        validate.choice("random", name, kernels.PARAM_NAMES)
+        validate.choice("random", name, SPACE.names)
     if len(set(random)) != len(random):
         raise ValueError(f"`random` must not repeat a parameter, got {tuple(map(str, random))!r}")
-    return tuple(sorted(random, key=kernels.PARAM_NAMES.index))
+    return tuple(sorted(random, key=SPACE.index))
 
 
 def _grid(t, horizon: float) -> np.ndarray:
@@ -102,12 +191,11 @@ def _grid(t, horizon: float) -> np.ndarray:
     return validate.times(t)
 
 
-def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random: Sequence[str],
-            t, mode: str, dt: float) -> Problem:
-    """Validate the common arguments of every driver and build the :class:`Problem`.
+def _build(sigma, *, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
+    """Validate the arguments of a :class:`Study` and compute its fields.
 
-    The nominal parameters must lie in their domain (``validate.DOMAIN``); a random parameter whose
-    distribution leaves ``SAMPLE_DOMAIN`` with probability above P_OUTSIDE_MAX raises, above
+    The nominal parameters must lie in their nominal domain (``parameters.SPACE``); a random parameter
+    whose distribution leaves its sampling domain with probability above P_OUTSIDE_MAX raises, above
     P_OUTSIDE_WARN warns (the rule of every method).  The grid ``t`` is copied.
     """
     validate.choice("mode", mode, MODES)
@@ -121,23 +209,49 @@ def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random
         p0 = np.array(rel.p)
         tau_f, ydot_f = rel.tau_f, rel.outcomes["ydot_f"]
     else:
-        p0 = np.array(validate.params(eps, vartheta0, theta0))
+        p0 = SPACE.vector({name: SPACE.check(name, value)
+                           for name, value in (("eps", eps), ("vartheta0", vartheta0), ("theta0", theta0))})
         try:
             tau_f, q_f = release_state(p0, dt=dt)
         except integrate.IntegrationError as err:
             raise ValueError(f"the nominal vault does not release: {err}") from None
         ydot_f = q_f[3]
-    horizon = tau_f if mode == "spring" else tau_f + max(ydot_f, 0.0) / p0[0]
+    horizon = tau_f if mode == "spring" else tau_f + max(ydot_f, 0.0) / SPACE.column(p0, "eps")
     # the steps are aligned to the output times (each interval split into steps <= dt), so a grid
     # shorter than dt is integrated in shorter steps: there is nothing to check against dt
     grid = _grid(t, horizon)
-    std = np.zeros(3)
+    marginals = {name: NormalMarginal(float(p0[SPACE.index(name)]), sig[name]) for name in random}
+    std = np.zeros(len(SPACE))
     for name in random:
-        j = kernels.PARAM_INDEX[name]
-        std[j] = sig[name] * abs(p0[j])
+        std[SPACE.index(name)] = marginals[name].std
     _check_domain(p0, std, random, sig)
-    return Problem(p0=p0, random=random, index=tuple(kernels.PARAM_INDEX[n] for n in random), sigma=sig,
-                   std=std, mode=mode, t=grid, dt=dt, release_time=float(tau_f))
+    return dict(p0=_read_only(p0), random=random, index=tuple(SPACE.index(n) for n in random), sigma=sig,
+                marginals=marginals, correlation=None, std=_read_only(std), mode=mode, t=_read_only(grid), dt=dt,
+                release_time=float(tau_f))
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random: Sequence[str],
+            t, mode: str, dt: float) -> Study:
+    """The :class:`Study` of the common arguments of every driver (all given)."""
+    return Study(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt)
+
+
+def study_of(sigma, **keywords) -> Study:
+    """The study a driver runs: ``sigma`` itself when it is a :class:`Study` (then no keyword may be
+    given: the Study fixes them), else a Study of ``sigma`` and the keywords given (not :data:`DEFAULT`)."""
+    given = {name: value for name, value in keywords.items() if value is not DEFAULT}
+    if isinstance(sigma, Study):
+        if given:
+            name = next(iter(given))
+            raise ValueError(f"`{name}` cannot be given together with a Study, which fixes it; build the Study "
+                             f"with it instead (polevault.Study(..., {name}=...))")
+        return sigma
+    return Study(sigma, **given)
 
 
 def outside_probability(mean: float, std: float, lo: float, hi: float) -> float:
@@ -152,7 +266,7 @@ def outside_probability(mean: float, std: float, lo: float, hi: float) -> float:
 def _check_domain(p0: np.ndarray, std: np.ndarray, random: tuple[str, ...], sig: dict) -> None:
     """The rule of P_OUTSIDE_MAX / P_OUTSIDE_WARN, the same for every method."""
     for name in random:
-        j = kernels.PARAM_INDEX[name]
+        j = SPACE.index(name)
         lo, hi, text = SAMPLE_DOMAIN[name]
         prob = outside_probability(float(p0[j]), float(std[j]), lo, hi)
         msg = (f"`sigma` puts {prob:.2g} of `{name}` outside its domain {text} (sigma = {sig[name]:g} of "
@@ -161,23 +275,41 @@ def _check_domain(p0: np.ndarray, std: np.ndarray, random: tuple[str, ...], sig:
             raise ValueError(f"{msg}, more than the {P_OUTSIDE_MAX:g} every method accepts; lower `sigma`")
         if prob > P_OUTSIDE_WARN:
             warnings.warn(f"{msg}: Monte Carlo excludes those samples, the perturbation method and "
-                          "collocation extrapolate the Gaussian", RuntimeWarning, stacklevel=4)
+                          "collocation extrapolate the Gaussian", RuntimeWarning, stacklevel=_caller_level())
 
 
-def scaled(prob: Problem, z: np.ndarray) -> np.ndarray:
-    """(m, 3) parameters beta = beta0 (1 + sigma z) from standard-normal coordinates z (m, n_random)."""
+def _caller_level() -> int:
+    """The ``stacklevel`` of the first frame outside polevault (a Study is built directly or by a driver)."""
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("polevault."):
+        frame, level = frame.f_back, level + 1
+    return level
+
+
+def scaled(prob: Study, z: np.ndarray) -> np.ndarray:
+    """(m, n_param) parameters from standard-normal coordinates z (m, n_random) through each marginal."""
     out = np.tile(prob.p0, (len(z), 1))
-    for col, j in enumerate(prob.index):
-        out[:, j] = prob.p0[j] * (1.0 + prob.sigma[kernels.PARAM_NAMES[j]] * z[:, col])
+    for col, name in enumerate(prob.random):
+        out[:, SPACE.index(name)] = prob.marginals[name].from_normal(z[:, col])
     return out
 
 
-def draw(prob: Problem, rng: np.random.Generator, n: int) -> np.ndarray:
-    """(n, 3) parameter samples; consecutive calls continue one stream (chunking-independent)."""
+def draw(prob: Study, rng: np.random.Generator, n: int) -> np.ndarray:
+    """(n, n_param) parameter samples; consecutive calls continue one stream (chunking-independent)."""
     return scaled(prob, rng.standard_normal((n, len(prob.index))))
 
 
+def draw_range(study: Study, seed, start: int, stop: int) -> np.ndarray:
+    """(stop - start, n_param) parameters of samples start..stop-1 of ``seed``'s counter-based stream.
+
+    Sample i depends only on (seed, i) and the study (:func:`polevault.streams.standard_normals`), so
+    any split of the samples into ranges, in any order or process, draws the same parameters.  These
+    are other samples than those of :func:`draw` (one sequential ``default_rng(seed)`` stream) for the
+    same seed.
+    """
+    return scaled(study, streams.standard_normals(seed, start, stop, len(study.random)))
+
+
 def valid_mask(params: np.ndarray) -> np.ndarray:
-    """Samples the model accepts (SAMPLE_DOMAIN): eps in (0, 1), vartheta0 > 0, theta0 in (0, pi/2)."""
-    return ((params[:, 0] > 0) & (params[:, 0] < 1.0) & (params[:, 1] > 0) & (params[:, 2] > 0)
-            & (params[:, 2] < math.pi / 2))
+    """Samples the model accepts: each parameter inside its sampling domain (:data:`SAMPLE_DOMAIN`)."""
+    return SPACE.valid_mask(params)

@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from . import integrate, kernels, march, rk4, validate
+from .parameters import SPACE
 
 UNKNOWNS = ("vartheta0", "theta0", "eps")
 #: search ranges (open at the bounds) of each unknown
@@ -31,11 +32,11 @@ _XDOT = kernels.RELEASE_NAMES.index("xdot_f")  # row of x'_f in Release.gradient
 class Release:
     """Outcomes at the release of one parameter set, with first-order derivatives."""
 
-    p: tuple[float, float, float]
+    p: tuple[float, ...]  # in the order of parameters.SPACE
     tau_f: float
     state: tuple[float, float, float, float]
     outcomes: dict  # name -> value, names kernels.RELEASE_NAMES
-    gradient: np.ndarray  # (6, 3): d outcome / d p
+    gradient: np.ndarray  # (n_release, n_param): d outcome / d p
 
 
 def _to_release(system: int, initial, size: int, p, dt: float, t_max: float, locate: bool = True):
@@ -51,7 +52,7 @@ def _to_release(system: int, initial, size: int, p, dt: float, t_max: float, loc
 
 
 def _where(p) -> str:
-    return f"eps={p[0]:.6g}, vartheta0={p[1]:.6g}, theta0={p[2]:.6g}"
+    return SPACE.where(p)
 
 
 def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -> Release:
@@ -151,22 +152,22 @@ class _Bracket:
 def _residual(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tuple[float, float, Release]:
     """x'_f, dx'_f/du and the release they came from, at ``unknown = u``."""
     values = dict(base, **{unknown: u})
-    rel = release((values["eps"], values["vartheta0"], values["theta0"]), dt=dt, t_max=t_max)
+    rel = release(SPACE.vector(values), dt=dt, t_max=t_max)
     j = kernels.PARAM_INDEX[unknown]
     return rel.outcomes["xdot_f"], rel.gradient[_XDOT, j], rel
 
 
 def _known(eps, theta0, vartheta0, unknown: str) -> dict:
     """The validated known parameters (the unknown's entry is None)."""
-    base = {"eps": None, "theta0": None, "vartheta0": None}
+    base = dict.fromkeys(SPACE.names)
     if unknown != "eps":
-        base["eps"] = validate.positive("eps", 0.1 if eps is None else eps)
+        base["eps"] = SPACE.check("eps", SPACE["eps"].default if eps is None else eps)
     if unknown != "theta0":
-        base["theta0"] = validate.theta0(math.pi / 6 if theta0 is None else theta0)
+        base["theta0"] = SPACE.check("theta0", SPACE["theta0"].default if theta0 is None else theta0)
     if unknown != "vartheta0":
         if vartheta0 is None:
             raise ValueError(f"`vartheta0` must be given when solving for {unknown!r}, got None")
-        base["vartheta0"] = validate.positive("vartheta0", vartheta0)
+        base["vartheta0"] = SPACE.check("vartheta0", vartheta0)
     return base
 
 
@@ -449,14 +450,16 @@ def _no_root_message(unknown: str, base: dict, brackets: list[_Bracket], values:
 def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals, others=()) -> Takeoff:
     """The result from the converged Newton iterate's release (no second integration)."""
     p = rel.p
+    nominal = SPACE.values(p)
     o = rel.outcomes
     e = np.empty(8)
     kernels.energy(np.asarray(rel.state), np.asarray(p), e)
     peak_t, peak_y = spring_peak(p, dt=dt, t_max=t_max)
     return Takeoff(
-        eps=float(p[0]), theta0=float(p[2]), vartheta0=float(p[1]), unknown=unknown, release_time=float(rel.tau_f),
+        eps=nominal["eps"], theta0=nominal["theta0"], vartheta0=nominal["vartheta0"], unknown=unknown,
+        release_time=float(rel.tau_f),
         release={k: float(o[k + "_f"]) for k in ("x", "y", "xdot", "ydot")},
-        apex_height=float(o["apex"]), apex_time=float(rel.tau_f + o["ydot_f"] / p[0]),
+        apex_height=float(o["apex"]), apex_time=float(rel.tau_f + o["ydot_f"] / nominal["eps"]),
         spring_peak_height=float(peak_y), spring_peak_time=float(peak_t), iterations=iterations, converged=converged,
         residuals=tuple(float(r) for r in residuals), dt=dt, energy=float(e[0]), other_roots=tuple(others))
 

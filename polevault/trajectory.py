@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import budget, integrate, kernels, march, rk4, validate
+from .parameters import SPACE
 
 MODES = ("release", "spring")
 
@@ -70,7 +71,7 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     ----------
     eps, theta0, vartheta0 : float
         Static deflection (in [1e-3, 1)), plant angle (rad, in (0, pi/2)) and run-up speed (in (0, 10]);
-        see :data:`polevault.validate.DOMAIN`.  ``vartheta0=None`` takes the ideal takeoff speed for
+        see :data:`polevault.parameters.SPACE`.  ``vartheta0=None`` takes the ideal takeoff speed for
         (eps, theta0).
     mode : {"release", "spring"}
         ``"release"``: the mass lets go at the first upward crossing of r = 1 and flies ballistically;
@@ -91,14 +92,14 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     if vartheta0 is None:
         from .takeoff import ideal_release
 
-        vartheta0 = ideal_release(eps, theta0, dt=dt).p[1]
-    eps, vartheta0, theta0 = validate.params(eps, vartheta0, theta0)
+        vartheta0 = SPACE.values(ideal_release(eps, theta0, dt=dt).p)["vartheta0"]
+    eps, vartheta0, theta0 = _nominal(eps, vartheta0, theta0)
     if t_end is not None:
         t_end = validate.positive("t_end", t_end)
     # not checked against t_end: the steps are shortened to land on it (a t_end < dt is one short step)
     dt = validate.dt(dt, t_max)
-    p = np.array([eps, vartheta0, theta0])
-    where = f"eps={eps:.6g}, vartheta0={vartheta0:.6g}, theta0={theta0:.6g}"
+    p = SPACE.vector(eps=eps, vartheta0=vartheta0, theta0=theta0)
+    where = SPACE.where(p)
     s0 = np.empty(4)
     kernels.initial_state(p, s0)
 
@@ -140,6 +141,11 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     return _assemble(mode, p, dt, pole_t, pole_s, len(pole_t), tau, release, apex_time, apex, flight_t, flight_q)
 
 
+def _nominal(eps, vartheta0, theta0) -> tuple[float, float, float]:
+    """The validated nominal parameters, checked in this order (the first bad one is reported)."""
+    return SPACE.check("eps", eps), SPACE.check("vartheta0", vartheta0), SPACE.check("theta0", theta0)
+
+
 def _require(points: int, what: str) -> None:
     budget.require_memory(points * BYTES_PER_POINT, f"{what} ({points} points)", "shorten `t_end` or raise `dt`")
 
@@ -173,7 +179,7 @@ def _assemble(mode, p, dt, t, states, n_pole, tau=None, release=None, apex_time=
         t = np.concatenate([t, flight_t])
     arrays = {name: np.ascontiguousarray(s[:, i]) for i, name in enumerate(kernels.STATE_NAMES)}
     arrays.update({name: np.ascontiguousarray(q[:, i]) for i, name in enumerate(kernels.OUTPUT_NAMES)})
-    return Trajectory(mode=mode, eps=float(p[0]), theta0=float(p[2]), vartheta0=float(p[1]), dt=dt,
+    return Trajectory(mode=mode, **SPACE.values(p), dt=dt,
                       t=np.asarray(t, dtype=float), n_pole=n_pole, release_time=tau, release=release,
                       apex_time=apex_time, apex_height=apex, **arrays)
 
@@ -200,16 +206,16 @@ def spring_outputs(t, *, eps: float = 0.1, theta0: float = math.pi / 6, vartheta
     dict
         ``"t"`` (G,) and ``"x"``, ``"y"``, ``"xdot"``, ``"ydot"`` (G,) each (``kernels.OUTPUT_NAMES``).
     """
-    eps, vartheta0, theta0 = validate.params(eps, vartheta0, theta0)
+    eps, vartheta0, theta0 = _nominal(eps, vartheta0, theta0)
     t = validate.times(t)
     dt = validate.dt(dt)
-    p = np.array([eps, vartheta0, theta0])
+    p = SPACE.vector(eps=eps, vartheta0=vartheta0, theta0=theta0)
     times, index = integrate.grid_times(t, dt)
     s0 = np.empty(4)
     kernels.initial_state(p, s0)
     states = np.empty((len(times), 4))
     status, _, tau = integrate.run(rk4.STATE, s0, p, times, False, True, states, np.empty(4))
-    integrate.raise_for_status(status, tau, f"eps={eps:.6g}, vartheta0={vartheta0:.6g}, theta0={theta0:.6g}")
+    integrate.raise_for_status(status, tau, SPACE.where(p))
     q = np.empty((len(t), 4))
     integrate.outputs_of(states[index], p, q)
     return {"t": t, **{name: np.ascontiguousarray(q[:, i]) for i, name in enumerate(kernels.OUTPUT_NAMES)}}

@@ -1,8 +1,8 @@
 """Validation at the public boundary: messages name the parameter, the rule and the value received.
 
 Numbers are shown as plain Python numbers (a numpy scalar is shown as its ``.item()``), booleans
-and complex values are never accepted as numbers, and the model parameters are checked against
-their physically meaningful domain (:data:`DOMAIN`).
+and complex values are never accepted as numbers.  The model parameters' domains are in
+:mod:`polevault.parameters` (``SPACE.check``).
 """
 from __future__ import annotations
 
@@ -34,38 +34,11 @@ def finite(name: str, value) -> float:
     return x
 
 
-#: physically meaningful domain (lo, hi, lo_closed, hi_closed) of the named model parameters, applied by
-#: :func:`positive` (and so by :func:`params`) whenever a parameter of that name is validated:
-#: * eps = m g / (k R0) is the static deflection over the free length: eps >= 1 means the mass's own
-#:   weight would compress the spring beyond its length (the pole folds onto the pivot).  Below 1e-3 the
-#:   flight to the apex lasts y'_f / eps > 1000 spring periods per unit of y'_f, so the trajectory grid
-#:   grows as 1/eps (eps = 1e-12 asks for 1e15 steps) while the vault itself tends to that of a rigid
-#:   pole; real vaults have eps ~ 0.05-0.3 (the paper: 0.1) and the inverse takeoff searches (0.005, 0.6).
-#: * vartheta0 = V0 / (R0 sqrt(k/m)) is the run-up speed in units of the spring's speed: above 10 the
-#:   run-up energy vartheta0^2 / 2 is 100 times the most the spring can store (1/2 at r = 0), so the
-#:   mass swings over the pivot instead of vaulting, and one RK4 step of 1e-3 turns the spring by more
-#:   than a hundredth of a radian; the paper's speed is 0.432 and the takeoff search range is (0.05, 3).
-DOMAIN = {"eps": (1e-3, 1.0, True, False), "vartheta0": (0.0, 10.0, False, True)}
-
-
-def domain_text(name: str) -> str:
-    """The domain of a named parameter as an interval, e.g. "[0.001, 1)"."""
-    lo, hi, lo_closed, hi_closed = DOMAIN[name]
-    return f"{'[' if lo_closed else '('}{lo:g}, {hi:g}{']' if hi_closed else ')'}"
-
-
-def in_domain(name: str, x: float) -> bool:
-    lo, hi, lo_closed, hi_closed = DOMAIN[name]
-    return (lo <= x if lo_closed else lo < x) and (x <= hi if hi_closed else x < hi)
-
-
 def positive(name: str, value) -> float:
-    """A finite number > 0; a model parameter named in :data:`DOMAIN` must also lie in its domain."""
+    """A finite number > 0 (a model parameter: ``parameters.SPACE.check``, which applies its domain)."""
     x = finite(name, value)
     if x <= 0:
         raise ValueError(f"`{name}` must be > 0, got {show(value)}")
-    if name in DOMAIN and not in_domain(name, x):
-        raise ValueError(f"`{name}` must be in {domain_text(name)}, got {show(value)}")
     return x
 
 
@@ -74,10 +47,6 @@ def in_open(name: str, value, lo: float, hi: float, shown: str | None = None) ->
     if not lo < x < hi:
         raise ValueError(f"`{name}` must be in {shown or f'({lo:g}, {hi:g})'}, got {show(value)}")
     return x
-
-
-def theta0(value) -> float:
-    return in_open("theta0", value, 0.0, math.pi / 2, "(0, pi/2) rad")
 
 
 #: largest RK4 step accepted: the spring's period is 2 pi (nondimensional), and at dt = 0.1 RK4 is
@@ -117,11 +86,6 @@ def choice(name: str, value, allowed: Iterable[str]) -> str:
     if not isinstance(value, str) or value not in allowed:
         raise ValueError(f"`{name}` must be one of {', '.join(map(repr, allowed))}, got {show(value)}")
     return value
-
-
-def params(eps, vartheta0, theta0_) -> tuple[float, float, float]:
-    """Validated (eps, vartheta0, theta0), each in its domain (:data:`DOMAIN`, theta0 in (0, pi/2))."""
-    return positive("eps", eps), positive("vartheta0", vartheta0), theta0(theta0_)
 
 
 def times(t) -> np.ndarray:
