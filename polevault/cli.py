@@ -260,6 +260,8 @@ _EPILOG = (f"Exit status: 0 done, 1 failed while running, 2 usage error (found b
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .takeoff import UNKNOWNS
+
     parser = _Parser(
         prog="polevault",
         description="Pole-vault spring-mass model (Perturbation Method for Dynamic Analysis of Pole Vaulting): "
@@ -278,7 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="plant angle from the horizontal: radians, or degrees as 30deg (default 30deg)")
     p.add_argument("--vartheta0", type=number, default=None,
                    help="run-up speed; needed when solving for theta0 or eps")
-    p.add_argument("--unknown", choices=("vartheta0", "theta0", "eps"), default="vartheta0",
+    p.add_argument("--unknown", choices=UNKNOWNS, default="vartheta0",
                    help="which parameter to solve for (default vartheta0); its own option, if given, is "
                         "Newton's start, else the only takeoff in its search range is wanted")
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")

@@ -237,7 +237,7 @@ def _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max) -> 
     tol = validate.positive("tol", tol)
     max_iter = validate.integer("max_iter", max_iter, 1)
     base = _known(eps, theta0, vartheta0, unknown)
-    u0 = _newton_start(unknown, start, {"eps": eps, "theta0": theta0, "vartheta0": vartheta0}[unknown])
+    u0 = _newton_start(unknown, start, dict(eps=eps, theta0=theta0, vartheta0=vartheta0)[unknown])
     found, values = _sign_changes(unknown, base, dt, t_max, tol)
     brackets = [_refine(unknown, b, u0, base, dt, t_max, tol, max_iter) for b in found]
     candidates = [b for b in brackets if b.kind != "jump"]

@@ -8,9 +8,10 @@ Helpers are handed to tests as session-scoped fixtures (``call``, ``fd``, ``asse
 ``conftest`` being importable as a module.  Hypothesis tests draw from the ``strategies`` fixture with
 ``@given(data=st.data())``.
 
-Layouts (see ``derive/catalog.py`` and the metadata of ``polevault.generated.polar``): state
-s = (r, r', theta, theta'), parameters p = (eps, vartheta0, theta0); augmented vectors z1 (16 slots)
-and z2 (40 slots) are parameter-major: z[4 + 4 j + i] = d s_i / d p_j and
+Layouts (see ``derive/catalog.py`` and the metadata of ``polevault.generated.polar``, read here through
+``polevault.kernels``): state s = (r, r', theta, theta'), parameters p in the order of
+``kernels.PARAM_NAMES`` (today eps, vartheta0, theta0); augmented vectors z1 (16 slots) and z2 (40 slots
+with three parameters) are parameter-major: z[4 + 4 j + i] = d s_i / d p_j and
 z[16 + 4 m + i] = d^2 s_i / d p_j d p_k with (j, k) = PAIRS[m].
 """
 from __future__ import annotations
@@ -35,20 +36,26 @@ if str(ROOT) not in sys.path:
 # --- valid domain -------------------------------------------------------------------------------
 #: bounds of the state slots (r, r', theta, theta')
 STATE_BOUNDS = ((0.5, 1.5), (-1.0, 1.0), (0.1, 1.4), (-1.0, 1.0))
-#: bounds of the parameters (eps, vartheta0, theta0)
-PARAM_BOUNDS = ((0.05, 0.2), (0.2, 0.8), (0.3, 1.2))
+from polevault import kernels  # noqa: E402  (after the path set-up; prepares the Numba cache first)
+
+#: the parameters, in the order of the generated metadata (a new parameter needs bounds and a nominal below)
+PARAM_NAMES = tuple(kernels.PARAM_NAMES)
+#: bounds of each parameter where the tests sample it
+_PARAM_BOUNDS = {"eps": (0.05, 0.2), "vartheta0": (0.2, 0.8), "theta0": (0.3, 1.2)}
+PARAM_BOUNDS = tuple(_PARAM_BOUNDS[name] for name in PARAM_NAMES)
 #: bounds of every sensitivity slot (first and second order)
 SENS_BOUNDS = (-1.0, 1.0)
 #: bounds of the Cartesian state (x, y, x', y'): |(x, y)| stays in about [0.5, 1.5]
 CART_BOUNDS = ((-1.0, 1.0), (0.5, 1.4), (-1.0, 1.0), (-1.0, 1.0))
 
-N_STATE = 4
-N_PARAM = 3
+N_STATE = len(kernels.STATE_NAMES)
+N_PARAM = len(PARAM_NAMES)
 PAIRS = tuple(combinations_with_replacement(range(N_PARAM), 2))
 N_AUG = {0: N_STATE, 1: N_STATE * (1 + N_PARAM), 2: N_STATE * (1 + N_PARAM + len(PAIRS))}
 
 #: the paper's nominal point (Table 1): eps0 = 0.1, takeoff vartheta0 ~ 0.432, theta0 = pi / 6
-NOMINAL_P = (0.1, 0.432, float(np.pi / 6))
+_NOMINAL = {"eps": 0.1, "vartheta0": 0.432, "theta0": float(np.pi / 6)}
+NOMINAL_P = tuple(_NOMINAL[name] for name in PARAM_NAMES)
 
 def pair_index(j: int, k: int) -> int:
     """Slot m of the unordered parameter pair (j, k) in the second-order layout."""
@@ -149,7 +156,7 @@ class Sampler:
         return _uniform(self.rng, STATE_BOUNDS, n)
 
     def params(self, n: int) -> np.ndarray:
-        """(n, 3) parameters within PARAM_BOUNDS."""
+        """(n, N_PARAM) parameters within PARAM_BOUNDS."""
         return _uniform(self.rng, PARAM_BOUNDS, n)
 
     def augmented(self, n: int, order: int) -> np.ndarray:

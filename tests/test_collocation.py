@@ -79,7 +79,7 @@ def test_spring_moments_equal_a_tensor_gauss_hermite_sum_of_scipy_trajectories()
 
 
 def test_release_moments_equal_a_tensor_gauss_hermite_sum_of_scipy_releases():
-    gh = pv.collocation(0.05, q=4, vartheta0=V0, mode="release", random=("eps", "vartheta0", "theta0"))
+    gh = pv.collocation(0.05, q=4, vartheta0=V0, mode="release", random=kernels.PARAM_NAMES)
 
     def outcomes(e, v, th):
         out = ref.release_outcomes(e, v, th)

@@ -528,15 +528,19 @@ def test_generated_module_exports(fname):
 
 def test_polar_metadata_consistent(helpers):
     """Layouts and counts of polevault.generated.polar agree with each other and with PAIRS."""
+    from derive import model
+
     assert P.STATE_NAMES == ("r", "rdot", "theta", "thetadot")
-    assert P.N_PARAM == len(P.PARAM_NAMES) == 3
+    # the specification is the reference: the metadata follows derive/model.py for any parameter count
+    assert P.PARAM_NAMES == tuple(model.PARAM_NAMES) and P.N_PARAM == len(model.PARAMS)
     assert P.PAIRS == helpers.PAIRS
     npair = len(P.PAIRS)
-    assert P.N_SENS1 == N * (1 + NP) == 16
-    assert P.N_SENS2 == len(P.STATE_LAYOUT) == N * (1 + NP + npair) == 40
+    assert npair == NP * (NP + 1) // 2
+    assert P.N_SENS1 == N * (1 + NP)
+    assert P.N_SENS2 == len(P.STATE_LAYOUT) == N * (1 + NP + npair)
     assert P.SENS1_OFFSET == N and P.SENS2_OFFSET == P.N_SENS1
     assert len(P.OUTPUT_LAYOUT) == len(P.OUTPUT_NAMES) * (1 + NP + npair)
-    assert len(P.RELEASE_LAYOUT) == len(P.RELEASE_NAMES) * (1 + NP + npair) == 60
+    assert len(P.RELEASE_LAYOUT) == len(P.RELEASE_NAMES) * (1 + NP + npair)
     assert P.GRADIENT_LAYOUT == ("value", *(f"d/d{n}" for n in P.STATE_NAMES), *(f"d/d{n}" for n in P.PARAM_NAMES))
     for layout, base in ((P.STATE_LAYOUT, P.STATE_NAMES), (P.OUTPUT_LAYOUT, P.OUTPUT_NAMES),
                          (P.RELEASE_LAYOUT, P.RELEASE_NAMES)):

@@ -60,7 +60,7 @@ def test_spring_moments_match_scipy_on_the_same_draws():
 
 def test_release_moments_match_scipy_on_the_same_draws():
     n, seed, sigma = 40, 10, {"eps": 0.05, "vartheta0": 0.05, "theta0": 0.02}
-    random = ("eps", "vartheta0", "theta0")
+    random = kernels.PARAM_NAMES
     mc = monte_carlo(sigma, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=random, mode="release", seed=seed)
     params = _draws(seed, n, sigma, random)
     outs, xy = [], []
@@ -219,7 +219,8 @@ def test_sigma_must_be_in_range(sigma):
 
 
 def test_other_arguments_are_validated():
-    with pytest.raises(ValueError, match=r"`random` must be one of 'eps', 'vartheta0', 'theta0', got 'mass'"):
+    names = ", ".join(map(repr, kernels.PARAM_NAMES))
+    with pytest.raises(ValueError, match=rf"`random` must be one of {names}, got 'mass'"):
         monte_carlo(0.05, 10, vartheta0=V0, random=("mass",))
     with pytest.raises(ValueError, match=r"`t` must be strictly increasing, got t\[0\] = 1.0 >= t\[1\] = 1.0"):
         monte_carlo(0.05, 10, vartheta0=V0, t=[1.0, 1.0])
@@ -258,7 +259,7 @@ def test_per_parameter_sigma_zero_fixes_that_parameter():
 
 
 # --- per-sample release outcomes ----------------------------------------------------------------------
-@pytest.mark.parametrize("random", [("eps", "vartheta0"), ("eps", "vartheta0", "theta0")])
+@pytest.mark.parametrize("random", [("eps", "vartheta0"), kernels.PARAM_NAMES])
 def test_release_samples_match_monte_carlo_release_statistics(random):
     n, seed = 1500, 17
     values, failures = release_samples(0.05, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=random, seed=seed)

@@ -22,7 +22,7 @@ the method (Taylor truncation against sampling), not the time step.
 """
 from __future__ import annotations
 
-import dataclasses
+import copy
 import math
 import sys
 from pathlib import Path
@@ -57,6 +57,14 @@ def _problem(mode: str, v0: float, sigma=0.05, random=ALL, t=None, dt=1e-3) -> s
     return stochastic.problem(sigma, eps=EPS, theta0=THETA0, vartheta0=v0, random=random, t=t, mode=mode, dt=dt)
 
 
+def _at(prob: stochastic.Study, p0: np.ndarray) -> stochastic.Study:
+    """The study with its nominal moved to p0 and nothing else changed (same grid, same steps): a Study
+    validates and solves on construction, so finite differences of the discrete solution copy it."""
+    out = copy.copy(prob)
+    object.__setattr__(out, "p0", p0)
+    return out
+
+
 def first_slots(vec: np.ndarray, n: int, j: int) -> np.ndarray:
     """d(base)/dp_j of a layout with ``n`` base entries (last axis)."""
     return vec[..., n + n * j:n + n * (j + 1)]
@@ -88,8 +96,8 @@ def fd_case(request, v_ideal):
         h = H_REL * prob.p0[j]
         e = np.zeros(NP)
         e[j] = h
-        plus.append(augmented(dataclasses.replace(prob, p0=prob.p0 + e), 1))
-        minus.append(augmented(dataclasses.replace(prob, p0=prob.p0 - e), 1))
+        plus.append(augmented(_at(prob, prob.p0 + e), 1))
+        minus.append(augmented(_at(prob, prob.p0 - e), 1))
         steps.append(h)
     return prob, q2, r2, plus, minus, steps
 

@@ -1,0 +1,266 @@
+"""The parameter space, the status table, the value layout and the public Study.
+
+References: the generated metadata (names and order), the existing keyword forms of the drivers (a
+Study must give bit-identical moments), and plain slicing of synthetic value rows.
+"""
+from __future__ import annotations
+
+import ast
+import dataclasses
+import json
+import math
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import polevault as pv
+from polevault import integrate, kernels, moments, montecarlo, stochastic
+from polevault.parameters import SPACE
+from polevault.status import MESSAGES, Status
+
+V0 = 0.4317938
+PACKAGE = Path(pv.__file__).resolve().parent
+
+
+# --- the parameter space ---------------------------------------------------------------------------
+def test_space_follows_the_generated_metadata():
+    assert SPACE.names == tuple(kernels.PARAM_NAMES) and len(SPACE) == kernels.N_PARAM
+    for i, name in enumerate(kernels.PARAM_NAMES):
+        par = SPACE[name]
+        assert SPACE.index(name) == par.index == kernels.PARAM_INDEX[name] == i
+        assert par.description
+        lo, hi = par.sample
+        assert lo <= par.nominal[0] and par.nominal[1] <= hi  # a nominal value can always be sampled
+        if par.default is not None:
+            assert SPACE.check(name, par.default) == par.default
+
+
+@pytest.mark.parametrize("name", SPACE.names)
+def test_check_names_the_parameter_and_its_domain(name):
+    par = SPACE[name]
+    lo, hi, lo_closed, hi_closed = par.nominal
+    outside = [v for v in (lo if not lo_closed else lo - 1e-9, hi if not hi_closed else hi + 1e-9) if v > 0]
+    for value in outside:
+        with pytest.raises(ValueError, match=rf"^`{name}` must be in {re.escape(par.nominal_shown)}, got "):
+            SPACE.check(name, value)
+    with pytest.raises(ValueError, match=rf"`{name}` must be a real number, got 'x'"):
+        SPACE.check(name, "x")
+
+
+def test_check_keeps_the_messages_of_every_driver():
+    with pytest.raises(ValueError, match=r"^`eps` must be > 0, got 0$"):
+        SPACE.check("eps", 0)
+    with pytest.raises(ValueError, match=r"^`eps` must be in \[0.001, 1\), got 1.5$"):
+        SPACE.check("eps", np.float64(1.5))
+    with pytest.raises(ValueError, match=r"^`theta0` must be in \(0, pi/2\) rad, got -0.1$"):
+        SPACE.check("theta0", -0.1)
+    with pytest.raises(ValueError, match=r"^`vartheta0` must be in \(0, 10\], got 11$"):
+        pv.simulate(vartheta0=11)
+
+
+@pytest.mark.parametrize("name", SPACE.names)
+def test_valid_mask_is_each_parameters_open_sampling_domain(name):
+    lo, hi = SPACE[name].sample
+    inside = lo + 1e-6 if math.isfinite(lo) else -1e6
+    rows = np.tile(SPACE.vector(eps=0.1, vartheta0=V0, theta0=math.pi / 6), (4, 1))
+    rows[:, SPACE.index(name)] = [lo, inside, hi, np.nan]
+    np.testing.assert_array_equal(SPACE.valid_mask(rows), [False, True, False, False])
+    np.testing.assert_array_equal(stochastic.valid_mask(rows), SPACE.valid_mask(rows))
+
+
+def test_vector_values_and_where_go_by_name():
+    named = {name: 0.1 * (i + 1) for i, name in enumerate(reversed(SPACE.names))}
+    p = SPACE.vector(named)
+    assert SPACE.values(p) == named
+    for name in SPACE:
+        assert SPACE.column(p[None, :], name)[0] == named[name]
+        assert f"{name}={named[name]:.6g}" in SPACE.where(p)
+    with pytest.raises(ValueError, match=rf"missing \['{SPACE.names[0]}'\]"):
+        SPACE.vector({n: 1.0 for n in SPACE.names[1:]})
+
+
+# --- the status table ----------------------------------------------------------------------------
+def test_status_codes_are_one_intenum_with_one_message_table():
+    assert {s.name for s in Status} == {"OK", "RELEASED", "NO_RELEASE", "COLLAPSE", "NONFINITE", "INVALID", "NO_PEAK"}
+    assert len({int(s) for s in Status}) == len(Status)
+    assert set(MESSAGES) == set(Status)
+    for s in Status:
+        assert s.message == MESSAGES[s]
+    for name in ("OK", "RELEASED", "NO_RELEASE", "COLLAPSE", "NONFINITE", "NO_PEAK"):
+        alias = getattr(integrate, name)
+        assert type(alias) is int and alias == Status[name]  # plain ints for jitted code
+        assert integrate.STATUS_NAMES[alias] == MESSAGES[Status[name]]
+    assert type(montecarlo.INVALID) is int and montecarlo.INVALID == Status.INVALID
+    assert {k: v for k, v in montecarlo.FAILURE_NAMES.items()} == {
+        int(s): MESSAGES[s] for s in (Status.INVALID, Status.NO_RELEASE, Status.COLLAPSE, Status.NONFINITE)}
+
+
+def test_status_views_are_read_only():
+    for view in (integrate.STATUS_NAMES, montecarlo.FAILURE_NAMES, MESSAGES):
+        with pytest.raises(TypeError):
+            view[0] = "changed"
+
+
+# --- the value layout ----------------------------------------------------------------------------
+@pytest.mark.parametrize("release", [False, True])
+def test_value_layout_splits_rows_and_forms_moments(release):
+    g = 4
+    layout = moments.ValueLayout(g, release)
+    width = 2 * g + (kernels.N_RELEASE if release else 0)
+    assert layout.width == width
+    rows = np.arange(3.0 * width).reshape(3, width)
+    parts = layout.split(rows)
+    assert np.array_equal(parts["x"], rows[:, :g]) and np.array_equal(parts["y"], rows[:, g:2 * g])
+    assert set(parts) == {"x", "y", *(kernels.RELEASE_NAMES if release else ())}
+    for i, name in enumerate(kernels.RELEASE_NAMES if release else ()):
+        assert np.array_equal(parts[name], rows[:, 2 * g + i])
+    mean, std = rows[0], rows[1]
+    m = layout.moments(mean, std, se_mean=rows[2], se_std=-rows[2], method="mc", mode="release" if release else
+                       "spring", t=np.arange(g), n=3, n_failed=0, elapsed_s=0.0)
+    assert np.array_equal(m.mean_x, mean[:g]) and np.array_equal(m.std_y, std[g:2 * g])
+    assert np.array_equal(m.se["std_x"], -rows[2, :g])
+    if release:
+        name = kernels.RELEASE_NAMES[-1]
+        assert m.release[name] == (mean[width - 1], std[width - 1])
+        assert m.se["release"][name] == (rows[2, width - 1], -rows[2, width - 1])
+    else:
+        assert m.release is None and "release" not in m.se
+
+
+# --- the Study ------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def study():
+    return pv.Study({"eps": 0.05, "vartheta0": 0.04}, vartheta0=V0, mode="release", dt=1e-2)
+
+
+KEYWORDS = dict(vartheta0=V0, mode="release", dt=1e-2)
+
+
+def test_a_study_is_frozen_and_its_arrays_read_only(study):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        study.mode = "spring"
+    for a in (study.p0, study.t, study.std):
+        assert not a.flags.writeable
+    assert stochastic.Problem is pv.Study  # one concept: the drivers' problem is the Study
+
+
+def test_a_study_holds_its_marginals_as_normals(study):
+    assert set(study.marginals) == set(study.random) == {"eps", "vartheta0"}
+    for name, marginal in study.marginals.items():
+        j = SPACE.index(name)
+        assert marginal.nominal == study.p0[j] and marginal.cv == study.sigma[name]
+        assert marginal.std == pytest.approx(study.std[j], rel=1e-15)
+        assert marginal.central_moments() == pytest.approx((0, study.std[j] ** 2, 0, 3 * study.std[j] ** 4))
+    assert study.correlation is None
+    d = json.loads(json.dumps(study.to_dict()))
+    assert d["marginals"]["eps"]["kind"] == "normal" and d["t"] == study.t.tolist() and d["mode"] == "release"
+
+
+@pytest.mark.parametrize("driver, extra", [(pv.perturbation, {"order": 2}), (pv.collocation, {"q": 3}),
+                                           (pv.monte_carlo, {"n": 130, "seed": 4})])
+def test_a_study_gives_the_moments_of_its_keywords(study, driver, extra):
+    by_keywords = driver({"eps": 0.05, "vartheta0": 0.04}, **extra, **KEYWORDS)
+    by_study = driver(study, **extra)
+    assert by_study.problem == by_keywords.problem == study.describe()
+    for field in ("mean_x", "std_x", "mean_y", "std_y"):
+        assert np.array_equal(getattr(by_study, field), getattr(by_keywords, field)), field
+    assert by_study.release == by_keywords.release
+
+
+@pytest.mark.parametrize("driver", [pv.monte_carlo, pv.perturbation, pv.collocation])
+@pytest.mark.parametrize("keyword, value", [("eps", 0.1), ("theta0", 0.5), ("vartheta0", None), ("random", ("eps",)),
+                                            ("t", [0.0, 1.0]), ("mode", "spring"), ("dt", 1e-3)])
+def test_a_study_with_a_study_keyword_raises_naming_it(study, driver, keyword, value):
+    with pytest.raises(ValueError, match=rf"^`{keyword}` cannot be given together with a Study"):
+        driver(study, **{keyword: value})
+
+
+def test_a_study_is_validated_once_with_the_drivers_messages():
+    with pytest.raises(ValueError, match=r"`sigma` must be in \[0, 0.5\), got 0.7"):
+        pv.Study(0.7, vartheta0=V0)
+    with pytest.raises(ValueError, match=r"`eps` must be in \[0.001, 1\), got 1.5"):
+        pv.Study(eps=1.5, vartheta0=V0)
+    with pytest.raises(ValueError, match=r"`mode` must be one of 'release', 'spring', got 'x'"):
+        pv.Study(mode="x")
+    with pytest.raises(ValueError, match=r"`random` must be one of"):
+        pv.Study(random=("mass",), vartheta0=V0)
+
+
+def test_the_domain_warning_points_at_the_callers_line():
+    for make in (lambda: pv.Study(0.3, theta0=1.2, vartheta0=V0, dt=1e-2),
+                 lambda: pv.perturbation(0.3, theta0=1.2, vartheta0=V0, dt=1e-2)):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            make()
+        hits = [w for w in caught if "outside its domain" in str(w.message)]
+        assert hits and all(Path(w.filename).resolve() == Path(__file__).resolve() for w in hits)
+
+
+# --- no hard-coded parameter layout outside parameters.py and kernels.py --------------------------
+#: the layout written out by hand: a parameter count, positional slots of a parameter vector
+_LAYOUT = [re.compile(r"\bN_PARAM\s*=\s*\d"),
+           re.compile(r"\b(p|p0|params|param|nominal|prob\.p0|rel\.p)\[(\s*[:\w]+\s*,)?\s*\d\s*\]")]
+#: per-parameter choices that are not the layout (README "Adding a parameter", step 4)
+_ALLOWED = {("takeoff.py", "UNKNOWNS"), ("takeoff.py", "SEARCH_RANGE")}
+
+
+def _jitted_lines(tree: ast.AST) -> set[int]:
+    """Lines of functions compiled by Numba (decorated with numba.njit), where positional slots belong."""
+    lines = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef) and any("njit" in ast.unparse(d) for d in node.decorator_list):
+            lines.update(range(node.lineno, node.end_lineno + 1))
+    return lines
+
+
+def layout_leaks(source: str, filename: str, names=tuple(SPACE.names)) -> list[str]:
+    """Python-side lines of ``source`` that hard-code the parameter count, slots or the name list."""
+    tree = ast.parse(source)
+    jitted = _jitted_lines(tree)
+    found = []
+    for no, line in enumerate(source.splitlines(), 1):
+        code = line.split("#")[0]
+        if no not in jitted and any(p.search(code) for p in _LAYOUT):
+            found.append(f"{filename}:{no}: {line.strip()}")
+    for node in ast.walk(tree):  # a literal holding every parameter name
+        if isinstance(node, (ast.Tuple, ast.List, ast.Set, ast.Dict)):
+            items = node.keys if isinstance(node, ast.Dict) else node.elts
+            strings = {k.value for k in items if isinstance(k, ast.Constant) and isinstance(k.value, str)}
+            if not isinstance(getattr(node, "ctx", None), ast.Store):  # p = np.array([eps, vartheta0, theta0])
+                strings |= {k.id for k in items if isinstance(k, ast.Name)}
+            if set(names) <= strings and node.lineno not in jitted:
+                owner = _assigned_name(tree, node)
+                if (filename, owner) not in _ALLOWED:
+                    found.append(f"{filename}:{node.lineno}: the parameter names listed by hand ({owner})")
+    return found
+
+
+def _assigned_name(tree: ast.AST, target: ast.AST) -> str | None:
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign) and node.value is target and isinstance(node.targets[0], ast.Name):
+            return node.targets[0].id
+    return None
+
+
+def test_no_python_module_hard_codes_the_parameter_layout():
+    leaks = []
+    for path in sorted(PACKAGE.glob("*.py")):
+        if path.name not in ("parameters.py", "kernels.py"):
+            leaks += layout_leaks(path.read_text(), path.name)
+    assert not leaks, "ask polevault.parameters.SPACE by name instead:\n" + "\n".join(leaks)
+
+
+def test_the_layout_check_finds_the_patterns_it_forbids():
+    bad = ("N_PARAM = 3\n"
+           "def f(params, p):\n"
+           "    a = params[:, 0] > 0\n"
+           "    b = p[2]\n"
+           "    c = params[i, 1]\n"
+           "    d = ('eps', 'vartheta0', 'theta0')\n"
+           "    e = [eps, vartheta0, theta0]\n")
+    assert len(layout_leaks(bad, "x.py", names=("eps", "vartheta0", "theta0"))) == 6
+    jitted = "import numba\n@numba.njit(cache=True)\ndef f(params):\n    return params[0, 0]\n"
+    assert layout_leaks(jitted, "x.py") == []
