@@ -105,8 +105,8 @@ def run(system: int, z0, p, times, release, locate, states, event) -> tuple[int,
         ``rk4.STATE``, ``rk4.SENS1``, ``rk4.SENS2`` or ``rk4.LIFT``.
     z0 : (n,) float64 array
         Initial (augmented) state; slots 0..3 are (r, r', theta, theta') (LIFT: (x, y, x', y', w = 1/r)).
-    p : (3,) float64 array
-        Parameters (eps, vartheta0, theta0).
+    p : (n_param,) float64 array
+        Parameters in the order of ``parameters.SPACE`` (eps, vartheta0, theta0).
     times : (m,) float64 array
         Strictly increasing step times; step k has length times[k+1] - times[k].
     release : bool

@@ -47,7 +47,7 @@ _GRID_OUTPUTS = {1: rk4.specialise(_grid_outputs, rk4.SENS1, _outputs=outputs_se
 
 
 def _split(vec: np.ndarray, k: int, order: int):
-    """(values (k,), first (3, k), second (6, k) or None) from a kernel's layout."""
+    """(values (k,), first (n_param, k), second (n_pair, k) or None) from a kernel's layout."""
     value = vec[:k]
     first = vec[k:k + kernels.N_PARAM * k].reshape(kernels.N_PARAM, k)
     second = vec[k + kernels.N_PARAM * k:].reshape(kernels.N_PAIR, k) if order == 2 else None
@@ -57,8 +57,8 @@ def _split(vec: np.ndarray, k: int, order: int):
 def propagate(value, first, second, variance, random_index):
     """Mean, variance and per-parameter variance terms from derivatives.
 
-    ``first`` (3, ...) and ``second`` (6, ...) in the parameter and pair orders of :mod:`kernels`;
-    ``variance`` (3,) absolute parameter variances (0 for fixed ones); ``random_index`` the indices of
+    ``first`` (n_param, ...) and ``second`` (n_pair, ...) in the parameter and pair orders of
+    :mod:`kernels`; ``variance`` (n_param,) absolute parameter variances (0 for fixed ones); ``random_index`` the indices of
     the random parameters (each gets a term, 0 when its sigma is 0).  Returns ``(mean, var, terms)``
     where ``terms`` maps a parameter index (or "interaction") to its part of ``var``.
     """
@@ -127,7 +127,7 @@ def _ratio(part, total):
 
 
 def _split_grid(q: np.ndarray, order: int):
-    """q (G, n_slots) in the output layout -> value (4, G), first (3, 4, G), second (6, 4, G)."""
+    """q (G, n_slots) in the output layout -> value (4, G), first (n_param, 4, G), second (n_pair, 4, G)."""
     k = kernels.N_OUTPUT
     value = q[:, :k].T
     first = q[:, k:k + kernels.N_PARAM * k].reshape(-1, kernels.N_PARAM, k).transpose(1, 2, 0)

@@ -122,6 +122,11 @@ class Study:
                                   mode=mode, dt=dt).items():
             object.__setattr__(self, name, value)
 
+    def __setstate__(self, state: dict) -> None:
+        # unpickled (e.g. sent to another process) as frozen as it was built: arrays read-only again
+        for name, value in state.items():
+            object.__setattr__(self, name, _read_only(value) if isinstance(value, np.ndarray) else value)
+
     @property
     def variance(self) -> np.ndarray:
         return self.std**2

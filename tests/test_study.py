@@ -9,6 +9,7 @@ import ast
 import dataclasses
 import json
 import math
+import pickle
 import re
 import warnings
 from pathlib import Path
@@ -145,6 +146,13 @@ def test_a_study_is_frozen_and_its_arrays_read_only(study):
     for a in (study.p0, study.t, study.std):
         assert not a.flags.writeable
     assert stochastic.Problem is pv.Study  # one concept: the drivers' problem is the Study
+
+
+def test_a_study_survives_pickling_frozen(study):
+    copy = pickle.loads(pickle.dumps(study))  # as sent to another process
+    assert copy.to_dict() == study.to_dict()
+    assert np.array_equal(copy.p0, study.p0) and np.array_equal(copy.t, study.t)
+    assert not copy.t.flags.writeable and not copy.p0.flags.writeable and not copy.std.flags.writeable
 
 
 def test_a_study_holds_its_marginals_as_normals(study):
