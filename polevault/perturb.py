@@ -142,7 +142,9 @@ def augmented(prob: stochastic.Problem, order: int):
     The augmented state is marched in bounded segments of the step grid of ``montecarlo.step_grid``
     and kept only at the grid's step indices (before the release), so memory is O(grid), not O(steps)."""
     system, size = _SYSTEM[order], _SIZE[order]
-    p = prob.p0
+    # writable copies: the jitted kernels are compiled for writable arrays, and a Study's read-only ones
+    # would compile (and cache) a second specialisation of each
+    p = np.array(prob.p0)
     z0 = np.empty(size)
     (kernels.initial_sens1 if order == 1 else kernels.initial_sens2)(p, z0)
     release = prob.mode == "release"
@@ -158,7 +160,7 @@ def augmented(prob: stochastic.Problem, order: int):
     # kept[j] is the state at grid time j: _grid_outputs reads row index[j] of its states argument
     rows = np.arange(len(index), dtype=np.int64)
     grid_count = int(np.searchsorted(index, count, side="left"))  # grid times reached before the release
-    _GRID_OUTPUTS[order](kept, grid_count, rows, np.asarray(prob.t, dtype=float), tau, event, p, q)
+    _GRID_OUTPUTS[order](kept, grid_count, rows, np.array(prob.t, dtype=float), tau, event, p, q)
     rel = None
     if release:
         rel = np.empty(kernels.N_RELEASE * n_terms)

@@ -272,3 +272,20 @@ def test_the_layout_check_finds_the_patterns_it_forbids():
     assert len(layout_leaks(bad, "x.py", names=("eps", "vartheta0", "theta0"))) == 6
     jitted = "import numba\n@numba.njit(cache=True)\ndef f(params):\n    return params[0, 0]\n"
     assert layout_leaks(jitted, "x.py") == []
+
+
+def test_a_studys_read_only_arrays_compile_no_second_specialisation(study):
+    """The drivers hand jitted code writable copies: a read-only array argument would compile (and cache)
+    a second specialisation of every kernel it reaches."""
+    import numba
+
+    from polevault import perturb, rk4
+
+    pv.perturbation(study, order=1)
+    pv.collocation(study, q=2)
+    dispatchers = [getattr(kernels, n) for n in dir(kernels)
+                   if isinstance(getattr(kernels, n), numba.core.registry.CPUDispatcher)]
+    dispatchers += [*integrate.RUNS, *rk4.LOCATES, *perturb._GRID_OUTPUTS.values(), montecarlo.run_samples]
+    read_only = [f"{d.__name__}{sig}" for d in dispatchers for sig in d.signatures
+                 if any(isinstance(a, numba.types.Array) and not a.mutable for a in sig)]
+    assert not read_only
