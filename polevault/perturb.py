@@ -58,8 +58,8 @@ def propagate(value, first, second, variance, random_index):
     """Mean, variance and per-parameter variance terms from derivatives.
 
     ``first`` (n_param, ...) and ``second`` (n_pair, ...) in the parameter and pair orders of
-    :mod:`kernels`; ``variance`` (n_param,) absolute parameter variances (0 for fixed ones); ``random_index`` the indices of
-    the random parameters (each gets a term, 0 when its sigma is 0).  Returns ``(mean, var, terms)``
+    :mod:`kernels`; ``variance`` (n_param,) absolute parameter variances (0 for fixed ones);
+    ``random_index`` the indices of the random parameters (each gets a term, 0 when its sigma is 0).  Returns ``(mean, var, terms)``
     where ``terms`` maps a parameter index (or "interaction") to its part of ``var``.
     """
     v = np.asarray(variance)
