@@ -71,6 +71,9 @@ def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") ->
     mode the release outcomes, through the Monte Carlo sample kernel.  A failed point raises
     ``ValueError`` naming it: a quadrature or a polynomial fit cannot drop a point without bias."""
     release = prob.mode == "release"
+    # a writable copy: the kernel is compiled for writable arrays, and a read-only one (a Study's p0 rows)
+    # would compile a second specialisation of it
+    params = np.array(params, dtype=float)
     times, index = step_grid(prob)
     warn_work(prob, index, len(params), f"{len(params)} model runs")
     values = np.zeros((len(params), moments.ValueLayout.of(prob).width))

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import integrate, kernels, moments, montecarlo, stochastic
+from polevault import integrate, kernels, moments, montecarlo, quadrature, stochastic
 from polevault.parameters import SPACE
 from polevault.status import MESSAGES, Status
 
@@ -281,11 +281,13 @@ def test_a_studys_read_only_arrays_compile_no_second_specialisation(study):
 
     from polevault import perturb, rk4
 
-    pv.perturbation(study, order=1)
-    pv.collocation(study, q=2)
     dispatchers = [getattr(kernels, n) for n in dir(kernels)
                    if isinstance(getattr(kernels, n), numba.core.registry.CPUDispatcher)]
     dispatchers += [*integrate.RUNS, *rk4.LOCATES, *perturb._GRID_OUTPUTS.values(), montecarlo.run_samples]
-    read_only = [f"{d.__name__}{sig}" for d in dispatchers for sig in d.signatures
-                 if any(isinstance(a, numba.types.Array) and not a.mutable for a in sig)]
+    before = {(d, sig) for d in dispatchers for sig in d.signatures}  # other tests may have compiled some
+    pv.perturbation(study, order=1)
+    pv.collocation(study, q=2)
+    quadrature.node_values(study, study.p0[None, :])
+    read_only = [f"{d.__name__}{sig}" for d in dispatchers for sig in d.signatures if (d, sig) not in before
+                 and any(isinstance(a, numba.types.Array) and not a.mutable for a in sig)]
     assert not read_only
