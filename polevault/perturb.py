@@ -21,6 +21,7 @@ import numpy as np
 from . import budget, integrate, kernels, march, moments, rk4, stochastic, validate
 from .kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
 from .montecarlo import T_MAX as T_RELEASE_MAX
+from .stochastic import DEFAULT
 
 ORDERS = (1, 2)
 _SYSTEM = {1: rk4.SENS1, 2: rk4.SENS2}
@@ -46,7 +47,7 @@ _GRID_OUTPUTS = {1: rk4.specialise(_grid_outputs, rk4.SENS1, _outputs=outputs_se
 
 
 def _split(vec: np.ndarray, k: int, order: int):
-    """(values (k,), first (3, k), second (6, k) or None) from a kernel's layout."""
+    """(values (k,), first (n_param, k), second (n_pair, k) or None) from a kernel's layout."""
     value = vec[:k]
     first = vec[k:k + kernels.N_PARAM * k].reshape(kernels.N_PARAM, k)
     second = vec[k + kernels.N_PARAM * k:].reshape(kernels.N_PAIR, k) if order == 2 else None
@@ -56,9 +57,9 @@ def _split(vec: np.ndarray, k: int, order: int):
 def propagate(value, first, second, variance, random_index):
     """Mean, variance and per-parameter variance terms from derivatives.
 
-    ``first`` (3, ...) and ``second`` (6, ...) in the parameter and pair orders of :mod:`kernels`;
-    ``variance`` (3,) absolute parameter variances (0 for fixed ones); ``random_index`` the indices of
-    the random parameters (each gets a term, 0 when its sigma is 0).  Returns ``(mean, var, terms)``
+    ``first`` (n_param, ...) and ``second`` (n_pair, ...) in the parameter and pair orders of
+    :mod:`kernels`; ``variance`` (n_param,) absolute parameter variances (0 for fixed ones);
+    ``random_index`` the indices of the random parameters (each gets a term, 0 when its sigma is 0).  Returns ``(mean, var, terms)``
     where ``terms`` maps a parameter index (or "interaction") to its part of ``var``.
     """
     v = np.asarray(variance)
@@ -79,20 +80,21 @@ def propagate(value, first, second, variance, random_index):
     return mean, var, terms
 
 
-def perturbation(sigma=0.05, *, order: int = 1, eps: float = 0.1, theta0: float = math.pi / 6,
-                 vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT, t=None,
-                 mode: str = "spring", dt: float = 1e-3) -> moments.Moments:
+def perturbation(sigma=0.05, *, order: int = 1, eps: float = DEFAULT, theta0: float = DEFAULT,
+                 vartheta0: float | None = DEFAULT, random: Sequence[str] = DEFAULT, t=DEFAULT, mode: str = DEFAULT,
+                 dt: float = DEFAULT) -> moments.Moments:
     """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
 
-    Arguments as :func:`polevault.monte_carlo`; ``order`` is 1 or 2.  ``shares`` of the result gives,
+    Arguments as :func:`polevault.monte_carlo` (a :class:`polevault.Study` as ``sigma``, or ``sigma`` and
+    the study keywords); ``order`` is 1 or 2.  ``shares`` of the result gives,
     for each random parameter (and at order 2 the "interaction" of pairs), its share of the variance of
     x(t), y(t) and each release outcome.  ``elapsed_s`` times the augmented integration and the
     moments, not the set-up (takeoff solve, validation).
     """
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
-    prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                              mode=mode, dt=dt)
+    prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
+                               mode=mode, dt=dt)
     start = time.perf_counter()
     q, rel = augmented(prob, order)
     variance = prob.variance
@@ -125,7 +127,7 @@ def _ratio(part, total):
 
 
 def _split_grid(q: np.ndarray, order: int):
-    """q (G, n_slots) in the output layout -> value (4, G), first (3, 4, G), second (6, 4, G)."""
+    """q (G, n_slots) in the output layout -> value (4, G), first (n_param, 4, G), second (n_pair, 4, G)."""
     k = kernels.N_OUTPUT
     value = q[:, :k].T
     first = q[:, k:k + kernels.N_PARAM * k].reshape(-1, kernels.N_PARAM, k).transpose(1, 2, 0)
@@ -140,7 +142,9 @@ def augmented(prob: stochastic.Problem, order: int):
     The augmented state is marched in bounded segments of the step grid of ``montecarlo.step_grid``
     and kept only at the grid's step indices (before the release), so memory is O(grid), not O(steps)."""
     system, size = _SYSTEM[order], _SIZE[order]
-    p = prob.p0
+    # writable copies: the jitted kernels are compiled for writable arrays, and a Study's read-only ones
+    # would compile (and cache) a second specialisation of each
+    p = np.array(prob.p0)
     z0 = np.empty(size)
     (kernels.initial_sens1 if order == 1 else kernels.initial_sens2)(p, z0)
     release = prob.mode == "release"
@@ -156,7 +160,7 @@ def augmented(prob: stochastic.Problem, order: int):
     # kept[j] is the state at grid time j: _grid_outputs reads row index[j] of its states argument
     rows = np.arange(len(index), dtype=np.int64)
     grid_count = int(np.searchsorted(index, count, side="left"))  # grid times reached before the release
-    _GRID_OUTPUTS[order](kept, grid_count, rows, np.asarray(prob.t, dtype=float), tau, event, p, q)
+    _GRID_OUTPUTS[order](kept, grid_count, rows, np.array(prob.t, dtype=float), tau, event, p, q)
     rel = None
     if release:
         rel = np.empty(kernels.N_RELEASE * n_terms)
