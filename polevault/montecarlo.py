@@ -374,8 +374,10 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = DEFAULT, theta0: floa
     dt : float
         Largest RK4 step (default 1e-3); each output interval is split into equal steps.
     seed : int
-        Seed of :func:`numpy.random.default_rng`; the same seed gives identical moments for any
-        ``chunk`` (rounded to a multiple of 64) and any thread count.
+        Seed of the counter-based sample stream (:func:`polevault.streams.standard_normals`): sample i
+        is a pure function of (seed, i), so the same seed gives identical moments for any ``chunk``
+        (rounded to a multiple of 64), any thread count and in any process.  (Before the counter-based
+        streams, a seed drew one sequential ``default_rng`` stream: the same seed now gives other samples.)
     threads : int, optional
         Worker threads, in [1, ``NUMBA_NUM_THREADS``] (default: Numba's ``NUMBA_NUM_THREADS`` setting,
         which defaults to the machine's cores).
@@ -401,16 +403,15 @@ def _run(prob: stochastic.Problem, n: int, seed, chunk: int, threads: int | None
     q = 2 * g + (kernels.N_RELEASE if release else 0)
     chunk = max(moments.BLOCK, (chunk // moments.BLOCK) * moments.BLOCK)
     m = min(chunk, n)  # per chunk: the draws, parameters, mask and status, and per block its moments
-    budget.require_memory(m * (8 * (len(prob.index) + 3) + 9) + 2 * (m // moments.BLOCK + 1) * q * 8 * 2,
+    budget.require_memory(m * (8 * (len(prob.index) + len(SPACE)) + 9) + 2 * (m // moments.BLOCK + 1) * q * 8 * 2,
                           f"a chunk of {m} samples", "lower `chunk`")
     warn_work(prob, index, n, f"mc with {n} samples")
-    rng = np.random.default_rng(seed)
     merger = moments.Merger(q)
     status_counts = np.zeros(INVALID + 1, dtype=np.int64)
     done = 0
     while done < n:
         m = min(chunk, n - done)
-        params = stochastic.draw(prob, rng, m)
+        params = stochastic.draw_range(prob, seed, done, done + m)
         valid = stochastic.valid_mask(params)
         n_blocks = (m + moments.BLOCK - 1) // moments.BLOCK
         counts = np.zeros(n_blocks, dtype=np.int64)
@@ -471,7 +472,7 @@ def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: floa
     budget.require_memory(n * (8 * (len(prob.index) + len(SPACE) + kernels.N_RELEASE) + 9) * 2,
                           f"the release outcomes of {n} samples", "lower `n`")
     warn_work(prob, index, n, f"release_samples with {n} samples")
-    params = stochastic.draw(prob, np.random.default_rng(seed), n)
+    params = stochastic.draw_range(prob, seed, 0, n)
     valid = stochastic.valid_mask(params)
     values = np.zeros((n, moments.ValueLayout(0, True).width))  # no grid: the release outcomes only
     status = np.empty(n, dtype=np.int64)

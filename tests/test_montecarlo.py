@@ -1,9 +1,10 @@
 """Monte Carlo: correctness against the SciPy reference on the same draws, determinism under chunking
 and threading, failures excluded and counted, validation, per-sample release outcomes, O(grid) memory.
 
-The draws are reproduced independently with numpy (beta0 (1 + sigma aleph), aleph from
-``default_rng(seed).standard_normal((n, n_random))``), so the reference moments are numpy moments
-of SciPy trajectories at exactly the parameters Monte Carlo sampled.
+The draws are reproduced from the standard normals of the counter-based stream (beta0 (1 + sigma aleph),
+aleph from ``streams.standard_normals(seed, 0, n, n_random)``, tested on its own in test_streams), so
+the reference moments are numpy moments of SciPy trajectories at exactly the parameters Monte Carlo
+sampled.
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ import pytest
 
 from polevault import kernels
 from polevault.montecarlo import CHUNK, monte_carlo, release_samples
+from polevault.streams import standard_normals
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
@@ -33,7 +35,7 @@ INVALID = "non-positive or out-of-range parameter"
 
 def _draws(seed: int, n: int, sigma: dict, random=("eps", "vartheta0")) -> np.ndarray:
     p0 = {"eps": EPS, "vartheta0": V0, "theta0": THETA0}
-    z = np.random.default_rng(seed).standard_normal((n, len(random)))
+    z = standard_normals(seed, 0, n, len(random))
     out = np.tile([EPS, V0, THETA0], (n, 1))
     for col, name in enumerate(random):
         j = kernels.PARAM_NAMES.index(name)
@@ -149,6 +151,31 @@ def _moments_in_child(n: int, kw: dict, threads: int) -> tuple[tuple[int, int], 
     return tuple(data["counts"]), [np.array(a) for a in data["arrays"]]
 
 
+def test_another_process_gives_bitwise_identical_moments(determinism_base):
+    """Sample i is a pure function of (seed, i) (counter-based streams): a fresh process, with its own
+    chunking, draws the same samples and merges the same moments."""
+    kw, n, base = determinism_base
+    counts, arrays = _moments_in_child(n, {**kw, "chunk": 128, "threads": 1}, 1)
+    assert counts == (base.n, base.n_failed)
+    for a, b in zip(arrays, _arrays(base), strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_monte_carlo_draws_the_counter_based_stream():
+    """The samples are those of ``stochastic.draw_range`` (so a distributed run can draw any range)."""
+    from polevault import stochastic
+
+    prob = stochastic.study_of(0.05, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=[0.0],
+                               mode="release", dt=1e-2)
+    values, _ = release_samples(0.05, 130, eps=EPS, theta0=THETA0, vartheta0=V0, dt=1e-2, seed=4)
+    params = stochastic.draw_range(prob, 4, 0, 130)
+    # tau_f of each sample is the release of its drawn parameters: compare the first one with a direct solve
+    from polevault.takeoff import release_state
+
+    assert values[0, 0] == pytest.approx(release_state(params[0], dt=1e-2)[0], abs=1e-6)
+    assert values[-1, 0] == pytest.approx(release_state(params[-1], dt=1e-2)[0], abs=1e-6)
+
+
 def test_a_different_seed_gives_different_moments(determinism_base):
     kw, n, base = determinism_base
     other = monte_carlo(0.05, n, **{**kw, "seed": 124})
@@ -206,7 +233,7 @@ def test_run_samples_gives_every_sample_the_same_values_on_any_thread_count(thre
     prob = stoch.problem(0.05, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"),
                          t=np.linspace(0.0, 2.0, 5), mode="release",
                          dt=5e-3)
-    params = stoch.draw(prob, np.random.default_rng(7), 1000)
+    params = stoch.draw_range(prob, 7, 0, 1000)
     times, index = mcm.step_grid(prob)
     out = []
     for th in (1, threads):
@@ -228,7 +255,7 @@ def test_threads_setting_is_restored():
 @pytest.mark.parametrize("mode", ["spring", "release"])
 def test_non_positive_draws_are_excluded_counted_and_warned(mode):
     n, seed, sigma = 3000, 3, 0.45
-    z = np.random.default_rng(seed).standard_normal((n, 1))
+    z = standard_normals(seed, 0, n, 1)
     expected = int(np.sum(1 + sigma * z[:, 0] <= 0))  # eps <= 0
     assert expected > 0
     with pytest.warns(RuntimeWarning, match=rf"mc: {expected} of {n} samples excluded .*{INVALID}"):
@@ -245,10 +272,11 @@ def test_non_positive_draws_are_excluded_counted_and_warned(mode):
 
 
 def test_no_valid_sample_raises():
-    # seed 125: the first two normals are both below -1/0.49, so both eps draws are negative
+    # seed 317: the first two normals of its stream are both below -1/0.49, so both eps draws are negative
+    assert (1 + 0.49 * standard_normals(317, 0, 2, 1)).max() <= 0
     with pytest.warns(RuntimeWarning, match="2 of 2 samples excluded"):
         with pytest.raises(ValueError, match=r"only 0 of 2 samples succeeded"):
-            monte_carlo(0.49, 2, vartheta0=V0, random=("eps",), dt=1e-2, seed=125)
+            monte_carlo(0.49, 2, vartheta0=V0, random=("eps",), dt=1e-2, seed=317)
 
 
 def test_no_warning_without_failures():
@@ -336,7 +364,7 @@ def test_release_samples_are_per_sample_scipy_outcomes():
 
 def test_release_samples_count_failures():
     n, seed = 3000, 3
-    z = np.random.default_rng(seed).standard_normal((n, 1))
+    z = standard_normals(seed, 0, n, 1)
     expected = int(np.sum(1 + 0.45 * z[:, 0] <= 0))
     values, failures = release_samples(0.45, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps",), seed=seed)
     assert failures == {INVALID: expected}
@@ -390,7 +418,7 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     prob = stoch.problem(0.08, eps=0.1, theta0=math.pi / 6, vartheta0=0.4317938021807528,
                          random=("eps", "vartheta0"), t=None, mode=mode, dt=1e-3)
     times, index = mcm.step_grid(prob)
-    params = stoch.draw(prob, np.random.default_rng(5), 70)
+    params = stoch.draw_range(prob, 5, 0, 70)
     params[3, 0] = -0.1  # eps <= 0: excluded
     valid = stoch.valid_mask(params)
     q = 2 * len(prob.t) + (6 if mode == "release" else 0)
@@ -456,7 +484,7 @@ def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
     prob = stoch.problem(0.08, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=None,
                          mode=mode, dt=1e-3)
     times, index = mcm.step_grid(prob)
-    params = stoch.draw(prob, np.random.default_rng(11), 64)
+    params = stoch.draw_range(prob, 11, 0, 64)
     q = 2 * len(prob.t) + (6 if mode == "release" else 0)
     results = []
     for bad in (False, True):
@@ -496,7 +524,7 @@ def test_zero_sigma_parameter_is_drawn_exactly_at_its_nominal_value():
 
     prob = stochastic.problem({"eps": 0.05, "vartheta0": 0.0}, eps=EPS, theta0=THETA0, vartheta0=V0,
                               random=stochastic.RANDOM_DEFAULT, t=None, mode="spring", dt=1e-2)
-    draws = stochastic.draw(prob, np.random.default_rng(1), 500)
+    draws = stochastic.draw_range(prob, 1, 0, 500)
     assert np.all(draws[:, 1] == V0) and np.all(draws[:, 2] == THETA0)
 
 

@@ -283,7 +283,7 @@ def test_a_studys_read_only_arrays_compile_no_second_specialisation(study):
 
     dispatchers = [getattr(kernels, n) for n in dir(kernels)
                    if isinstance(getattr(kernels, n), numba.core.registry.CPUDispatcher)]
-    dispatchers += [*integrate.RUNS, *rk4.LOCATES, *perturb._GRID_OUTPUTS.values(), montecarlo.run_samples]
+    dispatchers += [*integrate.RUNS, *rk4.LOCATES, *perturb._GRID_OUTPUTS.values(), montecarlo.integrate_blocks]
     before = {(d, sig) for d in dispatchers for sig in d.signatures}  # other tests may have compiled some
     pv.perturbation(study, order=1)
     pv.collocation(study, q=2)
