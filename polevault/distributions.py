@@ -440,11 +440,11 @@ def copula_factor(correlation, names: Sequence[str]) -> np.ndarray:
         raise ValueError(f"{shape_rule}, got {correlation!r}") from None
     if raw.shape != (d, d):
         raise ValueError(f"{shape_rule}, got shape {raw.shape}")
-    items = raw.flat if raw.dtype != object else np.asarray(correlation, dtype=object).flat
+    items = list(np.asarray(correlation, dtype=object).flat)  # the entries as given (asarray may convert)
     if raw.dtype.kind in "bc" or any(isinstance(v, (bool, np.bool_, complex, np.complexfloating)) for v in items):
         raise ValueError("`correlation` must be a matrix of real numbers, got a boolean or complex entry")
     if raw.dtype.kind not in "iuf":
-        bad = next((v for v in raw.flat if not isinstance(v, numbers.Real)), None)
+        bad = next((v for v in items if not isinstance(v, numbers.Real)), None)
         raise ValueError(f"`correlation` must be a matrix of real numbers, got {validate.show(bad)}")
     c = raw.astype(float)
     for i, j in zip(*np.nonzero(~np.isfinite(c))):
