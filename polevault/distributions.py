@@ -162,8 +162,8 @@ class Uniform(Distribution):
             centre = 0.5 * (lo + hi)
             if abs(centre - m) > _CENTRE_TOL * half + 4 * np.finfo(float).eps * max(abs(lo), abs(hi)):
                 raise ValueError(f"`low`, `high` of {name} must be centred on its nominal value {m!r} (a Uniform's "
-                                 f"mean is the nominal), got ({lo!r}, {hi!r}) centred on {centre!r}; for that width "
-                                 f"use ({m - half!r}, {m + half!r}) or give `cv`")
+                                 f"mean is the nominal), got ({lo!r}, {hi!r}) centred on {centre:.10g}; for that width "
+                                 f"use ({m - half:.10g}, {m + half:.10g}) or give `cv`")
             cv = half / math.sqrt(3.0) / abs(m) if m != 0 else math.inf
         std = half / math.sqrt(3.0)
         return Marginal(name=name, kind=self.kind, mean=m, std=std, cv=cv, support=(lo, hi), bounds=(lo, hi),
