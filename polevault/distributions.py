@@ -94,7 +94,25 @@ class Distribution:
     kind: ClassVar[str] = ""
 
     def bind(self, nominal: float, name: str) -> Marginal:
-        """The :class:`Marginal` of parameter ``name`` with mean ``nominal``; ValueError naming ``name``."""
+        """This distribution for the parameter ``name`` whose nominal value is ``nominal``.
+
+        Parameters
+        ----------
+        nominal : float
+            The parameter's nominal value: the mean of the result.
+        name : str
+            The parameter's name, used in error messages.
+
+        Returns
+        -------
+        Marginal
+
+        Raises
+        ------
+        ValueError
+            Naming ``name``, the rule and the value: a cv that is not a finite real >= 0, bounds that are
+            not finite or do not contain the nominal, a nominal the kind cannot have as its mean.
+        """
         raise NotImplementedError
 
 
@@ -344,7 +362,18 @@ class Marginal:
         """x = F^-1(Phi(z)) elementwise: the parameter values of standard-normal coordinates ``z`` (any
         shape, float64 result of that shape).  Normal: mean + std z; LogNormal: exp(mu + s z); others by
         the quantile of Phi(z) below the median and the inverse survival function of Phi(-z) above it (no
-        loss of the upper tail to 1 - p rounding)."""
+        loss of the upper tail to 1 - p rounding).
+
+        Parameters
+        ----------
+        z : array_like, any shape
+            Standard-normal coordinates.
+
+        Returns
+        -------
+        ndarray, float64, the shape of ``z``
+            The parameter values, inside :attr:`support`.
+        """
         z = np.asarray(z, dtype=np.float64)
         if self.std == 0:
             return np.full(z.shape, self.mean)
@@ -367,6 +396,18 @@ class Marginal:
         Gauss-Hermite), Uniform (Gauss-Legendre) and TruncatedNormal (Gauss rule of its density, from a
         fine discretisation); log x for LogNormal (Gauss-Hermite in the underlying normal, mapped by exp).
         With zero spread every node is the mean.
+
+        Parameters
+        ----------
+        q : int
+            Number of nodes, 1 to :data:`Q_MAX`.
+
+        Returns
+        -------
+        nodes : ndarray, shape (q,)
+            Increasing, inside :attr:`support`.
+        weights : ndarray, shape (q,)
+            Positive, summing to 1.
         """
         q = validate.integer("q", q, 1, Q_MAX)
         if self.std == 0:
@@ -428,6 +469,18 @@ def copula_factor(correlation, names: Sequence[str]) -> np.ndarray:
     ``correlation`` (array-like, d x d) must be real, finite, symmetric to 1e-12, with a unit diagonal
     and positive definite; otherwise ValueError naming `correlation`, the rule and the offending entry
     or eigenvalue.  Correlated standard normals are z = L e for independent standard normals e.
+
+    Parameters
+    ----------
+    correlation : array_like, shape (d, d)
+        Correlation matrix of the copula's standard normals, in the order of ``names``.
+    names : sequence of str, length d
+        The random parameters, used for the shape and in messages.
+
+    Returns
+    -------
+    ndarray, shape (d, d)
+        Lower-triangular L with L L^T = correlation.
     """
     names = [str(n) for n in names]
     d = len(names)
@@ -469,6 +522,16 @@ def covariance(marginals: Sequence[Marginal], correlation=None) -> np.ndarray:
     Without ``correlation`` exactly diag(std^2).  With it, the diagonal is std^2 and each off-diagonal
     entry E[(X_i - E X_i)(X_j - E X_j)] is a 2-D Gauss-Hermite quadrature (64 x 64 points) of the
     bivariate normal with the copula correlation of (i, j) mapped through the two marginals.
+
+    Parameters
+    ----------
+    marginals : sequence of Marginal, length d
+    correlation : array_like, shape (d, d), optional
+        The copula's correlation matrix (checked as by :func:`copula_factor`); None: independent.
+
+    Returns
+    -------
+    ndarray, shape (d, d)
     """
     marginals = list(marginals)
     std = np.array([m.std for m in marginals], dtype=float)
@@ -498,7 +561,23 @@ def covariance(marginals: Sequence[Marginal], correlation=None) -> np.ndarray:
 def parse(text: str) -> Distribution:
     """The distribution of a text form (the CLI's ``--dist NAME=FORM``): one of :data:`FORMS`, e.g.
     ``"lognormal:0.1"``, ``"uniform:0.09:0.11"`` or ``"truncnormal:0.1:0.05:0.2"`` (cv:low:high).
-    Values are checked when the distribution is bound to its parameter."""
+    Values are checked when the distribution is bound to its parameter.
+
+    Parameters
+    ----------
+    text : str
+        ``KIND:NUMBERS``, see :data:`FORMS`.
+
+    Returns
+    -------
+    Distribution
+
+    Raises
+    ------
+    ValueError
+        For an unknown kind, a wrong number of fields or a field that is not a number, listing the
+        accepted forms.
+    """
     accepted = f"accepted forms: {', '.join(FORMS)}"
     if not isinstance(text, str):
         raise ValueError(f"a distribution must be text such as 'lognormal:0.1', got {validate.show(text)}; {accepted}")

@@ -127,7 +127,7 @@ def test_rule_is_exact_to_degree_2q_minus_1(marginal, q):
     x, w = marginal.rule(q)
     assert x.shape == w.shape == (q,)
     assert w.sum() == pytest.approx(1.0, abs=1e-14)
-    assert np.all(w > 0)
+    assert np.all(w > 0) and np.all(np.diff(x) > 0)
     lo, hi = marginal.support
     assert np.all((x > lo) & (x < hi))
     for k in range(2 * q):
@@ -414,3 +414,13 @@ def test_bad_nominal(nominal):
 def test_rule_q(q):
     with pytest.raises(ValueError, match=r"`q` must be an integer in \[1, 20\]"):
         D.Normal(0.1).bind(NOMINAL, "eps").rule(q)
+
+
+def test_marginal_pickles(marginal):
+    # a distributed run ships the marginals to the workers
+    import pickle
+
+    back = pickle.loads(pickle.dumps(marginal))
+    assert back == marginal
+    z = np.linspace(-4, 4, 9)
+    assert np.array_equal(back.from_normal(z), marginal.from_normal(z))
