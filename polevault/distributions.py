@@ -382,6 +382,8 @@ class Marginal:
             return self.mean + self.std * z
         if self.kind == "lognormal":
             return np.exp(a + b * z)
+        if self.kind == "uniform":  # its quantile is affine: no need for scipy's (10x slower) ppf
+            return np.where(z <= 0, a + (b - a) * scipy.special.ndtr(z), b - (b - a) * scipy.special.ndtr(-z))
         flat = z.reshape(-1)
         out = np.empty_like(flat)
         low = flat <= 0
