@@ -3,7 +3,7 @@
 Monte Carlo.  For base matrices A and B (n rows each, d columns) and the d matrices AB_i (A with
 column i taken from B), the outputs fA, fB (n, q) and fAB (d, n, q) give
 
-* first order (Saltelli et al. 2010): V_i = mean(fB - mu) * (fAB_i - fA),
+* first order (Saltelli et al. 2010): V_i = mean((fB - mu) * (fAB_i - fA)),
 * total (Jansen 1999): VT_i = mean((fA - fAB_i)^2) / 2,
 
 divided by the variance of the 2n values of fA and fB pooled (mu is their mean; centring fB on it
@@ -11,7 +11,8 @@ removes the estimator's sensitivity to the output's mean and changes nothing in 
 samples are reduced per block of base samples to a :class:`BlockSums`; blocks are merged in index order
 by a binary-counter tree (:class:`SaltelliMerger`), whose shape depends only on the block index, so the
 indices are bit-identical however the blocks are chunked.  :func:`bootstrap` resamples whole blocks and
-needs only the per-block sums, never the samples.
+needs only the per-block sums, never the samples.  A block's sums are one Numba pass (the hot loop:
+about the cost of ``moments.block_stats`` on the block's n * (d + 2) runs).
 
 Polynomial chaos.  :func:`pce_coefficients` projects outputs on a tensor quadrature rule onto the
 tensor basis orthonormal with respect to that rule (pseudo-spectral projection); :func:`tensor_indices`
@@ -25,9 +26,11 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 BOOT_MAX = 100_000
+BOOT_CHUNK = 50
 EVAL_CHUNK = 4096  # surrogate rows evaluated at once: bounds the (rows, terms) basis matrix
 
 
@@ -73,8 +76,55 @@ class BlockSums:
         return self.diff.shape
 
 
-def _as_matrix(name: str, value, ndim: int) -> np.ndarray:
-    a = np.array(value, dtype=float)  # C-contiguous copy: the reduction order depends on the shape only
+@numba.njit(cache=True, nogil=True)
+def _block_kernel(fa, fb, fab, ok, mean, m2, diff, cross, sq):
+    """Fill the sums of the rows of one block where ``ok``; returns their count.
+
+    Fixed loops (rows outer, outputs inner), so the sums depend on the values only, not on the
+    arrays' memory layout.  The pooled mean is shifted by the first kept fA value, as in
+    ``moments.block_stats``: identical values give exactly that mean and M2 = 0.
+    """
+    n, q = fa.shape
+    d = fab.shape[0]
+    c = 0
+    first = -1
+    for i in range(n):
+        if ok[i]:
+            if first < 0:
+                first = i
+            c += 1
+    for j in range(q):
+        mean[j] = 0.0
+        m2[j] = 0.0
+        for k in range(d):
+            diff[k, j] = 0.0
+            cross[k, j] = 0.0
+            sq[k, j] = 0.0
+    if c == 0:
+        return 0
+    for i in range(n):
+        if ok[i]:
+            for j in range(q):
+                mean[j] += (fa[i, j] - fa[first, j]) + (fb[i, j] - fa[first, j])
+    for j in range(q):
+        mean[j] = fa[first, j] + mean[j] / (2 * c)
+    for i in range(n):
+        if ok[i]:
+            for j in range(q):
+                da = fa[i, j] - mean[j]
+                db = fb[i, j] - mean[j]
+                m2[j] += da * da + db * db
+            for k in range(d):  # outputs innermost: contiguous rows
+                for j in range(q):
+                    dl = fab[k, i, j] - fa[i, j]
+                    diff[k, j] += dl
+                    cross[k, j] += (fb[i, j] - mean[j]) * dl
+                    sq[k, j] += dl * dl
+    return c
+
+
+def _as_float(name: str, value, ndim: int) -> np.ndarray:
+    a = np.asarray(value, dtype=float)
     if a.ndim != ndim:
         raise ValueError(f"`{name}` must be a {ndim}-D array, got shape {tuple(int(s) for s in a.shape)}")
     return a
@@ -90,7 +140,8 @@ def saltelli_blocks(fA, fB, fAB, ok=None) -> BlockSums:
     fAB : array_like, shape (d, n, q)
         ``fAB[i]``: outputs at A with column i taken from B.
     ok : array_like of bool, shape (n,), optional
-        Base samples to keep (e.g. those whose d + 2 runs all succeeded); default all.
+        Base samples to keep (e.g. those whose d + 2 runs all succeeded); default all.  The values of
+        the others are ignored (they may be NaN).
 
     Returns
     -------
@@ -102,32 +153,28 @@ def saltelli_blocks(fA, fB, fAB, ok=None) -> BlockSums:
     ValueError
         A shape mismatch or a non-finite kept value, naming the argument.
     """
-    fA, fB, fAB = _as_matrix("fA", fA, 2), _as_matrix("fB", fB, 2), _as_matrix("fAB", fAB, 3)
+    fA, fB, fAB = _as_float("fA", fA, 2), _as_float("fB", fB, 2), _as_float("fAB", fAB, 3)
     n, q = fA.shape
     if fB.shape != (n, q):
         raise ValueError(f"`fB` must have the shape of `fA` {(n, q)}, got {fB.shape}")
     if fAB.shape[1:] != (n, q) or fAB.shape[0] < 1:
         raise ValueError(f"`fAB` must have shape (d, {n}, {q}) with d >= 1, got {fAB.shape}")
-    if ok is not None:
-        ok = np.asarray(ok)
-        if ok.shape != (n,) or ok.dtype != bool:
-            raise ValueError(f"`ok` must be a boolean array of shape ({n},), got {ok.dtype} {ok.shape}")
-        fA, fB, fAB = fA[ok], fB[ok], np.ascontiguousarray(fAB[:, ok])
-        n = fA.shape[0]
-    for name, a in (("fA", fA), ("fB", fB), ("fAB", fAB)):
-        if not np.isfinite(a).all():
-            raise ValueError(f"`{name}` must be finite where kept, got {int((~np.isfinite(a)).sum())} non-finite values")
+    if ok is None:
+        ok = np.ones(n, dtype=bool)
+    ok = np.asarray(ok)
+    if ok.shape != (n,) or ok.dtype != bool:
+        raise ValueError(f"`ok` must be a boolean array of shape ({n},), got {ok.dtype} {ok.shape}")
     d = fAB.shape[0]
-    if n == 0:
-        z = np.zeros(q)
-        zd = np.zeros((d, q))
-        return BlockSums(0, z, z, zd, zd, zd)
-    pooled = np.concatenate([fA, fB])
-    # shifted by the first value: identical values give exactly that mean and M2 = 0
-    mean = pooled[0] + (pooled - pooled[0]).sum(axis=0) / (2 * n)
-    m2 = ((pooled - mean) ** 2).sum(axis=0)
-    delta = fAB - fA  # (d, n, q)
-    return BlockSums(n, mean, m2, delta.sum(axis=1), ((fB - mean) * delta).sum(axis=1), (delta * delta).sum(axis=1))
+    mean, m2 = np.empty(q), np.empty(q)
+    diff, cross, sq = np.empty((d, q)), np.empty((d, q)), np.empty((d, q))
+    c = _block_kernel(fA, fB, fAB, ok, mean, m2, diff, cross, sq)
+    if not (np.isfinite(mean).all() and np.isfinite(m2).all() and np.isfinite(cross).all() and np.isfinite(sq).all()):
+        for name, a in (("fA", fA[ok]), ("fB", fB[ok]), ("fAB", fAB[:, ok])):  # name the culprit
+            if not np.isfinite(a).all():
+                raise ValueError(f"`{name}` must be finite where kept, got {int((~np.isfinite(a)).sum())} "
+                                 "non-finite values")
+        raise ValueError("`fA`, `fB`, `fAB`: the sums overflow; rescale the outputs")
+    return BlockSums(int(c), mean, m2, diff, cross, sq)
 
 
 def block_sums(fA, fB, fAB, ok=None, block: int | None = None) -> list[BlockSums]:
@@ -138,7 +185,7 @@ def block_sums(fA, fB, fAB, ok=None, block: int | None = None) -> list[BlockSums
     """
     if block is None:
         from .moments import BLOCK as block
-    fA, fB, fAB = _as_matrix("fA", fA, 2), _as_matrix("fB", fB, 2), _as_matrix("fAB", fAB, 3)
+    fA, fB, fAB = _as_float("fA", fA, 2), _as_float("fB", fB, 2), _as_float("fAB", fAB, 3)
     if fAB.shape[1:2] != fA.shape[:1]:
         raise ValueError(f"`fAB` must have shape (d, {fA.shape[0]}, {fA.shape[1]}), got {fAB.shape}")
     n = fA.shape[0]
@@ -241,15 +288,22 @@ def indices(sums: BlockSums) -> tuple[np.ndarray, np.ndarray]:
     return _ratio(sums.cross / sums.n, var), _ratio(sums.sq / (2 * sums.n), var)
 
 
-def _replicate(w: np.ndarray, n: np.ndarray, mean, m2, diff, cross, sq) -> tuple[np.ndarray, np.ndarray]:
-    """Indices of the blocks taken with multiplicities ``w`` (B,); per-block arrays stacked on axis 0."""
-    nn = w @ n
-    s = mean[0]  # shifted, so that identical block means give exactly that mean (zero variance stays 0)
-    mu = s + (w * n) @ (mean - s) / nn
-    e = mean - mu  # (B, q)
-    var = (w @ m2 + (2 * w * n) @ (e * e)) / (2 * nn)
-    cr = np.tensordot(w, cross + e[:, None, :] * diff, axes=1)
-    return _ratio(cr / nn, var), _ratio((w @ sq.reshape(len(w), -1)).reshape(sq.shape[1:]) / (2 * nn), var)
+def _replicates(w: np.ndarray, n: np.ndarray, mean, m2, diff, cross, sq) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the blocks taken with multiplicities ``w`` (R, B), one replicate a row; the per-block
+    arrays are stacked on axis 0.  Matrix products over the blocks, about the first block's mean ``s``:
+    deviations from it are of the order of the spread, so the expansions lose no more than the
+    estimators do, and identical block means (zero variance) give exactly 0."""
+    r, b = w.shape
+    e = mean - mean[0]  # (B, q)
+    nn = w @ n  # (R,)
+    m = (w @ (2 * n[:, None] * e)) / (2 * nn[:, None])  # pooled mean - s, (R, q)
+    var = (w @ m2 + w @ (2 * n[:, None] * e * e) - 2 * nn[:, None] * m * m) / (2 * nn[:, None])
+    var = np.maximum(var, 0.0)[:, None, :]
+    # sum (fB - mu) D = cross + (mean_b - s) D_b - (mu - s) D_b, summed over the blocks
+    cr = (w @ (cross + e[:, None, :] * diff).reshape(b, -1)).reshape((r,) + diff.shape[1:])
+    cr -= m[:, None, :] * (w @ diff.reshape(b, -1)).reshape(cr.shape)
+    total = (w @ sq.reshape(b, -1)).reshape(cr.shape) / (2 * nn[:, None, None])
+    return _ratio(cr / nn[:, None, None], var), _ratio(total, var)
 
 
 def bootstrap(block_sums_per_block: Sequence[BlockSums], n_boot: int = 200, seed: int = 0,
@@ -291,9 +345,10 @@ def bootstrap(block_sums_per_block: Sequence[BlockSums], n_boot: int = 200, seed
     nb = len(blocks)
     first = np.empty((n_boot,) + shape)
     total = np.empty((n_boot,) + shape)
-    for r in range(n_boot):
-        w = np.bincount(rng.integers(0, nb, size=nb), minlength=nb).astype(float)
-        first[r], total[r] = _replicate(w, n, *stacked)
+    for r in range(0, n_boot, BOOT_CHUNK):  # replicates in groups: bounds the (group, d, q) temporaries
+        draws = rng.integers(0, nb, size=(min(BOOT_CHUNK, n_boot - r), nb))
+        w = np.stack([np.bincount(row, minlength=nb) for row in draws]).astype(float)
+        first[r:r + len(w)], total[r:r + len(w)] = _replicates(w, n, *stacked)
     alpha = (1 - float(level)) / 2
     qs = [alpha, 1 - alpha]
     return np.moveaxis(np.quantile(first, qs, axis=0), 0, -1), np.moveaxis(np.quantile(total, qs, axis=0), 0, -1)

@@ -109,6 +109,18 @@ def test_chunking_and_grouping_give_identical_indices():
     assert all(np.array_equal(g, r) for g, r in zip(se.indices(merger.result()), ref))
 
 
+def test_block_sums_do_not_depend_on_memory_layout():
+    fa, fb, fab = ishigami_outputs(64, seed=9)
+    ref = se.saltelli_blocks(fa, fb, fab)
+    wide = np.zeros((3, 128, 4))
+    wide[:, ::2, ::2] = fab  # a strided view
+    views = (np.asfortranarray(fa), np.asfortranarray(fb), wide[:, ::2, ::2])
+    got = se.saltelli_blocks(*views)
+    for name in ("mean", "m2", "diff", "cross", "sq"):
+        assert np.array_equal(getattr(got, name), getattr(ref, name))
+    assert not ref.mean.flags.writeable
+
+
 def test_block_sums_default_block_is_moments_block():
     fa, fb, fab = ishigami_outputs(3 * moments.BLOCK)
     assert [b.n for b in se.block_sums(fa, fb, fab)] == [moments.BLOCK] * 3
@@ -235,6 +247,8 @@ def test_agrees_with_salib_on_its_design():
     ((np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((0, 4, 1))), "`fAB`"),
     ((np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((4, 1))), "`fAB`"),
     ((np.full((4, 1), np.inf), np.zeros((4, 1)), np.zeros((2, 4, 1))), "`fA`"),
+    ((np.zeros((4, 1)), np.full((4, 1), np.nan), np.zeros((2, 4, 1))), "`fB`"),
+    ((np.zeros((4, 1)), np.zeros((4, 1)), np.full((2, 4, 1), -np.inf)), "`fAB`"),
 ])
 def test_saltelli_bad_input_names_argument(args, name):
     with pytest.raises(ValueError, match=name):
