@@ -152,6 +152,18 @@ def test_merge_matches_one_block_of_everything():
         np.testing.assert_allclose(getattr(merged, name), getattr(whole, name), rtol=1e-11, atol=1e-9)
 
 
+def test_an_output_offset_changes_nothing(ishigami_mc):
+    """fB is centred on the pooled mean: the plain Saltelli sum of fB * (fAB - fA) would move by
+    offset * mean(fAB - fA) / variance, about 10^4 here."""
+    fa, fb, fab = ishigami_outputs(2 ** 14)
+    blocks = se.block_sums(fa + 1e6, fb + 1e6, fab + 1e6)
+    ref, ref_ci = ishigami_mc[1], ishigami_mc[2]
+    for got, want in zip(se.indices(se.merge_blocks(blocks)), ref):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
+    for got, want in zip(se.bootstrap(blocks, level=0.99), ref_ci):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
+
+
 def test_bootstrap_is_deterministic_per_seed(ishigami_mc):
     blocks = ishigami_mc[0]
     a = se.bootstrap(blocks, n_boot=30, seed=11)
@@ -160,6 +172,33 @@ def test_bootstrap_is_deterministic_per_seed(ishigami_mc):
     assert all(np.array_equal(x, y) for x, y in zip(a, b))
     assert not np.array_equal(a[0], c[0])
     assert a[0].shape == (3, 2, 2) and a[1].shape == (3, 2, 2)
+
+
+def test_bootstrap_width_matches_the_spread_of_independent_estimates():
+    """The block bootstrap's 95 % half-width / 1.96 is the standard error of the estimates over
+    independent designs (within the scatter of 40 repetitions)."""
+    reps, half = [], []
+    for seed in range(40):
+        fa, fb, fab = ishigami_outputs(2 ** 11, seed=100 + seed)
+        blocks = se.block_sums(fa[:, :1], fb[:, :1], fab[:, :, :1])
+        first, total = se.indices(se.merge_blocks(blocks))
+        reps.append(np.concatenate([first[:, 0], total[:, 0]]))
+        if seed < 8:
+            fci, tci = se.bootstrap(blocks, n_boot=200, seed=seed)
+            half.append(np.concatenate([fci[:, 0, 1] - fci[:, 0, 0], tci[:, 0, 1] - tci[:, 0, 0]]) / (2 * 1.96))
+    spread = np.std(reps, axis=0, ddof=1)
+    ratio = np.median(half, axis=0) / spread
+    assert np.all((ratio > 0.6) & (ratio < 1.6)), ratio
+
+
+def test_bootstrap_of_one_block_is_that_block():
+    fa, fb, fab = ishigami_outputs(64, seed=3)
+    b = se.saltelli_blocks(fa, fb, fab)
+    first, total = se.indices(b)
+    fci, tci = se.bootstrap([b], n_boot=5)
+    for ci, ref in ((fci, first), (tci, total)):
+        np.testing.assert_allclose(ci[..., 0], ref, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(ci[..., 1], ref, rtol=1e-12, atol=1e-14)
 
 
 def gauss_legendre(q: int, half: float = math.pi):
@@ -176,8 +215,8 @@ def test_ishigami_tensor_matches_closed_form():
     values = ishigami(tensor_points([x] * 3))
     first, total = se.tensor_indices(values, [w] * 3, [x] * 3)
     s1, st = ishigami_exact()
-    np.testing.assert_allclose(first[:, 0], s1, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(total[:, 0], st, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(first[:, 0], s1, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(total[:, 0], st, rtol=0, atol=1e-12)
     assert first.sum() <= 1 + 1e-12 <= total.sum() + 2e-12
 
 
