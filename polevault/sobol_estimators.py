@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from . import validate
+
 BOOT_MAX = 100_000
 BOOT_CHUNK = 50
 EVAL_CHUNK = 4096  # surrogate rows evaluated at once: bounds the (rows, terms) basis matrix
@@ -332,10 +334,9 @@ def bootstrap(block_sums_per_block: Sequence[BlockSums], n_boot: int = 200, seed
     shape = blocks[0].shape
     if any(b.shape != shape for b in blocks):
         raise ValueError(f"`block_sums_per_block` must all have shape (d, q) = {shape}")
-    if isinstance(n_boot, bool) or not isinstance(n_boot, (int, np.integer)) or not 1 <= n_boot <= BOOT_MAX:
-        raise ValueError(f"`n_boot` must be an integer in [1, {BOOT_MAX}], got {n_boot!r}")
-    if isinstance(level, bool) or not isinstance(level, (int, float)) or not 0 < level < 1:
-        raise ValueError(f"`level` must be in (0, 1), got {level!r}")
+    n_boot = validate.integer("n_boot", n_boot, 1, BOOT_MAX)
+    level = validate.in_open("level", level, 0.0, 1.0)
+    seed = validate.integer("seed", seed, 0)
     blocks = [b for b in blocks if b.n > 0]
     if not blocks:
         raise ValueError("`block_sums_per_block` must contain at least one base sample, got n=0")
@@ -377,18 +378,19 @@ class Basis1D:
         return np.polynomial.legendre.legvander(u, self.r_inv.shape[0] - 1) @ self.r_inv
 
 
-def _rule(k: int, nodes, weights) -> tuple[np.ndarray, np.ndarray]:
+def _rule(nodes, weights, names: tuple[str, str] = ("nodes", "weights")) -> tuple[np.ndarray, np.ndarray]:
+    """A validated 1-D rule: distinct finite nodes, positive weights summing to 1."""
+    xn, wn = names
     x = np.asarray(nodes, dtype=float)
     w = np.asarray(weights, dtype=float)
     if x.ndim != 1 or x.shape != w.shape or len(x) < 1:
-        raise ValueError(f"`nodes_1d[{k}]` and `weights_1d[{k}]` must be 1-D of one length, got "
-                         f"{x.shape} and {w.shape}")
+        raise ValueError(f"`{xn}` and `{wn}` must be 1-D of one length, got shapes {x.shape} and {w.shape}")
     if not (np.isfinite(x).all() and np.isfinite(w).all() and (w > 0).all()):
-        raise ValueError(f"`nodes_1d[{k}]` must be finite and `weights_1d[{k}]` finite and positive")
+        raise ValueError(f"`{xn}` must be finite and `{wn}` finite and positive")
     if abs(float(w.sum()) - 1.0) > 1e-10:
-        raise ValueError(f"`weights_1d[{k}]` must sum to 1, got {float(w.sum())}")
+        raise ValueError(f"`{wn}` must sum to 1, got {float(w.sum()):.12g}")
     if len(np.unique(x)) != len(x):
-        raise ValueError(f"`nodes_1d[{k}]` must be distinct")
+        raise ValueError(f"`{xn}` must be distinct")
     return x, w
 
 
@@ -402,7 +404,7 @@ def orthonormal_basis(nodes, weights) -> tuple[Basis1D, np.ndarray]:
         ``projection[j, m] = weights[m] * p_j(nodes[m])``: coefficients of f = projection @ f(nodes).
         sqrt(weights) * p_j(nodes) is an orthogonal matrix, so the discrete Parseval identity holds.
     """
-    x, w = _rule(0, nodes, weights)
+    x, w = _rule(nodes, weights)
     q = len(x)
     lo, hi = float(x.min()), float(x.max())
     centre, half = (lo + hi) / 2, max((hi - lo) / 2, 1.0 if hi == lo else 0.0)
@@ -474,12 +476,14 @@ def _transform(values: np.ndarray, projections: list[np.ndarray]) -> np.ndarray:
 
 
 def _check_rules(weights_1d, nodes_1d) -> list[tuple[np.ndarray, np.ndarray]]:
-    if not isinstance(weights_1d, Sequence) or not isinstance(nodes_1d, Sequence) or len(weights_1d) < 1:
-        raise ValueError("`weights_1d` and `nodes_1d` must be non-empty sequences of 1-D arrays, one per dimension")
-    if len(weights_1d) != len(nodes_1d):
-        raise ValueError(f"`weights_1d` and `nodes_1d` must have one rule per dimension, got "
+    try:
+        weights_1d, nodes_1d = list(weights_1d), list(nodes_1d)
+    except TypeError:
+        raise ValueError("`weights_1d` and `nodes_1d` must be sequences of 1-D arrays, one per dimension") from None
+    if not weights_1d or len(weights_1d) != len(nodes_1d):
+        raise ValueError(f"`weights_1d` and `nodes_1d` must have one rule per dimension (at least one), got "
                          f"{len(weights_1d)} and {len(nodes_1d)}")
-    return [_rule(k, x, w) for k, (x, w) in enumerate(zip(nodes_1d, weights_1d))]
+    return [_rule(x, w, (f"nodes_1d[{k}]", f"weights_1d[{k}]")) for k, (x, w) in enumerate(zip(nodes_1d, weights_1d))]
 
 
 def pce_coefficients(values, weights_1d, nodes_1d) -> PCE:

@@ -300,8 +300,18 @@ def test_other_bad_input_names_argument(ishigami_mc):
         se.saltelli_blocks(z, z, z[None], ok=np.ones(3, dtype=bool))
     with pytest.raises(ValueError, match="`n_boot`"):
         se.bootstrap(ishigami_mc[0], n_boot=0)
-    with pytest.raises(ValueError, match="`level`"):
-        se.bootstrap(ishigami_mc[0], level=1.0)
+    with pytest.raises(ValueError, match=r"`level` must be in \(0, 1\), got 1.0$"):
+        se.bootstrap(ishigami_mc[0], level=np.float64(1.0))  # shown as a plain number
+    with pytest.raises(ValueError, match="`seed`"):
+        se.bootstrap(ishigami_mc[0], seed=-1)
+    merger = se.SaltelliMerger()
+    merger.push(ishigami_mc[0][0])
+    with pytest.raises(ValueError, match="`sums` must have shape"):
+        merger.push(se.saltelli_blocks(z, z, z[None]))
+    with pytest.raises(ValueError, match="no block pushed"):
+        se.SaltelliMerger().result()
+    with pytest.raises(ValueError, match="`nodes` must be distinct"):
+        se.orthonormal_basis([0.0, 0.0], [0.5, 0.5])
     with pytest.raises(ValueError, match="`block_sums_per_block`"):
         se.bootstrap([])
     x, w = gauss_legendre(3)
