@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from . import validate
+from . import moments, validate
 
 BOOT_MAX = 100_000
 BOOT_CHUNK = 50
@@ -185,19 +185,15 @@ def block_sums(fA, fB, fAB, ok=None, block: int | None = None) -> list[BlockSums
     Arguments as :func:`saltelli_blocks`; ``block`` defaults to ``moments.BLOCK``.  The rows must start
     at a block boundary for the blocks to be the same as those of any other chunking.
     """
-    if block is None:
-        from .moments import BLOCK as block
+    block = moments.BLOCK if block is None else validate.integer("block", block, 1)
     fA, fB, fAB = _as_float("fA", fA, 2), _as_float("fB", fB, 2), _as_float("fAB", fAB, 3)
     if fAB.shape[1:2] != fA.shape[:1]:
         raise ValueError(f"`fAB` must have shape (d, {fA.shape[0]}, {fA.shape[1]}), got {fAB.shape}")
     n = fA.shape[0]
-    okb = None
-    out = []
-    for s in range(0, n, block):
-        if ok is not None:
-            okb = np.asarray(ok)[s:s + block]
-        out.append(saltelli_blocks(fA[s:s + block], fB[s:s + block], fAB[:, s:s + block], okb))
-    return out
+    if ok is not None and np.shape(ok) != (n,):
+        raise ValueError(f"`ok` must be a boolean array of shape ({n},), got shape {np.shape(ok)}")
+    return [saltelli_blocks(fA[s:s + block], fB[s:s + block], fAB[:, s:s + block],
+                            None if ok is None else np.asarray(ok)[s:s + block]) for s in range(0, n, block)]
 
 
 def merge(a: BlockSums, b: BlockSums) -> BlockSums:
