@@ -368,6 +368,11 @@ class Basis1D:
     half_width: float
     r_inv: np.ndarray  # (q, q), upper triangular
 
+    def __post_init__(self):
+        a = np.array(self.r_inv, dtype=float)
+        a.flags.writeable = False
+        object.__setattr__(self, "r_inv", a)
+
     def __call__(self, x) -> np.ndarray:
         """Values (len(x), q) of p_0..p_{q-1} at the points ``x`` (m,)."""
         u = (np.asarray(x, dtype=float) - self.centre) / self.half_width
@@ -403,7 +408,7 @@ def orthonormal_basis(nodes, weights) -> tuple[Basis1D, np.ndarray]:
     x, w = _rule(nodes, weights)
     q = len(x)
     lo, hi = float(x.min()), float(x.max())
-    centre, half = (lo + hi) / 2, max((hi - lo) / 2, 1.0 if hi == lo else 0.0)
+    centre, half = (lo + hi) / 2, ((hi - lo) / 2 if hi > lo else 1.0)  # one node: any scale
     sw = np.sqrt(w)
     qm, r = np.linalg.qr(sw[:, None] * np.polynomial.legendre.legvander((x - centre) / half, q - 1))
     sign = np.where(np.diag(r) < 0, -1.0, 1.0)  # p_0 = +1 and positive leading coefficients

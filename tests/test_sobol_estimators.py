@@ -238,6 +238,14 @@ def test_linear_normal_model_tensor_is_exact():
     np.testing.assert_allclose(total, share, rtol=0, atol=1e-12)
 
 
+def test_a_one_node_dimension_contributes_nothing():
+    (x1, w1), (x2, w2) = gauss_hermite(4, 0.0, 1.0), (np.array([0.3]), np.array([1.0]))
+    pts = tensor_points([x1, x2])
+    first, total = se.tensor_indices(np.sin(pts[:, 0]) + 2 * pts[:, 1], [w1, w2], [x1, x2])
+    np.testing.assert_allclose(first[:, 0], [1.0, 0.0], atol=1e-14)
+    np.testing.assert_allclose(total[:, 0], [1.0, 0.0], atol=1e-14)
+
+
 def test_basis_on_gauss_hermite_is_normalised_hermite():
     x, w = gauss_hermite(6, 0.0, 1.0)
     basis, projection = se.orthonormal_basis(x, w)
