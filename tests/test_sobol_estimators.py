@@ -93,7 +93,7 @@ def test_chunking_and_grouping_give_identical_indices():
         edges = [0, *cut, n]
         blocks = []
         merger = se.SaltelliMerger()
-        for s, e in zip(edges[:-1], edges[1:]):  # one call per chunk of rows, as a driver would
+        for s, e in itertools.pairwise(edges):  # one call per chunk of rows, as a driver would
             chunk = se.block_sums(fa[s:e], fb[s:e], fab[:, s:e])
             merger.push_blocks(chunk)
             blocks += chunk
