@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: reproduce test warm regenerate-equations check-generated bench clean
+.PHONY: reproduce test lint warm regenerate-equations check-generated bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -35,7 +35,12 @@ reproduce: $(VENV)/.stamp-run  ## set up, then reproduce the paper into $(OUT)/
 	@$(MAKE) --no-print-directory warm
 	$(PY) -m polevault reproduce --out $(OUT)
 
-test: $(VENV)/.stamp-test  ## set up with the test extras, then run the test suite
+lint: $(VENV)/.stamp-test  ## ruff: lint, and check the formatting (`ruff format .` applies it)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+test: $(VENV)/.stamp-test  ## set up with the test extras, lint, then run the test suite
+	@$(MAKE) --no-print-directory lint
 	@$(MAKE) --no-print-directory warm
 	$(PY) -m pytest -q
 

@@ -4,6 +4,7 @@ Each peer takes the same parameter draws (n, 3) and the same output grid, integr
 equations of the paper (corrected: -eps cos(theta)/r), and returns (mean_x, std_x, mean_y, std_y).
 They are written the way a competent user would write them, not handicapped.
 """
+
 from __future__ import annotations
 
 import math
@@ -138,8 +139,9 @@ def _jax_ensemble():
 
     def f(s, eps):
         r, rd, th, thd = s
-        return jnp.stack([rd, r * thd * thd + 1.0 - r - eps * jnp.sin(th), thd,
-                          -(2.0 * rd * thd + eps * jnp.cos(th)) / r])
+        return jnp.stack(
+            [rd, r * thd * thd + 1.0 - r - eps * jnp.sin(th), thd, -(2.0 * rd * thd + eps * jnp.cos(th)) / r]
+        )
 
     def one(p, hs, slot, n_out):
         eps, v0, th0 = p[0], p[1], p[2]

@@ -4,6 +4,7 @@ results.json and accuracy_cost.png.  Timings are medians of repeats after a warm
 Workload W: eps0 = 0.1, theta0 = pi/6, vartheta0 the takeoff solution, sigma = 5 % on eps and
 vartheta0, spring mode on [0, tau_f nominal], RK4 dt = 1e-3, moments of x and y on 101 points.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -70,13 +71,25 @@ def machine() -> dict:
                 break
     except OSError:
         pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
-            "numba": numba.__version__, "numba_threads": numba.config.NUMBA_NUM_THREADS}
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "numba_threads": numba.config.NUMBA_NUM_THREADS,
+    }
 
 
 def _child(code: str, env: dict | None = None) -> dict:
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
-                         env={**os.environ, **(env or {})}, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={**os.environ, **(env or {})},
+        check=True,
+    )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -86,15 +99,19 @@ def main(argv=None) -> int:
     ap.add_argument("--ivp-n", type=int, default=200, help="samples for the solve_ivp loop (scaled to 3000)")
     ap.add_argument("--quick", action="store_true", help="smaller scaling and accuracy sweeps")
     args = ap.parse_args(argv)
-    res: dict = {"machine": machine(), "workload": "W: eps0=0.1, theta0=pi/6, vartheta0 ideal, sigma=5% on eps and "
-                 "vartheta0, spring mode, horizon tau_f, RK4 dt=1e-3, 101 grid points"}
+    res: dict = {
+        "machine": machine(),
+        "workload": "W: eps0=0.1, theta0=pi/6, vartheta0 ideal, sigma=5% on eps and "
+        "vartheta0, spring mode, horizon tau_f, RK4 dt=1e-3, 101 grid points",
+    }
     say = lambda m: print(f"[bench] {m}", file=sys.stderr, flush=True)  # noqa: E731
 
     tk = pv.solve_takeoff()
     v0 = tk.vartheta0
     W = dict(vartheta0=v0)
-    prob = stochastic.problem(SIGMA, eps=0.1, theta0=math.pi / 6, vartheta0=v0, random=("eps", "vartheta0"), t=None,
-                              mode="spring", dt=1e-3)
+    prob = stochastic.problem(
+        SIGMA, eps=0.1, theta0=math.pi / 6, vartheta0=v0, random=("eps", "vartheta0"), t=None, mode="spring", dt=1e-3
+    )
     times, index = integrate.grid_times(prob.t, prob.dt)
     steps = len(times) - 1
     n = 3000
@@ -129,8 +146,9 @@ def main(argv=None) -> int:
     except ImportError:
         say("jax not installed: no JAX row (pip install jax, or the `bench` extra)")
     else:
-        t_jax, peer_outputs["jax_vmap_rk4"] = median_time(lambda: peers.jax_vmap_rk4(params, times, index),
-                                                          args.repeats)
+        t_jax, peer_outputs["jax_vmap_rk4"] = median_time(
+            lambda: peers.jax_vmap_rk4(params, times, index), args.repeats
+        )
         rows.append(("JAX vmap + lax.scan RK4, float64, CPU, jit", n, t_jax))
     m = args.ivp_n
     t_ivp_m, _ = median_time(lambda: peers.solve_ivp_loop(params[:m], prob.t), 1, warm=False)
@@ -139,8 +157,14 @@ def main(argv=None) -> int:
     # the peers compute the same moments (sanity: they integrate the same equations)
     checks = {}
     for name, (mx, sx, my, sy) in peer_outputs.items():
-        checks[name] = float(max(np.max(np.abs(sy - ref.std_y)), np.max(np.abs(my - ref.mean_y)),
-                                 np.max(np.abs(sx - ref.std_x)), np.max(np.abs(mx - ref.mean_x))))
+        checks[name] = float(
+            max(
+                np.max(np.abs(sy - ref.std_y)),
+                np.max(np.abs(my - ref.mean_y)),
+                np.max(np.abs(sx - ref.std_x)),
+                np.max(np.abs(mx - ref.mean_x)),
+            )
+        )
     res["peer_agreement_max_abs"] = checks
 
     # the floor: the generated block step alone, L1-resident blocks of moments.BLOCK, both cores, no
@@ -148,8 +172,16 @@ def main(argv=None) -> int:
     floor_ns = t_floor / (n_blocks * block * steps) * 1e9
     pv_ns = t_pv / (n * steps) * 1e9
     res["mc"] = {
-        "rows": [{"method": a, "n": b, "median_s": c, "ratio_to_polevault": c / t_pv,
-                  "ns_per_sample_step": c / (b * steps) * 1e9} for a, b, c in rows],
+        "rows": [
+            {
+                "method": a,
+                "n": b,
+                "median_s": c,
+                "ratio_to_polevault": c / t_pv,
+                "ns_per_sample_step": c / (b * steps) * 1e9,
+            }
+            for a, b, c in rows
+        ],
         "floor_ns_per_sample_step": floor_ns,
         "polevault_over_floor": pv_ns / floor_ns,
         "ratio_of_medians_of_interleaved_runs": True,
@@ -170,11 +202,13 @@ def main(argv=None) -> int:
         nominal()
         return time.perf_counter() - t
 
-    calls = {"nominal": timed_nominal,
-             "pm1": lambda: pv.perturbation(SIGMA, order=1, **W).elapsed_s,
-             "pm2": lambda: pv.perturbation(SIGMA, order=2, **W).elapsed_s,
-             "mc": lambda: pv.monte_carlo(SIGMA, n, **W).elapsed_s,
-             "mc_release": lambda: pv.monte_carlo(SIGMA, n, mode="release", t=prob.t, **W).elapsed_s}
+    calls = {
+        "nominal": timed_nominal,
+        "pm1": lambda: pv.perturbation(SIGMA, order=1, **W).elapsed_s,
+        "pm2": lambda: pv.perturbation(SIGMA, order=2, **W).elapsed_s,
+        "mc": lambda: pv.monte_carlo(SIGMA, n, **W).elapsed_s,
+        "mc_release": lambda: pv.monte_carlo(SIGMA, n, mode="release", t=prob.t, **W).elapsed_s,
+    }
     for call in calls.values():
         call()  # warm-up
     samples: dict = {k: [] for k in calls}
@@ -183,8 +217,15 @@ def main(argv=None) -> int:
             samples[k].append(call())
     med = {k: statistics.median(v) for k, v in samples.items()}
     t_nom, pm1, pm2, mc_el = med["nominal"], med["pm1"], med["pm2"], med["mc"]
-    res["pm"] = {"nominal_trajectory_s": t_nom, "pm1_s": pm1, "pm2_s": pm2, "mc3000_s": mc_el,
-                 "pm1_over_nominal": pm1 / t_nom, "mc_over_pm1": mc_el / pm1, "pm2_over_pm1": pm2 / pm1}
+    res["pm"] = {
+        "nominal_trajectory_s": t_nom,
+        "pm1_s": pm1,
+        "pm2_s": pm2,
+        "mc3000_s": mc_el,
+        "pm1_over_nominal": pm1 / t_nom,
+        "mc_over_pm1": mc_el / pm1,
+        "pm2_over_pm1": pm2 / pm1,
+    }
 
     # ---- 3. scaling and memory ------------------------------------------------------------------------
     say("scaling in n (subprocesses for peak memory)")
@@ -192,10 +233,12 @@ def main(argv=None) -> int:
     scale = []
     for k in ns:
         # median of 3 runs of each size (one run of a second or more can catch a slow phase of this VM)
-        code = ("import json, resource, statistics, polevault as pv\n"
-                f"pv.monte_carlo({SIGMA}, 1000, vartheta0={v0!r})\n"
-                f"s = statistics.median(pv.monte_carlo({SIGMA}, {k}, vartheta0={v0!r}).elapsed_s for _ in range(3))\n"
-                "print(json.dumps({'s': s, 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))")
+        code = (
+            "import json, resource, statistics, polevault as pv\n"
+            f"pv.monte_carlo({SIGMA}, 1000, vartheta0={v0!r})\n"
+            f"s = statistics.median(pv.monte_carlo({SIGMA}, {k}, vartheta0={v0!r}).elapsed_s for _ in range(3))\n"
+            "print(json.dumps({'s': s, 'rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))"
+        )
         scale.append({"n": k, **_child(code)})
     slope = float(np.polyfit(np.log([s["n"] for s in scale[1:]]), np.log([s["s"] for s in scale[1:]]), 1)[0])
     runs: dict = {1: [], 2: []}
@@ -205,9 +248,13 @@ def main(argv=None) -> int:
         for th in (1, 2):
             runs[th].append(pv.monte_carlo(SIGMA, 50000, threads=th, **W).elapsed_s)
     nthreads = {th: statistics.median(v) for th, v in runs.items()}
-    res["scaling"] = {"runs": scale, "loglog_slope_1e4_up": slope,
-                      "rss_spread_mb": max(s["rss_mb"] for s in scale) - min(s["rss_mb"] for s in scale),
-                      "threads_s": nthreads, "speedup_2_threads": nthreads[1] / nthreads[2]}
+    res["scaling"] = {
+        "runs": scale,
+        "loglog_slope_1e4_up": slope,
+        "rss_spread_mb": max(s["rss_mb"] for s in scale) - min(s["rss_mb"] for s in scale),
+        "threads_s": nthreads,
+        "speedup_2_threads": nthreads[1] / nthreads[2],
+    }
 
     # ---- 4. start-up: cold (empty Numba cache) and warm CLI commands, in benchmarks/startup.py ------------
     res["startup"] = startup.measure(say)
@@ -237,8 +284,13 @@ def accuracy(prob, v0: float, *, quick: bool, pm_cost: dict) -> dict:
     def err(r):
         return float(np.max(np.abs(r.std_y - ref.std_y)) / scale)
 
-    out = {"reference": "gh12", "reference_vs_mc_within_4se_fraction": float(inside.mean()),
-           "mc_n_reference": big.n, "metric": "max_t |std_y - ref| / max_t ref std_y", "series": {}}
+    out = {
+        "reference": "gh12",
+        "reference_vs_mc_within_4se_fraction": float(inside.mean()),
+        "mc_n_reference": big.n,
+        "metric": "max_t |std_y - ref| / max_t ref std_y",
+        "series": {},
+    }
     mc = []
     for n in (100, 300, 1000, 3000, 10000, 30000, 100000):
         e = [err(pv.monte_carlo(SIGMA, n, seed=s, **W)) for s in range(5)]
@@ -246,10 +298,16 @@ def accuracy(prob, v0: float, *, quick: bool, pm_cost: dict) -> dict:
     out["series"]["Monte Carlo (median of 5 seeds)"] = mc
     for order in (1, 2):
         r = pv.perturbation(SIGMA, order=order, **W)
-        out["series"][f"PM{order}"] = [{"runs": pm_cost[order], "error": err(r),
-                                        "note": "runs = cost in nominal trajectories (medians of section 2)"}]
-    out["series"]["Gauss-Hermite collocation"] = [{"runs": q * q, "q": q, "error": err(pv.collocation(SIGMA, q=q, **W))}
-                                                  for q in range(2, 10)]
+        out["series"][f"PM{order}"] = [
+            {
+                "runs": pm_cost[order],
+                "error": err(r),
+                "note": "runs = cost in nominal trajectories (medians of section 2)",
+            }
+        ]
+    out["series"]["Gauss-Hermite collocation"] = [
+        {"runs": q * q, "q": q, "error": err(pv.collocation(SIGMA, q=q, **W))} for q in range(2, 10)
+    ]
     try:
         import chaospy  # noqa: F401
     except ImportError:
@@ -291,22 +349,32 @@ def plot_accuracy(acc: dict) -> None:
 
 def print_table(res: dict) -> None:
     mc = res["mc"]
-    print(f"\nMonte Carlo on W (n = 3000, {mc['steps']} RK4 steps), {res['machine']['cpu']}, "
-          f"{res['machine']['cores']} cores")
+    print(
+        f"\nMonte Carlo on W (n = 3000, {mc['steps']} RK4 steps), {res['machine']['cpu']}, "
+        f"{res['machine']['cores']} cores"
+    )
     print(f"  {'method':<46} {'n':>6} {'median s':>10} {'ratio':>8} {'ns/sample-step':>15}")
     for row in mc["rows"]:
-        print(f"  {row['method']:<46} {row['n']:>6} {row['median_s']:>10.4f} {row['ratio_to_polevault']:>8.1f} "
-              f"{row['ns_per_sample_step']:>15.2f}")
+        print(
+            f"  {row['method']:<46} {row['n']:>6} {row['median_s']:>10.4f} {row['ratio_to_polevault']:>8.1f} "
+            f"{row['ns_per_sample_step']:>15.2f}"
+        )
     agree = ", ".join(f"{k} {v:.1e}" for k, v in res["peer_agreement_max_abs"].items())
     print(f"  peers' moments against polevault's (max abs difference): {agree}")
-    print(f"  floor (generated block step alone, both cores): {mc['floor_ns_per_sample_step']:.2f} ns/sample-step; "
-          f"polevault / floor = {mc['polevault_over_floor']:.2f}")
+    print(
+        f"  floor (generated block step alone, both cores): {mc['floor_ns_per_sample_step']:.2f} ns/sample-step; "
+        f"polevault / floor = {mc['polevault_over_floor']:.2f}"
+    )
     pm = res["pm"]
-    print(f"perturbation: PM1 {pm['pm1_s'] * 1e3:.2f} ms = {pm['pm1_over_nominal']:.2f} x nominal trajectory "
-          f"({pm['nominal_trajectory_s'] * 1e3:.2f} ms); MC/PM1 = {pm['mc_over_pm1']:.1f}; PM2/PM1 = {pm['pm2_over_pm1']:.2f}")
+    print(
+        f"perturbation: PM1 {pm['pm1_s'] * 1e3:.2f} ms = {pm['pm1_over_nominal']:.2f} x nominal trajectory "
+        f"({pm['nominal_trajectory_s'] * 1e3:.2f} ms); MC/PM1 = {pm['mc_over_pm1']:.1f}; PM2/PM1 = {pm['pm2_over_pm1']:.2f}"
+    )
     sc = res["scaling"]
-    print(f"scaling: log-log slope {sc['loglog_slope_1e4_up']:.3f}; peak RSS spread {sc['rss_spread_mb']:.1f} MB "
-          f"over n = {[r['n'] for r in sc['runs']]}; 2 threads / 1 thread = {sc['speedup_2_threads']:.2f}")
+    print(
+        f"scaling: log-log slope {sc['loglog_slope_1e4_up']:.3f}; peak RSS spread {sc['rss_spread_mb']:.1f} MB "
+        f"over n = {[r['n'] for r in sc['runs']]}; 2 threads / 1 thread = {sc['speedup_2_threads']:.2f}"
+    )
     print("\n".join(startup.lines(res["startup"])))
     print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
     print("accuracy (max relative error of std_y):")

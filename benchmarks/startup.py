@@ -9,6 +9,7 @@ polevault.warm`` (what ``make reproduce`` and ``make test`` run first) into anot
 
 Run alone with ``python -m benchmarks.startup``: it replaces the ``startup`` entry of results.json.
 """
+
 from __future__ import annotations
 
 import json
@@ -32,8 +33,13 @@ def _timed(args: list[str], cache_dir: str) -> tuple[float, float]:
     """(wall s, CPU s) of one subprocess ``python args`` with ``NUMBA_CACHE_DIR=cache_dir``."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run([sys.executable, *args], check=True, capture_output=True, cwd=ROOT,
-                   env={**os.environ, "NUMBA_CACHE_DIR": cache_dir})
+    subprocess.run(
+        [sys.executable, *args],
+        check=True,
+        capture_output=True,
+        cwd=ROOT,
+        env={**os.environ, "NUMBA_CACHE_DIR": cache_dir},
+    )
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -44,15 +50,21 @@ def command(args: list[str]) -> dict:
     with tempfile.TemporaryDirectory() as cache_dir:
         cold_wall, cold_cpu = _timed(["-m", "polevault", *args], cache_dir)
         warm = [_timed(["-m", "polevault", *args], cache_dir) for _ in range(WARM_REPEATS)]
-    return {"cold_s": cold_wall, "cold_cpu_s": cold_cpu,
-            "warm_median_s": statistics.median(w for w, _ in warm),
-            "warm_median_cpu_s": statistics.median(c for _, c in warm)}
+    return {
+        "cold_s": cold_wall,
+        "cold_cpu_s": cold_cpu,
+        "warm_median_s": statistics.median(w for w, _ in warm),
+        "warm_median_cpu_s": statistics.median(c for _, c in warm),
+    }
 
 
 def measure(say=lambda _msg: None) -> dict:
     """Start-up figures of every command in :data:`COMMANDS`, and of warming the whole cache."""
-    out: dict = {"commands": {}, "note": "cold = empty NUMBA_CACHE_DIR per command; warm = median of "
-                 f"{WARM_REPEATS} later runs; *_cpu_s = user + system CPU time of the child process"}
+    out: dict = {
+        "commands": {},
+        "note": "cold = empty NUMBA_CACHE_DIR per command; warm = median of "
+        f"{WARM_REPEATS} later runs; *_cpu_s = user + system CPU time of the child process",
+    }
     for name, args in COMMANDS.items():
         say(f"start-up: {name}")
         out["commands"][name] = command(args)
@@ -65,8 +77,11 @@ def measure(say=lambda _msg: None) -> dict:
 
 def lines(res: dict) -> list[str]:
     """The start-up rows of the printed table."""
-    rows = [f"start-up {name}: cold {s['cold_s']:.1f} s (CPU {s['cold_cpu_s']:.1f} s), warm {s['warm_median_s']:.2f} s "
-            f"(CPU {s['warm_median_cpu_s']:.2f} s)" for name, s in res["commands"].items()]
+    rows = [
+        f"start-up {name}: cold {s['cold_s']:.1f} s (CPU {s['cold_cpu_s']:.1f} s), warm {s['warm_median_s']:.2f} s "
+        f"(CPU {s['warm_median_cpu_s']:.2f} s)"
+        for name, s in res["commands"].items()
+    ]
     w = res["warm_cache"]
     rows.append(f"start-up: filling the cache (python -m polevault.warm) {w['wall_s']:.1f} s (CPU {w['cpu_s']:.1f} s)")
     return rows

@@ -1,4 +1,5 @@
 """``python -m derive [--check]``: regenerate ``generated/`` or check it for drift."""
+
 from __future__ import annotations
 
 import argparse
@@ -13,8 +14,11 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m derive",
         description="Derive the pole-vault equations and their sensitivities with SymPy and emit Numba kernels.",
     )
-    parser.add_argument("--check", action="store_true",
-                        help="write nothing; exit 1 naming each generated file that differs from what derive emits")
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="write nothing; exit 1 naming each generated file that differs from what derive emits",
+    )
     args = parser.parse_args(argv)
     start = time.perf_counter()
     files = write.render()
@@ -28,8 +32,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"generated/ is up to date ({len(files)} files, {time.perf_counter() - start:.1f} s)")
         return 0
     written = write.write(files)
-    print(f"wrote {len(written)} of {len(files)} files in {time.perf_counter() - start:.1f} s"
-          + (f": {', '.join(written)}" if written else " (all up to date)"))
+    print(
+        f"wrote {len(written)} of {len(files)} files in {time.perf_counter() - start:.1f} s"
+        + (f": {', '.join(written)}" if written else " (all up to date)")
+    )
     return 0
 
 

@@ -7,6 +7,7 @@ stage and prints a ``@numba.njit(cache=True)`` function obeying the kernel contr
 scalars and 1-D float64 arrays in, results into the caller-owned ``out``, ``None`` returned, no
 allocation, no exceptions.  :func:`emit_module` joins kernels under the provenance header.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -329,8 +330,9 @@ def emit_step(step: Step) -> str:
                 if i in angles:
                     lines.append(f"d{s}_{i} = {terms}")
                     lines.append(f"z{s}_{i} = z0_{i} + d{s}_{i}")
-                    lines += _shifted_trig(f"d{s}_{i}", f"z{s}_{i}", f"sin0_{i}", f"cos0_{i}",
-                                           f"sin{s}_{i}", f"cos{s}_{i}")
+                    lines += _shifted_trig(
+                        f"d{s}_{i}", f"z{s}_{i}", f"sin0_{i}", f"cos0_{i}", f"sin{s}_{i}", f"cos{s}_{i}"
+                    )
                 else:
                     lines.append(f"z{s}_{i} = z0_{i} + {terms}")
         local = dict(names)
@@ -357,19 +359,28 @@ def emit_step(step: Step) -> str:
     slots = ", ".join(f"{i}: {sym}" for i, sym in enumerate(step.state))
     if step.block:
         sig = ", ".join(["h", "eps", *step.state_names])
-        doc = (f'    """{step.summary}\n\n    Parameters\n    ----------\n    h : float\n        the step\n'
-               f'    eps : float64 array, shape (n,)\n        eps of each sample\n'
-               f'    {", ".join(step.state_names)} : float64 arrays, shape (n,)\n'
-               f'        the state of each sample ({slots}), updated in place\n    """')
+        doc = (
+            f'    """{step.summary}\n\n    Parameters\n    ----------\n    h : float\n        the step\n'
+            f"    eps : float64 array, shape (n,)\n        eps of each sample\n"
+            f"    {', '.join(step.state_names)} : float64 arrays, shape (n,)\n"
+            f'        the state of each sample ({slots}), updated in place\n    """'
+        )
         flags = ", fastmath={'contract'}" if step.fma else ""
-        head = [f"@numba.njit(cache=True, nogil=True, error_model='numpy'{flags})", f"def {step.name}({sig}):", doc,
-                *(f"    {line}" for line in prologue), f"    for i in range({step.state_names[0]}.shape[0]):"]
+        head = [
+            f"@numba.njit(cache=True, nogil=True, error_model='numpy'{flags})",
+            f"def {step.name}({sig}):",
+            doc,
+            *(f"    {line}" for line in prologue),
+            f"    for i in range({step.state_names[0]}.shape[0]):",
+        ]
     else:
-        doc = (f'    """{step.summary}\n\n    Parameters\n    ----------\n    h : float\n        the step\n'
-               f'    z : float64 array, shape ({n},)\n        slots {slots}\n'
-               f'    p : float64 array, shape ({len(step.params)},)\n'
-               f'        slots {", ".join(f"{j}: {sym}" for j, sym in enumerate(step.params))}\n'
-               f'    out : float64 array, shape ({n},), written (may be z itself)\n        slots {slots}\n    """')
+        doc = (
+            f'    """{step.summary}\n\n    Parameters\n    ----------\n    h : float\n        the step\n'
+            f"    z : float64 array, shape ({n},)\n        slots {slots}\n"
+            f"    p : float64 array, shape ({len(step.params)},)\n"
+            f"        slots {', '.join(f'{j}: {sym}' for j, sym in enumerate(step.params))}\n"
+            f'    out : float64 array, shape ({n},), written (may be z itself)\n        slots {slots}\n    """'
+        )
         flags = ", fastmath={'contract'}" if step.fma else ""
         head = [f"@numba.njit(cache=True, nogil=True{flags})", f"def {step.name}(h, z, p, out):", doc]
     if not step.block:

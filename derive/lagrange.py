@@ -4,6 +4,7 @@
 d/dt(dL/dq') - dL/dq = 0 by hand and solves it for the accelerations.  Both return the accelerations
 as a tuple of expressions in the coordinates and their first derivatives (as dynamicsymbols).
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -25,9 +26,7 @@ def via_euler_lagrange(lagrangian: sp.Expr, coords: Sequence[sp.Function], time:
     """Accelerations q'' from hand-rolled Euler-Lagrange equations."""
     velocities = [sp.diff(q, time) for q in coords]
     accelerations = [sp.diff(q, time, 2) for q in coords]
-    equations = [
-        sp.diff(sp.diff(lagrangian, qd), time) - sp.diff(lagrangian, q) for q, qd in zip(coords, velocities)
-    ]
+    equations = [sp.diff(sp.diff(lagrangian, qd), time) - sp.diff(lagrangian, q) for q, qd in zip(coords, velocities)]
     solution = sp.solve(equations, accelerations, dict=True)
     if len(solution) != 1:
         raise ValueError(f"Euler-Lagrange equations must have one solution for the accelerations, got {solution}")

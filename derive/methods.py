@@ -3,6 +3,7 @@
 The runtime reads these coefficients back from the generated metadata (``RK4_A``, ``RK4_B``,
 ``RK4_C``), so derive is their single source.
 """
+
 from __future__ import annotations
 
 import sympy as sp

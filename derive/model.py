@@ -6,6 +6,7 @@ is at ``x = R cos(theta)``, ``y = R sin(theta)`` and ``y`` is height (docs/model
 
 Everything here is plain SymPy data; no equations are solved in this module.
 """
+
 from __future__ import annotations
 
 import sympy as sp

@@ -5,6 +5,7 @@ Each ``*_rhs`` function derives the first-order system and checks it three ways:
 equations scaled by hand, the dimensionless Lagrangian's own equations, and (for the polar form) the
 closed form docs/model.md states.  A mismatch raises, so a wrong derivation cannot be emitted.
 """
+
 from __future__ import annotations
 
 from functools import lru_cache
@@ -12,7 +13,8 @@ from functools import lru_cache
 import sympy as sp
 from sympy.physics.mechanics import dynamicsymbols
 
-from . import lagrange, model as M
+from . import lagrange
+from . import model as M
 
 
 class DerivationError(RuntimeError):

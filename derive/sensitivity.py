@@ -13,6 +13,7 @@ Two total-derivative operators do all the work:
   additionally D_k tau = T_k, so D_k s_i = f_i T_k + S_ik and D_k S_ij = (S_j')_i T_k + S_i(jk).
   T_k and T_jk follow from D_k g = 0 and D_k D_j g = 0, which are linear in them.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -36,11 +37,15 @@ def pair_index(j: int, k: int) -> int:
 
 
 #: S1[i][j] = d s_i / d p_j
-S1 = tuple(tuple(sp.Symbol(f"S_{M.STATE_NAMES[i]}_{M.PARAM_NAMES[j]}", real=True) for j in range(N_PARAM))
-           for i in range(N_STATE))
+S1 = tuple(
+    tuple(sp.Symbol(f"S_{M.STATE_NAMES[i]}_{M.PARAM_NAMES[j]}", real=True) for j in range(N_PARAM))
+    for i in range(N_STATE)
+)
 #: S2[i][m] = d^2 s_i / d p_j d p_k with (j, k) = PAIRS[m]
-S2 = tuple(tuple(sp.Symbol(f"S_{M.STATE_NAMES[i]}_{M.PARAM_NAMES[a]}_{M.PARAM_NAMES[b]}", real=True)
-                 for (a, b) in PAIRS) for i in range(N_STATE))
+S2 = tuple(
+    tuple(sp.Symbol(f"S_{M.STATE_NAMES[i]}_{M.PARAM_NAMES[a]}_{M.PARAM_NAMES[b]}", real=True) for (a, b) in PAIRS)
+    for i in range(N_STATE)
+)
 #: T[j] = d tau / d p_j and T2[m] = d^2 tau / d p_j d p_k at the event
 T1 = tuple(sp.Symbol(f"T_{M.PARAM_NAMES[j]}", real=True) for j in range(N_PARAM))
 T2 = tuple(sp.Symbol(f"T_{M.PARAM_NAMES[a]}_{M.PARAM_NAMES[b]}", real=True) for (a, b) in PAIRS)
@@ -116,7 +121,7 @@ def release_event() -> EventSolution:
     g = M.release_residual()
     first = tuple(_solve_linear(event_derivative(g, j), T1[j]) for j in range(N_PARAM))
     second = []
-    for (j, k) in PAIRS:
+    for j, k in PAIRS:
         equation = event_derivative(event_derivative(g, j), k)
         second.append(_solve_linear(equation, T2[pair_index(j, k)]))
     return EventSolution(first, tuple(second))

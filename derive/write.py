@@ -1,4 +1,5 @@
 """Writing and drift-checking ``generated/`` (the only module here that touches disk)."""
+
 from __future__ import annotations
 
 from pathlib import Path

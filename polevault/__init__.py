@@ -4,19 +4,32 @@ Pole Vaulting", as fast, tested software.
 The equations and all their derivatives are derived symbolically by ``derive`` (build time) and
 emitted as Numba kernels into :mod:`polevault.generated`; this package is the runtime on top.
 """
+
 from __future__ import annotations
 
 __version__ = "0.1.0"
 
 from . import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
-from .quadrature import collocation
 from .integrate import IntegrationError
 from .moments import Moments
 from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
+from .quadrature import collocation
 from .stochastic import Study
 from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
 
-__all__ = ["IntegrationError", "collocation", "Moments", "Takeoff", "Trajectory", "kernels", "monte_carlo", "perturbation",
-           "release_samples", "simulate", "solve_takeoff", "Study"]
+__all__ = [
+    "IntegrationError",
+    "collocation",
+    "Moments",
+    "Takeoff",
+    "Trajectory",
+    "kernels",
+    "monte_carlo",
+    "perturbation",
+    "release_samples",
+    "simulate",
+    "solve_takeoff",
+    "Study",
+]

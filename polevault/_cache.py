@@ -18,6 +18,7 @@ so the guard touches only the cache folders of this installation's ``polevault``
 :func:`prepare` runs at ``import polevault`` before any generated module is imported, so before Numba
 decorates (and locates a cache for) any of our functions; see ``docs/cache.md``.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -78,8 +79,11 @@ class RecordingCache(FunctionCache):
 
     def __init__(self, py_func) -> None:
         super().__init__(py_func)
-        self._cache_file = _RecordingFile(cache_path=self._cache_path, filename_base=self._impl.filename_base,
-                                          source_stamp=self._impl.locator.get_source_stamp())
+        self._cache_file = _RecordingFile(
+            cache_path=self._cache_path,
+            filename_base=self._impl.filename_base,
+            source_stamp=self._impl.locator.get_source_stamp(),
+        )
 
 
 def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
@@ -107,9 +111,11 @@ def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
     if dropped:
         notes.append(f"dropped damaged or unrecorded Numba cache files, to compile again: {'; '.join(dropped)}")
     if in_memory:
-        notes.append(f"no writable Numba cache folder for {', '.join(in_memory)} ({'; '.join(reasons)}): "
-                     "compiling in memory for this run; set NUMBA_CACHE_DIR to a writable folder to keep "
-                     "the compiled kernels")
+        notes.append(
+            f"no writable Numba cache folder for {', '.join(in_memory)} ({'; '.join(reasons)}): "
+            "compiling in memory for this run; set NUMBA_CACHE_DIR to a writable folder to keep "
+            "the compiled kernels"
+        )
     if notes:
         warnings.warn("polevault: " + ". ".join(notes), CacheWarning, stacklevel=3)
 

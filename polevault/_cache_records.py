@@ -5,6 +5,7 @@ CRC-32 of one version of one cache file, appended by the process that wrote that
 single small writes, so processes that compile at the same time do not lose each other's lines, and a
 file is accepted when its checksum matches any line for its name.
 """
+
 from __future__ import annotations
 
 import os

@@ -5,6 +5,7 @@ one trajectory, per core).  The constants were measured on a 2-core x86-64 machi
 paper's parameters at dt = 1e-3; they are right to a factor of a few on other machines, which is all
 a warning about minutes against days needs.
 """
+
 from __future__ import annotations
 
 import os
@@ -58,13 +59,18 @@ def require_memory(nbytes: float, what: str, hint: str = "") -> None:
     """Raise ``ValueError`` before allocating when ``what`` needs more memory than is available."""
     avail = available_bytes()
     if avail is not None and nbytes > avail:
-        raise ValueError(f"{what} would need {size_text(nbytes)} of memory, more than the {size_text(avail)} "
-                         f"available{'; ' + hint if hint else ''}")
+        raise ValueError(
+            f"{what} would need {size_text(nbytes)} of memory, more than the {size_text(avail)} "
+            f"available{'; ' + hint if hint else ''}"
+        )
 
 
 def warn_duration(seconds: float, what: str, stacklevel: int = 3) -> None:
     """``RuntimeWarning`` with the estimate when ``what`` is estimated to take more than WARN_SECONDS."""
     if seconds > WARN_SECONDS:
-        warnings.warn(f"{what} is estimated to take about {duration_text(seconds)} (at ~{NS_PER_SAMPLE_STEP:g} ns "
-                      "per sample-step per core for ensembles, ~0.1-0.2 us per step for one trajectory)",
-                      RuntimeWarning, stacklevel=stacklevel)
+        warnings.warn(
+            f"{what} is estimated to take about {duration_text(seconds)} (at ~{NS_PER_SAMPLE_STEP:g} ns "
+            "per sample-step per core for ensembles, ~0.1-0.2 us per step for one trajectory)",
+            RuntimeWarning,
+            stacklevel=stacklevel,
+        )

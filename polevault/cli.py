@@ -5,6 +5,7 @@ usage error (an argument or output path, found before anything is computed), ``.
 with 1 for a failure while running, ``... interrupted`` with 130 on Ctrl-C.  ``--debug`` (or
 ``POLEVAULT_DEBUG=1``) lets an unexpected error's traceback through, for bug reports.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, outputs, validate
+from . import __version__, outputs
 
 EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 1, 130, 143
 DEBUG_ENV = "POLEVAULT_DEBUG"
@@ -42,7 +43,7 @@ def angle(text: str) -> float:
     t = text.strip().lower()
     unit = next((u for u in ("deg", "°") if t.endswith(u)), "")
     try:
-        value = float(t[:len(t) - len(unit)])
+        value = float(t[: len(t) - len(unit)])
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an angle such as 30deg or 0.5236 (rad), got {text!r}") from None
     result = Angle(math.radians(value) if unit else value)
@@ -94,25 +95,32 @@ def _cmd_takeoff(args) -> int:
         image_format(args.plot, "--plot")
         outputs.check_file(args.plot, "--plot")
     theta0 = None if args.theta0 is None else _theta0(args.theta0)
-    res = solve_takeoff(args.eps, theta0, unknown=args.unknown, vartheta0=args.vartheta0, dt=args.dt,
-                        t_max=args.t_max)
+    res = solve_takeoff(args.eps, theta0, unknown=args.unknown, vartheta0=args.vartheta0, dt=args.dt, t_max=args.t_max)
     if args.json:
         print(json.dumps(res.to_dict(), indent=2, default=float))
     else:
         rel = res.release
         print(f"ideal takeoff (x' = 0 at release), solved for {res.unknown}:")
-        print(_table([
-            ("eps", f"{res.eps:.6g}"),
-            ("theta0", f"{res.theta0:.6f} rad ({math.degrees(res.theta0):.4f} deg)"),
-            ("vartheta0", f"{res.vartheta0:.6f}"),
-            ("release time tau_f", f"{res.release_time:.6f}"),
-            ("release x, y", f"{rel['x']:.6f}, {rel['y']:.6f}"),
-            ("release x', y'", f"{rel['xdot']:.3e}, {rel['ydot']:.6f}"),
-            ("free-flight apex h", f"{res.apex_height:.6f} at tau = {res.apex_time:.4f}"),
-            ("spring peak (paper's h)", f"{res.spring_peak_height:.6f} at tau = {res.spring_peak_time:.4f}"),
-            ("Newton iterations", f"{res.iterations} (|x'_f|: {', '.join(f'{r:.1e}' for r in res.residuals)})"),
-        ] + ([(f"other {res.unknown} found", ", ".join(f"{u:.6g}" for u in res.other_roots))]
-             if res.other_roots else [])))
+        print(
+            _table(
+                [
+                    ("eps", f"{res.eps:.6g}"),
+                    ("theta0", f"{res.theta0:.6f} rad ({math.degrees(res.theta0):.4f} deg)"),
+                    ("vartheta0", f"{res.vartheta0:.6f}"),
+                    ("release time tau_f", f"{res.release_time:.6f}"),
+                    ("release x, y", f"{rel['x']:.6f}, {rel['y']:.6f}"),
+                    ("release x', y'", f"{rel['xdot']:.3e}, {rel['ydot']:.6f}"),
+                    ("free-flight apex h", f"{res.apex_height:.6f} at tau = {res.apex_time:.4f}"),
+                    ("spring peak (paper's h)", f"{res.spring_peak_height:.6f} at tau = {res.spring_peak_time:.4f}"),
+                    ("Newton iterations", f"{res.iterations} (|x'_f|: {', '.join(f'{r:.1e}' for r in res.residuals)})"),
+                ]
+                + (
+                    [(f"other {res.unknown} found", ", ".join(f"{u:.6g}" for u in res.other_roots))]
+                    if res.other_roots
+                    else []
+                )
+            )
+        )
     if args.plot:
         from .plots import save, trajectory_figure
 
@@ -165,11 +173,15 @@ def _write_moments(res, out_dir: str | None) -> None:
 
 
 def _print_moments(res) -> None:
-    print(f"{res.method}: {res.mode} mode, n = {res.n}, failed = {res.n_failed} {res.failures or ''}, "
-          f"{res.elapsed_s * 1e3:.1f} ms")
+    print(
+        f"{res.method}: {res.mode} mode, n = {res.n}, failed = {res.n_failed} {res.failures or ''}, "
+        f"{res.elapsed_s * 1e3:.1f} ms"
+    )
     print(f"  {'t':>8} {'mean x':>10} {'std x':>10} {'mean y':>10} {'std y':>10}")
     for i in np.linspace(0, len(res.t) - 1, min(len(res.t), 11)).astype(int):
-        print(f"  {res.t[i]:8.4f} {res.mean_x[i]:10.6f} {res.std_x[i]:10.6f} {res.mean_y[i]:10.6f} {res.std_y[i]:10.6f}")
+        print(
+            f"  {res.t[i]:8.4f} {res.mean_x[i]:10.6f} {res.std_x[i]:10.6f} {res.mean_y[i]:10.6f} {res.std_y[i]:10.6f}"
+        )
     if res.release:
         print(f"  {'release outcome':<16} {'mean':>10} {'std':>10}")
         for name, (mu, sd) in res.release.items():
@@ -178,13 +190,20 @@ def _print_moments(res) -> None:
         print("  variance shares at the last grid time" + (" / of the apex" if res.release else ""))
         for name, d in res.shares.items():
             extra = f", apex {d['apex']:.3f}" if "apex" in d else ""
-            print(f"    {name:<12} x {float(np.atleast_1d(d['x'])[-1]):.3f}, y {float(np.atleast_1d(d['y'])[-1]):.3f}{extra}")
+            print(
+                f"    {name:<12} x {float(np.atleast_1d(d['x'])[-1]):.3f}, y {float(np.atleast_1d(d['y'])[-1]):.3f}{extra}"
+            )
 
 
 def _stochastic_args(args) -> dict:
-    return dict(eps=args.eps, theta0=_theta0(args.theta0), vartheta0=args.vartheta0,
-                random=tuple(name.strip() for name in args.random.split(",")),
-                mode=args.mode, dt=args.dt)
+    return dict(
+        eps=args.eps,
+        theta0=_theta0(args.theta0),
+        vartheta0=args.vartheta0,
+        random=tuple(name.strip() for name in args.random.split(",")),
+        mode=args.mode,
+        dt=args.dt,
+    )
 
 
 def _cmd_mc(args) -> int:
@@ -228,20 +247,31 @@ def _cmd_reproduce(args) -> int:
     summary = reproduce(args.out, n=args.n, seed=args.seed, progress=progress)
     print("table 2 (seconds):")
     for row in summary["table2"]:
-        print(f"  {row['method']:<26} wall {row['wall_median_s']:.4f}  cpu {row['cpu_median_s']:.4f}  "
-              f"first call {row['first_call_s']:.3f}")
+        print(
+            f"  {row['method']:<26} wall {row['wall_median_s']:.4f}  cpu {row['cpu_median_s']:.4f}  "
+            f"first call {row['first_call_s']:.3f}"
+        )
     return 0
 
 
 def _add_stochastic(p) -> None:
-    p.add_argument("--sigma", default="0.05",
-                   help="relative std of each random parameter, e.g. 0.05, or per parameter eps=0.05,vartheta0=0.1")
+    p.add_argument(
+        "--sigma",
+        default="0.05",
+        help="relative std of each random parameter, e.g. 0.05, or per parameter eps=0.05,vartheta0=0.1",
+    )
     p.add_argument("--eps", type=number, default=0.1, help="nominal static deflection (default 0.1)")
     p.add_argument("--theta0", type=angle, default=math.pi / 6, help="nominal plant angle (default 30deg)")
     p.add_argument("--vartheta0", type=number, default=None, help="nominal run-up speed (default: the ideal takeoff)")
-    p.add_argument("--random", default="eps,vartheta0", help="comma-separated random parameters (default eps,vartheta0)")
-    p.add_argument("--mode", choices=("spring", "release"), default="spring",
-                   help="spring: stay on the spring over [0, tau_f]; release: each sample releases and flies")
+    p.add_argument(
+        "--random", default="eps,vartheta0", help="comma-separated random parameters (default eps,vartheta0)"
+    )
+    p.add_argument(
+        "--mode",
+        choices=("spring", "release"),
+        default="spring",
+        help="spring: stay on the spring over [0, tau_f]; release: each sample releases and flies",
+    )
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument("--out", metavar="DIR", help="write <method>.json and <method>.csv into DIR (created if missing)")
 
@@ -254,9 +284,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 _DEBUG_HELP = f"on an unexpected error, show the Python traceback (for bug reports; also {DEBUG_ENV}=1)"
-_EPILOG = (f"Exit status: 0 done, 1 failed while running, 2 usage error (found before computing), "
-           f"130 interrupted (Ctrl-C), 143 terminated (SIGTERM); every error is one line on stderr, and no output "
-           f"file is left half-written. --debug or {DEBUG_ENV}=1 shows the traceback of an unexpected error.")
+_EPILOG = (
+    f"Exit status: 0 done, 1 failed while running, 2 usage error (found before computing), "
+    f"130 interrupted (Ctrl-C), 143 terminated (SIGTERM); every error is one line on stderr, and no output "
+    f"file is left half-written. --debug or {DEBUG_ENV}=1 shows the traceback of an unexpected error."
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -265,35 +297,53 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="polevault",
         description="Pole-vault spring-mass model (Perturbation Method for Dynamic Analysis of Pole Vaulting): "
-                    "takeoff solver, Monte Carlo and perturbation uncertainty propagation.",
-        epilog=_EPILOG)
+        "takeoff solver, Monte Carlo and perturbation uncertainty propagation.",
+        epilog=_EPILOG,
+    )
     parser.add_argument("--version", action="version", version=f"polevault {__version__}")
     parser.add_argument("--debug", dest="debug_all", action="store_true", help=_DEBUG_HELP)
     common = _Parser(add_help=False)
     common.add_argument("--debug", action="store_true", help=_DEBUG_HELP)
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("takeoff", help="solve the ideal takeoff (x' = 0 at release) and print it", parents=[common],
-                       description="Solve the takeoff boundary-value problem by Newton shooting.", epilog=_EPILOG)
+    p = sub.add_parser(
+        "takeoff",
+        help="solve the ideal takeoff (x' = 0 at release) and print it",
+        parents=[common],
+        description="Solve the takeoff boundary-value problem by Newton shooting.",
+        epilog=_EPILOG,
+    )
     # eps and theta0 default to None here so that, for the unknown, only a value the user gave is a start
     p.add_argument("--eps", type=number, default=None, help="static deflection over free length (default 0.1)")
-    p.add_argument("--theta0", type=angle, default=None,
-                   help="plant angle from the horizontal: radians, or degrees as 30deg (default 30deg)")
-    p.add_argument("--vartheta0", type=number, default=None,
-                   help="run-up speed; needed when solving for theta0 or eps")
-    p.add_argument("--unknown", choices=UNKNOWNS, default="vartheta0",
-                   help="which parameter to solve for (default vartheta0); its own option, if given, is "
-                        "Newton's start, else the only takeoff in its search range is wanted")
+    p.add_argument(
+        "--theta0",
+        type=angle,
+        default=None,
+        help="plant angle from the horizontal: radians, or degrees as 30deg (default 30deg)",
+    )
+    p.add_argument("--vartheta0", type=number, default=None, help="run-up speed; needed when solving for theta0 or eps")
+    p.add_argument(
+        "--unknown",
+        choices=UNKNOWNS,
+        default="vartheta0",
+        help="which parameter to solve for (default vartheta0); its own option, if given, is "
+        "Newton's start, else the only takeoff in its search range is wanted",
+    )
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
-    p.add_argument("--t-max", type=number, default=30.0,
-                   help="horizon within which the release must happen (default 30)")
+    p.add_argument(
+        "--t-max", type=number, default=30.0, help="horizon within which the release must happen (default 30)"
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--plot", metavar="FILE",
-                   help="also draw the trajectory (the paper's Fig. 2) into FILE; its extension "
-                        "(.png, .pdf, .svg, ...) sets the format")
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="also draw the trajectory (the paper's Fig. 2) into FILE; its extension "
+        "(.png, .pdf, .svg, ...) sets the format",
+    )
     p.set_defaults(func=_cmd_takeoff)
 
-    p = sub.add_parser("mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)", parents=[common],
-                       epilog=_EPILOG)
+    p = sub.add_parser(
+        "mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)", parents=[common], epilog=_EPILOG
+    )
     _add_stochastic(p)
     p.add_argument("--n", type=integer, default=3000, help="number of samples (default 3000)")
     p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
@@ -304,15 +354,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--order", type=integer, default=1, metavar="{1,2}", help="Taylor order (default 1)")
     p.set_defaults(func=_cmd_pm)
 
-    p = sub.add_parser("collocation", help="Gauss-Hermite stochastic collocation moments (q^d deterministic runs)",
-                       parents=[common], epilog=_EPILOG)
+    p = sub.add_parser(
+        "collocation",
+        help="Gauss-Hermite stochastic collocation moments (q^d deterministic runs)",
+        parents=[common],
+        epilog=_EPILOG,
+    )
     _add_stochastic(p)
     p.add_argument("--q", type=integer, default=5, help="nodes per random parameter (default 5)")
     p.set_defaults(func=_cmd_collocation)
 
-    p = sub.add_parser("reproduce", help="reproduce the paper: figures 2-6, table2.csv, summary.json, report.md",
-                       description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution.",
-                       parents=[common], epilog=_EPILOG)
+    p = sub.add_parser(
+        "reproduce",
+        help="reproduce the paper: figures 2-6, table2.csv, summary.json, report.md",
+        description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution.",
+        parents=[common],
+        epilog=_EPILOG,
+    )
     p.add_argument("--out", default="out", help="output directory (default out/, created if missing)")
     p.add_argument("--n", type=integer, default=3000, help="Monte Carlo samples per run (default 3000, as the paper)")
     p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
@@ -329,8 +387,7 @@ def _negative_values_attached(argv: list[str]) -> list[str]:
         tok = argv[i]
         if tok == "--":
             return out + argv[i:]
-        if (tok.startswith("--") and "=" not in tok and i + 1 < len(argv)
-                and _NEGATIVE_VALUE.match(argv[i + 1])):
+        if tok.startswith("--") and "=" not in tok and i + 1 < len(argv) and _NEGATIVE_VALUE.match(argv[i + 1]):
             out.append(f"{tok}={argv[i + 1]}")
             i += 2
             continue
@@ -342,6 +399,7 @@ def _negative_values_attached(argv: list[str]) -> list[str]:
 @contextmanager
 def _warnings_as_lines(prog: str):
     """Library warnings as one line each (``polevault mc: warning: ...``), not file:line plus source."""
+
     def show(message, category, filename, lineno, file=None, line=None):
         print(f"{prog}: warning: {_line(message)}", file=sys.stderr, flush=True)
 
@@ -376,7 +434,7 @@ def _sigterm_raises():
 def _line(message, limit: int = 400) -> str:
     """``message`` on one line, cut at ``limit`` characters (a Numba typing error runs to pages)."""
     text = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
-    return text if len(text) <= limit else text[:limit - 3] + "..."
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _failure(err: BaseException) -> str:

@@ -7,6 +7,7 @@ nominal value and returns a :class:`Marginal`, which maps standard normals to th
 (x = F^-1(Phi(z))) and gives its collocation rule and moments.  Correlation is a Gaussian copula:
 correlated standard normals (:func:`copula_factor`) mapped through each marginal.
 """
+
 from __future__ import annotations
 
 import math
@@ -49,8 +50,7 @@ _SYM_TOL = 1e-12
 
 def _real(what: str, value) -> float:
     """A finite real (bools, complex values and strings rejected); ``what`` names it in the message."""
-    if (isinstance(value, (bool, np.bool_, complex, np.complexfloating))
-            or not isinstance(value, numbers.Real)):
+    if isinstance(value, (bool, np.bool_, complex, np.complexfloating)) or not isinstance(value, numbers.Real):
         raise ValueError(f"{what} must be a real number, got {validate.show(value)}")
     x = float(value)
     if not math.isfinite(x):
@@ -67,8 +67,10 @@ def _cv(value, name: str) -> float:
 
 def _relative(kind: str, cv: float, nominal: float, name: str) -> None:
     if cv > 0 and nominal == 0:
-        raise ValueError(f"`cv` of {name} is relative to its nominal value, which is 0: a {kind} with "
-                         f"cv = {cv!r} would have no spread")
+        raise ValueError(
+            f"`cv` of {name} is relative to its nominal value, which is 0: a {kind} with "
+            f"cv = {cv!r} would have no spread"
+        )
 
 
 def _bounds(low, high, nominal: float, name: str) -> tuple[float, float]:
@@ -76,8 +78,9 @@ def _bounds(low, high, nominal: float, name: str) -> tuple[float, float]:
     if not lo < hi:
         raise ValueError(f"`low` of {name} must be < `high`, got low={lo!r}, high={hi!r}")
     if not lo < nominal < hi:
-        raise ValueError(f"`low`, `high` of {name} must contain its nominal value {nominal!r} (the mean), "
-                         f"got ({lo!r}, {hi!r})")
+        raise ValueError(
+            f"`low`, `high` of {name} must contain its nominal value {nominal!r} (the mean), got ({lo!r}, {hi!r})"
+        )
     return lo, hi
 
 
@@ -127,8 +130,15 @@ class Normal(Distribution):
         m = _real(f"the nominal value of {name}", nominal)
         cv = _cv(self.cv, name)
         _relative("Normal", cv, m, name)
-        return Marginal(name=name, kind=self.kind, mean=m, std=cv * abs(m), cv=cv,
-                        support=(-math.inf, math.inf), parent=(m, cv * abs(m)))
+        return Marginal(
+            name=name,
+            kind=self.kind,
+            mean=m,
+            std=cv * abs(m),
+            cv=cv,
+            support=(-math.inf, math.inf),
+            parent=(m, cv * abs(m)),
+        )
 
     def __str__(self) -> str:
         return f"normal:{validate.show(self.cv)}"
@@ -147,8 +157,15 @@ class LogNormal(Distribution):
         if not m > 0:
             raise ValueError(f"a LogNormal {name} needs a nominal value > 0 (its mean), got {m!r}")
         s = math.sqrt(math.log1p(cv * cv))
-        return Marginal(name=name, kind=self.kind, mean=m, std=cv * m, cv=cv, support=(0.0, math.inf),
-                        parent=(math.log(m) - 0.5 * s * s, s))
+        return Marginal(
+            name=name,
+            kind=self.kind,
+            mean=m,
+            std=cv * m,
+            cv=cv,
+            support=(0.0, math.inf),
+            parent=(math.log(m) - 0.5 * s * s, s),
+        )
 
     def __str__(self) -> str:
         return f"lognormal:{validate.show(self.cv)}"
@@ -167,8 +184,10 @@ class Uniform(Distribution):
     def bind(self, nominal: float, name: str) -> Marginal:
         m = _real(f"the nominal value of {name}", nominal)
         if (self.cv is None) == (self.low is None and self.high is None) or (self.low is None) != (self.high is None):
-            raise ValueError(f"a Uniform {name} takes either `cv` or both `low` and `high`, got cv={self.cv!r}, "
-                             f"low={self.low!r}, high={self.high!r}")
+            raise ValueError(
+                f"a Uniform {name} takes either `cv` or both `low` and `high`, got cv={self.cv!r}, "
+                f"low={self.low!r}, high={self.high!r}"
+            )
         if self.cv is not None:
             cv = _cv(self.cv, name)
             _relative("Uniform", cv, m, name)
@@ -179,13 +198,16 @@ class Uniform(Distribution):
             half = 0.5 * (hi - lo)
             centre = 0.5 * (lo + hi)
             if abs(centre - m) > _CENTRE_TOL * half + 4 * np.finfo(float).eps * max(abs(lo), abs(hi)):
-                raise ValueError(f"`low`, `high` of {name} must be centred on its nominal value {m!r} (a Uniform's "
-                                 f"mean is the nominal), got ({lo!r}, {hi!r}) centred on {centre:.10g}; for that width "
-                                 f"use ({m - half:.10g}, {m + half:.10g}) or give `cv`")
+                raise ValueError(
+                    f"`low`, `high` of {name} must be centred on its nominal value {m!r} (a Uniform's "
+                    f"mean is the nominal), got ({lo!r}, {hi!r}) centred on {centre:.10g}; for that width "
+                    f"use ({m - half:.10g}, {m + half:.10g}) or give `cv`"
+                )
             cv = half / math.sqrt(3.0) / abs(m) if m != 0 else math.inf
         std = half / math.sqrt(3.0)
-        return Marginal(name=name, kind=self.kind, mean=m, std=std, cv=cv, support=(lo, hi), bounds=(lo, hi),
-                        parent=(lo, hi))
+        return Marginal(
+            name=name, kind=self.kind, mean=m, std=std, cv=cv, support=(lo, hi), bounds=(lo, hi), parent=(lo, hi)
+        )
 
     def __str__(self) -> str:
         if self.cv is not None:
@@ -210,11 +232,14 @@ class TruncatedNormal(Distribution):
         _relative("TruncatedNormal", cv, m, name)
         s = cv * abs(m)
         if s == 0:
-            return Marginal(name=name, kind=self.kind, mean=m, std=0.0, cv=cv, support=(m, m), bounds=(lo, hi),
-                            parent=(m, 0.0))
+            return Marginal(
+                name=name, kind=self.kind, mean=m, std=0.0, cv=cv, support=(m, m), bounds=(lo, hi), parent=(m, 0.0)
+            )
         cv_max = math.sqrt(_exponential_variance((m - 0.5 * (lo + hi)) / (0.5 * (hi - lo)))) * 0.5 * (hi - lo) / abs(m)
-        hint = (f"`cv` of {name} must be < {cv_max:.6g} for a TruncatedNormal on ({lo!r}, {hi!r}) with mean {m!r} "
-                f"(the spread of the truncated exponential, the widest limit of truncated normals), got {cv!r}")
+        hint = (
+            f"`cv` of {name} must be < {cv_max:.6g} for a TruncatedNormal on ({lo!r}, {hi!r}) with mean {m!r} "
+            f"(the spread of the truncated exponential, the widest limit of truncated normals), got {cv!r}"
+        )
         if not cv < cv_max:
             raise ValueError(hint)
         eta, ok = _match_moments((lo - m) / s, (hi - m) / s)
@@ -222,8 +247,16 @@ class TruncatedNormal(Distribution):
             raise ValueError(hint + " (too close to the limit to solve)")
         sigma_u = math.sqrt(-0.5 / eta[1])
         mu_u = eta[0] * sigma_u**2
-        return Marginal(name=name, kind=self.kind, mean=m, std=s, cv=cv, support=(lo, hi), bounds=(lo, hi),
-                        parent=(float(m + s * mu_u), float(s * sigma_u)))
+        return Marginal(
+            name=name,
+            kind=self.kind,
+            mean=m,
+            std=s,
+            cv=cv,
+            support=(lo, hi),
+            bounds=(lo, hi),
+            parent=(float(m + s * mu_u), float(s * sigma_u)),
+        )
 
     def __str__(self) -> str:
         return f"truncnormal:{validate.show(self.cv)}:{validate.show(self.low)}:{validate.show(self.high)}"
@@ -239,6 +272,7 @@ def _exponential_variance(t: float) -> float:
     fixed tends to that exponential), none above.  Mean and variance are the Langevin function
     coth(lam) - 1/lam and 1/lam^2 - 1/sinh(lam)^2, by series near lam = 0 where they cancel.
     """
+
     def mean(lam: float) -> float:
         return lam / 3 - lam**3 / 45 + 2 * lam**5 / 945 if lam < 1e-2 else 1 / math.tanh(lam) - 1 / lam
 
@@ -351,11 +385,14 @@ class Marginal:
             object.__setattr__(self, "support", (self.mean, self.mean))
             return
         a, b = self.parent
-        frozen = {"normal": lambda: scipy.stats.norm(a, b),
-                  "lognormal": lambda: scipy.stats.lognorm(b, scale=math.exp(a)),
-                  "uniform": lambda: scipy.stats.uniform(a, b - a),
-                  "truncnormal": lambda: scipy.stats.truncnorm((self.bounds[0] - a) / b, (self.bounds[1] - a) / b,
-                                                               loc=a, scale=b)}[self.kind]()
+        frozen = {
+            "normal": lambda: scipy.stats.norm(a, b),
+            "lognormal": lambda: scipy.stats.lognorm(b, scale=math.exp(a)),
+            "uniform": lambda: scipy.stats.uniform(a, b - a),
+            "truncnormal": lambda: scipy.stats.truncnorm(
+                (self.bounds[0] - a) / b, (self.bounds[1] - a) / b, loc=a, scale=b
+            ),
+        }[self.kind]()
         object.__setattr__(self, "_scipy", frozen)
 
     def from_normal(self, z) -> np.ndarray:
@@ -453,9 +490,14 @@ class Marginal:
 
     def to_dict(self) -> dict:
         """A plain JSON-able description: kind, cv (None when undefined), bounds, mean, std, parent."""
-        return {"kind": self.kind, "cv": self.cv if math.isfinite(self.cv) else None,
-                "bounds": list(self.bounds) if self.bounds is not None else None, "mean": self.mean,
-                "std": self.std, "parent": list(self.parent)}
+        return {
+            "kind": self.kind,
+            "cv": self.cv if math.isfinite(self.cv) else None,
+            "bounds": list(self.bounds) if self.bounds is not None else None,
+            "mean": self.mean,
+            "std": self.std,
+            "parent": list(self.parent),
+        }
 
 
 # --- correlation --------------------------------------------------------------------------------
@@ -506,15 +548,20 @@ def copula_factor(correlation, names: Sequence[str]) -> np.ndarray:
         raise ValueError(f"`correlation` must be finite, got correlation{_entry(names, i, j)} = {float(c[i, j])!r}")
     for i in range(d):
         if abs(c[i, i] - 1.0) > _SYM_TOL:
-            raise ValueError(f"`correlation` must have a unit diagonal, got correlation{_entry(names, i, i)} = "
-                             f"{float(c[i, i])!r}")
+            raise ValueError(
+                f"`correlation` must have a unit diagonal, got correlation{_entry(names, i, i)} = {float(c[i, i])!r}"
+            )
     for i, j in zip(*np.nonzero(np.abs(c - c.T) > _SYM_TOL)):
-        raise ValueError(f"`correlation` must be symmetric (to {_SYM_TOL:g}), got correlation{_entry(names, i, j)} = "
-                         f"{float(c[i, j])!r} but correlation{_entry(names, j, i)} = {float(c[j, i])!r}")
+        raise ValueError(
+            f"`correlation` must be symmetric (to {_SYM_TOL:g}), got correlation{_entry(names, i, j)} = "
+            f"{float(c[i, j])!r} but correlation{_entry(names, j, i)} = {float(c[j, i])!r}"
+        )
     smallest = float(np.linalg.eigvalsh(c)[0])
     if not smallest > _EIG_MIN:
-        raise ValueError(f"`correlation` must be positive definite (smallest eigenvalue > {_EIG_MIN:g}), got smallest "
-                         f"eigenvalue {smallest:.6g}")
+        raise ValueError(
+            f"`correlation` must be positive definite (smallest eigenvalue > {_EIG_MIN:g}), got smallest "
+            f"eigenvalue {smallest:.6g}"
+        )
     return np.linalg.cholesky(0.5 * (c + c.T))
 
 
@@ -588,8 +635,10 @@ def parse(text: str) -> Distribution:
     if kind not in counts:
         raise ValueError(f"unknown distribution {kind!r} in {text!r} (kinds: {', '.join(KINDS)}); {accepted}")
     if len(fields) not in counts[kind]:
-        raise ValueError(f"{kind} takes {' or '.join(map(str, counts[kind]))} number(s) after the kind, got "
-                         f"{len(fields)} in {text!r}; {accepted}")
+        raise ValueError(
+            f"{kind} takes {' or '.join(map(str, counts[kind]))} number(s) after the kind, got "
+            f"{len(fields)} in {text!r}; {accepted}"
+        )
     values = []
     for f in fields:
         try:

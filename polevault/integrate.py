@@ -3,6 +3,7 @@
 Jitted code never raises: :func:`run` returns a status code, which :func:`raise_for_status` (Python
 side) turns into an exception with a message that says what happened.
 """
+
 from __future__ import annotations
 
 import math
@@ -11,8 +12,9 @@ import numba
 import numpy as np
 
 from . import rk4
-from .status import Status, names as status_names
 from .kernels import flight, outputs
+from .status import Status
+from .status import names as status_names
 
 # --- status codes: int aliases of status.Status for jitted code (see polevault.status) -----------------
 OK = int(Status.OK)
@@ -88,8 +90,10 @@ def _copy(src, dst):
 
 #: per system: ``run_<system>(z0, p, times, release, locate, states, event)``, the jitted driver of
 #: :func:`run` compiled with that system's kernels only
-RUNS = tuple(rk4.specialise(_run, s, _step=rk4.STEPS[s], _radial=rk4.RADIALS[s], _locate=rk4.LOCATES[s])
-             for s in range(len(rk4.STEPS)))
+RUNS = tuple(
+    rk4.specialise(_run, s, _step=rk4.STEPS[s], _radial=rk4.RADIALS[s], _locate=rk4.LOCATES[s])
+    for s in range(len(rk4.STEPS))
+)
 run_state, run_sens1, run_sens2, run_lifted = RUNS
 
 
@@ -153,10 +157,15 @@ def raise_for_status(status: int, tau: float, where: str, *, horizon: str | None
     if status in (OK, RELEASED):
         return
     if status == NO_RELEASE:
-        hint = f"a longer horizon (`{horizon}`) helps if the vault is merely slow" if horizon else (
-            "the run-up is too slow or too fast for the spring to re-extend in that time")
-        msg = (f"the mass never released (no upward crossing of r = 1) by tau = {tau:.6g}, the end of the horizon "
-               f"({where}); {hint}")
+        hint = (
+            f"a longer horizon (`{horizon}`) helps if the vault is merely slow"
+            if horizon
+            else ("the run-up is too slow or too fast for the spring to re-extend in that time")
+        )
+        msg = (
+            f"the mass never released (no upward crossing of r = 1) by tau = {tau:.6g}, the end of the horizon "
+            f"({where}); {hint}"
+        )
     elif status == COLLAPSE:
         msg = f"the spring collapsed (r < {R_MIN}) at tau = {tau:.6g} ({where})"
     else:

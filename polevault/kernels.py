@@ -12,12 +12,12 @@ Layouts of the augmented vectors are in :data:`STATE_LAYOUT`, :data:`OUTPUT_LAYO
 :data:`RELEASE_LAYOUT` and :data:`GRADIENT_LAYOUT` (slot i holds the i-th name); each kernel's
 docstring lists its slots.  See ``docs/kernels.md`` for the full table.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
 
-from . import _cache
-from . import generated
+from . import _cache, generated
 
 # before any generated module is imported: Numba chooses each function's cache when it decorates it
 _cache.prepare(generated.INPUT_HASH, (Path(__file__).parent, Path(generated.__file__).parent))

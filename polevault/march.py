@@ -5,6 +5,7 @@ and each segment's states go through a buffer of :data:`SEGMENT` rows, from whic
 step indices are copied.  Continuing a segment from the previous one's last state repeats exactly
 the arithmetic of one long :func:`integrate.run`, so the results are bit-identical to it.
 """
+
 from __future__ import annotations
 
 import math
@@ -48,11 +49,18 @@ def uniform_segments(t_end: float, dt: float, t0: float = 0.0, size: int = SEGME
 def slices(times: np.ndarray, size: int = SEGMENT) -> Iterator[np.ndarray]:
     """An existing step-time array in pieces of at most ``size`` steps sharing their end points."""
     for a in range(0, max(len(times) - 1, 1), size):
-        yield times[a:a + size + 1]
+        yield times[a : a + size + 1]
 
 
-def march(system: int, z0: np.ndarray, p: np.ndarray, pieces: Iterable[np.ndarray], release: bool,
-          keep: np.ndarray | None = None, locate: bool = True):
+def march(
+    system: int,
+    z0: np.ndarray,
+    p: np.ndarray,
+    pieces: Iterable[np.ndarray],
+    release: bool,
+    keep: np.ndarray | None = None,
+    locate: bool = True,
+):
     """:func:`integrate.run` over consecutive pieces of one step grid, keeping the states at ``keep``.
 
     Parameters

@@ -5,6 +5,7 @@ mean and M2 are computed independently (by any thread); blocks are then merged i
 binary-counter tree (:class:`Merger`), whose shape depends only on the block index.  The result is
 therefore bit-identical however the samples are chunked or threaded, and memory is O(grid).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
@@ -109,8 +110,11 @@ class Merger:
 
     def push(self, count: int, mean: np.ndarray, m2: np.ndarray) -> None:
         """Push one block's (count, mean, M2)."""
-        self.push_blocks(np.array([count], dtype=np.int64), np.asarray(mean, dtype=float)[None, :],
-                         np.asarray(m2, dtype=float)[None, :])
+        self.push_blocks(
+            np.array([count], dtype=np.int64),
+            np.asarray(mean, dtype=float)[None, :],
+            np.asarray(m2, dtype=float)[None, :],
+        )
 
     def push_blocks(self, counts: np.ndarray, means: np.ndarray, m2s: np.ndarray) -> None:
         """Push blocks (counts (B,), means (B, q), m2s (B, q)) in order, in one jitted pass."""
@@ -119,8 +123,10 @@ class Merger:
         m2s = np.ascontiguousarray(m2s, dtype=float)
         b = counts.shape[0]
         if counts.ndim != 1 or means.shape != (b, self.q) or m2s.shape != (b, self.q):
-            raise ValueError(f"push_blocks: counts (B,), means and m2s (B, {self.q}) expected, got "
-                             f"{counts.shape}, {means.shape}, {m2s.shape}")
+            raise ValueError(
+                f"push_blocks: counts (B,), means and m2s (B, {self.q}) expected, got "
+                f"{counts.shape}, {means.shape}, {m2s.shape}"
+            )
         self._depth = _push(self._levels, self._counts, self._means, self._m2s, self._depth, counts, means, m2s)
 
     def result(self) -> tuple[int, np.ndarray, np.ndarray]:
@@ -191,25 +197,31 @@ class ValueLayout:
         """Views of the last axis of ``values`` (..., width) by name: "x" and "y" (..., G), and in
         release mode each release outcome (...)."""
         g = self.g
-        out = {"x": values[..., :g], "y": values[..., g:2 * g]}
+        out = {"x": values[..., :g], "y": values[..., g : 2 * g]}
         if self.release:
             out.update({name: values[..., 2 * g + i] for i, name in enumerate(RELEASE_NAMES)})
         return out
 
-    def moments(self, mean: np.ndarray, std: np.ndarray, *, se_mean: np.ndarray | None = None,
-                se_std: np.ndarray | None = None, **fields) -> "Moments":
+    def moments(
+        self,
+        mean: np.ndarray,
+        std: np.ndarray,
+        *,
+        se_mean: np.ndarray | None = None,
+        se_std: np.ndarray | None = None,
+        **fields,
+    ) -> "Moments":
         """The :class:`Moments` of flat mean and std rows (and, for Monte Carlo, their standard errors);
         ``fields`` are the other fields of the result (method, mode, t, n, n_failed, elapsed_s, ...)."""
         m, s = self.split(mean), self.split(std)
-        release = ({n: (float(m[n]), float(s[n])) for n in RELEASE_NAMES} if self.release else None)
+        release = {n: (float(m[n]), float(s[n])) for n in RELEASE_NAMES} if self.release else None
         se = None
         if se_mean is not None:
             em, es = self.split(se_mean), self.split(se_std)
             se = {"mean_x": em["x"], "std_x": es["x"], "mean_y": em["y"], "std_y": es["y"]}
             if self.release:
                 se["release"] = {n: (float(em[n]), float(es[n])) for n in RELEASE_NAMES}
-        return Moments(mean_x=m["x"], std_x=s["x"], mean_y=m["y"], std_y=s["y"], release=release, se=se,
-                       **fields)
+        return Moments(mean_x=m["x"], std_x=s["x"], mean_y=m["y"], std_y=s["y"], release=release, se=se, **fields)
 
 
 def frozen(value):

@@ -5,6 +5,7 @@ polynomial lifted form of the same equations (the perturbation method runs the p
 discretisations differ by their truncation errors, ~dt^4).  Samples with a parameter the model rejects, and samples
 whose integration fails, are excluded and counted by reason.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -20,16 +21,17 @@ import numba
 import numpy as np
 
 from . import budget, integrate, kernels, moments, rk4, stochastic, validate
-from .parameters import SPACE
-from .status import SAMPLE_FAILURES, Status, names as status_names
-from .stochastic import DEFAULT
-from .takeoff import T_MAX as T_RELEASE_MAX
 from .kernels import (
     flight_cartesian,
     initial_state_lifted,
     release_cartesian,
     step_block_lifted,
 )
+from .parameters import SPACE
+from .status import SAMPLE_FAILURES, Status
+from .status import names as status_names
+from .stochastic import DEFAULT
+from .takeoff import T_MAX as T_RELEASE_MAX
 
 INVALID = int(Status.INVALID)  # a drawn parameter outside the model's sampling domain (parameters.SPACE)
 #: code -> reason of the ways a sample fails (a view of ``status.MESSAGES``)
@@ -139,7 +141,7 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
                     z1[0], z1[1], z1[2], z1[3], z1[4] = x[i], y[i], xd[i], yd[i], w[i]
                     hs = rk4.locate_release_lifted(h, z0, z1, params[i], ev)
                     tau = times[k] + hs
-                    release_cartesian(tau, ev[:4], params[i], values[i, 2 * g:])
+                    release_cartesian(tau, ev[:4], params[i], values[i, 2 * g :])
                     for jj in range(j, g):
                         flight_cartesian(times[grid_index[jj]], tau, ev[:4], params[i], q)
                         values[i, jj] = q[0]
@@ -180,7 +182,7 @@ def reduce_blocks(params, valid, times, grid_index, release, n_values, counts, m
         ok = np.zeros(i1 - i0, dtype=np.bool_)
         for i in range(i1 - i0):
             ok[i] = status[i0 + i] == integrate.OK or status[i0 + i] == integrate.RELEASED
-        moments.block_stats(values, ok, counts[blk:blk + 1], means[blk], m2s[blk])
+        moments.block_stats(values, ok, counts[blk : blk + 1], means[blk], m2s[blk])
 
 
 @numba.njit(cache=True, nogil=True)
@@ -228,14 +230,29 @@ def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) 
             future.result()
 
 
-def run_blocks(params, valid, times, grid_index, release: bool, n_values: int, counts, means, m2s, status,
-               threads: int | None = None) -> None:
+def run_blocks(
+    params,
+    valid,
+    times,
+    grid_index,
+    release: bool,
+    n_values: int,
+    counts,
+    means,
+    m2s,
+    status,
+    threads: int | None = None,
+) -> None:
     """Integrate samples in blocks of ``moments.BLOCK`` on ``threads`` threads and reduce each block
     to ``counts[b]``, ``means[b]``, ``m2s[b]``; ``status`` receives one code per sample."""
     n_blocks = (params.shape[0] + moments.BLOCK - 1) // moments.BLOCK
-    share_blocks(n_blocks, threads or default_threads(),
-                 lambda b0, b1: reduce_blocks(params, valid, times, grid_index, release, n_values, counts, means,
-                                              m2s, status, b0, b1))
+    share_blocks(
+        n_blocks,
+        threads or default_threads(),
+        lambda b0, b1: reduce_blocks(
+            params, valid, times, grid_index, release, n_values, counts, means, m2s, status, b0, b1
+        ),
+    )
 
 
 def _compile_ensemble_kernel(kernel) -> None:
@@ -259,8 +276,9 @@ def _cache_is_cold(kernel) -> bool:
 def _compile_reduction(q: int = 2) -> None:
     """Compile (or load) the block statistics (the child compiling :func:`reduce_blocks` needs them after
     about 2 s, and loads them from the cache) and the parent's block-merging kernels."""
-    moments.block_stats(np.zeros((0, q)), np.zeros(0, dtype=np.bool_), np.zeros(1, dtype=np.int64), np.zeros(q),
-                        np.zeros(q))
+    moments.block_stats(
+        np.zeros((0, q)), np.zeros(0, dtype=np.bool_), np.zeros(1, dtype=np.int64), np.zeros(q), np.zeros(q)
+    )
     moments.Merger(q).push_blocks(np.zeros(0, dtype=np.int64), np.zeros((0, q)), np.zeros((0, q)))
 
 
@@ -284,8 +302,9 @@ def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iter
     ``meanwhile`` runs before the body, only when a child compiles: kernels the parent needs later, and
     callees of ``kernel`` that the child then finds in the cache instead of compiling them.
     """
-    if not (hasattr(os, "fork") and threading.active_count() == 1 and not _numba_pool_launched()
-            and _cache_is_cold(kernel)):
+    if not (
+        hasattr(os, "fork") and threading.active_count() == 1 and not _numba_pool_launched() and _cache_is_cold(kernel)
+    ):
         yield
         return
     pid = os.fork()
@@ -318,9 +337,11 @@ def step_grid(prob: stochastic.Problem, t_max: float = T_MAX) -> tuple[np.ndarra
 
     Raises ``ValueError`` before allocating when the grid cannot fit memory."""
     steps = step_count(prob.t, prob.dt)
-    budget.require_memory(steps * budget.GRID_BYTES_PER_STEP,
-                          f"the step grid to t = {float(prob.t[-1]):.6g} at `dt` = {prob.dt:g} ({steps} steps)",
-                          "shorten `t` or raise `dt`")
+    budget.require_memory(
+        steps * budget.GRID_BYTES_PER_STEP,
+        f"the step grid to t = {float(prob.t[-1]):.6g} at `dt` = {prob.dt:g} ({steps} steps)",
+        "shorten `t` or raise `dt`",
+    )
     times, index = integrate.grid_times(prob.t, prob.dt)
     if prob.mode == "release" and times[-1] < t_max:
         times = np.concatenate([times, integrate.uniform_times(t_max, prob.dt, times[-1])[1:]])
@@ -339,10 +360,21 @@ def warn_work(prob: stochastic.Problem, index: np.ndarray, n_samples: int, what:
     budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4)
 
 
-def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = DEFAULT, theta0: float = DEFAULT,
-                vartheta0: float | None = DEFAULT, random: Sequence[str] = DEFAULT, t=DEFAULT, mode: str = DEFAULT,
-                dt: float = DEFAULT, seed: int = 0, chunk: int = CHUNK,
-                threads: int | None = None) -> moments.Moments:
+def monte_carlo(
+    sigma=0.05,
+    n: int = 3000,
+    *,
+    eps: float = DEFAULT,
+    theta0: float = DEFAULT,
+    vartheta0: float | None = DEFAULT,
+    random: Sequence[str] = DEFAULT,
+    t=DEFAULT,
+    mode: str = DEFAULT,
+    dt: float = DEFAULT,
+    seed: int = 0,
+    chunk: int = CHUNK,
+    threads: int | None = None,
+) -> moments.Moments:
     """Monte Carlo moments of x(t), y(t) (and of the release outcomes in release mode).
 
     Parameters
@@ -388,8 +420,9 @@ def monte_carlo(sigma=0.05, n: int = 3000, *, eps: float = DEFAULT, theta0: floa
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
     with compiling_ahead(reduce_blocks, _compile_reduction):
-        prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                                   mode=mode, dt=dt)
+        prob = stochastic.study_of(
+            sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt
+        )
     start = time.perf_counter()
     count, mean, m2, status_counts = _run(prob, n, seed, chunk, threads)
     elapsed = time.perf_counter() - start
@@ -403,8 +436,11 @@ def _run(prob: stochastic.Problem, n: int, seed, chunk: int, threads: int | None
     q = 2 * g + (kernels.N_RELEASE if release else 0)
     chunk = max(moments.BLOCK, (chunk // moments.BLOCK) * moments.BLOCK)
     m = min(chunk, n)  # per chunk: the draws, parameters, mask and status, and per block its moments
-    budget.require_memory(m * (8 * (len(prob.index) + len(SPACE)) + 9) + 2 * (m // moments.BLOCK + 1) * q * 8 * 2,
-                          f"a chunk of {m} samples", "lower `chunk`")
+    budget.require_memory(
+        m * (8 * (len(prob.index) + len(SPACE)) + 9) + 2 * (m // moments.BLOCK + 1) * q * 8 * 2,
+        f"a chunk of {m} samples",
+        "lower `chunk`",
+    )
     warn_work(prob, index, n, f"mc with {n} samples")
     merger = moments.Merger(q)
     status_counts = np.zeros(INVALID + 1, dtype=np.int64)
@@ -435,8 +471,9 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
     reasons = failures(status_counts)
     n_failed = int(sum(reasons.values()))
     if n_failed:
-        warnings.warn(f"{method}: {n_failed} of {n_requested} samples excluded ({reasons})", RuntimeWarning,
-                      stacklevel=3)
+        warnings.warn(
+            f"{method}: {n_failed} of {n_requested} samples excluded ({reasons})", RuntimeWarning, stacklevel=3
+        )
     if count < 2:
         raise ValueError(f"only {count} of {n_requested} samples succeeded ({reasons}); cannot form moments")
     var = m2 / (count - 1)
@@ -444,20 +481,42 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
     se_mean = std / math.sqrt(count)
     se_std = std / math.sqrt(2.0 * (count - 1))
     return moments.ValueLayout.of(prob).moments(
-        mean, std, se_mean=se_mean, se_std=se_std, method=method, mode=prob.mode, t=prob.t, n=int(count),
-        n_failed=n_failed, elapsed_s=elapsed, problem=prob.describe(), failures=reasons)
+        mean,
+        std,
+        se_mean=se_mean,
+        se_std=se_std,
+        method=method,
+        mode=prob.mode,
+        t=prob.t,
+        n=int(count),
+        n_failed=n_failed,
+        elapsed_s=elapsed,
+        problem=prob.describe(),
+        failures=reasons,
+    )
 
 
 def run_samples(params, valid, times, grid_index, release: bool, values, status, threads: int | None = None) -> None:
     """Like :func:`run_blocks` but keeps every sample's values (for histograms and collocation)."""
     n_blocks = (params.shape[0] + moments.BLOCK - 1) // moments.BLOCK
-    share_blocks(n_blocks, threads or default_threads(),
-                 lambda b0, b1: integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1))
+    share_blocks(
+        n_blocks,
+        threads or default_threads(),
+        lambda b0, b1: integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1),
+    )
 
 
-def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: float = math.pi / 6,
-                    vartheta0: float | None = None, random: Sequence[str] = stochastic.RANDOM_DEFAULT,
-                    dt: float = 1e-3, seed: int = 0) -> tuple[np.ndarray, dict]:
+def release_samples(
+    sigma=0.05,
+    n: int = 3000,
+    *,
+    eps: float = 0.1,
+    theta0: float = math.pi / 6,
+    vartheta0: float | None = None,
+    random: Sequence[str] = stochastic.RANDOM_DEFAULT,
+    dt: float = 1e-3,
+    seed: int = 0,
+) -> tuple[np.ndarray, dict]:
     """Per-sample release outcomes (n_ok, 6) in the order of ``kernels.RELEASE_NAMES``.
 
     The same draws as :func:`monte_carlo` with the same seed.  Failed samples are left out and
@@ -466,11 +525,15 @@ def release_samples(sigma=0.05, n: int = 3000, *, eps: float = 0.1, theta0: floa
     n = validate.integer("n", n, 2)
     seed = validate.integer("seed", seed, 0)
     with compiling_ahead(integrate_blocks):
-        prob = stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random,
-                                  t=[0.0], mode="release", dt=dt)
+        prob = stochastic.problem(
+            sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=[0.0], mode="release", dt=dt
+        )
     times, index = step_grid(prob)
-    budget.require_memory(n * (8 * (len(prob.index) + len(SPACE) + kernels.N_RELEASE) + 9) * 2,
-                          f"the release outcomes of {n} samples", "lower `n`")
+    budget.require_memory(
+        n * (8 * (len(prob.index) + len(SPACE) + kernels.N_RELEASE) + 9) * 2,
+        f"the release outcomes of {n} samples",
+        "lower `n`",
+    )
     warn_work(prob, index, n, f"release_samples with {n} samples")
     params = stochastic.draw_range(prob, seed, 0, n)
     valid = stochastic.valid_mask(params)

@@ -5,6 +5,7 @@ output file is either complete or absent (and a previous version intact): each i
 temporary name in its own directory and renamed onto its name (``os.replace``) once complete, also
 when the run is interrupted (Ctrl-C) or fails half-way.
 """
+
 from __future__ import annotations
 
 import os
@@ -39,8 +40,10 @@ def _probe(directory: Path, name: str, value) -> None:
     try:
         os.close(_create_exclusive(probe))
     except OSError as err:
-        raise ValueError(f"`{name}` must be in a writable directory, got {str(value)!r} "
-                         f"({str(directory)!r} is not writable: {err.strerror})") from None
+        raise ValueError(
+            f"`{name}` must be in a writable directory, got {str(value)!r} "
+            f"({str(directory)!r} is not writable: {err.strerror})"
+        ) from None
     os.unlink(probe)
 
 
@@ -54,8 +57,9 @@ def check_dir(path, name: str) -> Path:
         raise ValueError(f"`{name}` must be a directory, got {str(path)!r}, which is a file")
     base = _existing_ancestor(p)
     if not base.is_dir():
-        raise ValueError(f"`{name}` must be a directory that can be created, got {str(path)!r} "
-                         f"({str(base)!r} is a file)")
+        raise ValueError(
+            f"`{name}` must be a directory that can be created, got {str(path)!r} ({str(base)!r} is a file)"
+        )
     _probe(base, name, path)
     return p
 
@@ -67,8 +71,9 @@ def check_file(path, name: str) -> Path:
         raise ValueError(f"`{name}` must name a file, got {str(path)!r}, which is a directory")
     base = _existing_ancestor(p.parent)
     if not base.is_dir():
-        raise ValueError(f"`{name}` must be in a directory that can be created, got {str(path)!r} "
-                         f"({str(base)!r} is a file)")
+        raise ValueError(
+            f"`{name}` must be in a directory that can be created, got {str(path)!r} ({str(base)!r} is a file)"
+        )
     _probe(base, name, path)
     return p
 
@@ -79,8 +84,10 @@ def check_files(directory, names: Iterable[str], name: str) -> list[Path]:
     paths = [d / n for n in names]
     for p in paths:
         if p.is_dir():
-            raise ValueError(f"`{name}` must be a directory where {p.name} can be written, got {str(directory)!r} "
-                             f"({str(p)!r} is a directory)")
+            raise ValueError(
+                f"`{name}` must be a directory where {p.name} can be written, got {str(directory)!r} "
+                f"({str(p)!r} is a directory)"
+            )
     return paths
 
 

@@ -12,6 +12,7 @@ indexes ``p`` positionally, Python code asks :data:`SPACE` by name (``SPACE.inde
 A parameter added to ``derive/model.py`` needs its entry in :data:`_SPEC`; importing this module
 raises until it has one.
 """
+
 from __future__ import annotations
 
 import math
@@ -71,14 +72,25 @@ class Parameter:
 #:   than a hundredth of a radian; the paper's speed is 0.432 and the takeoff search range is (0.05, 3).
 #: * theta0 is the plant angle of the pole (rad) from the horizontal, strictly between flat and upright.
 _SPEC = {
-    "eps": dict(description="static deflection m g / (k R0) of the pole over its free length",
-                nominal=(1e-3, 1.0, True, False, "[0.001, 1)"), sample=(0.0, 1.0, "(0, 1)"), default=0.1),
-    "vartheta0": dict(description="run-up speed V0 / (R0 sqrt(k/m)) in units of the spring's speed",
-                      nominal=(0.0, 10.0, False, True, "(0, 10]"), sample=(0.0, math.inf, "(0, inf)"),
-                      default=None),
-    "theta0": dict(description="plant angle of the pole from the horizontal (rad)",
-                   nominal=(0.0, math.pi / 2, False, False, "(0, pi/2) rad"),
-                   sample=(0.0, math.pi / 2, "(0, pi/2)"), default=math.pi / 6, positive=False),
+    "eps": dict(
+        description="static deflection m g / (k R0) of the pole over its free length",
+        nominal=(1e-3, 1.0, True, False, "[0.001, 1)"),
+        sample=(0.0, 1.0, "(0, 1)"),
+        default=0.1,
+    ),
+    "vartheta0": dict(
+        description="run-up speed V0 / (R0 sqrt(k/m)) in units of the spring's speed",
+        nominal=(0.0, 10.0, False, True, "(0, 10]"),
+        sample=(0.0, math.inf, "(0, inf)"),
+        default=None,
+    ),
+    "theta0": dict(
+        description="plant angle of the pole from the horizontal (rad)",
+        nominal=(0.0, math.pi / 2, False, False, "(0, pi/2) rad"),
+        sample=(0.0, math.pi / 2, "(0, pi/2)"),
+        default=math.pi / 6,
+        positive=False,
+    ),
 }
 
 
@@ -88,15 +100,28 @@ class ParameterSpace(Mapping):
     def __init__(self, names, spec: Mapping[str, dict]):
         missing = [n for n in names if n not in spec]
         if missing:
-            raise RuntimeError(f"the generated parameters {missing} have no entry in polevault.parameters._SPEC "
-                               "(domain, default, description): add one")
+            raise RuntimeError(
+                f"the generated parameters {missing} have no entry in polevault.parameters._SPEC "
+                "(domain, default, description): add one"
+            )
         params = []
         for i, name in enumerate(names):
             s = spec[name]
             *nominal, nominal_shown = s["nominal"]
             *sample, sample_shown = s["sample"]
-            params.append(Parameter(name, i, s["description"], tuple(nominal), nominal_shown, tuple(sample),
-                                    sample_shown, s["default"], s.get("positive", True)))
+            params.append(
+                Parameter(
+                    name,
+                    i,
+                    s["description"],
+                    tuple(nominal),
+                    nominal_shown,
+                    tuple(sample),
+                    sample_shown,
+                    s["default"],
+                    s.get("positive", True),
+                )
+            )
         self._params = {p.name: p for p in params}
         self.names = tuple(names)
 
@@ -123,8 +148,9 @@ class ParameterSpace(Mapping):
         unknown = set(given) - set(self.names)
         missing = [n for n in self.names if n not in given]
         if unknown or missing:
-            raise ValueError(f"parameters must be exactly {list(self.names)}: unknown {sorted(unknown)}, "
-                             f"missing {missing}")
+            raise ValueError(
+                f"parameters must be exactly {list(self.names)}: unknown {sorted(unknown)}, missing {missing}"
+            )
         return np.array([float(given[n]) for n in self.names])
 
     def values(self, p) -> dict[str, float]:
@@ -136,7 +162,7 @@ class ParameterSpace(Mapping):
         return params[..., self._params[name].index]
 
     def where(self, p) -> str:
-        """"eps=0.1, vartheta0=0.432, theta0=0.524": one parameter vector in messages."""
+        """ "eps=0.1, vartheta0=0.432, theta0=0.524": one parameter vector in messages."""
         return ", ".join(f"{n}={float(p[i]):.6g}" for i, n in enumerate(self.names))
 
     def valid_mask(self, params: np.ndarray) -> np.ndarray:

@@ -10,6 +10,7 @@ same RK4 (docs/model.md, section 4).  With independent Gaussian parameters of va
 In release mode the grid times after the release use the generated flight kernels, whose derivatives
 include the moving release time, and the release outcomes use the event-sensitivity kernels.
 """
+
 from __future__ import annotations
 
 import math
@@ -42,15 +43,17 @@ def _grid_outputs(states, count, index, t, tau, event, p, q):
             _flight(t[j], tau, event, p, q[j])  # noqa: F821
 
 
-_GRID_OUTPUTS = {1: rk4.specialise(_grid_outputs, rk4.SENS1, _outputs=outputs_sens1, _flight=flight_sens1),
-                 2: rk4.specialise(_grid_outputs, rk4.SENS2, _outputs=outputs_sens2, _flight=flight_sens2)}
+_GRID_OUTPUTS = {
+    1: rk4.specialise(_grid_outputs, rk4.SENS1, _outputs=outputs_sens1, _flight=flight_sens1),
+    2: rk4.specialise(_grid_outputs, rk4.SENS2, _outputs=outputs_sens2, _flight=flight_sens2),
+}
 
 
 def _split(vec: np.ndarray, k: int, order: int):
     """(values (k,), first (n_param, k), second (n_pair, k) or None) from a kernel's layout."""
     value = vec[:k]
-    first = vec[k:k + kernels.N_PARAM * k].reshape(kernels.N_PARAM, k)
-    second = vec[k + kernels.N_PARAM * k:].reshape(kernels.N_PAIR, k) if order == 2 else None
+    first = vec[k : k + kernels.N_PARAM * k].reshape(kernels.N_PARAM, k)
+    second = vec[k + kernels.N_PARAM * k :].reshape(kernels.N_PAIR, k) if order == 2 else None
     return value, first, second
 
 
@@ -80,9 +83,18 @@ def propagate(value, first, second, variance, random_index):
     return mean, var, terms
 
 
-def perturbation(sigma=0.05, *, order: int = 1, eps: float = DEFAULT, theta0: float = DEFAULT,
-                 vartheta0: float | None = DEFAULT, random: Sequence[str] = DEFAULT, t=DEFAULT, mode: str = DEFAULT,
-                 dt: float = DEFAULT) -> moments.Moments:
+def perturbation(
+    sigma=0.05,
+    *,
+    order: int = 1,
+    eps: float = DEFAULT,
+    theta0: float = DEFAULT,
+    vartheta0: float | None = DEFAULT,
+    random: Sequence[str] = DEFAULT,
+    t=DEFAULT,
+    mode: str = DEFAULT,
+    dt: float = DEFAULT,
+) -> moments.Moments:
     """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
 
     Arguments as :func:`polevault.monte_carlo` (a :class:`polevault.Study` as ``sigma``, or ``sigma`` and
@@ -93,8 +105,7 @@ def perturbation(sigma=0.05, *, order: int = 1, eps: float = DEFAULT, theta0: fl
     """
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
-    prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                               mode=mode, dt=dt)
+    prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt)
     start = time.perf_counter()
     q, rel = augmented(prob, order)
     variance = prob.variance
@@ -108,15 +119,28 @@ def perturbation(sigma=0.05, *, order: int = 1, eps: float = DEFAULT, theta0: fl
         shares[name] = {"x": _ratio(part[0], var_q[0]), "y": _ratio(part[1], var_q[1])}
     if rel is not None:
         mean_r, var_r, terms_r = propagate(*_split(rel, kernels.N_RELEASE, order), variance, prob.index)
-        release = {n: (float(mean_r[i]), float(math.sqrt(max(var_r[i], 0.0))))
-                   for i, n in enumerate(kernels.RELEASE_NAMES)}
+        release = {
+            n: (float(mean_r[i]), float(math.sqrt(max(var_r[i], 0.0)))) for i, n in enumerate(kernels.RELEASE_NAMES)
+        }
         for key, name in zip(terms_r, names):
             for i, n in enumerate(kernels.RELEASE_NAMES):
                 shares[name][n] = float(_ratio(terms_r[key][i], var_r[i]))
     elapsed = time.perf_counter() - start
-    return moments.Moments(method=f"pm{order}", mode=prob.mode, t=prob.t, mean_x=mean_q[0], std_x=std_q[0],
-                           mean_y=mean_q[1], std_y=std_q[1], release=release, n=1, n_failed=0,
-                           elapsed_s=elapsed, problem=prob.describe(), shares=shares)
+    return moments.Moments(
+        method=f"pm{order}",
+        mode=prob.mode,
+        t=prob.t,
+        mean_x=mean_q[0],
+        std_x=std_q[0],
+        mean_y=mean_q[1],
+        std_y=std_q[1],
+        release=release,
+        n=1,
+        n_failed=0,
+        elapsed_s=elapsed,
+        problem=prob.describe(),
+        shares=shares,
+    )
 
 
 def _ratio(part, total):
@@ -130,9 +154,8 @@ def _split_grid(q: np.ndarray, order: int):
     """q (G, n_slots) in the output layout -> value (4, G), first (n_param, 4, G), second (n_pair, 4, G)."""
     k = kernels.N_OUTPUT
     value = q[:, :k].T
-    first = q[:, k:k + kernels.N_PARAM * k].reshape(-1, kernels.N_PARAM, k).transpose(1, 2, 0)
-    second = (q[:, k + kernels.N_PARAM * k:].reshape(-1, kernels.N_PAIR, k).transpose(1, 2, 0)
-              if order == 2 else None)
+    first = q[:, k : k + kernels.N_PARAM * k].reshape(-1, kernels.N_PARAM, k).transpose(1, 2, 0)
+    second = q[:, k + kernels.N_PARAM * k :].reshape(-1, kernels.N_PAIR, k).transpose(1, 2, 0) if order == 2 else None
     return value, first, second
 
 

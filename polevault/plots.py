@@ -1,4 +1,5 @@
 """Figures (matplotlib, Agg backend; imported only when a figure is drawn)."""
+
 from __future__ import annotations
 
 import math
@@ -18,8 +19,15 @@ def _pyplot():
     return plt
 
 
-def trajectory_figure(traj=None, *, eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | None = None,
-                      n_springs: int = 6, ax=None):
+def trajectory_figure(
+    traj=None,
+    *,
+    eps: float = 0.1,
+    theta0: float = math.pi / 6,
+    vartheta0: float | None = None,
+    n_springs: int = 6,
+    ax=None,
+):
     """Fig. 2 of the paper: the x-y path of the mass, pole phase and flight.
 
     Draws the spring at ``n_springs`` instants of the pole phase, marks the release and the apex,
@@ -38,22 +46,30 @@ def trajectory_figure(traj=None, *, eps: float = 0.1, theta0: float = math.pi / 
     n = traj.n_pole
     ax.plot(traj.x[:n], traj.y[:n], color="C0", lw=2, label="on the pole (spring)")
     if n < len(traj.t):
-        ax.plot(traj.x[n - 1:], traj.y[n - 1:], color="C1", lw=2, ls="--", label="free flight")
+        ax.plot(traj.x[n - 1 :], traj.y[n - 1 :], color="C1", lw=2, ls="--", label="free flight")
     for i in np.linspace(0, n - 1, n_springs).astype(int):
         ax.plot([0, traj.x[i]], [0, traj.y[i]], color="0.6", lw=1)
         ax.plot(traj.x[i], traj.y[i], "o", color="0.4", ms=3)
     ax.plot([0], [0], "k^", ms=8, label="pivot")
     if traj.release is not None:
-        ax.plot(traj.release["x"], traj.release["y"], "s", color="C3", ms=7,
-                label=rf"release $\tau_f$ = {traj.release_time:.3f}")
+        ax.plot(
+            traj.release["x"],
+            traj.release["y"],
+            "s",
+            color="C3",
+            ms=7,
+            label=rf"release $\tau_f$ = {traj.release_time:.3f}",
+        )
     if traj.apex_height is not None and n < len(traj.t):
         i = int(np.argmax(traj.y))
         ax.plot(traj.x[i], traj.y[i], "*", color="C2", ms=12, label=f"apex h = {traj.apex_height:.3f}")
     ax.set_aspect("equal")
     ax.set_xlabel(r"$x = r\cos\theta$ (over $R_0$)")
     ax.set_ylabel(r"$y = r\sin\theta$ (over $R_0$)")
-    ax.set_title(rf"$\varepsilon$ = {traj.eps:g}, $\theta_0$ = {math.degrees(traj.theta0):.4g}$^\circ$, "
-                 rf"$\vartheta_0$ = {traj.vartheta0:.4f}")
+    ax.set_title(
+        rf"$\varepsilon$ = {traj.eps:g}, $\theta_0$ = {math.degrees(traj.theta0):.4g}$^\circ$, "
+        rf"$\vartheta_0$ = {traj.vartheta0:.4f}"
+    )
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
@@ -74,8 +90,9 @@ def image_format(path, name: str = "path") -> str:
     suffix = Path(path).suffix.lower().lstrip(".")
     formats = image_formats()
     if suffix not in formats:
-        raise ValueError(f"`{name}` must end in an image extension ({', '.join('.' + f for f in formats)}), "
-                         f"got {str(path)!r}")
+        raise ValueError(
+            f"`{name}` must end in an image extension ({', '.join('.' + f for f in formats)}), got {str(path)!r}"
+        )
     return suffix
 
 
@@ -87,15 +104,18 @@ def save(fig, path, *, stage: outputs.Stage | None = None) -> None:
     """
     try:
         fmt = image_format(path)
-        with (stage.open(path, "wb") if stage is not None else outputs.atomic(path, "wb")) as fh:
+        with stage.open(path, "wb") if stage is not None else outputs.atomic(path, "wb") as fh:
             fig.savefig(fh, format=fmt, dpi=120)
     finally:
         _pyplot().close(fig)
 
 
-_STYLE = {"mc": dict(color="k", lw=1.5, label="Monte Carlo"), "pm1": dict(color="C0", lw=1.5, ls="--", label="PM order 1"),
-          "pm2": dict(color="C3", lw=1.2, ls=":", label="PM order 2"),
-          "gh5": dict(color="C2", lw=1.0, ls="-.", label="collocation GH q=5")}
+_STYLE = {
+    "mc": dict(color="k", lw=1.5, label="Monte Carlo"),
+    "pm1": dict(color="C0", lw=1.5, ls="--", label="PM order 1"),
+    "pm2": dict(color="C3", lw=1.2, ls=":", label="PM order 2"),
+    "gh5": dict(color="C2", lw=1.0, ls="-.", label="collocation GH q=5"),
+}
 
 
 def band_figure(results: dict, which: str):
@@ -163,8 +183,7 @@ def apex_figure(samples_by_sigma: dict, release_by_sigma: dict):
             if res is None:
                 continue
             mu, sd = res.release["apex"]
-            ax.plot(grid, np.exp(-0.5 * ((grid - mu) / sd) ** 2) / (sd * math.sqrt(2 * math.pi)),
-                    **_STYLE[method])
+            ax.plot(grid, np.exp(-0.5 * ((grid - mu) / sd) ** 2) / (sd * math.sqrt(2 * math.pi)), **_STYLE[method])
         ax.set_xlabel("free-flight apex h")
         ax.set_ylabel("density")
         ax.set_title(f"sigma = {sigma:.0%}")

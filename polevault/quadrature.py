@@ -4,10 +4,10 @@ The same sample kernel as Monte Carlo is evaluated at the q^d tensor nodes of th
 Gauss-Hermite rule instead of at random draws; moments are the quadrature sums.  With two or three
 Gaussian parameters this reaches Monte Carlo-200k accuracy in 9-25 deterministic runs.
 """
+
 from __future__ import annotations
 
 import itertools
-import math
 import time
 from collections.abc import Sequence
 
@@ -39,9 +39,18 @@ def nodes(prob: stochastic.Problem, q: int) -> tuple[np.ndarray, np.ndarray]:
     return stochastic.scaled(prob, z), np.prod(w[combos], axis=1)
 
 
-def collocation(sigma=0.05, *, q: int = 5, eps: float = DEFAULT, theta0: float = DEFAULT,
-                vartheta0: float | None = DEFAULT, random: Sequence[str] = DEFAULT, t=DEFAULT, mode: str = DEFAULT,
-                dt: float = DEFAULT) -> moments.Moments:
+def collocation(
+    sigma=0.05,
+    *,
+    q: int = 5,
+    eps: float = DEFAULT,
+    theta0: float = DEFAULT,
+    vartheta0: float | None = DEFAULT,
+    random: Sequence[str] = DEFAULT,
+    t=DEFAULT,
+    mode: str = DEFAULT,
+    dt: float = DEFAULT,
+) -> moments.Moments:
     """Gauss-Hermite collocation moments (method ``"gh{q}"``); arguments as :func:`monte_carlo` (a
     :class:`polevault.Study` as ``sigma``, or ``sigma`` and the study keywords).
 
@@ -52,8 +61,9 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = DEFAULT, theta0: float =
     """
     q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
-        prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                                   mode=mode, dt=dt)
+        prob = stochastic.study_of(
+            sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt
+        )
     start = time.perf_counter()
     params, weights = nodes(prob, q)
     values = node_values(prob, params, hint=f" - lower `sigma` or `q` (got sigma={prob.sigma}, q={q})")
@@ -62,9 +72,17 @@ def collocation(sigma=0.05, *, q: int = 5, eps: float = DEFAULT, theta0: float =
     mean = values[0] + weights @ (values - values[0])
     var = weights @ (values - mean) ** 2
     std = np.sqrt(np.maximum(var, 0.0))
-    return moments.ValueLayout.of(prob).moments(mean, std, method=f"gh{q}", mode=prob.mode, t=prob.t,
-                                                n=len(params), n_failed=0, elapsed_s=time.perf_counter() - start,
-                                                problem=prob.describe())
+    return moments.ValueLayout.of(prob).moments(
+        mean,
+        std,
+        method=f"gh{q}",
+        mode=prob.mode,
+        t=prob.t,
+        n=len(params),
+        n_failed=0,
+        elapsed_s=time.perf_counter() - start,
+        problem=prob.describe(),
+    )
 
 
 def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") -> np.ndarray:
@@ -83,9 +101,11 @@ def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") ->
     bad = ~np.isin(status, SUCCESS)
     if bad.any():
         i = int(np.argmax(bad))
-        raise ValueError(f"collocation node {i} ({SPACE.where(params[i])}) failed: "
-                         f"{FAILURE_NAMES[int(status[i])]}; {int(bad.sum())} "
-                         f"of {len(params)} nodes failed{hint}")
+        raise ValueError(
+            f"collocation node {i} ({SPACE.where(params[i])}) failed: "
+            f"{FAILURE_NAMES[int(status[i])]}; {int(bad.sum())} "
+            f"of {len(params)} nodes failed{hint}"
+        )
     return values
 
 

@@ -1,4 +1,5 @@
 """The paper's reproduction, the main job: figures 2-6, Table 2, a summary and a plain report."""
+
 from __future__ import annotations
 
 import csv
@@ -42,8 +43,15 @@ def _timed(fn, repeats: int):
     return result, first, statistics.median(walls), statistics.median(cpus)
 
 
-def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: float = 1e-3, repeats: int = 5,
-              progress: Callable[[str], None] | None = None) -> dict:
+def reproduce(
+    out: str | Path = "out",
+    *,
+    n: int = 3000,
+    seed: int = 0,
+    dt: float = 1e-3,
+    repeats: int = 5,
+    progress: Callable[[str], None] | None = None,
+) -> dict:
     """Run the reproduction into ``out``; returns the summary (also written as summary.json).
 
     The arguments and ``out`` are checked before anything is computed; the files (:data:`FILES`) are
@@ -60,14 +68,16 @@ def reproduce(out: str | Path = "out", *, n: int = 3000, seed: int = 0, dt: floa
         return _reproduce(out, stage, n, seed, dt, repeats, progress or (lambda _msg: None))
 
 
-def _reproduce(out: Path, stage: outputs.Stage, n: int, seed: int, dt: float, repeats: int,
-               say: Callable[[str], None]) -> dict:
+def _reproduce(
+    out: Path, stage: outputs.Stage, n: int, seed: int, dt: float, repeats: int, say: Callable[[str], None]
+) -> dict:
     t_start = time.perf_counter()
 
     say("takeoff: solving the boundary-value problem")
     tk = solve_takeoff(0.1, math.pi / 6, dt=dt)
-    plots.save(plots.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png",
-               stage=stage)
+    plots.save(
+        plots.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png", stage=stage
+    )
     common = dict(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0, dt=dt)
 
     say(f"table 2: CPU time, median of {repeats} repeats after warm-up")
@@ -80,25 +90,35 @@ def _reproduce(out: Path, stage: outputs.Stage, n: int, seed: int, dt: float, re
         ("gh5", "collocation, Gauss-Hermite q = 5 (25 runs)", lambda: collocation(0.05, q=5, **common)),
     ):
         timed_results[key], first, wall, cpu = _timed(fn, repeats)
-        rows.append({"method": label, "wall_median_s": wall, "cpu_median_s": cpu, "first_call_s": first,
-                     "jit_compile_s": max(first - wall, 0.0),  # compile or cache load
-                     "paper_cpu_s": PAPER["mc_cpu_s"] if label.startswith("Monte") else ""})
+        rows.append(
+            {
+                "method": label,
+                "wall_median_s": wall,
+                "cpu_median_s": cpu,
+                "first_call_s": first,
+                "jit_compile_s": max(first - wall, 0.0),  # compile or cache load
+                "paper_cpu_s": PAPER["mc_cpu_s"] if label.startswith("Monte") else "",
+            }
+        )
     with stage.open(out / "table2.csv", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         for row in rows:
             writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
 
-
     spring, release, hist = {}, {}, {}
     for sigma in SIGMAS:
         say(f"sigma = {sigma:.0%}: Monte Carlo (n = {n}) and perturbation, spring mode")
-        spring[sigma] = timed_results if sigma == 0.05 else {
-            "mc": monte_carlo(sigma, n, seed=seed, **common),
-            "pm1": perturbation(sigma, order=1, **common),
-            "pm2": perturbation(sigma, order=2, **common),
-            "gh5": collocation(sigma, q=5, **common),
-        }
+        spring[sigma] = (
+            timed_results
+            if sigma == 0.05
+            else {
+                "mc": monte_carlo(sigma, n, seed=seed, **common),
+                "pm1": perturbation(sigma, order=1, **common),
+                "pm2": perturbation(sigma, order=2, **common),
+                "gh5": collocation(sigma, q=5, **common),
+            }
+        )
         say(f"sigma = {sigma:.0%}: release mode (each sample releases at its own tau_f)")
         release[sigma] = {
             "mc": monte_carlo(sigma, n, seed=seed, mode="release", **common),
@@ -138,10 +158,15 @@ def _reproduce(out: Path, stage: outputs.Stage, n: int, seed: int, dt: float, re
             }
         entry["mc"] = {"elapsed_s": mc.elapsed_s, "n_failed": mc.n_failed, "failures": mc.failures}
         summary["spring"][f"{sigma:g}"] = entry
-        summary["release"][f"{sigma:g}"] = {m: {"release": r.release, "n_failed": r.n_failed,
-                                                "shares": {k: {o: v for o, v in d.items() if o not in ("x", "y")}
-                                                           for k, d in (r.shares or {}).items()} or None}
-                                            for m, r in release[sigma].items()}
+        summary["release"][f"{sigma:g}"] = {
+            m: {
+                "release": r.release,
+                "n_failed": r.n_failed,
+                "shares": {k: {o: v for o, v in d.items() if o not in ("x", "y")} for k, d in (r.shares or {}).items()}
+                or None,
+            }
+            for m, r in release[sigma].items()
+        }
     summary["elapsed_s"] = time.perf_counter() - t_start
     stage.write_text(out / "summary.json", json.dumps(moments.plain(summary), indent=2))
     stage.write_text(out / "report.md", report(summary))
@@ -156,7 +181,7 @@ def report(s: dict) -> str:
     mc_row = next(v for k, v in t2.items() if k.startswith("Monte"))
     pm1_row = t2["perturbation, order 1"]
     lines = [
-        "# Reproduction of \"The Perturbation Method for Dynamic Analysis of Pole Vaulting\"",
+        '# Reproduction of "The Perturbation Method for Dynamic Analysis of Pole Vaulting"',
         "",
         f"Generated by `polevault reproduce` (n = {s['n']}, seed = {s['seed']}, RK4 dt = {s['dt']}).",
         "",
@@ -166,7 +191,7 @@ def report(s: dict) -> str:
         "|---|---|---|---|",
         f"| run-up speed vartheta0 | 0.432 | {tk['vartheta0']:.4f} | Newton shooting on x'(tau_f) = 0, {tk['iterations']} iterations |",
         f"| release time tau_f | 3.337 | {tk['release_time']:.4f} | the paper's value comes from coarse fixed steps taking the first step past r = 1; the event located inside the step converges to 3.323 |",
-        f"| \"maximum height\" h | 1.191 | {tk['spring_peak_height']:.4f} (spring peak at tau = {tk['spring_peak_time']:.2f}) | the paper's h is the peak of y if the mass **stays on the spring** |",
+        f'| "maximum height" h | 1.191 | {tk["spring_peak_height"]:.4f} (spring peak at tau = {tk["spring_peak_time"]:.2f}) | the paper\'s h is the peak of y if the mass **stays on the spring** |',
         f"| free-flight apex | - | {tk['apex_height']:.4f} | after the ideal release; equals vartheta0^2/(2 eps) + sin(theta0) |",
         "",
         "![Fig. 2](fig2.png)",
@@ -189,8 +214,10 @@ def report(s: dict) -> str:
     for sigma, entry in s["spring"].items():
         for m in ("pm1", "pm2", "gh5"):
             e = entry[m]
-            lines.append(f"| {float(sigma):.0%} | {m.upper()} | {e['max_rel_diff_mean_x']:.2%} | {e['max_rel_diff_mean_y']:.2%} | "
-                         f"{e['max_rel_diff_std_x']:.2%} | {e['max_rel_diff_std_y']:.2%} |")
+            lines.append(
+                f"| {float(sigma):.0%} | {m.upper()} | {e['max_rel_diff_mean_x']:.2%} | {e['max_rel_diff_mean_y']:.2%} | "
+                f"{e['max_rel_diff_std_x']:.2%} | {e['max_rel_diff_std_y']:.2%} |"
+            )
     lines += [
         "",
         f"With n = {s['n']} the Monte Carlo standard error of a standard deviation is about "
@@ -200,7 +227,11 @@ def report(s: dict) -> str:
         "spectrally (`make bench` shows q = 9 agreeing with q = 12 to 1e-14), so its row is the best estimate of "
         "the truth and its difference from Monte Carlo is Monte Carlo's own error.",
         "",
-        "![Fig. 3](fig3.png)", "", "![Fig. 4](fig4.png)", "", "![Fig. 5](fig5.png)",
+        "![Fig. 3](fig3.png)",
+        "",
+        "![Fig. 4](fig4.png)",
+        "",
+        "![Fig. 5](fig5.png)",
         "",
         "## Performance of the vault (release mode)",
         "",
@@ -213,9 +244,11 @@ def report(s: dict) -> str:
         for m, r in entry.items():
             rel = r["release"]
             share = r["shares"]["eps"]["apex"] if r.get("shares") else None
-            lines.append(f"| {float(sigma):.0%} | {m.upper()} | {rel['tau_f'][0]:.4f} +- {rel['tau_f'][1]:.4f} | "
-                         f"{rel['apex'][0]:.4f} +- {rel['apex'][1]:.4f} | {rel['xdot_f'][0]:.4f} +- {rel['xdot_f'][1]:.4f} | "
-                         f"{'' if share is None else f'{share:.3f}'} |")
+            lines.append(
+                f"| {float(sigma):.0%} | {m.upper()} | {rel['tau_f'][0]:.4f} +- {rel['tau_f'][1]:.4f} | "
+                f"{rel['apex'][0]:.4f} +- {rel['apex'][1]:.4f} | {rel['xdot_f'][0]:.4f} +- {rel['xdot_f'][1]:.4f} | "
+                f"{'' if share is None else f'{share:.3f}'} |"
+            )
     lines += [
         "",
         "At the ideal takeoff h = vartheta0^2/(2 eps) + sin(theta0), so with equal relative sigma the first-order "
@@ -229,8 +262,10 @@ def report(s: dict) -> str:
         "|---|---|---|---|---|---|",
     ]
     for row in s["table2"]:
-        lines.append(f"| {row['method']} | {row['wall_median_s']:.4f} s | {row['cpu_median_s']:.4f} s | "
-                     f"{row['first_call_s']:.3f} s | {row['jit_compile_s']:.3f} s | {row['paper_cpu_s'] or '-'} |")
+        lines.append(
+            f"| {row['method']} | {row['wall_median_s']:.4f} s | {row['cpu_median_s']:.4f} s | "
+            f"{row['first_call_s']:.3f} s | {row['jit_compile_s']:.3f} s | {row['paper_cpu_s'] or '-'} |"
+        )
     lines += [
         "",
         f"The paper's Monte Carlo took 45.45 s of CPU; here it takes {mc_row['wall_median_s']:.3f} s wall, and the "

@@ -22,6 +22,7 @@ they are for Python callers.
 Running RK4 on an augmented system is exactly differentiating the RK4 map of the state, so the
 sensitivities are those of the discrete solution (docs/model.md, section 4).
 """
+
 from __future__ import annotations
 
 import types
@@ -33,9 +34,6 @@ from numba.core.errors import TypingError
 from numba.extending import overload
 
 from .kernels import (
-    RK4_A,
-    RK4_B,
-    RK4_C,
     RK4_ORDER,
     radial_lifted,
     step_lifted,
@@ -86,6 +84,7 @@ def by_system(table: tuple, name: str, doc: str) -> Callable:
     integer), so using ``f`` there fails at compile time with a message naming the per-system
     function to call instead.
     """
+
     def f(system, *args):
         return table[system](*args)
 
@@ -96,8 +95,9 @@ def by_system(table: tuple, name: str, doc: str) -> Callable:
 
     @overload(f)
     def _in_jitted_code(system, *args):
-        raise TypingError(f"rk4.{name}(system, ...) is for Python callers; jitted code calls the system's own "
-                          f"function ({own})")
+        raise TypingError(
+            f"rk4.{name}(system, ...) is for Python callers; jitted code calls the system's own function ({own})"
+        )
 
     return f
 
@@ -119,10 +119,15 @@ def radial_lift(z, tmp):
 STEPS = (step_state, step_sens1, step_sens2, step_lifted)
 RADIALS = (radial_polar, radial_polar, radial_polar, radial_lift)
 
-step = by_system(STEPS, "step", "step(system, h, z, p, out): one RK4 step of length ``h`` from ``z`` into "
-                 "``out`` (the generated fused step of the system).")
-radial = by_system(RADIALS, "radial", "radial(system, z, tmp) -> (r, r') of a system state; ``tmp`` is scratch "
-                   "of length >= 2.")
+step = by_system(
+    STEPS,
+    "step",
+    "step(system, h, z, p, out): one RK4 step of length ``h`` from ``z`` into "
+    "``out`` (the generated fused step of the system).",
+)
+radial = by_system(
+    RADIALS, "radial", "radial(system, z, tmp) -> (r, r') of a system state; ``tmp`` is scratch of length >= 2."
+)
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -181,6 +186,10 @@ def _locate_release(h, z0, z1, p, out):
 LOCATES = tuple(specialise(_locate_release, s, "always", _step=STEPS[s], _radial=RADIALS[s]) for s in range(len(STEPS)))
 locate_release_state, locate_release_sens1, locate_release_sens2, locate_release_lifted = LOCATES
 
-locate_release = by_system(LOCATES, "locate_release", "locate_release(system, h, z0, z1, p, out) -> partial "
-                           "step length in [0, h] at which r = 1 on the step z0 -> z1 (r0 < 1 <= r1).\n\n"
-                           "``out`` receives the system state at the event (see ``locate_release_state``).")
+locate_release = by_system(
+    LOCATES,
+    "locate_release",
+    "locate_release(system, h, z0, z1, p, out) -> partial "
+    "step length in [0, h] at which r = 1 on the step z0 -> z1 (r0 < 1 <= r1).\n\n"
+    "``out`` receives the system state at the event (see ``locate_release_state``).",
+)

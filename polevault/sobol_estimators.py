@@ -20,6 +20,7 @@ reads the first and total indices off the squared coefficients.
 
 An output with zero variance (e.g. x(0), fixed by the initial condition) gets indices 0, not NaN.
 """
+
 from __future__ import annotations
 
 import math
@@ -173,8 +174,9 @@ def saltelli_blocks(fA, fB, fAB, ok=None) -> BlockSums:
     if not (np.isfinite(mean).all() and np.isfinite(m2).all() and np.isfinite(cross).all() and np.isfinite(sq).all()):
         for name, a in (("fA", fA[ok]), ("fB", fB[ok]), ("fAB", fAB[:, ok])):  # name the culprit
             if not np.isfinite(a).all():
-                raise ValueError(f"`{name}` must be finite where kept, got {int((~np.isfinite(a)).sum())} "
-                                 "non-finite values")
+                raise ValueError(
+                    f"`{name}` must be finite where kept, got {int((~np.isfinite(a)).sum())} non-finite values"
+                )
         raise ValueError("`fA`, `fB`, `fAB`: the sums overflow; rescale the outputs")
     return BlockSums(int(c), mean, m2, diff, cross, sq)
 
@@ -192,8 +194,15 @@ def block_sums(fA, fB, fAB, ok=None, block: int | None = None) -> list[BlockSums
     n = fA.shape[0]
     if ok is not None and np.shape(ok) != (n,):
         raise ValueError(f"`ok` must be a boolean array of shape ({n},), got shape {np.shape(ok)}")
-    return [saltelli_blocks(fA[s:s + block], fB[s:s + block], fAB[:, s:s + block],
-                            None if ok is None else np.asarray(ok)[s:s + block]) for s in range(0, n, block)]
+    return [
+        saltelli_blocks(
+            fA[s : s + block],
+            fB[s : s + block],
+            fAB[:, s : s + block],
+            None if ok is None else np.asarray(ok)[s : s + block],
+        )
+        for s in range(0, n, block)
+    ]
 
 
 def merge(a: BlockSums, b: BlockSums) -> BlockSums:
@@ -304,8 +313,9 @@ def _replicates(w: np.ndarray, n: np.ndarray, mean, m2, diff, cross, sq) -> tupl
     return _ratio(cr / nn[:, None, None], var), _ratio(total, var)
 
 
-def bootstrap(block_sums_per_block: Sequence[BlockSums], n_boot: int = 200, seed: int = 0,
-              level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+def bootstrap(
+    block_sums_per_block: Sequence[BlockSums], n_boot: int = 200, seed: int = 0, level: float = 0.95
+) -> tuple[np.ndarray, np.ndarray]:
     """Percentile bootstrap confidence intervals of :func:`indices`, resampling whole blocks.
 
     Parameters
@@ -345,7 +355,7 @@ def bootstrap(block_sums_per_block: Sequence[BlockSums], n_boot: int = 200, seed
     for r in range(0, n_boot, BOOT_CHUNK):  # replicates in groups: bounds the (group, d, q) temporaries
         draws = rng.integers(0, nb, size=(min(BOOT_CHUNK, n_boot - r), nb))
         w = np.stack([np.bincount(row, minlength=nb) for row in draws]).astype(float)
-        first[r:r + len(w)], total[r:r + len(w)] = _replicates(w, n, *stacked)
+        first[r : r + len(w)], total[r : r + len(w)] = _replicates(w, n, *stacked)
     alpha = (1 - float(level)) / 2
     qs = [alpha, 1 - alpha]
     return np.moveaxis(np.quantile(first, qs, axis=0), 0, -1), np.moveaxis(np.quantile(total, qs, axis=0), 0, -1)
@@ -449,10 +459,10 @@ class PCE:
             raise ValueError(f"`x` must have shape (m, {d}), got {x.shape}")
         out = np.empty((len(x), self.coefficients.shape[1]))
         for s in range(0, len(x), EVAL_CHUNK):
-            psi = np.ones((len(x[s:s + EVAL_CHUNK]), len(self.multi_indices)))
+            psi = np.ones((len(x[s : s + EVAL_CHUNK]), len(self.multi_indices)))
             for k, basis in enumerate(self.bases):
-                psi *= basis(x[s:s + EVAL_CHUNK, k])[:, self.multi_indices[:, k]]
-            out[s:s + EVAL_CHUNK] = psi @ self.coefficients
+                psi *= basis(x[s : s + EVAL_CHUNK, k])[:, self.multi_indices[:, k]]
+            out[s : s + EVAL_CHUNK] = psi @ self.coefficients
         return out
 
 
@@ -482,8 +492,10 @@ def _check_rules(weights_1d, nodes_1d) -> list[tuple[np.ndarray, np.ndarray]]:
     except TypeError:
         raise ValueError("`weights_1d` and `nodes_1d` must be sequences of 1-D arrays, one per dimension") from None
     if not weights_1d or len(weights_1d) != len(nodes_1d):
-        raise ValueError(f"`weights_1d` and `nodes_1d` must have one rule per dimension (at least one), got "
-                         f"{len(weights_1d)} and {len(nodes_1d)}")
+        raise ValueError(
+            f"`weights_1d` and `nodes_1d` must have one rule per dimension (at least one), got "
+            f"{len(weights_1d)} and {len(nodes_1d)}"
+        )
     return [_rule(x, w, (f"nodes_1d[{k}]", f"weights_1d[{k}]")) for k, (x, w) in enumerate(zip(nodes_1d, weights_1d))]
 
 
@@ -532,7 +544,7 @@ def tensor_indices(values, weights_1d, nodes_1d) -> tuple[np.ndarray, np.ndarray
 
 def indices_from_pce(pce: PCE) -> tuple[np.ndarray, np.ndarray]:
     """First and total indices (d, q_out) of a :class:`PCE` (see :func:`tensor_indices`)."""
-    sq = pce.coefficients ** 2
+    sq = pce.coefficients**2
     active = pce.multi_indices > 0  # (P, d)
     nonconst = active.any(axis=1)
     var = sq[nonconst].sum(axis=0)

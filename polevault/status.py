@@ -4,6 +4,7 @@ Jitted code never raises: it reports a :class:`Status` (as a plain int), and Pyt
 into a message (:data:`MESSAGES`) or an exception.  Every module takes its codes from here;
 ``integrate.OK`` and friends are int aliases for jitted code.
 """
+
 from __future__ import annotations
 
 from enum import IntEnum
@@ -27,15 +28,17 @@ class Status(IntEnum):
 
 
 #: the one table of messages, per status
-MESSAGES = MappingProxyType({
-    Status.OK: "ok",
-    Status.RELEASED: "released",
-    Status.NO_RELEASE: "no release",
-    Status.COLLAPSE: "spring collapse",
-    Status.NONFINITE: "non-finite state",
-    Status.INVALID: "non-positive or out-of-range parameter",
-    Status.NO_PEAK: "no peak",
-})
+MESSAGES = MappingProxyType(
+    {
+        Status.OK: "ok",
+        Status.RELEASED: "released",
+        Status.NO_RELEASE: "no release",
+        Status.COLLAPSE: "spring collapse",
+        Status.NONFINITE: "non-finite state",
+        Status.INVALID: "non-positive or out-of-range parameter",
+        Status.NO_PEAK: "no peak",
+    }
+)
 #: the statuses that succeed (a sample with one of them enters the moments)
 SUCCESS = (Status.OK, Status.RELEASED)
 #: the ways a sample of an ensemble can fail, in the order failures are reported

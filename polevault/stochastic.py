@@ -4,6 +4,7 @@ beta_n = beta0_n (1 + sigma_n aleph_n) with independent standard normals aleph_n
 eq. (19) reuses aleph_1 for both: an erratum).  sigma is relative, one float for every random
 parameter or a mapping per parameter.
 """
+
 from __future__ import annotations
 
 import math
@@ -115,11 +116,21 @@ class Study:
     dt: float
     release_time: float | None
 
-    def __init__(self, sigma=0.05, *, eps: float = SPACE["eps"].default, theta0: float = SPACE["theta0"].default,
-                 vartheta0: float | None = SPACE["vartheta0"].default, random: Sequence[str] = RANDOM_DEFAULT,
-                 t=None, mode: str = "spring", dt: float = 1e-3):
-        for name, value in _build(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t,
-                                  mode=mode, dt=dt).items():
+    def __init__(
+        self,
+        sigma=0.05,
+        *,
+        eps: float = SPACE["eps"].default,
+        theta0: float = SPACE["theta0"].default,
+        vartheta0: float | None = SPACE["vartheta0"].default,
+        random: Sequence[str] = RANDOM_DEFAULT,
+        t=None,
+        mode: str = "spring",
+        dt: float = 1e-3,
+    ):
+        for name, value in _build(
+            sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt
+        ).items():
             object.__setattr__(self, name, value)
 
     def __setstate__(self, state: dict) -> None:
@@ -138,14 +149,23 @@ class Study:
 
     def describe(self) -> dict:
         """The study as results record it (``Moments.problem``)."""
-        return {**self.nominal, "random": list(self.random), "sigma": dict(self.sigma), "mode": self.mode,
-                "dt": self.dt}
+        return {
+            **self.nominal,
+            "random": list(self.random),
+            "sigma": dict(self.sigma),
+            "mode": self.mode,
+            "dt": self.dt,
+        }
 
     def to_dict(self) -> dict:
         """Everything that defines the study, as plain Python (for JSON)."""
-        return {**self.describe(), "t": self.t.tolist(), "release_time": self.release_time,
-                "marginals": {n: m.to_dict() for n, m in self.marginals.items()},
-                "correlation": None if self.correlation is None else self.correlation.tolist()}
+        return {
+            **self.describe(),
+            "t": self.t.tolist(),
+            "release_time": self.release_time,
+            "marginals": {n: m.to_dict() for n, m in self.marginals.items()},
+            "correlation": None if self.correlation is None else self.correlation.tolist(),
+        }
 
 
 #: the name the drivers' internals used before the Study was public (one concept)
@@ -156,8 +176,9 @@ def _sigma(sigma, random: tuple[str, ...]) -> dict:
     if isinstance(sigma, Mapping):
         unknown = set(sigma) - set(random)
         if unknown:
-            raise ValueError(f"`sigma` names parameters that are not random: {sorted(map(str, unknown))} "
-                             f"(random: {list(random)})")
+            raise ValueError(
+                f"`sigma` names parameters that are not random: {sorted(map(str, unknown))} (random: {list(random)})"
+            )
         missing = [n for n in random if n not in sigma]
         if missing:
             raise ValueError(f"`sigma` must give a value for every random parameter, missing {missing}")
@@ -168,8 +189,10 @@ def _sigma(sigma, random: tuple[str, ...]) -> dict:
     for name, value in values.items():
         x = validate.finite("sigma", value)
         if not 0 <= x < SIGMA_MAX:
-            raise ValueError(f"`sigma` must be in [0, {SIGMA_MAX}), got {x!r}"
-                             + (f" for {name!r}" if isinstance(sigma, Mapping) else ""))
+            raise ValueError(
+                f"`sigma` must be in [0, {SIGMA_MAX}), got {x!r}"
+                + (f" for {name!r}" if isinstance(sigma, Mapping) else "")
+            )
         out[name] = x
     return out
 
@@ -178,8 +201,10 @@ def _random(random) -> tuple[str, ...]:
     if isinstance(random, str):
         random = (random,)
     if not isinstance(random, Iterable) or isinstance(random, (bytes, bytearray)):
-        raise ValueError(f"`random` must be a parameter name or a sequence of them "
-                         f"({', '.join(map(repr, SPACE.names))}), got {validate.show(random)}")
+        raise ValueError(
+            f"`random` must be a parameter name or a sequence of them "
+            f"({', '.join(map(repr, SPACE.names))}), got {validate.show(random)}"
+        )
     random = tuple(random)
     if not random:
         raise ValueError("`random` must name at least one parameter, got ()")
@@ -214,8 +239,12 @@ def _build(sigma, *, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
         p0 = np.array(rel.p)
         tau_f, ydot_f = rel.tau_f, rel.outcomes["ydot_f"]
     else:
-        p0 = SPACE.vector({name: SPACE.check(name, value)
-                           for name, value in (("eps", eps), ("vartheta0", vartheta0), ("theta0", theta0))})
+        p0 = SPACE.vector(
+            {
+                name: SPACE.check(name, value)
+                for name, value in (("eps", eps), ("vartheta0", vartheta0), ("theta0", theta0))
+            }
+        )
         try:
             tau_f, q_f = release_state(p0, dt=dt)
         except integrate.IntegrationError as err:
@@ -230,9 +259,19 @@ def _build(sigma, *, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
     for name in random:
         std[SPACE.index(name)] = marginals[name].std
     _check_domain(p0, std, random, sig)
-    return dict(p0=_read_only(p0), random=random, index=tuple(SPACE.index(n) for n in random), sigma=sig,
-                marginals=marginals, correlation=None, std=_read_only(std), mode=mode, t=_read_only(grid), dt=dt,
-                release_time=float(tau_f))
+    return dict(
+        p0=_read_only(p0),
+        random=random,
+        index=tuple(SPACE.index(n) for n in random),
+        sigma=sig,
+        marginals=marginals,
+        correlation=None,
+        std=_read_only(std),
+        mode=mode,
+        t=_read_only(grid),
+        dt=dt,
+        release_time=float(tau_f),
+    )
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
@@ -240,8 +279,9 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def problem(sigma, *, eps: float, theta0: float, vartheta0: float | None, random: Sequence[str],
-            t, mode: str, dt: float) -> Study:
+def problem(
+    sigma, *, eps: float, theta0: float, vartheta0: float | None, random: Sequence[str], t, mode: str, dt: float
+) -> Study:
     """The :class:`Study` of the common arguments of every driver (all given)."""
     return Study(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt)
 
@@ -253,8 +293,10 @@ def study_of(sigma, **keywords) -> Study:
     if isinstance(sigma, Study):
         if given:
             name = next(iter(given))
-            raise ValueError(f"`{name}` cannot be given together with a Study, which fixes it; build the Study "
-                             f"with it instead (polevault.Study(..., {name}=...))")
+            raise ValueError(
+                f"`{name}` cannot be given together with a Study, which fixes it; build the Study "
+                f"with it instead (polevault.Study(..., {name}=...))"
+            )
         return sigma
     return Study(sigma, **given)
 
@@ -274,13 +316,19 @@ def _check_domain(p0: np.ndarray, std: np.ndarray, random: tuple[str, ...], sig:
         j = SPACE.index(name)
         lo, hi, text = SAMPLE_DOMAIN[name]
         prob = outside_probability(float(p0[j]), float(std[j]), lo, hi)
-        msg = (f"`sigma` puts {prob:.2g} of `{name}` outside its domain {text} (sigma = {sig[name]:g} of "
-               f"{name} = {p0[j]:.6g})")
+        msg = (
+            f"`sigma` puts {prob:.2g} of `{name}` outside its domain {text} (sigma = {sig[name]:g} of "
+            f"{name} = {p0[j]:.6g})"
+        )
         if prob > P_OUTSIDE_MAX:
             raise ValueError(f"{msg}, more than the {P_OUTSIDE_MAX:g} every method accepts; lower `sigma`")
         if prob > P_OUTSIDE_WARN:
-            warnings.warn(f"{msg}: Monte Carlo excludes those samples, the perturbation method and "
-                          "collocation extrapolate the Gaussian", RuntimeWarning, stacklevel=_caller_level())
+            warnings.warn(
+                f"{msg}: Monte Carlo excludes those samples, the perturbation method and "
+                "collocation extrapolate the Gaussian",
+                RuntimeWarning,
+                stacklevel=_caller_level(),
+            )
 
 
 def _caller_level() -> int:

@@ -7,6 +7,7 @@ samples can be drawn on its own: by any chunking, thread count, block order or p
 bit-identical rows.  A SeedSequence child per block costs less than a Philox keyed by (seed, block)
 (measured 31 against 43 us per block of 1024 x 2 normals, most of it in the draws themselves).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -49,5 +50,5 @@ def standard_normals(seed, start, stop, width) -> np.ndarray:
         # a partial block draws only its first rows: standard_normal fills row-major, so the prefix of
         # a longer draw is the same rows
         rows = block_generator(seed, block).standard_normal((hi - b0, width))
-        out[lo - start:hi - start] = rows[lo - b0:]
+        out[lo - start : hi - start] = rows[lo - b0 :]
     return out

@@ -10,6 +10,7 @@ not).  The derivative dx'_f/du comes from the generated event
 sensitivities (the moving release time included), so Newton converges quadratically.  With a start the
 root nearest it is returned; without one the root must be the only one.
 """
+
 from __future__ import annotations
 
 import math
@@ -179,14 +180,25 @@ def _newton_start(unknown: str, start, given) -> float | None:
     x = validate.finite(label, value)
     lo, hi = SEARCH_RANGE[unknown]
     if not lo < x < hi:
-        raise ValueError(f"`{label}` is Newton's start for {unknown} and must lie in its searched range "
-                         f"({lo:.6g}, {hi:.6g}), got {x!r}")
+        raise ValueError(
+            f"`{label}` is Newton's start for {unknown} and must lie in its searched range "
+            f"({lo:.6g}, {hi:.6g}), got {x!r}"
+        )
     return x
 
 
-def solve_takeoff(eps: float | None = None, theta0: float | None = None, *, unknown: str = "vartheta0",
-                  vartheta0: float | None = None, dt: float = 1e-3, tol: float = 1e-12,
-                  max_iter: int = 40, start: float | None = None, t_max: float = T_MAX) -> Takeoff:
+def solve_takeoff(
+    eps: float | None = None,
+    theta0: float | None = None,
+    *,
+    unknown: str = "vartheta0",
+    vartheta0: float | None = None,
+    dt: float = 1e-3,
+    tol: float = 1e-12,
+    max_iter: int = 40,
+    start: float | None = None,
+    t_max: float = T_MAX,
+) -> Takeoff:
     """Solve x'(tau_f) = 0 for ``unknown`` given the other two parameters.
 
     Parameters
@@ -221,8 +233,15 @@ def solve_takeoff(eps: float | None = None, theta0: float | None = None, *, unkn
     return _takeoff(unknown, pick.rel, dt, t_max, len(pick.residuals), True, pick.residuals, others)
 
 
-def ideal_release(eps: float | None = None, theta0: float | None = None, *, unknown: str = "vartheta0",
-                  vartheta0: float | None = None, dt: float = 1e-3, t_max: float = T_MAX) -> Release:
+def ideal_release(
+    eps: float | None = None,
+    theta0: float | None = None,
+    *,
+    unknown: str = "vartheta0",
+    vartheta0: float | None = None,
+    dt: float = 1e-3,
+    t_max: float = T_MAX,
+) -> Release:
     """The :class:`Release` of the ideal takeoff, as :func:`solve_takeoff` solves it, without the
     spring peak and the other reporting: for drivers that need only the solved parameters and where and
     when the nominal vault releases (a cold start then compiles no spring-peak kernels)."""
@@ -242,20 +261,24 @@ def _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max) -> 
     brackets = [_refine(unknown, b, u0, base, dt, t_max, tol, max_iter) for b in found]
     candidates = [b for b in brackets if b.kind != "jump"]
     if not candidates:
-        raise NoTakeoff(_no_root_message(unknown, base, brackets, values), unknown,
-                        [(b.u, b.f_lo, b.f_hi) for b in brackets])
+        raise NoTakeoff(
+            _no_root_message(unknown, base, brackets, values), unknown, [(b.u, b.f_lo, b.f_hi) for b in brackets]
+        )
     if u0 is None and len(candidates) > 1:
         shown = ", ".join(f"{b.u:.10g}" for b in candidates)
         raise AmbiguousTakeoff(
             f"several takeoff solutions for `{unknown}` in the searched range {_range(unknown)}: {shown} "
             f"({_known_text(unknown, base)}); pass `{unknown}` near the one you want as Newton's start",
-            unknown, [b.u for b in candidates])
+            unknown,
+            [b.u for b in candidates],
+        )
     pick = min(candidates, key=lambda b: abs(b.u - u0)) if u0 is not None else candidates[0]
     if pick.kind == "open":
         raise RuntimeError(
             f"the iteration budget ran out (max_iter = {max_iter}) before |x'_f| <= {tol:g}: "
             f"|x'_f| = {pick.residuals[-1]:.3g} at {unknown} = {pick.u:.10g}; x'_f changes sign in "
-            f"({pick.lo:.10g}, {pick.hi:.10g}), so raise `max_iter` (or `tol`)")
+            f"({pick.lo:.10g}, {pick.hi:.10g}), so raise `max_iter` (or `tol`)"
+        )
     others = tuple(float(b.u) for b in candidates if b is not pick and b.kind == "root")
     return pick, others
 
@@ -284,8 +307,7 @@ def _sign_changes(unknown: str, base: dict, dt: float, t_max: float, tol: float)
     values = [pt[1] if pt[2] is None else pt[2] for pt in points]  # x'_f, or the failure
     if all(pt[2] is not None for pt in points):
         err = points[0][2]
-        raise integrate.IntegrationError(f"{err}; and so at every scanned {unknown} in {_range(unknown)}",
-                                         err.status)
+        raise integrate.IntegrationError(f"{err}; and so at every scanned {unknown} in {_range(unknown)}", err.status)
     out: list[_Bracket] = []
     budget = [SUBDIVIDE_POINTS]
     for a, b in zip(points[:-1], points[1:]):
@@ -321,8 +343,18 @@ def _point(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tuple
     return u, float(f), None, float(df)
 
 
-def _cell(unknown: str, a: tuple, b: tuple, base: dict, dt: float, t_max: float, tol: float, depth: int,
-          budget: list, out: list) -> None:
+def _cell(
+    unknown: str,
+    a: tuple,
+    b: tuple,
+    base: dict,
+    dt: float,
+    t_max: float,
+    tol: float,
+    depth: int,
+    budget: list,
+    out: list,
+) -> None:
     """Append the brackets of scan cell [a, b] (points from :func:`_point`) to ``out``; ``budget[0]`` is
     the number of points subdivision may still add."""
     (ua, fa, ea, da), (ub, fb, eb, db) = a, b
@@ -340,8 +372,18 @@ def _cell(unknown: str, a: tuple, b: tuple, base: dict, dt: float, t_max: float,
         _halve(unknown, a, b, base, dt, t_max, tol, depth, budget, out)
 
 
-def _halve(unknown: str, a: tuple, b: tuple, base: dict, dt: float, t_max: float, tol: float, depth: int,
-           budget: list, out: list) -> None:
+def _halve(
+    unknown: str,
+    a: tuple,
+    b: tuple,
+    base: dict,
+    dt: float,
+    t_max: float,
+    tol: float,
+    depth: int,
+    budget: list,
+    out: list,
+) -> None:
     """:func:`_cell` on both halves of [a, b]."""
     budget[0] -= 1
     m = _point(unknown, 0.5 * (a[0] + b[0]), base, dt, t_max)
@@ -355,13 +397,16 @@ def _may_hide_roots(fa: float, da: float, fb: float, db: float, h: float) -> boo
     if (da and 0 < -fa / da < h) or (db and 0 < fb / db < h):
         return True
     t = np.linspace(0.0, 1.0, 17)[1:-1]
-    cubic = ((2 * t**3 - 3 * t**2 + 1) * fa + (t**3 - 2 * t**2 + t) * h * da + (3 * t**2 - 2 * t**3) * fb
-             + (t**3 - t**2) * h * db)
+    cubic = (
+        (2 * t**3 - 3 * t**2 + 1) * fa
+        + (t**3 - 2 * t**2 + t) * h * da
+        + (3 * t**2 - 2 * t**3) * fb
+        + (t**3 - t**2) * h * db
+    )
     return bool(np.any(np.sign(cubic) == -np.sign(fa)))
 
 
-def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, tol: float,
-            max_iter: int) -> _Bracket:
+def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, tol: float, max_iter: int) -> _Bracket:
     """Newton inside the bracket (bisection when a step leaves it or stalls): a root, a jump, or open."""
     pos, neg = (b.lo, b.hi) if b.f_lo > 0 else (b.hi, b.lo)
     f_pos, f_neg = max(b.f_lo, b.f_hi), min(b.f_lo, b.f_hi)
@@ -413,8 +458,9 @@ def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, 
     return b
 
 
-def _clean_side(unknown: str, positive: tuple, negative: tuple, bad: float, base: dict, dt: float,
-                t_max: float, width: float):
+def _clean_side(
+    unknown: str, positive: tuple, negative: tuple, bad: float, base: dict, dt: float, t_max: float, width: float
+):
     """A sign bracket ((u, f > 0), (u, f < 0)) without failing points at its ends, between ``bad`` (a point
     where the release fails) and one of the known ends, found by bisection towards each end in turn;
     None when x'_f keeps the end's sign up to the failing region on both sides (no root beside it)."""
@@ -440,16 +486,22 @@ def _no_root_message(unknown: str, base: dict, brackets: list[_Bracket], values:
     if brackets:
         shown = "; ".join(
             f"near {unknown} = {b.u:.6g} from {b.f_lo:+.3g} to {b.f_hi:+.3g} across a point where {b.failure}"
-            if b.failure else f"at {unknown} = {b.u:.6g} it jumps from {b.f_lo:+.3g} to {b.f_hi:+.3g}"
-            for b in brackets)
-        return (f"{head}: x'_f (the horizontal velocity at release) changes sign only across discontinuities "
-                f"of the release map (the release switches branch), never through zero ({known}): {shown}")
+            if b.failure
+            else f"at {unknown} = {b.u:.6g} it jumps from {b.f_lo:+.3g} to {b.f_hi:+.3g}"
+            for b in brackets
+        )
+        return (
+            f"{head}: x'_f (the horizontal velocity at release) changes sign only across discontinuities "
+            f"of the release map (the release switches branch), never through zero ({known}): {shown}"
+        )
     finite = [v for v in values if not isinstance(v, Exception)]
     sign = "positive" if finite and finite[0] > 0 else "negative"
     failed = [v for v in values if isinstance(v, Exception)]
     tail = f"; it fails at {len(failed)} of them, e.g. {failed[0]}" if failed else ""
-    return (f"{head}: the horizontal velocity at release does not change sign there (x'_f stays {sign} over "
-            f"{len(values)} scanned points{tail}; {known})")
+    return (
+        f"{head}: the horizontal velocity at release does not change sign there (x'_f stays {sign} over "
+        f"{len(values)} scanned points{tail}; {known})"
+    )
 
 
 def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals, others=()) -> Takeoff:
@@ -461,12 +513,23 @@ def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals,
     kernels.energy(np.asarray(rel.state), np.asarray(p), e)
     peak_t, peak_y = spring_peak(p, dt=dt, t_max=t_max)
     return Takeoff(
-        eps=nominal["eps"], theta0=nominal["theta0"], vartheta0=nominal["vartheta0"], unknown=unknown,
+        eps=nominal["eps"],
+        theta0=nominal["theta0"],
+        vartheta0=nominal["vartheta0"],
+        unknown=unknown,
         release_time=float(rel.tau_f),
         release={k: float(o[k + "_f"]) for k in ("x", "y", "xdot", "ydot")},
-        apex_height=float(o["apex"]), apex_time=float(rel.tau_f + o["ydot_f"] / nominal["eps"]),
-        spring_peak_height=float(peak_y), spring_peak_time=float(peak_t), iterations=iterations, converged=converged,
-        residuals=tuple(float(r) for r in residuals), dt=dt, energy=float(e[0]), other_roots=tuple(others))
+        apex_height=float(o["apex"]),
+        apex_time=float(rel.tau_f + o["ydot_f"] / nominal["eps"]),
+        spring_peak_height=float(peak_y),
+        spring_peak_time=float(peak_t),
+        iterations=iterations,
+        converged=converged,
+        residuals=tuple(float(r) for r in residuals),
+        dt=dt,
+        energy=float(e[0]),
+        other_roots=tuple(others),
+    )
 
 
 def spring_peak(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, float]:
@@ -498,8 +561,11 @@ def spring_peak(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, fl
             return _peak_in_step(states[k], float(times[k]), float(times[k + 1] - times[k]), p)
         previous = float(ydot[-1])
         z = states[-1].copy()
-    raise integrate.IntegrationError(f"y(t) has no maximum on the spring by tau = {t_max:.6g} ({_where(p)}); a "
-                                     f"longer horizon (`t_max`) may reach one", integrate.NO_PEAK)
+    raise integrate.IntegrationError(
+        f"y(t) has no maximum on the spring by tau = {t_max:.6g} ({_where(p)}); a "
+        f"longer horizon (`t_max`) may reach one",
+        integrate.NO_PEAK,
+    )
 
 
 def _peak_in_step(z0: np.ndarray, t0: float, h: float, p: np.ndarray) -> tuple[float, float]:

@@ -1,4 +1,5 @@
 """Single trajectories: on the spring for a whole horizon, or released at tau_f and then flying."""
+
 from __future__ import annotations
 
 import math
@@ -62,9 +63,16 @@ class Trajectory:
 BYTES_PER_POINT = 18 * 8
 
 
-def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | None = None, *,
-             mode: str = "release", t_end: float | None = None, dt: float = 1e-3,
-             t_max: float = 30.0) -> Trajectory:
+def simulate(
+    eps: float = 0.1,
+    theta0: float = math.pi / 6,
+    vartheta0: float | None = None,
+    *,
+    mode: str = "release",
+    t_end: float | None = None,
+    dt: float = 1e-3,
+    t_max: float = 30.0,
+) -> Trajectory:
     """Integrate one vault with RK4.
 
     Parameters
@@ -131,8 +139,9 @@ def simulate(eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float | N
     n_flight = march.uniform_count(end, dt, tau) if end > tau else 0
     _require(count + 1 + n_flight, f"the trajectory to t = {end:.6g} at `dt` = {dt:g}")
     # the same steps again, now keeping them (bit-identical: the same segments from the same start)
-    status, _, _, _, pole_s = march.march(rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True,
-                                          keep=np.arange(count))
+    status, _, _, _, pole_s = march.march(
+        rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True, keep=np.arange(count)
+    )
     pole_t = np.append(march.uniform_head(t_max, dt, count), tau)
     pole_s = np.vstack([pole_s, event])
     flight_t = integrate.uniform_times(end, dt, tau)[1:] if end > tau else np.empty(0)
@@ -162,8 +171,9 @@ def _pole(s0: np.ndarray, p: np.ndarray, t_end: float, dt: float, where: str) ->
     return times, states
 
 
-def _assemble(mode, p, dt, t, states, n_pole, tau=None, release=None, apex_time=None, apex=None,
-              flight_t=None, flight_q=None) -> Trajectory:
+def _assemble(
+    mode, p, dt, t, states, n_pole, tau=None, release=None, apex_time=None, apex=None, flight_t=None, flight_q=None
+) -> Trajectory:
     n = len(t)
     q = np.empty((n, 4))
     integrate.outputs_of(states, p, q)
@@ -179,13 +189,23 @@ def _assemble(mode, p, dt, t, states, n_pole, tau=None, release=None, apex_time=
         t = np.concatenate([t, flight_t])
     arrays = {name: np.ascontiguousarray(s[:, i]) for i, name in enumerate(kernels.STATE_NAMES)}
     arrays.update({name: np.ascontiguousarray(q[:, i]) for i, name in enumerate(kernels.OUTPUT_NAMES)})
-    return Trajectory(mode=mode, **SPACE.values(p), dt=dt,
-                      t=np.asarray(t, dtype=float), n_pole=n_pole, release_time=tau, release=release,
-                      apex_time=apex_time, apex_height=apex, **arrays)
+    return Trajectory(
+        mode=mode,
+        **SPACE.values(p),
+        dt=dt,
+        t=np.asarray(t, dtype=float),
+        n_pole=n_pole,
+        release_time=tau,
+        release=release,
+        apex_time=apex_time,
+        apex_height=apex,
+        **arrays,
+    )
 
 
-def spring_outputs(t, *, eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float,
-                   dt: float = 1e-3) -> dict[str, np.ndarray]:
+def spring_outputs(
+    t, *, eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float, dt: float = 1e-3
+) -> dict[str, np.ndarray]:
     """Outputs of one vault that stays on the spring, at the output times ``t``.
 
     The steps are aligned to ``t`` (each interval split into equal steps <= ``dt``), exactly as in

@@ -4,6 +4,7 @@ Numbers are shown as plain Python numbers (a numpy scalar is shown as its ``.ite
 and complex values are never accepted as numbers.  The model parameters' domains are in
 :mod:`polevault.parameters` (``SPACE.check``).
 """
+
 from __future__ import annotations
 
 import math
@@ -64,19 +65,20 @@ def dt(value, horizon: float | None = None) -> float:
     if horizon is not None and not x < horizon:
         raise ValueError(f"`dt` must be smaller than the horizon {horizon:.6g}, got {show(value)}")
     if x > DT_MAX:
-        raise ValueError(f"`dt` must be <= {DT_MAX} (the spring period is 2 pi; RK4 needs small steps), "
-                         f"got {show(value)}")
+        raise ValueError(
+            f"`dt` must be <= {DT_MAX} (the spring period is 2 pi; RK4 needs small steps), got {show(value)}"
+        )
     if x < DT_MIN:
-        raise ValueError(f"`dt` must be >= {DT_MIN:g} (smaller RK4 steps add rounding error, not accuracy), "
-                         f"got {show(value)}")
+        raise ValueError(
+            f"`dt` must be >= {DT_MIN:g} (smaller RK4 steps add rounding error, not accuracy), got {show(value)}"
+        )
     return x
 
 
 def integer(name: str, value, lo: int, hi: int | None = None) -> int:
     """An int (not a bool) in [lo, hi] (hi None: no upper bound)."""
     bounds = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
-    if (_is_bool(value) or not isinstance(value, (int, np.integer)) or value < lo
-            or (hi is not None and value > hi)):
+    if _is_bool(value) or not isinstance(value, (int, np.integer)) or value < lo or (hi is not None and value > hi):
         raise ValueError(f"`{name}` must be an integer {bounds}, got {show(value)}")
     return int(value)
 
@@ -114,6 +116,7 @@ def times(t) -> np.ndarray:
         raise ValueError(f"`t` must be non-negative, got t[0] = {float(arr[0])!r}")
     if arr.size > 1 and not np.all(np.diff(arr) > 0):
         k = int(np.argmax(np.diff(arr) <= 0))
-        raise ValueError(f"`t` must be strictly increasing, got t[{k}] = {float(arr[k])!r} >= "
-                         f"t[{k + 1}] = {float(arr[k + 1])!r}")
+        raise ValueError(
+            f"`t` must be strictly increasing, got t[{k}] = {float(arr[k])!r} >= t[{k + 1}] = {float(arr[k + 1])!r}"
+        )
     return arr

@@ -9,6 +9,7 @@ each group also compiles the small state driver that every problem uses for its 
 * ``ensembles``: Monte Carlo, release samples and collocation (the lifted block kernels)
 * ``order2``: second-order perturbation (the 40-slot system and its output kernels)
 """
+
 from __future__ import annotations
 
 import argparse
@@ -106,9 +107,13 @@ def run_parallel(jobs: int) -> list[tuple[str, bool]]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m polevault.warm", description=__doc__.splitlines()[0])
     ap.add_argument("--group", choices=list(GROUPS), help="warm one group in this process (default: all, in parallel)")
-    ap.add_argument("--jobs", type=int, default=len(GROUPS),
-                    help="parallel processes for all groups (default: one per group; on two cores the third "
-                         "process evens out the unequal groups)")
+    ap.add_argument(
+        "--jobs",
+        type=int,
+        default=len(GROUPS),
+        help="parallel processes for all groups (default: one per group; on two cores the third "
+        "process evens out the unequal groups)",
+    )
     args = ap.parse_args(argv)
     if args.group:
         warm(args.group)

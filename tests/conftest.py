@@ -14,6 +14,7 @@ Layouts (see ``derive/catalog.py`` and the metadata of ``polevault.generated.pol
 with three parameters) are parameter-major: z[4 + 4 j + i] = d s_i / d p_j and
 z[16 + 4 m + i] = d^2 s_i / d p_j d p_k with (j, k) = PAIRS[m].
 """
+
 from __future__ import annotations
 
 import os
@@ -57,6 +58,7 @@ N_AUG = {0: N_STATE, 1: N_STATE * (1 + N_PARAM), 2: N_STATE * (1 + N_PARAM + len
 _NOMINAL = {"eps": 0.1, "vartheta0": 0.432, "theta0": float(np.pi / 6)}
 NOMINAL_P = tuple(_NOMINAL[name] for name in PARAM_NAMES)
 
+
 def pair_index(j: int, k: int) -> int:
     """Slot m of the unordered parameter pair (j, k) in the second-order layout."""
     return PAIRS.index((min(j, k), max(j, k)))
@@ -78,7 +80,7 @@ def z1_direction(z: np.ndarray, k: int) -> np.ndarray:
     ``z`` is an order-2 augmented vector (40 slots); the result has 16 slots.
     """
     d = np.zeros(N_AUG[1])
-    d[:N_STATE] = z[sens1_slot(0, k):sens1_slot(0, k) + N_STATE]
+    d[:N_STATE] = z[sens1_slot(0, k) : sens1_slot(0, k) + N_STATE]
     for j in range(N_PARAM):
         for i in range(N_STATE):
             d[sens1_slot(i, j)] = z[sens2_slot(i, j, k)]
@@ -117,8 +119,9 @@ def fd(fun: Callable[[float], np.ndarray], h: float) -> np.ndarray:
     return (np.asarray(fun(h)) - np.asarray(fun(-h))) / (2.0 * h)
 
 
-def assert_slots_close(actual, expected, tol: float, names: Iterable[str] | None = None,
-                       skip: Iterable[int] = (), label: str = "") -> None:
+def assert_slots_close(
+    actual, expected, tol: float, names: Iterable[str] | None = None, skip: Iterable[int] = (), label: str = ""
+) -> None:
     """Assert |a - b| <= tol * max(1, |b|) slot-wise (mixed absolute/relative criterion).
 
     ``b`` is the reference.  Slots in ``skip`` are not compared.  The message names every failing
@@ -132,10 +135,8 @@ def assert_slots_close(actual, expected, tol: float, names: Iterable[str] | None
     bound = tol * np.maximum(1.0, np.abs(b))
     bad = [i for i in range(a.size) if i not in set(skip) and not (err[i] <= bound[i])]
     if bad:
-        lines = [f"  slot {i} ({names[i]}): got {a[i]!r}, reference {b[i]!r}, |diff| {err[i]:.3e}"
-                 for i in bad[:12]]
-        raise AssertionError(f"{label}: {len(bad)} slot(s) exceed tol {tol:g} * max(1, |ref|):\n"
-                             + "\n".join(lines))
+        lines = [f"  slot {i} ({names[i]}): got {a[i]!r}, reference {b[i]!r}, |diff| {err[i]:.3e}" for i in bad[:12]]
+        raise AssertionError(f"{label}: {len(bad)} slot(s) exceed tol {tol:g} * max(1, |ref|):\n" + "\n".join(lines))
 
 
 # --- sampling -----------------------------------------------------------------------------------
@@ -174,19 +175,24 @@ def _strategies() -> SimpleNamespace:
 
     def vec(bounds):
         return st.tuples(*(st.floats(lo, hi, allow_nan=False, allow_infinity=False) for lo, hi in bounds)).map(
-            lambda t: np.array(t, dtype=np.float64))
+            lambda t: np.array(t, dtype=np.float64)
+        )
 
     def augmented(order: int):
         return vec(STATE_BOUNDS + (SENS_BOUNDS,) * (N_AUG[order] - N_STATE))
 
-    return SimpleNamespace(state=lambda: vec(STATE_BOUNDS), params=lambda: vec(PARAM_BOUNDS),
-                           augmented=augmented, cartesian=lambda: vec(CART_BOUNDS),
-                           floats=lambda lo, hi: st.floats(lo, hi, allow_nan=False, allow_infinity=False))
+    return SimpleNamespace(
+        state=lambda: vec(STATE_BOUNDS),
+        params=lambda: vec(PARAM_BOUNDS),
+        augmented=augmented,
+        cartesian=lambda: vec(CART_BOUNDS),
+        floats=lambda lo, hi: st.floats(lo, hi, allow_nan=False, allow_infinity=False),
+    )
 
 
 # --- Hypothesis profiles ------------------------------------------------------------------------
 def _load_hypothesis_profile() -> str:
-    """"ci" (derandomized: the same examples in every run, so CI cannot flake) when the CI environment
+    """ "ci" (derandomized: the same examples in every run, so CI cannot flake) when the CI environment
     variable is set, else "dev" (Hypothesis's random search).  Loaded at import, before the test modules
     build their ``settings`` objects, which inherit it."""
     from hypothesis import settings
@@ -209,8 +215,10 @@ def pytest_report_header(config):
 def pytest_terminal_summary(terminalreporter):
     from hypothesis import settings
 
-    terminalreporter.write_line(f"hypothesis profile: {HYPOTHESIS_PROFILE} "
-                                f"(derandomize={settings.default.derandomize}; set CI=1 for the CI profile)")
+    terminalreporter.write_line(
+        f"hypothesis profile: {HYPOTHESIS_PROFILE} "
+        f"(derandomize={settings.default.derandomize}; set CI=1 for the CI profile)"
+    )
 
 
 # --- fixtures -----------------------------------------------------------------------------------
@@ -245,10 +253,19 @@ def strategies() -> SimpleNamespace:
 @pytest.fixture(scope="session")
 def helpers() -> SimpleNamespace:
     """Module-level helpers of this file as one namespace (bounds, layouts, slot arithmetic)."""
-    return SimpleNamespace(ROOT=ROOT, STATE_BOUNDS=STATE_BOUNDS, PARAM_BOUNDS=PARAM_BOUNDS, PAIRS=PAIRS,
-                           N_AUG=N_AUG, NOMINAL_P=NOMINAL_P,
-                           pair_index=pair_index, sens1_slot=sens1_slot, sens2_slot=sens2_slot,
-                           z1_direction=z1_direction, out_size=out_size)
+    return SimpleNamespace(
+        ROOT=ROOT,
+        STATE_BOUNDS=STATE_BOUNDS,
+        PARAM_BOUNDS=PARAM_BOUNDS,
+        PAIRS=PAIRS,
+        N_AUG=N_AUG,
+        NOMINAL_P=NOMINAL_P,
+        pair_index=pair_index,
+        sens1_slot=sens1_slot,
+        sens2_slot=sens2_slot,
+        z1_direction=z1_direction,
+        out_size=out_size,
+    )
 
 
 @pytest.fixture(scope="session", name="call")

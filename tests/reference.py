@@ -24,6 +24,7 @@ API
 ``reference_spring_peak(eps, v0, th0)``       -> (time, height) of the first maximum of y on the spring
 ``reference_takeoff(eps, th0)``               -> vartheta0 with x' = 0 at the release (brentq)
 """
+
 from __future__ import annotations
 
 import functools
@@ -46,12 +47,14 @@ def initial_state(v0: float, th0: float) -> np.ndarray:
 def rhs(t: float, s: np.ndarray, eps: float) -> np.ndarray:
     """Right-hand side of the polar equations of motion (hand-written)."""
     r, rd, th, thd = s
-    return np.array([
-        rd,
-        r * thd**2 + 1.0 - r - eps * np.sin(th),
-        thd,
-        -2.0 * rd * thd / r - eps * np.cos(th) / r,
-    ])
+    return np.array(
+        [
+            rd,
+            r * thd**2 + 1.0 - r - eps * np.sin(th),
+            thd,
+            -2.0 * rd * thd / r - eps * np.cos(th) / r,
+        ]
+    )
 
 
 def _release_event(t, s, eps):
@@ -64,8 +67,16 @@ _release_event.direction = 1.0  # r - 1 crossing upwards: the re-extension after
 
 @functools.lru_cache(maxsize=512)
 def _release(eps: float, v0: float, th0: float, t_max: float):
-    sol = solve_ivp(rhs, (0.0, t_max), initial_state(v0, th0), method=METHOD, rtol=RTOL, atol=ATOL,
-                    events=_release_event, args=(eps,))
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_max),
+        initial_state(v0, th0),
+        method=METHOD,
+        rtol=RTOL,
+        atol=ATOL,
+        events=_release_event,
+        args=(eps,),
+    )
     # r starts at 1 going down (r' = -v0 cos th0 < 0), so t = 0 is not an upward crossing
     times = sol.t_events[0]
     times_pos = times[times > 1e-9]
@@ -88,8 +99,17 @@ def reference_state(eps: float, v0: float, th0: float, t_eval) -> np.ndarray:
     s0 = initial_state(v0, th0)
     if t_end == 0.0:
         return np.tile(s0, (len(t_eval), 1))
-    sol = solve_ivp(rhs, (0.0, t_end), s0, method=METHOD, rtol=RTOL, atol=ATOL, t_eval=np.sort(t_eval),
-                    args=(float(eps),), dense_output=False)
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_end),
+        s0,
+        method=METHOD,
+        rtol=RTOL,
+        atol=ATOL,
+        t_eval=np.sort(t_eval),
+        args=(float(eps),),
+        dense_output=False,
+    )
     if not sol.success:
         raise RuntimeError(f"reference: {sol.message}")
     order = np.argsort(t_eval, kind="stable")
@@ -131,8 +151,16 @@ _ydot_event.direction = -1.0  # y' turning from + to -: a maximum of y
 
 def reference_spring_peak(eps: float, v0: float, th0: float, t_max: float = T_MAX) -> tuple[float, float]:
     """(time, height) of the first maximum of y(t) = r sin(theta) when the mass stays on the spring."""
-    sol = solve_ivp(rhs, (0.0, t_max), initial_state(v0, th0), method=METHOD, rtol=RTOL, atol=ATOL,
-                    events=_ydot_event, args=(float(eps),))
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_max),
+        initial_state(v0, th0),
+        method=METHOD,
+        rtol=RTOL,
+        atol=ATOL,
+        events=_ydot_event,
+        args=(float(eps),),
+    )
     keep = np.flatnonzero(sol.t_events[0] > 1e-9)
     if len(keep) == 0:
         raise RuntimeError(f"reference: y has no maximum before tau = {t_max}")

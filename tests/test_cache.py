@@ -5,6 +5,7 @@ Every test runs polevault in subprocesses against a private ``NUMBA_CACHE_DIR`` 
 package), so the working tree's own caches are never touched.  Read-only folders are simulated with file
 modes; as root (whom modes do not stop) the subprocess runs as ``nobody`` through ``setpriv``.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -82,8 +83,9 @@ def probe(env: dict[str, str], cwd: Path, user: list[str] | None = None, pythonp
     full.update(env, PYTHONDONTWRITEBYTECODE="1")
     if pythonpath is not None:
         full["PYTHONPATH"] = str(pythonpath)
-    proc = subprocess.run([*(user or []), sys.executable, "-c", PROBE], cwd=cwd, env=full, capture_output=True,
-                          text=True, timeout=300)
+    proc = subprocess.run(
+        [*(user or []), sys.executable, "-c", PROBE], cwd=cwd, env=full, capture_output=True, text=True, timeout=300
+    )
     assert proc.returncode == 0, f"exit {proc.returncode}:\n{proc.stdout}\n{proc.stderr[-3000:]}"
     info = json.loads(proc.stdout.strip().splitlines()[-1])
     if pythonpath is not None:
@@ -138,8 +140,9 @@ def unprivileged() -> list[str]:
     if shutil.which("setpriv") is None:
         pytest.skip("running as root, and setpriv (to drop to `nobody`) is not installed")
     prefix = ["setpriv", f"--reuid={nobody.pw_uid}", f"--regid={nobody.pw_gid}", "--clear-groups"]
-    check = subprocess.run([*prefix, sys.executable, "-c", "import numba, numpy"], cwd="/", capture_output=True,
-                           text=True, timeout=120)
+    check = subprocess.run(
+        [*prefix, sys.executable, "-c", "import numba, numpy"], cwd="/", capture_output=True, text=True, timeout=120
+    )
     if check.returncode != 0:
         pytest.skip(f"running as root, and `nobody` cannot run this interpreter: {check.stderr.strip()[-200:]}")
     return prefix
@@ -204,9 +207,17 @@ print(json.dumps(seen))
 """
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
     env.update(NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    procs = {module: subprocess.Popen([sys.executable, "-c", code, module], cwd=tmp_path, env=env,
-                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for module in modules}
+    procs = {
+        module: subprocess.Popen(
+            [sys.executable, "-c", code, module],
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for module in modules
+    }
     for module, proc in procs.items():
         out, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, err[-2000:]
@@ -231,7 +242,7 @@ def _garble(path: Path) -> None:
 def _zero4(path: Path) -> None:
     data = bytearray(path.read_bytes())
     middle = len(data) // 2
-    data[middle:middle + 4] = bytes(4)
+    data[middle : middle + 4] = bytes(4)
     path.write_bytes(bytes(data))
 
 
@@ -289,8 +300,17 @@ def test_processes_compiling_at_once_leave_a_cache_that_passes_the_check(tmp_pat
     cache = tmp_path / "cache"
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
     env.update(NUMBA_CACHE_DIR=str(cache))
-    procs = [subprocess.Popen([sys.executable, "-c", PROBE], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, text=True) for _ in range(3)]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", PROBE],
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(3)
+    ]
     for proc in procs:
         out, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, err[-2000:]
@@ -307,9 +327,11 @@ def test_checkouts_of_different_versions_sharing_a_cache_dir_keep_their_caches(t
     cache = tmp_path / "cache"
     a = install_copy(tmp_path / "a")
     b = install_copy(tmp_path / "b", input_hash="0" * 64)
-    foreign = [cache / "otherproject_0123" / "f-1.py311.nbi",
-               cache_folder(cache, tmp_path / "elsewhere" / "polevault") / "rk4.step-1.py311.nbi",
-               cache_folder(cache, tmp_path / "elsewhere" / "generated") / "polar.rhs-1.py311.1.nbc"]
+    foreign = [
+        cache / "otherproject_0123" / "f-1.py311.nbi",
+        cache_folder(cache, tmp_path / "elsewhere" / "polevault") / "rk4.step-1.py311.nbi",
+        cache_folder(cache, tmp_path / "elsewhere" / "generated") / "polar.rhs-1.py311.1.nbc",
+    ]
     for path in foreign:
         path.parent.mkdir(parents=True)
         path.write_bytes(b"another project's cache")
@@ -343,8 +365,10 @@ def test_new_kernels_or_runtime_code_drop_this_installations_runtime_cache(tmp_p
     assert probe(env, cwd=tmp_path, pythonpath=site)["hits"] == {"rhs": 1, "merge": 1}
 
     install_copy(tmp_path / "regenerated", input_hash="f" * 64)
-    shutil.copy2(tmp_path / "regenerated" / "polevault" / "generated" / "__init__.py",
-                 site / "polevault" / "generated" / "__init__.py")
+    shutil.copy2(
+        tmp_path / "regenerated" / "polevault" / "generated" / "__init__.py",
+        site / "polevault" / "generated" / "__init__.py",
+    )
     info = probe(env, cwd=tmp_path, pythonpath=site)
     assert info["hits"]["merge"] == 0
     assert cache_warnings(info) == []
@@ -421,7 +445,13 @@ def test_records_file_round_trip_and_garbage(tmp_path):
     assert found.sums == {"f-1.py311.nbi": {0xDEADBEEF, 7}, "f-1.py311.1.nbc": {zlib.crc32(b"data")}}
 
     header = f"{records.HEADER} {'k' * 64}\n".encode()
-    for garbage in (bytes(range(256)), b"", b"polevault-cache-sums 2 key\n", header + b"zz f.nbi\n",
-                    header + b"0000000f\n", header + "0000000f f\u00e9.nbi\n".encode()):
+    for garbage in (
+        bytes(range(256)),
+        b"",
+        b"polevault-cache-sums 2 key\n",
+        header + b"zz f.nbi\n",
+        header + b"0000000f\n",
+        header + "0000000f f\u00e9.nbi\n".encode(),
+    ):
         (tmp_path / records.NAME).write_bytes(garbage)
         assert records.read(tmp_path) == records.Records(None, readable=False), garbage

@@ -1,4 +1,5 @@
 """Command line: ``polevault takeoff`` table, JSON, angle units, plot file, errors, help."""
+
 from __future__ import annotations
 
 import json
@@ -21,7 +22,7 @@ EXE_DIR = Path(sys.executable).parent
 def _row(text: str, key: str) -> str:
     for line in text.splitlines():
         if line.strip().startswith(key + " "):
-            return line.strip()[len(key):].strip()
+            return line.strip()[len(key) :].strip()
     raise AssertionError(f"no row {key!r} in:\n{text}")
 
 
@@ -52,8 +53,22 @@ def test_takeoff_prints_a_table(capsys, v_ideal):
 
 def test_json_output_parses_and_has_keys(capsys, v_ideal):
     d = _json(capsys)
-    for key in ("eps", "theta0", "vartheta0", "unknown", "release_time", "release", "apex_height", "apex_time",
-                "spring_peak_height", "spring_peak_time", "iterations", "converged", "residuals", "dt"):
+    for key in (
+        "eps",
+        "theta0",
+        "vartheta0",
+        "unknown",
+        "release_time",
+        "release",
+        "apex_height",
+        "apex_time",
+        "spring_peak_height",
+        "spring_peak_time",
+        "iterations",
+        "converged",
+        "residuals",
+        "dt",
+    ):
         assert key in d, key
     assert d["vartheta0"] == pytest.approx(v_ideal, abs=1e-9)
     assert d["converged"] is True and d["unknown"] == "vartheta0"
@@ -139,20 +154,25 @@ def test_plot_writes_the_file(capsys, tmp_path):
     assert str(path) in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("args, match", [
-    (["--eps", "-0.1"], "`eps` must be > 0, got -0.1"),
-    (["--eps", "nan"], "`eps` must be finite, got nan"),
-    (["--theta0", "100deg"], "`theta0` must be in (0, pi/2) rad, got 1.745"),
-    (["--theta0", "0"], "`theta0` must be in (0, pi/2) rad, got 0.0"),
-    (["--dt", "0"], "`dt` must be > 0, got 0.0"),
-    (["--unknown", "theta0"], "`vartheta0` must be given"),
-    (["--unknown", "theta0", "--vartheta0", "-1"], "`vartheta0` must be > 0, got -1.0"),
-    (["--theta0", "80deg"], "no takeoff solution for `vartheta0` in the searched range (0.05, 3)"),
-    (["--vartheta0", "7"], "`vartheta0` is Newton's start for vartheta0 and must lie in its searched range (0.05, 3), "
-                           "got 7.0"),
-    (["--eps", "0.5"], "changes sign only across discontinuities of the release map"),
-    (["--t-max", "-1"], "`t_max` must be > 0, got -1.0"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--eps", "-0.1"], "`eps` must be > 0, got -0.1"),
+        (["--eps", "nan"], "`eps` must be finite, got nan"),
+        (["--theta0", "100deg"], "`theta0` must be in (0, pi/2) rad, got 1.745"),
+        (["--theta0", "0"], "`theta0` must be in (0, pi/2) rad, got 0.0"),
+        (["--dt", "0"], "`dt` must be > 0, got 0.0"),
+        (["--unknown", "theta0"], "`vartheta0` must be given"),
+        (["--unknown", "theta0", "--vartheta0", "-1"], "`vartheta0` must be > 0, got -1.0"),
+        (["--theta0", "80deg"], "no takeoff solution for `vartheta0` in the searched range (0.05, 3)"),
+        (
+            ["--vartheta0", "7"],
+            "`vartheta0` is Newton's start for vartheta0 and must lie in its searched range (0.05, 3), got 7.0",
+        ),
+        (["--eps", "0.5"], "changes sign only across discontinuities of the release map"),
+        (["--t-max", "-1"], "`t_max` must be > 0, got -1.0"),
+    ],
+)
 def test_bad_input_exits_2_naming_the_parameter(capsys, args, match):
     assert cli.main(["takeoff", *args]) == 2
     captured = capsys.readouterr()
@@ -161,8 +181,9 @@ def test_bad_input_exits_2_naming_the_parameter(capsys, args, match):
     assert match in captured.err
 
 
-@pytest.mark.parametrize("args, word", [(["--theta0", "thirty"], "30deg"), (["--unknown", "speed"], "speed"),
-                                        (["--eps", "x"], "--eps")])
+@pytest.mark.parametrize(
+    "args, word", [(["--theta0", "thirty"], "30deg"), (["--unknown", "speed"], "speed"), (["--eps", "x"], "--eps")]
+)
 def test_unparsable_arguments_exit_2(capsys, args, word):
     with pytest.raises(SystemExit) as info:
         cli.main(["takeoff", *args])
@@ -179,12 +200,12 @@ def test_help_in_process(capsys):
 
 
 def test_python_m_polevault_takeoff_subprocess():
-    proc = subprocess.run([sys.executable, "-m", "polevault", "takeoff"], capture_output=True, text=True,
-                          timeout=120)
+    proc = subprocess.run([sys.executable, "-m", "polevault", "takeoff"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert round(float(_row(proc.stdout, "vartheta0")), 4) == 0.4318
-    bad = subprocess.run([sys.executable, "-m", "polevault", "takeoff", "--eps", "0"], capture_output=True,
-                         text=True, timeout=120)
+    bad = subprocess.run(
+        [sys.executable, "-m", "polevault", "takeoff", "--eps", "0"], capture_output=True, text=True, timeout=120
+    )
     assert bad.returncode == 2
     assert "`eps` must be > 0, got 0.0" in bad.stderr
 
@@ -228,9 +249,13 @@ def test_bad_sigma_names_the_option(capsys):
 V0 = 0.431793802181272
 STOCHASTIC = ("mc", "pm", "collocation")
 CHEAP = {"mc": ["--n", "300", "--dt", "0.01"], "pm": ["--dt", "0.01"], "collocation": ["--q", "3", "--dt", "0.01"]}
-COMPUTE = {"takeoff": ("polevault.takeoff", "solve_takeoff"), "mc": ("polevault.montecarlo", "monte_carlo"),
-           "pm": ("polevault.perturb", "perturbation"), "collocation": ("polevault.quadrature", "collocation"),
-           "reproduce": ("polevault.reproduce", "solve_takeoff")}
+COMPUTE = {
+    "takeoff": ("polevault.takeoff", "solve_takeoff"),
+    "mc": ("polevault.montecarlo", "monte_carlo"),
+    "pm": ("polevault.perturb", "perturbation"),
+    "collocation": ("polevault.quadrature", "collocation"),
+    "reproduce": ("polevault.reproduce", "solve_takeoff"),
+}
 
 
 def _exit(argv) -> int:
@@ -263,14 +288,19 @@ def no_compute(monkeypatch):
             raise AssertionError(f"{command} started computing before rejecting its arguments")
 
         monkeypatch.setattr(importlib.import_module(module), name, computed)
+
     return forbid
 
 
 def _bad_dirs(tmp_path) -> dict:
     afile = tmp_path / "afile"
     afile.write_text("keep")
-    return {"a file": afile, "under a file": afile / "sub", "/proc/x": Path("/proc/x"),
-            "an unwritable directory": Path("/proc")}
+    return {
+        "a file": afile,
+        "under a file": afile / "sub",
+        "/proc/x": Path("/proc/x"),
+        "an unwritable directory": Path("/proc"),
+    }
 
 
 @pytest.mark.parametrize("command", STOCHASTIC)
@@ -318,6 +348,7 @@ def test_out_creates_missing_directories(capsys, tmp_path):
 
 def test_a_failing_write_leaves_no_partial_file(capsys, tmp_path, monkeypatch):
     """The disk filling up half-way through mc.csv: exit 1, one line, neither mc.json nor mc.csv nor a temp."""
+
     def full(fh, *args, **kwargs):
         fh.write("t,mean_x")
         raise OSError(28, "No space left on device")
@@ -333,8 +364,19 @@ def test_a_failing_write_leaves_no_partial_file(capsys, tmp_path, monkeypatch):
 def test_collocation_out_writes_json_and_csv(capsys, tmp_path):
     from polevault import collocation
 
-    args = ["collocation", "--q", "3", "--dt", "0.01", "--vartheta0", str(V0), "--sigma", "0.04",
-            "--out", str(tmp_path)]
+    args = [
+        "collocation",
+        "--q",
+        "3",
+        "--dt",
+        "0.01",
+        "--vartheta0",
+        str(V0),
+        "--sigma",
+        "0.04",
+        "--out",
+        str(tmp_path),
+    ]
     assert cli.main(args) == 0
     assert "gh3: spring mode" in capsys.readouterr().out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["gh3.csv", "gh3.json"]
@@ -342,8 +384,9 @@ def test_collocation_out_writes_json_and_csv(capsys, tmp_path):
     data = json.loads((tmp_path / "gh3.json").read_text())
     assert data["method"] == "gh3" and data["n"] == 9
     table = np.loadtxt(tmp_path / "gh3.csv", delimiter=",", skiprows=1)
-    np.testing.assert_allclose(table, np.column_stack([direct.t, direct.mean_x, direct.std_x, direct.mean_y,
-                                                       direct.std_y]), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(
+        table, np.column_stack([direct.t, direct.mean_x, direct.std_x, direct.mean_y, direct.std_y]), rtol=1e-15, atol=0
+    )
 
 
 # --- --plot -----------------------------------------------------------------------------------------
@@ -351,20 +394,25 @@ def test_collocation_out_writes_json_and_csv(capsys, tmp_path):
 def test_plot_format_follows_the_extension_and_the_name_is_the_real_one(capsys, tmp_path, name, magic):
     path = tmp_path / "sub" / name  # a missing parent directory is created
     assert cli.main(["takeoff", "--plot", str(path)]) == 0
-    assert path.read_bytes()[:len(magic)] == magic
+    assert path.read_bytes()[: len(magic)] == magic
     assert sorted(p.name for p in path.parent.iterdir()) == [name]
     assert capsys.readouterr().err.strip().splitlines()[-1] == f"wrote {path}"
 
 
-@pytest.mark.parametrize("case", ["no extension", "unknown extension", "a directory", "missing parent under a file",
-                                  "/proc/x.png"])
+@pytest.mark.parametrize(
+    "case", ["no extension", "unknown extension", "a directory", "missing parent under a file", "/proc/x.png"]
+)
 def test_plot_path_errors_exit_2_before_computing(capsys, tmp_path, no_compute, case):
     no_compute("takeoff")
     (tmp_path / "afile").write_text("keep")
     (tmp_path / "adir.png").mkdir()
-    target = {"no extension": tmp_path / "fig", "unknown extension": tmp_path / "fig.txt",
-              "a directory": tmp_path / "adir.png", "missing parent under a file": tmp_path / "afile" / "x.png",
-              "/proc/x.png": Path("/proc/x.png")}[case]
+    target = {
+        "no extension": tmp_path / "fig",
+        "unknown extension": tmp_path / "fig.txt",
+        "a directory": tmp_path / "adir.png",
+        "missing parent under a file": tmp_path / "afile" / "x.png",
+        "/proc/x.png": Path("/proc/x.png"),
+    }[case]
     assert _exit(["takeoff", "--plot", str(target)]) == 2
     line = _one_line(capsys, "polevault takeoff: error: `--plot`")
     assert str(target) in line
@@ -375,8 +423,17 @@ def test_plot_path_errors_exit_2_before_computing(capsys, tmp_path, no_compute, 
 
 # --- angles, numbers, --sigma -----------------------------------------------------------------------
 @pytest.mark.parametrize("command", ["takeoff", *STOCHASTIC])
-@pytest.mark.parametrize("value, got", [("-5deg", "got -0.0872664"), ("-0.2", "got -0.2"), ("-1e-3", "got -0.001"),
-                                        ("-inf", "got -inf"), ("100deg", "got 1.745"), ("100", "got 100.0")])
+@pytest.mark.parametrize(
+    "value, got",
+    [
+        ("-5deg", "got -0.0872664"),
+        ("-0.2", "got -0.2"),
+        ("-1e-3", "got -0.001"),
+        ("-inf", "got -inf"),
+        ("100deg", "got 1.745"),
+        ("100", "got 100.0"),
+    ],
+)
 def test_any_number_for_theta0_is_rejected_by_the_rule(capsys, command, value, got):
     assert _exit([command, "--theta0", value, "--vartheta0", str(V0)]) == 2
     line = _one_line(capsys, f"polevault {command}: error: ")
@@ -391,36 +448,39 @@ def test_theta0_plain_number_that_looks_like_degrees_gets_a_hint(capsys, value):
     assert f"{value}deg" in line
 
 
-@pytest.mark.parametrize("command, args, words", [
-    ("mc", ["--n", "abc"], ["--n", "abc"]),
-    ("mc", ["--n", "-5"], ["`n`", "-5"]),
-    ("mc", ["--n", "2.5"], ["`n`", "2.5"]),
-    ("mc", ["--n", "1e300"], ["`n`"]),
-    ("mc", ["--seed", "-1"], ["`seed`", "-1"]),
-    ("mc", ["--seed", "1.5"], ["`seed`", "1.5"]),
-    ("mc", ["--seed", "x"], ["--seed", "'x'"]),
-    ("mc", ["--dt", "-1e-3"], ["`dt` must be > 0", "-0.001"]),
-    ("mc", ["--dt", "nan"], ["`dt` must be finite"]),
-    ("mc", ["--dt", "fast"], ["--dt", "'fast'"]),
-    ("mc", ["--eps", "-1e-2"], ["`eps` must be > 0", "-0.01"]),
-    ("mc", ["--vartheta0", "-4e-1"], ["`vartheta0` must be > 0", "-0.4"]),
-    ("mc", ["--sigma", "-1e-2"], ["`sigma` must be in [0, 0.5)", "-0.01"]),
-    ("mc", ["--random", "eps,,vartheta0"], ["`random`", "''"]),
-    ("mc", ["--random", "eps,eps"], ["`random`", "repeat"]),
-    ("mc", ["--mode", "fly"], ["--mode", "'fly'"]),
-    ("pm", ["--order", "3"], ["`order` must be 1 or 2, got 3"]),
-    ("pm", ["--order", "-1"], ["`order` must be 1 or 2, got -1"]),
-    ("pm", ["--order", "two"], ["--order", "'two'"]),
-    ("collocation", ["--q", "0"], ["`q` must be an integer", "got 0"]),
-    ("collocation", ["--q", "-3"], ["`q` must be an integer", "got -3"]),
-    ("collocation", ["--q", "2.5"], ["`q` must be an integer", "got 2.5"]),
-    ("collocation", ["--q", "many"], ["--q", "'many'"]),
-    ("takeoff", ["--dt", "-1e-4"], ["`dt` must be > 0", "-0.0001"]),
-    ("takeoff", ["--unknown", "mass"], ["--unknown", "'mass'"]),
-    ("takeoff", ["--eps"], ["--eps", "expected one argument"]),
-    ("reproduce", ["--n", "-1e3"], ["`n`", "-1000"]),
-    ("reproduce", ["--seed", "-1"], ["`seed`", "-1"]),
-])
+@pytest.mark.parametrize(
+    "command, args, words",
+    [
+        ("mc", ["--n", "abc"], ["--n", "abc"]),
+        ("mc", ["--n", "-5"], ["`n`", "-5"]),
+        ("mc", ["--n", "2.5"], ["`n`", "2.5"]),
+        ("mc", ["--n", "1e300"], ["`n`"]),
+        ("mc", ["--seed", "-1"], ["`seed`", "-1"]),
+        ("mc", ["--seed", "1.5"], ["`seed`", "1.5"]),
+        ("mc", ["--seed", "x"], ["--seed", "'x'"]),
+        ("mc", ["--dt", "-1e-3"], ["`dt` must be > 0", "-0.001"]),
+        ("mc", ["--dt", "nan"], ["`dt` must be finite"]),
+        ("mc", ["--dt", "fast"], ["--dt", "'fast'"]),
+        ("mc", ["--eps", "-1e-2"], ["`eps` must be > 0", "-0.01"]),
+        ("mc", ["--vartheta0", "-4e-1"], ["`vartheta0` must be > 0", "-0.4"]),
+        ("mc", ["--sigma", "-1e-2"], ["`sigma` must be in [0, 0.5)", "-0.01"]),
+        ("mc", ["--random", "eps,,vartheta0"], ["`random`", "''"]),
+        ("mc", ["--random", "eps,eps"], ["`random`", "repeat"]),
+        ("mc", ["--mode", "fly"], ["--mode", "'fly'"]),
+        ("pm", ["--order", "3"], ["`order` must be 1 or 2, got 3"]),
+        ("pm", ["--order", "-1"], ["`order` must be 1 or 2, got -1"]),
+        ("pm", ["--order", "two"], ["--order", "'two'"]),
+        ("collocation", ["--q", "0"], ["`q` must be an integer", "got 0"]),
+        ("collocation", ["--q", "-3"], ["`q` must be an integer", "got -3"]),
+        ("collocation", ["--q", "2.5"], ["`q` must be an integer", "got 2.5"]),
+        ("collocation", ["--q", "many"], ["--q", "'many'"]),
+        ("takeoff", ["--dt", "-1e-4"], ["`dt` must be > 0", "-0.0001"]),
+        ("takeoff", ["--unknown", "mass"], ["--unknown", "'mass'"]),
+        ("takeoff", ["--eps"], ["--eps", "expected one argument"]),
+        ("reproduce", ["--n", "-1e3"], ["`n`", "-1000"]),
+        ("reproduce", ["--seed", "-1"], ["`seed`", "-1"]),
+    ],
+)
 def test_every_numeric_option_fails_with_one_line(capsys, command, args, words):
     base = [] if command in ("takeoff", "reproduce") else ["--vartheta0", str(V0)]
     assert _exit([command, *base, *args]) == 2
@@ -434,14 +494,17 @@ def test_integral_numbers_in_any_notation_are_integers(capsys):
     assert "mc: spring mode, n = 300" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("text, words", [
-    ("eps=0.05,eps=0.1", ["`--sigma`", "'eps'", "twice"]),
-    ("eps=0.05, eps =0.1,vartheta0=0.1", ["`--sigma`", "'eps'", "twice"]),
-    ("foo=0.05", ["foo"]),
-    ("eps=0.05,=0.1", ["`--sigma`"]),
-    ("eps=0.05,", ["`--sigma`"]),
-    ("0.05,0.1", ["`--sigma`"]),
-])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("eps=0.05,eps=0.1", ["`--sigma`", "'eps'", "twice"]),
+        ("eps=0.05, eps =0.1,vartheta0=0.1", ["`--sigma`", "'eps'", "twice"]),
+        ("foo=0.05", ["foo"]),
+        ("eps=0.05,=0.1", ["`--sigma`"]),
+        ("eps=0.05,", ["`--sigma`"]),
+        ("0.05,0.1", ["`--sigma`"]),
+    ],
+)
 def test_sigma_duplicates_and_unknown_names_give_one_line(capsys, no_compute, text, words):
     assert _exit(["pm", "--vartheta0", str(V0), "--sigma", text]) == 2
     line = _one_line(capsys, "polevault pm: error: ")
@@ -450,15 +513,20 @@ def test_sigma_duplicates_and_unknown_names_give_one_line(capsys, no_compute, te
 
 
 # --- unexpected errors, Ctrl-C, --debug, --version, warnings ----------------------------------------
-@pytest.mark.parametrize("exc, words", [
-    (TypeError("unsupported operand"), ["TypeError: unsupported operand", "--debug"]),
-    (MemoryError(), ["out of memory"]),
-    (OSError(5, "Input/output error"), ["Input/output error"]),
-    (ZeroDivisionError("float division by zero"), ["ZeroDivisionError", "--debug"]),
-    (TypeError("Failed in nopython mode pipeline\n\nNo implementation of function\n" + "x" * 5000),
-     ["TypeError: Failed in nopython mode pipeline No implementation", "..."]),
-    (RuntimeError("Newton did not converge\nafter 50 iterations"), ["Newton did not converge after 50 iterations"]),
-])
+@pytest.mark.parametrize(
+    "exc, words",
+    [
+        (TypeError("unsupported operand"), ["TypeError: unsupported operand", "--debug"]),
+        (MemoryError(), ["out of memory"]),
+        (OSError(5, "Input/output error"), ["Input/output error"]),
+        (ZeroDivisionError("float division by zero"), ["ZeroDivisionError", "--debug"]),
+        (
+            TypeError("Failed in nopython mode pipeline\n\nNo implementation of function\n" + "x" * 5000),
+            ["TypeError: Failed in nopython mode pipeline No implementation", "..."],
+        ),
+        (RuntimeError("Newton did not converge\nafter 50 iterations"), ["Newton did not converge after 50 iterations"]),
+    ],
+)
 def test_unexpected_exceptions_become_one_line_exit_1(capsys, monkeypatch, exc, words):
     import polevault.takeoff
 
@@ -518,9 +586,13 @@ def test_ctrl_c_or_sigterm_during_a_long_monte_carlo_subprocess(tmp_path, signam
 
     out = tmp_path / "out"
     out.mkdir()
-    proc = subprocess.Popen([sys.executable, "-m", "polevault", "mc", "--n", "2000000", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "POLEVAULT_DEBUG": ""})
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "polevault", "mc", "--n", "2000000", "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "POLEVAULT_DEBUG": ""},
+    )
     try:
         stat = Path(f"/proc/{proc.pid}/stat")
         cpu = 0.0
@@ -561,11 +633,13 @@ def test_library_warnings_are_one_line(capsys, monkeypatch):
     monkeypatch.setattr(polevault.montecarlo, "monte_carlo", warn_then_run)
     assert _exit(["mc", *CHEAP["mc"], "--vartheta0", str(V0)]) == 0
     assert capsys.readouterr().err.strip().splitlines() == [
-        "polevault mc: warning: mc: 3 of 300 samples excluded ({'collapse': 3})"]
+        "polevault mc: warning: mc: 3 of 300 samples excluded ({'collapse': 3})"
+    ]
 
 
 def test_a_closed_stdout_ends_quietly(capsys, monkeypatch):
     """``polevault takeoff | head -1``: the reader went away; no message, no traceback, status 1."""
+
     def closed(*args, **kwargs):
         raise BrokenPipeError(32, "Broken pipe")
 

@@ -1,5 +1,6 @@
 """Gauss-Hermite stochastic collocation: q-convergence, agreement with Monte Carlo, exactness, and
 equality with an independent tensor Gauss-Hermite sum over SciPy trajectories (tests/reference.py)."""
+
 from __future__ import annotations
 
 import itertools
@@ -11,8 +12,8 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import quadrature as C
 from polevault import kernels, stochastic
+from polevault import quadrature as C
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
@@ -72,10 +73,14 @@ def test_spring_moments_equal_a_tensor_gauss_hermite_sum_of_scipy_trajectories()
 
     mean, std = _tensor_gauss_hermite(xy, 5, (0.1, V0), 0.05)
     g = len(t)
-    for name, got, want in (("mean_x", gh.mean_x, mean[:g]), ("mean_y", gh.mean_y, mean[g:]),
-                            ("std_x", gh.std_x, std[:g]), ("std_y", gh.std_y, std[g:])):
+    for name, got, want in (
+        ("mean_x", gh.mean_x, mean[:g]),
+        ("mean_y", gh.mean_y, mean[g:]),
+        ("std_x", gh.std_x, std[:g]),
+        ("std_y", gh.std_y, std[g:]),
+    ):
         np.testing.assert_allclose(got, want, rtol=0, atol=TOL_GH, err_msg=name)
-    assert np.min(std[g + 1:]) > 1e-3  # the spread compared is not negligible
+    assert np.min(std[g + 1 :]) > 1e-3  # the spread compared is not negligible
 
 
 def test_release_moments_equal_a_tensor_gauss_hermite_sum_of_scipy_releases():
@@ -93,8 +98,16 @@ def test_release_moments_equal_a_tensor_gauss_hermite_sum_of_scipy_releases():
 
 def test_nodes_integrate_polynomials_exactly():
     """q nodes integrate E[z^k] of a standard normal exactly for k <= 2q - 1 (the rule's degree)."""
-    prob = stochastic.problem(0.1, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=("eps", "vartheta0"),
-                              t=[0.0, 1.0], mode="spring", dt=1e-3)
+    prob = stochastic.problem(
+        0.1,
+        eps=0.1,
+        theta0=math.pi / 6,
+        vartheta0=V0,
+        random=("eps", "vartheta0"),
+        t=[0.0, 1.0],
+        mode="spring",
+        dt=1e-3,
+    )
     q = 4
     params, w = C.nodes(prob, q)
     z_eps = (params[:, 0] / prob.p0[0] - 1) / 0.1
@@ -120,8 +133,9 @@ def test_release_mode_gives_release_statistics(mc_reference):
 def test_node_outputs_name_the_values_of_each_point(mode):
     """node_outputs: x and y on the grid and the release outcomes by name, equal to SciPy at each point."""
     t = np.array([0.0, 1.0, 2.0])
-    prob = stochastic.problem(0.05, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=("eps", "vartheta0"), t=t,
-                              mode=mode, dt=1e-3)
+    prob = stochastic.problem(
+        0.05, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=("eps", "vartheta0"), t=t, mode=mode, dt=1e-3
+    )
     params, _ = C.nodes(prob, 2)
     out = C.node_outputs(prob, params)
     extra = set(kernels.RELEASE_NAMES) if mode == "release" else set()
@@ -133,7 +147,8 @@ def test_node_outputs_name_the_values_of_each_point(mode):
         if mode == "release":
             rel = ref.release_outcomes(e, v, th)
             assert [out[name][k] for name in kernels.RELEASE_NAMES] == pytest.approx(
-                [rel[name] for name in kernels.RELEASE_NAMES], rel=0, abs=1e-9)
+                [rel[name] for name in kernels.RELEASE_NAMES], rel=0, abs=1e-9
+            )
 
 
 @pytest.mark.parametrize("q", [0, 21, 2.5, True])
@@ -157,11 +172,12 @@ def test_q_one_is_rejected():
 @pytest.mark.parametrize("mode", ["spring", "release"])
 def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
     gh = pv.collocation(0.0, q=5, vartheta0=V0, mode=mode, dt=1e-2)
-    prob = stochastic.problem(0.0, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=stochastic.RANDOM_DEFAULT,
-                              t=None, mode=mode, dt=1e-2)
+    prob = stochastic.problem(
+        0.0, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=stochastic.RANDOM_DEFAULT, t=None, mode=mode, dt=1e-2
+    )
     nominal = C.node_values(prob, prob.p0[None, :])[0]
     g = len(prob.t)
-    assert np.array_equal(gh.mean_x, nominal[:g]) and np.array_equal(gh.mean_y, nominal[g:2 * g])
+    assert np.array_equal(gh.mean_x, nominal[:g]) and np.array_equal(gh.mean_y, nominal[g : 2 * g])
     assert np.all(gh.std_x == 0.0) and np.all(gh.std_y == 0.0)
     if mode == "release":
         assert all(gh.release[n][1] == 0.0 for n in gh.release)

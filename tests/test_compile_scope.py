@@ -8,6 +8,7 @@ compiles none of its callees.  On a cold cache an ensemble compiles its block ke
 child (``montecarlo.compiling_ahead``), so a function counts as compiled when the process lists it or
 the cache folder holds it.
 """
+
 from __future__ import annotations
 
 import json
@@ -35,8 +36,7 @@ print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers"
 
 def _child(code: str, cache_dir) -> dict:
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
-    proc = subprocess.run([sys.executable, "-c", code + _REPORT], capture_output=True, text=True, env=env,
-                          timeout=600)
+    proc = subprocess.run([sys.executable, "-c", code + _REPORT], capture_output=True, text=True, env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr
     got = json.loads(proc.stdout.strip().splitlines()[-1])
     # a cold ensemble run compiles its block kernel (and so the lifted steps) in a forked child: what
@@ -51,8 +51,13 @@ def test_takeoff_compiles_only_the_state_and_first_order_steps(tmp_path):
     """The takeoff runs the first-order system (Newton) and the state (spring peak); compiling its
     driver must not compile the 40-slot second-order step nor the lifted steps of Monte Carlo."""
     got = _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)
-    assert got["compiled_steps"] == {"step_state": True, "step_sens1": True, "step_sens2": False,
-                                     "step_lifted": False, "step_block_lifted": False}
+    assert got["compiled_steps"] == {
+        "step_state": True,
+        "step_sens1": True,
+        "step_sens2": False,
+        "step_lifted": False,
+        "step_block_lifted": False,
+    }
 
 
 def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_drivers(tmp_path):
@@ -61,8 +66,13 @@ def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_dr
     driver (default vartheta0: the first-order Newton solve, no state run) loads it from the cache
     instead of compiling it."""
     got = _child("import polevault as pv\npv.monte_carlo(0.05, 64, vartheta0=0.432)\n", tmp_path)
-    assert got["compiled_steps"] == {"step_state": True, "step_sens1": False, "step_sens2": False,
-                                     "step_lifted": True, "step_block_lifted": True}
+    assert got["compiled_steps"] == {
+        "step_state": True,
+        "step_sens1": False,
+        "step_sens2": False,
+        "step_lifted": True,
+        "step_block_lifted": True,
+    }
     _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)  # compiles and caches the takeoff drivers
     again = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", tmp_path)
     assert again["drivers"]["run_sens1"] == {"hits": 1, "misses": 0}
@@ -74,8 +84,13 @@ def test_monte_carlo_at_the_ideal_takeoff_compiles_no_spring_peak(tmp_path):
     """With the default vartheta0 the drivers need the solved takeoff's release only (first-order
     Newton), not the spring peak the takeoff report adds: the polar state step is not compiled."""
     got = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", tmp_path)
-    assert got["compiled_steps"] == {"step_state": False, "step_sens1": True, "step_sens2": False,
-                                     "step_lifted": True, "step_block_lifted": True}
+    assert got["compiled_steps"] == {
+        "step_state": False,
+        "step_sens1": True,
+        "step_sens2": False,
+        "step_lifted": True,
+        "step_block_lifted": True,
+    }
 
 
 def test_first_order_perturbation_compiles_no_second_order_kernel(tmp_path):
@@ -100,8 +115,9 @@ except numba.core.errors.TypingError as err:
     print(json.dumps({"message": str(err)}))
 """
     env = dict(os.environ)
-    proc = subprocess.run([sys.executable, "-c", "import json\n" + code], capture_output=True, text=True, env=env,
-                          timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-c", "import json\n" + code], capture_output=True, text=True, env=env, timeout=600
+    )
     assert proc.returncode == 0, proc.stderr
     message = json.loads(proc.stdout.strip().splitlines()[-1])["message"]
     assert "locate_release_lifted" in message and "Python callers" in message
@@ -133,8 +149,9 @@ def test_warm_fills_the_cache_with_every_kernel_the_public_api_runs(tmp_path):
     """After ``python -m polevault.warm`` a new process runs every driver of the public API (default
     arguments, both modes) without compiling anything: the warm-up compiled the same signatures."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    warm = subprocess.run([sys.executable, "-m", "polevault.warm"], capture_output=True, text=True, env=env,
-                          timeout=900)
+    warm = subprocess.run(
+        [sys.executable, "-m", "polevault.warm"], capture_output=True, text=True, env=env, timeout=900
+    )
     assert warm.returncode == 0, warm.stderr
     proc = subprocess.run([sys.executable, "-c", _MISSES], capture_output=True, text=True, env=env, timeout=900)
     assert proc.returncode == 0, proc.stderr

@@ -3,6 +3,7 @@
 Reference expressions are written out by hand here (from docs/model.md, section 1), never taken from the
 module under test; numerical checks integrate lambdified expressions with SciPy.
 """
+
 from __future__ import annotations
 
 import os
@@ -49,8 +50,10 @@ def test_lagranges_method_matches_euler_lagrange_polar():
     a = lagrange.via_mechanics(L, [M.R, M.theta])
     b = lagrange.via_euler_lagrange(L, [M.R, M.theta], M.t)
     Rd, thetad = sp.diff(M.R, M.t), sp.diff(M.theta, M.t)
-    expected = (M.R * thetad**2 - M.k / M.m * (M.R - M.R0) - M.g * sp.sin(M.theta),
-                -2 * Rd * thetad / M.R - M.g * sp.cos(M.theta) / M.R)
+    expected = (
+        M.R * thetad**2 - M.k / M.m * (M.R - M.R0) - M.g * sp.sin(M.theta),
+        -2 * Rd * thetad / M.R - M.g * sp.cos(M.theta) / M.R,
+    )
     for ai, bi, ei in zip(a, b, expected, strict=True):
         assert sp.simplify(ai - bi) == 0
         assert sp.simplify(ai - ei) == 0
@@ -73,8 +76,10 @@ def test_lagranges_method_matches_euler_lagrange_cartesian():
 def test_dimensional_polar_is_the_checked_derivation():
     """nondim.dimensional_polar returns the (cross-checked) LagrangesMethod accelerations."""
     Rd, thetad = sp.diff(M.R, M.t), sp.diff(M.theta, M.t)
-    expected = (M.R * thetad**2 - M.k / M.m * (M.R - M.R0) - M.g * sp.sin(M.theta),
-                -2 * Rd * thetad / M.R - M.g * sp.cos(M.theta) / M.R)
+    expected = (
+        M.R * thetad**2 - M.k / M.m * (M.R - M.R0) - M.g * sp.sin(M.theta),
+        -2 * Rd * thetad / M.R - M.g * sp.cos(M.theta) / M.R,
+    )
     got = nondim.dimensional_polar()
     assert len(got) == 2
     assert all(sp.simplify(a - e) == 0 for a, e in zip(got, expected))
@@ -144,8 +149,7 @@ def _takeoff(exprs, eps0=0.1, theta0=np.pi / 6):
         s0 = [1.0, -speed * np.cos(theta0), theta0, speed * np.sin(theta0)]
         event = lambda t, s: s[0] - 1.0  # noqa: E731
         event.terminal, event.direction = True, 1.0
-        sol = solve_ivp(lambda t, s: fun(s, p), (0.0, 20.0), s0, method="DOP853", rtol=1e-11, atol=1e-12,
-                        events=event)
+        sol = solve_ivp(lambda t, s: fun(s, p), (0.0, 20.0), s0, method="DOP853", rtol=1e-11, atol=1e-12, events=event)
         assert sol.t_events[0].size == 1
         return sol.t_events[0][0], sol.y_events[0][0]
 
@@ -191,8 +195,7 @@ def test_on_spring_peak_height_is_papers_h():
     s0 = [1.0, -speed * np.cos(np.pi / 6), np.pi / 6, speed * np.sin(np.pi / 6)]
     ydot = lambda t, s: s[1] * np.sin(s[2]) + s[0] * s[3] * np.cos(s[2])  # noqa: E731
     ydot.direction = -1.0  # y' = 0 at tau = 0 too: keep every crossing, take the one after takeoff
-    sol = solve_ivp(lambda t, s: fun(s, p), (0.0, 10.0), s0, method="DOP853", rtol=1e-11, atol=1e-12,
-                    events=ydot)
+    sol = solve_ivp(lambda t, s: fun(s, p), (0.0, 10.0), s0, method="DOP853", rtol=1e-11, atol=1e-12, events=ydot)
     later = sol.t_events[0] > 1.0
     assert later.sum() == 1
     tau_peak = sol.t_events[0][later][0]
@@ -300,8 +303,7 @@ def test_x_second_derivative_closed_form():
     m = S.pair_index(j, k)
     Srj, Srk, Stj, Stk = S.S1[0][j], S.S1[0][k], S.S1[2][j], S.S1[2][k]
     Srjk, Stjk = S.S2[0][m], S.S2[2][m]
-    want = (Srjk * sp.cos(th) - (Srj * Stk + Srk * Stj) * sp.sin(th) - r * Stjk * sp.sin(th)
-            - r * Stj * Stk * sp.cos(th))
+    want = Srjk * sp.cos(th) - (Srj * Stk + Srk * Stj) * sp.sin(th) - r * Stjk * sp.sin(th) - r * Stj * Stk * sp.cos(th)
     got = S.total_derivative(S.total_derivative(r * sp.cos(th), j), k)
     assert sp.simplify(got - want) == 0
 
@@ -340,7 +342,7 @@ def test_lifted_rhs_is_the_polynomial_hand_form():
     """lifted_rhs() = (x', y', x (w - 1), y (w - 1) - eps, -w^3 (x x' + y y')): no root, no division."""
     w = M.cw
     got = nondim.lifted_rhs()
-    want = (xd, yd, x * (w - 1), y * (w - 1) - eps, -w**3 * (x * xd + y * yd))
+    want = (xd, yd, x * (w - 1), y * (w - 1) - eps, -(w**3) * (x * xd + y * yd))
     assert all(sp.expand(a - b) == 0 for a, b in zip(got, want, strict=True))
     for e in got:
         assert e.is_polynomial(*M.LIFTED_STATE, eps)
@@ -364,7 +366,7 @@ def test_lifted_check_rejects_wrong_lifts(wrong):
     good = list(nondim.lifted_rhs())
     forms = {
         "w_rate_sign": good[:4] + [w**3 * (x * xd + y * yd)],
-        "w_rate_power": good[:4] + [-w**2 * (x * xd + y * yd)],
+        "w_rate_power": good[:4] + [-(w**2) * (x * xd + y * yd)],
         "spring_in_w": [xd, yd, x * (1 - w), y * (1 - w) - eps, good[4]],
     }
     assert nondim.lifted_matches_cartesian(tuple(forms[wrong])) is False
@@ -416,8 +418,16 @@ def test_check_passes_under_different_hash_seeds(root):
     for seed in ("0", "4242"):
         env = {**os.environ, "PYTHONHASHSEED": seed}
         env.pop("PYTHONPATH", None)
-        procs.append(subprocess.Popen([sys.executable, "-m", "derive", "--check"], cwd=root, env=env,
-                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+        procs.append(
+            subprocess.Popen(
+                [sys.executable, "-m", "derive", "--check"],
+                cwd=root,
+                env=env,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+            )
+        )
     for seed, proc in zip(("0", "4242"), procs):
         out, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, f"PYTHONHASHSEED={seed}: {out}\n{err}"
@@ -429,6 +439,7 @@ def test_shifted_trig_lines_give_sin_and_cos_of_the_shifted_angle():
     """The lines emit._shifted_trig prints give sin, cos of (a + d) to within 3e-16 of a 50-digit
     mpmath reference, on both sides of the switch to the math library (|d| = SHIFT_MAX)."""
     import math
+
     import mpmath
 
     from derive import emit

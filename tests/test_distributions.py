@@ -1,4 +1,5 @@
 """Input distributions and the Gaussian copula, against references built independently with scipy.stats."""
+
 import json
 import math
 
@@ -117,8 +118,15 @@ def underlying_moment(marginal, k):
     if marginal.kind == "uniform":  # uniform on (-sqrt 3, sqrt 3)
         return (0.0 if k % 2 else 3 ** (k / 2) / (k + 1)), (m, sd)
     lo, hi = ref.support()
-    val = scipy.integrate.quad(lambda x: ((x - m) / sd) ** k * ref.pdf(x), max(lo, m - 40 * sd),
-                               min(hi, m + 40 * sd), points=[m], epsabs=1e-12, epsrel=1e-11, limit=200)[0]
+    val = scipy.integrate.quad(
+        lambda x: ((x - m) / sd) ** k * ref.pdf(x),
+        max(lo, m - 40 * sd),
+        min(hi, m + 40 * sd),
+        points=[m],
+        epsabs=1e-12,
+        epsrel=1e-11,
+        limit=200,
+    )[0]
     return val, (m, sd)
 
 
@@ -161,8 +169,14 @@ def test_lognormal_rule_converges():
 
 
 def test_truncnormal_parent_moments():
-    cases = [(0.1, 0.05, 0.2, 0.1), (0.3, 0.05, 0.2, 0.1), (0.4, 0.0, 10.0, 1.0), (0.015, 0.098, 0.2, 0.1),
-             (0.5, 0.0, 1.0, 0.3), (0.15, -1.0, 3.0, 2.5)]
+    cases = [
+        (0.1, 0.05, 0.2, 0.1),
+        (0.3, 0.05, 0.2, 0.1),
+        (0.4, 0.0, 10.0, 1.0),
+        (0.015, 0.098, 0.2, 0.1),
+        (0.5, 0.0, 1.0, 0.3),
+        (0.15, -1.0, 3.0, 2.5),
+    ]
     for cv, lo, hi, nominal in cases:
         m = D.TruncatedNormal(cv, lo, hi).bind(nominal, "eps")
         mu, sigma = m.parent
@@ -175,8 +189,9 @@ def test_truncnormal_parent_moments():
 
 def test_truncnormal_near_its_largest_spread():
     # the largest std of a truncated normal with mean 0.3 on (0, 1): the truncated exponential's, by quad
-    lam = __import__("scipy.optimize").optimize.brentq(lambda x: 1 / math.tanh(x) - 1 / x - (0.3 - 0.5) / 0.5,
-                                                       -50, -1e-6)
+    lam = __import__("scipy.optimize").optimize.brentq(
+        lambda x: 1 / math.tanh(x) - 1 / x - (0.3 - 0.5) / 0.5, -50, -1e-6
+    )
     var_u = 1 / lam**2 - 1 / math.sinh(lam) ** 2
     cv_max = math.sqrt(var_u) * 0.5 / 0.3
     m = D.TruncatedNormal(0.999 * cv_max, 0.0, 1.0).bind(0.3, "eps")
@@ -248,8 +263,12 @@ def test_zero_spread_is_the_nominal(dist):
 # --- correlation ----------------------------------------------------------------------------------
 
 
-MARGINALS = [D.LogNormal(0.3).bind(0.1, "eps"), D.Normal(0.1).bind(0.43, "vartheta0"),
-             D.Uniform(0.2).bind(0.5, "theta0"), D.TruncatedNormal(0.3, 0.05, 0.2).bind(0.1, "extra")]
+MARGINALS = [
+    D.LogNormal(0.3).bind(0.1, "eps"),
+    D.Normal(0.1).bind(0.43, "vartheta0"),
+    D.Uniform(0.2).bind(0.5, "theta0"),
+    D.TruncatedNormal(0.3, 0.05, 0.2).bind(0.1, "extra"),
+]
 CORR = np.array([[1.0, 0.6, -0.3, 0.2], [0.6, 1.0, 0.1, -0.2], [-0.3, 0.1, 1.0, 0.3], [0.2, -0.2, 0.3, 1.0]])
 
 
@@ -270,8 +289,7 @@ def test_covariance_closed_forms():
     # normal with anything, Stein's lemma: rho sigma E[g'(Z)]
     assert D.covariance([nrm, ln2], c)[0, 1] == pytest.approx(rho * 0.043 * 5.0 * s2, rel=1e-12)
     h = math.sqrt(3) * 0.1
-    assert D.covariance([nrm, uni], c)[0, 1] == pytest.approx(rho * 0.043 * 2 * h / (2 * math.sqrt(math.pi)),
-                                                              rel=1e-12)
+    assert D.covariance([nrm, uni], c)[0, 1] == pytest.approx(rho * 0.043 * 2 * h / (2 * math.sqrt(math.pi)), rel=1e-12)
     # uniform pair: Pearson correlation (6 / pi) asin(rho / 2)
     expected = 6 / math.pi * math.asin(rho / 2) * uni.std * uni2.std
     assert D.covariance([uni, uni2], c)[0, 1] == pytest.approx(expected, rel=1e-12)
@@ -303,21 +321,24 @@ def test_copula_factor_is_cholesky():
 NAMES = ["eps", "vartheta0"]
 
 
-@pytest.mark.parametrize("matrix, match", [
-    ([[1, 0.5], [0.4, 1]], r"symmetric .*\[eps, vartheta0\] = 0\.5 but .*\[vartheta0, eps\] = 0\.4"),
-    ([[1, 0.5], [0.5, 0.9]], r"unit diagonal, got correlation\[vartheta0, vartheta0\] = 0\.9"),
-    ([[1, 1.2], [1.2, 1]], r"positive definite .*smallest eigenvalue -0\.2"),
-    ([[1, 1.0], [1.0, 1]], r"positive definite .*smallest eigenvalue 0\b"),
-    ([[1, 0, 0], [0, 1, 0], [0, 0, 1]], r"2 x 2 matrix .*got shape \(3, 3\)"),
-    ([1, 0.5], r"2 x 2 matrix .*got shape \(2,\)"),
-    ([[1, 0.5], [0.5]], r"2 x 2 matrix"),
-    ([[1, math.nan], [math.nan, 1]], r"finite, got correlation\[eps, vartheta0\] = nan"),
-    ([[1, math.inf], [0.5, 1]], r"finite"),
-    ([[True, False], [False, True]], r"real numbers, got a boolean"),
-    ([[1, 0.5j], [0.5j, 1]], r"real numbers"),
-    ([[1, "a"], ["a", 1]], r"real numbers, got 'a'"),
-    ("identity", r"2 x 2 matrix"),
-])
+@pytest.mark.parametrize(
+    "matrix, match",
+    [
+        ([[1, 0.5], [0.4, 1]], r"symmetric .*\[eps, vartheta0\] = 0\.5 but .*\[vartheta0, eps\] = 0\.4"),
+        ([[1, 0.5], [0.5, 0.9]], r"unit diagonal, got correlation\[vartheta0, vartheta0\] = 0\.9"),
+        ([[1, 1.2], [1.2, 1]], r"positive definite .*smallest eigenvalue -0\.2"),
+        ([[1, 1.0], [1.0, 1]], r"positive definite .*smallest eigenvalue 0\b"),
+        ([[1, 0, 0], [0, 1, 0], [0, 0, 1]], r"2 x 2 matrix .*got shape \(3, 3\)"),
+        ([1, 0.5], r"2 x 2 matrix .*got shape \(2,\)"),
+        ([[1, 0.5], [0.5]], r"2 x 2 matrix"),
+        ([[1, math.nan], [math.nan, 1]], r"finite, got correlation\[eps, vartheta0\] = nan"),
+        ([[1, math.inf], [0.5, 1]], r"finite"),
+        ([[True, False], [False, True]], r"real numbers, got a boolean"),
+        ([[1, 0.5j], [0.5j, 1]], r"real numbers"),
+        ([[1, "a"], ["a", 1]], r"real numbers, got 'a'"),
+        ("identity", r"2 x 2 matrix"),
+    ],
+)
 def test_copula_factor_rejects(matrix, match):
     with pytest.raises(ValueError, match=r"`correlation` must .*" + match):
         D.copula_factor(matrix, NAMES)
@@ -328,19 +349,39 @@ def test_copula_factor_rejects(matrix, match):
 # --- text form --------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("text, expected", [
-    ("normal:0.05", D.Normal(0.05)), ("lognormal:0.1", D.LogNormal(0.1)), ("uniform:0.05", D.Uniform(0.05)),
-    ("uniform:0.09:0.11", D.Uniform(low=0.09, high=0.11)),
-    ("truncnormal:0.1:0.05:0.2", D.TruncatedNormal(0.1, 0.05, 0.2)), (" normal:1e-2 ", D.Normal(0.01)),
-])
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("normal:0.05", D.Normal(0.05)),
+        ("lognormal:0.1", D.LogNormal(0.1)),
+        ("uniform:0.05", D.Uniform(0.05)),
+        ("uniform:0.09:0.11", D.Uniform(low=0.09, high=0.11)),
+        ("truncnormal:0.1:0.05:0.2", D.TruncatedNormal(0.1, 0.05, 0.2)),
+        (" normal:1e-2 ", D.Normal(0.01)),
+    ],
+)
 def test_parse_accepted_forms(text, expected):
     got = D.parse(text)
     assert got == expected and type(got) is type(expected)
     assert D.parse(str(got)) == got
 
 
-@pytest.mark.parametrize("text", ["gauss:0.1", "normal", "normal:0.1:0.2", "lognormal:", "uniform:1:2:3",
-                                  "truncnormal:0.1:0.2", "normal:abc", "uniform:0.09:x", "", "Normal:0.1", 0.1])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "gauss:0.1",
+        "normal",
+        "normal:0.1:0.2",
+        "lognormal:",
+        "uniform:1:2:3",
+        "truncnormal:0.1:0.2",
+        "normal:abc",
+        "uniform:0.09:x",
+        "",
+        "Normal:0.1",
+        0.1,
+    ],
+)
 def test_parse_rejects_with_the_forms(text):
     with pytest.raises(ValueError) as err:
         D.parse(text)
@@ -362,13 +403,18 @@ CV_KINDS = [D.Normal, D.LogNormal, D.Uniform, lambda cv: D.TruncatedNormal(cv, 0
 
 
 @pytest.mark.parametrize("make", CV_KINDS)
-@pytest.mark.parametrize("cv, match", [
-    (-0.1, r"`cv` of eps must be >= 0, got -0\.1"), (math.nan, r"`cv` of eps must be finite, got nan"),
-    (math.inf, r"`cv` of eps must be finite, got inf"), (True, r"`cv` of eps must be a real number, got True"),
-    (0.1 + 0j, r"`cv` of eps must be a real number, got \(0\.1\+0j\)"),
-    ("0.1", r"`cv` of eps must be a real number, got '0\.1'"),
-    (np.float64(-0.5), r"`cv` of eps must be >= 0, got -0\.5$"),
-])
+@pytest.mark.parametrize(
+    "cv, match",
+    [
+        (-0.1, r"`cv` of eps must be >= 0, got -0\.1"),
+        (math.nan, r"`cv` of eps must be finite, got nan"),
+        (math.inf, r"`cv` of eps must be finite, got inf"),
+        (True, r"`cv` of eps must be a real number, got True"),
+        (0.1 + 0j, r"`cv` of eps must be a real number, got \(0\.1\+0j\)"),
+        ("0.1", r"`cv` of eps must be a real number, got '0\.1'"),
+        (np.float64(-0.5), r"`cv` of eps must be >= 0, got -0\.5$"),
+    ],
+)
 def test_bad_cv(make, cv, match):
     with pytest.raises(ValueError, match=match):
         make(cv).bind(NOMINAL, "eps")
@@ -386,8 +432,16 @@ def test_spread_relative_to_zero_nominal():
     assert D.Normal(0).bind(0.0, "x").std == 0.0
 
 
-@pytest.mark.parametrize("dist", [D.Uniform(0.05, low=0.09, high=0.11), D.Uniform(low=0.09), D.Uniform(high=0.11),
-                                  D.Uniform(), D.Uniform(0.05, high=0.11)])
+@pytest.mark.parametrize(
+    "dist",
+    [
+        D.Uniform(0.05, low=0.09, high=0.11),
+        D.Uniform(low=0.09),
+        D.Uniform(high=0.11),
+        D.Uniform(),
+        D.Uniform(0.05, high=0.11),
+    ],
+)
 def test_uniform_either_cv_or_both_bounds(dist):
     with pytest.raises(ValueError, match=r"a Uniform eps takes either `cv` or both `low` and `high`"):
         dist.bind(NOMINAL, "eps")

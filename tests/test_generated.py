@@ -11,6 +11,7 @@ Comparisons are slot-wise with the mixed criterion |a - b| <= tol * max(1, |b|),
 Finite differences are central, (F(x + h d) - F(x - h d)) / (2 h), with h = 1e-6 for kernels (error
 ~1e-10) and h = 1e-5 for whole integrations (measured error ~1e-8 first order, ~1e-7 second order).
 """
+
 from __future__ import annotations
 
 import os
@@ -25,10 +26,9 @@ import pytest
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
-
 from polevault.generated import cartesian as C
 from polevault.generated import polar as P
+from scipy.integrate import solve_ivp
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
@@ -49,14 +49,17 @@ MODULES = {"polar.py": P, "cartesian.py": C}
 def test_hypothesis_is_derandomized_when_ci_is_set(root):
     """With CI set, conftest loads the derandomized profile before this module builds FD_SETTINGS, so the
     property tests draw the same examples in every CI run (a fresh process: the profile is chosen at import)."""
-    code = ("import sys; sys.path[:0] = ['tests']\n"
-            "import conftest, test_generated\n"
-            "from hypothesis import settings\n"
-            "print(conftest.HYPOTHESIS_PROFILE, settings.default.derandomize, test_generated.FD_SETTINGS.derandomize)")
+    code = (
+        "import sys; sys.path[:0] = ['tests']\n"
+        "import conftest, test_generated\n"
+        "from hypothesis import settings\n"
+        "print(conftest.HYPOTHESIS_PROFILE, settings.default.derandomize, test_generated.FD_SETTINGS.derandomize)"
+    )
     base = {k: v for k, v in os.environ.items() if k != "CI"}
     for env, want in (({**base, "CI": "true"}, "ci True True"), (base, "dev False False")):
-        proc = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True,
-                              timeout=120)
+        proc = subprocess.run(
+            [sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True, timeout=120
+        )
         assert proc.returncode == 0, proc.stderr
         assert proc.stdout.strip().splitlines()[-1] == want, (env.get("CI"), proc.stdout)
 
@@ -133,13 +136,14 @@ def test_kernel_matches_lambdify(fname, name, catalog_modules, helpers, call, rn
     cols = [v[:, i] for v in values for i in range(v.shape[1])]
     want = _lambdify_reference(spec, cols, n)
     kern = getattr(MODULES[fname], name)
-    got = np.array([call(kern, *[v[i, 0] if a.scalar else v[i] for v, a in zip(values, spec.args)])
-                    for i in range(n)])
+    got = np.array([call(kern, *[v[i, 0] if a.scalar else v[i] for v, a in zip(values, spec.args)]) for i in range(n)])
     assert got.shape == want.shape == (n, len(spec.outputs))
     err = np.abs(got - want) / np.maximum(1.0, np.abs(want))
     bad = np.flatnonzero(~(err <= 1e-12).all(axis=0))
-    assert bad.size == 0, (f"{name}: slots {[spec.out_names[i] for i in bad]} disagree with lambdify "
-                           f"(worst relative error {err.max():.2e})")
+    assert bad.size == 0, (
+        f"{name}: slots {[spec.out_names[i] for i in bad]} disagree with lambdify "
+        f"(worst relative error {err.max():.2e})"
+    )
 
 
 @pytest.mark.parametrize("form", ["polar", "cartesian"])
@@ -186,10 +190,10 @@ def test_dfdp_matches_fd_of_rhs(data, strategies, call, fd, assert_slots_close):
 def test_initial_sens1_matches_fd_of_initial_state(data, strategies, call, fd, assert_slots_close):
     """initial_sens1 = (s0, d s0/d p_j parameter-major), FD of initial_state in p."""
     p = data.draw(strategies.params())
-    want = [call(P.initial_state, p)] + [fd(lambda t: call(P.initial_state, p + t * unit(j)), H)
-                                         for j in range(NP)]
-    assert_slots_close(call(P.initial_sens1, p), np.concatenate(want), TOL_FD,
-                       names=P.STATE_LAYOUT[:P.N_SENS1], label="initial_sens1")
+    want = [call(P.initial_state, p)] + [fd(lambda t: call(P.initial_state, p + t * unit(j)), H) for j in range(NP)]
+    assert_slots_close(
+        call(P.initial_sens1, p), np.concatenate(want), TOL_FD, names=P.STATE_LAYOUT[: P.N_SENS1], label="initial_sens1"
+    )
 
 
 @FD_SETTINGS
@@ -199,12 +203,17 @@ def test_initial_sens2_matches_fd_of_initial_sens1(data, strategies, call, fd, a
     (both orders (j, k) and (k, j) of every pair)."""
     p = data.draw(strategies.params())
     got = call(P.initial_sens2, p)
-    assert_slots_close(got[:P.N_SENS1], call(P.initial_sens1, p), 1e-14, label="initial_sens2[:16]")
+    assert_slots_close(got[: P.N_SENS1], call(P.initial_sens1, p), 1e-14, label="initial_sens2[:16]")
     for j, k in product(range(NP), repeat=2):
         d = fd(lambda t: call(P.initial_sens1, p + t * unit(k)), H)
         sl = slice(helpers.sens2_slot(0, j, k), helpers.sens2_slot(0, j, k) + N)
-        assert_slots_close(got[sl], d[helpers.sens1_slot(0, j):helpers.sens1_slot(0, j) + N], TOL_FD,
-                           names=P.STATE_LAYOUT[sl], label=f"initial_sens2 d/dp{k} of S_{j}")
+        assert_slots_close(
+            got[sl],
+            d[helpers.sens1_slot(0, j) : helpers.sens1_slot(0, j) + N],
+            TOL_FD,
+            names=P.STATE_LAYOUT[sl],
+            label=f"initial_sens2 d/dp{k} of S_{j}",
+        )
 
 
 #: (order-1 kernel, order-2 kernel, its order-0 kernel, slot names): RHS and outputs share one layout
@@ -226,7 +235,7 @@ def test_sens1_matches_directional_fd_of_order0(family, data, strategies, call, 
     got = call(k1, z, p)
     assert_slots_close(got[:N], call(k0, s, p), 1e-14, label=f"{family} order 1 [:4]")
     for j in range(NP):
-        Sj = z[helpers.sens1_slot(0, j):helpers.sens1_slot(0, j) + N]
+        Sj = z[helpers.sens1_slot(0, j) : helpers.sens1_slot(0, j) + N]
         want = fd(lambda t: call(k0, s + t * Sj, p + t * unit(j)), H)
         sl = slice(helpers.sens1_slot(0, j), helpers.sens1_slot(0, j) + N)
         assert_slots_close(got[sl], want, TOL_FD, names=layout[sl], label=f"{family} order 1, parameter {j}")
@@ -241,23 +250,29 @@ def test_sens2_matches_directional_fd_of_sens1(family, data, strategies, call, f
     S_k and S_j along S_(jk)."""
     k1, k2, _, layout = (getattr(P, n) for n in SENS_FAMILIES[family])
     z, p = data.draw(strategies.augmented(2)), data.draw(strategies.params())
-    z1 = z[:P.N_SENS1]
+    z1 = z[: P.N_SENS1]
     got = call(k2, z, p)
-    assert_slots_close(got[:P.N_SENS1], call(k1, z1, p), 1e-14, label=f"{family} order 2 [:16]")
+    assert_slots_close(got[: P.N_SENS1], call(k1, z1, p), 1e-14, label=f"{family} order 2 [:16]")
     for k in range(NP):
         dz1 = helpers.z1_direction(z, k)
         d = fd(lambda t: call(k1, z1 + t * dz1, p + t * unit(k)), H)
         for j in range(NP):
             sl = slice(helpers.sens2_slot(0, j, k), helpers.sens2_slot(0, j, k) + N)
-            assert_slots_close(got[sl], d[helpers.sens1_slot(0, j):helpers.sens1_slot(0, j) + N], TOL_FD,
-                               names=layout[sl], label=f"{family} order 2, pair ({j}, {k})")
+            assert_slots_close(
+                got[sl],
+                d[helpers.sens1_slot(0, j) : helpers.sens1_slot(0, j) + N],
+                TOL_FD,
+                names=layout[sl],
+                label=f"{family} order 2, pair ({j}, {k})",
+            )
 
 
 def cartesian_outputs(s):
     """(x, y, x', y') of polar states, written out with numpy."""
     r, rd, th, thd = s
-    return np.array([r * np.cos(th), r * np.sin(th), rd * np.cos(th) - r * thd * np.sin(th),
-                     rd * np.sin(th) + r * thd * np.cos(th)])
+    return np.array(
+        [r * np.cos(th), r * np.sin(th), rd * np.cos(th) - r * thd * np.sin(th), rd * np.sin(th) + r * thd * np.cos(th)]
+    )
 
 
 @FD_SETTINGS
@@ -311,8 +326,13 @@ def test_flight_is_ballistic(data, strategies, call, assert_slots_close):
     s, p = data.draw(strategies.state()), data.draw(strategies.params())
     tau = data.draw(strategies.floats(2.0, 5.0))
     t = tau + data.draw(strategies.floats(0.0, 3.0))
-    assert_slots_close(call(P.flight, t, tau, s, p), ballistic(t, tau, cartesian_outputs(s), p[0]), 1e-13,
-                       names=P.OUTPUT_NAMES, label="flight")
+    assert_slots_close(
+        call(P.flight, t, tau, s, p),
+        ballistic(t, tau, cartesian_outputs(s), p[0]),
+        1e-13,
+        names=P.OUTPUT_NAMES,
+        label="flight",
+    )
 
 
 @FD_SETTINGS
@@ -324,8 +344,12 @@ def test_cartesian_kernels_agree_with_polar(data, strategies, call, fd, assert_s
     f = call(P.rhs, s, p)
     want = fd(lambda t: call(P.outputs, s + t * f, p), H)
     assert_slots_close(call(C.rhs_cartesian, call(P.outputs, s, p), p), want, TOL_FD, label="rhs_cartesian")
-    assert_slots_close(call(C.initial_state_cartesian, p), call(P.outputs, call(P.initial_state, p), p), 1e-14,
-                       label="initial_state_cartesian")
+    assert_slots_close(
+        call(C.initial_state_cartesian, p),
+        call(P.outputs, call(P.initial_state, p), p),
+        1e-14,
+        label="initial_state_cartesian",
+    )
 
 
 # --- (c) event sensitivities vs finite differences of a located release ----------------------------
@@ -354,8 +378,9 @@ def integrate_to_release(kernel, z0, p):
         return z[0] - 1.0
 
     event.terminal, event.direction = True, 1.0
-    sol = solve_ivp(fun, (0.0, 20.0), np.asarray(z0, dtype=float), method="DOP853", rtol=1e-12, atol=1e-12,
-                    events=event)
+    sol = solve_ivp(
+        fun, (0.0, 20.0), np.asarray(z0, dtype=float), method="DOP853", rtol=1e-12, atol=1e-12, events=event
+    )
     assert sol.status == 1 and sol.t_events[0].size == 1, f"no release for p = {p}: {sol.message}"
     tau = float(sol.t_events[0][0])
     assert tau > 0.5
@@ -381,8 +406,7 @@ def flight_reference(t, p):
 def augmented_release(order, p):
     """(tau_f, z at tau_f) of the order-1 or order-2 augmented system from initial_sens<order>."""
     p = np.asarray(p, dtype=float)
-    init, kern, n = {1: (P.initial_sens1, P.rhs_sens1, P.N_SENS1),
-                     2: (P.initial_sens2, P.rhs_sens2, P.N_SENS2)}[order]
+    init, kern, n = {1: (P.initial_sens1, P.rhs_sens1, P.N_SENS1), 2: (P.initial_sens2, P.rhs_sens2, P.N_SENS2)}[order]
     z0 = np.empty(n)
     init(p, z0)
     return integrate_to_release(kern, z0, p)
@@ -412,8 +436,9 @@ def test_release_sens1_matches_fd_of_release(p, call, assert_slots_close):
     assert got.shape == (n * (1 + NP),)
     assert_slots_close(got[:n], release_reference(p), 1e-9, names=P.RELEASE_NAMES, label="release values")
     want = np.concatenate([_fd_params(release_reference, p, j) for j in range(NP)])
-    assert_slots_close(got[n:], want, TOL_EVENT1, names=P.RELEASE_LAYOUT[n:n * (1 + NP)],
-                       label=f"release_sens1 at p = {p}")
+    assert_slots_close(
+        got[n:], want, TOL_EVENT1, names=P.RELEASE_LAYOUT[n : n * (1 + NP)], label=f"release_sens1 at p = {p}"
+    )
 
 
 @pytest.mark.parametrize("p", EVENT_POINTS)
@@ -425,15 +450,25 @@ def test_release_sens2_matches_fd_of_release_sens1(p, call, assert_slots_close, 
     tau, z = augmented_release(2, p)
     got = call(P.release_sens2, tau, z, p)
     assert got.shape == (len(P.RELEASE_LAYOUT),)
-    assert_slots_close(got[:n1], call(P.release_sens1, tau, z[:P.N_SENS1], p), 1e-13,
-                       names=P.RELEASE_LAYOUT[:n1], label="release_sens2[:24]")
+    assert_slots_close(
+        got[:n1],
+        call(P.release_sens1, tau, z[: P.N_SENS1], p),
+        1e-13,
+        names=P.RELEASE_LAYOUT[:n1],
+        label="release_sens2[:24]",
+    )
     for k in range(NP):
         d = _fd_params(lambda q: _release_sens(1, q, call), p, k)
         for j in range(NP):
             target = [helpers.sens2_slot(q, j, k, n) for q in range(n)]
             source = slice(helpers.sens1_slot(0, j, n), helpers.sens1_slot(0, j, n) + n)
-            assert_slots_close(got[target], d[source], TOL_EVENT2, names=[P.RELEASE_LAYOUT[i] for i in target],
-                               label=f"release_sens2 d/dp{k} of d/dp{j} at p = {p}")
+            assert_slots_close(
+                got[target],
+                d[source],
+                TOL_EVENT2,
+                names=[P.RELEASE_LAYOUT[i] for i in target],
+                label=f"release_sens2 d/dp{k} of d/dp{j} at p = {p}",
+            )
 
 
 @pytest.mark.parametrize("p", EVENT_POINTS)
@@ -444,8 +479,9 @@ def test_flight_sens1_matches_fd_of_flight(p, call, assert_slots_close):
     got = _flight_sens(1, t, p, call)
     assert_slots_close(got[:N], flight_reference(t, p), 1e-9, names=P.OUTPUT_NAMES, label="flight values")
     want = np.concatenate([_fd_params(lambda q: flight_reference(t, q), p, j) for j in range(NP)])
-    assert_slots_close(got[N:], want, TOL_EVENT1, names=P.OUTPUT_LAYOUT[N:P.N_SENS1],
-                       label=f"flight_sens1 at p = {p}")
+    assert_slots_close(
+        got[N:], want, TOL_EVENT1, names=P.OUTPUT_LAYOUT[N : P.N_SENS1], label=f"flight_sens1 at p = {p}"
+    )
 
 
 @pytest.mark.parametrize("p", EVENT_POINTS)
@@ -455,15 +491,25 @@ def test_flight_sens2_matches_fd_of_flight_sens1(p, call, assert_slots_close, he
     t = release_reference(p)[0] + FLIGHT_DELAY
     tau, z = augmented_release(2, p)
     got = call(P.flight_sens2, t, tau, z, p)
-    assert_slots_close(got[:P.N_SENS1], call(P.flight_sens1, t, tau, z[:P.N_SENS1], p), 1e-13,
-                       names=P.OUTPUT_LAYOUT[:P.N_SENS1], label="flight_sens2[:16]")
+    assert_slots_close(
+        got[: P.N_SENS1],
+        call(P.flight_sens1, t, tau, z[: P.N_SENS1], p),
+        1e-13,
+        names=P.OUTPUT_LAYOUT[: P.N_SENS1],
+        label="flight_sens2[:16]",
+    )
     for k in range(NP):
         d = _fd_params(lambda q: _flight_sens(1, t, q, call), p, k)
         for j in range(NP):
             target = [helpers.sens2_slot(q, j, k) for q in range(N)]
             source = slice(helpers.sens1_slot(0, j), helpers.sens1_slot(0, j) + N)
-            assert_slots_close(got[target], d[source], TOL_EVENT2, names=[P.OUTPUT_LAYOUT[i] for i in target],
-                               label=f"flight_sens2 d/dp{k} of d/dp{j} at p = {p}")
+            assert_slots_close(
+                got[target],
+                d[source],
+                TOL_EVENT2,
+                names=[P.OUTPUT_LAYOUT[i] for i in target],
+                label=f"flight_sens2 d/dp{k} of d/dp{j} at p = {p}",
+            )
 
 
 def test_nominal_release_matches_the_scipy_reference(call, assert_slots_close):
@@ -542,8 +588,11 @@ def test_polar_metadata_consistent(helpers):
     assert len(P.OUTPUT_LAYOUT) == len(P.OUTPUT_NAMES) * (1 + NP + npair)
     assert len(P.RELEASE_LAYOUT) == len(P.RELEASE_NAMES) * (1 + NP + npair)
     assert P.GRADIENT_LAYOUT == ("value", *(f"d/d{n}" for n in P.STATE_NAMES), *(f"d/d{n}" for n in P.PARAM_NAMES))
-    for layout, base in ((P.STATE_LAYOUT, P.STATE_NAMES), (P.OUTPUT_LAYOUT, P.OUTPUT_NAMES),
-                         (P.RELEASE_LAYOUT, P.RELEASE_NAMES)):
+    for layout, base in (
+        (P.STATE_LAYOUT, P.STATE_NAMES),
+        (P.OUTPUT_LAYOUT, P.OUTPUT_NAMES),
+        (P.RELEASE_LAYOUT, P.RELEASE_NAMES),
+    ):
         n = len(base)
         assert layout[:n] == base
         for i, j in product(range(n), range(NP)):
@@ -556,12 +605,26 @@ def test_kernel_out_sizes_match_layouts(helpers):
     """Each kernel's documented out size matches the layout it writes."""
     npair = len(P.PAIRS)
     sizes = {
-        "rhs": N, "jac": N * N, "dfdp": N * NP, "initial_state": N,
-        "rhs_sens1": P.N_SENS1, "initial_sens1": P.N_SENS1, "rhs_sens2": P.N_SENS2, "initial_sens2": P.N_SENS2,
-        "outputs": 4, "outputs_sens1": 4 * (1 + NP), "outputs_sens2": 4 * (1 + NP + npair),
-        "release_residual": 8, "horizontal_velocity": 8, "apex_height": 8, "energy": 8, "flight": 4,
-        "release_sens1": 6 * (1 + NP), "flight_sens1": 4 * (1 + NP),
-        "release_sens2": 6 * (1 + NP + npair), "flight_sens2": 4 * (1 + NP + npair),
+        "rhs": N,
+        "jac": N * N,
+        "dfdp": N * NP,
+        "initial_state": N,
+        "rhs_sens1": P.N_SENS1,
+        "initial_sens1": P.N_SENS1,
+        "rhs_sens2": P.N_SENS2,
+        "initial_sens2": P.N_SENS2,
+        "outputs": 4,
+        "outputs_sens1": 4 * (1 + NP),
+        "outputs_sens2": 4 * (1 + NP + npair),
+        "release_residual": 8,
+        "horizontal_velocity": 8,
+        "apex_height": 8,
+        "energy": 8,
+        "flight": 4,
+        "release_sens1": 6 * (1 + NP),
+        "flight_sens1": 4 * (1 + NP),
+        "release_sens2": 6 * (1 + NP + npair),
+        "flight_sens2": 4 * (1 + NP + npair),
     }
     assert set(sizes) <= set(P.KERNELS)
     for name, size in sizes.items():
@@ -578,8 +641,10 @@ def _rk4_reference(f, z, h):
     return z + h * (k1 + 2 * k2 + 2 * k3 + k4) / 6
 
 
-@pytest.mark.parametrize("fname,name", [(f, n) for f, mod in MODULES.items() for n in mod.KERNELS
-                                        if n.startswith("step_") and "block" not in n])
+@pytest.mark.parametrize(
+    "fname,name",
+    [(f, n) for f, mod in MODULES.items() for n in mod.KERNELS if n.startswith("step_") and "block" not in n],
+)
 def test_step_kernels_equal_rk4_of_lambdified_rhs(fname, name, catalog_modules, helpers, call, rng):
     """Each fused step equals an RK4 step of lambdify(the step's own RHS expressions) to 1e-12,
     at 200 random valid points and steps h in (0, 0.05]; ``out`` may alias ``z``."""
@@ -616,8 +681,9 @@ def test_block_step_is_rk4_of_the_lifted_rhs(catalog_modules, rng):
     fun = sp.lambdify([spec.state, spec.params], list(spec.rhs), "numpy")
     n, h = 257, 1e-2
     eps, v = _lifted_block(n, rng, on_manifold=False)
-    want = np.array([_rk4_reference(lambda z: np.array(fun(z, (eps[i], 0.4, 0.5)), dtype=float), v[:, i], h)
-                     for i in range(n)])
+    want = np.array(
+        [_rk4_reference(lambda z: np.array(fun(z, (eps[i], 0.4, 0.5)), dtype=float), v[:, i], h) for i in range(n)]
+    )
     C.step_block_lifted(h, eps, *v)  # updates the rows of v in place
     np.testing.assert_allclose(v.T, want, rtol=1e-14, atol=1e-15)
 

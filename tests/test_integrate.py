@@ -1,4 +1,5 @@
 """Drivers: time grids, status codes, stored states, and failures turned into IntegrationError."""
+
 from __future__ import annotations
 
 import math
@@ -130,11 +131,17 @@ def test_success_statuses_do_not_raise(status):
     assert integrate.raise_for_status(status, 1.0, "here") is None
 
 
-@pytest.mark.parametrize("status, words", [
-    (integrate.NO_RELEASE, r"never released.*by tau = 2\.5, the end of the horizon.*eps=0\.1.*too slow or too fast"),
-    (integrate.COLLAPSE, r"collapsed.*tau = 2\.5.*eps=0\.1"),
-    (integrate.NONFINITE, r"non-finite.*tau = 2\.5.*eps=0\.1"),
-])
+@pytest.mark.parametrize(
+    "status, words",
+    [
+        (
+            integrate.NO_RELEASE,
+            r"never released.*by tau = 2\.5, the end of the horizon.*eps=0\.1.*too slow or too fast",
+        ),
+        (integrate.COLLAPSE, r"collapsed.*tau = 2\.5.*eps=0\.1"),
+        (integrate.NONFINITE, r"non-finite.*tau = 2\.5.*eps=0\.1"),
+    ],
+)
 def test_failure_statuses_raise_integration_error_that_says_so(status, words):
     with pytest.raises(polevault.IntegrationError, match=words) as info:
         integrate.raise_for_status(status, 2.5, "eps=0.1")
@@ -143,8 +150,14 @@ def test_failure_statuses_raise_integration_error_that_says_so(status, words):
 
 
 def test_status_names_cover_every_status():
-    assert set(integrate.STATUS_NAMES) == {integrate.OK, integrate.RELEASED, integrate.NO_RELEASE,
-                                           integrate.COLLAPSE, integrate.NONFINITE, integrate.NO_PEAK}
+    assert set(integrate.STATUS_NAMES) == {
+        integrate.OK,
+        integrate.RELEASED,
+        integrate.NO_RELEASE,
+        integrate.COLLAPSE,
+        integrate.NONFINITE,
+        integrate.NO_PEAK,
+    }
 
 
 def test_the_no_release_hint_names_the_callers_horizon_option():

@@ -4,6 +4,7 @@ References are plain numpy (``mean``, ``var(ddof=0) * count``) on the same rows.
 empty blocks (count 0), blocks of one row, masked rows and a large common offset (where the naive
 sum-of-squares formula would lose about 12 digits).
 """
+
 from __future__ import annotations
 
 import json
@@ -161,9 +162,11 @@ def test_push_blocks_equals_pushing_one_by_one_in_the_tree_order(rng):
     for cuts in ([0, len(blocks)], [0, 1, 2, 9, 30, len(blocks)], list(range(len(blocks) + 1))):
         grouped = moments.Merger(Q)
         for a, b in zip(cuts[:-1], cuts[1:]):
-            grouped.push_blocks(np.array([blk[0] for blk in blocks[a:b]]),
-                                np.array([blk[1] for blk in blocks[a:b]]).reshape(-1, Q),
-                                np.array([blk[2] for blk in blocks[a:b]]).reshape(-1, Q))
+            grouped.push_blocks(
+                np.array([blk[0] for blk in blocks[a:b]]),
+                np.array([blk[1] for blk in blocks[a:b]]).reshape(-1, Q),
+                np.array([blk[2] for blk in blocks[a:b]]).reshape(-1, Q),
+            )
         for got in (grouped.result(), single.result()):
             assert got[0] == ref[0]
             assert np.array_equal(got[1], ref[1]) and np.array_equal(got[2], ref[2])
@@ -205,9 +208,21 @@ def test_merger_of_nothing_is_empty():
 
 def test_moments_to_dict_is_json_serialisable():
     t = np.linspace(0, 1, 3)
-    m = moments.Moments(method="mc", mode="release", t=t, mean_x=t, std_x=t, mean_y=t, std_y=t,
-                        release={"apex": (np.float64(1.0), 0.1)}, n=np.int64(5), n_failed=0, elapsed_s=0.1,
-                        se={"mean_x": t, "release": {"apex": (0.1, 0.2)}}, shares={"eps": {"x": t, "apex": 0.2}})
+    m = moments.Moments(
+        method="mc",
+        mode="release",
+        t=t,
+        mean_x=t,
+        std_x=t,
+        mean_y=t,
+        std_y=t,
+        release={"apex": (np.float64(1.0), 0.1)},
+        n=np.int64(5),
+        n_failed=0,
+        elapsed_s=0.1,
+        se={"mean_x": t, "release": {"apex": (0.1, 0.2)}},
+        shares={"eps": {"x": t, "apex": 0.2}},
+    )
     d = json.loads(json.dumps(m.to_dict()))
     assert d["mean_x"] == [0.0, 0.5, 1.0]
     assert d["release"]["apex"] == [1.0, 0.1]
@@ -232,10 +247,21 @@ def test_merger_of_identical_blocks_is_exact():
 
 
 def _moments(**kw):
-    base = dict(method="mc", mode="release", t=np.linspace(0, 1, 3), mean_x=np.zeros(3), std_x=np.ones(3),
-                mean_y=np.zeros(3), std_y=np.ones(3), release={"tau_f": (3.3, 0.1)}, n=10, n_failed=0,
-                elapsed_s=0.1, se={"mean_x": np.zeros(3), "release": {"tau_f": (0.01, 0.01)}},
-                shares={"eps": {"x": np.ones(3), "tau_f": 1.0}})
+    base = dict(
+        method="mc",
+        mode="release",
+        t=np.linspace(0, 1, 3),
+        mean_x=np.zeros(3),
+        std_x=np.ones(3),
+        mean_y=np.zeros(3),
+        std_y=np.ones(3),
+        release={"tau_f": (3.3, 0.1)},
+        n=10,
+        n_failed=0,
+        elapsed_s=0.1,
+        se={"mean_x": np.zeros(3), "release": {"tau_f": (0.01, 0.01)}},
+        shares={"eps": {"x": np.ones(3), "tau_f": 1.0}},
+    )
     return moments.Moments(**(base | kw))
 
 

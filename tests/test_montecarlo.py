@@ -6,6 +6,7 @@ aleph from ``streams.standard_normals(seed, 0, n, n_random)``, tested on its own
 the reference moments are numpy moments of SciPy trajectories at exactly the parameters Monte Carlo
 sampled.
 """
+
 from __future__ import annotations
 
 import json
@@ -105,11 +106,24 @@ def determinism_base(request):
     return kw, n, monte_carlo(0.05, n, **kw)
 
 
-@pytest.mark.parametrize("variant", [
-    {"chunk": 64}, {"chunk": 192}, {"chunk": 100}, {"chunk": 640}, {"chunk": 10_000},
-    {"threads": 1}, {"threads": 2}, {"chunk": 64, "threads": 1}, {"chunk": 192, "threads": 2},
-    {"threads": 3}, {"chunk": 100, "threads": 3}, {"chunk": 640, "threads": 3},
-], ids=lambda v: ",".join(f"{k}={x}" for k, x in v.items()))
+@pytest.mark.parametrize(
+    "variant",
+    [
+        {"chunk": 64},
+        {"chunk": 192},
+        {"chunk": 100},
+        {"chunk": 640},
+        {"chunk": 10_000},
+        {"threads": 1},
+        {"threads": 2},
+        {"chunk": 64, "threads": 1},
+        {"chunk": 192, "threads": 2},
+        {"threads": 3},
+        {"chunk": 100, "threads": 3},
+        {"chunk": 640, "threads": 3},
+    ],
+    ids=lambda v: ",".join(f"{k}={x}" for k, x in v.items()),
+)
 def test_same_seed_gives_bitwise_identical_moments(determinism_base, variant):
     kw, n, base = determinism_base
     threads = variant.get("threads", 1)
@@ -144,8 +158,13 @@ _MOMENTS_CHILD = textwrap.dedent("""
 def _moments_in_child(n: int, kw: dict, threads: int) -> tuple[tuple[int, int], list[np.ndarray]]:
     """Monte Carlo moments computed in a fresh process whose Numba pool has ``threads`` threads."""
     env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
-    proc = subprocess.run([sys.executable, "-c", _MOMENTS_CHILD, str(n), json.dumps(kw)], capture_output=True,
-                          text=True, timeout=600, env=env)
+    proc = subprocess.run(
+        [sys.executable, "-c", _MOMENTS_CHILD, str(n), json.dumps(kw)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=env,
+    )
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout.strip().splitlines()[-1])
     return tuple(data["counts"]), [np.array(a) for a in data["arrays"]]
@@ -165,8 +184,9 @@ def test_monte_carlo_draws_the_counter_based_stream():
     """The samples are those of ``stochastic.draw_range`` (so a distributed run can draw any range)."""
     from polevault import stochastic
 
-    prob = stochastic.study_of(0.05, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=[0.0],
-                               mode="release", dt=1e-2)
+    prob = stochastic.study_of(
+        0.05, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=[0.0], mode="release", dt=1e-2
+    )
     values, _ = release_samples(0.05, 130, eps=EPS, theta0=THETA0, vartheta0=V0, dt=1e-2, seed=4)
     params = stochastic.draw_range(prob, 4, 0, 130)
     # tau_f of each sample is the release of its drawn parameters: compare the first one with a direct solve
@@ -230,9 +250,16 @@ def test_run_samples_gives_every_sample_the_same_values_on_any_thread_count(thre
     from polevault import montecarlo as mcm
     from polevault import stochastic as stoch
 
-    prob = stoch.problem(0.05, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"),
-                         t=np.linspace(0.0, 2.0, 5), mode="release",
-                         dt=5e-3)
+    prob = stoch.problem(
+        0.05,
+        eps=EPS,
+        theta0=THETA0,
+        vartheta0=V0,
+        random=("eps", "vartheta0"),
+        t=np.linspace(0.0, 2.0, 5),
+        mode="release",
+        dt=5e-3,
+    )
     params = stoch.draw_range(prob, 7, 0, 1000)
     times, index = mcm.step_grid(prob)
     out = []
@@ -259,8 +286,7 @@ def test_non_positive_draws_are_excluded_counted_and_warned(mode):
     expected = int(np.sum(1 + sigma * z[:, 0] <= 0))  # eps <= 0
     assert expected > 0
     with pytest.warns(RuntimeWarning, match=rf"mc: {expected} of {n} samples excluded .*{INVALID}"):
-        mc = monte_carlo(sigma, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps",), mode=mode, dt=1e-2,
-                         seed=seed)
+        mc = monte_carlo(sigma, n, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps",), mode=mode, dt=1e-2, seed=seed)
     assert mc.failures == {INVALID: expected}
     assert mc.n_failed == expected and mc.n == n - expected
     for arr in (mc.mean_x, mc.std_x, mc.mean_y, mc.std_y):
@@ -415,8 +441,16 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     import polevault.montecarlo as mcm
     from polevault import stochastic as stoch
 
-    prob = stoch.problem(0.08, eps=0.1, theta0=math.pi / 6, vartheta0=0.4317938021807528,
-                         random=("eps", "vartheta0"), t=None, mode=mode, dt=1e-3)
+    prob = stoch.problem(
+        0.08,
+        eps=0.1,
+        theta0=math.pi / 6,
+        vartheta0=0.4317938021807528,
+        random=("eps", "vartheta0"),
+        t=None,
+        mode=mode,
+        dt=1e-3,
+    )
     times, index = mcm.step_grid(prob)
     params = stoch.draw_range(prob, 5, 0, 70)
     params[3, 0] = -0.1  # eps <= 0: excluded
@@ -447,7 +481,7 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
                 kernels.flight_cartesian(times[k], tau, event[:4], params[i], f)
                 want[j], want[g + j] = f[0], f[1]
         if mode == "release":
-            kernels.release_cartesian(tau, event[:4], params[i], want[2 * g:])
+            kernels.release_cartesian(tau, event[:4], params[i], want[2 * g :])
         np.testing.assert_allclose(got[i], want, rtol=1e-13, atol=1e-14)
 
 
@@ -481,8 +515,9 @@ def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
     from polevault import integrate
     from polevault import stochastic as stoch
 
-    prob = stoch.problem(0.08, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=None,
-                         mode=mode, dt=1e-3)
+    prob = stoch.problem(
+        0.08, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=None, mode=mode, dt=1e-3
+    )
     times, index = mcm.step_grid(prob)
     params = stoch.draw_range(prob, 11, 0, 64)
     q = 2 * len(prob.t) + (6 if mode == "release" else 0)
@@ -508,11 +543,12 @@ def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
     from polevault import quadrature, stochastic
 
     mc = monte_carlo(0.0, 200, vartheta0=V0, mode=mode, dt=1e-2)
-    prob = stochastic.problem(0.0, eps=EPS, theta0=THETA0, vartheta0=V0, random=stochastic.RANDOM_DEFAULT,
-                              t=None, mode=mode, dt=1e-2)
+    prob = stochastic.problem(
+        0.0, eps=EPS, theta0=THETA0, vartheta0=V0, random=stochastic.RANDOM_DEFAULT, t=None, mode=mode, dt=1e-2
+    )
     nominal = quadrature.node_values(prob, prob.p0[None, :])[0]  # the same kernel at the nominal point
     g = len(prob.t)
-    assert np.array_equal(mc.mean_x, nominal[:g]) and np.array_equal(mc.mean_y, nominal[g:2 * g])
+    assert np.array_equal(mc.mean_x, nominal[:g]) and np.array_equal(mc.mean_y, nominal[g : 2 * g])
     assert np.all(mc.std_x == 0.0) and np.all(mc.std_y == 0.0)
     if mode == "release":
         for i, name in enumerate(kernels.RELEASE_NAMES):
@@ -522,8 +558,16 @@ def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
 def test_zero_sigma_parameter_is_drawn_exactly_at_its_nominal_value():
     from polevault import stochastic
 
-    prob = stochastic.problem({"eps": 0.05, "vartheta0": 0.0}, eps=EPS, theta0=THETA0, vartheta0=V0,
-                              random=stochastic.RANDOM_DEFAULT, t=None, mode="spring", dt=1e-2)
+    prob = stochastic.problem(
+        {"eps": 0.05, "vartheta0": 0.0},
+        eps=EPS,
+        theta0=THETA0,
+        vartheta0=V0,
+        random=stochastic.RANDOM_DEFAULT,
+        t=None,
+        mode="spring",
+        dt=1e-2,
+    )
     draws = stochastic.draw_range(prob, 1, 0, 500)
     assert np.all(draws[:, 1] == V0) and np.all(draws[:, 2] == THETA0)
 
@@ -543,17 +587,25 @@ def test_a_horizon_whose_step_grid_cannot_fit_memory_is_refused_before_starting(
 def test_a_run_of_days_warns_with_its_estimated_duration_before_starting():
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the warning aborts the run before any sample is integrated
-        with pytest.raises(RuntimeWarning, match=r"mc with 1000000000000 samples .* estimated to take about "
-                                                 r"[0-9.]+ days"):
+        with pytest.raises(
+            RuntimeWarning,
+            match=r"mc with 1000000000000 samples .* estimated to take about "
+            r"[0-9.]+ days",
+        ):
             monte_carlo(0.05, 10**12, vartheta0=V0)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(random=None), r"`random` must"), (dict(random=5), r"`random` must"),
-    (dict(t=[0.0, 1j]), r"`t` must be real times"), (dict(t=["a"]), r"`t` must be .*real times, got 'a'"),
-    (dict(seed=np.True_), r"`seed` must be an integer >= 0, got True"),
-    (dict(n=np.int64(1)), r"`n` must be an integer >= 2, got 1$"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(random=None), r"`random` must"),
+        (dict(random=5), r"`random` must"),
+        (dict(t=[0.0, 1j]), r"`t` must be real times"),
+        (dict(t=["a"]), r"`t` must be .*real times, got 'a'"),
+        (dict(seed=np.True_), r"`seed` must be an integer >= 0, got True"),
+        (dict(n=np.int64(1)), r"`n` must be an integer >= 2, got 1$"),
+    ],
+)
 def test_hostile_input_is_named(kwargs, match):
     with pytest.raises(ValueError, match=match):
         monte_carlo(**(dict(sigma=0.05, n=64, vartheta0=V0, dt=1e-2) | kwargs))

@@ -1,4 +1,5 @@
 """Output paths: checks before computing (nothing created), staged files renamed together or removed."""
+
 from __future__ import annotations
 
 import os
@@ -16,11 +17,14 @@ def test_check_dir_accepts_existing_and_creatable_directories_without_creating_t
     assert list(tmp_path.iterdir()) == []  # the probe file is gone and nothing was created
 
 
-@pytest.mark.parametrize("case, words", [
-    ("a file", ["`out` must be a directory", "which is a file"]),
-    ("under a file", ["`out` must be a directory that can be created", "is a file"]),
-    ("/proc/x", ["`out` must be in a writable directory", "'/proc' is not writable"]),
-])
+@pytest.mark.parametrize(
+    "case, words",
+    [
+        ("a file", ["`out` must be a directory", "which is a file"]),
+        ("under a file", ["`out` must be a directory that can be created", "is a file"]),
+        ("/proc/x", ["`out` must be in a writable directory", "'/proc' is not writable"]),
+    ],
+)
 def test_check_dir_refuses_with_the_reason(tmp_path, case, words):
     (tmp_path / "f").write_text("")
     path = {"a file": tmp_path / "f", "under a file": tmp_path / "f" / "x", "/proc/x": Path("/proc/x")}[case]

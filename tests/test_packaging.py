@@ -4,6 +4,7 @@ installed (non-editable) polevault carries its kernels as ``polevault.generated`
 
 Every check runs in a subprocess, so the test process's own imports cannot hide a problem.
 """
+
 from __future__ import annotations
 
 import json
@@ -17,8 +18,20 @@ from pathlib import Path
 import pytest
 
 #: files and folders of the working tree that are not part of the source distribution
-IGNORED = (".venv", ".git", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", ".hypothesis",
-           "out", "_work", "*.nbi", "*.nbc")
+IGNORED = (
+    ".venv",
+    ".git",
+    "build",
+    "dist",
+    "*.egg-info",
+    "__pycache__",
+    ".pytest_cache",
+    ".hypothesis",
+    "out",
+    "_work",
+    "*.nbi",
+    "*.nbc",
+)
 
 
 def clean_env(**extra: str) -> dict[str, str]:
@@ -30,8 +43,9 @@ def clean_env(**extra: str) -> dict[str, str]:
 
 def run_python(code: str, cwd: Path, **env: str) -> dict:
     """Run ``code`` with this interpreter; it must print one JSON object as its last line."""
-    proc = subprocess.run([sys.executable, "-c", code], cwd=cwd, env=clean_env(**env), capture_output=True,
-                          text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-c", code], cwd=cwd, env=clean_env(**env), capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 0, f"subprocess failed:\n{proc.stdout}\n{proc.stderr}"
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
@@ -48,7 +62,8 @@ def test_import_polevault_does_not_load_sympy(tmp_path, root):
         "                  'polar': polar.__file__,\n"
         "                  'find_generated': importlib.util.find_spec('generated') is not None,\n"
         "                  'find_derive': importlib.util.find_spec('derive') is not None}))\n",
-        cwd=tmp_path)
+        cwd=tmp_path,
+    )
     assert info["sympy"] == [], f"import polevault loaded {info['sympy'][:5]}"
     assert info["derive"] is False
     assert Path(info["polar"]).resolve() == (root / "generated" / "polar.py").resolve()
@@ -68,9 +83,12 @@ def test_drift_check_passes_and_detects_a_hand_edit(tmp_path, root):
     edited.write_text(edited.read_text().replace("out[0] = rdot", "out[0] = 1.0*rdot", 1) + "# hand edit\n")
 
     cmd = [sys.executable, "-m", "derive", "--check"]
-    procs = {where: subprocess.Popen(cmd, cwd=cwd, env=clean_env(), stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, text=True)
-             for where, cwd in (("committed", root), ("edited", copy))}
+    procs = {
+        where: subprocess.Popen(
+            cmd, cwd=cwd, env=clean_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        for where, cwd in (("committed", root), ("edited", copy))
+    }
     results = {where: (proc.wait(timeout=300), *proc.communicate()) for where, proc in procs.items()}
 
     code, out, err = results["committed"]
@@ -92,12 +110,26 @@ def _pip_install_target(src: Path, target: Path) -> subprocess.CompletedProcess:
     Skips (with pip's reason) when this environment cannot build the project itself: the ``test`` extra
     installs the setuptools that pyproject.toml's build-system asks for.
     """
-    cmd = [sys.executable, "-m", "pip", "install", "--no-deps", "--no-input", "--disable-pip-version-check",
-           "--quiet", "--no-build-isolation", "--target", str(target), str(src)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "pip",
+        "install",
+        "--no-deps",
+        "--no-input",
+        "--disable-pip-version-check",
+        "--quiet",
+        "--no-build-isolation",
+        "--target",
+        str(target),
+        str(src),
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=clean_env())
     if proc.returncode != 0 and not _can_build_here():
-        pytest.skip("this environment cannot build polevault without build isolation (install the `test` extra: "
-                    f"it brings setuptools>=77); pip said: {proc.stderr.strip().splitlines()[-1:]}")
+        pytest.skip(
+            "this environment cannot build polevault without build isolation (install the `test` extra: "
+            f"it brings setuptools>=77); pip said: {proc.stderr.strip().splitlines()[-1:]}"
+        )
     return proc
 
 
@@ -132,8 +164,11 @@ def test_non_editable_install_layout(tmp_path, root):
     assert "generated" not in top and "derive" not in top, top
     assert (target / "polevault" / "generated" / "polar.py").is_file()
     assert (target / "polevault" / "generated" / "cartesian.py").is_file()
-    records = [line.split(",")[0] for d in target.glob("polevault-*.dist-info") for line in
-               (d / "RECORD").read_text().splitlines()]
+    records = [
+        line.split(",")[0]
+        for d in target.glob("polevault-*.dist-info")
+        for line in (d / "RECORD").read_text().splitlines()
+    ]
     assert records and not any(r.startswith(("generated/", "derive/")) for r in records)
     # the licence is an SPDX expression (no deprecated table) and its text ships with the wheel
     dist_info = next(target.glob("polevault-*.dist-info"))
@@ -150,12 +185,16 @@ def test_non_editable_install_layout(tmp_path, root):
         "                  'sympy': 'sympy' in sys.modules,\n"
         "                  'generated': importlib.util.find_spec('generated') is not None,\n"
         "                  'derive': importlib.util.find_spec('derive') is not None}))\n",
-        cwd=target, PYTHONPATH=str(target), NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+        cwd=target,
+        PYTHONPATH=str(target),
+        NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"),
+    )
     for key in ("polevault", "polar"):
         assert Path(info[key]).resolve().is_relative_to(target.resolve()), f"{key} imported from {info[key]}"
     assert info["sympy"] is False
     assert info["generated"] is False and info["derive"] is False
     import math
+
     r, rd, th, thd, eps = 0.9, 0.1, 0.5, 0.2, 0.1
     want = [rd, r * thd**2 + 1 - r - eps * math.sin(th), thd, -2 * rd * thd / r - eps * math.cos(th) / r]
     assert info["rhs"] == pytest.approx(want, rel=1e-14, abs=1e-15)
@@ -168,12 +207,12 @@ def test_init_hash_follows_the_generated_modules(monkeypatch):
     import re
 
     from derive import write
-
     from polevault import generated, kernels
 
     def hashes(files):
-        return {name: re.search(r"^INPUT_HASH = '([0-9a-f]{64})'$", text, re.M).group(1)
-                for name, text in files.items()}
+        return {
+            name: re.search(r"^INPUT_HASH = '([0-9a-f]{64})'$", text, re.M).group(1) for name, text in files.items()
+        }
 
     before = hashes(write.render())
     real = write.emit_module
@@ -194,11 +233,20 @@ def test_no_text_points_outside_the_repository(root):
     """Code, tests, benchmarks and docs never refer to a design file or an issue number that a reader of
     the repository cannot open (the model and its errata are in docs/model.md)."""
     folders = ("polevault", "derive", "generated", "tests", "benchmarks", "docs", ".ci")
-    files = [p for folder in folders for p in (root / folder).rglob("*")
-             if p.is_file() and p.suffix in TEXT_SUFFIXES and "__pycache__" not in p.parts]
+    files = [
+        p
+        for folder in folders
+        for p in (root / folder).rglob("*")
+        if p.is_file() and p.suffix in TEXT_SUFFIXES and "__pycache__" not in p.parts
+    ]
     files += [root / name for name in ("README.md", "pyproject.toml", "Makefile", "CITATION.cff")]
-    hits = [f"{p.relative_to(root)}:{n}: {line.strip()}" for p in files if p.is_file()
-            for n, line in enumerate(p.read_text(errors="replace").splitlines(), 1) if OUTSIDE.search(line)]
+    hits = [
+        f"{p.relative_to(root)}:{n}: {line.strip()}"
+        for p in files
+        if p.is_file()
+        for n, line in enumerate(p.read_text(errors="replace").splitlines(), 1)
+        if OUTSIDE.search(line)
+    ]
     assert not hits, "references to files outside the repository:\n" + "\n".join(hits)
     assert (root / "docs" / "model.md").is_file()
 

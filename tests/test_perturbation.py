@@ -20,6 +20,7 @@ The Monte Carlo comparisons run both methods with ``dt = 1e-2`` (DT_STAT) to kee
 short: both integrate the same RK4 on the same output-aligned step grid, so the comparison measures
 the method (Taylor truncation against sampling), not the time step.
 """
+
 from __future__ import annotations
 
 import copy
@@ -67,13 +68,13 @@ def _at(prob: stochastic.Study, p0: np.ndarray) -> stochastic.Study:
 
 def first_slots(vec: np.ndarray, n: int, j: int) -> np.ndarray:
     """d(base)/dp_j of a layout with ``n`` base entries (last axis)."""
-    return vec[..., n + n * j:n + n * (j + 1)]
+    return vec[..., n + n * j : n + n * (j + 1)]
 
 
 def second_slots(vec: np.ndarray, n: int, j: int, k: int) -> np.ndarray:
     m = kernels.pair_slot(j, k)
     off = n * (1 + NP) + n * m
-    return vec[..., off:off + n]
+    return vec[..., off : off + n]
 
 
 def _mixed_close(actual, expected, scale, tol, label):
@@ -82,8 +83,10 @@ def _mixed_close(actual, expected, scale, tol, label):
     bound = tol * np.maximum(np.abs(b), scale)
     err = np.abs(a - b)
     bad = ~(err <= bound)
-    assert not bad.any(), (f"{label}: {bad.sum()} slot(s) off; worst |diff|/bound = {np.max(err / bound):.3g} at "
-                           f"{np.unravel_index(np.argmax(err / bound), err.shape)}")
+    assert not bad.any(), (
+        f"{label}: {bad.sum()} slot(s) off; worst |diff|/bound = {np.max(err / bound):.3g} at "
+        f"{np.unravel_index(np.argmax(err / bound), err.shape)}"
+    )
 
 
 @pytest.fixture(scope="module", params=["spring", "release"])
@@ -142,10 +145,10 @@ def test_order_one_and_two_share_the_value_and_first_slots(fd_case):
     q1, r1 = augmented(prob, 1)
     q2, r2 = fd_case[1], fd_case[2]
     assert q1.shape == (len(prob.t), K * (1 + NP)) and q2.shape == (len(prob.t), K * (1 + NP + 6))
-    np.testing.assert_allclose(q1, q2[:, :K * (1 + NP)], rtol=1e-12, atol=1e-13)
+    np.testing.assert_allclose(q1, q2[:, : K * (1 + NP)], rtol=1e-12, atol=1e-13)
     if prob.mode == "release":
         assert r1.shape == (R * (1 + NP),) and r2.shape == (R * (1 + NP + 6),)
-        np.testing.assert_allclose(r1, r2[:R * (1 + NP)], rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(r1, r2[: R * (1 + NP)], rtol=1e-12, atol=1e-13)
     else:
         assert r1 is None
 
@@ -169,8 +172,14 @@ def test_release_value_slots_match_the_scipy_reference_with_flight(v_ideal):
     expect = np.empty((len(prob.t), K))
     expect[before] = ref.cartesian(ref.reference_state(EPS, v_ideal, THETA0, prob.t[before]))
     s = prob.t[~before] - tau
-    expect[~before] = np.column_stack([out["x_f"] + out["xdot_f"] * s, out["y_f"] + out["ydot_f"] * s - 0.5 * EPS * s**2,
-                                       np.full_like(s, out["xdot_f"]), out["ydot_f"] - EPS * s])
+    expect[~before] = np.column_stack(
+        [
+            out["x_f"] + out["xdot_f"] * s,
+            out["y_f"] + out["ydot_f"] * s - 0.5 * EPS * s**2,
+            np.full_like(s, out["xdot_f"]),
+            out["ydot_f"] - EPS * s,
+        ]
+    )
     np.testing.assert_allclose(q[:, :K], expect, rtol=0, atol=1e-9)
     assert q[-1, 3] == pytest.approx(0.0, abs=1e-9)  # the last grid time is the nominal apex
     assert q[-1, 1] == pytest.approx(out["apex"], abs=1e-9)
@@ -280,7 +289,7 @@ def test_apex_derivatives_match_the_closed_form(ideal_release):
     xdot = kernels.RELEASE_NAMES.index("xdot_f")
     d1 = np.array([first_slots(r2, R, j)[apex] for j in range(NP)])
     g = np.array([first_slots(r2, R, j)[xdot] for j in range(NP)])  # d xdot_f / d beta (FD-tested above)
-    np.testing.assert_allclose(d1, [-v**2 / (2 * e**2), v / e, math.cos(th)], rtol=1e-6)
+    np.testing.assert_allclose(d1, [-(v**2) / (2 * e**2), v / e, math.cos(th)], rtol=1e-6)
     hess = np.array([[v**2 / e**3, -v / e**2, 0.0], [-v / e**2, 1 / e, 0.0], [0.0, 0.0, -math.sin(th)]])
     hess -= np.outer(g, g) / e  # the release is not ideal off the nominal point: -xdot_f^2/(2 e)
     for j in range(NP):
@@ -325,8 +334,12 @@ def test_propagate_ignores_fixed_parameters():
     mean, var, terms = propagate(np.array([10.0, 20.0]), first, second, np.array([0.01, 0.0, 0.04]), (0, 2))
     # pairs (0,0) m=0, (0,2) m=2, (2,2) m=5 carry variance
     np.testing.assert_allclose(mean, [10.0 + 0.5 * (0 * 0.01 + 10 * 0.04), 20.0 + 0.5 * (1 * 0.01 + 11 * 0.04)])
-    var_ref = (first[0] ** 2 * 0.01 + first[2] ** 2 * 0.04 + 0.5 * (second[0] ** 2 * 0.01**2 + second[5] ** 2 * 0.04**2)
-               + second[2] ** 2 * 0.01 * 0.04)
+    var_ref = (
+        first[0] ** 2 * 0.01
+        + first[2] ** 2 * 0.04
+        + 0.5 * (second[0] ** 2 * 0.01**2 + second[5] ** 2 * 0.04**2)
+        + second[2] ** 2 * 0.01 * 0.04
+    )
     np.testing.assert_allclose(var, var_ref, rtol=1e-15)
     assert set(terms) == {0, 2, "interaction"}
 
@@ -366,8 +379,9 @@ def _std_within(pm, mc, k=4.0, slack=1e-12):
     for out in ("x", "y"):
         diff = np.abs(getattr(pm, f"std_{out}") - getattr(mc, f"std_{out}"))
         bound = k * mc.se[f"std_{out}"] + slack
-        assert np.all(diff <= bound), (f"std {out}: worst |PM - MC| / SE = "
-                                       f"{np.max(diff / np.maximum(mc.se[f'std_{out}'], 1e-300)):.2f}")
+        assert np.all(diff <= bound), (
+            f"std {out}: worst |PM - MC| / SE = {np.max(diff / np.maximum(mc.se[f'std_{out}'], 1e-300)):.2f}"
+        )
 
 
 @pytest.fixture(scope="module")

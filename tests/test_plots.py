@@ -1,4 +1,5 @@
 """Figures: the paper's Fig. 2 (trajectory) is drawn with equal axes and saves to a PNG."""
+
 from __future__ import annotations
 
 import math
@@ -32,7 +33,7 @@ def test_trajectory_figure_has_equal_aspect_and_the_path(traj):
         np.testing.assert_array_equal(pole.get_xdata(), traj.x[:n])
         np.testing.assert_array_equal(pole.get_ydata(), traj.y[:n])
         flight = lines[1]
-        np.testing.assert_array_equal(flight.get_ydata(), traj.y[n - 1:])
+        np.testing.assert_array_equal(flight.get_ydata(), traj.y[n - 1 :])
         labels = [t.get_text() for t in ax.get_legend().get_texts()]
         assert any("release" in s and f"{traj.release_time:.3f}" in s for s in labels)
         assert any("apex" in s and f"{traj.apex_height:.3f}" in s for s in labels)

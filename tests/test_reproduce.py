@@ -6,6 +6,7 @@ carries the takeoff, spring, release and table2 sections with values checked aga
 references (SciPy takeoff, the closed-form apex share), report.md states the errata and the paper's
 3.337.  ``mc`` and ``pm`` write <method>.json and <method>.csv, compared with the library results.
 """
+
 from __future__ import annotations
 
 import csv
@@ -53,8 +54,12 @@ def test_reproduce_exits_zero_and_writes_every_file(reproduced):
 def test_table2_has_the_four_methods(reproduced):
     with open(reproduced[1] / "table2.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert [r["method"] for r in rows] == ["Monte Carlo (n = 500)", "perturbation, order 1", "perturbation, order 2",
-                                           "collocation, Gauss-Hermite q = 5 (25 runs)"]
+    assert [r["method"] for r in rows] == [
+        "Monte Carlo (n = 500)",
+        "perturbation, order 1",
+        "perturbation, order 2",
+        "collocation, Gauss-Hermite q = 5 (25 runs)",
+    ]
     assert list(rows[0]) == ["method", "wall_median_s", "cpu_median_s", "first_call_s", "jit_compile_s", "paper_cpu_s"]
     for r in rows:
         for col in ("wall_median_s", "cpu_median_s", "first_call_s", "jit_compile_s"):
@@ -98,8 +103,9 @@ def test_summary_release_statistics(summary):
             assert 1.3 < mean < 1.6 and std > 0
         # first-order std of the apex: sigma v^2/eps sqrt(5/4)
         v = summary["takeoff"]["vartheta0"]
-        assert entry["pm1"]["release"]["apex"][1] == pytest.approx(float(sigma) * v**2 / 0.1 * math.sqrt(1.25),
-                                                                   rel=1e-6)
+        assert entry["pm1"]["release"]["apex"][1] == pytest.approx(
+            float(sigma) * v**2 / 0.1 * math.sqrt(1.25), rel=1e-6
+        )
 
 
 def _release_gauss_hermite(v: float, sigma: float, q: int = 5) -> dict:
@@ -173,8 +179,21 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 def test_cli_mc_writes_json_and_csv(tmp_path, capsys):
-    args = ["mc", "--n", "300", "--seed", "4", "--vartheta0", str(V0), "--dt", "0.01", "--out", str(tmp_path),
-            "--sigma", "eps=0.05,vartheta0=0.1"]
+    args = [
+        "mc",
+        "--n",
+        "300",
+        "--seed",
+        "4",
+        "--vartheta0",
+        str(V0),
+        "--dt",
+        "0.01",
+        "--out",
+        str(tmp_path),
+        "--sigma",
+        "eps=0.05,vartheta0=0.1",
+    ]
     assert cli.main(args) == 0
     printed = capsys.readouterr()
     assert "mc: spring mode, n = 300" in printed.out
@@ -185,13 +204,29 @@ def test_cli_mc_writes_json_and_csv(tmp_path, capsys):
     assert data["method"] == "mc" and data["n"] == 300 and data["problem"]["sigma"] == {"eps": 0.05, "vartheta0": 0.1}
     np.testing.assert_array_equal(np.array(data["std_y"]), direct.std_y)
     assert table.shape == (101, 5)
-    np.testing.assert_allclose(table, np.column_stack([direct.t, direct.mean_x, direct.std_x, direct.mean_y,
-                                                       direct.std_y]), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(
+        table, np.column_stack([direct.t, direct.mean_x, direct.std_x, direct.mean_y, direct.std_y]), rtol=1e-15, atol=0
+    )
 
 
 def test_cli_pm_release_writes_json_and_csv(tmp_path, capsys):
-    args = ["pm", "--order", "2", "--mode", "release", "--vartheta0", str(V0), "--random", "eps,vartheta0,theta0",
-            "--sigma", "0.03", "--theta0", "30deg", "--out", str(tmp_path)]
+    args = [
+        "pm",
+        "--order",
+        "2",
+        "--mode",
+        "release",
+        "--vartheta0",
+        str(V0),
+        "--random",
+        "eps,vartheta0,theta0",
+        "--sigma",
+        "0.03",
+        "--theta0",
+        "30deg",
+        "--out",
+        str(tmp_path),
+    ]
     assert cli.main(args) == 0
     printed = capsys.readouterr().out
     assert "pm2: release mode" in printed and "apex" in printed
@@ -251,8 +286,12 @@ def test_reproduce_out_errors_exit_2_before_computing(tmp_path, capsys, monkeypa
     (tmp_path / "afile").write_text("keep")
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "fig4.png").mkdir()
-    target = {"a file": tmp_path / "afile", "/proc/x": Path("/proc/x"), "an unwritable directory": Path("/proc"),
-              "a figure name is a directory": tmp_path / "out"}[case]
+    target = {
+        "a file": tmp_path / "afile",
+        "/proc/x": Path("/proc/x"),
+        "an unwritable directory": Path("/proc"),
+        "a figure name is a directory": tmp_path / "out",
+    }[case]
     assert _exit_code(["reproduce", "--out", str(target)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("polevault reproduce: error: `--out`"), err

@@ -1,4 +1,5 @@
 """RK4: the tableau, one step against a hand-written step, fourth-order convergence, event location."""
+
 from __future__ import annotations
 
 import math
@@ -154,8 +155,11 @@ def test_first_step_past_the_crossing_is_only_first_order():
 
 # --- event location ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("dt", [0.1, 0.02, 1e-3])
-@pytest.mark.parametrize("p", [P, np.array([0.05, 0.55, math.radians(20)]), np.array([0.2, 0.34, math.radians(45)])],
-                         ids=["paper", "low-eps", "high-eps"])
+@pytest.mark.parametrize(
+    "p",
+    [P, np.array([0.05, 0.55, math.radians(20)]), np.array([0.2, 0.34, math.radians(45)])],
+    ids=["paper", "low-eps", "high-eps"],
+)
 def test_located_release_is_on_r_equals_one(dt, p):
     tau, event = _located_release(dt, p)
     assert abs(event[0] - 1.0) < 1e-13

@@ -1,4 +1,5 @@
 """Sobol index estimators against closed forms (Ishigami, linear models), SALib, and chunking."""
+
 from __future__ import annotations
 
 import itertools
@@ -20,9 +21,9 @@ def ishigami(x: np.ndarray) -> np.ndarray:
 def ishigami_exact() -> tuple[np.ndarray, np.ndarray]:
     """Closed-form first and total indices of the Ishigami function on [-pi, pi]^3."""
     a, b, pi = A_ISH, B_ISH, math.pi
-    v1 = 0.5 * (1 + b * pi ** 4 / 5) ** 2
-    v2 = a ** 2 / 8
-    v13 = b ** 2 * pi ** 8 * (1 / 18 - 1 / 50)
+    v1 = 0.5 * (1 + b * pi**4 / 5) ** 2
+    v2 = a**2 / 8
+    v13 = b**2 * pi**8 * (1 / 18 - 1 / 50)
     v = v1 + v2 + v13
     return np.array([v1, v2, 0.0]) / v, np.array([v1 + v13, v2, v13]) / v
 
@@ -48,7 +49,7 @@ def ishigami_outputs(n: int, seed: int = 2):
 
 @pytest.fixture(scope="module")
 def ishigami_mc():
-    fa, fb, fab = ishigami_outputs(2 ** 14)
+    fa, fb, fab = ishigami_outputs(2**14)
     blocks = se.block_sums(fa, fb, fab)
     return blocks, se.indices(se.merge_blocks(blocks)), se.bootstrap(blocks, level=0.99)
 
@@ -139,8 +140,9 @@ def test_ok_mask_equals_dropping_the_samples():
         assert np.array_equal(getattr(masked, name), getattr(dropped, name))
     empty = se.saltelli_blocks(fa_bad, fb, fab, ok=np.zeros(64, dtype=bool))
     assert empty.n == 0
-    assert all(np.array_equal(g, r) for g, r in zip(se.indices(se.merge_blocks([empty, dropped, empty])),
-                                                     se.indices(dropped)))
+    assert all(
+        np.array_equal(g, r) for g, r in zip(se.indices(se.merge_blocks([empty, dropped, empty])), se.indices(dropped))
+    )
 
 
 def test_merge_matches_one_block_of_everything():
@@ -155,7 +157,7 @@ def test_merge_matches_one_block_of_everything():
 def test_an_output_offset_changes_nothing(ishigami_mc):
     """fB is centred on the pooled mean: the plain Saltelli sum of fB * (fAB - fA) would move by
     offset * mean(fAB - fA) / variance, about 10^4 here."""
-    fa, fb, fab = ishigami_outputs(2 ** 14)
+    fa, fb, fab = ishigami_outputs(2**14)
     blocks = se.block_sums(fa + 1e6, fb + 1e6, fab + 1e6)
     ref, ref_ci = ishigami_mc[1], ishigami_mc[2]
     for got, want in zip(se.indices(se.merge_blocks(blocks)), ref):
@@ -179,7 +181,7 @@ def test_bootstrap_width_matches_the_spread_of_independent_estimates():
     independent designs (within the scatter of 40 repetitions)."""
     reps, half = [], []
     for seed in range(40):
-        fa, fb, fab = ishigami_outputs(2 ** 11, seed=100 + seed)
+        fa, fb, fab = ishigami_outputs(2**11, seed=100 + seed)
         blocks = se.block_sums(fa[:, :1], fb[:, :1], fab[:, :, :1])
         first, total = se.indices(se.merge_blocks(blocks))
         reps.append(np.concatenate([first[:, 0], total[:, 0]]))
@@ -232,7 +234,7 @@ def test_linear_normal_model_tensor_is_exact():
     coef = np.array([[2.0, -1.0, 30.0], [0.0, 1.0, 1.0], [1.0, 0.0, 0.0]]).T  # (d, q_out)
     values = pts @ coef
     first, total = se.tensor_indices(values, [w for _, w in rules], [x for x, _ in rules])
-    part = coef ** 2 * np.array(sds)[:, None] ** 2
+    part = coef**2 * np.array(sds)[:, None] ** 2
     share = part / part.sum(axis=0)
     np.testing.assert_allclose(first, share, rtol=0, atol=1e-12)
     np.testing.assert_allclose(total, share, rtol=0, atol=1e-12)
@@ -250,8 +252,9 @@ def test_basis_on_gauss_hermite_is_normalised_hermite():
     x, w = gauss_hermite(6, 0.0, 1.0)
     basis, projection = se.orthonormal_basis(x, w)
     u = np.linspace(-3, 3, 13)
-    he = np.stack([np.polynomial.hermite_e.hermeval(u, np.eye(6)[j]) / math.sqrt(math.factorial(j))
-                   for j in range(6)], axis=1)
+    he = np.stack(
+        [np.polynomial.hermite_e.hermeval(u, np.eye(6)[j]) / math.sqrt(math.factorial(j)) for j in range(6)], axis=1
+    )
     np.testing.assert_allclose(basis(u), he, rtol=0, atol=1e-11)
     np.testing.assert_allclose(projection @ basis(x), np.eye(6), atol=1e-13)
 
@@ -267,7 +270,7 @@ def test_pce_reproduces_a_polynomial_everywhere():
     assert pce.multi_indices[1].tolist() == [0, 1]  # the last dimension fastest
     p = np.random.default_rng(0).uniform(-1.5, 3.0, (50, 2))
     np.testing.assert_allclose(pce(p), f(p), rtol=1e-10, atol=1e-10)
-    mean = (np.outer(w1, w2).ravel() @ f(tensor_points([x1, x2])))
+    mean = np.outer(w1, w2).ravel() @ f(tensor_points([x1, x2]))
     np.testing.assert_allclose(pce.coefficients[0], mean, rtol=1e-13, atol=1e-14)
     assert not pce.coefficients.flags.writeable
 
@@ -275,28 +278,31 @@ def test_pce_reproduces_a_polynomial_everywhere():
 def test_agrees_with_salib_on_its_design():
     salib_sample = pytest.importorskip("SALib.sample.sobol")
     salib_analyze = pytest.importorskip("SALib.analyze.sobol")
-    d, n = 3, 2 ** 12
+    d, n = 3, 2**12
     problem = {"num_vars": d, "names": ["x1", "x2", "x3"], "bounds": [[-math.pi, math.pi]] * d}
     x = salib_sample.sample(problem, n, calc_second_order=False, seed=4)
     y = ishigami(x)
     ref = salib_analyze.analyze(problem, y, calc_second_order=False, num_resamples=200, seed=4)
     rows = y.reshape(n, d + 2)  # per base sample: A, AB_1..AB_d, B
-    fa, fab, fb = rows[:, :1], rows[:, 1:d + 1].T[:, :, None], rows[:, d + 1:]
+    fa, fab, fb = rows[:, :1], rows[:, 1 : d + 1].T[:, :, None], rows[:, d + 1 :]
     first, total = se.indices(se.merge_blocks(se.block_sums(fa, fb, fab)))
     assert np.all(np.abs(first[:, 0] - ref["S1"]) <= ref["S1_conf"]), (first[:, 0], ref["S1"], ref["S1_conf"])
     assert np.all(np.abs(total[:, 0] - ref["ST"]) <= ref["ST_conf"]), (total[:, 0], ref["ST"], ref["ST_conf"])
 
 
-@pytest.mark.parametrize("args, name", [
-    ((np.zeros(4), np.zeros((4, 1)), np.zeros((2, 4, 1))), "`fA`"),
-    ((np.zeros((4, 1)), np.zeros((4, 2)), np.zeros((2, 4, 1))), "`fB`"),
-    ((np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((2, 3, 1))), "`fAB`"),
-    ((np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((0, 4, 1))), "`fAB`"),
-    ((np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((4, 1))), "`fAB`"),
-    ((np.full((4, 1), np.inf), np.zeros((4, 1)), np.zeros((2, 4, 1))), "`fA`"),
-    ((np.zeros((4, 1)), np.full((4, 1), np.nan), np.zeros((2, 4, 1))), "`fB`"),
-    ((np.zeros((4, 1)), np.zeros((4, 1)), np.full((2, 4, 1), -np.inf)), "`fAB`"),
-])
+@pytest.mark.parametrize(
+    "args, name",
+    [
+        ((np.zeros(4), np.zeros((4, 1)), np.zeros((2, 4, 1))), "`fA`"),
+        ((np.zeros((4, 1)), np.zeros((4, 2)), np.zeros((2, 4, 1))), "`fB`"),
+        ((np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((2, 3, 1))), "`fAB`"),
+        ((np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((0, 4, 1))), "`fAB`"),
+        ((np.zeros((4, 1)), np.zeros((4, 1)), np.zeros((4, 1))), "`fAB`"),
+        ((np.full((4, 1), np.inf), np.zeros((4, 1)), np.zeros((2, 4, 1))), "`fA`"),
+        ((np.zeros((4, 1)), np.full((4, 1), np.nan), np.zeros((2, 4, 1))), "`fB`"),
+        ((np.zeros((4, 1)), np.zeros((4, 1)), np.full((2, 4, 1), -np.inf)), "`fAB`"),
+    ],
+)
 def test_saltelli_bad_input_names_argument(args, name):
     with pytest.raises(ValueError, match=name):
         se.saltelli_blocks(*args)

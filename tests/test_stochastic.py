@@ -4,6 +4,7 @@ References: the SciPy solver of ``tests/reference.py`` (nominal release and apex
 takeoff speed) and numpy's own generator (the draws are beta0 (1 + sigma aleph) with independent
 standard normals aleph, taken from the stream in row order).
 """
+
 from __future__ import annotations
 
 import math
@@ -26,10 +27,18 @@ def v_ideal() -> float:
     return ref.reference_takeoff(EPS, THETA0)
 
 
-def make(sigma=0.05, *, random=stochastic.RANDOM_DEFAULT, t=None, mode="spring", vartheta0=0.4317938, dt=1e-3,
-         eps=EPS, theta0=THETA0):
-    return stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode,
-                              dt=dt)
+def make(
+    sigma=0.05,
+    *,
+    random=stochastic.RANDOM_DEFAULT,
+    t=None,
+    mode="spring",
+    vartheta0=0.4317938,
+    dt=1e-3,
+    eps=EPS,
+    theta0=THETA0,
+):
+    return stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt)
 
 
 # --- the Problem ----------------------------------------------------------------------------------
@@ -78,8 +87,15 @@ def test_custom_grid_is_kept():
 
 def test_describe_is_plain():
     d = make({"eps": 0.05, "vartheta0": 0.0}, mode="release").describe()
-    assert d == {"eps": EPS, "vartheta0": 0.4317938, "theta0": THETA0, "random": ["eps", "vartheta0"],
-                 "sigma": {"eps": 0.05, "vartheta0": 0.0}, "mode": "release", "dt": 1e-3}
+    assert d == {
+        "eps": EPS,
+        "vartheta0": 0.4317938,
+        "theta0": THETA0,
+        "random": ["eps", "vartheta0"],
+        "sigma": {"eps": 0.05, "vartheta0": 0.0},
+        "mode": "release",
+        "dt": 1e-3,
+    }
 
 
 # --- validation -----------------------------------------------------------------------------------
@@ -114,25 +130,31 @@ def test_sigma_not_a_number_is_rejected():
         make("big")
 
 
-@pytest.mark.parametrize("random, match", [
-    (("eps", "mass"), r"`random` must be one of .*got 'mass'"),
-    ("k", r"`random` must be one of .*got 'k'"),
-    ((), r"`random` must name at least one parameter"),
-    (("eps", "eps"), r"`random` must not repeat a parameter, got \('eps', 'eps'\)"),
-])
+@pytest.mark.parametrize(
+    "random, match",
+    [
+        (("eps", "mass"), r"`random` must be one of .*got 'mass'"),
+        ("k", r"`random` must be one of .*got 'k'"),
+        ((), r"`random` must name at least one parameter"),
+        (("eps", "eps"), r"`random` must not repeat a parameter, got \('eps', 'eps'\)"),
+    ],
+)
 def test_bad_random_is_rejected(random, match):
     with pytest.raises(ValueError, match=match):
         make(random=random)
 
 
-@pytest.mark.parametrize("t, match", [
-    ([0.0, 1.0, 1.0, 2.0], r"`t` must be strictly increasing, got t\[1\] = 1.0 >= t\[2\] = 1.0"),
-    ([0.0, 2.0, 1.0], r"`t` must be strictly increasing, got t\[1\] = 2.0 >= t\[2\] = 1.0"),
-    ([-1.0, 0.0, 1.0], r"`t` must be non-negative, got t\[0\] = -1.0"),
-    ([0.0, float("nan")], r"`t` must be finite"),
-    ([], r"`t` must be a non-empty 1-D"),
-    ([[0.0, 1.0]], r"`t` must be a non-empty 1-D .*\(1, 2\)"),
-])
+@pytest.mark.parametrize(
+    "t, match",
+    [
+        ([0.0, 1.0, 1.0, 2.0], r"`t` must be strictly increasing, got t\[1\] = 1.0 >= t\[2\] = 1.0"),
+        ([0.0, 2.0, 1.0], r"`t` must be strictly increasing, got t\[1\] = 2.0 >= t\[2\] = 1.0"),
+        ([-1.0, 0.0, 1.0], r"`t` must be non-negative, got t\[0\] = -1.0"),
+        ([0.0, float("nan")], r"`t` must be finite"),
+        ([], r"`t` must be a non-empty 1-D"),
+        ([[0.0, 1.0]], r"`t` must be a non-empty 1-D .*\(1, 2\)"),
+    ],
+)
 def test_bad_grid_is_rejected(t, match):
     with pytest.raises(ValueError, match=match):
         make(t=t)
@@ -189,20 +211,23 @@ def test_consecutive_draws_continue_one_stream():
 
 def test_valid_mask():
     half = math.pi / 2
-    params = np.array([
-        [0.1, 0.4, 0.5],    # ok
-        [0.0, 0.4, 0.5],    # eps = 0
-        [-0.1, 0.4, 0.5],   # eps < 0
-        [0.1, 0.0, 0.5],    # vartheta0 = 0
-        [0.1, -0.2, 0.5],   # vartheta0 < 0
-        [0.1, 0.4, 0.0],    # theta0 = 0
-        [0.1, 0.4, half],   # theta0 = pi/2
-        [0.1, 0.4, 1.6],    # theta0 > pi/2
-        [1e-9, 1e-9, 1e-9], # tiny but valid
-        [0.1, 0.4, half - 1e-12],
-    ])
-    np.testing.assert_array_equal(stochastic.valid_mask(params),
-                                  [True, False, False, False, False, False, False, False, True, True])
+    params = np.array(
+        [
+            [0.1, 0.4, 0.5],  # ok
+            [0.0, 0.4, 0.5],  # eps = 0
+            [-0.1, 0.4, 0.5],  # eps < 0
+            [0.1, 0.0, 0.5],  # vartheta0 = 0
+            [0.1, -0.2, 0.5],  # vartheta0 < 0
+            [0.1, 0.4, 0.0],  # theta0 = 0
+            [0.1, 0.4, half],  # theta0 = pi/2
+            [0.1, 0.4, 1.6],  # theta0 > pi/2
+            [1e-9, 1e-9, 1e-9],  # tiny but valid
+            [0.1, 0.4, half - 1e-12],
+        ]
+    )
+    np.testing.assert_array_equal(
+        stochastic.valid_mask(params), [True, False, False, False, False, False, False, False, True, True]
+    )
 
 
 def test_parameter_names_match_the_kernels():
@@ -217,12 +242,15 @@ def test_random_that_is_not_names_is_rejected_by_name(random):
         make(random=random)
 
 
-@pytest.mark.parametrize("t, match", [
-    ([0.0, 1j], r"`t` must be real times, got a complex value"),
-    (["a"], r"`t` must be a non-empty 1-D sequence of real times, got 'a'"),
-    ([0.0, True], r"`t` must be .*real times"),
-    ("0.5", r"`t` must be a non-empty 1-D sequence of real times"),
-])
+@pytest.mark.parametrize(
+    "t, match",
+    [
+        ([0.0, 1j], r"`t` must be real times, got a complex value"),
+        (["a"], r"`t` must be a non-empty 1-D sequence of real times, got 'a'"),
+        ([0.0, True], r"`t` must be .*real times"),
+        ("0.5", r"`t` must be a non-empty 1-D sequence of real times"),
+    ],
+)
 def test_grid_of_non_numbers_is_rejected_by_name(t, match):
     with pytest.raises(ValueError, match=match):
         make(t=t)
@@ -242,35 +270,50 @@ def test_caller_grid_is_copied_not_shared():
     assert prob.t[1] == 0.5
 
 
-@pytest.mark.parametrize("kwargs, name", [(dict(eps=True), "eps"), (dict(vartheta0=True), "vartheta0"),
-                                          (dict(theta0=np.bool_(True)), "theta0"), (dict(dt=True), "dt"),
-                                          (dict(sigma=True), "sigma"), (dict(eps=0.1 + 0j), "eps"),
-                                          (dict(eps=np.complex128(0.1)), "eps"), (dict(sigma="0.05"), "sigma")])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(eps=True), "eps"),
+        (dict(vartheta0=True), "vartheta0"),
+        (dict(theta0=np.bool_(True)), "theta0"),
+        (dict(dt=True), "dt"),
+        (dict(sigma=True), "sigma"),
+        (dict(eps=0.1 + 0j), "eps"),
+        (dict(eps=np.complex128(0.1)), "eps"),
+        (dict(sigma="0.05"), "sigma"),
+    ],
+)
 def test_bools_complex_and_strings_are_not_numbers(kwargs, name):
     with pytest.raises(ValueError, match=rf"`{name}` must be a real number, got"):
         make(**kwargs)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(sigma=np.float64(0.7)), r"`sigma` must be in \[0, 0.5\), got 0.7$"),
-    (dict(eps=np.float64(-0.1)), r"`eps` must be > 0, got -0.1$"),
-    (dict(theta0=np.float32(2.0)), r"`theta0` must be in \(0, pi/2\) rad, got 2.0$"),
-    (dict(dt=np.float64(0.6)), r"`dt` must be <= 0.1 .*, got 0.6$"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(sigma=np.float64(0.7)), r"`sigma` must be in \[0, 0.5\), got 0.7$"),
+        (dict(eps=np.float64(-0.1)), r"`eps` must be > 0, got -0.1$"),
+        (dict(theta0=np.float32(2.0)), r"`theta0` must be in \(0, pi/2\) rad, got 2.0$"),
+        (dict(dt=np.float64(0.6)), r"`dt` must be <= 0.1 .*, got 0.6$"),
+    ],
+)
 def test_numpy_scalars_are_shown_as_plain_numbers(kwargs, match):
     with pytest.raises(ValueError, match=match) as err:
         make(**kwargs)
     assert "np." not in str(err.value)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(eps=1.0), r"`eps` must be in \[0.001, 1\), got 1.0"),
-    (dict(eps=3.0), r"`eps` must be in \[0.001, 1\), got 3.0"),
-    (dict(eps=1e-300), r"`eps` must be in \[0.001, 1\), got 1e-300"),
-    (dict(eps=1e-12), r"`eps` must be in \[0.001, 1\), got 1e-12"),
-    (dict(vartheta0=11.0), r"`vartheta0` must be in \(0, 10\], got 11.0"),
-    (dict(dt=1e-9), r"`dt` must be >= 1e-06 .*, got 1e-09"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(eps=1.0), r"`eps` must be in \[0.001, 1\), got 1.0"),
+        (dict(eps=3.0), r"`eps` must be in \[0.001, 1\), got 3.0"),
+        (dict(eps=1e-300), r"`eps` must be in \[0.001, 1\), got 1e-300"),
+        (dict(eps=1e-12), r"`eps` must be in \[0.001, 1\), got 1e-12"),
+        (dict(vartheta0=11.0), r"`vartheta0` must be in \(0, 10\], got 11.0"),
+        (dict(dt=1e-9), r"`dt` must be >= 1e-06 .*, got 1e-09"),
+    ],
+)
 def test_parameters_outside_their_physical_domain_are_rejected(kwargs, match):
     with pytest.raises(ValueError, match=match):
         make(**kwargs)
@@ -300,6 +343,7 @@ def test_a_small_part_of_a_distribution_outside_the_domain_warns():
 
 def test_a_negligible_tail_is_silent():
     import warnings
+
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         make(0.05)  # the paper's 5 %: the tails outside the domain are below 1e-80

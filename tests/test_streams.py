@@ -3,6 +3,7 @@
 References: numpy's SeedSequence/PCG64 for the distribution (scipy.stats.norm for the KS test) and the
 whole range drawn at once for every split.
 """
+
 from __future__ import annotations
 
 import json
@@ -14,7 +15,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from polevault import streams, stochastic
+from polevault import stochastic, streams
 from polevault.parameters import SPACE
 
 N = 5 * streams.BLOCK_ROWS + 37  # several blocks and a partial one
@@ -59,8 +60,9 @@ def test_two_processes_draw_the_same_rows_as_one():
     mid = 2 * streams.BLOCK_ROWS + 300
     rows = []
     for a, b in ((mid, N), (0, mid)):
-        out = subprocess.run([sys.executable, "-c", _CHILD, str(a), str(b)], capture_output=True, text=True,
-                             check=True, timeout=300)
+        out = subprocess.run(
+            [sys.executable, "-c", _CHILD, str(a), str(b)], capture_output=True, text=True, check=True, timeout=300
+        )
         rows.append(np.array(json.loads(out.stdout)))
     assert np.array_equal(np.concatenate([rows[1], rows[0]]), streams.standard_normals(2**63 + 5, 0, N, 3))
 
@@ -84,7 +86,7 @@ def test_the_draws_are_independent_standard_normals():
     for col in range(2):
         assert stats.kstest(z[:, col], stats.norm.cdf).pvalue > 1e-3
     # across the block boundaries: the first rows of consecutive blocks are not correlated
-    firsts = z[::streams.BLOCK_ROWS, 0]
+    firsts = z[:: streams.BLOCK_ROWS, 0]
     assert abs(firsts.mean()) < 4 / math.sqrt(len(firsts))
 
 

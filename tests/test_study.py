@@ -3,6 +3,7 @@
 References: the generated metadata (names and order), the existing keyword forms of the drivers (a
 Study must give bit-identical moments), and plain slicing of synthetic value rows.
 """
+
 from __future__ import annotations
 
 import ast
@@ -96,7 +97,8 @@ def test_status_codes_are_one_intenum_with_one_message_table():
         assert integrate.STATUS_NAMES[alias] == MESSAGES[Status[name]]
     assert type(montecarlo.INVALID) is int and montecarlo.INVALID == Status.INVALID
     assert {k: v for k, v in montecarlo.FAILURE_NAMES.items()} == {
-        int(s): MESSAGES[s] for s in (Status.INVALID, Status.NO_RELEASE, Status.COLLAPSE, Status.NONFINITE)}
+        int(s): MESSAGES[s] for s in (Status.INVALID, Status.NO_RELEASE, Status.COLLAPSE, Status.NONFINITE)
+    }
 
 
 def test_status_views_are_read_only():
@@ -114,14 +116,24 @@ def test_value_layout_splits_rows_and_forms_moments(release):
     assert layout.width == width
     rows = np.arange(3.0 * width).reshape(3, width)
     parts = layout.split(rows)
-    assert np.array_equal(parts["x"], rows[:, :g]) and np.array_equal(parts["y"], rows[:, g:2 * g])
+    assert np.array_equal(parts["x"], rows[:, :g]) and np.array_equal(parts["y"], rows[:, g : 2 * g])
     assert set(parts) == {"x", "y", *(kernels.RELEASE_NAMES if release else ())}
     for i, name in enumerate(kernels.RELEASE_NAMES if release else ()):
         assert np.array_equal(parts[name], rows[:, 2 * g + i])
     mean, std = rows[0], rows[1]
-    m = layout.moments(mean, std, se_mean=rows[2], se_std=-rows[2], method="mc", mode="release" if release else
-                       "spring", t=np.arange(g), n=3, n_failed=0, elapsed_s=0.0)
-    assert np.array_equal(m.mean_x, mean[:g]) and np.array_equal(m.std_y, std[g:2 * g])
+    m = layout.moments(
+        mean,
+        std,
+        se_mean=rows[2],
+        se_std=-rows[2],
+        method="mc",
+        mode="release" if release else "spring",
+        t=np.arange(g),
+        n=3,
+        n_failed=0,
+        elapsed_s=0.0,
+    )
+    assert np.array_equal(m.mean_x, mean[:g]) and np.array_equal(m.std_y, std[g : 2 * g])
     assert np.array_equal(m.se["std_x"], -rows[2, :g])
     if release:
         name = kernels.RELEASE_NAMES[-1]
@@ -167,8 +179,10 @@ def test_a_study_holds_its_marginals_as_normals(study):
     assert d["marginals"]["eps"]["kind"] == "normal" and d["t"] == study.t.tolist() and d["mode"] == "release"
 
 
-@pytest.mark.parametrize("driver, extra", [(pv.perturbation, {"order": 2}), (pv.collocation, {"q": 3}),
-                                           (pv.monte_carlo, {"n": 130, "seed": 4})])
+@pytest.mark.parametrize(
+    "driver, extra",
+    [(pv.perturbation, {"order": 2}), (pv.collocation, {"q": 3}), (pv.monte_carlo, {"n": 130, "seed": 4})],
+)
 def test_a_study_gives_the_moments_of_its_keywords(study, driver, extra):
     by_keywords = driver({"eps": 0.05, "vartheta0": 0.04}, **extra, **KEYWORDS)
     by_study = driver(study, **extra)
@@ -179,8 +193,18 @@ def test_a_study_gives_the_moments_of_its_keywords(study, driver, extra):
 
 
 @pytest.mark.parametrize("driver", [pv.monte_carlo, pv.perturbation, pv.collocation])
-@pytest.mark.parametrize("keyword, value", [("eps", 0.1), ("theta0", 0.5), ("vartheta0", None), ("random", ("eps",)),
-                                            ("t", [0.0, 1.0]), ("mode", "spring"), ("dt", 1e-3)])
+@pytest.mark.parametrize(
+    "keyword, value",
+    [
+        ("eps", 0.1),
+        ("theta0", 0.5),
+        ("vartheta0", None),
+        ("random", ("eps",)),
+        ("t", [0.0, 1.0]),
+        ("mode", "spring"),
+        ("dt", 1e-3),
+    ],
+)
 def test_a_study_with_a_study_keyword_raises_naming_it(study, driver, keyword, value):
     with pytest.raises(ValueError, match=rf"^`{keyword}` cannot be given together with a Study"):
         driver(study, **{keyword: value})
@@ -198,8 +222,10 @@ def test_a_study_is_validated_once_with_the_drivers_messages():
 
 
 def test_the_domain_warning_points_at_the_callers_line():
-    for make in (lambda: pv.Study(0.3, theta0=1.2, vartheta0=V0, dt=1e-2),
-                 lambda: pv.perturbation(0.3, theta0=1.2, vartheta0=V0, dt=1e-2)):
+    for make in (
+        lambda: pv.Study(0.3, theta0=1.2, vartheta0=V0, dt=1e-2),
+        lambda: pv.perturbation(0.3, theta0=1.2, vartheta0=V0, dt=1e-2),
+    ):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             make()
@@ -209,8 +235,10 @@ def test_the_domain_warning_points_at_the_callers_line():
 
 # --- no hard-coded parameter layout outside parameters.py and kernels.py --------------------------
 #: the layout written out by hand: a parameter count, positional slots of a parameter vector
-_LAYOUT = [re.compile(r"\bN_PARAM\s*=\s*\d"),
-           re.compile(r"\b(p|p0|params|param|nominal|prob\.p0|rel\.p)\[(\s*[:\w]+\s*,)?\s*\d\s*\]")]
+_LAYOUT = [
+    re.compile(r"\bN_PARAM\s*=\s*\d"),
+    re.compile(r"\b(p|p0|params|param|nominal|prob\.p0|rel\.p)\[(\s*[:\w]+\s*,)?\s*\d\s*\]"),
+]
 #: per-parameter choices that are not the layout (README "Adding a parameter", step 4)
 _ALLOWED = {("takeoff.py", "UNKNOWNS"), ("takeoff.py", "SEARCH_RANGE")}
 
@@ -262,13 +290,15 @@ def test_no_python_module_hard_codes_the_parameter_layout():
 
 
 def test_the_layout_check_finds_the_patterns_it_forbids():
-    bad = ("N_PARAM = 3\n"
-           "def f(params, p):\n"
-           "    a = params[:, 0] > 0\n"
-           "    b = p[2]\n"
-           "    c = params[i, 1]\n"
-           "    d = ('eps', 'vartheta0', 'theta0')\n"
-           "    e = [eps, vartheta0, theta0]\n")
+    bad = (
+        "N_PARAM = 3\n"
+        "def f(params, p):\n"
+        "    a = params[:, 0] > 0\n"
+        "    b = p[2]\n"
+        "    c = params[i, 1]\n"
+        "    d = ('eps', 'vartheta0', 'theta0')\n"
+        "    e = [eps, vartheta0, theta0]\n"
+    )
     assert len(layout_leaks(bad, "x.py", names=("eps", "vartheta0", "theta0"))) == 6
     jitted = "import numba\n@numba.njit(cache=True)\ndef f(params):\n    return params[0, 0]\n"
     assert layout_leaks(jitted, "x.py") == []
@@ -281,13 +311,18 @@ def test_a_studys_read_only_arrays_compile_no_second_specialisation(study):
 
     from polevault import perturb, rk4
 
-    dispatchers = [getattr(kernels, n) for n in dir(kernels)
-                   if isinstance(getattr(kernels, n), numba.core.registry.CPUDispatcher)]
+    dispatchers = [
+        getattr(kernels, n) for n in dir(kernels) if isinstance(getattr(kernels, n), numba.core.registry.CPUDispatcher)
+    ]
     dispatchers += [*integrate.RUNS, *rk4.LOCATES, *perturb._GRID_OUTPUTS.values(), montecarlo.integrate_blocks]
     before = {(d, sig) for d in dispatchers for sig in d.signatures}  # other tests may have compiled some
     pv.perturbation(study, order=1)
     pv.collocation(study, q=2)
     quadrature.node_values(study, study.p0[None, :])
-    read_only = [f"{d.__name__}{sig}" for d in dispatchers for sig in d.signatures if (d, sig) not in before
-                 and any(isinstance(a, numba.types.Array) and not a.mutable for a in sig)]
+    read_only = [
+        f"{d.__name__}{sig}"
+        for d in dispatchers
+        for sig in d.signatures
+        if (d, sig) not in before and any(isinstance(a, numba.types.Array) and not a.mutable for a in sig)
+    ]
     assert not read_only

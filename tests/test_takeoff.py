@@ -1,4 +1,5 @@
 """The takeoff TPBVP: paper reproduction, quadratic Newton, other unknowns, bad input."""
+
 from __future__ import annotations
 
 import json
@@ -102,7 +103,9 @@ def test_release_outcomes_and_gradient_against_the_reference():
     assert rel.gradient.shape == (len(kernels.RELEASE_NAMES), 3)
     # d xdot_f / d vartheta0 by central differences of the reference
     h = 1e-5
-    fd = (ref.release_outcomes(p[0], p[1] + h, p[2])["xdot_f"] - ref.release_outcomes(p[0], p[1] - h, p[2])["xdot_f"]) / (2 * h)
+    fd = (
+        ref.release_outcomes(p[0], p[1] + h, p[2])["xdot_f"] - ref.release_outcomes(p[0], p[1] - h, p[2])["xdot_f"]
+    ) / (2 * h)
     assert rel.gradient[kernels.RELEASE_NAMES.index("xdot_f"), 1] == pytest.approx(fd, abs=1e-6)
 
 
@@ -135,8 +138,17 @@ def test_spring_peak_function_against_reference():
 
 def test_takeoff_to_dict_is_json_serialisable(paper):
     d = paper.to_dict()
-    for key in ("eps", "theta0", "vartheta0", "release_time", "apex_height", "spring_peak_height", "residuals",
-                "iterations", "release"):
+    for key in (
+        "eps",
+        "theta0",
+        "vartheta0",
+        "release_time",
+        "apex_height",
+        "spring_peak_height",
+        "residuals",
+        "iterations",
+        "release",
+    ):
         assert key in d
     back = json.loads(json.dumps(d, default=float))
     assert back["vartheta0"] == pytest.approx(paper.vartheta0, abs=0)
@@ -231,32 +243,44 @@ def test_other_unknowns_round_trip_off_the_paper_case(eps, theta0):
 
 
 # --- bad input --------------------------------------------------------------------------------------
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(eps=0.0), r"`eps` must be > 0, got 0\.0"),
-    (dict(eps=-0.1), r"`eps` must be > 0, got -0\.1"),
-    (dict(eps=math.nan), r"`eps` must be finite, got nan"),
-    (dict(eps=math.inf), r"`eps` must be finite, got inf"),
-    (dict(eps="abc"), r"`eps` must be a real number, got 'abc'"),
-    (dict(theta0=0.0), r"`theta0` must be in \(0, pi/2\) rad, got 0\.0"),
-    (dict(theta0=math.pi / 2), r"`theta0` must be in \(0, pi/2\) rad, got 1\.57"),
-    (dict(theta0=-0.3), r"`theta0` must be in \(0, pi/2\) rad, got -0\.3"),
-    (dict(theta0=30.0), r"`theta0` must be in \(0, pi/2\) rad, got 30\.0"),
-    (dict(unknown="theta0", vartheta0=0.0), r"`vartheta0` must be > 0, got 0\.0"),
-    (dict(unknown="eps", vartheta0=-0.4), r"`vartheta0` must be > 0, got -0\.4"),
-    (dict(unknown="theta0"), r"`vartheta0` must be given when solving for 'theta0', got None"),
-    (dict(dt=0.0), r"`dt` must be > 0, got 0\.0"),
-    (dict(dt=-1e-3), r"`dt` must be > 0, got -0\.001"),
-    (dict(dt=30.0), r"`dt` must be smaller than the horizon 30, got 30\.0"),
-    (dict(dt=0.6, t_max=0.5), r"`dt` must be smaller than the horizon 0\.5, got 0\.6"),
-    (dict(unknown="speed"), r"`unknown` must be one of 'vartheta0', 'theta0', 'eps', got 'speed'"),
-    (dict(tol=0.0), r"`tol` must be > 0, got 0\.0"),
-    (dict(start=5.0), r"`start` is Newton's start for vartheta0 and must lie in its searched range "
-                      r"\(0\.05, 3\), got 5\.0"),
-    (dict(vartheta0=-1.0), r"`vartheta0` is Newton's start for vartheta0 and must lie in its searched range "
-                           r"\(0\.05, 3\), got -1\.0"),
-    (dict(vartheta0=7), r"`vartheta0` is Newton's start for vartheta0 .*got 7\b"),
-    (dict(unknown="eps", vartheta0=0.4, start=0.9), r"`start` is Newton's start for eps .*\(0\.005, 0\.6\), got 0\.9"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(eps=0.0), r"`eps` must be > 0, got 0\.0"),
+        (dict(eps=-0.1), r"`eps` must be > 0, got -0\.1"),
+        (dict(eps=math.nan), r"`eps` must be finite, got nan"),
+        (dict(eps=math.inf), r"`eps` must be finite, got inf"),
+        (dict(eps="abc"), r"`eps` must be a real number, got 'abc'"),
+        (dict(theta0=0.0), r"`theta0` must be in \(0, pi/2\) rad, got 0\.0"),
+        (dict(theta0=math.pi / 2), r"`theta0` must be in \(0, pi/2\) rad, got 1\.57"),
+        (dict(theta0=-0.3), r"`theta0` must be in \(0, pi/2\) rad, got -0\.3"),
+        (dict(theta0=30.0), r"`theta0` must be in \(0, pi/2\) rad, got 30\.0"),
+        (dict(unknown="theta0", vartheta0=0.0), r"`vartheta0` must be > 0, got 0\.0"),
+        (dict(unknown="eps", vartheta0=-0.4), r"`vartheta0` must be > 0, got -0\.4"),
+        (dict(unknown="theta0"), r"`vartheta0` must be given when solving for 'theta0', got None"),
+        (dict(dt=0.0), r"`dt` must be > 0, got 0\.0"),
+        (dict(dt=-1e-3), r"`dt` must be > 0, got -0\.001"),
+        (dict(dt=30.0), r"`dt` must be smaller than the horizon 30, got 30\.0"),
+        (dict(dt=0.6, t_max=0.5), r"`dt` must be smaller than the horizon 0\.5, got 0\.6"),
+        (dict(unknown="speed"), r"`unknown` must be one of 'vartheta0', 'theta0', 'eps', got 'speed'"),
+        (dict(tol=0.0), r"`tol` must be > 0, got 0\.0"),
+        (
+            dict(start=5.0),
+            r"`start` is Newton's start for vartheta0 and must lie in its searched range "
+            r"\(0\.05, 3\), got 5\.0",
+        ),
+        (
+            dict(vartheta0=-1.0),
+            r"`vartheta0` is Newton's start for vartheta0 and must lie in its searched range "
+            r"\(0\.05, 3\), got -1\.0",
+        ),
+        (dict(vartheta0=7), r"`vartheta0` is Newton's start for vartheta0 .*got 7\b"),
+        (
+            dict(unknown="eps", vartheta0=0.4, start=0.9),
+            r"`start` is Newton's start for eps .*\(0\.005, 0\.6\), got 0\.9",
+        ),
+    ],
+)
 def test_bad_input_raises_value_error_naming_parameter_rule_and_value(kwargs, match):
     with pytest.raises(ValueError, match=match):
         solve_takeoff(**kwargs)
@@ -271,8 +295,11 @@ def test_no_takeoff_for_a_steep_plant_explains_the_range():
     theta0 = math.radians(80)
     lo, hi = takeoff.SEARCH_RANGE["vartheta0"]
     assert _reference_xdot_signs(EPS, [theta0], np.linspace(lo + 1e-3, hi - 1e-3, 15)) == {-1.0}
-    with pytest.raises(ValueError, match=r"no takeoff solution for `vartheta0` in the searched range \(0\.05, 3\)"
-                                         r".*does not change sign"):
+    with pytest.raises(
+        ValueError,
+        match=r"no takeoff solution for `vartheta0` in the searched range \(0\.05, 3\)"
+        r".*does not change sign",
+    ):
         solve_takeoff(EPS, theta0)
 
 
@@ -282,14 +309,20 @@ def test_no_plant_angle_for_a_run_up_too_slow_or_too_fast(vartheta0, sign):
     is still moving forwards (x'_f < 0) at every plant angle.  Either way no theta0 in (5, 85) deg."""
     lo, hi = takeoff.SEARCH_RANGE["theta0"]
     assert _reference_xdot_signs(EPS, np.linspace(lo + 1e-3, hi - 1e-3, 12), [vartheta0]) == {sign}
-    with pytest.raises(ValueError, match=r"no takeoff solution for `theta0` in the searched range "
-                                         r"\(0\.0872665, 1\.48353\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"no takeoff solution for `theta0` in the searched range "
+        r"\(0\.0872665, 1\.48353\)",
+    ):
         solve_takeoff(EPS, unknown="theta0", vartheta0=vartheta0)
 
 
 def test_never_releasing_raises_integration_error_not_nan():
-    with pytest.raises(polevault.IntegrationError, match=r"never released.*by tau = 1, the end of the horizon.*"
-                                                         r"longer horizon \(`t_max`\)") as info:
+    with pytest.raises(
+        polevault.IntegrationError,
+        match=r"never released.*by tau = 1, the end of the horizon.*"
+        r"longer horizon \(`t_max`\)",
+    ) as info:
         release((EPS, 0.432, TH0), t_max=1.0)
     assert info.value.status == integrate.NO_RELEASE
     # the scan meets releases before tau = 1 only at high speeds (x'_f < 0 there): no root, and why
@@ -313,13 +346,16 @@ def test_collapsing_spring_raises_integration_error():
     assert info.value.status == integrate.COLLAPSE
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    (dict(dt=2.0), r"`dt` must be <= 0\.1 .*got 2\.0"),
-    (dict(t_max=float("nan")), r"`t_max` must be finite, got nan"),
-    (dict(t_max=-1.0), r"`t_max` must be > 0, got -1\.0"),
-    (dict(max_iter=0), r"`max_iter` must be an integer >= 1, got 0"),
-    (dict(max_iter=2.5), r"`max_iter` must be an integer >= 1, got 2\.5"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(dt=2.0), r"`dt` must be <= 0\.1 .*got 2\.0"),
+        (dict(t_max=float("nan")), r"`t_max` must be finite, got nan"),
+        (dict(t_max=-1.0), r"`t_max` must be > 0, got -1\.0"),
+        (dict(max_iter=0), r"`max_iter` must be an integer >= 1, got 0"),
+        (dict(max_iter=2.5), r"`max_iter` must be an integer >= 1, got 2\.5"),
+    ],
+)
 def test_solver_settings_are_validated(kwargs, match):
     """A coarse dt would 'solve' the takeoff at a wrong speed (dt = 2 gives 0.386): refused."""
     with pytest.raises(ValueError, match=match):
@@ -327,8 +363,11 @@ def test_solver_settings_are_validated(kwargs, match):
 
 
 # --- the spring peak ------------------------------------------------------------------------------
-@pytest.mark.parametrize("kwargs", [dict(eps=0.13), dict(theta0=math.radians(35)), dict(start=0.4)],
-                         ids=["eps=0.13", "theta0=35deg", "start=0.4"])
+@pytest.mark.parametrize(
+    "kwargs",
+    [dict(eps=0.13), dict(theta0=math.radians(35)), dict(start=0.4)],
+    ids=["eps=0.13", "theta0=35deg", "start=0.4"],
+)
 def test_spring_peak_is_not_the_start_where_y_prime_rounds_positive(kwargs):
     """y'(0) = 0 analytically; rounded to +2.8e-17 it once made tau = 0 the "peak" (h = 0.5 = sin 30 deg)."""
     res = solve_takeoff(**kwargs)
@@ -365,16 +404,19 @@ def test_spring_peak_after_newton_from_random_starts():
     vartheta0, hence on Newton's start): the peak of the solution against the reference."""
     rng = np.random.default_rng(7)
     solved = 0
-    for eps, theta0, start in zip(rng.uniform(0.03, 0.3, 40), rng.uniform(math.radians(12), math.radians(50), 40),
-                                  rng.uniform(0.1, 2.9, 40)):
+    for eps, theta0, start in zip(
+        rng.uniform(0.03, 0.3, 40), rng.uniform(math.radians(12), math.radians(50), 40), rng.uniform(0.1, 2.9, 40)
+    ):
         try:
             res = solve_takeoff(eps, theta0, start=start)
         except takeoff.NoTakeoff:
             continue
         solved += 1
         t_ref, y_ref = ref.reference_spring_peak(eps, res.vartheta0, theta0)
-        assert (res.spring_peak_time, res.spring_peak_height) == (pytest.approx(t_ref, abs=1e-6),
-                                                                  pytest.approx(y_ref, abs=1e-8)), (eps, theta0, start)
+        assert (res.spring_peak_time, res.spring_peak_height) == (
+            pytest.approx(t_ref, abs=1e-6),
+            pytest.approx(y_ref, abs=1e-8),
+        ), (eps, theta0, start)
     assert solved >= 30
 
 
@@ -396,8 +438,10 @@ def test_a_jump_of_the_release_map_is_reported_as_such():
     """eps = 0.5: x'_f jumps from about +0.66 (vartheta0 0.65) to -0.95 (0.7) where the release switches
     branch; there is no takeoff, and the message says so instead of "Newton did not converge"."""
     assert ref.release_outcomes(0.5, 0.65, TH0)["xdot_f"] > 0.5 > -0.5 > ref.release_outcomes(0.5, 0.7, TH0)["xdot_f"]
-    match = (r"no takeoff solution for `vartheta0`.*discontinuities.*never through zero.*"
-             r"at vartheta0 = 0\.6\d+ it jumps from \+0\.\d+ to -0\.\d+")
+    match = (
+        r"no takeoff solution for `vartheta0`.*discontinuities.*never through zero.*"
+        r"at vartheta0 = 0\.6\d+ it jumps from \+0\.\d+ to -0\.\d+"
+    )
     with pytest.raises(takeoff.NoTakeoff, match=match) as info:
         solve_takeoff(0.5, TH0)
     assert info.value.unknown == "vartheta0" and len(info.value.jumps) == 1
@@ -444,8 +488,10 @@ def _back_solve(unknown: str, want: float, **kwargs) -> float:
     return getattr(res, unknown)
 
 
-@pytest.mark.parametrize("eps, theta0_deg, unknown", [(0.23826712975053616, 6.203288922597148, "theta0"),
-                                                     (0.01314528135830971, 24.01846069007811, "eps")])
+@pytest.mark.parametrize(
+    "eps, theta0_deg, unknown",
+    [(0.23826712975053616, 6.203288922597148, "theta0"), (0.01314528135830971, 24.01846069007811, "eps")],
+)
 def test_round_trip_with_the_root_between_the_range_end_and_the_first_scan_cell(eps, theta0_deg, unknown):
     """theta0 = 6.2 deg (range from 5 deg) and eps = 0.013 (range from 0.005) lay below a scan that
     started one cell inside the range: the first came back as theta0 = 10.5 deg, the second as no root."""

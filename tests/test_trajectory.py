@@ -1,4 +1,5 @@
 """Single trajectories: agreement with SciPy, energy, release continuity, ballistic flight, modes."""
+
 from __future__ import annotations
 
 import json
@@ -130,7 +131,7 @@ def test_release_mode_is_continuous_across_the_release(vault):
 def test_flight_is_ballistic():
     traj = simulate(0.12, math.radians(25), 0.8, mode="release")  # a non-ideal vault: x' != 0 in flight
     n = traj.n_pole
-    t, x, y = traj.t[n - 1:], traj.x[n - 1:], traj.y[n - 1:]
+    t, x, y = traj.t[n - 1 :], traj.x[n - 1 :], traj.y[n - 1 :]
     h = np.diff(t)
     np.testing.assert_allclose(h, h[0], rtol=1e-9)
     assert len(t) > 100
@@ -141,8 +142,8 @@ def test_flight_is_ballistic():
     np.testing.assert_allclose(y, out["y_f"] + out["ydot_f"] * dt_ - 0.06 * dt_**2, rtol=0, atol=1e-8)
     np.testing.assert_allclose(np.diff(x, 2), 0.0, atol=1e-12)
     np.testing.assert_allclose(np.diff(y, 2) / h[0] ** 2, -0.12, rtol=1e-6)
-    np.testing.assert_allclose(traj.xdot[n - 1:], out["xdot_f"], atol=1e-8)
-    np.testing.assert_allclose(np.diff(traj.ydot[n - 1:]) / h, -0.12, rtol=1e-9)
+    np.testing.assert_allclose(traj.xdot[n - 1 :], out["xdot_f"], atol=1e-8)
+    np.testing.assert_allclose(np.diff(traj.ydot[n - 1 :]) / h, -0.12, rtol=1e-9)
     assert abs(out["xdot_f"]) > 0.1
     # r, theta in flight are the polar coordinates of (x, y)
     np.testing.assert_allclose(traj.r[n:] * np.cos(traj.theta[n:]), traj.x[n:], atol=1e-13)
@@ -185,22 +186,25 @@ def test_trajectory_is_a_frozen_dataclass_with_json_to_dict(vault):
     assert np.all(np.diff(vault.t) > 0)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(eps=0.0), r"`eps` must be > 0, got 0\.0"),
-    (dict(eps=-1.0), r"`eps` must be > 0, got -1\.0"),
-    (dict(eps=math.nan), r"`eps` must be finite, got nan"),
-    (dict(eps=math.inf), r"`eps` must be finite, got inf"),
-    (dict(theta0=0.0), r"`theta0` must be in \(0, pi/2\) rad, got 0\.0"),
-    (dict(theta0=2.0), r"`theta0` must be in \(0, pi/2\) rad, got 2\.0"),
-    (dict(vartheta0=0.0), r"`vartheta0` must be > 0, got 0\.0"),
-    (dict(vartheta0=-0.43), r"`vartheta0` must be > 0, got -0\.43"),
-    (dict(dt=0.0), r"`dt` must be > 0, got 0\.0"),
-    (dict(dt=-0.01), r"`dt` must be > 0, got -0\.01"),
-    (dict(mode="spring", t_end=1.0, dt=1.0), r"`dt` must be <= 0\.1 .*, got 1\.0"),
-    (dict(dt=40.0), r"`dt` must be smaller than the horizon 30, got 40\.0"),
-    (dict(t_end=-2.0), r"`t_end` must be > 0, got -2\.0"),
-    (dict(mode="flight"), r"`mode` must be one of 'release', 'spring', got 'flight'"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(eps=0.0), r"`eps` must be > 0, got 0\.0"),
+        (dict(eps=-1.0), r"`eps` must be > 0, got -1\.0"),
+        (dict(eps=math.nan), r"`eps` must be finite, got nan"),
+        (dict(eps=math.inf), r"`eps` must be finite, got inf"),
+        (dict(theta0=0.0), r"`theta0` must be in \(0, pi/2\) rad, got 0\.0"),
+        (dict(theta0=2.0), r"`theta0` must be in \(0, pi/2\) rad, got 2\.0"),
+        (dict(vartheta0=0.0), r"`vartheta0` must be > 0, got 0\.0"),
+        (dict(vartheta0=-0.43), r"`vartheta0` must be > 0, got -0\.43"),
+        (dict(dt=0.0), r"`dt` must be > 0, got 0\.0"),
+        (dict(dt=-0.01), r"`dt` must be > 0, got -0\.01"),
+        (dict(mode="spring", t_end=1.0, dt=1.0), r"`dt` must be <= 0\.1 .*, got 1\.0"),
+        (dict(dt=40.0), r"`dt` must be smaller than the horizon 30, got 40\.0"),
+        (dict(t_end=-2.0), r"`t_end` must be > 0, got -2\.0"),
+        (dict(mode="flight"), r"`mode` must be one of 'release', 'spring', got 'flight'"),
+    ],
+)
 def test_bad_input_raises_value_error(kwargs, match):
     args = dict(eps=EPS, theta0=TH0, vartheta0=0.432) | kwargs
     with pytest.raises(ValueError, match=match):
@@ -216,8 +220,9 @@ def test_bad_input_without_vartheta0_is_still_named():
 
 @pytest.mark.parametrize("mode", ["release", "spring"])
 def test_no_release_before_t_max_raises(mode):
-    with pytest.raises(polevault.IntegrationError,
-                       match=r"never released.*tau = 1\b.*vartheta0=0\.432.*longer horizon \(`t_max`\)"):
+    with pytest.raises(
+        polevault.IntegrationError, match=r"never released.*tau = 1\b.*vartheta0=0\.432.*longer horizon \(`t_max`\)"
+    ):
         simulate(EPS, TH0, 0.432, mode=mode, t_max=1.0)
 
 
@@ -243,11 +248,16 @@ def test_spring_outputs_match_scipy_and_are_the_nominal_of_the_stochastic_method
     np.testing.assert_allclose(out["y"], pm1.mean_y, rtol=1e-13, atol=1e-15)
 
 
-@pytest.mark.parametrize("t, message", [([1.0, 0.5], "`t` must be strictly increasing"),
-                                        ([-1.0, 0.5], "`t` must be non-negative"),
-                                        ([[0.0, 1.0]], "`t` must be a non-empty 1-D sequence"),
-                                        (["a"], "`t` must be a non-empty 1-D sequence of real times, got"),
-                                        ([0.0, float("nan")], "`t` must be finite")])
+@pytest.mark.parametrize(
+    "t, message",
+    [
+        ([1.0, 0.5], "`t` must be strictly increasing"),
+        ([-1.0, 0.5], "`t` must be non-negative"),
+        ([[0.0, 1.0]], "`t` must be a non-empty 1-D sequence"),
+        (["a"], "`t` must be a non-empty 1-D sequence of real times, got"),
+        ([0.0, float("nan")], "`t` must be finite"),
+    ],
+)
 def test_spring_outputs_validates_the_grid(t, message, v_ideal):
     from polevault.trajectory import spring_outputs
 
@@ -282,16 +292,19 @@ def test_a_trajectory_that_cannot_fit_memory_is_refused_with_its_size(v_ideal, k
         simulate(EPS, TH0, v_ideal, **kwargs)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(eps=1e-12), r"`eps` must be in \[0.001, 1\), got 1e-12"),
-    (dict(eps=1.0), r"`eps` must be in \[0.001, 1\), got 1.0"),
-    (dict(dt=1e-9), r"`dt` must be >= 1e-06"),
-    (dict(eps=True), r"`eps` must be a real number, got True"),
-    (dict(vartheta0=1j), r"`vartheta0` must be a real number, got 1j"),
-    (dict(t_end=np.float64(-1.0)), r"`t_end` must be > 0, got -1.0$"),
-    (dict(t_max=False), r"`t_max` must be a real number, got False"),
-    (dict(mode=None), r"`mode` must be one of 'release', 'spring', got None"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(eps=1e-12), r"`eps` must be in \[0.001, 1\), got 1e-12"),
+        (dict(eps=1.0), r"`eps` must be in \[0.001, 1\), got 1.0"),
+        (dict(dt=1e-9), r"`dt` must be >= 1e-06"),
+        (dict(eps=True), r"`eps` must be a real number, got True"),
+        (dict(vartheta0=1j), r"`vartheta0` must be a real number, got 1j"),
+        (dict(t_end=np.float64(-1.0)), r"`t_end` must be > 0, got -1.0$"),
+        (dict(t_max=False), r"`t_max` must be a real number, got False"),
+        (dict(mode=None), r"`mode` must be one of 'release', 'spring', got None"),
+    ],
+)
 def test_hostile_input_is_named(kwargs, match):
     args = dict(eps=EPS, theta0=TH0, vartheta0=0.432) | kwargs
     with pytest.raises(ValueError, match=match):
@@ -304,8 +317,9 @@ def test_trajectory_arrays_are_read_only(vault):
             getattr(vault, name)[0] = 0.0
 
 
-@pytest.mark.parametrize("t_end, dt, t0", [(30.0, 1e-3, 0.0), (6.37, 0.02, 3.32), (1.0, 1.0 / 3, 0.0),
-                                           (1e-9, 1e-3, 0.0)])
+@pytest.mark.parametrize(
+    "t_end, dt, t0", [(30.0, 1e-3, 0.0), (6.37, 0.02, 3.32), (1.0, 1.0 / 3, 0.0), (1e-9, 1e-3, 0.0)]
+)
 def test_uniform_segments_are_the_uniform_times_piece_by_piece(t_end, dt, t0):
     from polevault import integrate, march
 
@@ -318,9 +332,17 @@ def test_uniform_segments_are_the_uniform_times_piece_by_piece(t_end, dt, t0):
         assert np.array_equal(march.uniform_head(t_end, dt, count, t0), whole[:count])
 
 
-@pytest.mark.parametrize("t, dt, t_max", [([0.0, 0.5, 1.25, 2.0], 1e-3, None), (np.linspace(0, 4.4, 101), 1e-3, 30.0),
-                                          ([0.3], 0.1, 30.0), ([1e-9], 1e-3, None), ([0.0], 1e-3, 30.0),
-                                          ([0.0, 1.0, 1.0 + 1e-12, 7.0], 1e-3, None)])
+@pytest.mark.parametrize(
+    "t, dt, t_max",
+    [
+        ([0.0, 0.5, 1.25, 2.0], 1e-3, None),
+        (np.linspace(0, 4.4, 101), 1e-3, 30.0),
+        ([0.3], 0.1, 30.0),
+        ([1e-9], 1e-3, None),
+        ([0.0], 1e-3, 30.0),
+        ([0.0, 1.0, 1.0 + 1e-12, 7.0], 1e-3, None),
+    ],
+)
 def test_aligned_grid_pieces_are_the_step_grid(t, dt, t_max):
     from polevault import integrate, march
 
