@@ -34,6 +34,9 @@ from numba.core.errors import TypingError
 from numba.extending import overload
 
 from .kernels import (
+    RK4_A,
+    RK4_B,
+    RK4_C,
     RK4_ORDER,
     radial_lifted,
     step_lifted,
@@ -44,6 +47,8 @@ from .kernels import (
 
 # --- the method: classical RK4 tableau (derive is its source; the fused steps are printed from it) --
 ORDER = RK4_ORDER
+#: the tableau (a, b, c) the fused steps were printed from, for readers and tests of the method
+TABLEAU = (RK4_A, RK4_B, RK4_C)
 
 # --- systems ---------------------------------------------------------------------------------------
 STATE = 0
