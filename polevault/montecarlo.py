@@ -15,7 +15,7 @@ import threading
 import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 
 import numba
 import numpy as np
@@ -201,23 +201,38 @@ def default_threads() -> int:
     return max(1, int(numba.config.NUMBA_NUM_THREADS))
 
 
+#: worker pools by thread count, kept for the process: starting threads for every call cost about 1 ms,
+#: 7 % of a Monte Carlo run of 3000 samples (a forked child starts without them)
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+os.register_at_fork(after_in_child=_POOLS.clear)
+
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    pool = _POOLS.get(threads)
+    if pool is None:
+        pool = _POOLS[threads] = ThreadPoolExecutor(threads, thread_name_prefix="polevault-mc")
+    return pool
+
+
 def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) -> None:
     """Call ``work(b0, b1)`` over the ranges that cover blocks 0 to ``n_blocks``, from ``threads`` threads.
 
     The threads take the next range of a few blocks from a shared counter (dynamic sharing: blocks
     whose samples release early, or fail, cost less).  ``work`` must release the GIL (a ``nogil``
     kernel) and write only into its own blocks, so the result does not depend on the thread count.
+    An exception in the caller (Ctrl-C) or in a worker stops the others after their current range.
     """
     threads = min(threads, n_blocks)
     if threads <= 1:
         work(0, n_blocks)
         return
-    size = max(1, min(_SHARE_BLOCKS, n_blocks // (4 * threads)))  # ranges small against a thread's share
+    size = max(1, min(_SHARE_BLOCKS, n_blocks // (8 * threads)))  # ranges small against a thread's share
     lock = threading.Lock()
     taken = [0]
+    stop = threading.Event()
 
     def worker() -> None:
-        while True:
+        while not stop.is_set():
             with lock:
                 b0 = taken[0]
                 taken[0] = min(n_blocks, b0 + size)
@@ -225,9 +240,14 @@ def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) 
                 return
             work(b0, min(n_blocks, b0 + size))
 
-    with ThreadPoolExecutor(threads, thread_name_prefix="polevault-mc") as pool:
-        for future in [pool.submit(worker) for _ in range(threads)]:
+    futures = [_pool(threads).submit(worker) for _ in range(threads)]
+    try:
+        for future in futures:
             future.result()
+    except BaseException:
+        stop.set()
+        wait(futures)  # each finishes its current range (milliseconds) before the caller goes on
+        raise
 
 
 def run_blocks(

@@ -626,3 +626,20 @@ def test_samples_kept_in_memory_that_cannot_fit_are_refused_before_drawing():
 def test_a_small_part_of_a_distribution_outside_the_domain_warns_as_in_every_method():
     with pytest.warns(RuntimeWarning, match=r"`sigma` puts 3.2e-05 of `eps` outside its domain \(0, 1\)"):
         monte_carlo({"eps": 0.25}, 64, vartheta0=V0, random=("eps",), dt=1e-2)
+
+
+def test_worker_threads_are_started_once_per_process():
+    """Starting a thread pool for every call cost about 1 ms (7 % of a run of 3000 samples): the workers
+    persist between calls (and never grow beyond the thread count)."""
+    import threading
+
+    from polevault import montecarlo
+
+    def workers() -> int:
+        return sum(t.name.startswith("polevault-mc") for t in threading.enumerate())
+
+    done = []
+    for _ in range(4):
+        montecarlo.share_blocks(8, 2, lambda b0, b1: done.append((b0, b1)))
+        assert 1 <= workers() <= 2  # still there after the call
+    assert sorted(b for r in done for b in range(*r)) == sorted(list(range(8)) * 4)
