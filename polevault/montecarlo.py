@@ -201,17 +201,18 @@ def default_threads() -> int:
     return max(1, int(numba.config.NUMBA_NUM_THREADS))
 
 
-#: worker pools by thread count, kept for the process: starting threads for every call cost about 1 ms,
-#: 7 % of a Monte Carlo run of 3000 samples (a forked child starts without them)
-_POOLS: dict[int, ThreadPoolExecutor] = {}
-os.register_at_fork(after_in_child=_POOLS.clear)
+#: the worker pool, kept for the process and grown to the largest thread count asked for: starting
+#: threads for every call cost about 1 ms, 7 % of a Monte Carlo run of 3000 samples
+_POOL: dict = {"executor": None, "size": 0}
+os.register_at_fork(after_in_child=lambda: _POOL.update(executor=None, size=0))  # a child has no threads
 
 
 def _pool(threads: int) -> ThreadPoolExecutor:
-    pool = _POOLS.get(threads)
-    if pool is None:
-        pool = _POOLS[threads] = ThreadPoolExecutor(threads, thread_name_prefix="polevault-mc")
-    return pool
+    if _POOL["executor"] is None or _POOL["size"] < threads:
+        if _POOL["executor"] is not None:
+            _POOL["executor"].shutdown(wait=False)  # its idle threads exit
+        _POOL.update(executor=ThreadPoolExecutor(threads, thread_name_prefix="polevault-mc"), size=threads)
+    return _POOL["executor"]
 
 
 def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) -> None:

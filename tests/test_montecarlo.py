@@ -630,16 +630,25 @@ def test_a_small_part_of_a_distribution_outside_the_domain_warns_as_in_every_met
 
 def test_worker_threads_are_started_once_per_process():
     """Starting a thread pool for every call cost about 1 ms (7 % of a run of 3000 samples): the workers
-    persist between calls (and never grow beyond the thread count)."""
+    persist between calls, and later calls start none."""
     import threading
+    import time
 
     from polevault import montecarlo
 
-    def workers() -> int:
-        return sum(t.name.startswith("polevault-mc") for t in threading.enumerate())
+    def workers() -> set:
+        return {t.ident for t in threading.enumerate() if t.name.startswith("polevault-mc")}
 
     done = []
-    for _ in range(4):
-        montecarlo.share_blocks(8, 2, lambda b0, b1: done.append((b0, b1)))
-        assert 1 <= workers() <= 2  # still there after the call
-    assert sorted(b for r in done for b in range(*r)) == sorted(list(range(8)) * 4)
+
+    def work(b0: int, b1: int) -> None:  # long enough that both workers start in the first call
+        time.sleep(0.002)
+        done.append((b0, b1))
+
+    montecarlo.share_blocks(64, 2, work)
+    first = workers()
+    assert len(first) >= 2  # still there after the call (with any left by a larger pool, exiting)
+    for _ in range(3):
+        montecarlo.share_blocks(64, 2, work)
+        assert workers() <= first  # no new thread
+    assert sorted(b for r in done for b in range(*r)) == sorted(list(range(64)) * 4)
