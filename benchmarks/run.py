@@ -115,7 +115,7 @@ def main(argv=None) -> int:
     times, index = integrate.grid_times(prob.t, prob.dt)
     steps = len(times) - 1
     n = 3000
-    params = stochastic.draw(prob, np.random.default_rng(0), n)
+    params = stochastic.draw_range(prob, 0, 0, n)  # the samples of monte_carlo's default seed 0
     ref = pv.monte_carlo(SIGMA, n, **W)
 
     # ---- 1. Monte Carlo against the peers -------------------------------------------------------------

@@ -347,18 +347,12 @@ def scaled(prob: Study, z: np.ndarray) -> np.ndarray:
     return out
 
 
-def draw(prob: Study, rng: np.random.Generator, n: int) -> np.ndarray:
-    """(n, n_param) parameter samples; consecutive calls continue one stream (chunking-independent)."""
-    return scaled(prob, rng.standard_normal((n, len(prob.index))))
-
-
 def draw_range(study: Study, seed, start: int, stop: int) -> np.ndarray:
     """(stop - start, n_param) parameters of samples start..stop-1 of ``seed``'s counter-based stream.
 
     Sample i depends only on (seed, i) and the study (:func:`polevault.streams.standard_normals`), so
-    any split of the samples into ranges, in any order or process, draws the same parameters.  These
-    are other samples than those of :func:`draw` (one sequential ``default_rng(seed)`` stream) for the
-    same seed.
+    any split of the samples into ranges, in any order or process, draws the same parameters (the
+    samples of Monte Carlo with that seed).
     """
     return scaled(study, streams.standard_normals(seed, start, stop, len(study.random)))
 

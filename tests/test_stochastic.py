@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from polevault import kernels, stochastic
+from polevault.streams import standard_normals
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
@@ -180,8 +181,8 @@ def test_bad_nominal_parameters_are_rejected():
 # --- draws ----------------------------------------------------------------------------------------
 def test_draws_are_beta0_times_one_plus_sigma_independent_normals():
     prob = make({"eps": 0.05, "vartheta0": 0.1})
-    draws = stochastic.draw(prob, np.random.default_rng(7), 1000)
-    z = np.random.default_rng(7).standard_normal((1000, 2))
+    draws = stochastic.draw_range(prob, 7, 0, 1000)
+    z = standard_normals(7, 0, 1000, 2)
     assert draws.shape == (1000, 3)
     np.testing.assert_allclose(draws[:, 0], EPS * (1 + 0.05 * z[:, 0]), rtol=1e-15)
     np.testing.assert_allclose(draws[:, 1], 0.4317938 * (1 + 0.1 * z[:, 1]), rtol=1e-15)
@@ -191,7 +192,7 @@ def test_draws_are_beta0_times_one_plus_sigma_independent_normals():
 def test_draws_have_the_requested_moments_and_independent_parameters():
     prob = make({"eps": 0.05, "vartheta0": 0.1}, random=("eps", "vartheta0"))
     n = 200_000
-    d = stochastic.draw(prob, np.random.default_rng(11), n)
+    d = stochastic.draw_range(prob, 11, 0, n)
     rel = d[:, :2] / prob.p0[:2] - 1.0
     se = 1.0 / math.sqrt(n)
     assert abs(rel[:, 0].mean()) < 4 * 0.05 * se and abs(rel[:, 1].mean()) < 4 * 0.1 * se
@@ -201,11 +202,11 @@ def test_draws_have_the_requested_moments_and_independent_parameters():
     assert abs(np.corrcoef(rel[:, 0], rel[:, 1])[0, 1]) < 4 * se
 
 
-def test_consecutive_draws_continue_one_stream():
+def test_ranges_of_draws_join_into_the_whole_stream():
     prob = make(0.05, random=("eps", "vartheta0", "theta0"))
-    rng = np.random.default_rng(3)
-    parts = [stochastic.draw(prob, rng, m) for m in (64, 1, 100, 35)]
-    whole = stochastic.draw(prob, np.random.default_rng(3), 200)
+    cuts = np.cumsum([0, 64, 1, 100, 35])
+    parts = [stochastic.draw_range(prob, 3, a, b) for a, b in zip(cuts[:-1], cuts[1:])]
+    whole = stochastic.draw_range(prob, 3, 0, 200)
     assert np.array_equal(np.vstack(parts), whole)
 
 
