@@ -65,18 +65,16 @@ _release_event.terminal = True
 _release_event.direction = 1.0  # r - 1 crossing upwards: the re-extension after the compression
 
 
+def _to_event(eps: float, v0: float, th0: float, t_max: float, event):
+    """solve_ivp of the spring from the initial state over [0, t_max], with ``event`` located."""
+    return solve_ivp(
+        rhs, (0.0, t_max), initial_state(v0, th0), method=METHOD, rtol=RTOL, atol=ATOL, events=event, args=(float(eps),)
+    )
+
+
 @functools.lru_cache(maxsize=512)
 def _release(eps: float, v0: float, th0: float, t_max: float):
-    sol = solve_ivp(
-        rhs,
-        (0.0, t_max),
-        initial_state(v0, th0),
-        method=METHOD,
-        rtol=RTOL,
-        atol=ATOL,
-        events=_release_event,
-        args=(eps,),
-    )
+    sol = _to_event(eps, v0, th0, t_max, _release_event)
     # r starts at 1 going down (r' = -v0 cos th0 < 0), so t = 0 is not an upward crossing
     times = sol.t_events[0]
     times_pos = times[times > 1e-9]
@@ -151,16 +149,7 @@ _ydot_event.direction = -1.0  # y' turning from + to -: a maximum of y
 
 def reference_spring_peak(eps: float, v0: float, th0: float, t_max: float = T_MAX) -> tuple[float, float]:
     """(time, height) of the first maximum of y(t) = r sin(theta) when the mass stays on the spring."""
-    sol = solve_ivp(
-        rhs,
-        (0.0, t_max),
-        initial_state(v0, th0),
-        method=METHOD,
-        rtol=RTOL,
-        atol=ATOL,
-        events=_ydot_event,
-        args=(float(eps),),
-    )
+    sol = _to_event(eps, v0, th0, t_max, _ydot_event)
     keep = np.flatnonzero(sol.t_events[0] > 1e-9)
     if len(keep) == 0:
         raise RuntimeError(f"reference: y has no maximum before tau = {t_max}")
