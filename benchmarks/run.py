@@ -109,7 +109,7 @@ def main(argv=None) -> int:
     tk = pv.solve_takeoff()
     v0 = tk.vartheta0
     W = dict(vartheta0=v0)
-    prob = stochastic.problem(
+    prob = stochastic.Study(
         SIGMA, eps=0.1, theta0=math.pi / 6, vartheta0=v0, random=("eps", "vartheta0"), t=None, mode="spring", dt=1e-3
     )
     times, index = integrate.grid_times(prob.t, prob.dt)

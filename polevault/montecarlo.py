@@ -353,7 +353,7 @@ def step_count(t_out: np.ndarray, dt: float) -> int:
     return int(np.sum(np.where(d > 0, np.maximum(1.0, np.ceil(d / dt - 1e-12)), 0.0)))
 
 
-def step_grid(prob: stochastic.Problem, t_max: float = T_MAX) -> tuple[np.ndarray, np.ndarray]:
+def step_grid(prob: stochastic.Study, t_max: float = T_MAX) -> tuple[np.ndarray, np.ndarray]:
     """Output-aligned step times (extended to ``t_max`` in release mode) and grid indices.
 
     Raises ``ValueError`` before allocating when the grid cannot fit memory."""
@@ -369,7 +369,7 @@ def step_grid(prob: stochastic.Problem, t_max: float = T_MAX) -> tuple[np.ndarra
     return times, index
 
 
-def warn_work(prob: stochastic.Problem, index: np.ndarray, n_samples: int, what: str) -> None:
+def warn_work(prob: stochastic.Study, index: np.ndarray, n_samples: int, what: str) -> None:
     """Warn (budget.warn_duration) before an ensemble estimated to run for more than a few minutes:
     samples times the steps each integrates (to its release in release mode) at NS_PER_SAMPLE_STEP."""
     if prob.mode == "release" and prob.release_time is not None:
@@ -450,7 +450,7 @@ def monte_carlo(
     return _result(prob, count, mean, m2, status_counts, elapsed, "mc", n)
 
 
-def _run(prob: stochastic.Problem, n: int, seed, chunk: int, threads: int | None = None):
+def _run(prob: stochastic.Study, n: int, seed, chunk: int, threads: int | None = None):
     release = prob.mode == "release"
     times, index = step_grid(prob)
     g = len(prob.t)
@@ -546,7 +546,7 @@ def release_samples(
     n = validate.integer("n", n, 2)
     seed = validate.integer("seed", seed, 0)
     with compiling_ahead(integrate_blocks):
-        prob = stochastic.problem(
+        prob = stochastic.Study(
             sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=[0.0], mode="release", dt=dt
         )
     times, index = step_grid(prob)

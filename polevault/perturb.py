@@ -159,7 +159,7 @@ def _split_grid(q: np.ndarray, order: int):
     return value, first, second
 
 
-def augmented(prob: stochastic.Problem, order: int):
+def augmented(prob: stochastic.Study, order: int):
     """Outputs with derivatives on the grid (G, slots) and, in release mode, the release vector.
 
     The augmented state is marched in bounded segments of the step grid of ``montecarlo.step_grid``

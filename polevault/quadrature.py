@@ -22,7 +22,7 @@ from .stochastic import DEFAULT
 Q_MAX = 20
 
 
-def nodes(prob: stochastic.Problem, q: int) -> tuple[np.ndarray, np.ndarray]:
+def nodes(prob: stochastic.Study, q: int) -> tuple[np.ndarray, np.ndarray]:
     """(q^d, n_param) parameter nodes and their normalised weights, d the random parameters with sigma > 0.
 
     A parameter with sigma = 0 gets no quadrature dimension: it would repeat every node q times at
@@ -85,7 +85,7 @@ def collocation(
     )
 
 
-def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") -> np.ndarray:
+def node_values(prob: stochastic.Study, params: np.ndarray, hint: str = "") -> np.ndarray:
     """Outputs at deterministic parameter points (n, n_param): x on the grid, y on the grid, then in release
     mode the release outcomes, through the Monte Carlo sample kernel.  A failed point raises
     ``ValueError`` naming it: a quadrature or a polynomial fit cannot drop a point without bias."""
@@ -109,7 +109,7 @@ def node_values(prob: stochastic.Problem, params: np.ndarray, hint: str = "") ->
     return values
 
 
-def node_outputs(prob: stochastic.Problem, params: np.ndarray) -> dict[str, np.ndarray]:
+def node_outputs(prob: stochastic.Study, params: np.ndarray) -> dict[str, np.ndarray]:
     """:func:`node_values` by name: ``"x"`` and ``"y"`` (n, G) on the problem's grid ``prob.t``, and in
     release mode each release outcome of ``kernels.RELEASE_NAMES`` (n,).  A failed point raises
     ``ValueError``, as in :func:`node_values`."""

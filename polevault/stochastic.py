@@ -168,10 +168,6 @@ class Study:
         }
 
 
-#: the name the drivers' internals used before the Study was public (one concept)
-Problem = Study
-
-
 def _sigma(sigma, random: tuple[str, ...]) -> dict:
     if isinstance(sigma, Mapping):
         unknown = set(sigma) - set(random)
@@ -277,13 +273,6 @@ def _build(sigma, *, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
 def _read_only(a: np.ndarray) -> np.ndarray:
     a.flags.writeable = False
     return a
-
-
-def problem(
-    sigma, *, eps: float, theta0: float, vartheta0: float | None, random: Sequence[str], t, mode: str, dt: float
-) -> Study:
-    """The :class:`Study` of the common arguments of every driver (all given)."""
-    return Study(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt)
 
 
 def study_of(sigma, **keywords) -> Study:

@@ -98,7 +98,7 @@ def test_release_moments_equal_a_tensor_gauss_hermite_sum_of_scipy_releases():
 
 def test_nodes_integrate_polynomials_exactly():
     """q nodes integrate E[z^k] of a standard normal exactly for k <= 2q - 1 (the rule's degree)."""
-    prob = stochastic.problem(
+    prob = stochastic.Study(
         0.1,
         eps=0.1,
         theta0=math.pi / 6,
@@ -133,7 +133,7 @@ def test_release_mode_gives_release_statistics(mc_reference):
 def test_node_outputs_name_the_values_of_each_point(mode):
     """node_outputs: x and y on the grid and the release outcomes by name, equal to SciPy at each point."""
     t = np.array([0.0, 1.0, 2.0])
-    prob = stochastic.problem(
+    prob = stochastic.Study(
         0.05, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=("eps", "vartheta0"), t=t, mode=mode, dt=1e-3
     )
     params, _ = C.nodes(prob, 2)
@@ -172,7 +172,7 @@ def test_q_one_is_rejected():
 @pytest.mark.parametrize("mode", ["spring", "release"])
 def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
     gh = pv.collocation(0.0, q=5, vartheta0=V0, mode=mode, dt=1e-2)
-    prob = stochastic.problem(
+    prob = stochastic.Study(
         0.0, eps=0.1, theta0=math.pi / 6, vartheta0=V0, random=stochastic.RANDOM_DEFAULT, t=None, mode=mode, dt=1e-2
     )
     nominal = C.node_values(prob, prob.p0[None, :])[0]

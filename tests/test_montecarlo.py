@@ -250,7 +250,7 @@ def test_run_samples_gives_every_sample_the_same_values_on_any_thread_count(thre
     from polevault import montecarlo as mcm
     from polevault import stochastic as stoch
 
-    prob = stoch.problem(
+    prob = stoch.Study(
         0.05,
         eps=EPS,
         theta0=THETA0,
@@ -441,7 +441,7 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     import polevault.montecarlo as mcm
     from polevault import stochastic as stoch
 
-    prob = stoch.problem(
+    prob = stoch.Study(
         0.08,
         eps=0.1,
         theta0=math.pi / 6,
@@ -515,7 +515,7 @@ def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
     from polevault import integrate
     from polevault import stochastic as stoch
 
-    prob = stoch.problem(
+    prob = stoch.Study(
         0.08, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=None, mode=mode, dt=1e-3
     )
     times, index = mcm.step_grid(prob)
@@ -543,7 +543,7 @@ def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
     from polevault import quadrature, stochastic
 
     mc = monte_carlo(0.0, 200, vartheta0=V0, mode=mode, dt=1e-2)
-    prob = stochastic.problem(
+    prob = stochastic.Study(
         0.0, eps=EPS, theta0=THETA0, vartheta0=V0, random=stochastic.RANDOM_DEFAULT, t=None, mode=mode, dt=1e-2
     )
     nominal = quadrature.node_values(prob, prob.p0[None, :])[0]  # the same kernel at the nominal point
@@ -558,7 +558,7 @@ def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
 def test_zero_sigma_parameter_is_drawn_exactly_at_its_nominal_value():
     from polevault import stochastic
 
-    prob = stochastic.problem(
+    prob = stochastic.Study(
         {"eps": 0.05, "vartheta0": 0.0},
         eps=EPS,
         theta0=THETA0,

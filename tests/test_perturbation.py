@@ -54,8 +54,8 @@ def v_ideal() -> float:
     return ref.reference_takeoff(EPS, THETA0)
 
 
-def _problem(mode: str, v0: float, sigma=0.05, random=ALL, t=None, dt=1e-3) -> stochastic.Problem:
-    return stochastic.problem(sigma, eps=EPS, theta0=THETA0, vartheta0=v0, random=random, t=t, mode=mode, dt=dt)
+def _problem(mode: str, v0: float, sigma=0.05, random=ALL, t=None, dt=1e-3) -> stochastic.Study:
+    return stochastic.Study(sigma, eps=EPS, theta0=THETA0, vartheta0=v0, random=random, t=t, mode=mode, dt=dt)
 
 
 def _at(prob: stochastic.Study, p0: np.ndarray) -> stochastic.Study:

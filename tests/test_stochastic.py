@@ -1,4 +1,4 @@
-"""The stochastic model: validation of the common arguments, the Problem, the draws, the valid mask.
+"""The stochastic model: validation of the common arguments, the Study, the draws, the valid mask.
 
 References: the SciPy solver of ``tests/reference.py`` (nominal release and apex time, the ideal
 takeoff speed) and numpy's own generator (the draws are beta0 (1 + sigma aleph) with independent
@@ -39,10 +39,10 @@ def make(
     eps=EPS,
     theta0=THETA0,
 ):
-    return stochastic.problem(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt)
+    return stochastic.Study(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt)
 
 
-# --- the Problem ----------------------------------------------------------------------------------
+# --- the Study ------------------------------------------------------------------------------------
 def test_default_vartheta0_is_the_ideal_takeoff(v_ideal):
     prob = make(vartheta0=None)
     assert prob.p0[1] == pytest.approx(v_ideal, abs=1e-9)

@@ -157,7 +157,7 @@ def test_a_study_is_frozen_and_its_arrays_read_only(study):
         study.mode = "spring"
     for a in (study.p0, study.t, study.std):
         assert not a.flags.writeable
-    assert stochastic.Problem is pv.Study  # one concept: the drivers' problem is the Study
+    assert stochastic.Study is pv.Study  # one concept: the drivers' problem is the Study
 
 
 def test_a_study_survives_pickling_frozen(study):
