@@ -104,7 +104,7 @@ def march(
 
 class AlignedGrid:
     """The output-aligned steps of :func:`integrate.grid_times` (optionally extended by uniform steps
-    to ``t_max``, as ``montecarlo.step_grid`` does in release mode), made one piece at a time.
+    to ``t_max``, as ``samples.step_grid`` does in release mode), made one piece at a time.
 
     ``index[j]`` is the step index of output time j and ``count`` the number of steps; :meth:`pieces`
     yields the step times bit-identical to the whole array, in O(SEGMENT) memory.

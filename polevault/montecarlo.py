@@ -1,4 +1,4 @@
-"""Monte Carlo: seeded draws, a jitted block kernel run by worker threads, streaming moments.
+"""Monte Carlo: seeded draws through the shared sample kernels (:mod:`polevault.samples`), streaming moments.
 
 Every sample integrates RK4 on the same output-aligned step grid as the perturbation method, in the
 polynomial lifted form of the same equations (the perturbation method runs the polar form; the two
@@ -8,377 +8,31 @@ whose integration fails, are excluded and counted by reason.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import threading
 import time
 import warnings
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ThreadPoolExecutor, wait
+from collections.abc import Sequence
 
 import numba
 import numpy as np
 
-from . import budget, integrate, kernels, moments, rk4, stochastic, validate
-from .kernels import (
-    flight_cartesian,
-    initial_state_lifted,
-    release_cartesian,
-    step_block_lifted,
-)
+from . import budget, integrate, kernels, moments, stochastic, validate
 from .parameters import SPACE
-from .status import SAMPLE_FAILURES, Status
-from .status import names as status_names
+from .samples import (
+    INVALID,
+    compile_reduction,
+    compiling_ahead,
+    failures,
+    integrate_blocks,
+    reduce_blocks,
+    run_blocks,
+    run_samples,
+    step_grid,
+    warn_work,
+)
 from .stochastic import DEFAULT
-from .takeoff import T_MAX as T_RELEASE_MAX
 
-INVALID = int(Status.INVALID)  # a drawn parameter outside the model's sampling domain (parameters.SPACE)
-#: code -> reason of the ways a sample fails (a view of ``status.MESSAGES``)
-FAILURE_NAMES = status_names(SAMPLE_FAILURES)
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
-T_MAX = T_RELEASE_MAX  # horizon within which every sample must release (release mode)
-_RUNNING = -1
-_R2_MIN = integrate.R_MIN * integrate.R_MIN
-_BIG = 1e300
-# where a sample that is not (or no longer) integrated waits: the static equilibrium r = 1 - eps
-# balanced straight above the pivot (eps = 0.1).  It is unstable in angle, but x'' = x (w - 1) keeps
-# x = 0 exactly, so the state stays there (r^2 = 0.81) and the per-step scan never flags it
-_PARK_EPS = 0.1
-_PARK = (0.0, 1.0 - _PARK_EPS, 0.0, 0.0, 1.0 / (1.0 - _PARK_EPS))
-_SHARE_BLOCKS = 8  # most blocks a worker thread takes at once (8 x 64 samples)
-
-
-@numba.njit(cache=True, nogil=True)
-def _park(i, eps, x, y, xd, yd, w):
-    eps[i] = _PARK_EPS
-    x[i], y[i], xd[i], yd[i], w[i] = _PARK
-
-
-@numba.njit(cache=True, nogil=True)
-def integrate_block(params, valid, times, grid_index, release, values, status):
-    """Integrate a block of samples together (structure of arrays) and write their outputs.
-
-    ``values`` (n, 2 G [+ 6]): per sample x at the G grid times, y at the grid times, then in release
-    mode (tau_f, x_f, y_f, x'_f, y'_f, apex); ``grid_index[j]`` is the step index of grid time j in
-    ``times``; grid times after a sample's release are in its ballistic flight.  All samples advance
-    through the generated vectorisable block step ``step_block_lifted`` (the polynomial form with
-    w = 1/r as a fifth state).  Per step, a branch-free pass flags non-finite states, collapses and
-    (release mode) crossings of r = 1; only a flagged block takes the per-sample path, where
-    ``rk4.locate_release`` places the release inside the step with partial RK4 steps of the same
-    lifted form (``rk4.LIFT``).  ``status`` receives one code per sample.
-    """
-    n = params.shape[0]
-    g = grid_index.shape[0]
-    x = np.empty(n)
-    y = np.empty(n)
-    xd = np.empty(n)
-    yd = np.empty(n)
-    w = np.empty(n)
-    eps = np.empty(n)
-    live = np.zeros(n, dtype=np.int64)  # 1 while the sample is integrated and recorded
-    px = np.empty(n)
-    py = np.empty(n)
-    pxd = np.empty(n)
-    pyd = np.empty(n)
-    pw = np.empty(n)
-    u = np.empty(5)
-    ev = np.empty(5)
-    z0 = np.empty(5)
-    z1 = np.empty(5)
-    q = np.empty(4)
-    n_live = 0
-    for i in range(n):
-        if valid[i]:
-            initial_state_lifted(params[i], u)
-            eps[i] = params[i, 0]
-            x[i], y[i], xd[i], yd[i], w[i] = u[0], u[1], u[2], u[3], u[4]
-            live[i] = 1
-            status[i] = _RUNNING
-            n_live += 1
-        else:  # parked: integrated but never recorded
-            _park(i, eps, x, y, xd, yd, w)
-            status[i] = INVALID
-    j = 0
-    while j < g and grid_index[j] == 0:
-        for i in range(n):
-            values[i, j] = x[i]
-            values[i, g + j] = y[i]
-        j += 1
-    m = times.shape[0]
-    for k in range(m - 1):
-        if n_live == 0 or (j == g and not release):
-            break
-        h = times[k + 1] - times[k]
-        if release:
-            for i in range(n):
-                px[i] = x[i]
-                py[i] = y[i]
-                pxd[i] = xd[i]
-                pyd[i] = yd[i]
-                pw[i] = w[i]
-        step_block_lifted(h, eps, x, y, xd, yd, w)
-        # branch-free scan (vectorisable): a NaN or inf anywhere reaches x, y within a step, so r^2
-        # outside [R_MIN^2, BIG) (a NaN is outside every range) flags every failure; in release mode
-        # r^2 >= 1 flags the crossing (live samples are all still compressed, r < 1, before the step).
-        # Parked samples sit at an equilibrium inside the range, so no mask is needed.
-        hi = 1.0 if release else _BIG
-        flags = 0  # an integer reduction vectorises; a float sum would not (no reassociation)
-        for i in range(n):
-            r2 = x[i] * x[i] + y[i] * y[i]
-            flags += not (_R2_MIN <= r2 < hi)
-        if flags > 0:
-            for i in range(n):
-                if live[i] == 0:
-                    continue
-                r2 = x[i] * x[i] + y[i] * y[i]
-                if not (abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) + abs(w[i]) <= _BIG):
-                    status[i] = integrate.NONFINITE
-                elif not (r2 >= _R2_MIN):
-                    status[i] = integrate.COLLAPSE
-                elif release and r2 >= 1.0 and (px[i] * px[i] + py[i] * py[i]) < 1.0:
-                    z0[0], z0[1], z0[2], z0[3], z0[4] = px[i], py[i], pxd[i], pyd[i], pw[i]
-                    z1[0], z1[1], z1[2], z1[3], z1[4] = x[i], y[i], xd[i], yd[i], w[i]
-                    hs = rk4.locate_release_lifted(h, z0, z1, params[i], ev)
-                    tau = times[k] + hs
-                    release_cartesian(tau, ev[:4], params[i], values[i, 2 * g :])
-                    for jj in range(j, g):
-                        flight_cartesian(times[grid_index[jj]], tau, ev[:4], params[i], q)
-                        values[i, jj] = q[0]
-                        values[i, g + jj] = q[1]
-                    status[i] = integrate.RELEASED
-                else:
-                    continue
-                live[i] = 0
-                n_live -= 1
-                _park(i, eps, x, y, xd, yd, w)
-        while j < g and grid_index[j] == k + 1:
-            for i in range(n):
-                if live[i] != 0:
-                    values[i, j] = x[i]
-                    values[i, g + j] = y[i]
-            j += 1
-    for i in range(n):
-        if status[i] == _RUNNING:
-            status[i] = integrate.NO_RELEASE if release else integrate.OK
-
-
-@numba.njit(cache=True, nogil=True)
-def reduce_blocks(params, valid, times, grid_index, release, n_values, counts, means, m2s, status, b0, b1):
-    """Integrate blocks ``b0`` to ``b1`` (of ``moments.BLOCK`` samples) and reduce each to (count, mean,
-    M2) in place, without the GIL.
-
-    A serial loop: the threads of :func:`share_blocks` run ranges of blocks side by side (a Numba
-    ``prange`` loop would cost about 2 s of parallel-loop compilation on every cold start).  One jitted
-    level above :func:`integrate_block`: Numba re-optimises a caller's callees with it, so every level
-    adds compile time.
-    """
-    n = params.shape[0]
-    for blk in range(b0, b1):
-        i0 = blk * moments.BLOCK
-        i1 = min(n, i0 + moments.BLOCK)
-        values = np.zeros((i1 - i0, n_values))
-        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values, status[i0:i1])
-        ok = np.zeros(i1 - i0, dtype=np.bool_)
-        for i in range(i1 - i0):
-            ok[i] = status[i0 + i] == integrate.OK or status[i0 + i] == integrate.RELEASED
-        moments.block_stats(values, ok, counts[blk : blk + 1], means[blk], m2s[blk])
-
-
-@numba.njit(cache=True, nogil=True)
-def integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1):
-    """:func:`integrate_block` over blocks ``b0`` to ``b1``, keeping every sample's values; no GIL."""
-    n = params.shape[0]
-    for blk in range(b0, b1):
-        i0 = blk * moments.BLOCK
-        i1 = min(n, i0 + moments.BLOCK)
-        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values[i0:i1], status[i0:i1])
-
-
-def default_threads() -> int:
-    """Worker threads when ``threads`` is not given: Numba's ``NUMBA_NUM_THREADS`` setting (by default
-    the machine's cores)."""
-    return max(1, int(numba.config.NUMBA_NUM_THREADS))
-
-
-#: the worker pool, kept for the process and grown to the largest thread count asked for: starting
-#: threads for every call cost about 1 ms, 7 % of a Monte Carlo run of 3000 samples
-_POOL: dict = {"executor": None, "size": 0}
-os.register_at_fork(after_in_child=lambda: _POOL.update(executor=None, size=0))  # a child has no threads
-
-
-def _pool(threads: int) -> ThreadPoolExecutor:
-    if _POOL["executor"] is None or _POOL["size"] < threads:
-        if _POOL["executor"] is not None:
-            _POOL["executor"].shutdown(wait=False)  # its idle threads exit
-        _POOL.update(executor=ThreadPoolExecutor(threads, thread_name_prefix="polevault-mc"), size=threads)
-    return _POOL["executor"]
-
-
-def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) -> None:
-    """Call ``work(b0, b1)`` over the ranges that cover blocks 0 to ``n_blocks``, from ``threads`` threads.
-
-    The threads take the next range of a few blocks from a shared counter (dynamic sharing: blocks
-    whose samples release early, or fail, cost less).  ``work`` must release the GIL (a ``nogil``
-    kernel) and write only into its own blocks, so the result does not depend on the thread count.
-    An exception in the caller (Ctrl-C) or in a worker stops the others after their current range.
-    """
-    threads = min(threads, n_blocks)
-    if threads <= 1:
-        work(0, n_blocks)
-        return
-    size = max(1, min(_SHARE_BLOCKS, n_blocks // (8 * threads)))  # ranges small against a thread's share
-    lock = threading.Lock()
-    taken = [0]
-    stop = threading.Event()
-
-    def worker() -> None:
-        while not stop.is_set():
-            with lock:
-                b0 = taken[0]
-                taken[0] = min(n_blocks, b0 + size)
-            if b0 >= n_blocks:
-                return
-            work(b0, min(n_blocks, b0 + size))
-
-    futures = [_pool(threads).submit(worker) for _ in range(threads)]
-    try:
-        for future in futures:
-            future.result()
-    except BaseException:
-        stop.set()
-        wait(futures)  # each finishes its current range (milliseconds) before the caller goes on
-        raise
-
-
-def run_blocks(
-    params,
-    valid,
-    times,
-    grid_index,
-    release: bool,
-    n_values: int,
-    counts,
-    means,
-    m2s,
-    status,
-    threads: int | None = None,
-) -> None:
-    """Integrate samples in blocks of ``moments.BLOCK`` on ``threads`` threads and reduce each block
-    to ``counts[b]``, ``means[b]``, ``m2s[b]``; ``status`` receives one code per sample."""
-    n_blocks = (params.shape[0] + moments.BLOCK - 1) // moments.BLOCK
-    share_blocks(
-        n_blocks,
-        threads or default_threads(),
-        lambda b0, b1: reduce_blocks(
-            params, valid, times, grid_index, release, n_values, counts, means, m2s, status, b0, b1
-        ),
-    )
-
-
-def _compile_ensemble_kernel(kernel) -> None:
-    """Compile (and cache) ``kernel`` under the signature :func:`run_blocks` or :func:`run_samples` calls
-    it with, on empty arrays (no block runs)."""
-    f8, i8, none = np.zeros((0, kernels.N_PARAM)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.bool_)
-    if kernel is reduce_blocks:
-        kernel(f8, none, np.zeros(1), i8, False, 2, i8.copy(), np.zeros((0, 2)), np.zeros((0, 2)), i8.copy(), 0, 0)
-    else:
-        kernel(f8, none, np.zeros(1), i8, False, np.zeros((0, 2)), i8.copy(), 0, 0)
-
-
-def _cache_is_cold(kernel) -> bool:
-    """True when ``kernel`` is neither compiled in this process nor in its (writable) disk cache."""
-    cache = getattr(kernel, "_cache", None)
-    cache_file = getattr(cache, "_cache_file", None)
-    index = getattr(cache_file, "_index_path", None)
-    return not kernel.signatures and index is not None and not os.path.exists(index)
-
-
-def _compile_reduction(q: int = 2) -> None:
-    """Compile (or load) the block statistics (the child compiling :func:`reduce_blocks` needs them after
-    about 2 s, and loads them from the cache) and the parent's block-merging kernels."""
-    moments.block_stats(
-        np.zeros((0, q)), np.zeros(0, dtype=np.bool_), np.zeros(1, dtype=np.int64), np.zeros(q), np.zeros(q)
-    )
-    moments.Merger(q).push_blocks(np.zeros(0, dtype=np.int64), np.zeros((0, q)), np.zeros((0, q)))
-
-
-def _numba_pool_launched() -> bool:
-    """True once a Numba parallel region has started its native (OpenMP, TBB or workqueue) threads."""
-    from numba.np.ufunc import parallel
-
-    return bool(getattr(parallel, "_is_initialized", True))  # unknown (another Numba): assume launched
-
-
-@contextlib.contextmanager
-def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iterator[None]:
-    """On a cold cache, compile the ensemble ``kernel`` (:func:`reduce_blocks` or :func:`integrate_blocks`)
-    in a forked child while the body runs (the nominal problem: the takeoff and release drivers), then
-    wait for it: the kernel is loaded from the cache it wrote.  Compilation is single-threaded, so this
-    uses a second core for the longest compilation of a cold Monte Carlo or collocation run.
-
-    Does nothing on a warm cache, when the functions compile in memory (no cache to hand over), without
-    ``os.fork`` or with other threads running (a forked child gets only the calling thread), Numba's
-    native thread pool included (launched by a parallel region elsewhere in the process).
-    ``meanwhile`` runs before the body, only when a child compiles: kernels the parent needs later, and
-    callees of ``kernel`` that the child then finds in the cache instead of compiling them.
-    """
-    if not (
-        hasattr(os, "fork") and threading.active_count() == 1 and not _numba_pool_launched() and _cache_is_cold(kernel)
-    ):
-        yield
-        return
-    pid = os.fork()
-    if pid == 0:  # the child: compile, write the cache, leave without running the parent's exit handlers
-        code = 1
-        try:
-            null = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(null, 1)
-            os.dup2(null, 2)
-            _compile_ensemble_kernel(kernel)
-            code = 0
-        finally:
-            os._exit(code)
-    try:
-        if meanwhile is not None:
-            meanwhile()
-        yield
-    finally:
-        os.waitpid(pid, 0)  # whatever the child's outcome, the kernel then loads or compiles here
-
-
-def step_count(t_out: np.ndarray, dt: float) -> int:
-    """Number of steps :func:`integrate.grid_times` makes for ``t_out`` (computed without making them)."""
-    d = np.diff(np.concatenate(([0.0], np.asarray(t_out, dtype=float))))
-    return int(np.sum(np.where(d > 0, np.maximum(1.0, np.ceil(d / dt - 1e-12)), 0.0)))
-
-
-def step_grid(prob: stochastic.Study, t_max: float = T_MAX) -> tuple[np.ndarray, np.ndarray]:
-    """Output-aligned step times (extended to ``t_max`` in release mode) and grid indices.
-
-    Raises ``ValueError`` before allocating when the grid cannot fit memory."""
-    steps = step_count(prob.t, prob.dt)
-    budget.require_memory(
-        steps * budget.GRID_BYTES_PER_STEP,
-        f"the step grid to t = {float(prob.t[-1]):.6g} at `dt` = {prob.dt:g} ({steps} steps)",
-        "shorten `t` or raise `dt`",
-    )
-    times, index = integrate.grid_times(prob.t, prob.dt)
-    if prob.mode == "release" and times[-1] < t_max:
-        times = np.concatenate([times, integrate.uniform_times(t_max, prob.dt, times[-1])[1:]])
-    return times, index
-
-
-def warn_work(prob: stochastic.Study, index: np.ndarray, n_samples: int, what: str) -> None:
-    """Warn (budget.warn_duration) before an ensemble estimated to run for more than a few minutes:
-    samples times the steps each integrates (to its release in release mode) at NS_PER_SAMPLE_STEP."""
-    if prob.mode == "release" and prob.release_time is not None:
-        steps = math.ceil(prob.release_time / prob.dt)
-    else:
-        steps = int(index[-1]) if len(index) else 0
-    cores = default_threads()
-    seconds = n_samples * steps * budget.NS_PER_SAMPLE_STEP * 1e-9 / cores
-    budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4)
 
 
 def monte_carlo(
@@ -440,7 +94,7 @@ def monte_carlo(
     seed = validate.integer("seed", seed, 0)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
-    with compiling_ahead(reduce_blocks, _compile_reduction):
+    with compiling_ahead(reduce_blocks, compile_reduction):
         prob = stochastic.study_of(
             sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt
         )
@@ -483,11 +137,6 @@ def _run(prob: stochastic.Study, n: int, seed, chunk: int, threads: int | None =
     return count, mean, m2, status_counts
 
 
-def failures(status_counts: np.ndarray) -> dict:
-    """Reason -> count of the failed samples, from counts per status code."""
-    return {FAILURE_NAMES[c]: int(status_counts[c]) for c in FAILURE_NAMES if status_counts[c]}
-
-
 def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) -> moments.Moments:
     reasons = failures(status_counts)
     n_failed = int(sum(reasons.values()))
@@ -514,16 +163,6 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
         elapsed_s=elapsed,
         problem=prob.describe(),
         failures=reasons,
-    )
-
-
-def run_samples(params, valid, times, grid_index, release: bool, values, status, threads: int | None = None) -> None:
-    """Like :func:`run_blocks` but keeps every sample's values (for histograms and collocation)."""
-    n_blocks = (params.shape[0] + moments.BLOCK - 1) // moments.BLOCK
-    share_blocks(
-        n_blocks,
-        threads or default_threads(),
-        lambda b0, b1: integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1),
     )
 
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import budget, integrate, kernels, march, moments, rk4, stochastic, validate
 from .kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
-from .montecarlo import T_MAX as T_RELEASE_MAX
+from .samples import T_MAX as T_RELEASE_MAX
 from .stochastic import DEFAULT
 
 ORDERS = (1, 2)
@@ -162,7 +162,7 @@ def _split_grid(q: np.ndarray, order: int):
 def augmented(prob: stochastic.Study, order: int):
     """Outputs with derivatives on the grid (G, slots) and, in release mode, the release vector.
 
-    The augmented state is marched in bounded segments of the step grid of ``montecarlo.step_grid``
+    The augmented state is marched in bounded segments of the step grid of ``samples.step_grid``
     and kept only at the grid's step indices (before the release), so memory is O(grid), not O(steps)."""
     system, size = _SYSTEM[order], _SIZE[order]
     # writable copies: the jitted kernels are compiled for writable arrays, and a Study's read-only ones
@@ -171,7 +171,7 @@ def augmented(prob: stochastic.Study, order: int):
     z0 = np.empty(size)
     (kernels.initial_sens1 if order == 1 else kernels.initial_sens2)(p, z0)
     release = prob.mode == "release"
-    # the same steps as montecarlo.step_grid, made a segment at a time (never the whole grid)
+    # the same steps as samples.step_grid, made a segment at a time (never the whole grid)
     grid = march.AlignedGrid(prob.t, prob.dt, T_RELEASE_MAX if release else None)
     index = grid.index
     steps = math.ceil(prob.release_time / prob.dt) if release and prob.release_time else grid.count

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import moments, stochastic, validate
-from .montecarlo import FAILURE_NAMES, compiling_ahead, integrate_blocks, run_samples, step_grid, warn_work
 from .parameters import SPACE
+from .samples import FAILURE_NAMES, compiling_ahead, integrate_blocks, run_samples, step_grid, warn_work
 from .status import SUCCESS
 from .stochastic import DEFAULT
 

@@ -5,7 +5,7 @@ cached by the test process (or an earlier run) can hide a problem.  A kernel's d
 signature once it has been compiled (directly or as the callee of another function being compiled)
 or loaded from the cache, and counts a cache miss for each compile; loading a caller from the cache
 compiles none of its callees.  On a cold cache an ensemble compiles its block kernel in a forked
-child (``montecarlo.compiling_ahead``), so a function counts as compiled when the process lists it or
+child (``samples.compiling_ahead``), so a function counts as compiled when the process lists it or
 the cache folder holds it.
 """
 
@@ -199,11 +199,11 @@ forks = []
 os.register_at_fork(before=lambda: forks.append(1))
 from numba.core.caching import NullCache
 import polevault as pv
-from polevault import montecarlo as mcm
+from polevault import samples
 if sys.argv[1] == "nocache":  # as when the functions compile in memory (a read-only cache folder)
-    mcm.reduce_blocks._cache = NullCache()
+    samples.reduce_blocks._cache = NullCache()
 m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
-k = mcm.reduce_blocks
+k = samples.reduce_blocks
 print(json.dumps({"forks": len(forks), "hits": sum(k.stats.cache_hits.values()),
                   "misses": sum(k.stats.cache_misses.values()), "std_y": m.std_y.tolist()}))
 """
@@ -246,9 +246,9 @@ def total(a):
     return s
 total(np.ones(1000))
 import polevault as pv
-from polevault import montecarlo as mcm
+from polevault import samples
 m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
-k = mcm.reduce_blocks
+k = samples.reduce_blocks
 print(json.dumps({"forks": len(forks), "misses": sum(k.stats.cache_misses.values()), "std_y": m.std_y.tolist()}))
 """
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}

@@ -218,7 +218,7 @@ def test_share_blocks_runs_every_block_once(threads, n_blocks):
     once, in ranges of consecutive blocks, whatever the thread count."""
     import threading
 
-    from polevault.montecarlo import share_blocks
+    from polevault.samples import share_blocks
 
     seen = np.zeros(n_blocks, dtype=np.int64)
     lock = threading.Lock()
@@ -233,7 +233,7 @@ def test_share_blocks_runs_every_block_once(threads, n_blocks):
 
 
 def test_share_blocks_passes_on_a_worker_error():
-    from polevault.montecarlo import share_blocks
+    from polevault.samples import share_blocks
 
     def work(b0, b1):
         if b0 <= 5 < b1:
@@ -247,7 +247,7 @@ def test_share_blocks_passes_on_a_worker_error():
 def test_run_samples_gives_every_sample_the_same_values_on_any_thread_count(threads):
     """release_samples and collocation keep every sample: each block is written by one thread only."""
     from polevault import integrate
-    from polevault import montecarlo as mcm
+    from polevault import samples
     from polevault import stochastic as stoch
 
     prob = stoch.Study(
@@ -261,12 +261,12 @@ def test_run_samples_gives_every_sample_the_same_values_on_any_thread_count(thre
         dt=5e-3,
     )
     params = stoch.draw_range(prob, 7, 0, 1000)
-    times, index = mcm.step_grid(prob)
+    times, index = samples.step_grid(prob)
     out = []
     for th in (1, threads):
         values = np.zeros((len(params), 2 * 5 + kernels.N_RELEASE))
         status = np.empty(len(params), dtype=np.int64)
-        mcm.run_samples(params, stoch.valid_mask(params), times, index, True, values, status, threads=th)
+        samples.run_samples(params, stoch.valid_mask(params), times, index, True, values, status, threads=th)
         out.append((values, status))
     assert np.all(out[0][1] == integrate.RELEASED)
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
@@ -438,7 +438,7 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     driver integrate.run on the same lifted system gives (grid values before the release, the
     generated flight after it, the release outcomes), statuses included, with an invalid sample in
     the block."""
-    import polevault.montecarlo as mcm
+    from polevault import samples
     from polevault import stochastic as stoch
 
     prob = stoch.Study(
@@ -451,15 +451,15 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
         mode=mode,
         dt=1e-3,
     )
-    times, index = mcm.step_grid(prob)
+    times, index = samples.step_grid(prob)
     params = stoch.draw_range(prob, 5, 0, 70)
     params[3, 0] = -0.1  # eps <= 0: excluded
     valid = stoch.valid_mask(params)
     q = 2 * len(prob.t) + (6 if mode == "release" else 0)
     got = np.zeros((70, q))
     status = np.empty(70, dtype=np.int64)
-    mcm.integrate_block(params, valid, times, index, mode == "release", got, status)
-    assert status[3] == mcm.INVALID
+    samples.integrate_block(params, valid, times, index, mode == "release", got, status)
+    assert status[3] == samples.INVALID
     from polevault import integrate, kernels, rk4
 
     g = len(prob.t)
@@ -494,31 +494,31 @@ def test_seed_is_validated(seed):
 def test_parked_samples_stay_where_the_scan_never_flags_them():
     """The parking state (a static equilibrium) stays inside the scan's range r^2 in [R_MIN^2, 1) for
     the whole release horizon, at the default step and at the largest one."""
-    import polevault.montecarlo as mcm
+    from polevault import samples
 
-    for h, steps in ((1e-3, int(mcm.T_MAX / 1e-3)), (0.1, int(mcm.T_MAX / 0.1))):
-        v = [np.array([c]) for c in mcm._PARK]
-        eps = np.array([mcm._PARK_EPS])
+    for h, steps in ((1e-3, int(samples.T_MAX / 1e-3)), (0.1, int(samples.T_MAX / 0.1))):
+        v = [np.array([c]) for c in samples._PARK]
+        eps = np.array([samples._PARK_EPS])
         lo = hi = v[0][0] ** 2 + v[1][0] ** 2
         for _ in range(steps):
             kernels.step_block_lifted(h, eps, *v)
             r2 = v[0][0] ** 2 + v[1][0] ** 2
             lo, hi = min(lo, r2), max(hi, r2)
-        assert mcm._R2_MIN <= lo and hi < 1.0, (h, lo, hi)
+        assert samples._R2_MIN <= lo and hi < 1.0, (h, lo, hi)
 
 
 @pytest.mark.parametrize("mode", ["spring", "release"])
 def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
     """A sample whose spring collapses part-way (a heavy mass on a vertical pole) is reported as a
     collapse, and every other sample of its block gets exactly what it gets without that sample."""
-    import polevault.montecarlo as mcm
+    from polevault import samples
     from polevault import integrate
     from polevault import stochastic as stoch
 
     prob = stoch.Study(
         0.08, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=None, mode=mode, dt=1e-3
     )
-    times, index = mcm.step_grid(prob)
+    times, index = samples.step_grid(prob)
     params = stoch.draw_range(prob, 11, 0, 64)
     q = 2 * len(prob.t) + (6 if mode == "release" else 0)
     results = []
@@ -528,7 +528,7 @@ def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
             p[17] = (0.9, 1e-4, math.pi / 2 - 1e-6)  # r swings towards 1 - 2 eps < 0
         values = np.zeros((64, q))
         status = np.empty(64, dtype=np.int64)
-        mcm.integrate_block(p, stoch.valid_mask(p), times, index, mode == "release", values, status)
+        samples.integrate_block(p, stoch.valid_mask(p), times, index, mode == "release", values, status)
         results.append((values, status))
     (v0, s0), (v1, s1) = results
     assert s1[17] == integrate.COLLAPSE
@@ -634,7 +634,7 @@ def test_worker_threads_are_started_once_per_process():
     import threading
     import time
 
-    from polevault import montecarlo
+    from polevault import samples
 
     def workers() -> set:
         return {t.ident for t in threading.enumerate() if t.name.startswith("polevault-mc")}
@@ -645,10 +645,10 @@ def test_worker_threads_are_started_once_per_process():
         time.sleep(0.002)
         done.append((b0, b1))
 
-    montecarlo.share_blocks(64, 2, work)
+    samples.share_blocks(64, 2, work)
     first = workers()
     assert len(first) >= 2  # still there after the call (with any left by a larger pool, exiting)
     for _ in range(3):
-        montecarlo.share_blocks(64, 2, work)
+        samples.share_blocks(64, 2, work)
         assert workers() <= first  # no new thread
     assert sorted(b for r in done for b in range(*r)) == sorted(list(range(64)) * 4)

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import integrate, kernels, moments, montecarlo, quadrature, stochastic
+from polevault import integrate, kernels, moments, quadrature, samples, stochastic
 from polevault.parameters import SPACE
 from polevault.status import MESSAGES, Status
 
@@ -95,14 +95,14 @@ def test_status_codes_are_one_intenum_with_one_message_table():
         alias = getattr(integrate, name)
         assert type(alias) is int and alias == Status[name]  # plain ints for jitted code
         assert integrate.STATUS_NAMES[alias] == MESSAGES[Status[name]]
-    assert type(montecarlo.INVALID) is int and montecarlo.INVALID == Status.INVALID
-    assert {k: v for k, v in montecarlo.FAILURE_NAMES.items()} == {
+    assert type(samples.INVALID) is int and samples.INVALID == Status.INVALID
+    assert {k: v for k, v in samples.FAILURE_NAMES.items()} == {
         int(s): MESSAGES[s] for s in (Status.INVALID, Status.NO_RELEASE, Status.COLLAPSE, Status.NONFINITE)
     }
 
 
 def test_status_views_are_read_only():
-    for view in (integrate.STATUS_NAMES, montecarlo.FAILURE_NAMES, MESSAGES):
+    for view in (integrate.STATUS_NAMES, samples.FAILURE_NAMES, MESSAGES):
         with pytest.raises(TypeError):
             view[0] = "changed"
 
@@ -314,7 +314,7 @@ def test_a_studys_read_only_arrays_compile_no_second_specialisation(study):
     dispatchers = [
         getattr(kernels, n) for n in dir(kernels) if isinstance(getattr(kernels, n), numba.core.registry.CPUDispatcher)
     ]
-    dispatchers += [*integrate.RUNS, *rk4.LOCATES, *perturb._GRID_OUTPUTS.values(), montecarlo.integrate_blocks]
+    dispatchers += [*integrate.RUNS, *rk4.LOCATES, *perturb._GRID_OUTPUTS.values(), samples.integrate_blocks]
     before = {(d, sig) for d in dispatchers for sig in d.signatures}  # other tests may have compiled some
     pv.perturbation(study, order=1)
     pv.collocation(study, q=2)
