@@ -10,6 +10,7 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from . import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
+from .distributions import LogNormal, Normal, TruncatedNormal, Uniform
 from .integrate import IntegrationError
 from .moments import Moments
 from .montecarlo import monte_carlo, release_samples
@@ -21,6 +22,10 @@ from .trajectory import Trajectory, simulate
 
 __all__ = [
     "IntegrationError",
+    "LogNormal",
+    "Normal",
+    "TruncatedNormal",
+    "Uniform",
     "collocation",
     "Moments",
     "Takeoff",

@@ -10,6 +10,7 @@ correlated standard normals (:func:`copula_factor`) mapped through each marginal
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from collections.abc import Sequence
@@ -17,12 +18,11 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
-import scipy.linalg
-import scipy.optimize
-import scipy.special
-import scipy.stats
 
 from . import validate
+
+# scipy is imported where it is used: `import polevault` (and every Gaussian study) never needs it, and
+# scipy.stats alone costs about half a second of import on the development machine
 
 KINDS = ("normal", "lognormal", "uniform", "truncnormal")
 #: the text forms :func:`parse` accepts (the CLI's ``--dist name=FORM``)
@@ -35,7 +35,13 @@ _N_GRID = 400
 #: 16 parent standard deviations, enough for polynomials of degree 2 Q_MAX - 1 (their tail beyond
 #: is ~e^-70 of the integral)
 _CUT = 128.0
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(_N_GRID)
+
+
+@functools.cache
+def _legendre() -> tuple[np.ndarray, np.ndarray]:
+    """The _N_GRID-point Gauss-Legendre rule on [-1, 1] (computed once, on first use)."""
+    return np.polynomial.legendre.leggauss(_N_GRID)
+
 #: Gauss-Hermite points per dimension of the bivariate-normal quadrature in :func:`covariance`
 _COV_Q = 64
 #: relative tolerance of "centred on the nominal" for absolute Uniform bounds
@@ -280,6 +286,8 @@ def _exponential_variance(t: float) -> float:
     if a == 0:
         return 1.0 / 3.0
     # mean(lam) > 1 - 1/lam, so the root lies below 2/(1-a) + 1
+    import scipy.optimize
+
     lam = scipy.optimize.brentq(lambda x: mean(x) - a, 0.0, 2.0 / (1.0 - a) + 1.0, xtol=1e-300, rtol=1e-15)
     if lam < 1e-2:
         return 1 / 3 - lam**2 / 15 + 2 * lam**4 / 189
@@ -294,9 +302,10 @@ def _density_grid(eta1: float, eta2: float, lo: float, hi: float) -> tuple[np.nd
     peak = min(max(mu, lo), hi)
     reach = math.sqrt((peak - mu) ** 2 + 2.0 * _CUT * sigma * sigma)
     a, b = max(lo, mu - reach), min(hi, mu + reach)
-    u = 0.5 * (a + b) + 0.5 * (b - a) * _GL_X
+    gl_x, gl_w = _legendre()
+    u = 0.5 * (a + b) + 0.5 * (b - a) * gl_x
     log_f = eta1 * u + eta2 * u * u
-    w = _GL_W * np.exp(log_f - log_f.max())
+    w = gl_w * np.exp(log_f - log_f.max())
     return u, w / w.sum()
 
 
@@ -353,6 +362,8 @@ def _gauss_rule(x: np.ndarray, w: np.ndarray, q: int) -> tuple[np.ndarray, np.nd
         r = (x - alpha[k]) * p - b_prev * p_prev
         beta[k] = math.sqrt(w @ (r * r))
         p_prev, p, b_prev = p, r / beta[k], beta[k]
+    import scipy.linalg
+
     nodes, vectors = scipy.linalg.eigh_tridiagonal(alpha, beta)
     weights = vectors[0] ** 2
     return nodes, weights / weights.sum()
@@ -383,17 +394,23 @@ class Marginal:
     def __post_init__(self):
         if self.std == 0:
             object.__setattr__(self, "support", (self.mean, self.mean))
-            return
-        a, b = self.parent
-        frozen = {
-            "normal": lambda: scipy.stats.norm(a, b),
-            "lognormal": lambda: scipy.stats.lognorm(b, scale=math.exp(a)),
-            "uniform": lambda: scipy.stats.uniform(a, b - a),
-            "truncnormal": lambda: scipy.stats.truncnorm(
-                (self.bounds[0] - a) / b, (self.bounds[1] - a) / b, loc=a, scale=b
-            ),
-        }[self.kind]()
-        object.__setattr__(self, "_scipy", frozen)
+
+    def _frozen(self):
+        """The scipy.stats distribution (made on first use: a Gaussian study never needs scipy)."""
+        if self._scipy is None:
+            import scipy.stats
+
+            a, b = self.parent
+            frozen = {
+                "normal": lambda: scipy.stats.norm(a, b),
+                "lognormal": lambda: scipy.stats.lognorm(b, scale=math.exp(a)),
+                "uniform": lambda: scipy.stats.uniform(a, b - a),
+                "truncnormal": lambda: scipy.stats.truncnorm(
+                    (self.bounds[0] - a) / b, (self.bounds[1] - a) / b, loc=a, scale=b
+                ),
+            }[self.kind]()
+            object.__setattr__(self, "_scipy", frozen)
+        return self._scipy
 
     def from_normal(self, z) -> np.ndarray:
         """x = F^-1(Phi(z)) elementwise: the parameter values of standard-normal coordinates ``z`` (any
@@ -419,13 +436,16 @@ class Marginal:
             return self.mean + self.std * z
         if self.kind == "lognormal":
             return np.exp(a + b * z)
+        import scipy.special
+
         if self.kind == "uniform":  # its quantile is affine: no need for scipy's (10x slower) ppf
             return np.where(z <= 0, a + (b - a) * scipy.special.ndtr(z), b - (b - a) * scipy.special.ndtr(-z))
         flat = z.reshape(-1)
         out = np.empty_like(flat)
         low = flat <= 0
-        out[low] = self._scipy.ppf(scipy.special.ndtr(flat[low]))
-        out[~low] = self._scipy.isf(scipy.special.ndtr(-flat[~low]))
+        frozen = self._frozen()
+        out[low] = frozen.ppf(scipy.special.ndtr(flat[low]))
+        out[~low] = frozen.isf(scipy.special.ndtr(-flat[~low]))
         return out.reshape(z.shape)
 
     def rule(self, q: int) -> tuple[np.ndarray, np.ndarray]:
@@ -469,7 +489,10 @@ class Marginal:
         """(variance, third, fourth central moment), from scipy.stats."""
         if self.std == 0:
             return 0.0, 0.0, 0.0
-        var, skew, kurt = (float(v) for v in self._scipy.stats(moments="vsk"))
+        if self.kind == "normal":
+            var = self.std**2
+            return var, 0.0, 3.0 * var * var
+        var, skew, kurt = (float(v) for v in self._frozen().stats(moments="vsk"))
         return var, skew * var**1.5, (kurt + 3.0) * var * var
 
     def cdf(self, x):
@@ -477,15 +500,21 @@ class Marginal:
         if self.std == 0:
             out = np.where(np.asarray(x, dtype=float) >= self.mean, 1.0, 0.0)
         else:
-            out = self._scipy.cdf(x)
+            out = self._frozen().cdf(x)
         return float(out) if np.ndim(out) == 0 else out
 
     def outside_probability(self, lo: float, hi: float) -> float:
         """P(X outside (lo, hi)); lo = -inf or hi = inf for a one-sided bound."""
         if self.std == 0:
             return 0.0 if lo < self.mean < hi else 1.0
-        below = float(self._scipy.cdf(lo)) if lo > -math.inf else 0.0
-        above = float(self._scipy.sf(hi)) if hi < math.inf else 0.0
+        if self.kind == "normal":  # closed form: no scipy for the check every Gaussian study makes
+            root2 = self.std * math.sqrt(2.0)
+            below = 0.5 * math.erfc((self.mean - lo) / root2) if lo > -math.inf else 0.0
+            above = 0.5 * math.erfc((hi - self.mean) / root2) if hi < math.inf else 0.0
+            return below + above
+        frozen = self._frozen()
+        below = float(frozen.cdf(lo)) if lo > -math.inf else 0.0
+        above = float(frozen.sf(hi)) if hi < math.inf else 0.0
         return below + above
 
     def to_dict(self) -> dict:

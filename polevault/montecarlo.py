@@ -36,9 +36,11 @@ CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments
 
 
 def monte_carlo(
-    sigma=0.05,
+    sigma=DEFAULT,
     n: int = 3000,
     *,
+    uncertain=DEFAULT,
+    correlation=DEFAULT,
     eps: float = DEFAULT,
     theta0: float = DEFAULT,
     vartheta0: float | None = DEFAULT,
@@ -64,6 +66,14 @@ def monte_carlo(
         (``stochastic.SAMPLE_DOMAIN``: eps in (0, 1), vartheta0 > 0, theta0 in (0, pi/2)) raises
         ``ValueError``; more than ``stochastic.P_OUTSIDE_WARN`` (1e-6) warns (``RuntimeWarning``).
         sigma = 0 gives exactly the nominal trajectory with std exactly 0.
+    uncertain : mapping, optional
+        Instead of ``sigma``: name -> distribution of each random parameter (``polevault.Normal(cv)``,
+        ``LogNormal(cv)``, ``Uniform(cv)`` or ``Uniform(low=, high=)``, ``TruncatedNormal(cv, low, high)``,
+        or a text form such as ``"lognormal:0.1"``; mean = the nominal value); its names are the random
+        parameters (docs/distributions.md).
+    correlation : array_like, optional
+        Correlation matrix of the random parameters (in the order eps, vartheta0, theta0 of those that
+        are random), a Gaussian copula; symmetric positive definite with a unit diagonal.
     n : int
         Number of samples (>= 2).  A run estimated to take more than a few minutes warns first
         (``RuntimeWarning`` with the estimate, see :mod:`polevault.budget`).
@@ -96,7 +106,16 @@ def monte_carlo(
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
     with compiling_ahead(reduce_blocks, compile_reduction):
         prob = stochastic.study_of(
-            sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt
+            sigma,
+            uncertain=uncertain,
+            correlation=correlation,
+            eps=eps,
+            theta0=theta0,
+            vartheta0=vartheta0,
+            random=random,
+            t=t,
+            mode=mode,
+            dt=dt,
         )
     start = time.perf_counter()
     count, mean, m2, status_counts = _run(prob, n, seed, chunk, threads)
@@ -167,26 +186,38 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
 
 
 def release_samples(
-    sigma=0.05,
+    sigma=DEFAULT,
     n: int = 3000,
     *,
+    uncertain=None,
+    correlation=None,
     eps: float = 0.1,
     theta0: float = math.pi / 6,
     vartheta0: float | None = None,
-    random: Sequence[str] = stochastic.RANDOM_DEFAULT,
+    random: Sequence[str] = DEFAULT,
     dt: float = 1e-3,
     seed: int = 0,
 ) -> tuple[np.ndarray, dict]:
     """Per-sample release outcomes (n_ok, 6) in the order of ``kernels.RELEASE_NAMES``.
 
-    The same draws as :func:`monte_carlo` with the same seed.  Failed samples are left out and
+    The same draws as :func:`monte_carlo` with the same seed (and the same ``sigma`` or ``uncertain`` and
+    ``correlation``).  Failed samples are left out and
     counted in the returned mapping reason -> count.
     """
     n = validate.integer("n", n, 2)
     seed = validate.integer("seed", seed, 0)
     with compiling_ahead(integrate_blocks):
         prob = stochastic.Study(
-            sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=[0.0], mode="release", dt=dt
+            sigma,
+            uncertain=uncertain,
+            correlation=correlation,
+            eps=eps,
+            theta0=theta0,
+            vartheta0=vartheta0,
+            random=random,
+            t=[0.0],
+            mode="release",
+            dt=dt,
         )
     times, index = step_grid(prob)
     budget.require_memory(

@@ -84,9 +84,11 @@ def propagate(value, first, second, variance, random_index):
 
 
 def perturbation(
-    sigma=0.05,
+    sigma=DEFAULT,
     *,
     order: int = 1,
+    uncertain=DEFAULT,
+    correlation=DEFAULT,
     eps: float = DEFAULT,
     theta0: float = DEFAULT,
     vartheta0: float | None = DEFAULT,
@@ -105,7 +107,18 @@ def perturbation(
     """
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
-    prob = stochastic.study_of(sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt)
+    prob = stochastic.study_of(
+        sigma,
+        uncertain=uncertain,
+        correlation=correlation,
+        eps=eps,
+        theta0=theta0,
+        vartheta0=vartheta0,
+        random=random,
+        t=t,
+        mode=mode,
+        dt=dt,
+    )
     start = time.perf_counter()
     q, rel = augmented(prob, order)
     variance = prob.variance

@@ -31,18 +31,20 @@ def nodes(prob: stochastic.Study, q: int) -> tuple[np.ndarray, np.ndarray]:
     """
     x, w = np.polynomial.hermite_e.hermegauss(q)
     w = w / w.sum()
-    spread = [col for col, name in enumerate(prob.random) if prob.sigma[name] > 0]
+    spread = [col for col, name in enumerate(prob.random) if prob.marginals[name].std > 0]
     combos = np.array(list(itertools.product(range(q), repeat=len(spread))), dtype=np.int64)
     combos = combos.reshape(q ** len(spread), len(spread))
     z = np.zeros((len(combos), len(prob.index)))
     z[:, spread] = x[combos]
-    return stochastic.scaled(prob, z), np.prod(w[combos], axis=1)
+    return stochastic.scaled(prob, stochastic.correlated(prob, z)), np.prod(w[combos], axis=1)
 
 
 def collocation(
-    sigma=0.05,
+    sigma=DEFAULT,
     *,
     q: int = 5,
+    uncertain=DEFAULT,
+    correlation=DEFAULT,
     eps: float = DEFAULT,
     theta0: float = DEFAULT,
     vartheta0: float | None = DEFAULT,
@@ -62,7 +64,16 @@ def collocation(
     q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
         prob = stochastic.study_of(
-            sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt
+            sigma,
+            uncertain=uncertain,
+            correlation=correlation,
+            eps=eps,
+            theta0=theta0,
+            vartheta0=vartheta0,
+            random=random,
+            t=t,
+            mode=mode,
+            dt=dt,
         )
     start = time.perf_counter()
     params, weights = nodes(prob, q)

@@ -1,13 +1,16 @@
-"""The stochastic model (Section 4 of the paper, corrected): which parameters are random, how much.
+"""The stochastic model (Section 4 of the paper, corrected and extended): which parameters are random,
+with which distribution, and how they are correlated.
 
-beta_n = beta0_n (1 + sigma_n aleph_n) with independent standard normals aleph_n (the paper's
-eq. (19) reuses aleph_1 for both: an erratum).  sigma is relative, one float for every random
-parameter or a mapping per parameter.
+With ``sigma`` (the paper's model): beta_n = beta0_n (1 + sigma_n aleph_n) with independent standard
+normals aleph_n (the paper's eq. (19) reuses aleph_1 for both: an erratum); sigma is relative, one float
+for every random parameter or a mapping per parameter.  With ``uncertain``: each random parameter has its
+own distribution (:mod:`polevault.distributions`, mean = the nominal value), and an optional
+``correlation`` couples them through a Gaussian copula: parameter n = F_n^-1(Phi(z_n)) with correlated
+standard normals z = L e (L the Cholesky factor of the correlation, e independent standard normals).
 """
 
 from __future__ import annotations
 
-import math
 import sys
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
@@ -15,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import integrate, streams, validate
+from . import distributions, integrate, streams, validate
 from .parameters import SPACE
 from .trajectory import MODES  # the same modes as a single trajectory
 
@@ -48,39 +51,24 @@ class _Default:
 DEFAULT = _Default()
 
 
-@dataclass(frozen=True)
-class NormalMarginal:
-    """A Gaussian parameter nominal (1 + cv aleph): the marginal ``sigma`` describes."""
-
-    nominal: float
-    cv: float  # relative standard deviation
-
-    @property
-    def std(self) -> float:
-        return self.cv * abs(self.nominal)
-
-    def from_normal(self, z: np.ndarray) -> np.ndarray:
-        """The parameter's values at standard-normal coordinates z."""
-        return self.nominal * (1.0 + self.cv * z)
-
-    def central_moments(self) -> tuple[float, float, float, float]:
-        """Central moments of order 1 to 4."""
-        v = self.std**2
-        return 0.0, v, 0.0, 3.0 * v * v
-
-    def to_dict(self) -> dict:
-        return {"kind": "normal", "mean": self.nominal, "cv": self.cv, "std": self.std}
-
-
 @dataclass(frozen=True, eq=False, init=False)
 class Study:
     """One uncertainty study, described once and handed to every method.
 
-    ``Study(sigma=0.05, *, eps=0.1, theta0=pi/6, vartheta0=None, random=("eps", "vartheta0"), t=None,
-    mode="spring", dt=1e-3)`` validates its arguments once (the messages of every driver), solves the
-    nominal vault (``vartheta0=None``: the ideal takeoff) and fixes the output grid.  Pass it as the first
-    argument of :func:`polevault.monte_carlo`, :func:`polevault.perturbation` or
-    :func:`polevault.collocation` instead of ``sigma`` (with no study keyword beside it).
+    ``Study(sigma=0.05, *, uncertain=None, correlation=None, eps=0.1, theta0=pi/6, vartheta0=None,
+    random=("eps", "vartheta0"), t=None, mode="spring", dt=1e-3)`` validates its arguments once (the
+    messages of every driver), solves the nominal vault (``vartheta0=None``: the ideal takeoff) and fixes
+    the output grid.  Pass it as the first argument of :func:`polevault.monte_carlo`,
+    :func:`polevault.perturbation` or :func:`polevault.collocation` instead of ``sigma`` (with no study
+    keyword beside it).
+
+    The random parameters and their distributions come either from ``sigma`` (relative standard deviation,
+    one float or name -> float, of independent Gaussians over ``random``) or from ``uncertain``: name ->
+    distribution (``polevault.Normal(cv)``, ``LogNormal(cv)``, ``Uniform(cv)`` or ``Uniform(low=, high=)``,
+    ``TruncatedNormal(cv, low, high)``, or their text forms such as ``"lognormal:0.1"``), each with mean =
+    the nominal value; its names are the random parameters.  ``correlation`` (d x d over the random
+    parameters in the order of ``parameters.SPACE``, symmetric positive definite, unit diagonal) couples
+    them through a Gaussian copula; None: independent.
 
     Attributes
     ----------
@@ -89,14 +77,18 @@ class Study:
     random : tuple of str
         The random parameters, in that order; ``index`` their slots in ``p0``.
     sigma : dict
-        Relative standard deviation of each random parameter.
+        Coefficient of variation (std / mean) of each random parameter.
     marginals : dict
-        name -> the distribution of each random parameter (with ``sigma``: :class:`NormalMarginal`),
-        each with ``from_normal(z)`` and ``central_moments()``.
-    correlation : None
-        Correlation of the random parameters (None: independent).
+        name -> :class:`polevault.distributions.Marginal` of each random parameter (with ``sigma``:
+        Normal), with ``from_normal(z)``, ``rule(q)``, ``central_moments()``.
+    correlation : None or (d, d) read-only array
+        Copula correlation of the random parameters, in the order of ``random`` (None: independent).
+    copula : None or (d, d) read-only array
+        Its lower Cholesky factor L: correlated standard normals are L e.
     std : (n_param,) read-only array
         Absolute standard deviation of every parameter (0 for fixed ones).
+    covariance : (n_param, n_param) read-only array
+        Covariance of the parameters (``distributions.covariance``: Pearson, under the copula).
     t : read-only array
         Output grid (default 101 points on [0, T], T the nominal tau_f in spring mode and the nominal
         apex time in release mode).
@@ -110,7 +102,9 @@ class Study:
     sigma: dict
     marginals: dict
     correlation: np.ndarray | None
+    copula: np.ndarray | None
     std: np.ndarray
+    covariance: np.ndarray
     mode: str
     t: np.ndarray
     dt: float
@@ -118,19 +112,31 @@ class Study:
 
     def __init__(
         self,
-        sigma=0.05,
+        sigma=DEFAULT,
         *,
+        uncertain: Mapping | None = None,
+        correlation=None,
         eps: float = SPACE["eps"].default,
         theta0: float = SPACE["theta0"].default,
         vartheta0: float | None = SPACE["vartheta0"].default,
-        random: Sequence[str] = RANDOM_DEFAULT,
+        random: Sequence[str] = DEFAULT,
         t=None,
         mode: str = "spring",
         dt: float = 1e-3,
     ):
-        for name, value in _build(
-            sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt
-        ).items():
+        built = _build(
+            sigma,
+            uncertain=uncertain,
+            correlation=correlation,
+            eps=eps,
+            theta0=theta0,
+            vartheta0=vartheta0,
+            random=random,
+            t=t,
+            mode=mode,
+            dt=dt,
+        )
+        for name, value in built.items():
             object.__setattr__(self, name, value)
 
     def __setstate__(self, state: dict) -> None:
@@ -143,6 +149,11 @@ class Study:
         return self.std**2
 
     @property
+    def independent(self) -> bool:
+        """True without a correlation (or with the identity)."""
+        return self.copula is None
+
+    @property
     def nominal(self) -> dict[str, float]:
         """name -> nominal value of every parameter."""
         return SPACE.values(self.p0)
@@ -153,6 +164,8 @@ class Study:
             **self.nominal,
             "random": list(self.random),
             "sigma": dict(self.sigma),
+            "distributions": {name: m.kind for name, m in self.marginals.items()},
+            "correlation": None if self.correlation is None else self.correlation.tolist(),
             "mode": self.mode,
             "dt": self.dt,
         }
@@ -164,7 +177,6 @@ class Study:
             "t": self.t.tolist(),
             "release_time": self.release_time,
             "marginals": {n: m.to_dict() for n, m in self.marginals.items()},
-            "correlation": None if self.correlation is None else self.correlation.tolist(),
         }
 
 
@@ -193,7 +205,32 @@ def _sigma(sigma, random: tuple[str, ...]) -> dict:
     return out
 
 
+def _uncertain(uncertain) -> dict:
+    """name -> Distribution from ``uncertain`` (distributions or their text forms)."""
+    if not isinstance(uncertain, Mapping):
+        raise ValueError(
+            "`uncertain` must map parameter names to distributions, e.g. "
+            f"{{'eps': polevault.LogNormal(cv=0.1)}}, got {validate.show(uncertain)}"
+        )
+    if not uncertain:
+        raise ValueError("`uncertain` must name at least one parameter, got {}")
+    out = {}
+    for name, dist in uncertain.items():
+        validate.choice("uncertain", name, SPACE.names)
+        if isinstance(dist, str):
+            dist = distributions.parse(dist)
+        if not isinstance(dist, distributions.Distribution):
+            raise ValueError(
+                f"`uncertain[{name!r}]` must be a distribution (polevault.Normal, LogNormal, Uniform, "
+                f"TruncatedNormal) or its text form such as 'lognormal:0.1', got {validate.show(dist)}"
+            )
+        out[name] = dist
+    return out
+
+
 def _random(random) -> tuple[str, ...]:
+    if random is DEFAULT:
+        return RANDOM_DEFAULT
     if isinstance(random, str):
         random = (random,)
     if not isinstance(random, Iterable) or isinstance(random, (bytes, bytearray)):
@@ -217,7 +254,7 @@ def _grid(t, horizon: float) -> np.ndarray:
     return validate.times(t)
 
 
-def _build(sigma, *, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
+def _build(sigma, *, uncertain, correlation, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
     """Validate the arguments of a :class:`Study` and compute its fields.
 
     The nominal parameters must lie in their nominal domain (``parameters.SPACE``); a random parameter
@@ -225,8 +262,22 @@ def _build(sigma, *, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
     P_OUTSIDE_WARN warns (the rule of every method).  The grid ``t`` is copied.
     """
     validate.choice("mode", mode, MODES)
-    random = _random(random)
-    sig = _sigma(sigma, random)
+    if uncertain is not None:
+        if sigma is not DEFAULT:
+            raise ValueError("give `sigma` or `uncertain`, not both (`sigma=s` is `uncertain` of Normal(cv=s))")
+        given = _uncertain(uncertain)
+        if random is not DEFAULT and set(_random(random)) != set(given):
+            raise ValueError(
+                f"`random` {list(_random(random))} must name the parameters of `uncertain` {sorted(given)}, "
+                "or be left out (the names of `uncertain` are the random parameters)"
+            )
+        random = tuple(sorted(given, key=SPACE.index))
+        spread = {name: given[name] for name in random}
+    else:
+        random = _random(random)
+        spread = {
+            name: distributions.Normal(cv) for name, cv in _sigma(0.05 if sigma is DEFAULT else sigma, random).items()
+        }
     dt = validate.dt(dt)
     from .takeoff import ideal_release, release_state
 
@@ -250,19 +301,30 @@ def _build(sigma, *, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
     # the steps are aligned to the output times (each interval split into steps <= dt), so a grid
     # shorter than dt is integrated in shorter steps: there is nothing to check against dt
     grid = _grid(t, horizon)
-    marginals = {name: NormalMarginal(float(p0[SPACE.index(name)]), sig[name]) for name in random}
+    marginals = {name: spread[name].bind(float(p0[SPACE.index(name)]), name) for name in random}
+    copula = None
+    if correlation is not None:
+        copula = distributions.copula_factor(correlation, random)
+        correlation = np.array(correlation, dtype=float)
+        if np.array_equal(correlation, np.eye(len(random))):  # the identity: independent, exactly
+            correlation = copula = None
     std = np.zeros(len(SPACE))
     for name in random:
         std[SPACE.index(name)] = marginals[name].std
-    _check_domain(p0, std, random, sig)
+    _check_domain(p0, marginals, "uncertain" if uncertain is not None else "sigma")
+    index = tuple(SPACE.index(n) for n in random)
+    cov = np.diag(std**2)
+    cov[np.ix_(index, index)] = distributions.covariance([marginals[n] for n in random], correlation)
     return dict(
         p0=_read_only(p0),
         random=random,
-        index=tuple(SPACE.index(n) for n in random),
-        sigma=sig,
+        index=index,
+        sigma={name: m.cv for name, m in marginals.items()},
         marginals=marginals,
-        correlation=None,
+        correlation=None if correlation is None else _read_only(correlation),
+        copula=None if copula is None else _read_only(copula),
         std=_read_only(std),
+        covariance=_read_only(cov),
         mode=mode,
         t=_read_only(grid),
         dt=dt,
@@ -277,7 +339,8 @@ def _read_only(a: np.ndarray) -> np.ndarray:
 
 def study_of(sigma, **keywords) -> Study:
     """The study a driver runs: ``sigma`` itself when it is a :class:`Study` (then no keyword may be
-    given: the Study fixes them), else a Study of ``sigma`` and the keywords given (not :data:`DEFAULT`)."""
+    given: the Study fixes them), else a Study of ``sigma`` and the keywords given (not :data:`DEFAULT`;
+    ``sigma`` :data:`DEFAULT` is 0.05 without ``uncertain``)."""
     given = {name: value for name, value in keywords.items() if value is not DEFAULT}
     if isinstance(sigma, Study):
         if given:
@@ -290,31 +353,22 @@ def study_of(sigma, **keywords) -> Study:
     return Study(sigma, **given)
 
 
-def outside_probability(mean: float, std: float, lo: float, hi: float) -> float:
-    """P(N(mean, std^2) outside (lo, hi))."""
-    if std == 0:
-        return 0.0 if lo < mean < hi else 1.0
-    below = 0.5 * math.erfc((mean - lo) / (std * math.sqrt(2.0))) if math.isfinite(lo) else 0.0
-    above = 0.5 * math.erfc((hi - mean) / (std * math.sqrt(2.0))) if math.isfinite(hi) else 0.0
-    return below + above
-
-
-def _check_domain(p0: np.ndarray, std: np.ndarray, random: tuple[str, ...], sig: dict) -> None:
+def _check_domain(p0: np.ndarray, marginals: dict, argument: str) -> None:
     """The rule of P_OUTSIDE_MAX / P_OUTSIDE_WARN, the same for every method."""
-    for name in random:
-        j = SPACE.index(name)
+    for name, marginal in marginals.items():
         lo, hi, text = SAMPLE_DOMAIN[name]
-        prob = outside_probability(float(p0[j]), float(std[j]), lo, hi)
+        prob = marginal.outside_probability(lo, hi)
+        j = SPACE.index(name)
         msg = (
-            f"`sigma` puts {prob:.2g} of `{name}` outside its domain {text} (sigma = {sig[name]:g} of "
-            f"{name} = {p0[j]:.6g})"
+            f"`{argument}` puts {prob:.2g} of `{name}` outside its domain {text} ({marginal.kind} with cv = "
+            f"{marginal.cv:g} of {name} = {p0[j]:.6g})"
         )
         if prob > P_OUTSIDE_MAX:
-            raise ValueError(f"{msg}, more than the {P_OUTSIDE_MAX:g} every method accepts; lower `sigma`")
+            raise ValueError(f"{msg}, more than the {P_OUTSIDE_MAX:g} every method accepts; lower the spread")
         if prob > P_OUTSIDE_WARN:
             warnings.warn(
                 f"{msg}: Monte Carlo excludes those samples, the perturbation method and "
-                "collocation extrapolate the Gaussian",
+                "collocation extrapolate the distribution",
                 RuntimeWarning,
                 stacklevel=_caller_level(),
             )
@@ -329,7 +383,8 @@ def _caller_level() -> int:
 
 
 def scaled(prob: Study, z: np.ndarray) -> np.ndarray:
-    """(m, n_param) parameters from standard-normal coordinates z (m, n_random) through each marginal."""
+    """(m, n_param) parameters from the copula's standard normals z (m, n_random), correlated as the
+    study's ``correlation`` says, through each marginal (x = F^-1(Phi(z)))."""
     out = np.tile(prob.p0, (len(z), 1))
     for col, name in enumerate(prob.random):
         out[:, SPACE.index(name)] = prob.marginals[name].from_normal(z[:, col])
@@ -343,7 +398,12 @@ def draw_range(study: Study, seed, start: int, stop: int) -> np.ndarray:
     any split of the samples into ranges, in any order or process, draws the same parameters (the
     samples of Monte Carlo with that seed).
     """
-    return scaled(study, streams.standard_normals(seed, start, stop, len(study.random)))
+    return scaled(study, correlated(study, streams.standard_normals(seed, start, stop, len(study.random))))
+
+
+def correlated(study: Study, e: np.ndarray) -> np.ndarray:
+    """The copula's standard normals z = L e (rows) from independent standard normals e (m, n_random)."""
+    return e if study.copula is None else e @ study.copula.T
 
 
 def valid_mask(params: np.ndarray) -> np.ndarray:

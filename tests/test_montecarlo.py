@@ -246,8 +246,7 @@ def test_share_blocks_passes_on_a_worker_error():
 @pytest.mark.parametrize("threads", [2, 3])
 def test_run_samples_gives_every_sample_the_same_values_on_any_thread_count(threads):
     """release_samples and collocation keep every sample: each block is written by one thread only."""
-    from polevault import integrate
-    from polevault import samples
+    from polevault import integrate, samples
     from polevault import stochastic as stoch
 
     prob = stoch.Study(
@@ -511,8 +510,7 @@ def test_parked_samples_stay_where_the_scan_never_flags_them():
 def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
     """A sample whose spring collapses part-way (a heavy mass on a vertical pole) is reported as a
     collapse, and every other sample of its block gets exactly what it gets without that sample."""
-    from polevault import samples
-    from polevault import integrate
+    from polevault import integrate, samples
     from polevault import stochastic as stoch
 
     prob = stoch.Study(

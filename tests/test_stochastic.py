@@ -94,6 +94,8 @@ def test_describe_is_plain():
         "theta0": THETA0,
         "random": ["eps", "vartheta0"],
         "sigma": {"eps": 0.05, "vartheta0": 0.0},
+        "distributions": {"eps": "normal", "vartheta0": "normal"},
+        "correlation": None,
         "mode": "release",
         "dt": 1e-3,
     }

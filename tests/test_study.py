@@ -171,9 +171,9 @@ def test_a_study_holds_its_marginals_as_normals(study):
     assert set(study.marginals) == set(study.random) == {"eps", "vartheta0"}
     for name, marginal in study.marginals.items():
         j = SPACE.index(name)
-        assert marginal.nominal == study.p0[j] and marginal.cv == study.sigma[name]
+        assert marginal.mean == study.p0[j] and marginal.cv == study.sigma[name] and marginal.kind == "normal"
         assert marginal.std == pytest.approx(study.std[j], rel=1e-15)
-        assert marginal.central_moments() == pytest.approx((0, study.std[j] ** 2, 0, 3 * study.std[j] ** 4))
+        assert marginal.central_moments() == pytest.approx((study.std[j] ** 2, 0, 3 * study.std[j] ** 4))
     assert study.correlation is None
     d = json.loads(json.dumps(study.to_dict()))
     assert d["marginals"]["eps"]["kind"] == "normal" and d["t"] == study.t.tolist() and d["mode"] == "release"
