@@ -42,6 +42,7 @@ def _legendre() -> tuple[np.ndarray, np.ndarray]:
     """The _N_GRID-point Gauss-Legendre rule on [-1, 1] (computed once, on first use)."""
     return np.polynomial.legendre.leggauss(_N_GRID)
 
+
 #: Gauss-Hermite points per dimension of the bivariate-normal quadrature in :func:`covariance`
 _COV_Q = 64
 #: relative tolerance of "centred on the nominal" for absolute Uniform bounds

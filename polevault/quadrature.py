@@ -1,8 +1,13 @@
-"""Stochastic collocation: tensor Gauss-Hermite quadrature over the random parameters.
+"""Stochastic collocation: a tensor Gauss quadrature over the random parameters.
 
-The same sample kernel as Monte Carlo is evaluated at the q^d tensor nodes of the probabilists'
-Gauss-Hermite rule instead of at random draws; moments are the quadrature sums.  With two or three
-Gaussian parameters this reaches Monte Carlo-200k accuracy in 9-25 deterministic runs.
+The same sample kernel as Monte Carlo is evaluated at the q^d tensor nodes of a Gauss rule instead of
+at random draws; moments are the quadrature sums.  Independent parameters take the rule of their own
+distribution (``Marginal.rule``: Gauss-Hermite for a normal, Gauss-Hermite in the underlying normal for
+a log-normal, Gauss-Legendre for a uniform, the Gauss rule of the density for a truncated normal), so an
+output polynomial of degree <= 2q - 1 in each parameter (in log x for a log-normal) is integrated
+exactly.  Correlated parameters (a Gaussian copula) take the Gauss-Hermite rule in the independent
+normals e of z = L e, each node mapped through its marginal: exact in e, whatever the marginals.  With
+two or three parameters this reaches Monte Carlo-200k accuracy in 9-25 deterministic runs.
 """
 
 from __future__ import annotations
@@ -10,6 +15,7 @@ from __future__ import annotations
 import itertools
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,21 +28,54 @@ from .stochastic import DEFAULT
 Q_MAX = 20
 
 
-def nodes(prob: stochastic.Study, q: int) -> tuple[np.ndarray, np.ndarray]:
-    """(q^d, n_param) parameter nodes and their normalised weights, d the random parameters with sigma > 0.
+@dataclass(frozen=True)
+class TensorRule:
+    """The tensor rule of a study: ``params`` (q^d, n_param) and ``weights`` (q^d,) summing to 1, built
+    from the one-dimensional rules ``rules[k] = (nodes, weights)`` of the ``spread`` parameters (those
+    with a spread, in the order of ``study.random``).  ``variables`` says in which variable each
+    one-dimensional rule is Gauss (``"x"``: the parameter itself, ``"log"``: log x of a log-normal,
+    ``"e"``: the independent normal of a correlated study), for a polynomial chaos on the rule."""
 
-    A parameter with sigma = 0 gets no quadrature dimension: it would repeat every node q times at
-    the same value, whose weights sum to 1 only up to rounding, and so would not contribute exactly
-    nothing (with every sigma 0 the rule is the nominal point alone, weight 1).
-    """
-    x, w = np.polynomial.hermite_e.hermegauss(q)
-    w = w / w.sum()
-    spread = [col for col, name in enumerate(prob.random) if prob.marginals[name].std > 0]
+    params: np.ndarray
+    weights: np.ndarray
+    spread: tuple[str, ...]
+    rules: tuple[tuple[np.ndarray, np.ndarray], ...]
+    variables: tuple[str, ...]
+    index: np.ndarray  # (q^d, d) node index of each tensor point in each one-dimensional rule
+
+
+def tensor_rule(prob: stochastic.Study, q: int) -> TensorRule:
+    """The q^d tensor rule over the d random parameters with a spread (a parameter with zero spread
+    gets no dimension: it would repeat every node q times at one value, whose weights sum to 1 only up
+    to rounding; with no spread at all the rule is the nominal point alone, weight 1)."""
+    spread = tuple(name for name in prob.random if prob.marginals[name].std > 0)
     combos = np.array(list(itertools.product(range(q), repeat=len(spread))), dtype=np.int64)
     combos = combos.reshape(q ** len(spread), len(spread))
-    z = np.zeros((len(combos), len(prob.index)))
-    z[:, spread] = x[combos]
-    return stochastic.scaled(prob, stochastic.correlated(prob, z)), np.prod(w[combos], axis=1)
+    if prob.copula is None:
+        rules = tuple(prob.marginals[name].rule(q) for name in spread)
+        params = np.tile(prob.p0, (len(combos), 1))
+        for k, name in enumerate(spread):
+            params[:, SPACE.index(name)] = rules[k][0][combos[:, k]]
+        kinds = ("log" if prob.marginals[name].kind == "lognormal" else "x" for name in spread)
+        variables = tuple(kinds)
+    else:  # Gauss-Hermite in the independent normals of the copula, mapped by z = L e and the marginals
+        x, w = np.polynomial.hermite_e.hermegauss(q)
+        rules = tuple((x, w / w.sum()) for _ in spread)
+        e = np.zeros((len(combos), len(prob.random)))
+        for k, name in enumerate(spread):
+            e[:, prob.random.index(name)] = x[combos[:, k]]
+        params = stochastic.scaled(prob, stochastic.correlated(prob, e))
+        variables = ("e",) * len(spread)
+    weights = np.ones(len(combos))
+    for k in range(len(spread)):
+        weights = weights * rules[k][1][combos[:, k]]
+    return TensorRule(params, weights, spread, rules, variables, combos)
+
+
+def nodes(prob: stochastic.Study, q: int) -> tuple[np.ndarray, np.ndarray]:
+    """(q^d, n_param) parameter nodes and their weights of :func:`tensor_rule`."""
+    rule = tensor_rule(prob, q)
+    return rule.params, rule.weights
 
 
 def collocation(
@@ -53,10 +92,12 @@ def collocation(
     mode: str = DEFAULT,
     dt: float = DEFAULT,
 ) -> moments.Moments:
-    """Gauss-Hermite collocation moments (method ``"gh{q}"``); arguments as :func:`monte_carlo` (a
-    :class:`polevault.Study` as ``sigma``, or ``sigma`` and the study keywords).
+    """Collocation moments (method ``"gh{q}"``: a q-point Gauss rule per parameter, Gauss-Hermite for the
+    paper's Gaussians); arguments as :func:`monte_carlo` (a :class:`polevault.Study` as ``sigma``, or
+    ``sigma`` or ``uncertain`` and ``correlation`` and the study keywords).  The rule of each parameter
+    is that of its distribution (see the module docstring).
 
-    ``q`` (2 to 20) nodes per random parameter with sigma > 0 (q^d model runs).  A node outside the
+    ``q`` (2 to 20) nodes per random parameter with a spread (q^d model runs).  A node outside the
     model's domain (possible for large sigma times the outer nodes) or a failing node raises
     ``ValueError``: a quadrature cannot drop a node without bias.  sigma = 0 gives exactly the nominal
     trajectory with std exactly 0.

@@ -140,3 +140,41 @@ def test_a_gaussian_study_does_not_import_scipy_stats():
     code = "import sys, polevault as pv; pv.Study(0.05, vartheta0=0.432); print('scipy.stats' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+@pytest.mark.parametrize("kind", ["normal", "uniform", "truncnormal"])
+def test_the_collocation_rule_of_each_kind_integrates_polynomials_exactly(kind):
+    """E[eps^a vartheta0^b] for a + b <= 2q - 1 by the tensor rule equals the product of the raw moments
+    of the two marginals, from scipy.stats (independent of the rules)."""
+    from polevault import quadrature
+
+    q = 4
+    study = pv.Study(uncertain={"eps": KINDS[kind], "vartheta0": "uniform:0.05"}, vartheta0=V0, t=[0.0, 1.0])
+    rule = quadrature.tensor_rule(study, q)
+    eps, v = rule.params[:, SPACE.index("eps")], rule.params[:, SPACE.index("vartheta0")]
+    frozen = {
+        "normal": scipy.stats.norm(0.1, 0.01),
+        "uniform": scipy.stats.uniform(0.1 - 0.01 * math.sqrt(3), 0.02 * math.sqrt(3)),
+        "truncnormal": None,
+    }[kind]
+    half = V0 * 0.05 * math.sqrt(3)
+    v_dist = scipy.stats.uniform(V0 - half, 2 * half)
+    if frozen is None:  # the truncated normal's parent, as bound: scipy's truncnorm of it is the reference
+        m = study.marginals["eps"]
+        mu, sd = m.parent
+        lo, hi = m.bounds
+        frozen = scipy.stats.truncnorm((lo - mu) / sd, (hi - mu) / sd, loc=mu, scale=sd)
+    for a in range(2 * q):
+        for b in range(2 * q - a):
+            got = rule.weights @ (eps**a * v**b)
+            assert got == pytest.approx(frozen.moment(a) * v_dist.moment(b), rel=1e-10), (a, b)
+
+
+def test_log_normal_collocation_agrees_with_its_own_monte_carlo():
+    uncertain = {"eps": pv.LogNormal(cv=0.1), "vartheta0": pv.Normal(cv=0.05)}
+    t = np.linspace(0.0, 3.0, 7)
+    gh = pv.collocation(q=6, uncertain=uncertain, vartheta0=V0, t=t)
+    mc = pv.monte_carlo(n=20_000, uncertain=uncertain, vartheta0=V0, t=t, seed=2)
+    assert np.all(np.abs(gh.mean_y - mc.mean_y) <= 4 * mc.se["mean_y"] + 1e-12)
+    assert np.all(np.abs(gh.std_x - mc.std_x) <= 4 * mc.se["std_x"] + 1e-12)
+    assert gh.method == "gh6" and gh.n == 36
