@@ -415,9 +415,9 @@ class Marginal:
 
     def from_normal(self, z) -> np.ndarray:
         """x = F^-1(Phi(z)) elementwise: the parameter values of standard-normal coordinates ``z`` (any
-        shape, float64 result of that shape).  Normal: mean + std z; LogNormal: exp(mu + s z); others by
-        the quantile of Phi(z) below the median and the inverse survival function of Phi(-z) above it (no
-        loss of the upper tail to 1 - p rounding).
+        shape, float64 result of that shape).  Normal: mean + std z; LogNormal: exp(mu + s z); Uniform and
+        TruncatedNormal by their closed-form quantiles, from Phi(z) below the median and Phi(-z) above
+        it (no loss of the upper tail to 1 - p rounding).
 
         Parameters
         ----------
@@ -441,13 +441,21 @@ class Marginal:
 
         if self.kind == "uniform":  # its quantile is affine: no need for scipy's (10x slower) ppf
             return np.where(z <= 0, a + (b - a) * scipy.special.ndtr(z), b - (b - a) * scipy.special.ndtr(-z))
-        flat = z.reshape(-1)
-        out = np.empty_like(flat)
-        low = flat <= 0
-        frozen = self._frozen()
-        out[low] = frozen.ppf(scipy.special.ndtr(flat[low]))
-        out[~low] = frozen.isf(scipy.special.ndtr(-flat[~low]))
-        return out.reshape(z.shape)
+        return self._truncated_quantile(z, scipy.special.ndtr, scipy.special.ndtri)
+
+    def _truncated_quantile(self, z: np.ndarray, ndtr, ndtri) -> np.ndarray:
+        """The truncated normal's quantile of Phi(z) in closed form (scipy's generic ``ppf`` costs about
+        3 us a sample, as much as integrating the sample): the parent's quantile of p = Phi(lo) + Phi(z) D,
+        D = Phi(hi) - Phi(lo) for the standardised bounds, or of the complement q = Phi(-hi) + Phi(-z) D
+        where p > 1/2 (both probabilities formed without cancellation, so both tails keep their digits)."""
+        mu, sd = self.parent
+        lo, hi = ((c - mu) / sd for c in self.bounds)
+        # D without cancellation: in the tail the bounds lie in
+        mass = ndtr(hi) - ndtr(lo) if lo < 0 else ndtr(-lo) - ndtr(-hi)
+        p = ndtr(lo) + ndtr(z) * mass
+        q = ndtr(-hi) + ndtr(-z) * mass
+        x = np.where(p <= 0.5, mu + sd * ndtri(np.minimum(p, 0.5)), mu - sd * ndtri(np.minimum(q, 0.5)))
+        return np.clip(x, *self.bounds)
 
     def rule(self, q: int) -> tuple[np.ndarray, np.ndarray]:
         """(q,) nodes in x and (q,) weights summing to 1 of the q-point Gauss rule of the distribution.

@@ -75,11 +75,26 @@ def test_samples_within_4_standard_errors(marginal):
     assert abs(x.std() - marginal.std) < 4 * se_std
 
 
+def _truncated_quantile_mp(marginal, z: float) -> float:
+    """The truncated normal's F^-1(Phi(z)) in 50-digit arithmetic (mpmath): scipy's truncnorm.isf loses
+    10 % of the tail probability at z = 8 of a one-sided truncation (S(x) = 6.8e-16 for 6.2e-16)."""
+    import mpmath
+
+    mpmath.mp.dps = 50
+    mu, sd = (mpmath.mpf(v) for v in marginal.parent)
+    lo, hi = ((mpmath.mpf(c) - mu) / sd for c in marginal.bounds)
+    p = mpmath.ncdf(lo) + mpmath.ncdf(z) * (mpmath.ncdf(hi) - mpmath.ncdf(lo))
+    return float(mu + sd * mpmath.sqrt(2) * mpmath.erfinv(2 * p - 1))
+
+
 def test_from_normal_quantiles_match_scipy_to_the_tails(marginal):
     z = np.array([-8.0, -5.0, -2.5, -1.0, -0.1, 0.0, 0.3, 1.0, 2.5, 5.0, 8.0])
     ref = reference(marginal)
     # the reference takes the tail it is accurate in: ppf of the lower, isf of the upper probability
     expected = np.where(z <= 0, ref.ppf(st.norm.cdf(z)), ref.isf(st.norm.sf(z)))
+    if marginal.kind == "truncnormal":  # beyond |z| = 5 scipy's truncnorm is not accurate enough
+        far = np.abs(z) > 5
+        expected[far] = [_truncated_quantile_mp(marginal, v) for v in z[far]]
     got = marginal.from_normal(z)
     lo, hi = marginal.support
     assert np.all((got >= lo) & (got <= hi))
