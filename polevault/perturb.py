@@ -2,10 +2,27 @@
 the function is exported as :func:`polevault.perturbation`).
 
 The state and its sensitivities S = ds/dbeta (and S_jk at order 2) are integrated together by the
-same RK4 (docs/model.md, section 4).  With independent Gaussian parameters of variance v_n:
+same RK4 (docs/model.md, section 4).  An output is replaced by its Taylor polynomial about the nominal
+parameters, q ~ q0 + sum_n J_n d_n + 1/2 sum_nm H_nm d_n d_m (d = beta - E beta), whose moments follow
+from those of the parameters: covariance C (``Study.covariance``), and for independent parameters each
+marginal's third central moment mu3_n and fourth mu4_n:
 
-* order 1: E[q] = q0, Var[q] = sum_n (q^n)^2 v_n
-* order 2: E[q] = q0 + 1/2 sum_n q^nn v_n, Var[q] = sum_n (q^n)^2 v_n + 1/2 sum_{n,m} (q^nm)^2 v_n v_m
+* order 1: E[q] = q0, Var[q] = J C J^T (independent: sum_n J_n^2 v_n)
+* order 2, independent: E[q] = q0 + 1/2 sum_n H_nn v_n,
+  Var[q] = sum_n J_n^2 v_n + sum_n J_n H_nn mu3_n + 1/4 sum_n H_nn^2 (mu4_n - v_n^2) + sum_{n<m} H_nm^2 v_n v_m
+  (for Gaussians mu3 = 0 and mu4 = 3 v^2: the paper's 1/2 sum_{n,m} H_nm^2 v_n v_m)
+* order 2, correlated: E[q] = q0 + 1/2 tr(H C); Gaussian marginals by Isserlis' theorem,
+  Var[q] = J C J^T + 1/2 tr(H C H C); other marginals with the joint central moments M3, M4 of the
+  parameters under the copula (a Gauss-Hermite quadrature in its normals, :func:`_joint_moments`),
+  Var[q] = J C J^T + sum J_a H_bc M3_abc + 1/4 (sum H_ab H_cd M4_abcd - (sum H_ab M2_ab)^2).
+
+What PM2 still neglects: the Taylor terms of third and higher order.  With a parameter spread s (d ~ s)
+the variance is complete to order s^3 (J H mu3 is the s^3 term of a skewed input) but not at s^4: a
+third derivative T adds 1/3 J T mu4 there (J T v^2 for a Gaussian), as large as the H^2 terms PM2 keeps.
+The mean misses 1/6 T mu3 (order s^3 for a skewed input).  So PM2 improves on PM1 by an order in s for
+inputs skewed by their shape (a truncated normal cut near its mean); for a log-normal, whose skewness is
+about 3 cv, and for symmetric inputs its third- and fourth-moment terms are of the order of what it
+neglects.  The joint moments of correlated non-Gaussian inputs are a quadrature (~1e-9 relative).
 
 In release mode the grid times after the release use the generated flight kernels, whose derivatives
 include the moving release time, and the release outcomes use the event-sensitivity kernels.
@@ -16,6 +33,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -58,12 +76,13 @@ def _split(vec: np.ndarray, k: int, order: int):
 
 
 def propagate(value, first, second, variance, random_index):
-    """Mean, variance and per-parameter variance terms from derivatives.
+    """Mean, variance and per-parameter variance terms from derivatives, for independent Gaussian
+    parameters (the paper's formulas; :func:`moments_from_derivatives` for any study).
 
     ``first`` (n_param, ...) and ``second`` (n_pair, ...) in the parameter and pair orders of
     :mod:`kernels`; ``variance`` (n_param,) absolute parameter variances (0 for fixed ones);
-    ``random_index`` the indices of the random parameters (each gets a term, 0 when its sigma is 0).  Returns ``(mean, var, terms)``
-    where ``terms`` maps a parameter index (or "interaction") to its part of ``var``.
+    ``random_index`` the indices of the random parameters (each gets a term, 0 when its sigma is 0).
+    Returns ``(mean, var, terms)`` where ``terms`` maps a parameter index (or "interaction") to its part of ``var``.
     """
     v = np.asarray(variance)
     terms = {j: first[j] ** 2 * v[j] for j in random_index}
@@ -83,6 +102,154 @@ def propagate(value, first, second, variance, random_index):
     return mean, var, terms
 
 
+def moments_from_derivatives(value, first, second, study: stochastic.Study, inputs: InputMoments | None = None):
+    """Mean, variance and variance terms of outputs from their derivatives, for the study's
+    distributions and correlation (the Taylor polynomial's moments, see the module docstring).
+
+    Parameters
+    ----------
+    value : array_like, shape (...)
+        The outputs at the nominal parameters.
+    first : array_like, shape (n_param, ...)
+        Their first derivatives, in the parameter order of :mod:`kernels`.
+    second : array_like, shape (n_pair, ...), or None
+        Their second derivatives in the pair order of :mod:`kernels` (None: first order).
+    study : Study
+        The random parameters, their marginals and correlation.
+    inputs : InputMoments, optional
+        ``InputMoments.of(study)``, to reuse between calls on the same study.
+
+    Returns
+    -------
+    mean, var : ndarray, shape (...)
+    terms : dict
+        Parameter index (int) -> its own part of ``var``; ``"interaction"`` (order 2) the mixed second
+        derivatives' part of independent parameters; ``"correlation"`` (correlated study only) the rest,
+        which may be negative.  The terms sum to ``var``.
+    """
+    inputs = InputMoments.of(study) if inputs is None else inputs
+    if inputs.independent:
+        mean, var, terms = propagate(value, first, second, inputs.variance, study.index)
+        if second is not None:
+            _add_non_gaussian(first, second, inputs, terms)
+            var = sum(terms.values())
+        return mean, var, terms
+    return _correlated(value, first, second, inputs)
+
+
+def _add_non_gaussian(first, second, inputs: InputMoments, terms: dict) -> None:
+    """The third- and fourth-moment terms of independent parameters, added to each one's own term:
+    J_n H_nn mu3_n + 1/4 H_nn^2 kappa4_n (kappa4 = mu4 - 3 v^2, zero for a Gaussian: nothing is added,
+    so Gaussian results keep the paper formula's rounding)."""
+    for j, mu3, kappa4 in zip(inputs.index, inputs.mu3, inputs.kappa4):
+        h = second[kernels.pair_slot(j, j)]
+        if mu3 != 0:
+            terms[j] = terms[j] + first[j] * h * mu3
+        if kappa4 != 0:
+            terms[j] = terms[j] + 0.25 * h**2 * kappa4
+
+
+def _correlated(value, first, second, inputs: InputMoments):
+    """Moments of the Taylor polynomial of correlated parameters (see the module docstring)."""
+    idx = inputs.index
+    d = len(idx)
+    c = inputs.covariance
+    jac = np.stack([np.asarray(first[j], dtype=float) for j in idx])  # (d, ...)
+    terms = {j: jac[a] ** 2 * c[a, a] for a, j in enumerate(idx)}  # each parameter's share as if alone
+    var = np.einsum("a...,ab,b...->...", jac, c, jac)
+    mean = np.array(value, dtype=float, copy=True)
+    if second is not None:
+        hess = np.stack([np.stack([np.asarray(second[kernels.pair_slot(j, k)], float) for k in idx]) for j in idx])
+        mean = mean + 0.5 * np.einsum("ab...,ab->...", hess, c)
+        inter = np.zeros_like(mean)
+        for a in range(d):
+            h = hess[a, a]
+            terms[idx[a]] = terms[idx[a]] + 0.5 * h**2 * c[a, a] ** 2
+            if inputs.mu3[a] != 0:
+                terms[idx[a]] = terms[idx[a]] + jac[a] * h * inputs.mu3[a]
+            if inputs.kappa4[a] != 0:
+                terms[idx[a]] = terms[idx[a]] + 0.25 * h**2 * inputs.kappa4[a]
+            for b in range(a + 1, d):
+                inter = inter + hess[a, b] ** 2 * c[a, a] * c[b, b]
+        terms["interaction"] = inter
+        if inputs.m3 is None:  # Gaussian marginals: Isserlis, 1/4 Var[d'Hd] = 1/2 tr(H C H C), no third moments
+            hc = np.einsum("ab...,bc->ac...", hess, c)
+            var = var + 0.5 * np.einsum("ab...,ba...->...", hc, hc)
+        else:
+            cov = inputs.m2
+            var = var + np.einsum("a...,bc...,abc->...", jac, hess, inputs.m3)
+            quad_mean = np.einsum("ab...,ab->...", hess, cov)
+            var = var + 0.25 * (np.einsum("ab...,cd...,abcd->...", hess, hess, inputs.m4) - quad_mean**2)
+    terms["correlation"] = var - sum(terms.values())
+    return mean, var, terms
+
+
+#: Gauss-Hermite points per dimension of the copula quadrature of the joint third and fourth moments
+_JOINT_Q = 24
+
+
+@dataclass(frozen=True, eq=False)
+class InputMoments:
+    """The moments of the random parameters the perturbation formulas use (made by :meth:`of`).
+
+    ``index`` the parameters' slots, ``variance`` (n_param,) std^2 (0 for fixed ones), ``covariance``
+    (d, d) over the random ones, ``mu3`` and ``kappa4`` each marginal's third central moment and fourth
+    cumulant mu4 - 3 v^2; for a correlated study with a non-Gaussian marginal, ``m2``, ``m3``, ``m4`` the
+    joint central moment tensors under the copula (None otherwise).
+    """
+
+    index: tuple[int, ...]
+    variance: np.ndarray
+    covariance: np.ndarray
+    mu3: tuple[float, ...]
+    kappa4: tuple[float, ...]
+    independent: bool
+    m2: np.ndarray | None = None
+    m3: np.ndarray | None = None
+    m4: np.ndarray | None = None
+
+    @classmethod
+    def of(cls, study: stochastic.Study) -> InputMoments:
+        """The input moments of ``study`` (scipy.stats only for a non-Gaussian marginal)."""
+        idx = tuple(study.index)
+        mu3, kappa4 = [], []
+        for name in study.random:
+            marginal = study.marginals[name]
+            if marginal.kind == "normal" or marginal.std == 0:  # exactly 0: no scipy, no rounding
+                mu3.append(0.0)
+                kappa4.append(0.0)
+                continue
+            v, m3, m4 = marginal.central_moments()
+            mu3.append(m3)
+            kappa4.append(m4 - 3.0 * v * v)
+        cov = np.asarray(study.covariance)[np.ix_(idx, idx)]
+        independent = study.copula is None
+        joint = {}
+        if not independent and any(study.marginals[n].kind != "normal" for n in study.random):
+            joint = dict(zip(("m2", "m3", "m4"), _joint_moments(study)))
+        return cls(idx, np.asarray(study.variance), cov, tuple(mu3), tuple(kappa4), independent, **joint)
+
+
+def _joint_moments(study: stochastic.Study):
+    """(d, d), (d, d, d), (d, d, d, d) central moment tensors of the random parameters under the copula,
+    by a tensor Gauss-Hermite rule (_JOINT_Q points per dimension) in its independent normals e:
+    x = F^-1(Phi(L e)); the integrands are smooth, and the tensors come out within ~1e-9 relative."""
+    d = len(study.random)
+    x, w = np.polynomial.hermite_e.hermegauss(_JOINT_Q)
+    w = w / w.sum()
+    grids = np.meshgrid(*([x] * d), indexing="ij")
+    e = np.stack([g.ravel() for g in grids], axis=1)
+    weight = np.prod(np.meshgrid(*([w] * d), indexing="ij"), axis=0).ravel()
+    values = stochastic.scaled(study, stochastic.correlated(study, e))[:, list(study.index)]
+    dev = values - weight @ values
+    wd = dev * weight[:, None]
+    m2 = wd.T @ dev
+    pair = np.einsum("ia,ib->iab", dev, dev).reshape(len(dev), d * d)
+    m3 = (wd.T @ pair).reshape(d, d, d)
+    m4 = ((pair * weight[:, None]).T @ pair).reshape(d, d, d, d)
+    return m2, m3, m4
+
+
 def perturbation(
     sigma=DEFAULT,
     *,
@@ -100,10 +267,26 @@ def perturbation(
     """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
 
     Arguments as :func:`polevault.monte_carlo` (a :class:`polevault.Study` as ``sigma``, or ``sigma`` and
-    the study keywords); ``order`` is 1 or 2.  ``shares`` of the result gives,
-    for each random parameter (and at order 2 the "interaction" of pairs), its share of the variance of
-    x(t), y(t) and each release outcome.  ``elapsed_s`` times the augmented integration and the
-    moments, not the set-up (takeoff solve, validation).
+    the study keywords, with ``uncertain=`` distributions and ``correlation=``); ``order`` is 1 or 2.
+    Order 1: Var = J C J^T with C the parameters' covariance (``Study.covariance``).  Order 2 adds the
+    second derivatives H: the mean 1/2 tr(H C), and in the variance each distribution's third and fourth
+    central moments (independent parameters), Isserlis' theorem (correlated Gaussians) or the joint
+    moments under the copula (correlated non-Gaussians).
+
+    PM2 still neglects the Taylor terms of third and higher order: its variance is complete to order
+    s^3 in the spread s, not at s^4 (a third derivative T of the output adds 1/3 J T mu4, as large as
+    the H^2 terms kept), and its mean misses 1/6 T mu3.  Its skewness term J H mu3 therefore pays off
+    for inputs skewed by their shape (truncation near the mean); for log-normal inputs (skewness ~ 3 cv)
+    and symmetric ones the third- and fourth-moment terms are of the order of what is neglected.
+
+    ``shares`` of the result gives, for each random parameter, its share of the variance of x(t), y(t) and
+    each release outcome: its own term (J_n^2 C_nn, at order 2 plus J_n H_nn mu3_n + 1/4 H_nn^2 (mu4_n
+    - v_n^2)); at order 2 the "interaction" of pairs (sum_{n<m} H_nm^2 v_n v_m); with a correlation a
+    "correlation" entry, everything the correlation adds (the cross terms 2 J_n J_m C_nm, ...; it can be
+    negative, and then another share exceeds 1), so that the shares sum to 1.  With a correlation a
+    per-parameter share is not unique; this split keeps each parameter's share as it would be alone.
+    ``elapsed_s`` times the augmented integration and the moments, not the set-up (takeoff solve,
+    validation).
     """
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
@@ -121,17 +304,17 @@ def perturbation(
     )
     start = time.perf_counter()
     q, rel = augmented(prob, order)
-    variance = prob.variance
-    mean_q, var_q, terms_q = propagate(*_split_grid(q, order), variance, prob.index)
+    inputs = InputMoments.of(prob)
+    mean_q, var_q, terms_q = moments_from_derivatives(*_split_grid(q, order), prob, inputs)
     std_q = np.sqrt(np.maximum(var_q, 0.0))
     release = None
     shares = {}
-    names = [kernels.PARAM_NAMES[j] if j != "interaction" else j for j in terms_q]
+    names = [j if isinstance(j, str) else kernels.PARAM_NAMES[j] for j in terms_q]
     for key, name in zip(terms_q, names):
         part = terms_q[key]
         shares[name] = {"x": _ratio(part[0], var_q[0]), "y": _ratio(part[1], var_q[1])}
     if rel is not None:
-        mean_r, var_r, terms_r = propagate(*_split(rel, kernels.N_RELEASE, order), variance, prob.index)
+        mean_r, var_r, terms_r = moments_from_derivatives(*_split(rel, kernels.N_RELEASE, order), prob, inputs)
         release = {
             n: (float(mean_r[i]), float(math.sqrt(max(var_r[i], 0.0)))) for i, n in enumerate(kernels.RELEASE_NAMES)
         }
