@@ -30,6 +30,7 @@ include the moving release time, and the release outcomes use the event-sensitiv
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Sequence
@@ -172,14 +173,14 @@ def _correlated(value, first, second, inputs: InputMoments):
             for b in range(a + 1, d):
                 inter = inter + hess[a, b] ** 2 * c[a, a] * c[b, b]
         terms["interaction"] = inter
-        if inputs.m3 is None:  # Gaussian marginals: Isserlis, 1/4 Var[d'Hd] = 1/2 tr(H C H C), no third moments
+        if inputs.joint is None:  # Gaussian marginals: Isserlis, 1/4 Var[d'Hd] = 1/2 tr(H C H C), no third moments
             hc = np.einsum("ab...,bc->ac...", hess, c)
             var = var + 0.5 * np.einsum("ab...,ba...->...", hc, hc)
         else:
-            cov = inputs.m2
-            var = var + np.einsum("a...,bc...,abc->...", jac, hess, inputs.m3)
-            quad_mean = np.einsum("ab...,ab->...", hess, cov)
-            var = var + 0.25 * (np.einsum("ab...,cd...,abcd->...", hess, hess, inputs.m4) - quad_mean**2)
+            m2, m3, m4 = inputs.joint
+            var = var + np.einsum("a...,bc...,abc->...", jac, hess, m3)
+            quad_mean = np.einsum("ab...,ab->...", hess, m2)
+            var = var + 0.25 * (np.einsum("ab...,cd...,abcd->...", hess, hess, m4) - quad_mean**2)
     terms["correlation"] = var - sum(terms.values())
     return mean, var, terms
 
@@ -193,41 +194,54 @@ class InputMoments:
     """The moments of the random parameters the perturbation formulas use (made by :meth:`of`).
 
     ``index`` the parameters' slots, ``variance`` (n_param,) std^2 (0 for fixed ones), ``covariance``
-    (d, d) over the random ones, ``mu3`` and ``kappa4`` each marginal's third central moment and fourth
-    cumulant mu4 - 3 v^2; for a correlated study with a non-Gaussian marginal, ``m2``, ``m3``, ``m4`` the
-    joint central moment tensors under the copula (None otherwise).
+    (d, d) over the random ones, ``independent`` without a correlation; ``mu3``, ``kappa4`` and ``joint``
+    (only order 2 needs them) are computed on first use.
     """
 
     index: tuple[int, ...]
     variance: np.ndarray
     covariance: np.ndarray
-    mu3: tuple[float, ...]
-    kappa4: tuple[float, ...]
     independent: bool
-    m2: np.ndarray | None = None
-    m3: np.ndarray | None = None
-    m4: np.ndarray | None = None
+    study: stochastic.Study
 
     @classmethod
     def of(cls, study: stochastic.Study) -> InputMoments:
-        """The input moments of ``study`` (scipy.stats only for a non-Gaussian marginal)."""
+        """The input moments of ``study``."""
         idx = tuple(study.index)
+        cov = np.asarray(study.covariance)[np.ix_(idx, idx)]
+        return cls(idx, np.asarray(study.variance), cov, study.copula is None, study)
+
+    @functools.cached_property
+    def _higher(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
         mu3, kappa4 = [], []
-        for name in study.random:
-            marginal = study.marginals[name]
+        for name in self.study.random:
+            marginal = self.study.marginals[name]
             if marginal.kind == "normal" or marginal.std == 0:  # exactly 0: no scipy, no rounding
                 mu3.append(0.0)
                 kappa4.append(0.0)
                 continue
-            v, m3, m4 = marginal.central_moments()
+            v, m3, m4 = marginal.central_moments()  # scipy.stats: ~1 ms for a truncated normal
             mu3.append(m3)
             kappa4.append(m4 - 3.0 * v * v)
-        cov = np.asarray(study.covariance)[np.ix_(idx, idx)]
-        independent = study.copula is None
-        joint = {}
-        if not independent and any(study.marginals[n].kind != "normal" for n in study.random):
-            joint = dict(zip(("m2", "m3", "m4"), _joint_moments(study)))
-        return cls(idx, np.asarray(study.variance), cov, tuple(mu3), tuple(kappa4), independent, **joint)
+        return tuple(mu3), tuple(kappa4)
+
+    @property
+    def mu3(self) -> tuple[float, ...]:
+        """Each random parameter's third central moment."""
+        return self._higher[0]
+
+    @property
+    def kappa4(self) -> tuple[float, ...]:
+        """Each random parameter's fourth cumulant mu4 - 3 v^2 (0 for a Gaussian)."""
+        return self._higher[1]
+
+    @functools.cached_property
+    def joint(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(m2, m3, m4) central moment tensors under the copula for a correlated study with a non-Gaussian
+        marginal (:func:`_joint_moments`, computed on first use: only PM2 needs them), else None."""
+        if self.independent or all(self.study.marginals[n].kind == "normal" for n in self.study.random):
+            return None
+        return _joint_moments(self.study)
 
 
 def _joint_moments(study: stochastic.Study):

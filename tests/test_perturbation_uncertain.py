@@ -280,8 +280,13 @@ def _old_propagate(value, first, second, variance, random_index):
 @pytest.mark.parametrize("order", [1, 2])
 @pytest.mark.parametrize("random", [("eps", "vartheta0"), ("eps", "vartheta0", "theta0")])
 def test_gaussian_independent_results_are_bitwise_unchanged(order, random):
-    study = pv.Study({"eps": 0.05, "vartheta0": 0.03, "theta0": 0.02} if len(random) == 3 else 0.05,
-                     random=random, vartheta0=V0, mode="release", t=np.linspace(0, 1.5, 9))
+    study = pv.Study(
+        {"eps": 0.05, "vartheta0": 0.03, "theta0": 0.02} if len(random) == 3 else 0.05,
+        random=random,
+        vartheta0=V0,
+        mode="release",
+        t=np.linspace(0, 1.5, 9),
+    )
     pm = pv.perturbation(study, order=order)
     q, rel = perturb.augmented(study, order)
     mean, var, _ = _old_propagate(*perturb._split_grid(q, order), study.variance, study.index)
