@@ -156,6 +156,27 @@ def test_pm2_with_a_skewed_input_converges_faster_than_pm1_and_gaussian_pm2(name
     assert np.median(fine["pm1"] / coarse["pm1"]) > 0.4  # ~ cv
 
 
+def test_pm2_under_a_copula_corrects_the_mean_and_converges_as_cv_squared():
+    """Correlated log-normal, uniform and skewed truncated-normal inputs: PM2's mean (1/2 tr(H C)) is far
+    closer to collocation (Gauss-Hermite in the copula's normals, q = 12) than PM1's nominal value, and
+    its std error (joint third and fourth moments of the copula) falls as cv^2."""
+    fine, coarse = {}, {}
+    for cv, out in ((0.04, coarse), (0.02, fine)):
+        theta = math.pi / 6
+        uncertain = _uncertain(cv) | {"theta0": pv.TruncatedNormal(cv, theta * (1 - 3 * cv), theta * (1 + 1.5 * cv))}
+        study = pv.Study(uncertain=uncertain, correlation=RHO3, vartheta0=V0, mode="release", t=[0.0, 0.8])
+        gh = pv.collocation(study, q=12)
+        pm1, pm2 = (pv.perturbation(study, order=k) for k in (1, 2))
+        sd = np.array([gh.release[n][1] for n in kernels.RELEASE_NAMES])
+        for key, res in (("pm1", pm1), ("pm2", pm2)):
+            got = np.array([res.release[n] for n in kernels.RELEASE_NAMES])
+            out[key + " mean"] = np.abs(got[:, 0] - [gh.release[n][0] for n in kernels.RELEASE_NAMES]) / sd
+            out[key + " std"] = np.abs(got[:, 1] / sd - 1)
+    assert np.all(fine["pm2 mean"] < 1e-3), fine["pm2 mean"]
+    assert np.median(fine["pm2 mean"] / fine["pm1 mean"]) < 0.05, fine
+    assert np.all(fine["pm2 std"] < 0.4 * coarse["pm2 std"]), (fine["pm2 std"], coarse["pm2 std"])
+
+
 def _central_moments_exact(marginal, k_max=4) -> list[float]:
     """E[(X - mean)^k], k = 0..k_max, without scipy.stats: closed forms (normal, log-normal, uniform) or
     the marginal's own Gauss rule (exact for polynomials) for the truncated normal."""
