@@ -18,6 +18,7 @@ from .quadrature import collocation
 from .stochastic import Study
 from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
+from .vaulter import Vaulter
 
 __all__ = [
     "IntegrationError",
@@ -32,4 +33,5 @@ __all__ = [
     "simulate",
     "solve_takeoff",
     "Study",
+    "Vaulter",
 ]

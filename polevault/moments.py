@@ -174,6 +174,13 @@ class Moments:
     def to_dict(self) -> dict:
         return {f.name: plain(getattr(self, f.name)) for f in fields(self)}
 
+    def to_physical(self, vaulter) -> dict:
+        """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
+        see :func:`polevault.units.moments_to_physical`."""
+        from .units import moments_to_physical
+
+        return moments_to_physical(self, vaulter)
+
 
 @dataclass(frozen=True)
 class ValueLayout:

@@ -108,6 +108,13 @@ class Takeoff:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    def to_physical(self, vaulter) -> dict:
+        """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
+        see :func:`polevault.units.takeoff_to_physical`."""
+        from .units import takeoff_to_physical
+
+        return takeoff_to_physical(self, vaulter)
+
 
 class NoTakeoff(ValueError):
     """No takeoff in the searched range; ``jumps`` holds (u, x'_f left of u, x'_f right of u) for each

@@ -57,6 +57,13 @@ class Trajectory:
             out[name] = value.tolist() if isinstance(value, np.ndarray) else value
         return out
 
+    def to_physical(self, vaulter) -> dict:
+        """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
+        see :func:`polevault.units.trajectory_to_physical`."""
+        from .units import trajectory_to_physical
+
+        return trajectory_to_physical(self, vaulter)
+
 
 #: bytes a returned trajectory needs per point: t and the 8 state and output arrays, plus the state and
 #: output buffers they are assembled from

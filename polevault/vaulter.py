@@ -1,0 +1,386 @@
+"""The athlete and the pole in SI units, and the nondimensional parameters they make.
+
+The model is a point mass ``mass`` (kg) on a linear spring of stiffness ``stiffness`` (N/m) and free
+length ``pole_length`` (m) that pivots in the box, arriving at ``speed`` (m/s) with the spring at
+``plant_angle`` (rad) from the horizontal.  With ``omega = sqrt(k/m)``:
+
+* ``eps = m g / (k R0)``: the pole's static deflection under the athlete's weight over its length;
+* ``vartheta0 = V0 / (R0 omega)``: the run-up speed in units of the spring's speed;
+* ``theta0``: the plant angle;
+
+and the scales back to SI: length ``R0`` (m), time ``1/omega`` (s), speed ``R0 omega`` (m/s).  One of
+speed, plant angle and stiffness may be None: :meth:`Vaulter.solve` fills it in so the takeoff is
+ideal (x' = 0 at release), so ``stiffness=None`` answers "which pole suits this athlete".
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, fields, replace
+
+from . import validate
+
+#: the three quantities of which one may be unknown, and the nondimensional parameter each one sets
+UNKNOWNS = ("speed", "plant_angle", "stiffness")
+#: SI unit of every field (what a pint quantity is converted to; also the suffix of SI result names)
+UNITS = {"mass": "kg", "pole_length": "m", "speed": "m/s", "plant_angle": "rad", "stiffness": "N/m", "g": "m/s**2"}
+#: pint spelling of each SI unit
+_PINT_UNITS = {"kg": "kg", "m": "m", "m/s": "m/s", "rad": "radian", "N/m": "N/m", "m/s**2": "m/s**2"}
+
+#: Outside these ranges a value is accepted with a RuntimeWarning naming the quantity (a typo in units is the
+#: likely cause: 95 for 9.5 m/s, 5000 mm read as m).  Why the bounds:
+#: * speed: the fastest run-ups measured in the pole vault are about 10 m/s (elite men, Frere et al. 2010,
+#:   Sports Biomech. 9:123, review); 11 m/s is beyond any vaulter carrying a pole.
+#: * mass: 40-120 kg spans adult vaulters with a wide margin.
+#: * pole_length (the spring's free length, about the grip height): competition poles are made from
+#:   about 3 m to 5.3 m, and grips run from about 2.5 m (beginners) to about 5.2 m (elite men).
+#: * stiffness: a linear chord spring that stores the run-up energy of an elite vault with a chord shortening of
+#:   about a quarter of the pole has k of order 1-2 kN/m (the ideal takeoff of the "elite-men" preset needs
+#:   about 1.5 kN/m); 300-6000 N/m leaves a factor of about four either side.  Rough figures, not a measurement.
+#: * plant_angle: the pole chord of real takeoffs is at about 25-35 degrees from the horizontal (from the grip
+#:   height and the height of the top hand at takeoff); 15-50 degrees leaves a wide margin.
+HUMAN_RANGE = {
+    "speed": (0.0, 11.0),
+    "mass": (40.0, 120.0),
+    "pole_length": (2.0, 5.5),
+    "stiffness": (300.0, 6000.0),
+    "plant_angle": (math.radians(15.0), math.radians(50.0)),
+}
+#: relative difference above which a result's nondimensional parameters do not belong to a vaulter
+CONSISTENCY_RTOL = 1e-6
+#: |x'_f| (nondimensional) at which the stiffness search calls a takeoff ideal
+STIFFNESS_TOL = 1e-12
+#: points of the scan over eps that brackets the stiffness's ideal takeoffs (log-spaced over the search range)
+STIFFNESS_SCAN = 25
+
+#: Presets: approximate round figures of published biomechanics, for examples and the comparison with
+#: real vaults (not a fit).  ``stiffness`` is None: the ideal takeoff chooses the pole.
+#: pole_length is the spring's free length from the box to the mass, taken as the grip height (the point
+#: mass sits at the top hand); plant_angle is the chord angle, about asin(top-hand height / grip height).
+PRESETS = {
+    "elite-men": dict(
+        mass=78.0,  # world-class male vaulters weigh about 75-82 kg (Frere et al. 2010, review)
+        pole_length=5.0,  # grips of about 4.9-5.2 m (Gravestock et al. 2022, Front. Sports Act. Living 4:835659)
+        speed=9.5,  # last-steps run-up velocity about 9.2-9.9 m/s (Frere et al. 2010; Schade et al. 2006)
+        plant_angle=math.radians(29.0),  # top hand about 2.4 m high at takeoff: asin(2.4 / 5.0), approximate
+        stiffness=None,
+    ),
+    "elite-women": dict(
+        mass=60.0,  # world-class female vaulters weigh about 55-65 kg (Frere et al. 2010, review)
+        pole_length=4.25,  # grips of about 4.1-4.4 m (Gravestock et al. 2022)
+        speed=8.0,  # run-up velocity about 7.7-8.3 m/s (Gravestock et al. 2022; Schade et al. 2006)
+        plant_angle=math.radians(31.0),  # top hand about 2.2 m high at takeoff: asin(2.2 / 4.25), approximate
+        stiffness=None,
+    ),
+    "club-men": dict(
+        mass=75.0,  # a typical adult male club vaulter (round figure)
+        pole_length=4.5,  # a grip of about 4.5 m for 4.5-5 m clearances (round figure)
+        speed=8.4,  # the competition run-up of the experienced vaulter of Linthorne & Weetman 2012 (8.4 m/s)
+        plant_angle=math.radians(30.0),  # as the paper (pi/6); close to asin(2.3 / 4.5)
+        stiffness=None,
+    ),
+}
+
+
+def _looks_like_quantity(value) -> bool:
+    """A pint Quantity (duck-typed: pint is never imported here)."""
+    return all(hasattr(value, a) for a in ("magnitude", "units", "to"))
+
+
+def si_value(name: str, value, unit: str):
+    """``value`` as a plain float in ``unit`` (a pint quantity is converted; None stays None)."""
+    if value is None:
+        return None
+    if _looks_like_quantity(value):
+        try:
+            value = value.to(_PINT_UNITS[unit]).magnitude
+        except Exception as err:  # pint's DimensionalityError, an undefined unit
+            raise ValueError(f"`{name}` must be a quantity in {unit} (or a plain number in {unit}), got {value}: {err}")
+    return validate.finite(name, value)
+
+
+def _check(name: str, x: float) -> float:
+    """Validation of one SI field: positive, and the plant angle strictly between flat and upright."""
+    if name == "plant_angle":
+        if not 0 < x < math.pi / 2:
+            hint = f"; a plain number is radians: for degrees use math.radians({x!r})" if 0 < x <= 90 else ""
+            raise ValueError(f"`plant_angle` must be in (0, pi/2) rad, got {x!r}{hint}")
+        return x
+    if x <= 0:
+        raise ValueError(f"`{name}` must be > 0 ({UNITS[name]}), got {x!r}")
+    return x
+
+
+def _warn_range(name: str, x: float, stacklevel: int = 4) -> None:
+    lo, hi = HUMAN_RANGE[name]
+    if not lo <= x <= hi:
+        shown = (
+            f"[{math.degrees(lo):g}, {math.degrees(hi):g}] deg"
+            if name == "plant_angle"
+            else f"[{lo:g}, {hi:g}] {UNITS[name]}"
+        )
+        value = f"{math.degrees(x):.6g} deg" if name == "plant_angle" else f"{x:.6g} {UNITS[name]}"
+        warnings.warn(
+            f"`{name}` = {value} is outside the human range {shown}; check its units", RuntimeWarning, stacklevel
+        )
+
+
+@dataclass(frozen=True)
+class Vaulter:
+    """An athlete on a pole, in SI units; at most one of speed, plant_angle, stiffness is None.
+
+    Parameters
+    ----------
+    mass : float
+        The athlete's mass (kg).
+    pole_length : float
+        The spring's free length R0 (m): from the pivot in the box to the mass (about the grip height).
+    speed : float or None
+        Run-up speed V0 at the plant (m/s).
+    plant_angle : float or None
+        Angle of the pole from the horizontal at the plant (rad, in (0, pi/2)).
+    stiffness : float or None
+        The pole's linear chord stiffness k (N/m).
+    g : float
+        Gravitational acceleration (m/s^2).
+
+    Each may be a pint quantity (``80 * ureg.kg``, ``30 * ureg.deg``): it is converted to SI.  Values
+    outside human ranges (:data:`HUMAN_RANGE`) warn (RuntimeWarning naming the quantity).
+    """
+
+    mass: float
+    pole_length: float
+    speed: float | None
+    plant_angle: float | None
+    stiffness: float | None
+    g: float = 9.81
+
+    def __post_init__(self):
+        for f in fields(self):
+            object.__setattr__(self, f.name, si_value(f.name, getattr(self, f.name), UNITS[f.name]))
+        for f in fields(self):
+            x = getattr(self, f.name)
+            if x is None and f.name not in UNKNOWNS:
+                raise ValueError(f"`{f.name}` must be given ({UNITS[f.name]}), got None")
+            if x is not None:
+                _check(f.name, x)
+        missing = [n for n in UNKNOWNS if getattr(self, n) is None]
+        if len(missing) > 1:
+            raise ValueError(
+                f"at most one of `speed`, `plant_angle`, `stiffness` may be None (the one the ideal takeoff "
+                f"solves for), got None for {', '.join(f'`{n}`' for n in missing)}"
+            )
+        for name in HUMAN_RANGE:
+            if getattr(self, name) is not None:
+                _warn_range(name, getattr(self, name))
+
+    # --- the unknown and the nondimensional parameters ---------------------------------------------
+    @property
+    def unknown(self) -> str | None:
+        """The quantity that is None ("speed", "plant_angle" or "stiffness"), or None when complete."""
+        return next((n for n in UNKNOWNS if getattr(self, n) is None), None)
+
+    @property
+    def froude(self) -> float | None:
+        """V0^2 / (g R0) = vartheta0^2 / eps: independent of the stiffness (None without a speed)."""
+        return None if self.speed is None else self.speed**2 / (self.g * self.pole_length)
+
+    @property
+    def eps(self) -> float | None:
+        """m g / (k R0), the static deflection over the free length (None without a stiffness)."""
+        return None if self.stiffness is None else self.mass * self.g / (self.stiffness * self.pole_length)
+
+    @property
+    def vartheta0(self) -> float | None:
+        """V0 / (R0 sqrt(k/m)), the nondimensional run-up speed (None without speed or stiffness)."""
+        s = self.speed_scale
+        return None if s is None or self.speed is None else self.speed / s
+
+    @property
+    def theta0(self) -> float | None:
+        """The plant angle (rad), the model's theta0."""
+        return self.plant_angle
+
+    # --- scales: nondimensional value * scale = SI value ------------------------------------------
+    @property
+    def length_scale(self) -> float:
+        """R0 (m): x, y, r are in units of the pole's free length."""
+        return self.pole_length
+
+    @property
+    def time_scale(self) -> float | None:
+        """sqrt(m/k) (s): tau = t sqrt(k/m) (None without a stiffness)."""
+        return None if self.stiffness is None else math.sqrt(self.mass / self.stiffness)
+
+    @property
+    def speed_scale(self) -> float | None:
+        """R0 sqrt(k/m) (m/s): x', y' are in units of the spring's speed (None without a stiffness)."""
+        t = self.time_scale
+        return None if t is None else self.pole_length / t
+
+    @property
+    def energy_scale(self) -> float | None:
+        """k R0^2 (J): the model's energy E is in these units (None without a stiffness)."""
+        return None if self.stiffness is None else self.stiffness * self.pole_length**2
+
+    # --- conversions -------------------------------------------------------------------------------
+    @classmethod
+    def from_nondimensional(
+        cls, eps: float, vartheta0: float | None, theta0: float | None, *, mass: float, pole_length: float, g=9.81
+    ) -> "Vaulter":
+        """The vaulter of (eps, vartheta0, theta0) with this mass and pole length: k = m g / (eps R0) and
+        V0 = vartheta0 R0 sqrt(k/m).  One of vartheta0, theta0 may be None (that quantity stays unknown)."""
+        from .parameters import SPACE
+
+        eps = SPACE.check("eps", eps)
+        if vartheta0 is not None:
+            vartheta0 = SPACE.check("vartheta0", vartheta0)
+        if theta0 is not None:
+            theta0 = SPACE.check("theta0", theta0)
+        mass, pole_length, g = (si_value(n, v, UNITS[n]) for n, v in (("mass", mass), ("pole_length", pole_length), ("g", g)))
+        for name, x in (("mass", mass), ("pole_length", pole_length), ("g", g)):
+            _check(name, x)
+        k = mass * g / (eps * pole_length)
+        speed = None if vartheta0 is None else vartheta0 * pole_length * math.sqrt(k / mass)
+        return cls(mass, pole_length, speed, theta0, k, g)
+
+    def nondimensional(self) -> dict:
+        """{"eps", "vartheta0", "theta0"} (None for those the unknown leaves open)."""
+        return {"eps": self.eps, "vartheta0": self.vartheta0, "theta0": self.theta0}
+
+    def to_dict(self) -> dict:
+        """The vaulter with SI names carrying the unit (``mass_kg``, ``stiffness_N_per_m``, ...)."""
+        from .units import si_name
+
+        return {si_name(f.name, UNITS[f.name]): getattr(self, f.name) for f in fields(self)}
+
+    # --- presets -----------------------------------------------------------------------------------
+    @classmethod
+    def preset(cls, name: str, **changes) -> "Vaulter":
+        """A documented athlete (:data:`PRESETS`; approximate published figures), with ``changes``
+        overriding its fields (``Vaulter.preset("elite-men", speed=9.0)``)."""
+        validate.choice("name", name, PRESETS)
+        return cls(**{**PRESETS[name], **changes})
+
+    @staticmethod
+    def presets() -> tuple[str, ...]:
+        """The names :meth:`preset` accepts."""
+        return tuple(PRESETS)
+
+    # --- the ideal takeoff -------------------------------------------------------------------------
+    def solve(self) -> "Vaulter":
+        """A complete Vaulter whose takeoff is ideal (x' = 0 at release), the unknown filled in (self when
+        complete).  ValueError (naming the unknown) when no ideal takeoff exists or several do."""
+        unknown = self.unknown
+        if unknown is None:
+            return self
+        if unknown == "stiffness":
+            value = _solve_stiffness(self)
+        else:
+            from .takeoff import solve_takeoff
+
+            nd = "vartheta0" if unknown == "speed" else "theta0"
+            try:
+                tk = solve_takeoff(self.eps, self.theta0, unknown=nd, vartheta0=self.vartheta0)
+            except ValueError as err:
+                raise ValueError(f"no single ideal takeoff for `{unknown}` ({self._known_text()}): {err}") from err
+            value = tk.vartheta0 * self.speed_scale if unknown == "speed" else tk.theta0
+        solved = _quiet_replace(self, **{unknown: value})
+        _warn_range(unknown, value, stacklevel=3)
+        return solved
+
+    def takeoff(self, *, dt: float = 1e-3):
+        """The :class:`~polevault.Takeoff` of the completed vaulter (nondimensional; ``.to_physical(self)``
+        gives SI).  A complete vaulter must already be ideal: ValueError otherwise, naming the speed."""
+        from .takeoff import SEARCH_RANGE, solve_takeoff
+
+        done = self.solve()
+        lo, hi = SEARCH_RANGE["vartheta0"]
+        start = done.vartheta0 if lo < done.vartheta0 < hi else None
+        tk = solve_takeoff(done.eps, done.theta0, unknown="vartheta0", vartheta0=start, dt=dt)
+        if abs(tk.vartheta0 - done.vartheta0) > CONSISTENCY_RTOL * done.vartheta0:
+            ideal = tk.vartheta0 * done.speed_scale
+            raise ValueError(
+                f"`speed` = {done.speed:.6g} m/s does not give an ideal takeoff (x' = 0 at release) with this pole "
+                f"and plant angle ({done._known_text('speed')}): the ideal speed is {ideal:.6g} m/s; pass None for "
+                "the quantity to solve for"
+            )
+        return tk
+
+    def _known_text(self, skip: str | None = None) -> str:
+        shown = []
+        for f in fields(self):
+            x = getattr(self, f.name)
+            if x is None or f.name == skip:
+                continue
+            shown.append(
+                f"plant_angle={math.degrees(x):.6g} deg" if f.name == "plant_angle" else f"{f.name}={x:.6g} {UNITS[f.name]}"
+            )
+        return ", ".join(shown)
+
+
+def _quiet_replace(v: Vaulter, **changes) -> Vaulter:
+    """``dataclasses.replace`` without the range warnings (the caller warns for what changed)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return replace(v, **changes)
+
+
+def xdot_at_release(eps: float, vartheta0: float, theta0: float, *, dt: float = 1e-3) -> float:
+    """x'_f, the horizontal velocity at release (nondimensional) of one vault."""
+    from .parameters import SPACE
+    from .takeoff import release
+
+    return float(release(SPACE.vector(eps=eps, vartheta0=vartheta0, theta0=theta0), dt=dt).outcomes["xdot_f"])
+
+
+def _solve_stiffness(v: Vaulter) -> float:
+    """The k of the ideal takeoff at the given speed and plant angle.
+
+    k enters both eps = m g/(k R0) and vartheta0 = V0/(R0 sqrt(k/m)), but vartheta0^2/eps = V0^2/(g R0) (the
+    Froude number F) does not depend on it: the takeoff is a 1-D root of x'_f(eps, sqrt(F eps), theta0) in
+    eps, bracketed by a log-spaced scan of the eps search range and refined by Brent's method.
+    """
+    import numpy as np
+    from scipy.optimize import brentq
+
+    from . import integrate
+    from .takeoff import SEARCH_RANGE
+
+    froude, theta0 = v.froude, v.plant_angle
+
+    def f(eps: float) -> float:
+        return xdot_at_release(eps, math.sqrt(froude * eps), theta0)
+
+    lo, hi = SEARCH_RANGE["eps"]
+    grid = np.geomspace(lo * (1 + 1e-6), hi * (1 - 1e-6), STIFFNESS_SCAN)
+    values = []
+    for e in grid:
+        try:
+            values.append(f(float(e)))
+        except integrate.IntegrationError:
+            values.append(math.nan)
+    roots = []
+    for (a, fa), (b, fb) in zip(zip(grid, values), zip(grid[1:], values[1:])):
+        if math.isfinite(fa) and math.isfinite(fb) and (fa > 0) != (fb > 0):
+            try:
+                e = brentq(f, float(a), float(b), xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+            except integrate.IntegrationError:
+                continue
+            if abs(f(e)) <= STIFFNESS_TOL:  # else a jump of the release map, not a root
+                roots.append(e)
+    k_of = [v.mass * v.g / (e * v.pole_length) for e in roots]
+    if not roots:
+        k_lo, k_hi = (v.mass * v.g / (e * v.pole_length) for e in (hi, lo))
+        raise ValueError(
+            f"no ideal takeoff (x' = 0 at release) for `stiffness` in [{k_lo:.4g}, {k_hi:.4g}] N/m "
+            f"({v._known_text()}): the horizontal velocity at release does not pass through zero; a faster run-up, "
+            "a shorter grip or a steeper plant angle may have one"
+        )
+    if len(roots) > 1:
+        raise ValueError(
+            f"several ideal takeoffs for `stiffness`: {', '.join(f'{k:.6g}' for k in k_of)} N/m ({v._known_text()}); "
+            "give the stiffness and solve for another quantity"
+        )
+    return k_of[0]
