@@ -176,6 +176,4 @@ def moments_to_physical(mo, vaulter) -> dict:
 def _release_stats(release: dict | None, v) -> dict | None:
     if release is None:
         return None
-    return {
-        si_name(n, KIND_OF[n]): tuple(to_si(x, KIND_OF[n], v) for x in pair) for n, pair in release.items()
-    }
+    return {si_name(n, KIND_OF[n]): tuple(to_si(x, KIND_OF[n], v) for x in pair) for n, pair in release.items()}

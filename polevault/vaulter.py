@@ -238,7 +238,9 @@ class Vaulter:
             vartheta0 = SPACE.check("vartheta0", vartheta0)
         if theta0 is not None:
             theta0 = SPACE.check("theta0", theta0)
-        mass, pole_length, g = (si_value(n, v, UNITS[n]) for n, v in (("mass", mass), ("pole_length", pole_length), ("g", g)))
+        mass, pole_length, g = (
+            si_value(n, v, UNITS[n]) for n, v in (("mass", mass), ("pole_length", pole_length), ("g", g))
+        )
         for name, x in (("mass", mass), ("pole_length", pole_length), ("g", g)):
             _check(name, x)
         k = mass * g / (eps * pole_length)
@@ -315,7 +317,9 @@ class Vaulter:
             if x is None or f.name == skip:
                 continue
             shown.append(
-                f"plant_angle={math.degrees(x):.6g} deg" if f.name == "plant_angle" else f"{f.name}={x:.6g} {UNITS[f.name]}"
+                f"plant_angle={math.degrees(x):.6g} deg"
+                if f.name == "plant_angle"
+                else f"{f.name}={x:.6g} {UNITS[f.name]}"
             )
         return ", ".join(shown)
 
