@@ -86,17 +86,8 @@ def _table(rows: list[tuple[str, str]]) -> str:
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 
 
-def _cmd_takeoff(args) -> int:
-    from .takeoff import solve_takeoff
-
-    if args.plot:
-        from .plots import image_format
-
-        image_format(args.plot, "--plot")
-        outputs.check_file(args.plot, "--plot")
-    theta0 = None if args.theta0 is None else _theta0(args.theta0)
-    res = solve_takeoff(args.eps, theta0, unknown=args.unknown, vartheta0=args.vartheta0, dt=args.dt, t_max=args.t_max)
-    if args.json:
+def _print_takeoff(res, as_json: bool) -> None:
+    if as_json:
         print(json.dumps(res.to_dict(), indent=2, default=float))
     else:
         rel = res.release
@@ -121,11 +112,129 @@ def _cmd_takeoff(args) -> int:
                 )
             )
         )
+
+
+def _cmd_takeoff(args) -> int:
+    from .takeoff import solve_takeoff
+
+    if args.plot:
+        from .plots import image_format
+
+        image_format(args.plot, "--plot")
+        outputs.check_file(args.plot, "--plot")
+    vaulter = _vaulter(args)
+    if vaulter is not None:
+        res = vaulter.takeoff(dt=args.dt, t_max=args.t_max)
+        _print_si_takeoff(res, vaulter, args.json)
+    else:
+        theta0 = None if args.theta0 is None else _theta0(args.theta0)
+        unknown = args.unknown or "vartheta0"
+        res = solve_takeoff(args.eps, theta0, unknown=unknown, vartheta0=args.vartheta0, dt=args.dt, t_max=args.t_max)
+        _print_takeoff(res, args.json)
     if args.plot:
         from .plots import save, trajectory_figure
 
         save(trajectory_figure(eps=res.eps, theta0=res.theta0, vartheta0=res.vartheta0), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
+    return 0
+
+
+#: the SI options of ``polevault takeoff`` (the Vaulter's fields) and the nondimensional ones they replace
+_SI_OPTIONS = ("mass", "pole_length", "speed", "plant_angle", "stiffness", "g", "preset", "solve_for")
+_ND_OPTIONS = ("eps", "theta0", "vartheta0", "unknown")
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _vaulter(args):
+    """The Vaulter of the SI options (None when none is given); mixing them with --eps/--theta0/--vartheta0/
+    --unknown, or leaving the athlete incomplete, is a one-line usage error naming the options."""
+    si = [n for n in _SI_OPTIONS if getattr(args, n, None) is not None]
+    if not si:
+        return None
+    nd = [n for n in _ND_OPTIONS if getattr(args, n) is not None]
+    if nd:
+        raise ValueError(
+            f"{_flag(si[0])} (SI) cannot be mixed with {_flag(nd[0])} (nondimensional): give the vaulter as --mass "
+            "--pole-length and two of --speed --plant-angle --stiffness, or as --eps --theta0 --vartheta0"
+        )
+    from .vaulter import PRESETS, Vaulter
+
+    values = dict(PRESETS[args.preset]) if args.preset else dict.fromkeys(("mass", "pole_length", "speed"))
+    values.setdefault("plant_angle", None)
+    values.setdefault("stiffness", None)
+    for name in ("mass", "pole_length", "speed", "plant_angle", "stiffness", "g"):
+        given = getattr(args, name)
+        if given is not None:
+            values[name] = _plant_angle(given) if name == "plant_angle" else float(given)
+    if args.solve_for:
+        name = args.solve_for.replace("-", "_")
+        if getattr(args, name) is not None:
+            raise ValueError(f"{_flag(name)} is given and is also the quantity to solve for (--solve-for): give one")
+        values[name] = None
+    for name in ("mass", "pole_length"):
+        if values[name] is None:
+            raise ValueError(f"{_flag(name)} is needed with the SI options (or --preset NAME)")
+    missing = [n for n in ("speed", "plant_angle", "stiffness") if values[n] is None]
+    if len(missing) > 1:
+        raise ValueError(
+            f"give two of --speed, --plant-angle, --stiffness (the third is solved for); missing: "
+            f"{', '.join(_flag(n) for n in missing)}"
+        )
+    return Vaulter(**values)
+
+
+def _plant_angle(value: float) -> float:
+    """--plant-angle as a float; a plain number > pi/2 that is a valid angle in degrees gets a hint."""
+    if getattr(value, "plain", False) and math.pi / 2 <= value <= 90:
+        raise ValueError(
+            f"`--plant-angle` must be in (0, pi/2) rad, got {float(value)!r}; a plain number is radians: "
+            f"for degrees write {value.text}deg"
+        )
+    return float(value)
+
+
+def _print_si_takeoff(res, vaulter, as_json: bool) -> None:
+    d = res.to_physical(vaulter)
+    if as_json:
+        print(json.dumps({"physical": d, "nondimensional": res.to_dict()}, indent=2, default=float))
+        return
+    solved = d["solved"]
+    mark = {n: "  (solved)" if n == solved else "" for n in ("speed", "plant_angle", "stiffness")}
+    angle = d["plant_angle_rad"]
+    print(f"ideal takeoff (x' = 0 at release){f', solved for {solved}' if solved else ''}:")
+    print(
+        _table(
+            [
+                ("mass", f"{d['mass_kg']:.6g} kg"),
+                ("pole length R0", f"{d['pole_length_m']:.6g} m"),
+                ("run-up speed", f"{d['speed_mps']:.4f} m/s{mark['speed']}"),
+                ("plant angle", f"{angle:.6f} rad ({math.degrees(angle):.3f} deg){mark['plant_angle']}"),
+                ("pole stiffness k", f"{d['stiffness_N_per_m']:.2f} N/m{mark['stiffness']}"),
+                ("eps, vartheta0, theta0", f"{res.eps:.6g}, {res.vartheta0:.6g}, {res.theta0:.6g}"),
+                ("time scale sqrt(m/k)", f"{d['time_scale_s']:.6f} s"),
+                ("release time", f"{d['release_time_s']:.4f} s"),
+                ("release x, y", f"{d['release_x_m']:.4f} m, {d['release_y_m']:.4f} m"),
+                ("release speed", f"{d['release_speed_mps']:.4f} m/s (x' = {d['release_xdot_mps']:.1e} m/s)"),
+                ("free-flight apex", f"{d['apex_height_m']:.4f} m at t = {d['apex_time_s']:.4f} s"),
+                ("spring peak", f"{d['spring_peak_height_m']:.4f} m at t = {d['spring_peak_time_s']:.4f} s"),
+            ]
+        )
+    )
+
+
+def _cmd_reality(args) -> int:
+    from .reality import reality, report
+
+    res = reality(args.vaulter)
+    if args.json:
+        from .moments import plain
+
+        print(json.dumps(plain(res), indent=2))
+    else:
+        print(report(res))
     return 0
 
 
@@ -244,7 +353,7 @@ def _cmd_reproduce(args) -> int:
     def progress(msg: str) -> None:
         print(f"[reproduce] {msg}", file=sys.stderr, flush=True)
 
-    summary = reproduce(args.out, n=args.n, seed=args.seed, progress=progress)
+    summary = reproduce(args.out, n=args.n, seed=args.seed, progress=progress, vaulter=args.vaulter)
     print("table 2 (seconds):")
     for row in summary["table2"]:
         print(
@@ -293,6 +402,7 @@ _EPILOG = (
 
 def build_parser() -> argparse.ArgumentParser:
     from .takeoff import UNKNOWNS
+    from .vaulter import PRESETS
 
     parser = _Parser(
         prog="polevault",
@@ -324,13 +434,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--unknown",
         choices=UNKNOWNS,
-        default="vartheta0",
+        default=None,
         help="which parameter to solve for (default vartheta0); its own option, if given, is "
         "Newton's start, else the only takeoff in its search range is wanted",
     )
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument(
         "--t-max", type=number, default=30.0, help="horizon within which the release must happen (default 30)"
+    )
+    si = p.add_argument_group(
+        "the vaulter in SI units (instead of --eps --theta0 --vartheta0; the one of --speed, --plant-angle, "
+        "--stiffness left out is solved for, and the output is in metres and seconds)"
+    )
+    si.add_argument("--mass", type=number, default=None, help="the athlete's mass (kg)")
+    si.add_argument("--pole-length", type=number, default=None, help="the spring's free length R0, about the grip (m)")
+    si.add_argument("--speed", type=number, default=None, help="run-up speed (m/s)")
+    si.add_argument("--plant-angle", type=angle, default=None, help="pole angle at the plant: radians, or 30deg")
+    si.add_argument("--stiffness", type=number, default=None, help="the pole's chord stiffness (N/m)")
+    si.add_argument("--g", type=number, default=None, help="gravitational acceleration (m/s^2, default 9.81)")
+    si.add_argument("--preset", choices=tuple(PRESETS), default=None, help="a documented athlete; options override it")
+    si.add_argument(
+        "--solve-for", choices=("speed", "plant-angle", "stiffness"), default=None, help="the quantity to solve for"
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument(
@@ -374,7 +498,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="output directory (default out/, created if missing)")
     p.add_argument("--n", type=integer, default=3000, help="Monte Carlo samples per run (default 3000, as the paper)")
     p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--vaulter",
+        choices=tuple(PRESETS),
+        default=None,
+        help="also put the results in metres and seconds for this athlete beside real vaults (report.md)",
+    )
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser(
+        "reality",
+        help="the model in metres and seconds beside published measurements of real vaults",
+        description="The paper's vault and a vaulter's ideal takeoff in SI, the model's dh/dV against Linthorne & "
+        "Weetman (2012) and the world record; nothing is fitted.",
+        parents=[common],
+        epilog=_EPILOG,
+    )
+    p.add_argument("--vaulter", choices=tuple(PRESETS), default="elite-men", help="the athlete (default elite-men)")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    p.set_defaults(func=_cmd_reality)
     return parser
 
 

@@ -51,8 +51,12 @@ def reproduce(
     dt: float = 1e-3,
     repeats: int = 5,
     progress: Callable[[str], None] | None = None,
+    vaulter: str | None = None,
 ) -> dict:
     """Run the reproduction into ``out``; returns the summary (also written as summary.json).
+
+    ``vaulter`` (a :meth:`~polevault.Vaulter.preset` name) adds the results in metres and seconds for that
+    athlete beside measurements of real vaults (:mod:`polevault.reality`) to the report and the summary.
 
     The arguments and ``out`` are checked before anything is computed; the files (:data:`FILES`) are
     written under temporary names and renamed together at the end, so an interrupted or failed run
@@ -62,14 +66,25 @@ def reproduce(
     seed = validate.integer("seed", seed, 0)
     dt = validate.dt(dt)
     repeats = validate.integer("repeats", repeats, 1)
+    if vaulter is not None:
+        from .vaulter import PRESETS
+
+        validate.choice("vaulter", vaulter, PRESETS)
     out = Path(out)
     outputs.check_files(out, FILES, "out")
     with outputs.staged() as stage:
-        return _reproduce(out, stage, n, seed, dt, repeats, progress or (lambda _msg: None))
+        return _reproduce(out, stage, n, seed, dt, repeats, progress or (lambda _msg: None), vaulter)
 
 
 def _reproduce(
-    out: Path, stage: outputs.Stage, n: int, seed: int, dt: float, repeats: int, say: Callable[[str], None]
+    out: Path,
+    stage: outputs.Stage,
+    n: int,
+    seed: int,
+    dt: float,
+    repeats: int,
+    say: Callable[[str], None],
+    vaulter: str | None = None,
 ) -> dict:
     t_start = time.perf_counter()
 
@@ -167,9 +182,16 @@ def _reproduce(
             }
             for m, r in release[sigma].items()
         }
+    text = report(summary)
+    if vaulter is not None:
+        from . import reality
+
+        say(f"the model against real vaults, for {vaulter}")
+        summary["reality"] = reality.reality(vaulter)
+        text += "\n" + reality.report(summary["reality"])
     summary["elapsed_s"] = time.perf_counter() - t_start
     stage.write_text(out / "summary.json", json.dumps(moments.plain(summary), indent=2))
-    stage.write_text(out / "report.md", report(summary))
+    stage.write_text(out / "report.md", text)
     say(f"done in {summary['elapsed_s']:.1f} s: {out}/")
     return summary
 

@@ -292,7 +292,7 @@ class Vaulter:
         _warn_range(unknown, value, stacklevel=3)
         return solved
 
-    def takeoff(self, *, dt: float = 1e-3):
+    def takeoff(self, *, dt: float = 1e-3, t_max: float = 30.0):
         """The :class:`~polevault.Takeoff` of the completed vaulter (nondimensional; ``.to_physical(self)``
         gives SI).  A complete vaulter must already be ideal: ValueError otherwise, naming the speed."""
         from .takeoff import SEARCH_RANGE, solve_takeoff
@@ -300,7 +300,7 @@ class Vaulter:
         done = self.solve()
         lo, hi = SEARCH_RANGE["vartheta0"]
         start = done.vartheta0 if lo < done.vartheta0 < hi else None
-        tk = solve_takeoff(done.eps, done.theta0, unknown="vartheta0", vartheta0=start, dt=dt)
+        tk = solve_takeoff(done.eps, done.theta0, unknown="vartheta0", vartheta0=start, dt=dt, t_max=t_max)
         if abs(tk.vartheta0 - done.vartheta0) > CONSISTENCY_RTOL * done.vartheta0:
             ideal = tk.vartheta0 * done.speed_scale
             raise ValueError(
