@@ -86,7 +86,7 @@ def matching_vaulter(vaulter, eps: float, vartheta0: float | None, theta0: float
     Those ``vaulter`` gives must agree with the result's (relative :data:`~polevault.vaulter.CONSISTENCY_RTOL`):
     ValueError naming the first that does not (a result converted with another athlete's scales is wrong).
     """
-    from .vaulter import CONSISTENCY_RTOL, UNITS, Vaulter
+    from .vaulter import CONSISTENCY_RTOL, UNITS, Vaulter, _quiet_replace
 
     if not isinstance(vaulter, Vaulter):
         raise ValueError(f"`vaulter` must be a polevault.Vaulter, got {type(vaulter).__name__}")
@@ -103,7 +103,9 @@ def matching_vaulter(vaulter, eps: float, vartheta0: float | None, theta0: float
                 f"(eps={eps:.6g}, vartheta0={vartheta0 if vartheta0 is None else f'{vartheta0:.6g}'}, "
                 f"theta0={theta0:.6g}): convert with the vaulter the result was computed for"
             )
-    return full
+    # the vaulter's own values where it gives them (not their round trip), the result's for its unknown
+    given = {n: getattr(vaulter, n) for n in ("stiffness", "speed", "plant_angle") if getattr(vaulter, n) is not None}
+    return _quiet_replace(full, **given)
 
 
 def takeoff_to_physical(tk, vaulter) -> dict:

@@ -96,7 +96,13 @@ def test_si_trajectory_matches_solve_ivp_in_si(mass, pole_length, plant_angle, s
     si = tr.to_physical(v)
     t = si["t_s"]
     sol = solve_ivp(
-        si_rhs(stiffness, mass, pole_length, G), (0.0, t[-1]), si_start(v), method="DOP853", t_eval=t, rtol=1e-13, atol=1e-13
+        si_rhs(stiffness, mass, pole_length, G),
+        (0.0, t[-1]),
+        si_start(v),
+        method="DOP853",
+        t_eval=t,
+        rtol=1e-13,
+        atol=1e-13,
     )
     assert sol.success
     for i, name in enumerate(("x_m", "y_m", "xdot_mps", "ydot_mps")):
@@ -260,7 +266,12 @@ def test_pint_quantities_give_the_same_vaulter():
     pint = pytest.importorskip("pint")
     ureg = pint.UnitRegistry()
     q = pv.Vaulter(
-        80 * ureg.kg, 500 * ureg.cm, 34.2 * ureg.km / ureg.hour, 30 * ureg.deg, 1.5 * ureg.kN / ureg.m, g=9.81 * ureg.m / ureg.s**2
+        80 * ureg.kg,
+        500 * ureg.cm,
+        34.2 * ureg.km / ureg.hour,
+        30 * ureg.deg,
+        1.5 * ureg.kN / ureg.m,
+        g=9.81 * ureg.m / ureg.s**2,
     )
     f = pv.Vaulter(80.0, 5.0, 34.2 / 3.6, math.radians(30.0), 1500.0)
     for name in ("mass", "pole_length", "speed", "plant_angle", "stiffness", "g"):

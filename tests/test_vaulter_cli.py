@@ -1,0 +1,141 @@
+"""``polevault takeoff`` in SI units, ``polevault reality`` and the model-against-measurements section."""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+
+import pytest
+
+import polevault as pv
+from polevault import cli, reality
+
+G = 9.81
+
+
+def _run(capsys, *args) -> tuple[int, str, str]:
+    rc = cli.main(list(args))
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+def test_si_takeoff_solves_the_stiffness_and_prints_si(capsys):
+    rc, out, err = _run(
+        capsys, "takeoff", "--mass", "80", "--pole-length", "5", "--speed", "9.5", "--plant-angle", "30deg"
+    )
+    assert rc == 0, err
+    assert "solved for stiffness" in out
+    k = pv.Vaulter(80.0, 5.0, 9.5, math.pi / 6, None).solve().stiffness
+    assert f"{k:.2f} N/m  (solved)" in out
+    apex = 9.5**2 / (2 * G) + 5.0 * math.sin(math.pi / 6)  # energy conservation at the ideal takeoff
+    assert f"{apex:.4f} m at t" in out
+
+
+def test_si_takeoff_json_carries_physical_and_nondimensional(capsys):
+    rc, out, _ = _run(capsys, "takeoff", "--json", "--preset", "elite-women", "--speed", "8.2")
+    assert rc == 0
+    d = json.loads(out)
+    assert d["physical"]["speed_mps"] == 8.2 and d["physical"]["solved"] == "stiffness"
+    v = pv.Vaulter.preset("elite-women", speed=8.2)
+    assert d["physical"]["apex_height_m"] == pytest.approx(8.2**2 / (2 * G) + v.pole_length * math.sin(v.plant_angle))
+    assert d["nondimensional"]["unknown"] == "vartheta0"
+
+
+def test_si_takeoff_solves_speed_and_plant_angle(capsys):
+    rc, out, _ = _run(
+        capsys, "takeoff", "--mass", "80", "--pole-length", "5", "--stiffness", "1500", "--plant-angle", "0.5236"
+    )
+    assert rc == 0 and "solved for speed" in out
+    rc, out, _ = _run(
+        capsys, "takeoff", "--preset", "elite-men", "--stiffness", "1500", "--solve-for", "plant-angle", "--json"
+    )
+    assert rc == 0
+    d = json.loads(out)["physical"]
+    assert d["solved"] == "plant_angle" and d["stiffness_N_per_m"] == 1500.0
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (
+            ("--mass", "80", "--pole-length", "5", "--speed", "9.5", "--eps", "0.1"),
+            r"--mass \(SI\) cannot be mixed with --eps",
+        ),
+        (("--preset", "elite-men", "--theta0", "30deg"), r"--preset \(SI\) cannot be mixed with --theta0"),
+        (("--speed", "9.5", "--plant-angle", "30deg"), "--mass is needed"),
+        (("--mass", "80", "--pole-length", "5", "--speed", "9.5"), "missing: --plant-angle, --stiffness"),
+        (("--mass", "80", "--pole-length", "5", "--speed", "9.5", "--plant-angle", "30"), "for degrees write 30deg"),
+        (("--mass", "-80", "--pole-length", "5", "--speed", "9.5", "--plant-angle", "30deg"), "`mass` must be > 0"),
+        (("--preset", "elite-men", "--speed", "9", "--solve-for", "speed"), "--speed is given and is also"),
+        (
+            ("--mass", "80", "--pole-length", "5", "--speed", "4.5", "--plant-angle", "30deg"),
+            "no ideal takeoff .* `stiffness`",
+        ),
+    ],
+)
+def test_si_usage_errors_are_one_line(capsys, args, match):
+    import re
+
+    rc, out, err = _run(capsys, "takeoff", *args)
+    assert rc == 2 and out == ""
+    assert err.count("\n") == 1 and re.search(match, err), err
+
+
+def test_si_warnings_are_one_line_naming_the_quantity(capsys):
+    rc, _, err = _run(
+        capsys, "takeoff", "--mass", "150", "--pole-length", "5", "--speed", "9.5", "--plant-angle", "30deg"
+    )
+    assert rc == 0
+    assert "polevault takeoff: warning: `mass` = 150 kg is outside the human range" in err
+
+
+# --- the model against real vaults ---------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def elite():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # the presets and the sweep stay quiet
+        return reality.reality("elite-men")
+
+
+def test_model_dh_dv_is_energy_conservation(elite):
+    d = elite["dh_dv"]
+    v = d["speed_mps"]
+    assert d["energy_V_over_g"] == pytest.approx(v / G, rel=1e-15)
+    # at the vaulter's own (ideal) speed both ways of changing V have dh/dV = V/g (x'_f = 0 is stationary)
+    assert d["adapted_pole"] == pytest.approx(v / G, rel=1e-6)
+    assert d["fixed_pole"] == pytest.approx(v / G, rel=1e-8)
+    s = elite["sweep"]
+    for speed, h in zip(s["speed_mps"], s["adapted_pole_apex_m"]):
+        if h is not None:
+            rest = elite["vaulter"]["pole_length_m"] * math.sin(elite["vaulter"]["plant_angle_rad"])
+            assert h == pytest.approx(speed**2 / (2 * G) + rest, rel=1e-9)
+    # a kept pole wastes the horizontal energy x'_f^2 / 2 away from its own speed: never above the energy bound
+    for h, e in zip(s["fixed_pole_apex_m"], s["energy_apex_m"]):
+        assert h is None or h <= e + 1e-9
+
+
+def test_paper_vault_in_si(elite):
+    p = elite["paper"]
+    v = pv.Vaulter.preset("elite-men")
+    assert p["stiffness_N_per_m"] == pytest.approx(v.mass * G / (0.1 * v.pole_length), rel=1e-12)
+    tk = pv.solve_takeoff(0.1, math.pi / 6)
+    assert p["spring_peak_height_m"] == pytest.approx(tk.spring_peak_height * v.pole_length, rel=1e-12)
+
+
+def test_reality_report_names_the_measurements(elite, capsys):
+    text = reality.report(elite)
+    assert "0.54 m per 1 m/s" in text and "6.30 m" in text and "2025" in text
+    for reason in ("Lossless spring", "No muscle work", "Point mass", "bending"):
+        assert reason in text
+    rc, out, _ = _run(capsys, "reality", "--vaulter", "elite-men")
+    assert rc == 0 and out.strip() == text.strip()
+    rc, out, _ = _run(capsys, "reality", "--vaulter", "elite-women", "--json")
+    assert rc == 0 and json.loads(out)["world_record"]["height_m"] == 5.06
+
+
+def test_reproduce_refuses_an_unknown_vaulter(tmp_path):
+    from polevault.reproduce import reproduce
+
+    with pytest.raises(ValueError, match="`vaulter` must be one of"):
+        reproduce(tmp_path / "out", vaulter="martians")
