@@ -139,3 +139,16 @@ def test_reproduce_refuses_an_unknown_vaulter(tmp_path):
 
     with pytest.raises(ValueError, match="`vaulter` must be one of"):
         reproduce(tmp_path / "out", vaulter="martians")
+
+
+def test_reproduce_with_a_vaulter_adds_the_section(tmp_path):
+    from polevault.reproduce import reproduce
+
+    out = tmp_path / "out"
+    summary = reproduce(out, n=2, repeats=1, vaulter="club-men")  # the hook, not the statistics
+    text = (out / "report.md").read_text()
+    assert "## The model against real vaults" in text and 'Vaulter "club-men"' in text
+    saved = json.loads((out / "summary.json").read_text())
+    assert saved["reality"]["vaulter"]["stiffness_N_per_m"] == pytest.approx(
+        summary["reality"]["vaulter"]["stiffness_N_per_m"]
+    )
