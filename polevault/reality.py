@@ -11,7 +11,8 @@ import warnings
 
 import numpy as np
 
-from .vaulter import Vaulter
+from . import validate
+from .vaulter import PRESETS, Vaulter
 
 #: Linthorne & Weetman (2012), J. Sports Sci. Med. 11:245-254: 17 vaults by one experienced male vaulter with
 #: run-ups of 2-16 steps; his peak height rose linearly, 0.54 m per 1 m/s of run-up speed, over 4.5-8.5 m/s
@@ -33,14 +34,6 @@ PAPER = {"eps": 0.1, "theta0": math.pi / 6}
 SWEEP_SPEEDS = tuple(np.round(np.arange(4.5, 8.51, 0.5), 2))
 
 
-def _quiet():
-    """A context in which the human-range warnings of intermediate vaulters are silent."""
-    ctx = warnings.catch_warnings()
-    ctx.__enter__()
-    warnings.simplefilter("ignore", RuntimeWarning)
-    return ctx
-
-
 def _fixed_pole_apex(v: Vaulter) -> tuple[float, float] | None:
     """(apex height m, dh/dV m per m/s by the chain rule) of a complete vaulter whose takeoff need not be
     ideal; None when the vault does not release.  dh/dV = R0 d(apex)/d(vartheta0) / (R0 sqrt(k/m)), the
@@ -54,7 +47,7 @@ def _fixed_pole_apex(v: Vaulter) -> tuple[float, float] | None:
     except integrate.IntegrationError:
         return None
     d_apex = rel.gradient[kernels.RELEASE_NAMES.index("apex"), kernels.PARAM_INDEX["vartheta0"]]
-    return v.length_scale * rel.outcomes["apex"], v.length_scale * d_apex / v.speed_scale
+    return float(v.length_scale * rel.outcomes["apex"]), float(v.length_scale * d_apex / v.speed_scale)
 
 
 def _adapted_apex(v: Vaulter) -> float | None:
@@ -86,11 +79,13 @@ def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dic
     """
     from .takeoff import solve_takeoff
 
+    if isinstance(vaulter, str):
+        validate.choice("vaulter", vaulter, PRESETS)
     v = Vaulter.preset(vaulter) if isinstance(vaulter, str) else vaulter
     if not isinstance(v, Vaulter):
         raise ValueError(f"`vaulter` must be a preset name or a polevault.Vaulter, got {type(vaulter).__name__}")
-    ctx = _quiet()
-    try:
+    with warnings.catch_warnings():  # the intermediate vaulters' human-range warnings are noise here
+        warnings.simplefilter("ignore", RuntimeWarning)
         done = v.solve()
         mine = done.takeoff().to_physical(v)
         paper_v = Vaulter.from_nondimensional(
@@ -113,8 +108,6 @@ def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dic
             )
             fixed = _fixed_pole_apex(Vaulter(v.mass, v.pole_length, float(s), done.plant_angle, done.stiffness, v.g))
             sweep["fixed_pole_apex_m"].append(None if fixed is None else fixed[0])
-    finally:
-        ctx.__exit__(None, None, None)
     sweep["adapted_pole_slope"] = _slope(speeds, sweep["adapted_pole_apex_m"])
     sweep["fixed_pole_slope"] = _slope(speeds, sweep["fixed_pole_apex_m"])
     lo, hi = LINTHORNE_WEETMAN["speed_range_mps"]
