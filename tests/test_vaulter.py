@@ -281,3 +281,18 @@ def test_pint_quantities_give_the_same_vaulter():
         pv.Vaulter(80 * ureg.m, 5.0, 9.5, 0.5, 1500.0)
     solved = pv.Vaulter(80 * ureg.kg, 5 * ureg.m, 9.5 * ureg.m / ureg.s, 30 * ureg.deg, None).solve()
     assert solved.stiffness == pytest.approx(pv.Vaulter(80.0, 5.0, 9.5, math.pi / 6, None).solve().stiffness, rel=1e-14)
+
+
+def test_a_solved_unknown_outside_human_ranges_warns_naming_it():
+    v = pv.Vaulter(80.0, 2.5, 9.5, math.pi / 6, None)  # a fast run-up on a short grip needs a very stiff pole
+    with pytest.warns(RuntimeWarning, match="`stiffness` = .* N/m is outside the human range"):
+        done = v.solve()
+    assert done.stiffness > 6000
+
+
+def test_physical_results_are_plain_json():
+    import json
+
+    v = pv.Vaulter.preset("club-men")
+    d = v.takeoff().to_physical(v)
+    assert json.loads(json.dumps(d)) == d

@@ -152,3 +152,8 @@ def test_reproduce_with_a_vaulter_adds_the_section(tmp_path):
     assert saved["reality"]["vaulter"]["stiffness_N_per_m"] == pytest.approx(
         summary["reality"]["vaulter"]["stiffness_N_per_m"]
     )
+
+
+def test_reality_refuses_an_unknown_vaulter():
+    with pytest.raises(ValueError, match="`vaulter` must be one of"):
+        reality.reality("martians")
