@@ -24,7 +24,7 @@ import numpy as np
 import polevault as pv
 from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
-from . import peers, startup
+from . import peers, startup, vaulter
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -258,6 +258,7 @@ def main(argv=None) -> int:
 
     # ---- 4. start-up: cold (empty Numba cache) and warm CLI commands, in benchmarks/startup.py ------------
     res["startup"] = startup.measure(say)
+    res["vaulter"] = vaulter.measure(say)  # the SI layer, in benchmarks/vaulter.py
 
     # ---- 5. release mode ------------------------------------------------------------------------------
     t_rel = med["mc_release"]  # timed interleaved with spring mode in section 2
@@ -376,6 +377,7 @@ def print_table(res: dict) -> None:
         f"over n = {[r['n'] for r in sc['runs']]}; 2 threads / 1 thread = {sc['speedup_2_threads']:.2f}"
     )
     print("\n".join(startup.lines(res["startup"])))
+    print("\n".join(vaulter.lines(res["vaulter"])))
     print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():
