@@ -139,9 +139,8 @@ def _cmd_takeoff(args) -> int:
     return 0
 
 
-#: the SI options of ``polevault takeoff`` (the Vaulter's fields) and the nondimensional ones they replace
+#: the SI options of ``polevault takeoff`` (the Vaulter's fields), instead of the model's parameters
 _SI_OPTIONS = ("mass", "pole_length", "speed", "plant_angle", "stiffness", "g", "preset", "solve_for")
-_ND_OPTIONS = ("eps", "theta0", "vartheta0", "unknown")
 
 
 def _flag(name: str) -> str:
@@ -154,7 +153,9 @@ def _vaulter(args):
     si = [n for n in _SI_OPTIONS if getattr(args, n, None) is not None]
     if not si:
         return None
-    nd = [n for n in _ND_OPTIONS if getattr(args, n) is not None]
+    from .parameters import SPACE
+
+    nd = [n for n in (*SPACE.names, "unknown") if getattr(args, n, None) is not None]
     if nd:
         raise ValueError(
             f"{_flag(si[0])} (SI) cannot be mixed with {_flag(nd[0])} (nondimensional): give the vaulter as --mass "

@@ -248,8 +248,10 @@ class Vaulter:
         return cls(mass, pole_length, speed, theta0, k, g)
 
     def nondimensional(self) -> dict:
-        """{"eps", "vartheta0", "theta0"} (None for those the unknown leaves open)."""
-        return {"eps": self.eps, "vartheta0": self.vartheta0, "theta0": self.theta0}
+        """The model's parameters by name (None for those the unknown leaves open)."""
+        from .parameters import SPACE
+
+        return {name: getattr(self, name) for name in SPACE.names}
 
     def to_dict(self) -> dict:
         """The vaulter with SI names carrying the unit (``mass_kg``, ``stiffness_N_per_m``, ...)."""
