@@ -19,6 +19,7 @@ from .quadrature import collocation
 from .stochastic import Study
 from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
+from .vaulter import Vaulter
 
 __all__ = [
     "IntegrationError",
@@ -37,4 +38,5 @@ __all__ = [
     "simulate",
     "solve_takeoff",
     "Study",
+    "Vaulter",
 ]
