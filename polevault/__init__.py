@@ -17,6 +17,7 @@ from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
 from .quadrature import collocation
 from .stochastic import Study
+from .sweeps import SweepResult, sweep
 from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
 
@@ -37,4 +38,6 @@ __all__ = [
     "simulate",
     "solve_takeoff",
     "Study",
+    "SweepResult",
+    "sweep",
 ]

@@ -236,6 +236,82 @@ def _cmd_collocation(args) -> int:
     return 0
 
 
+def _grid_values(name: str, text: str) -> list[float]:
+    """The values of one ``--grid NAME=...``: A:B:N (N evenly spaced from A to B), or v1,v2,... (theta0 takes
+    angles such as 25deg)."""
+    read = angle if name == "theta0" else number
+    rule = f"`--grid` {name} must be A:B:N (N points from A to B) or a comma-separated list, got {text!r}"
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError(rule)
+            lo, hi, count = float(read(parts[0])), float(read(parts[1])), integer(parts[2])
+            if not isinstance(count, int) or count < 1:
+                raise ValueError(f"`--grid` {name} needs a whole number N >= 1 of points, got {parts[2]!r}")
+            return np.linspace(lo, hi, count).tolist()
+        return [float(read(part)) for part in text.split(",")]
+    except argparse.ArgumentTypeError:
+        raise ValueError(rule) from None
+
+
+def _grid(items: list[str]) -> dict[str, list[float]]:
+    grid: dict[str, list[float]] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ValueError(f"`--grid` must be NAME=A:B:N or NAME=v1,v2,..., got {item!r}")
+        if name in grid:
+            raise ValueError(f"`--grid` names {name!r} twice")
+        grid[name] = _grid_values(name, text.strip())
+    return grid
+
+
+def _cmd_sweep(args) -> int:
+    from .sweeps import sweep
+
+    grid = _grid(args.grid)
+    files = (["sweep.json", "sweep.csv"] + (["sweep.png"] if sum(len(v) > 1 for v in grid.values()) == 2 else []))
+    paths = outputs.check_files(args.out, files, "--out") if args.out else []
+    given = {k: getattr(args, k) for k in ("eps", "vartheta0", "dt") if getattr(args, k) is not None}
+    if args.theta0 is not None:
+        given["theta0"] = _theta0(args.theta0)
+    if args.sigma is not None:
+        given["sigma"] = _sigma(args.sigma)
+    if args.random is not None:
+        given["random"] = tuple(name.strip() for name in args.random.split(","))
+    res = sweep(
+        grid,
+        method=args.method,
+        outputs=tuple(o.strip() for o in args.outputs.split(",")),
+        n=args.n,
+        q=args.q,
+        seed=args.seed,
+        mode=args.mode,
+        **given,
+    )
+    _print_sweep(res)
+    if paths:
+        with outputs.staged() as stage:  # all files or none
+            stage.write_text(paths[0], json.dumps(res.to_dict(), indent=2))
+            res.to_csv(paths[1], stage=stage)
+            if len(paths) == 3:
+                res.heatmap(f"{res.outputs[0]}_mean", paths[2], stage=stage)
+        print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
+    return 0
+
+
+def _print_sweep(res) -> None:
+    failed = len(res.failed)
+    print(f"sweep: {res.method}, {res.mode} mode, {len(res.rows)} points ({failed} failed), {res.elapsed_s:.2f} s")
+    shown = [c for c in res.columns if c not in ("reason", "n_failed")]
+    print("  " + " ".join(f"{c:>12}" for c in shown))
+    for row in res.rows:
+        cells = [f"{row[c]:12.6g}" if isinstance(row[c], float) else f"{row[c]:>12}" for c in shown]
+        print("  " + " ".join(cells) + (f"  {row['reason']}" if row["reason"] else ""))
+
+
 def _cmd_reproduce(args) -> int:
     from .reproduce import FILES, reproduce
 
@@ -363,6 +439,39 @@ def build_parser() -> argparse.ArgumentParser:
     _add_stochastic(p)
     p.add_argument("--q", type=integer, default=5, help="nodes per random parameter (default 5)")
     p.set_defaults(func=_cmd_collocation)
+
+    p = sub.add_parser(
+        "sweep",
+        help="uncertainty moments over a full-factorial grid of parameters (one row per point)",
+        parents=[common],
+        epilog=_EPILOG,
+    )
+    p.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="NAME=A:B:N",
+        help="a swept parameter (eps, vartheta0, theta0, sigma, cv): N points from A to B, or v1,v2,...; "
+        "repeat for a full-factorial grid (theta0 takes 25deg)",
+    )
+    p.add_argument("--method", choices=("pm1", "pm2", "collocation", "mc"), default="pm1", help="default pm1")
+    p.add_argument(
+        "--outputs", default="apex", help="comma-separated: release outcomes (apex, tau_f, ...) or x, y (default apex)"
+    )
+    p.add_argument("--sigma", default=None, help="relative std of each random parameter (default 0.05)")
+    p.add_argument("--eps", type=number, default=None, help="nominal static deflection when not swept (default 0.1)")
+    p.add_argument("--theta0", type=angle, default=None, help="nominal plant angle when not swept (default 30deg)")
+    p.add_argument("--vartheta0", type=number, default=None, help="nominal run-up speed (default: the ideal takeoff)")
+    p.add_argument("--random", default=None, help="comma-separated random parameters (default eps,vartheta0)")
+    p.add_argument("--mode", choices=("spring", "release"), default="release", help="default release (the apex)")
+    p.add_argument("--dt", type=number, default=None, help="RK4 step (default 1e-3)")
+    p.add_argument("--n", type=integer, default=3000, help="Monte Carlo samples per point (default 3000)")
+    p.add_argument("--q", type=integer, default=5, help="collocation nodes per random parameter (default 5)")
+    p.add_argument("--seed", type=integer, default=0, help="Monte Carlo seed (default 0)")
+    p.add_argument(
+        "--out", metavar="DIR", help="write sweep.json, sweep.csv (and sweep.png when two parameters vary) into DIR"
+    )
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser(
         "reproduce",

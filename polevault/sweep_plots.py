@@ -1,0 +1,66 @@
+"""The heat-map figure of a sweep over two parameters (matplotlib, imported only when drawn)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import validate
+from .plots import _pyplot
+
+#: axis labels of the grid names (angles are shown in degrees)
+_LABELS = {"eps": r"$\varepsilon$", "vartheta0": r"$\vartheta_0$", "theta0": r"$\theta_0$ (deg)", "sigma": r"$\sigma$"}
+
+
+def _shown(name: str, values: np.ndarray) -> np.ndarray:
+    return np.degrees(values) if name == "theta0" else values
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges halfway between sorted centres (a single centre gets a unit-free cell of +-5 %)."""
+    if len(centres) == 1:
+        half = 0.05 * abs(centres[0]) or 0.5
+        return np.array([centres[0] - half, centres[0] + half])
+    mid = 0.5 * (centres[1:] + centres[:-1])
+    return np.concatenate([[2 * centres[0] - mid[0]], mid, [2 * centres[-1] - mid[-1]]])
+
+
+def table(result, value: str) -> tuple[str, str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(x name, y name, x values, y values, value (ny, nx), failed (ny, nx)) of the two swept parameters;
+    x is the first of them in the grid.  Values are sorted along each axis (a grid need not be)."""
+    swept = result.varying
+    if len(swept) != 2:
+        raise ValueError(
+            f"a heat map needs exactly two swept parameters (with more than one value), got {len(swept)}: {list(swept)}"
+        )
+    validate.choice("value", value, result.numeric_columns)
+    xname, yname = swept
+    xs, ys = np.unique(result.grid[xname]), np.unique(result.grid[yname])
+    z = np.full((len(ys), len(xs)), math.nan)
+    failed = np.zeros(z.shape, dtype=bool)
+    for row in result.rows:
+        i, j = np.searchsorted(ys, row[yname]), np.searchsorted(xs, row[xname])
+        z[i, j] = row[value]
+        failed[i, j] = row["status"] == "failed"
+    return xname, yname, xs, ys, z, failed
+
+
+def heatmap_figure(result, value: str):
+    """Column ``value`` of a :class:`polevault.sweeps.SweepResult` over its two swept parameters: one cell
+    per grid point, failed points crossed out (their reason is in the result's rows).  Returns the figure."""
+    xname, yname, xs, ys, z, failed = table(result, value)
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 5.0))
+    xs_, ys_ = _shown(xname, xs), _shown(yname, ys)
+    mesh = ax.pcolormesh(_edges(xs_), _edges(ys_), np.ma.masked_invalid(z), cmap="viridis", shading="flat")
+    fig.colorbar(mesh, ax=ax, label=value)
+    if failed.any():
+        fy, fx = np.nonzero(failed)
+        ax.plot(xs_[fx], ys_[fy], "x", color="C3", ms=9, mew=2, ls="none", label="failed")
+        ax.legend(loc="upper right", fontsize=8)
+    ax.set_xlabel(_LABELS.get(xname, xname))
+    ax.set_ylabel(_LABELS.get(yname, yname))
+    ax.set_title(f"{value}: {result.method}, {result.mode} mode, {len(result.rows)} points")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,440 @@
+"""Parameter sweeps: one uncertainty study per point of a full-factorial grid, one row per point.
+
+``sweep({"eps": [0.08, 0.1, 0.12], "theta0": [0.45, 0.52]}, method="pm1", outputs=("apex",))`` builds the
+:class:`polevault.Study` of every grid point (the study keywords, with the point's values set by its
+axes), runs the method on it and keeps one row: the point's inputs, its takeoff (nominal parameters, with
+vartheta0 solved when not given; release time; nominal apex), the mean and std of each requested output,
+``status`` and ``reason``.  A point that fails (no ideal takeoff, a value outside the model's domain, a
+spread the methods refuse) is kept, with ``status = "failed"`` and the error in ``reason``; a point whose
+run warns keeps its values with ``status = "warning"`` and the warning in ``reason``.
+
+Each grid name is an :class:`Axis`: how one value of it changes the study keywords.  :data:`AXES` has the
+model's nominal parameters, ``sigma`` and ``cv``; :func:`register_axis` adds more (a quantity that is
+not a Study keyword, e.g. a physical mass, sets the keywords it determines).  The points are independent
+tasks (:func:`evaluate`, on a picklable :class:`Point`), run one after another or, with a
+``dask.distributed`` client, one task per point.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import itertools
+import math
+import numbers
+import time
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from . import distributions, kernels, outputs, stochastic, validate
+from .parameters import SPACE
+
+METHODS = ("pm1", "pm2", "collocation", "mc")
+#: the summaries of x(t) and y(t) a sweep can report (mean and std at the last output time)
+CURVES = ("x", "y")
+STATUSES = ("ok", "warning", "failed")
+#: Study keywords a sweep passes on (``mode`` is its own keyword: its default differs)
+STUDY_KEYWORDS = ("sigma", "uncertain", "correlation", "eps", "theta0", "vartheta0", "random", "t", "dt")
+#: errors that fail one point (a bad value at that point); any other exception is a bug and propagates
+POINT_ERRORS = (ValueError, ArithmeticError, RuntimeError)  # RuntimeError: IntegrationError, Newton
+_DISTRIBUTED = "pip install 'polevault[distributed]'"
+_TABLES = "pip install 'polevault[tables]'"
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One quantity a grid can sweep.
+
+    ``apply(keywords, value)`` returns the study keywords (a dict of :class:`polevault.Study` arguments,
+    never changed in place) with ``value`` set; it may raise ``ValueError`` for a value that fails only
+    this point.  ``check(value, keywords)`` runs once per grid value before any point (default: a finite
+    real number), for what is wrong at every point; ``conflicts`` are the study keywords that cannot be
+    given beside the axis (the axis sets them).
+    """
+
+    name: str
+    description: str
+    apply: Callable[[dict, float], dict]
+    conflicts: tuple[str, ...] = ()
+    check: Callable[[float, Mapping], None] | None = None
+
+
+@dataclass(frozen=True)
+class _Setter:
+    """``apply`` of an axis that is one Study keyword (a class, not a closure: a Point pickles)."""
+
+    keyword: str
+
+    def __call__(self, keywords: dict, value: float) -> dict:
+        return {**keywords, self.keyword: value}
+
+
+def _set_cv(keywords: dict, value: float) -> dict:
+    """``cv``: the coefficient of variation of every random parameter, keeping each distribution's kind
+    (``uncertain``); without ``uncertain``, the relative std of the Gaussians (``sigma``)."""
+    given = keywords.get("uncertain")
+    if given is None:
+        return {**keywords, "sigma": value}
+    spread = {}
+    for name, dist in given.items():
+        dist = distributions.parse(dist) if isinstance(dist, str) else dist
+        spread[name] = dataclasses.replace(dist, cv=value)
+    return {**keywords, "uncertain": spread}
+
+
+def _check_cv(value: float, keywords: Mapping) -> None:
+    for name, dist in (keywords.get("uncertain") or {}).items():
+        dist = distributions.parse(dist) if isinstance(dist, str) else dist
+        if getattr(dist, "cv", None) is None:
+            raise ValueError(
+                f"`grid` sweeps `cv`, but `uncertain[{name!r}]` = {dist} has no cv (absolute bounds): give it a cv"
+            )
+
+
+AXES: dict[str, Axis] = {
+    **{name: Axis(name, SPACE[name].description, _Setter(name), (name,)) for name in SPACE},
+    "sigma": Axis("sigma", "relative std of every random parameter (Gaussian)", _Setter("sigma"), ("sigma", "uncertain")),
+    "cv": Axis(
+        "cv",
+        "coefficient of variation of every random parameter (each keeps its distribution's kind)",
+        _set_cv,
+        ("sigma",),
+        _check_cv,
+    ),
+}
+
+
+def register_axis(axis: Axis) -> None:
+    """Make ``axis.name`` a grid name of :func:`sweep` (a name already taken raises ``ValueError``)."""
+    if axis.name in AXES:
+        raise ValueError(f"a sweep axis {axis.name!r} exists already")
+    AXES[axis.name] = axis
+
+
+@dataclass(frozen=True)
+class Point:
+    """One grid point as a task: everything :func:`evaluate` needs, picklable (sent to a Dask worker)."""
+
+    values: dict  # grid name -> value at this point
+    axes: tuple[Axis, ...]  # in the order of ``values``
+    keywords: dict  # study keywords before the axes
+    method: str
+    outputs: tuple[str, ...]
+    n: int
+    q: int
+    seed: int
+
+    def study(self) -> stochastic.Study:
+        """The point's :class:`polevault.Study` (the study keywords with each axis's value set)."""
+        keywords = dict(self.keywords)
+        for axis in self.axes:
+            keywords = axis.apply(keywords, self.values[axis.name])
+        return stochastic.Study(**keywords)
+
+
+def run_method(study: stochastic.Study, method: str, *, n: int = 3000, q: int = 5, seed: int = 0):
+    """The :class:`polevault.Moments` of ``method`` on ``study``, as one call of its driver."""
+    from .montecarlo import monte_carlo
+    from .perturb import perturbation
+    from .quadrature import collocation
+
+    if method == "pm1":
+        return perturbation(study, order=1)
+    if method == "pm2":
+        return perturbation(study, order=2)
+    if method == "collocation":
+        return collocation(study, q=q)
+    return monte_carlo(study, n, seed=seed)
+
+
+def columns(names: Sequence[str], outputs_: Sequence[str]) -> tuple[str, ...]:
+    """The columns of a sweep's rows: the grid names, the nominal parameters not swept, release_time and
+    apex of the nominal vault, ``<output>_mean`` and ``<output>_std``, n_failed, status, reason."""
+    stats = [f"{o}_{s}" for o in outputs_ for s in ("mean", "std")]
+    nominal = [p for p in SPACE if p not in names]
+    return (*names, *nominal, "release_time", "apex", *stats, "n_failed", "status", "reason")
+
+
+def evaluate(point: Point) -> dict:
+    """The row of one grid point (see :func:`columns`); a point that fails has NaN values and the error
+    in ``reason``, a point whose run warns the warnings in ``reason``."""
+    row = {**point.values, **dict.fromkeys(columns(list(point.values), point.outputs)[len(point.values) :], math.nan)}
+    row.update(n_failed=0, status="ok", reason="")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            study = point.study()
+            row.update(_nominal(study))
+            res = run_method(study, point.method, n=point.n, q=point.q, seed=point.seed)
+        except POINT_ERRORS as err:
+            row.update(status="failed", reason=_one_line(f"{type(err).__name__}: {err}"))
+            return row
+    row.update(_statistics(res, point.outputs), n_failed=int(res.n_failed))
+    if caught:
+        row.update(status="warning", reason=_one_line("; ".join(dict.fromkeys(str(w.message) for w in caught))))
+    return row
+
+
+def _nominal(study: stochastic.Study) -> dict:
+    """The takeoff of a study: its nominal parameters, release time and free-flight apex."""
+    from .takeoff import release_state
+
+    tau_f, q_f = release_state(np.array(study.p0), dt=study.dt)
+    out = np.empty(kernels.N_RELEASE)
+    kernels.release_cartesian(tau_f, q_f, np.array(study.p0), out)
+    return {**study.nominal, "release_time": float(tau_f), "apex": float(out[kernels.RELEASE_NAMES.index("apex")])}
+
+
+def _statistics(res, outputs_: Sequence[str]) -> dict:
+    row = {}
+    for name in outputs_:
+        if name in CURVES:
+            mean, std = float(getattr(res, f"mean_{name}")[-1]), float(getattr(res, f"std_{name}")[-1])
+        else:
+            mean, std = res.release[name]
+        row[f"{name}_mean"], row[f"{name}_std"] = float(mean), float(std)
+    return row
+
+
+def _one_line(text: str, limit: int = 400) -> str:
+    text = " ".join(part.strip() for part in text.splitlines() if part.strip())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """The rows of a sweep, one per grid point in the order of the full-factorial product (the last grid
+    name varying fastest).
+
+    Attributes
+    ----------
+    rows : tuple of read-only mappings
+        One per grid point, keyed by ``columns`` (values are floats, ``n_failed`` an int, ``status`` one of
+        "ok", "warning", "failed", ``reason`` a string; what a failed point could not compute is NaN).
+    columns : tuple of str
+        See :func:`columns`.
+    grid : dict
+        name -> tuple of the values swept.
+    method, mode, outputs, elapsed_s
+        As given to :func:`sweep`, and its wall time.
+    """
+
+    rows: tuple
+    columns: tuple[str, ...]
+    grid: dict
+    method: str
+    mode: str
+    outputs: tuple[str, ...]
+    elapsed_s: float = field(default=0.0, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "rows", tuple(MappingProxyType(dict(r)) for r in self.rows))
+        object.__setattr__(self, "grid", MappingProxyType({k: tuple(v) for k, v in self.grid.items()}))
+
+    @property
+    def varying(self) -> tuple[str, ...]:
+        """The grid names with more than one value."""
+        return tuple(name for name, values in self.grid.items() if len(values) > 1)
+
+    @property
+    def failed(self) -> tuple:
+        """The rows of the points that failed."""
+        return tuple(r for r in self.rows if r["status"] == "failed")
+
+    def column(self, name: str) -> np.ndarray:
+        """The values of one numeric column, in row order (a read-only float array)."""
+        validate.choice("name", name, self.numeric_columns)
+        out = np.array([r[name] for r in self.rows], dtype=float)
+        out.flags.writeable = False
+        return out
+
+    @property
+    def numeric_columns(self) -> tuple[str, ...]:
+        return tuple(c for c in self.columns if c not in ("status", "reason"))
+
+    def to_dict(self) -> dict:
+        """Plain Python for JSON (NaN as None)."""
+        return {
+            "method": self.method,
+            "mode": self.mode,
+            "outputs": list(self.outputs),
+            "grid": {k: list(v) for k, v in self.grid.items()},
+            "columns": list(self.columns),
+            "rows": [{k: _json_value(v) for k, v in r.items()} for r in self.rows],
+            "elapsed_s": self.elapsed_s,
+        }
+
+    def to_pandas(self):
+        """The rows as a ``pandas.DataFrame`` (pandas is optional: ``pip install 'polevault[tables]'``)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError(f"SweepResult.to_pandas needs pandas: {_TABLES}") from None
+        return pd.DataFrame([dict(r) for r in self.rows], columns=list(self.columns))
+
+    def to_csv(self, path, *, stage: outputs.Stage | None = None) -> None:
+        """Write the rows as CSV (floats in full precision, NaN as ``nan``); the file appears complete or
+        not at all (with ``stage``, when the stage commits)."""
+        with stage.open(path, newline="") if stage is not None else outputs.atomic(path, newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(self.columns)
+            for r in self.rows:
+                writer.writerow([_csv_value(r[c]) for c in self.columns])
+
+    def heatmap(self, value: str, path, *, stage: outputs.Stage | None = None) -> None:
+        """Draw column ``value`` over the two swept parameters into ``path`` (its extension sets the
+        format; see :func:`polevault.sweep_plots.heatmap_figure`)."""
+        from .plots import image_format, save
+        from .sweep_plots import heatmap_figure
+
+        image_format(path)
+        save(heatmap_figure(self, value), path, stage=stage)
+
+
+def _json_value(v):
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
+def _csv_value(v) -> str:
+    return repr(v) if isinstance(v, float) else str(v)
+
+
+def _check_grid(grid, keywords: Mapping) -> dict[str, tuple[float, ...]]:
+    """``grid`` as name -> tuple of floats; ``ValueError`` naming `grid` for what is wrong at every point."""
+    if not isinstance(grid, Mapping) or not grid:
+        raise ValueError(
+            f"`grid` must map parameter names to sequences of values, e.g. {{'eps': [0.08, 0.1]}}, got {validate.show(grid)}"
+        )
+    out = {}
+    for name, values in grid.items():
+        if name not in AXES:
+            raise ValueError(f"`grid` names an unknown parameter {name!r} (known: {', '.join(map(repr, AXES))})")
+        if isinstance(values, (str, bytes)) or not isinstance(values, (Sequence, np.ndarray)) or len(values) == 0:
+            raise ValueError(f"`grid[{name!r}]` must be a non-empty sequence of numbers, got {validate.show(values)}")
+        clash = [k for k in AXES[name].conflicts if keywords.get(k) is not None]
+        if clash:
+            raise ValueError(f"`grid` sweeps {name!r}, so `{clash[0]}` cannot be given too")
+        checked = []
+        for v in np.asarray(values, dtype=object).ravel():
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not math.isfinite(float(v)):
+                raise ValueError(f"`grid[{name!r}]` must hold finite real numbers, got {validate.show(v)}")
+            if AXES[name].check is not None:
+                AXES[name].check(float(v), keywords)
+            checked.append(float(v))
+        out[name] = tuple(checked)
+    return out
+
+
+def _check_outputs(outputs_, mode: str) -> tuple[str, ...]:
+    if isinstance(outputs_, str):
+        outputs_ = (outputs_,)
+    outputs_ = tuple(outputs_)
+    allowed = (*kernels.RELEASE_NAMES, *CURVES) if mode == "release" else CURVES
+    if not outputs_:
+        raise ValueError("`outputs` must name at least one output, got ()")
+    for name in outputs_:
+        if mode == "spring" and name in kernels.RELEASE_NAMES:
+            raise ValueError(f"`outputs` {name!r} is a release outcome: it needs mode='release', got mode='spring'")
+        validate.choice("outputs", name, allowed)
+    if len(set(outputs_)) != len(outputs_):
+        raise ValueError(f"`outputs` must not repeat a name, got {outputs_!r}")
+    return outputs_
+
+
+def points(grid: Mapping, *, method: str, outputs_: Sequence[str], keywords: Mapping, n: int, q: int, seed: int):
+    """The :class:`Point` of every grid value combination, in row order."""
+    names = list(grid)
+    axes = tuple(AXES[name] for name in names)
+    for combo in itertools.product(*(grid[name] for name in names)):
+        yield Point(dict(zip(names, combo)), axes, dict(keywords), method, tuple(outputs_), n, q, seed)
+
+
+def sweep(
+    grid: Mapping[str, Sequence[float]],
+    *,
+    method: str = "pm1",
+    outputs: Sequence[str] = ("apex",),
+    client=None,
+    progress: bool | None = None,
+    n: int = 3000,
+    q: int = 5,
+    seed: int = 0,
+    mode: str = "release",
+    **study,
+) -> SweepResult:
+    """Run ``method`` at every point of the full-factorial ``grid``; one row per point.
+
+    Parameters
+    ----------
+    grid : mapping
+        name -> non-empty sequence of finite values; the names are :data:`AXES` ("eps", "vartheta0",
+        "theta0" (rad), "sigma", "cv", and any :func:`register_axis` added).  A name swept cannot also be
+        given as a study keyword.
+    method : {"pm1", "pm2", "collocation", "mc"}
+        The driver run on each point's Study (collocation with ``q`` nodes per parameter, Monte Carlo with
+        ``n`` samples and ``seed``).
+    outputs : sequence of str
+        Release outcomes (tau_f, x_f, y_f, xdot_f, ydot_f, apex; release mode) and "x", "y" (mean and std
+        at the last output time); each gives ``<name>_mean`` and ``<name>_std`` columns.
+    client : dask.distributed.Client, optional
+        Run one task per point on its cluster (``pip install 'polevault[distributed]'``); the rows equal
+        the local ones.  Warnings are recorded per point, so give the workers one thread each.
+    progress : bool or None
+        Reserved for a progress bar (None: automatic); accepted and validated.
+    mode : {"release", "spring"}
+        Default "release" (the apex).
+    **study
+        The other :class:`polevault.Study` keywords (sigma, uncertain, correlation, eps, theta0, vartheta0,
+        random, t, dt), the same at every point.
+
+    Returns
+    -------
+    SweepResult
+    """
+    start = time.perf_counter()
+    validate.choice("method", method, METHODS)
+    validate.choice("mode", mode, stochastic.MODES)
+    if progress is not None and not isinstance(progress, bool):
+        raise ValueError(f"`progress` must be True, False or None, got {validate.show(progress)}")
+    unknown = [k for k in study if k not in STUDY_KEYWORDS]
+    if unknown:
+        raise TypeError(f"sweep() got an unexpected keyword argument {unknown[0]!r}")
+    n = validate.integer("n", n, 2)
+    q = validate.integer("q", q, 2)
+    seed = validate.integer("seed", seed, 0)
+    outputs_ = _check_outputs(outputs, mode)
+    keywords = {**study, "mode": mode}
+    checked = _check_grid(grid, keywords)
+    tasks = list(points(checked, method=method, outputs_=outputs_, keywords=keywords, n=n, q=q, seed=seed))
+    rows = _run_local(tasks) if client is None else _run_on(client, tasks)
+    return SweepResult(
+        tuple(rows),
+        columns(list(checked), outputs_),
+        checked,
+        method,
+        mode,
+        outputs_,
+        elapsed_s=time.perf_counter() - start,
+    )
+
+
+def _run_local(tasks: list[Point]) -> list[dict]:
+    return [evaluate(task) for task in tasks]
+
+
+def _run_on(client, tasks: list[Point]) -> list[dict]:
+    """One task per point on a ``dask.distributed`` client; rows in task order."""
+    try:
+        import distributed  # noqa: F401  (the client's own package: installed with polevault[distributed])
+    except ImportError:
+        raise ImportError(f"sweep(client=...) needs dask.distributed: {_DISTRIBUTED}") from None
+    futures = client.map(evaluate, tasks, pure=False)
+    try:
+        return client.gather(futures)
+    except BaseException:
+        client.cancel(futures)  # Ctrl-C: the cluster's pending points stop too
+        raise
