@@ -25,6 +25,7 @@ import polevault as pv
 from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
 from . import peers, startup
+from . import sweep as sweep_bench
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -267,6 +268,9 @@ def main(argv=None) -> int:
     say("accuracy against cost (reference: collocation q = 12, checked against MC n = 1e6)")
     res["accuracy"] = accuracy(prob, v0, quick=args.quick, pm_cost={1: pm1 / t_nom, 2: pm2 / t_nom})
 
+    # ---- 7. sweep throughput (grid points per second, local and on a 2-worker LocalCluster) ------------------
+    res["sweep"] = sweep_bench.measure(say, side=6 if args.quick else sweep_bench.SIDE)
+
     (HERE / "results.json").write_text(json.dumps(res, indent=2, default=float))
     print_table(res)
     return 0
@@ -377,6 +381,7 @@ def print_table(res: dict) -> None:
     )
     print("\n".join(startup.lines(res["startup"])))
     print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
+    print("\n".join(sweep_bench.lines(res["sweep"])))
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():
         if isinstance(pts, str):

@@ -272,7 +272,7 @@ def _cmd_sweep(args) -> int:
     from .sweeps import sweep
 
     grid = _grid(args.grid)
-    files = (["sweep.json", "sweep.csv"] + (["sweep.png"] if sum(len(v) > 1 for v in grid.values()) == 2 else []))
+    files = ["sweep.json", "sweep.csv"] + (["sweep.png"] if sum(len(v) > 1 for v in grid.values()) == 2 else [])
     paths = outputs.check_files(args.out, files, "--out") if args.out else []
     given = {k: getattr(args, k) for k in ("eps", "vartheta0", "dt") if getattr(args, k) is not None}
     if args.theta0 is not None:

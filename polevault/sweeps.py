@@ -97,7 +97,9 @@ def _check_cv(value: float, keywords: Mapping) -> None:
 
 AXES: dict[str, Axis] = {
     **{name: Axis(name, SPACE[name].description, _Setter(name), (name,)) for name in SPACE},
-    "sigma": Axis("sigma", "relative std of every random parameter (Gaussian)", _Setter("sigma"), ("sigma", "uncertain")),
+    "sigma": Axis(
+        "sigma", "relative std of every random parameter (Gaussian)", _Setter("sigma"), ("sigma", "uncertain")
+    ),
     "cv": Axis(
         "cv",
         "coefficient of variation of every random parameter (each keeps its distribution's kind)",
