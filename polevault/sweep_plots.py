@@ -9,8 +9,10 @@ import numpy as np
 from . import validate
 from .plots import _pyplot
 
-#: axis labels of the grid names (angles are shown in degrees)
-_LABELS = {"eps": r"$\varepsilon$", "vartheta0": r"$\vartheta_0$", "theta0": r"$\theta_0$ (deg)", "sigma": r"$\sigma$"}
+
+def _label(name: str) -> str:
+    """An axis label: the grid name as typed (the plant angle is shown in degrees)."""
+    return f"{name} (deg)" if name == "theta0" else name
 
 
 def _shown(name: str, values: np.ndarray) -> np.ndarray:
@@ -59,8 +61,8 @@ def heatmap_figure(result, value: str):
         fy, fx = np.nonzero(failed)
         ax.plot(xs_[fx], ys_[fy], "x", color="C3", ms=9, mew=2, ls="none", label="failed")
         ax.legend(loc="upper right", fontsize=8)
-    ax.set_xlabel(_LABELS.get(xname, xname))
-    ax.set_ylabel(_LABELS.get(yname, yname))
+    ax.set_xlabel(_label(xname))
+    ax.set_ylabel(_label(yname))
     ax.set_title(f"{value}: {result.method}, {result.mode} mode, {len(result.rows)} points")
     fig.tight_layout()
     return fig

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import inspect
 import itertools
 import math
 import numbers
@@ -38,7 +39,7 @@ METHODS = ("pm1", "pm2", "collocation", "mc")
 CURVES = ("x", "y")
 STATUSES = ("ok", "warning", "failed")
 #: Study keywords a sweep passes on (``mode`` is its own keyword: its default differs)
-STUDY_KEYWORDS = ("sigma", "uncertain", "correlation", "eps", "theta0", "vartheta0", "random", "t", "dt")
+STUDY_KEYWORDS = tuple(k for k in inspect.signature(stochastic.Study).parameters if k != "mode")
 #: errors that fail one point (a bad value at that point); any other exception is a bug and propagates
 POINT_ERRORS = (ValueError, ArithmeticError, RuntimeError)  # RuntimeError: IntegrationError, Newton
 _DISTRIBUTED = "pip install 'polevault[distributed]'"
@@ -51,7 +52,9 @@ class Axis:
 
     ``apply(keywords, value)`` returns the study keywords (a dict of :class:`polevault.Study` arguments,
     never changed in place) with ``value`` set; it may raise ``ValueError`` for a value that fails only
-    this point.  ``check(value, keywords)`` runs once per grid value before any point (default: a finite
+    this point.  An axis that is not one Study keyword (a vaulter's mass in kg sets eps and vartheta0) may
+    keep its own state in the keywords under a name starting with "_" (not passed to the Study), so that
+    axes applied after it see it.  ``check(value, keywords)`` runs once per grid value before any point (default: a finite
     real number), for what is wrong at every point; ``conflicts`` are the study keywords that cannot be
     given beside the axis (the axis sets them).
     """
@@ -135,7 +138,7 @@ class Point:
         keywords = dict(self.keywords)
         for axis in self.axes:
             keywords = axis.apply(keywords, self.values[axis.name])
-        return stochastic.Study(**keywords)
+        return stochastic.Study(**{k: v for k, v in keywords.items() if not k.startswith("_")})
 
 
 def run_method(study: stochastic.Study, method: str, *, n: int = 3000, q: int = 5, seed: int = 0):
@@ -424,18 +427,28 @@ def sweep(
     )
 
 
-def _run_local(tasks: list[Point]) -> list[dict]:
-    return [evaluate(task) for task in tasks]
+def _no_tick() -> None:
+    """Called once per finished point (the hook of a progress bar)."""
 
 
-def _run_on(client, tasks: list[Point]) -> list[dict]:
+def _run_local(tasks: list[Point], tick: Callable[[], None] = _no_tick) -> list[dict]:
+    rows = []
+    for task in tasks:
+        rows.append(evaluate(task))
+        tick()
+    return rows
+
+
+def _run_on(client, tasks: list[Point], tick: Callable[[], None] = _no_tick) -> list[dict]:
     """One task per point on a ``dask.distributed`` client; rows in task order."""
     try:
-        import distributed  # noqa: F401  (the client's own package: installed with polevault[distributed])
+        import distributed  # the client's own package: installed with polevault[distributed]
     except ImportError:
         raise ImportError(f"sweep(client=...) needs dask.distributed: {_DISTRIBUTED}") from None
     futures = client.map(evaluate, tasks, pure=False)
     try:
+        for _ in distributed.as_completed(futures):
+            tick()
         return client.gather(futures)
     except BaseException:
         client.cancel(futures)  # Ctrl-C: the cluster's pending points stop too

@@ -5,7 +5,7 @@ are compiled and cached; later processes load them instead of compiling (seconds
 groups compile (nearly) disjoint kernel sets and run in parallel processes (compilation is single-threaded;
 each group also compiles the small state driver that every problem uses for its nominal release):
 
-* ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers)
+* ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers), sweeps
 * ``ensembles``: Monte Carlo, release samples and collocation (the lifted block kernels)
 * ``order2``: second-order perturbation (the 40-slot system and its output kernels)
 """
@@ -28,12 +28,13 @@ _GRID = np.linspace(0.0, 3.3, 11)  # an explicit grid: no nominal release time t
 
 
 def _takeoff() -> None:
-    from . import perturbation, simulate, solve_takeoff
+    from . import perturbation, simulate, solve_takeoff, sweep
 
     solve_takeoff()
     for mode in ("spring", "release"):
         simulate(vartheta0=_VARTHETA0, mode=mode)
         perturbation(0.05, order=1, vartheta0=_VARTHETA0, mode=mode)
+    sweep({"eps": [0.1]}, vartheta0=_VARTHETA0)  # a sweep's nominal apex calls release_cartesian from Python
 
 
 def _ensembles() -> None:

@@ -81,10 +81,33 @@ def test_a_spread_the_study_rejects_fails_that_point_only():
     assert "`sigma` must be in [0, 0.5), got 0.7" in res.rows[1]["reason"]
 
 
+def test_a_point_that_warns_keeps_its_values_and_the_warning():
+    # at eps = 0.6, sigma = 0.15 puts 4.4e-6 of eps beyond 1: every method warns (stochastic.P_OUTSIDE_WARN)
+    res = pv.sweep({"sigma": [0.15, 0.05]}, eps=0.6)
+    with pytest.warns(RuntimeWarning, match="outside its domain") as caught:
+        ref = pv.perturbation(pv.Study(0.15, eps=0.6, mode="release"), order=1)
+    assert [r["status"] for r in res.rows] == ["warning", "ok"]
+    assert res.rows[0]["reason"] == str(caught[0].message)
+    assert (res.rows[0]["apex_mean"], res.rows[0]["apex_std"]) == ref.release["apex"]
+
+
 def test_cv_keeps_each_distribution_kind():
     res = pv.sweep({"cv": [0.03]}, uncertain={"eps": "lognormal:0.1"}, method="pm1")
     ref = pv.perturbation(pv.Study(uncertain={"eps": pv.LogNormal(0.03)}, mode="release"), order=1)
     assert (res.rows[0]["apex_mean"], res.rows[0]["apex_std"]) == ref.release["apex"]
+
+
+def test_a_registered_axis_is_a_grid_name(monkeypatch):
+    def degrees(keywords, value):  # state under "_" reaches later axes, not the Study
+        return {**keywords, "theta0": math.radians(value), "_unit": "deg"}
+
+    monkeypatch.setitem(sweeps.AXES, "theta0_deg", sweeps.Axis("theta0_deg", "plant angle (deg)", degrees))
+    res = pv.sweep({"theta0_deg": [25.0, 35.0]})
+    ref = pv.sweep({"theta0": [math.radians(25.0), math.radians(35.0)]})
+    assert [r["apex_mean"] for r in res.rows] == [r["apex_mean"] for r in ref.rows]
+    assert res.rows[0]["theta0"] == math.radians(25.0)
+    with pytest.raises(ValueError, match="exists already"):
+        sweeps.register_axis(sweeps.Axis("eps", "again", degrees))
 
 
 def test_rows_are_read_only(pm1_3x3):
