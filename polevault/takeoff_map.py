@@ -1,0 +1,565 @@
+"""Takeoff maps: the ideal takeoff (vartheta0 with x'_f = 0 at the release) over a grid of eps x theta0.
+
+Every grid point runs, in one jitted kernel without the GIL, the search of :func:`takeoff.solve_takeoff`
+for ``unknown="vartheta0"`` without a start: the scan of ``takeoff.SEARCH_RANGE`` at
+``takeoff.SCAN_POINTS`` points (cells that may hide a pair of roots halved as there), Newton inside
+each sign bracket (bisection when a step leaves it or stalls, a jump told from a root as there), and the
+spring peak of the solved vault.  The arithmetic is that of the per-call solver (the same generated
+first-order RK4 system, step grid and event location), so a point returns the root ``solve_takeoff``
+returns, and a point where ``solve_takeoff`` raises gets a status that names the reason instead of a
+number.  Worker threads share the points (``montecarlo.share_blocks``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import IntEnum
+from types import MappingProxyType
+
+import numba
+import numpy as np
+
+from . import integrate, march, montecarlo, takeoff, validate
+from .kernels import (
+    N_PARAM,
+    N_RELEASE,
+    N_SENS1,
+    PARAM_INDEX,
+    RELEASE_NAMES,
+    initial_sens1,
+    initial_state,
+    outputs,
+    release_sens1,
+    step_state,
+)
+from .parameters import SPACE
+
+
+class MapStatus(IntEnum):
+    """Why a grid point has (or has not) an ideal takeoff."""
+
+    OK = 0  # exactly one takeoff in the searched range
+    NO_SIGN_CHANGE = 1  # x'_f keeps one sign over the searched range
+    DISCONTINUOUS = 2  # x'_f changes sign only across jumps of the release map
+    AMBIGUOUS = 3  # several takeoffs in the searched range
+    NOT_CONVERGED = 4  # Newton's budget (max_iter) ran out inside the bracket
+    INTEGRATION_FAILED = 5  # the vault fails (no release, collapse) at every scanned vartheta0
+    NO_SPRING_PEAK = 6  # the solved vault has no peak on the spring within t_max
+
+
+#: the one table of messages, per map status
+MESSAGES = MappingProxyType(
+    {
+        int(MapStatus.OK): "ideal takeoff found",
+        int(MapStatus.NO_SIGN_CHANGE): "no takeoff: x'_f does not change sign in the searched vartheta0 range",
+        int(MapStatus.DISCONTINUOUS): "no takeoff: x'_f changes sign only across jumps of the release map",
+        int(MapStatus.AMBIGUOUS): "several takeoffs in the searched vartheta0 range (ambiguous)",
+        int(MapStatus.NOT_CONVERGED): "Newton's iteration budget ran out before |x'_f| <= tol",
+        int(MapStatus.INTEGRATION_FAILED): "the integration fails at every scanned vartheta0",
+        int(MapStatus.NO_SPRING_PEAK): "the solved vault has no peak on the spring within t_max",
+    }
+)
+
+# --- constants of the kernel (globals: compile-time constants for Numba) -----------------------------
+_U = PARAM_INDEX["vartheta0"]
+_XDOT = RELEASE_NAMES.index("xdot_f")
+_TAU = RELEASE_NAMES.index("tau_f")
+_APEX = RELEASE_NAMES.index("apex")
+_DXDOT = N_RELEASE + _U * N_RELEASE + _XDOT  # slot of dx'_f/dvartheta0 in release_sens1's output
+_N_OUT = N_RELEASE * (1 + N_PARAM)
+_SEGMENT = march.SEGMENT
+_RELEASED, _NO_RELEASE, _R_MIN = integrate.RELEASED, integrate.NO_RELEASE, integrate.R_MIN
+_HERMITE_T = np.linspace(0.0, 1.0, 17)[1:-1]  # takeoff._may_hide_roots's test points
+_SUBDIVIDE, _SUBDIVIDE_POINTS = takeoff.SUBDIVIDE, takeoff.SUBDIVIDE_POINTS
+_JUMP_WIDTH, _JUMP_MIN = takeoff.JUMP_WIDTH, takeoff.JUMP_MIN
+_MAX_POINTS = takeoff.SCAN_POINTS + takeoff.SUBDIVIDE_POINTS + 1
+_run_sens1 = integrate.run_sens1
+# fields of one point's result row
+_F_STATUS, _F_U, _F_TAU, _F_APEX, _F_PEAK_T, _F_PEAK_Y, _F_ROOTS, _F_ITER = range(8)
+_N_FIELDS = 8
+_OK, _NO_SIGN_CHANGE, _DISCONTINUOUS, _AMBIGUOUS, _NOT_CONVERGED, _FAILED, _NO_PEAK = (int(s) for s in MapStatus)
+
+
+@numba.njit(cache=True, nogil=True)
+def _ulp(x):
+    a = abs(x)
+    return np.nextafter(a, np.inf) - a
+
+
+@numba.njit(cache=True, nogil=True)
+def _release(eps, u, theta0, n_steps, step, t_max, buf, out):
+    """Status of the first-order march to the release at vartheta0 = u; ``out`` gets release_sens1.
+
+    The step times are made one segment at a time, exactly as ``march.uniform_segments`` makes them,
+    so the result is bit-identical to ``takeoff.release``.
+    """
+    p = np.empty(3)
+    p[0], p[_U], p[2] = eps, u, theta0  # slot order of parameters.SPACE: (eps, vartheta0, theta0)
+    z = np.empty(N_SENS1)
+    initial_sens1(p, z)
+    event = np.empty(N_SENS1)
+    none = np.empty((0, N_SENS1))
+    status, tau = _NO_RELEASE, 0.0
+    for a in range(0, n_steps, _SEGMENT):
+        b = min(n_steps, a + _SEGMENT)
+        m = b - a + 1
+        for k in range(m):
+            buf[k] = (a + k) * step + 0.0
+        if b == n_steps:
+            buf[m - 1] = t_max
+        status, _, tau = _run_sens1(z, p, buf[:m], True, True, none, event)
+        if status != _NO_RELEASE:
+            break
+        for i in range(N_SENS1):
+            z[i] = event[i]
+    if status == _RELEASED:
+        release_sens1(tau, event, p, out)
+    return status
+
+
+@numba.njit(cache=True, nogil=True)
+def _may_hide_roots(fa, da, fb, db, h):
+    """takeoff._may_hide_roots: the end tangents, or the cubic Hermite interpolant, cross zero inside."""
+    if (da != 0 and 0 < -fa / da < h) or (db != 0 and 0 < fb / db < h):
+        return True
+    s = -np.sign(fa)
+    for t in _HERMITE_T:
+        cubic = (
+            (2 * t**3 - 3 * t**2 + 1) * fa
+            + (t**3 - 2 * t**2 + t) * h * da
+            + (3 * t**2 - 2 * t**3) * fb
+            + (t**3 - t**2) * h * db
+        )
+        if np.sign(cubic) == s:
+            return True
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
+def _point(k, eps, theta0, n_steps, step, t_max, buf, out, pu, pf, pe, pd):
+    """Scan point k (pu[k] set): x'_f, failure status (0: none) and dx'_f/du into pf, pe, pd."""
+    status = _release(eps, pu[k], theta0, n_steps, step, t_max, buf, out)
+    if status == _RELEASED:
+        pf[k], pe[k], pd[k] = out[_XDOT], 0, out[_DXDOT]
+    else:
+        pf[k], pe[k], pd[k] = np.nan, status, np.nan
+
+
+@numba.njit(cache=True, nogil=True)
+def _scan(eps, theta0, grid, n_steps, step, t_max, tol, buf, out, pu, pf, pe, pd, br):
+    """takeoff._sign_changes: brackets (lo, f_lo, hi, f_hi) into br; returns their number, or -1 when
+    the integration fails at every scan point."""
+    n = grid.shape[0]
+    for k in range(n):
+        pu[k] = grid[k]
+        _point(k, eps, theta0, n_steps, step, t_max, buf, out, pu, pf, pe, pd)
+    failed = 0
+    for k in range(n):
+        failed += pe[k] != 0
+    if failed == n:
+        return -1
+    count, n_pts, budget = 0, n, _SUBDIVIDE_POINTS
+    stack = np.empty((2 * _SUBDIVIDE + 4, 3), dtype=np.int64)  # (a, b, depth): depth-first, left first
+    for c in range(n - 1):
+        top = 0
+        stack[0, 0], stack[0, 1], stack[0, 2] = c, c + 1, _SUBDIVIDE
+        top = 1
+        while top > 0:
+            top -= 1
+            a, b, depth = stack[top, 0], stack[top, 1], stack[top, 2]
+            fa, fb = pf[a], pf[b]
+            halve = False
+            if pe[a] != 0 or pe[b] != 0:
+                halve = (pe[a] == 0 or pe[b] == 0) and depth > 0 and budget > 0
+            elif abs(fa) <= tol:
+                br[count, 0], br[count, 1], br[count, 2], br[count, 3] = pu[a], fa, pu[a], fa
+                count += 1
+            elif (fa > 0) != (fb > 0):
+                if abs(fb) > tol:
+                    br[count, 0], br[count, 1], br[count, 2], br[count, 3] = pu[a], fa, pu[b], fb
+                    count += 1
+            elif depth > 0 and budget > 0 and _may_hide_roots(fa, pd[a], fb, pd[b], pu[b] - pu[a]):
+                halve = True
+            if halve:
+                budget -= 1
+                m = n_pts
+                n_pts += 1
+                pu[m] = 0.5 * (pu[a] + pu[b])
+                _point(m, eps, theta0, n_steps, step, t_max, buf, out, pu, pf, pe, pd)
+                stack[top, 0], stack[top, 1], stack[top, 2] = m, b, depth - 1
+                stack[top + 1, 0], stack[top + 1, 1], stack[top + 1, 2] = a, m, depth - 1
+                top += 2
+    last = n - 1
+    if pe[last] == 0 and abs(pf[last]) <= tol:
+        br[count, 0], br[count, 1], br[count, 2], br[count, 3] = pu[last], pf[last], pu[last], pf[last]
+        count += 1
+    return count
+
+
+@numba.njit(cache=True, nogil=True)
+def _clean_side(eps, theta0, pos, f_pos, neg, f_neg, bad, n_steps, step, t_max, width, buf, out, side):
+    """takeoff._clean_side: writes (pos, f_pos, neg, f_neg) into ``side``; False when there is none."""
+    for which in range(2):
+        e, f_e = (pos, f_pos) if which == 0 else (neg, f_neg)
+        x = bad
+        while abs(x - e) > width:
+            m = 0.5 * (e + x)
+            if _release(eps, m, theta0, n_steps, step, t_max, buf, out) != _RELEASED:
+                x = m
+                continue
+            f = out[_XDOT]
+            if (f > 0) == (f_e > 0):
+                e, f_e = m, f
+            else:
+                if f_e > 0:
+                    side[0], side[1], side[2], side[3] = e, f_e, m, f
+                else:
+                    side[0], side[1], side[2], side[3] = m, f, e, f_e
+                return True
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
+def _refine(eps, theta0, lo, f_lo, hi, f_hi, span, n_steps, step, t_max, tol, max_iter, buf, out, res):
+    """takeoff._refine without a start: res = (kind 0 root / 1 jump / 2 open, u, tau_f, apex, iterations)."""
+    pos, neg = (lo, hi) if f_lo > 0 else (hi, lo)
+    f_pos, f_neg = max(f_lo, f_hi), min(f_lo, f_hi)
+    u = lo if lo == hi else lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    last = np.inf
+    iterations = 0
+    side = np.empty(4)
+    res[0], res[1], res[2], res[3] = 2.0, np.nan, np.nan, np.nan
+    while iterations < max_iter:
+        if _release(eps, u, theta0, n_steps, step, t_max, buf, out) != _RELEASED:
+            if not _clean_side(eps, theta0, pos, f_pos, neg, f_neg, u, n_steps, step, t_max, _JUMP_WIDTH * span,
+                               buf, out, side):
+                res[0], res[1] = 1.0, u
+                break
+            pos, f_pos, neg, f_neg = side[0], side[1], side[2], side[3]
+            u, last = pos - f_pos * (neg - pos) / (f_neg - f_pos), np.inf
+            continue
+        f, df = out[_XDOT], out[_DXDOT]
+        iterations += 1
+        res[1], res[2], res[3] = u, out[_TAU], out[_APEX]
+        if abs(f) <= tol:
+            res[0] = 0.0
+            break
+        if f > 0:
+            pos, f_pos = u, f
+        else:
+            neg, f_neg = u, f
+        a, c = min(pos, neg), max(pos, neg)
+        if c - a <= _JUMP_WIDTH * span and min(f_pos, -f_neg) >= _JUMP_MIN:
+            res[0], res[1] = 1.0, 0.5 * (a + c)
+            break
+        trial = u - f / df if df != 0 and math.isfinite(df) else np.nan
+        if abs(f) < _JUMP_MIN and (abs(trial - u) <= 2 * _ulp(u) or c - a <= 4 * _ulp(c)):
+            res[0] = 0.0
+            break
+        if not (a < trial < c) or abs(f) > 0.5 * last:
+            trial = 0.5 * (a + c)
+        last = abs(f)
+        u = trial
+    res[4] = iterations
+
+
+@numba.njit(cache=True, nogil=True)
+def _peak_in_step(z0, t0, h, p):
+    """takeoff._peak_in_step: (time, y) where y' = 0 on the state RK4 step of length h from z0."""
+    lo, hi = 0.0, h
+    z, q = np.empty(4), np.empty(4)
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        if mid == lo or mid == hi:
+            break
+        step_state(mid, z0, p, z)
+        outputs(z, p, q)
+        if q[3] > 0:
+            lo = mid
+        else:
+            hi = mid
+    mid = 0.5 * (lo + hi)
+    step_state(mid, z0, p, z)
+    outputs(z, p, q)
+    return t0 + mid, q[1]
+
+
+@numba.njit(cache=True, nogil=True)
+def _spring_peak(eps, u, theta0, n_steps, step, t_max):
+    """takeoff.spring_peak: (ok, time, height); a segment that fails fails the peak, as there."""
+    p = np.empty(3)
+    p[0], p[_U], p[2] = eps, u, theta0
+    z, b, q, turn = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    initial_state(p, z)
+    previous = 0.0
+    for a in range(0, n_steps, _SEGMENT):
+        end = min(n_steps, a + _SEGMENT)
+        found, t_turn, h_turn = False, 0.0, 0.0
+        for k in range(a, end):
+            t0 = k * step + 0.0
+            t1 = t_max if k + 1 == n_steps else (k + 1) * step + 0.0
+            h = t1 - t0
+            step_state(h, z, p, b)
+            bad = False
+            for i in range(4):
+                bad |= not math.isfinite(b[i])
+            if bad or b[0] < _R_MIN:
+                return False, np.nan, np.nan
+            outputs(b, p, q)
+            if not found and previous > 0 and q[3] <= 0:
+                found, t_turn, h_turn = True, t0, h
+                for i in range(4):
+                    turn[i] = z[i]
+            previous = q[3]
+            for i in range(4):
+                z[i] = b[i]
+        if found:
+            t, y = _peak_in_step(turn, t_turn, h_turn, p)
+            return True, t, y
+    return False, np.nan, np.nan
+
+
+@numba.njit(cache=True, nogil=True)
+def solve_points(eps, theta0, grid, span, n_steps, step, t_max, tol, max_iter, rows, i0, i1):
+    """Solve grid points i0 to i1 (eps[i], theta0[i]) into rows[i] (fields _F_*); no GIL."""
+    buf = np.empty(_SEGMENT + 1)
+    out = np.empty(_N_OUT)
+    pu, pf, pd = np.empty(_MAX_POINTS), np.empty(_MAX_POINTS), np.empty(_MAX_POINTS)
+    pe = np.zeros(_MAX_POINTS, dtype=np.int64)
+    br = np.empty((_MAX_POINTS, 4))
+    res = np.empty(5)
+    for i in range(i0, i1):
+        row = rows[i]
+        for j in range(_N_FIELDS):
+            row[j] = np.nan
+        e, th = eps[i], theta0[i]
+        count = _scan(e, th, grid, n_steps, step, t_max, tol, buf, out, pu, pf, pe, pd, br)
+        if count < 0:
+            row[_F_STATUS], row[_F_ROOTS] = _FAILED, 0
+            continue
+        roots, open_, pick, pick_iter = 0, 0, np.empty(4), 0.0
+        for b in range(count):
+            _refine(e, th, br[b, 0], br[b, 1], br[b, 2], br[b, 3], span, n_steps, step, t_max, tol, max_iter,
+                    buf, out, res)
+            if res[0] != 1.0:  # a root, or open: a candidate
+                if roots + open_ == 0:
+                    pick[0], pick[1], pick[2], pick[3], pick_iter = res[0], res[1], res[2], res[3], res[4]
+                if res[0] == 0.0:
+                    roots += 1
+                else:
+                    open_ += 1
+        row[_F_ROOTS] = roots
+        if roots + open_ == 0:
+            row[_F_STATUS] = _DISCONTINUOUS if count > 0 else _NO_SIGN_CHANGE
+        elif roots + open_ > 1:
+            row[_F_STATUS] = _AMBIGUOUS
+        elif pick[0] != 0.0:
+            row[_F_STATUS] = _NOT_CONVERGED
+        else:
+            ok, t_peak, y_peak = _spring_peak(e, pick[1], th, n_steps, step, t_max)
+            if not ok:
+                row[_F_STATUS] = _NO_PEAK
+                continue
+            row[_F_STATUS] = _OK
+            row[_F_U], row[_F_TAU], row[_F_APEX] = pick[1], pick[2], pick[3]
+            row[_F_PEAK_T], row[_F_PEAK_Y], row[_F_ITER] = t_peak, y_peak, pick_iter
+
+
+# --- the public driver and its result -----------------------------------------------------------------
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=a.dtype)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class TakeoffMap:
+    """The ideal takeoff at every point of a grid eps x theta0 (arrays of shape (len(eps), len(theta0))).
+
+    ``status`` is 0 where exactly one takeoff lies in the searched range (:data:`MESSAGES` names the
+    other codes); the value fields are NaN where it is not 0.  ``apex_height`` is the free-flight apex,
+    ``spring_peak_height`` the highest point with the mass kept on the spring (the paper's h).
+    """
+
+    eps: np.ndarray  # (n_eps,)
+    theta0: np.ndarray  # (n_theta0,) rad
+    vartheta0: np.ndarray
+    release_time: np.ndarray
+    apex_height: np.ndarray
+    spring_peak_height: np.ndarray
+    spring_peak_time: np.ndarray
+    status: np.ndarray  # int8 codes of MapStatus
+    roots: np.ndarray  # takeoffs found in the searched range at each point
+    dt: float
+    t_max: float
+    elapsed_s: float = field(default=float("nan"), compare=False)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.status.shape
+
+    @property
+    def n_failed(self) -> int:
+        return int(np.count_nonzero(self.status))
+
+    def reasons(self) -> dict[str, int]:
+        """message -> number of points with that status (the statuses that occur, in code order)."""
+        codes, counts = np.unique(self.status, return_counts=True)
+        return {MESSAGES[int(c)]: int(n) for c, n in zip(codes, counts)}
+
+    def reason(self, i: int, j: int) -> str:
+        """The message of point (eps[i], theta0[j])."""
+        return MESSAGES[int(self.status[i, j])]
+
+    def to_dict(self) -> dict:
+        """Plain lists and numbers for JSON (NaN where a point has no takeoff)."""
+        out = {
+            name: getattr(self, name).tolist()
+            for name in ("eps", "theta0", "vartheta0", "release_time", "apex_height", "spring_peak_height",
+                         "spring_peak_time", "status", "roots")
+        }
+        out.update(dt=self.dt, t_max=self.t_max, elapsed_s=self.elapsed_s, messages={str(k): v for k, v in MESSAGES.items()})
+        return out
+
+    def to_physical(self, vaulter) -> dict:
+        """The map in SI units for one athlete: reads only ``vaulter.mass`` (kg), ``vaulter.pole_length``
+        (m) and ``vaulter.g`` (m/s^2).  Stiffness k = m g / (eps R0), speed V0 = vartheta0 R0 sqrt(k/m),
+        times in units of sqrt(m/k), heights in units of R0."""
+        m = validate.positive("vaulter.mass", vaulter.mass)
+        r0 = validate.positive("vaulter.pole_length", vaulter.pole_length)
+        g = validate.positive("vaulter.g", vaulter.g)
+        k = m * g / (self.eps * r0)  # (n_eps,)
+        speed_unit = (r0 * np.sqrt(k / m))[:, None]
+        time_unit = np.sqrt(m / k)[:, None]
+        return {
+            "stiffness_npm": k,
+            "plant_angle_rad": np.array(self.theta0),
+            "speed_mps": self.vartheta0 * speed_unit,
+            "release_time_s": self.release_time * time_unit,
+            "apex_height_m": self.apex_height * r0,
+            "spring_peak_height_m": self.spring_peak_height * r0,
+            "status": np.array(self.status),
+        }
+
+
+def _axis(name: str, values, check) -> np.ndarray:
+    """A non-empty 1-D array of finite values, each in the parameter's domain (``check`` raises)."""
+    if isinstance(values, (str, bytes)):
+        raise ValueError(f"`{name}` must be a non-empty 1-D sequence of numbers, got {values!r}")
+    arr = np.asarray(values)
+    if arr.ndim == 0:
+        arr = arr.reshape(1)
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"`{name}` must be a non-empty 1-D sequence of numbers, got shape {arr.shape}")
+    out = np.empty(arr.size)
+    for i, v in enumerate(arr.tolist()):
+        try:
+            out[i] = check(v)
+        except ValueError as err:
+            raise ValueError(f"{err} (at {name}[{i}])") from None
+    return out
+
+
+def _physical_axes(stiffness, plant_angle, mass, pole_length, g) -> tuple[np.ndarray, np.ndarray]:
+    if mass is None or pole_length is None:
+        raise ValueError("`mass` and `pole_length` must be given with `stiffness`, got None")
+    m = validate.positive("mass", mass)
+    r0 = validate.positive("pole_length", pole_length)
+    g = validate.positive("g", g)
+    k = _axis("stiffness", stiffness, lambda v: validate.positive("stiffness", v))
+    eps = m * g / (k * r0)
+    for i, e in enumerate(eps):
+        if not SPACE["eps"].in_nominal(float(e)):
+            raise ValueError(
+                f"`stiffness` must give eps = m g / (k R0) in {SPACE['eps'].nominal_shown}, got "
+                f"{float(k[i])!r} N/m (eps = {float(e):.6g}, at stiffness[{i}])"
+            )
+    return eps, _axis("plant_angle", plant_angle, lambda v: validate.in_open("plant_angle", v, 0.0, math.pi / 2,
+                                                                              "(0, pi/2) rad"))
+
+
+def takeoff_map(
+    eps=None,
+    theta0=None,
+    *,
+    stiffness=None,
+    plant_angle=None,
+    mass: float | None = None,
+    pole_length: float | None = None,
+    g: float = 9.81,
+    dt: float = 1e-3,
+    t_max: float = takeoff.T_MAX,
+    tol: float = 1e-12,
+    max_iter: int = 40,
+    threads: int | None = None,
+) -> TakeoffMap:
+    """The ideal takeoff (vartheta0 with x'_f = 0 at the release) at every point of a grid.
+
+    Parameters
+    ----------
+    eps, theta0 : sequences of float
+        The grid's axes: static deflection and plant angle (rad, in (0, pi/2)).
+    stiffness, plant_angle, mass, pole_length, g : optional
+        The same for one athlete in SI units instead of ``eps``/``theta0``: pole stiffnesses k (N/m),
+        plant angles (rad), mass (kg), pole length R0 (m); eps = m g / (k R0).  The result is
+        nondimensional (``eps`` is the stiffness axis converted); ``TakeoffMap.to_physical`` gives SI.
+    dt, t_max, tol, max_iter
+        As :func:`polevault.solve_takeoff`, which every point reproduces.
+    threads : int, optional
+        Worker threads (default: Numba's thread count).
+
+    Returns
+    -------
+    TakeoffMap
+    """
+    import time
+
+    if stiffness is not None or plant_angle is not None:
+        if eps is not None or theta0 is not None:
+            raise ValueError("give either `eps` and `theta0` or `stiffness` and `plant_angle`, got both")
+        if stiffness is None or plant_angle is None:
+            raise ValueError("`stiffness` and `plant_angle` must be given together, got one of them")
+        eps_axis, th_axis = _physical_axes(stiffness, plant_angle, mass, pole_length, g)
+    else:
+        if eps is None or theta0 is None:
+            raise ValueError("`eps` and `theta0` (or `stiffness` and `plant_angle`) must be given, got None")
+        eps_axis = _axis("eps", eps, lambda v: SPACE.check("eps", v))
+        th_axis = _axis("theta0", theta0, lambda v: SPACE.check("theta0", v))
+    t_max = validate.positive("t_max", t_max)
+    dt = validate.dt(dt, t_max)
+    tol = validate.positive("tol", tol)
+    max_iter = validate.integer("max_iter", max_iter, 1)
+    threads = montecarlo.default_threads() if threads is None else validate.integer("threads", threads, 1)
+    n_steps = march.uniform_count(t_max, dt)
+    step = t_max / n_steps  # as march.uniform_segments
+    lo, hi = takeoff.SEARCH_RANGE["vartheta0"]
+    grid = takeoff._scan_grid("vartheta0")
+    ee, tt = (np.ascontiguousarray(a.ravel()) for a in np.meshgrid(eps_axis, th_axis, indexing="ij"))
+    rows = np.empty((ee.size, _N_FIELDS))
+    start = time.perf_counter()
+    montecarlo.share_blocks(
+        ee.size,
+        threads,
+        lambda i0, i1: solve_points(ee, tt, grid, hi - lo, n_steps, step, t_max, tol, max_iter, rows, i0, i1),
+    )
+    elapsed = time.perf_counter() - start
+    shape = (eps_axis.size, th_axis.size)
+
+    def col(j: int) -> np.ndarray:
+        return _read_only(rows[:, j].reshape(shape))
+
+    return TakeoffMap(
+        eps=_read_only(eps_axis),
+        theta0=_read_only(th_axis),
+        vartheta0=col(_F_U),
+        release_time=col(_F_TAU),
+        apex_height=col(_F_APEX),
+        spring_peak_height=col(_F_PEAK_Y),
+        spring_peak_time=col(_F_PEAK_T),
+        status=_read_only(rows[:, _F_STATUS].reshape(shape).astype(np.int8)),
+        roots=_read_only(rows[:, _F_ROOTS].reshape(shape).astype(np.int64)),
+        dt=dt,
+        t_max=t_max,
+        elapsed_s=elapsed,
+    )
