@@ -254,6 +254,43 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _grid_axis(text: str, parse, name: str) -> np.ndarray:
+    """``A:B:N`` (N points from A to B) or a single value, each end read by ``parse``."""
+    parts = text.split(":")
+    rule = f"`{name}` must be A:B:N (N >= 1 points from A to B) or one value, got {text!r}"
+    try:
+        if len(parts) == 1:
+            return np.array([parse(parts[0])])
+        if len(parts) != 3:
+            raise ValueError(rule)
+        a, b, n = parse(parts[0]), parse(parts[1]), integer(parts[2])
+    except argparse.ArgumentTypeError:
+        raise ValueError(rule) from None
+    if not isinstance(n, int) or n < 1:
+        raise ValueError(rule)
+    return np.linspace(a, b, n)
+
+
+def _cmd_map(args) -> int:
+    from .takeoff_map import FILES, takeoff_map, write_map
+
+    if args.out:
+        outputs.check_files(args.out, FILES, "--out")
+    eps = _grid_axis(args.eps, number, "--eps")
+    theta0 = _grid_axis(args.theta0, lambda text: _theta0(angle(text)), "--theta0")
+    res = takeoff_map(eps, theta0, dt=args.dt, t_max=args.t_max)
+    print(f"takeoff map: {res.shape[0]} eps x {res.shape[1]} theta0, {res.elapsed_s:.2f} s")
+    print(_table([(f"{n} point(s)", reason) for reason, n in res.reasons().items()]))
+    ok = res.status == 0
+    if ok.any():
+        print(f"  vartheta0 from {np.nanmin(res.vartheta0):.6g} to {np.nanmax(res.vartheta0):.6g}; "
+              f"apex from {np.nanmin(res.apex_height):.6g} to {np.nanmax(res.apex_height):.6g}")
+    if args.out:
+        paths = write_map(res, args.out)
+        print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
+    return 0
+
+
 def _add_stochastic(p) -> None:
     p.add_argument(
         "--sigma",
@@ -363,6 +400,19 @@ def build_parser() -> argparse.ArgumentParser:
     _add_stochastic(p)
     p.add_argument("--q", type=integer, default=5, help="nodes per random parameter (default 5)")
     p.set_defaults(func=_cmd_collocation)
+
+    p = sub.add_parser(
+        "map",
+        help="ideal takeoff speed and apex over a grid of eps x theta0 (CSV, JSON and a contour figure)",
+        parents=[common],
+        epilog=_EPILOG,
+    )
+    p.add_argument("--eps", default="0.05:0.2:16", help="eps axis as A:B:N (default 0.05:0.2:16)")
+    p.add_argument("--theta0", default="20deg:40deg:21", help="plant angles as A:B:N, e.g. 20deg:40deg:21 (default)")
+    p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
+    p.add_argument("--t-max", type=number, default=30.0, help="horizon of each release (default 30)")
+    p.add_argument("--out", metavar="DIR", help="write takeoff_map.json, .csv and .png into DIR")
+    p.set_defaults(func=_cmd_map)
 
     p = sub.add_parser(
         "reproduce",

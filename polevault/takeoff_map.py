@@ -563,3 +563,31 @@ def takeoff_map(
         t_max=t_max,
         elapsed_s=elapsed,
     )
+
+
+#: the files :func:`write_map` writes into its directory
+FILES = ("takeoff_map.json", "takeoff_map.csv", "takeoff_map.png")
+_CSV_COLUMNS = ("eps", "theta0", "vartheta0", "release_time", "apex_height", "spring_peak_height", "status")
+
+
+def write_map(tmap: TakeoffMap, directory) -> list:
+    """Write :data:`FILES` (JSON of ``to_dict()``, one CSV row per point, the figure) into ``directory``:
+    all of them or none (``outputs.staged``).  Returns their paths."""
+    import csv
+    import json
+    from pathlib import Path
+
+    from . import map_plots, outputs, plots
+
+    paths = outputs.check_files(directory, FILES, "directory")
+    E, T = np.meshgrid(tmap.eps, tmap.theta0, indexing="ij")
+    cols = [E, T, tmap.vartheta0, tmap.release_time, tmap.apex_height, tmap.spring_peak_height, tmap.status]
+    with outputs.staged() as stage:
+        stage.write_text(paths[0], json.dumps(tmap.to_dict(), indent=1))
+        with stage.open(paths[1], newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow((*_CSV_COLUMNS, "reason"))
+            for *values, code in zip(*(np.ravel(c) for c in cols)):
+                writer.writerow([repr(float(v)) for v in values] + [int(code), MESSAGES[int(code)]])
+        plots.save(map_plots.takeoff_map_figure(tmap), paths[2], stage=stage)
+    return [Path(p) for p in paths]
