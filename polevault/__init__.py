@@ -17,6 +17,7 @@ from .perturb import perturbation
 from .quadrature import collocation
 from .stochastic import Study
 from .takeoff import Takeoff, solve_takeoff
+from .takeoffmap import TakeoffMap, takeoff_map
 from .trajectory import Trajectory, simulate
 
 __all__ = [
@@ -24,6 +25,7 @@ __all__ = [
     "collocation",
     "Moments",
     "Takeoff",
+    "TakeoffMap",
     "Trajectory",
     "kernels",
     "monte_carlo",
@@ -31,5 +33,6 @@ __all__ = [
     "release_samples",
     "simulate",
     "solve_takeoff",
+    "takeoff_map",
     "Study",
 ]

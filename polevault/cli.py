@@ -272,7 +272,7 @@ def _grid_axis(text: str, parse, name: str) -> np.ndarray:
 
 
 def _cmd_map(args) -> int:
-    from .takeoff_map import FILES, takeoff_map, write_map
+    from .takeoffmap import FILES, takeoff_map, write_map
 
     if args.out:
         outputs.check_files(args.out, FILES, "--out")

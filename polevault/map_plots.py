@@ -1,4 +1,4 @@
-"""Figures of a :class:`~polevault.takeoff_map.TakeoffMap` (matplotlib, imported when a figure is drawn)."""
+"""Figures of a :class:`~polevault.takeoffmap.TakeoffMap` (matplotlib, imported when a figure is drawn)."""
 
 from __future__ import annotations
 

@@ -5,7 +5,8 @@ are compiled and cached; later processes load them instead of compiling (seconds
 groups compile (nearly) disjoint kernel sets and run in parallel processes (compilation is single-threaded;
 each group also compiles the small state driver that every problem uses for its nominal release):
 
-* ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers)
+* ``takeoff``: the takeoff solver and takeoff maps, trajectories, first-order perturbation (state and
+  first-order drivers)
 * ``ensembles``: Monte Carlo, release samples and collocation (the lifted block kernels)
 * ``order2``: second-order perturbation (the 40-slot system and its output kernels)
 """
@@ -28,9 +29,11 @@ _GRID = np.linspace(0.0, 3.3, 11)  # an explicit grid: no nominal release time t
 
 
 def _takeoff() -> None:
-    from . import perturbation, simulate, solve_takeoff
+    from . import perturbation, simulate, solve_takeoff, takeoff_map
 
     solve_takeoff()
+    for search in ("scan", "continuation"):  # the map kernels: both searches, with the spring peak
+        takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search=search)
     for mode in ("spring", "release"):
         simulate(vartheta0=_VARTHETA0, mode=mode)
         perturbation(0.05, order=1, vartheta0=_VARTHETA0, mode=mode)

@@ -76,8 +76,18 @@ _JUMP_WIDTH, _JUMP_MIN = takeoff.JUMP_WIDTH, takeoff.JUMP_MIN
 _MAX_POINTS = takeoff.SCAN_POINTS + takeoff.SUBDIVIDE_POINTS + 1
 _run_sens1 = integrate.run_sens1
 # fields of one point's result row
-_F_STATUS, _F_U, _F_TAU, _F_APEX, _F_PEAK_T, _F_PEAK_Y, _F_ROOTS, _F_ITER = range(8)
-_N_FIELDS = 8
+_F_STATUS, _F_U, _F_TAU, _F_APEX, _F_PEAK_T, _F_PEAK_Y, _F_ROOTS, _F_ITER, _F_DUDE, _F_DUDT, _F_SCANNED = range(11)
+_N_FIELDS = 11
+_DXDOT_DE = N_RELEASE + PARAM_INDEX["eps"] * N_RELEASE + _XDOT
+_DXDOT_DT = N_RELEASE + PARAM_INDEX["theta0"] * N_RELEASE + _XDOT
+_DTAU_DU = N_RELEASE + _U * N_RELEASE + _TAU
+_DAPEX_DU = N_RELEASE + _U * N_RELEASE + _APEX
+#: continuation accepts a Newton iterate u when |x'_f / (dx'_f/du)| <= this: the last Newton step and the
+#: first-order update of tau_f and the apex along it then err by ~(this)^2 (solve_takeoff's root is
+#: itself only known to |x'_f| / |dx'_f/du| with |x'_f| <= tol)
+CONTINUATION_STEP = 1e-7
+#: Newton evaluations continuation may spend at one point before it falls back to the full scan
+CONTINUATION_ITER = 4
 _OK, _NO_SIGN_CHANGE, _DISCONTINUOUS, _AMBIGUOUS, _NOT_CONVERGED, _FAILED, _NO_PEAK = (int(s) for s in MapStatus)
 
 
@@ -222,7 +232,8 @@ def _clean_side(eps, theta0, pos, f_pos, neg, f_neg, bad, n_steps, step, t_max, 
 
 @numba.njit(cache=True, nogil=True)
 def _refine(eps, theta0, lo, f_lo, hi, f_hi, span, n_steps, step, t_max, tol, max_iter, buf, out, res):
-    """takeoff._refine without a start: res = (kind 0 root / 1 jump / 2 open, u, tau_f, apex, iterations)."""
+    """takeoff._refine without a start: res = (kind 0 root / 1 jump / 2 open, u, tau_f, apex, iterations,
+    du/deps, du/dtheta0 along the root curve at u)."""
     pos, neg = (lo, hi) if f_lo > 0 else (hi, lo)
     f_pos, f_neg = max(f_lo, f_hi), min(f_lo, f_hi)
     u = lo if lo == hi else lo - f_lo * (hi - lo) / (f_hi - f_lo)
@@ -242,6 +253,7 @@ def _refine(eps, theta0, lo, f_lo, hi, f_hi, span, n_steps, step, t_max, tol, ma
         f, df = out[_XDOT], out[_DXDOT]
         iterations += 1
         res[1], res[2], res[3] = u, out[_TAU], out[_APEX]
+        res[5], res[6] = -out[_DXDOT_DE] / df, -out[_DXDOT_DT] / df
         if abs(f) <= tol:
             res[0] = 0.0
             break
@@ -287,7 +299,8 @@ def _peak_in_step(z0, t0, h, p):
 
 @numba.njit(cache=True, nogil=True)
 def _spring_peak(eps, u, theta0, n_steps, step, t_max):
-    """takeoff.spring_peak: (ok, time, height); a segment that fails fails the peak, as there."""
+    """takeoff.spring_peak: (ok, time, height).  As there, a failure (collapse, non-finite state) later in
+    the segment of ``march.SEGMENT`` steps where y' turns fails the peak, so that segment is run to its end."""
     p = np.empty(3)
     p[0], p[_U], p[2] = eps, u, theta0
     z, b, q, turn = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
@@ -306,12 +319,13 @@ def _spring_peak(eps, u, theta0, n_steps, step, t_max):
                 bad |= not math.isfinite(b[i])
             if bad or b[0] < _R_MIN:
                 return False, np.nan, np.nan
-            outputs(b, p, q)
-            if not found and previous > 0 and q[3] <= 0:
-                found, t_turn, h_turn = True, t0, h
-                for i in range(4):
-                    turn[i] = z[i]
-            previous = q[3]
+            if not found:  # after the turn only a failure matters (it fails the whole segment there)
+                outputs(b, p, q)
+                if previous > 0 and q[3] <= 0:
+                    found, t_turn, h_turn = True, t0, h
+                    for i in range(4):
+                        turn[i] = z[i]
+                previous = q[3]
             for i in range(4):
                 z[i] = b[i]
         if found:
@@ -321,49 +335,121 @@ def _spring_peak(eps, u, theta0, n_steps, step, t_max):
 
 
 @numba.njit(cache=True, nogil=True)
-def solve_points(eps, theta0, grid, span, n_steps, step, t_max, tol, max_iter, rows, i0, i1):
-    """Solve grid points i0 to i1 (eps[i], theta0[i]) into rows[i] (fields _F_*); no GIL."""
+def _solve_one(e, th, grid, span, n_steps, step, t_max, tol, max_iter, peak, buf, out, pu, pf, pe, pd, br, res, row):
+    """One point by solve_takeoff's full search into ``row`` (fields _F_*)."""
+    for j in range(_N_FIELDS):
+        row[j] = np.nan
+    row[_F_SCANNED] = 1
+    count = _scan(e, th, grid, n_steps, step, t_max, tol, buf, out, pu, pf, pe, pd, br)
+    if count < 0:
+        row[_F_STATUS], row[_F_ROOTS] = _FAILED, 0
+        return
+    roots, open_, pick = 0, 0, np.empty(7)
+    for b in range(count):
+        _refine(e, th, br[b, 0], br[b, 1], br[b, 2], br[b, 3], span, n_steps, step, t_max, tol, max_iter,
+                buf, out, res)
+        if res[0] != 1.0:  # a root, or open: a candidate
+            if roots + open_ == 0:
+                for k in range(7):
+                    pick[k] = res[k]
+            if res[0] == 0.0:
+                roots += 1
+            else:
+                open_ += 1
+    row[_F_ROOTS] = roots
+    if roots + open_ == 0:
+        row[_F_STATUS] = _DISCONTINUOUS if count > 0 else _NO_SIGN_CHANGE
+    elif roots + open_ > 1:
+        row[_F_STATUS] = _AMBIGUOUS
+    elif pick[0] != 0.0:
+        row[_F_STATUS] = _NOT_CONVERGED
+    else:
+        _finish(e, th, pick[1], pick[2], pick[3], pick[4], pick[5], pick[6], n_steps, step, t_max, peak, row)
+
+
+@numba.njit(cache=True, nogil=True)
+def _finish(e, th, u, tau, apex, iterations, dude, dudt, n_steps, step, t_max, peak, row):
+    """Store a solved point, with its spring peak when ``peak`` (status NO_SPRING_PEAK if it has none)."""
+    if peak:
+        ok, t_peak, y_peak = _spring_peak(e, u, th, n_steps, step, t_max)
+        if not ok:
+            row[_F_STATUS] = _NO_PEAK
+            return
+        row[_F_PEAK_T], row[_F_PEAK_Y] = t_peak, y_peak
+    row[_F_STATUS] = _OK
+    row[_F_U], row[_F_TAU], row[_F_APEX], row[_F_ITER] = u, tau, apex, iterations
+    row[_F_DUDE], row[_F_DUDT] = dude, dudt
+
+
+@numba.njit(cache=True, nogil=True)
+def solve_points(eps, theta0, grid, span, n_steps, step, t_max, tol, max_iter, peak, rows, i0, i1):
+    """Solve grid points i0 to i1 (eps[i], theta0[i]) into rows[i] by the full search; no GIL."""
     buf = np.empty(_SEGMENT + 1)
     out = np.empty(_N_OUT)
     pu, pf, pd = np.empty(_MAX_POINTS), np.empty(_MAX_POINTS), np.empty(_MAX_POINTS)
     pe = np.zeros(_MAX_POINTS, dtype=np.int64)
     br = np.empty((_MAX_POINTS, 4))
-    res = np.empty(5)
+    res = np.empty(7)
     for i in range(i0, i1):
-        row = rows[i]
-        for j in range(_N_FIELDS):
-            row[j] = np.nan
-        e, th = eps[i], theta0[i]
-        count = _scan(e, th, grid, n_steps, step, t_max, tol, buf, out, pu, pf, pe, pd, br)
-        if count < 0:
-            row[_F_STATUS], row[_F_ROOTS] = _FAILED, 0
-            continue
-        roots, open_, pick, pick_iter = 0, 0, np.empty(4), 0.0
-        for b in range(count):
-            _refine(e, th, br[b, 0], br[b, 1], br[b, 2], br[b, 3], span, n_steps, step, t_max, tol, max_iter,
-                    buf, out, res)
-            if res[0] != 1.0:  # a root, or open: a candidate
-                if roots + open_ == 0:
-                    pick[0], pick[1], pick[2], pick[3], pick_iter = res[0], res[1], res[2], res[3], res[4]
-                if res[0] == 0.0:
-                    roots += 1
-                else:
-                    open_ += 1
-        row[_F_ROOTS] = roots
-        if roots + open_ == 0:
-            row[_F_STATUS] = _DISCONTINUOUS if count > 0 else _NO_SIGN_CHANGE
-        elif roots + open_ > 1:
-            row[_F_STATUS] = _AMBIGUOUS
-        elif pick[0] != 0.0:
-            row[_F_STATUS] = _NOT_CONVERGED
-        else:
-            ok, t_peak, y_peak = _spring_peak(e, pick[1], th, n_steps, step, t_max)
-            if not ok:
-                row[_F_STATUS] = _NO_PEAK
+        _solve_one(eps[i], theta0[i], grid, span, n_steps, step, t_max, tol, max_iter, peak, buf, out,
+                   pu, pf, pe, pd, br, res, rows[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton_from(e, th, u, lo, hi, n_steps, step, t_max, peak, buf, out, row):
+    """Newton from the predicted root ``u``; True when it converged (``row`` filled), False to fall back."""
+    for k in range(CONTINUATION_ITER):
+        if not lo < u < hi or _release(e, u, th, n_steps, step, t_max, buf, out) != _RELEASED:
+            return False
+        f, df = out[_XDOT], out[_DXDOT]
+        if df == 0 or not math.isfinite(df):
+            return False
+        du = -f / df
+        if abs(du) <= CONTINUATION_STEP:
+            for j in range(_N_FIELDS):
+                row[j] = np.nan
+            row[_F_ROOTS], row[_F_SCANNED] = 1, 0
+            _finish(e, th, u + du, out[_TAU] + out[_DTAU_DU] * du, out[_APEX] + out[_DAPEX_DU] * du, k + 1,
+                    -out[_DXDOT_DE] / df, -out[_DXDOT_DT] / df, n_steps, step, t_max, peak, row)
+            return row[_F_STATUS] == _OK
+        u += du
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
+def _predict(x, rows, k, slope):
+    """The root at x[k] extrapolated from the solved points k-1 (and k-2: cubic Hermite) of the line."""
+    x1, u1, s1 = x[k - 1], rows[k - 1, _F_U], rows[k - 1, slope]
+    h = x[k] - x1
+    if k < 2 or rows[k - 2, _F_STATUS] != _OK:
+        return u1 + s1 * h
+    x0, u0, s0 = x[k - 2], rows[k - 2, _F_U], rows[k - 2, slope]
+    d = x1 - x0
+    t = 1.0 + h / d  # the Hermite basis on [x0, x1] evaluated beyond x1
+    t2, t3 = t * t, t * t * t
+    return (2 * t3 - 3 * t2 + 1) * u0 + (t3 - 2 * t2 + t) * d * s0 + (3 * t2 - 2 * t3) * u1 + (t3 - t2) * d * s1
+
+
+@numba.njit(cache=True, nogil=True)
+def solve_line(eps, theta0, along_eps, grid, span, n_steps, step, t_max, tol, max_iter, peak, rows, start):
+    """Points start.. of a line of the grid (eps[k], theta0[k]), each from its solved predecessor by
+    Newton (:func:`_newton_from`), by the full search where that fails or the predecessor has none."""
+    buf = np.empty(_SEGMENT + 1)
+    out = np.empty(_N_OUT)
+    pu, pf, pd = np.empty(_MAX_POINTS), np.empty(_MAX_POINTS), np.empty(_MAX_POINTS)
+    pe = np.zeros(_MAX_POINTS, dtype=np.int64)
+    br = np.empty((_MAX_POINTS, 4))
+    res = np.empty(7)
+    x = eps if along_eps else theta0
+    slope = _F_DUDE if along_eps else _F_DUDT
+    lo, hi = grid[0], grid[grid.shape[0] - 1]
+    for k in range(start, eps.shape[0]):
+        if k > 0 and rows[k - 1, _F_STATUS] == _OK:
+            guess = _predict(x, rows, k, slope)
+            if _newton_from(eps[k], theta0[k], guess, lo, hi, n_steps, step, t_max, peak, buf, out, rows[k]):
                 continue
-            row[_F_STATUS] = _OK
-            row[_F_U], row[_F_TAU], row[_F_APEX] = pick[1], pick[2], pick[3]
-            row[_F_PEAK_T], row[_F_PEAK_Y], row[_F_ITER] = t_peak, y_peak, pick_iter
+        _solve_one(eps[k], theta0[k], grid, span, n_steps, step, t_max, tol, max_iter, peak, buf, out,
+                   pu, pf, pe, pd, br, res, rows[k])
 
 
 # --- the public driver and its result -----------------------------------------------------------------
@@ -391,6 +477,7 @@ class TakeoffMap:
     spring_peak_time: np.ndarray
     status: np.ndarray  # int8 codes of MapStatus
     roots: np.ndarray  # takeoffs found in the searched range at each point
+    scanned: np.ndarray  # bool: the point ran the full search (else continuation solved it)
     dt: float
     t_max: float
     elapsed_s: float = field(default=float("nan"), compare=False)
@@ -417,7 +504,7 @@ class TakeoffMap:
         out = {
             name: getattr(self, name).tolist()
             for name in ("eps", "theta0", "vartheta0", "release_time", "apex_height", "spring_peak_height",
-                         "spring_peak_time", "status", "roots")
+                         "spring_peak_time", "status", "roots", "scanned")
         }
         out.update(dt=self.dt, t_max=self.t_max, elapsed_s=self.elapsed_s, messages={str(k): v for k, v in MESSAGES.items()})
         return out
@@ -479,6 +566,22 @@ def _physical_axes(stiffness, plant_angle, mass, pole_length, g) -> tuple[np.nda
                                                                               "(0, pi/2) rad"))
 
 
+def _continuation(eps_axis: np.ndarray, th_axis: np.ndarray, common: tuple, threads: int) -> np.ndarray:
+    """Rows (n_eps, n_theta0, fields): the first column along eps, then the rows along theta0 in threads."""
+    n_e, n_t = eps_axis.size, th_axis.size
+    rows = np.empty((n_e, n_t, _N_FIELDS))
+    first = np.empty((n_e, _N_FIELDS))
+    solve_line(eps_axis, np.full(n_e, th_axis[0]), True, *common, first, 0)
+    rows[:, 0, :] = first
+
+    def work(i0: int, i1: int) -> None:
+        for i in range(i0, i1):
+            solve_line(np.full(n_t, eps_axis[i]), th_axis, False, *common, rows[i], 1)
+
+    montecarlo.share_blocks(n_e, threads, work)
+    return rows
+
+
 def takeoff_map(
     eps=None,
     theta0=None,
@@ -492,6 +595,8 @@ def takeoff_map(
     t_max: float = takeoff.T_MAX,
     tol: float = 1e-12,
     max_iter: int = 40,
+    search: str = "scan",
+    spring_peak: bool = True,
     threads: int | None = None,
 ) -> TakeoffMap:
     """The ideal takeoff (vartheta0 with x'_f = 0 at the release) at every point of a grid.
@@ -506,6 +611,16 @@ def takeoff_map(
         nondimensional (``eps`` is the stiffness axis converted); ``TakeoffMap.to_physical`` gives SI.
     dt, t_max, tol, max_iter
         As :func:`polevault.solve_takeoff`, which every point reproduces.
+    search : {"scan", "continuation"}
+        "scan" runs solve_takeoff's whole search at every point (its scan of the vartheta0 range decides
+        whether the takeoff exists and is unique).  "continuation" solves a point by Newton from the root
+        extrapolated from its solved neighbours (the first column along eps, then each row along theta0),
+        accepting it once the Newton step is below :data:`CONTINUATION_STEP`, and runs the full search
+        only where that fails or the neighbour has no takeoff: about one integration per point instead
+        of some 65, but a second takeoff that appears between neighbours goes unnoticed there.
+    spring_peak : bool
+        Also locate the spring peak of every solved vault (one more integration per point; a vault
+        without one gets status NO_SPRING_PEAK, as solve_takeoff raises there).
     threads : int, optional
         Worker threads (default: Numba's thread count).
 
@@ -530,21 +645,24 @@ def takeoff_map(
     dt = validate.dt(dt, t_max)
     tol = validate.positive("tol", tol)
     max_iter = validate.integer("max_iter", max_iter, 1)
+    search = validate.choice("search", search, ("scan", "continuation"))
+    if not isinstance(spring_peak, (bool, np.bool_)):
+        raise ValueError(f"`spring_peak` must be True or False, got {validate.show(spring_peak)}")
     threads = montecarlo.default_threads() if threads is None else validate.integer("threads", threads, 1)
     n_steps = march.uniform_count(t_max, dt)
     step = t_max / n_steps  # as march.uniform_segments
     lo, hi = takeoff.SEARCH_RANGE["vartheta0"]
     grid = takeoff._scan_grid("vartheta0")
-    ee, tt = (np.ascontiguousarray(a.ravel()) for a in np.meshgrid(eps_axis, th_axis, indexing="ij"))
-    rows = np.empty((ee.size, _N_FIELDS))
-    start = time.perf_counter()
-    montecarlo.share_blocks(
-        ee.size,
-        threads,
-        lambda i0, i1: solve_points(ee, tt, grid, hi - lo, n_steps, step, t_max, tol, max_iter, rows, i0, i1),
-    )
-    elapsed = time.perf_counter() - start
     shape = (eps_axis.size, th_axis.size)
+    common = (grid, hi - lo, n_steps, step, t_max, tol, max_iter, bool(spring_peak))
+    start = time.perf_counter()
+    if search == "scan":
+        ee, tt = (np.ascontiguousarray(a.ravel()) for a in np.meshgrid(eps_axis, th_axis, indexing="ij"))
+        rows = np.empty((ee.size, _N_FIELDS))
+        montecarlo.share_blocks(ee.size, threads, lambda i0, i1: solve_points(ee, tt, *common, rows, i0, i1))
+    else:
+        rows = _continuation(eps_axis, th_axis, common, threads).reshape(-1, _N_FIELDS)
+    elapsed = time.perf_counter() - start
 
     def col(j: int) -> np.ndarray:
         return _read_only(rows[:, j].reshape(shape))
@@ -559,6 +677,7 @@ def takeoff_map(
         spring_peak_time=col(_F_PEAK_T),
         status=_read_only(rows[:, _F_STATUS].reshape(shape).astype(np.int8)),
         roots=_read_only(rows[:, _F_ROOTS].reshape(shape).astype(np.int64)),
+        scanned=_read_only(rows[:, _F_SCANNED].reshape(shape) == 1),
         dt=dt,
         t_max=t_max,
         elapsed_s=elapsed,
