@@ -24,7 +24,7 @@ import numpy as np
 import polevault as pv
 from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
-from . import peers, startup
+from . import peers, startup, takeoff_map
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -263,7 +263,10 @@ def main(argv=None) -> int:
     t_rel = med["mc_release"]  # timed interleaved with spring mode in section 2
     res["release"] = {"spring_s": mc_el, "release_s": t_rel, "ratio": t_rel / mc_el}
 
-    # ---- 6. accuracy per cost --------------------------------------------------------------------------
+    # ---- 6. takeoff maps: benchmarks/takeoff_map.py ---------------------------------------------------
+    res["takeoff_map"] = takeoff_map.measure(say)
+
+    # ---- 7. accuracy per cost --------------------------------------------------------------------------
     say("accuracy against cost (reference: collocation q = 12, checked against MC n = 1e6)")
     res["accuracy"] = accuracy(prob, v0, quick=args.quick, pm_cost={1: pm1 / t_nom, 2: pm2 / t_nom})
 
@@ -377,6 +380,7 @@ def print_table(res: dict) -> None:
     )
     print("\n".join(startup.lines(res["startup"])))
     print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
+    print("\n".join(takeoff_map.lines(res["takeoff_map"])))
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():
         if isinstance(pts, str):

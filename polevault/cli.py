@@ -278,13 +278,15 @@ def _cmd_map(args) -> int:
         outputs.check_files(args.out, FILES, "--out")
     eps = _grid_axis(args.eps, number, "--eps")
     theta0 = _grid_axis(args.theta0, lambda text: _theta0(angle(text)), "--theta0")
-    res = takeoff_map(eps, theta0, dt=args.dt, t_max=args.t_max)
+    res = takeoff_map(eps, theta0, dt=args.dt, t_max=args.t_max, search=args.search)
     print(f"takeoff map: {res.shape[0]} eps x {res.shape[1]} theta0, {res.elapsed_s:.2f} s")
     print(_table([(f"{n} point(s)", reason) for reason, n in res.reasons().items()]))
     ok = res.status == 0
     if ok.any():
-        print(f"  vartheta0 from {np.nanmin(res.vartheta0):.6g} to {np.nanmax(res.vartheta0):.6g}; "
-              f"apex from {np.nanmin(res.apex_height):.6g} to {np.nanmax(res.apex_height):.6g}")
+        print(
+            f"  vartheta0 from {np.nanmin(res.vartheta0):.6g} to {np.nanmax(res.vartheta0):.6g}; "
+            f"apex from {np.nanmin(res.apex_height):.6g} to {np.nanmax(res.apex_height):.6g}"
+        )
     if args.out:
         paths = write_map(res, args.out)
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
@@ -411,6 +413,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--theta0", default="20deg:40deg:21", help="plant angles as A:B:N, e.g. 20deg:40deg:21 (default)")
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument("--t-max", type=number, default=30.0, help="horizon of each release (default 30)")
+    p.add_argument(
+        "--search",
+        choices=("scan", "continuation"),
+        default="scan",
+        help="scan: solve_takeoff's full search at every point (default); continuation: Newton from the "
+        "solved neighbour, the full search only where that fails (about 30 times faster)",
+    )
     p.add_argument("--out", metavar="DIR", help="write takeoff_map.json, .csv and .png into DIR")
     p.set_defaults(func=_cmd_map)
 

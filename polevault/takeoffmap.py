@@ -243,8 +243,9 @@ def _refine(eps, theta0, lo, f_lo, hi, f_hi, span, n_steps, step, t_max, tol, ma
     res[0], res[1], res[2], res[3] = 2.0, np.nan, np.nan, np.nan
     while iterations < max_iter:
         if _release(eps, u, theta0, n_steps, step, t_max, buf, out) != _RELEASED:
-            if not _clean_side(eps, theta0, pos, f_pos, neg, f_neg, u, n_steps, step, t_max, _JUMP_WIDTH * span,
-                               buf, out, side):
+            if not _clean_side(
+                eps, theta0, pos, f_pos, neg, f_neg, u, n_steps, step, t_max, _JUMP_WIDTH * span, buf, out, side
+            ):
                 res[0], res[1] = 1.0, u
                 break
             pos, f_pos, neg, f_neg = side[0], side[1], side[2], side[3]
@@ -346,8 +347,7 @@ def _solve_one(e, th, grid, span, n_steps, step, t_max, tol, max_iter, peak, buf
         return
     roots, open_, pick = 0, 0, np.empty(7)
     for b in range(count):
-        _refine(e, th, br[b, 0], br[b, 1], br[b, 2], br[b, 3], span, n_steps, step, t_max, tol, max_iter,
-                buf, out, res)
+        _refine(e, th, br[b, 0], br[b, 1], br[b, 2], br[b, 3], span, n_steps, step, t_max, tol, max_iter, buf, out, res)
         if res[0] != 1.0:  # a root, or open: a candidate
             if roots + open_ == 0:
                 for k in range(7):
@@ -391,8 +391,27 @@ def solve_points(eps, theta0, grid, span, n_steps, step, t_max, tol, max_iter, p
     br = np.empty((_MAX_POINTS, 4))
     res = np.empty(7)
     for i in range(i0, i1):
-        _solve_one(eps[i], theta0[i], grid, span, n_steps, step, t_max, tol, max_iter, peak, buf, out,
-                   pu, pf, pe, pd, br, res, rows[i])
+        _solve_one(
+            eps[i],
+            theta0[i],
+            grid,
+            span,
+            n_steps,
+            step,
+            t_max,
+            tol,
+            max_iter,
+            peak,
+            buf,
+            out,
+            pu,
+            pf,
+            pe,
+            pd,
+            br,
+            res,
+            rows[i],
+        )
 
 
 @numba.njit(cache=True, nogil=True)
@@ -409,8 +428,21 @@ def _newton_from(e, th, u, lo, hi, n_steps, step, t_max, peak, buf, out, row):
             for j in range(_N_FIELDS):
                 row[j] = np.nan
             row[_F_ROOTS], row[_F_SCANNED] = 1, 0
-            _finish(e, th, u + du, out[_TAU] + out[_DTAU_DU] * du, out[_APEX] + out[_DAPEX_DU] * du, k + 1,
-                    -out[_DXDOT_DE] / df, -out[_DXDOT_DT] / df, n_steps, step, t_max, peak, row)
+            _finish(
+                e,
+                th,
+                u + du,
+                out[_TAU] + out[_DTAU_DU] * du,
+                out[_APEX] + out[_DAPEX_DU] * du,
+                k + 1,
+                -out[_DXDOT_DE] / df,
+                -out[_DXDOT_DT] / df,
+                n_steps,
+                step,
+                t_max,
+                peak,
+                row,
+            )
             return row[_F_STATUS] == _OK
         u += du
     return False
@@ -448,8 +480,27 @@ def solve_line(eps, theta0, along_eps, grid, span, n_steps, step, t_max, tol, ma
             guess = _predict(x, rows, k, slope)
             if _newton_from(eps[k], theta0[k], guess, lo, hi, n_steps, step, t_max, peak, buf, out, rows[k]):
                 continue
-        _solve_one(eps[k], theta0[k], grid, span, n_steps, step, t_max, tol, max_iter, peak, buf, out,
-                   pu, pf, pe, pd, br, res, rows[k])
+        _solve_one(
+            eps[k],
+            theta0[k],
+            grid,
+            span,
+            n_steps,
+            step,
+            t_max,
+            tol,
+            max_iter,
+            peak,
+            buf,
+            out,
+            pu,
+            pf,
+            pe,
+            pd,
+            br,
+            res,
+            rows[k],
+        )
 
 
 # --- the public driver and its result -----------------------------------------------------------------
@@ -503,10 +554,22 @@ class TakeoffMap:
         """Plain lists and numbers for JSON (NaN where a point has no takeoff)."""
         out = {
             name: getattr(self, name).tolist()
-            for name in ("eps", "theta0", "vartheta0", "release_time", "apex_height", "spring_peak_height",
-                         "spring_peak_time", "status", "roots", "scanned")
+            for name in (
+                "eps",
+                "theta0",
+                "vartheta0",
+                "release_time",
+                "apex_height",
+                "spring_peak_height",
+                "spring_peak_time",
+                "status",
+                "roots",
+                "scanned",
+            )
         }
-        out.update(dt=self.dt, t_max=self.t_max, elapsed_s=self.elapsed_s, messages={str(k): v for k, v in MESSAGES.items()})
+        out.update(
+            dt=self.dt, t_max=self.t_max, elapsed_s=self.elapsed_s, messages={str(k): v for k, v in MESSAGES.items()}
+        )
         return out
 
     def to_physical(self, vaulter) -> dict:
@@ -562,8 +625,9 @@ def _physical_axes(stiffness, plant_angle, mass, pole_length, g) -> tuple[np.nda
                 f"`stiffness` must give eps = m g / (k R0) in {SPACE['eps'].nominal_shown}, got "
                 f"{float(k[i])!r} N/m (eps = {float(e):.6g}, at stiffness[{i}])"
             )
-    return eps, _axis("plant_angle", plant_angle, lambda v: validate.in_open("plant_angle", v, 0.0, math.pi / 2,
-                                                                              "(0, pi/2) rad"))
+    return eps, _axis(
+        "plant_angle", plant_angle, lambda v: validate.in_open("plant_angle", v, 0.0, math.pi / 2, "(0, pi/2) rad")
+    )
 
 
 def _continuation(eps_axis: np.ndarray, th_axis: np.ndarray, common: tuple, threads: int) -> np.ndarray:

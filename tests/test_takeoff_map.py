@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import polevault
-from polevault import cli, takeoffmap as tm
+from polevault import cli
+from polevault import takeoffmap as tm
 from polevault.takeoff import AmbiguousTakeoff, NoTakeoff, solve_takeoff
 
 #: a grid crossing every outcome: takeoffs, no sign change, sign changes only at jumps, two takeoffs
