@@ -27,6 +27,7 @@ from .kernels import (
     N_SENS1,
     PARAM_INDEX,
     RELEASE_NAMES,
+    energy,
     initial_sens1,
     initial_state,
     outputs,
@@ -70,6 +71,10 @@ _DXDOT = N_RELEASE + _U * N_RELEASE + _XDOT  # slot of dx'_f/dvartheta0 in relea
 _N_OUT = N_RELEASE * (1 + N_PARAM)
 _SEGMENT = march.SEGMENT
 _RELEASED, _NO_RELEASE, _R_MIN = integrate.RELEASED, integrate.NO_RELEASE, integrate.R_MIN
+#: below this energy the spring can never collapse (r < R_MIN): energy conservation gives
+#: (1 - r)^2 / 2 <= E - eps r sin(theta) <= E + R_MIN there (eps < 1), so no later step can fail; the
+#: last 1e-3 covers RK4's energy drift (~1e-11 over a segment at dt = 1e-3) many times over
+_SAFE_ENERGY = 0.5 * (1.0 - integrate.R_MIN) ** 2 - integrate.R_MIN - 1e-3
 _HERMITE_T = np.linspace(0.0, 1.0, 17)[1:-1]  # takeoff._may_hide_roots's test points
 _SUBDIVIDE, _SUBDIVIDE_POINTS = takeoff.SUBDIVIDE, takeoff.SUBDIVIDE_POINTS
 _JUMP_WIDTH, _JUMP_MIN = takeoff.JUMP_WIDTH, takeoff.JUMP_MIN
@@ -300,12 +305,18 @@ def _peak_in_step(z0, t0, h, p):
 
 @numba.njit(cache=True, nogil=True)
 def _spring_peak(eps, u, theta0, n_steps, step, t_max):
-    """takeoff.spring_peak: (ok, time, height).  As there, a failure (collapse, non-finite state) later in
-    the segment of ``march.SEGMENT`` steps where y' turns fails the peak, so that segment is run to its end."""
+    """takeoff.spring_peak: (ok, time, height).
+
+    As there, a failure (collapse, non-finite state) later in the segment of ``march.SEGMENT`` steps where
+    y' turns fails the peak, so that segment is run to its end, unless the energy rules a failure out.
+    """
     p = np.empty(3)
     p[0], p[_U], p[2] = eps, u, theta0
     z, b, q, turn = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
     initial_state(p, z)
+    e = np.empty(1 + 4 + N_PARAM)
+    energy(z, p, e)
+    cannot_fail = e[0] < _SAFE_ENERGY
     previous = 0.0
     for a in range(0, n_steps, _SEGMENT):
         end = min(n_steps, a + _SEGMENT)
@@ -326,6 +337,8 @@ def _spring_peak(eps, u, theta0, n_steps, step, t_max):
                     found, t_turn, h_turn = True, t0, h
                     for i in range(4):
                         turn[i] = z[i]
+                    if cannot_fail:
+                        break
                 previous = q[3]
             for i in range(4):
                 z[i] = b[i]

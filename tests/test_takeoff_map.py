@@ -184,3 +184,22 @@ def test_cli_map_writes_its_files_and_reports_bad_ranges(tmp_path, capsys):
     assert "`--eps` must be A:B:N" in capsys.readouterr().err
     assert cli.main(["map", "--eps", "0.1", "--theta0", "30:35:2"]) == cli.EXIT_USAGE
     assert "for degrees write 30deg" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "p", [(0.1, 0.4317938021807958, math.pi / 6), (0.05, 1.2, 0.4), (0.3, 0.9, 1.2), (0.6, 0.2, 0.2)]
+)
+def test_spring_peak_kernel_is_takeoffs_spring_peak(p):
+    """The kernel stops at the turn only where the energy rules out a later failure; elsewhere it runs
+    the segment out, and fails exactly where takeoff.spring_peak raises."""
+    from polevault import integrate, march
+    from polevault.takeoff import spring_peak
+
+    n = march.uniform_count(30.0, 1e-3)
+    ok, t, y = tm._spring_peak(*p, n, 30.0 / n, 30.0)
+    try:
+        want = spring_peak(np.array(p))
+    except integrate.IntegrationError:
+        assert not ok
+        return
+    assert ok and abs(t - want[0]) <= 1e-12 and abs(y - want[1]) <= 1e-12
