@@ -30,10 +30,16 @@ def takeoff_map_figure(tmap, *, mark_paper: bool = True):
     for ax, (values, title, cmap) in zip(axes, panels):
         z = np.ma.masked_invalid(np.asarray(values, dtype=float))
         if len(th) > 1 and len(eps) > 1 and z.count() >= 4:
-            filled = ax.contourf(T, E, z, levels=12, cmap=cmap)
-            lines = ax.contour(T, E, z, levels=filled.levels[::2], colors="k", linewidths=0.5)
+            # levels at quantiles of the values: the apex grows as 1/eps, so even levels would leave
+            # most of the map in one band
+            from matplotlib.colors import BoundaryNorm
+
+            levels = np.unique(np.quantile(z.compressed(), np.linspace(0.0, 1.0, 13)).round(6))
+            norm = BoundaryNorm(levels, 256) if len(levels) > 2 else None
+            filled = ax.contourf(T, E, z, levels=levels if norm else 12, cmap=cmap, norm=norm)
+            lines = ax.contour(T, E, z, levels=filled.levels[1:-1:2], colors="k", linewidths=0.5)
             ax.clabel(lines, fontsize=7, fmt="%.3g")
-            fig.colorbar(filled, ax=ax)
+            fig.colorbar(filled, ax=ax, format="%.3g")
         else:
             ax.scatter(T[~failed], E[~failed], c=z[~failed], cmap=cmap)
         if failed.any():
