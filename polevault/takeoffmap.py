@@ -8,6 +8,10 @@ spring peak of the solved vault.  The arithmetic is that of the per-call solver 
 first-order RK4 system, step grid and event location), so a point returns the root ``solve_takeoff``
 returns, and a point where ``solve_takeoff`` raises gets a status that names the reason instead of a
 number.  Worker threads share the points (``montecarlo.share_blocks``).
+
+``search="continuation"`` trades that guarantee for speed: a point whose neighbour has a takeoff is
+solved by Newton from the root extrapolated along the grid line (about one integration instead of some
+65), and only where that fails does it run the full search.
 """
 
 from __future__ import annotations
@@ -523,7 +527,7 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return a
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # array fields: equality is the arrays', not the object's
 class TakeoffMap:
     """The ideal takeoff at every point of a grid eps x theta0 (arrays of shape (len(eps), len(theta0))).
 
