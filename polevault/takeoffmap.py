@@ -521,6 +521,11 @@ def solve_line(eps, theta0, along_eps, grid, span, n_steps, step, t_max, tol, ma
 
 
 # --- the public driver and its result -----------------------------------------------------------------
+#: the grid's axes, and the fields every point has (NaN where its status is not 0)
+_AXES = ("eps", "theta0")
+_VALUES = ("vartheta0", "release_time", "apex_height", "spring_peak_height", "spring_peak_time")
+
+
 def _read_only(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=a.dtype)
     a.setflags(write=False)
@@ -569,21 +574,7 @@ class TakeoffMap:
 
     def to_dict(self) -> dict:
         """Plain lists and numbers for JSON (NaN where a point has no takeoff)."""
-        out = {
-            name: getattr(self, name).tolist()
-            for name in (
-                "eps",
-                "theta0",
-                "vartheta0",
-                "release_time",
-                "apex_height",
-                "spring_peak_height",
-                "spring_peak_time",
-                "status",
-                "roots",
-                "scanned",
-            )
-        }
+        out = {name: getattr(self, name).tolist() for name in (*_AXES, *_VALUES, "status", "roots", "scanned")}
         out.update(
             dt=self.dt, t_max=self.t_max, elapsed_s=self.elapsed_s, messages={str(k): v for k, v in MESSAGES.items()}
         )
@@ -767,7 +758,7 @@ def takeoff_map(
 
 #: the files :func:`write_map` writes into its directory
 FILES = ("takeoff_map.json", "takeoff_map.csv", "takeoff_map.png")
-_CSV_COLUMNS = ("eps", "theta0", "vartheta0", "release_time", "apex_height", "spring_peak_height", "status")
+_CSV_COLUMNS = (*_AXES, *_VALUES, "status")
 
 
 def write_map(tmap: TakeoffMap, directory) -> list:
@@ -781,7 +772,7 @@ def write_map(tmap: TakeoffMap, directory) -> list:
 
     paths = outputs.check_files(directory, FILES, "directory")
     E, T = np.meshgrid(tmap.eps, tmap.theta0, indexing="ij")
-    cols = [E, T, tmap.vartheta0, tmap.release_time, tmap.apex_height, tmap.spring_peak_height, tmap.status]
+    cols = [E, T, *(getattr(tmap, name) for name in _VALUES), tmap.status]
     with outputs.staged() as stage:
         stage.write_text(paths[0], json.dumps(tmap.to_dict(), indent=1))
         with stage.open(paths[1], newline="") as fh:
