@@ -75,7 +75,7 @@ def _order2() -> None:
 
 GROUPS = {"takeoff": _takeoff, "ensembles": _ensembles, "order2": _order2}
 #: compile CPU seconds of each group measured on the 2-core development machine (only the order matters)
-_SIZE = {"ensembles": 9.1, "order2": 7.4, "takeoff": 4.7}
+_SIZE = {"ensembles": 9.1, "order2": 7.4, "takeoff": 17.3}  # takeoff: 4.7 before the takeoff-map kernels
 
 
 def warm(group: str) -> None:
