@@ -29,10 +29,15 @@ $(VENV)/.stamp-warm: pyproject.toml $(wildcard polevault/*.py generated/*.py)
 	$(PY) -m polevault.warm
 	touch $@
 
+# `make reproduce` warms only what the reproduction runs (the takeoff-map kernels compile on first use)
+$(VENV)/.stamp-warm-reproduce: pyproject.toml $(wildcard polevault/*.py generated/*.py)
+	$(PY) -m polevault.warm --reproduce
+	touch $@
+
 warm: $(VENV)/.stamp-warm  ## fill the Numba cache (after an install), in parallel processes
 
 reproduce: $(VENV)/.stamp-run  ## set up, then reproduce the paper into $(OUT)/
-	@$(MAKE) --no-print-directory warm
+	@$(MAKE) --no-print-directory $(VENV)/.stamp-warm-reproduce
 	$(PY) -m polevault reproduce --out $(OUT)
 
 lint: $(VENV)/.stamp-test  ## ruff: lint, and check the formatting (`ruff format .` applies it)

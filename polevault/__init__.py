@@ -19,6 +19,7 @@ from .quadrature import collocation
 from .stochastic import Study
 from .sweeps import SweepResult, sweep
 from .takeoff import Takeoff, solve_takeoff
+from .takeoffmap import TakeoffMap, takeoff_map
 from .trajectory import Trajectory, simulate
 from .vaulter import Vaulter
 
@@ -31,6 +32,7 @@ __all__ = [
     "collocation",
     "Moments",
     "Takeoff",
+    "TakeoffMap",
     "Trajectory",
     "kernels",
     "monte_carlo",
@@ -38,6 +40,7 @@ __all__ = [
     "release_samples",
     "simulate",
     "solve_takeoff",
+    "takeoff_map",
     "Study",
     "SweepResult",
     "sweep",

@@ -6,6 +6,7 @@ groups compile (nearly) disjoint kernel sets and run in parallel processes (comp
 each group also compiles the small state driver that every problem uses for its nominal release):
 
 * ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers), sweeps
+* ``maps``: the takeoff-map kernels (both searches, with the spring peak)
 * ``ensembles``: Monte Carlo, release samples and collocation (the lifted block kernels)
 * ``order2``: second-order perturbation (the 40-slot system and its output kernels)
 """
@@ -35,6 +36,13 @@ def _takeoff() -> None:
         simulate(vartheta0=_VARTHETA0, mode=mode)
         perturbation(0.05, order=1, vartheta0=_VARTHETA0, mode=mode)
     sweep({"eps": [0.1]}, vartheta0=_VARTHETA0)  # a sweep's nominal apex calls release_cartesian from Python
+
+
+def _maps() -> None:
+    from . import takeoff_map
+
+    for search in ("scan", "continuation"):  # the map kernels: both searches, with the spring peak
+        takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search=search)
 
 
 def _ensembles() -> None:
@@ -71,9 +79,11 @@ def _order2() -> None:
         perturbation(0.05, order=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
 
 
-GROUPS = {"takeoff": _takeoff, "ensembles": _ensembles, "order2": _order2}
+GROUPS = {"takeoff": _takeoff, "maps": _maps, "ensembles": _ensembles, "order2": _order2}
+#: the groups `polevault reproduce` needs (``make reproduce`` warms only these)
+REPRODUCE = ("takeoff", "ensembles", "order2")
 #: compile CPU seconds of each group measured on the 2-core development machine (only the order matters)
-_SIZE = {"ensembles": 9.1, "order2": 7.4, "takeoff": 4.7}
+_SIZE = {"maps": 12.6, "ensembles": 9.1, "order2": 7.4, "takeoff": 4.7}
 
 
 def warm(group: str) -> None:
@@ -92,22 +102,27 @@ def _warm_ok(group: str) -> tuple[str, bool]:
     return group, True
 
 
-def run_parallel(jobs: int) -> list[tuple[str, bool]]:
-    """Warm every group in ``jobs`` worker processes; returns (group, succeeded) pairs.
+def run_parallel(jobs: int, groups=None) -> list[tuple[str, bool]]:
+    """Warm ``groups`` (default every group) in ``jobs`` worker processes; returns (group, succeeded) pairs.
 
     Workers are forked where the platform allows it: they inherit this process's imports (Numba
     and the package, about 0.6 s each) and compile nothing before the fork.
     """
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("fork" if "fork" in methods else None)
-    order = sorted(GROUPS, key=_SIZE.get, reverse=True)  # the largest first: the workers finish together
+    order = sorted(groups or GROUPS, key=_SIZE.get, reverse=True)  # the largest first: they finish together
     with context.Pool(min(jobs, len(order))) as pool:
         return list(pool.imap_unordered(_warm_ok, order, chunksize=1))
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m polevault.warm", description=__doc__.splitlines()[0])
-    ap.add_argument("--group", choices=list(GROUPS), help="warm one group in this process (default: all, in parallel)")
+    ap.add_argument(
+        "--group",
+        choices=list(GROUPS),
+        action="append",
+        help="warm this group (repeatable; one group runs in this process; default: all, in parallel)",
+    )
     ap.add_argument(
         "--jobs",
         type=int,
@@ -115,14 +130,19 @@ def main(argv: list[str] | None = None) -> int:
         help="parallel processes for all groups (default: one per group; on two cores the third "
         "process evens out the unequal groups)",
     )
+    ap.add_argument(
+        "--reproduce", action="store_true", help="only the groups `polevault reproduce` needs (make reproduce)"
+    )
     args = ap.parse_args(argv)
-    if args.group:
-        warm(args.group)
+    if args.reproduce:
+        args.group = sorted(set(args.group or ()) | set(REPRODUCE))
+    if args.group and len(args.group) == 1:
+        warm(args.group[0])
         return 0
     if args.jobs < 1:
         ap.error(f"`--jobs` must be >= 1, got {args.jobs}")
     start = time.perf_counter()
-    failed = [group for group, ok in run_parallel(args.jobs) if not ok]
+    failed = [group for group, ok in run_parallel(args.jobs, args.group) if not ok]
     if failed:
         print(f"warm: group(s) {', '.join(failed)} failed", file=sys.stderr)
         return 1
