@@ -161,7 +161,7 @@ def test_warm_fills_the_cache_with_every_kernel_the_public_api_runs(tmp_path):
 def test_warm_rejects_an_unknown_group():
     from polevault import warm
 
-    with pytest.raises(ValueError, match="`group` must be one of takeoff, ensembles, order2, got 'x'"):
+    with pytest.raises(ValueError, match="`group` must be one of takeoff, maps, ensembles, order2, got 'x'"):
         warm.warm("x")
 
 
@@ -257,3 +257,14 @@ print(json.dumps({"forks": len(forks), "misses": sum(k.stats.cache_misses.values
     got = json.loads(proc.stdout.strip().splitlines()[-1])
     assert (got["forks"], got["misses"]) == (0, 1)
     assert got["std_y"] == _ahead(tmp_path / "other", "cache")["std_y"]
+
+
+def test_warm_for_reproduce_skips_the_takeoff_map_group(monkeypatch):
+    """`make reproduce` warms only what the reproduction runs (the map kernels are 12 s of compile CPU)."""
+    from polevault import warm
+
+    ran = []
+    monkeypatch.setattr(warm, "run_parallel", lambda jobs, groups=None: ran.append(sorted(groups)) or [])
+    assert warm.main(["--reproduce"]) == 0
+    assert ran == [sorted(warm.REPRODUCE)] and "maps" not in warm.REPRODUCE
+    assert set(warm.REPRODUCE) < set(warm.GROUPS)
