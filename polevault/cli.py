@@ -195,22 +195,92 @@ def _print_moments(res) -> None:
             )
 
 
+def _dists(entries: list[str] | None) -> dict | None:
+    """``--dist NAME=FORM`` (repeatable) as ``uncertain``: name -> distribution (None without --dist)."""
+    if not entries:
+        return None
+    from .distributions import parse
+
+    out = {}
+    for text in entries:
+        name, eq, form = text.partition("=")
+        name = name.strip()
+        if not eq or not name or not form.strip():
+            raise ValueError(f"`--dist` must be NAME=FORM such as eps=lognormal:0.1, got {text!r}")
+        if name in out:
+            raise ValueError(f"`--dist` names {name!r} twice, got {text!r}")
+        try:
+            out[name] = parse(form)
+        except ValueError as err:
+            raise ValueError(f"`--dist` {text!r}: {err}") from None
+    return out
+
+
+def _correlation(entries: list[str] | None, random: tuple[str, ...]):
+    """``--correlation A,B=RHO`` (repeatable) as the correlation matrix over ``random`` (their order in the
+    parameter space); pairs not given are uncorrelated.  The matrix itself is checked by the library."""
+    if not entries:
+        return None
+    from .parameters import SPACE
+
+    names = sorted(random, key=SPACE.index)
+    matrix = np.eye(len(names))
+    seen: dict[frozenset, str] = {}
+    for text in entries:
+        rule = f"`--correlation` must be NAME,NAME=RHO such as eps,vartheta0=0.5, got {text!r}"
+        pair, eq, value = text.partition("=")
+        a, comma, b = (part.strip() for part in pair.partition(","))
+        if not (eq and comma and a and b) or "," in b:
+            raise ValueError(rule)
+        for name in (a, b):
+            if name not in names:
+                raise ValueError(f"`--correlation` names {name!r}, which is not random (random: {', '.join(names)})")
+        if a == b:
+            raise ValueError(f"`--correlation` pairs {a!r} with itself (its correlation is 1), got {text!r}")
+        key = frozenset((a, b))
+        if key in seen:
+            raise ValueError(f"`--correlation` gives {a},{b} twice, got {seen[key]!r} and {text!r}")
+        seen[key] = text
+        try:
+            rho = float(value)
+        except ValueError:
+            raise ValueError(rule) from None
+        i, j = names.index(a), names.index(b)
+        matrix[i, j] = matrix[j, i] = rho
+    return matrix
+
+
 def _stochastic_args(args) -> dict:
-    return dict(
-        eps=args.eps,
-        theta0=_theta0(args.theta0),
-        vartheta0=args.vartheta0,
-        random=tuple(name.strip() for name in args.random.split(",")),
-        mode=args.mode,
-        dt=args.dt,
-    )
+    """The study keywords of the shared stochastic options: ``sigma`` (default 0.05 on ``random``) or
+    ``uncertain`` (--dist, whose names are the random parameters), and ``correlation``."""
+    out = dict(eps=args.eps, theta0=_theta0(args.theta0), vartheta0=args.vartheta0, mode=args.mode, dt=args.dt)
+    uncertain = _dists(args.dist)
+    given_random = None if args.random is None else tuple(name.strip() for name in args.random.split(","))
+    if uncertain is not None:
+        if args.sigma is not None:
+            raise ValueError("give `--sigma` or `--dist`, not both (`--dist NAME=normal:CV` is a Gaussian)")
+        out["uncertain"] = uncertain
+        random = tuple(uncertain)
+        if given_random is not None:
+            out["random"] = given_random  # the library checks it names the --dist parameters
+    else:
+        out["sigma"] = _sigma("0.05" if args.sigma is None else args.sigma)
+        random = out["random"] = given_random or ("eps", "vartheta0")
+    if args.correlation:
+        from .parameters import SPACE
+
+        for name in random:  # an unknown name is the library's to report, with its message
+            if name not in SPACE.names:
+                return out
+        out["correlation"] = _correlation(args.correlation, random)
+    return out
 
 
 def _cmd_mc(args) -> int:
     from .montecarlo import monte_carlo
 
     _moment_files(args.out, "mc")
-    res = monte_carlo(_sigma(args.sigma), args.n, seed=args.seed, **_stochastic_args(args))
+    res = monte_carlo(n=args.n, seed=args.seed, **_stochastic_args(args))
     _print_moments(res)
     _write_moments(res, args.out)
     return 0
@@ -220,7 +290,7 @@ def _cmd_pm(args) -> int:
     from .perturb import perturbation
 
     _moment_files(args.out, f"pm{args.order}")
-    res = perturbation(_sigma(args.sigma), order=args.order, **_stochastic_args(args))
+    res = perturbation(order=args.order, **_stochastic_args(args))
     _print_moments(res)
     _write_moments(res, args.out)
     return 0
@@ -230,9 +300,88 @@ def _cmd_collocation(args) -> int:
     from .quadrature import collocation
 
     _moment_files(args.out, f"gh{args.q}")
-    res = collocation(_sigma(args.sigma), q=args.q, **_stochastic_args(args))
+    res = collocation(q=args.q, **_stochastic_args(args))
     _print_moments(res)
     _write_moments(res, args.out)
+    return 0
+
+
+def _sobol_files(out_dir: str | None, outputs: tuple[str, ...]) -> list[Path]:
+    """The files ``polevault sobol`` writes into ``out_dir`` for ``outputs``, checked before computing:
+    sobol.json, sobol.csv (the release outcomes' table) and sobol_t.csv (the indices of x(t), y(t))."""
+    if not out_dir:
+        return []
+    names = ["sobol.json"]
+    if any(o not in ("x", "y") for o in outputs):
+        names.append("sobol.csv")
+    if any(o in ("x", "y") for o in outputs):
+        names.append("sobol_t.csv")
+    return outputs.check_files(out_dir, names, "--out")
+
+
+def _write_sobol(res, paths: list[Path]) -> None:
+    if not paths:
+        return
+    by_name = {p.name: p for p in paths}
+    with outputs.staged() as stage:  # every file or none
+        stage.write_text(by_name["sobol.json"], json.dumps(res.to_dict(), indent=2))
+        if "sobol.csv" in by_name:
+            rows = res.table()
+            with stage.open(by_name["sobol.csv"], newline="") as fh:
+                fh.write(",".join(rows[0]) + "\n")
+                for row in rows:
+                    fh.write(",".join(v if isinstance(v, str) else repr(float(v)) for v in row.values()) + "\n")
+        if "sobol_t.csv" in by_name:
+            cols, header = [res.t], ["t"]
+            for out in (o for o in res.outputs if o in ("x", "y")):
+                for kind in ("first", "total"):
+                    for p in res.params:
+                        cols.append(getattr(res, kind)[out][p])
+                        header.append(f"{kind}_{out}_{p}")
+            with stage.open(by_name["sobol_t.csv"]) as fh:
+                np.savetxt(fh, np.column_stack(cols), delimiter=",", header=",".join(header), comments="")
+    print(f"wrote {', '.join(str(p) for p in paths)}", file=sys.stderr)
+
+
+def _print_sobol(res) -> None:
+    what = f"q = {res.q}" if res.method == "collocation" else f"n = {res.n_base} base samples, {res.level:.0%} CI"
+    print(
+        f"sobol ({res.method}, {what}): {res.mode} mode, {res.n} model runs, "
+        f"{res.elapsed_s * 1e3:.1f} ms"
+        + (f", {res.n_failed} base samples dropped {res.failures}" if res.n_failed else "")
+    )
+    rows = res.table()
+    ci = res.first_ci is not None
+    if rows:
+        print(
+            f"  {'output':<8} {'param':<10} {'first':>8} {'total':>8}" + ("  first CI          total CI" if ci else "")
+        )
+        for r in rows:
+            line = f"  {r['output']:<8} {r['param']:<10} {r['first']:8.4f} {r['total']:8.4f}"
+            if ci:
+                line += f"  [{r['first_low']:6.3f}, {r['first_high']:6.3f}]  [{r['total_low']:6.3f}, {r['total_high']:6.3f}]"
+            print(line)
+    for out in (o for o in res.outputs if o in ("x", "y")):
+        t = float(res.t[-1])
+        parts = [f"{p} {res.first[out][p][-1]:.4f}/{res.total[out][p][-1]:.4f}" for p in res.params]
+        print(f"  {out}(t = {t:.4f}) first/total: " + ", ".join(parts))
+
+
+def _cmd_sobol(args) -> int:
+    from .sobol import _outputs, sobol
+
+    paths = _sobol_files(args.out, _outputs(args.outputs, args.mode))
+    res = sobol(
+        method=args.method,
+        q=args.q,
+        n=args.n,
+        outputs=args.outputs,
+        seed=args.seed,
+        n_boot=args.n_boot,
+        **_stochastic_args(args),
+    )
+    _print_sobol(res)
+    _write_sobol(res, paths)
     return 0
 
 
@@ -254,26 +403,42 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
-def _add_stochastic(p) -> None:
+def _add_stochastic(p, mode: str = "spring", files: str = "<method>.json and <method>.csv") -> None:
     p.add_argument(
         "--sigma",
-        default="0.05",
-        help="relative std of each random parameter, e.g. 0.05, or per parameter eps=0.05,vartheta0=0.1",
+        default=None,
+        help="relative std of each random parameter (Gaussian), e.g. 0.05 (the default), or per parameter "
+        "eps=0.05,vartheta0=0.1",
+    )
+    p.add_argument(
+        "--dist",
+        action="append",
+        metavar="NAME=FORM",
+        help="the distribution of one random parameter instead of --sigma (repeatable; the names given are the "
+        "random parameters), FORM one of normal:CV, lognormal:CV, uniform:CV, uniform:LOW:HIGH, "
+        "truncnormal:CV:LOW:HIGH (mean = the nominal value), e.g. --dist eps=lognormal:0.1",
+    )
+    p.add_argument(
+        "--correlation",
+        action="append",
+        metavar="A,B=RHO",
+        help="correlation of two random parameters (a Gaussian copula; repeatable, pairs not given are "
+        "uncorrelated), e.g. --correlation eps,vartheta0=0.5",
     )
     p.add_argument("--eps", type=number, default=0.1, help="nominal static deflection (default 0.1)")
     p.add_argument("--theta0", type=angle, default=math.pi / 6, help="nominal plant angle (default 30deg)")
     p.add_argument("--vartheta0", type=number, default=None, help="nominal run-up speed (default: the ideal takeoff)")
     p.add_argument(
-        "--random", default="eps,vartheta0", help="comma-separated random parameters (default eps,vartheta0)"
+        "--random", default=None, help="comma-separated random parameters of --sigma (default eps,vartheta0)"
     )
     p.add_argument(
         "--mode",
         choices=("spring", "release"),
-        default="spring",
-        help="spring: stay on the spring over [0, tau_f]; release: each sample releases and flies",
+        default=mode,
+        help=f"spring: stay on the spring over [0, tau_f]; release: each sample releases and flies (default {mode})",
     )
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
-    p.add_argument("--out", metavar="DIR", help="write <method>.json and <method>.csv into DIR (created if missing)")
+    p.add_argument("--out", metavar="DIR", help=f"write {files} into DIR (created if missing)")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -363,6 +528,30 @@ def build_parser() -> argparse.ArgumentParser:
     _add_stochastic(p)
     p.add_argument("--q", type=integer, default=5, help="nodes per random parameter (default 5)")
     p.set_defaults(func=_cmd_collocation)
+
+    p = sub.add_parser(
+        "sobol",
+        help="Sobol first-order and total indices (polynomial chaos on the collocation rule, or Monte Carlo)",
+        parents=[common],
+        epilog=_EPILOG,
+    )
+    _add_stochastic(p, mode="release", files="sobol.json, sobol.csv (release outcomes) and sobol_t.csv (x, y)")
+    p.add_argument(
+        "--method",
+        choices=("collocation", "mc"),
+        default="collocation",
+        help="collocation: polynomial chaos on q^d Gauss nodes (default); mc: Saltelli design, n (d + 2) runs",
+    )
+    p.add_argument("--q", type=integer, default=7, help="collocation nodes per random parameter (default 7)")
+    p.add_argument("--n", type=integer, default=2**14, help="Monte Carlo base samples (default 16384)")
+    p.add_argument(
+        "--outputs",
+        default=None,
+        help="comma-separated outputs: x, y and in release mode tau_f, x_f, y_f, xdot_f, ydot_f, apex (default all)",
+    )
+    p.add_argument("--seed", type=integer, default=0, help="random seed of mc and its bootstrap (default 0)")
+    p.add_argument("--n-boot", type=integer, default=200, help="bootstrap replicates of mc (default 200)")
+    p.set_defaults(func=_cmd_sobol)
 
     p = sub.add_parser(
         "reproduce",

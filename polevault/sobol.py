@@ -1,0 +1,571 @@
+"""Sobol indices of the model's outputs: first-order and total, by polynomial chaos or Monte Carlo.
+
+Sobol indices decompose the variance of an output over **independent** inputs: the first-order index
+of a parameter is the share of the variance its effect alone explains, the total index the share of
+every effect it takes part in (alone or in interactions).  Two methods share one path
+(:func:`indices`), through which the model (:class:`StudyModel`) and any Python function of
+independent inputs (:class:`FunctionModel`, for checks against closed forms) go alike:
+
+* ``"collocation"``: the outputs at the q^d nodes of each parameter's own Gauss rule
+  (:func:`polevault.quadrature.tensor_rule`) are projected onto the tensor basis orthonormal on the
+  rule (a pseudo-spectral polynomial chaos, :func:`polevault.sobol_estimators.pce_coefficients`);
+  the indices are sums of squared coefficients.  They are the exact indices of the discrete rule,
+  which converge spectrally to the model's as q grows.
+* ``"mc"``: the Saltelli design.  Base sample i has two independent points: A_i from the first d
+  columns and B_i from the last d columns of row i of the counter-based stream of width 2 d
+  (:func:`polevault.streams.standard_normals`, mapped through each parameter's marginal), so base
+  sample i is a pure function of (seed, i); AB_i^(k) is A_i with parameter k from B_i.  The
+  (d + 2) runs of each block of ``moments.BLOCK`` base samples are evaluated together by the shared
+  sample kernel, reduced to the Saltelli/Jansen block sums (:mod:`polevault.sobol_estimators`) and
+  merged in block-index order by a binary-counter tree, so the indices are bit-identical for any
+  chunking, thread count, block order or process (:func:`mc_range` is one range of blocks: a task of
+  a distributed run).  Bootstrap confidence intervals resample whole blocks (groups of blocks for
+  long runs), from the block sums alone.
+
+A base sample with a failed run (a drawn parameter outside the model's domain, a spring collapse) is
+dropped with its d + 2 runs and counted.  A random parameter with zero spread has indices 0.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, fields
+
+import numba
+import numpy as np
+
+from . import moments, stochastic, streams, validate
+from . import sobol_estimators as se
+from .kernels import RELEASE_NAMES
+from .parameters import SPACE
+from .samples import compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
+from .status import SUCCESS
+from .stochastic import DEFAULT
+
+METHODS = ("collocation", "mc")
+GRID_OUTPUTS = ("x", "y")
+#: base samples drawn and evaluated per chunk of the Monte Carlo design (a multiple of moments.BLOCK)
+CHUNK = 2048
+N_BOOT = 200
+LEVEL = 0.95
+#: most groups the bootstrap resamples: beyond 1024 blocks, aligned groups of 2^k blocks are merged
+#: first (in tree order), so its memory stays bounded however long the run
+BOOT_GROUPS = 1024
+Q_MAX = 20
+
+
+# ------------------------------------------------------------------------------------------- models
+
+
+class FunctionModel:
+    """A Python function of independent inputs, evaluated by :func:`indices` as the model is.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(x)`` with x (m, d) in the order of ``marginals`` returns (m,) or (m, q_out) outputs; a
+        row with a non-finite value counts as a failed run.
+    marginals : sequence of Marginal
+        The inputs' distributions (``polevault.Uniform(low=-pi, high=pi).bind(0.0, "x1")``).
+    outputs : sequence of str, optional
+        Names of the output columns (default "f" for one, else "f0", "f1", ...).
+    """
+
+    def __init__(self, func: Callable, marginals: Sequence, outputs: Sequence[str] | None = None):
+        self.func = func
+        self.marginals = tuple(marginals)
+        self.names = tuple(m.name for m in self.marginals)
+        self.params = self.names
+        self._outputs = None if outputs is None else tuple(outputs)
+
+    def columns(self, width: int) -> dict:
+        names = self._outputs or (("f",) if width == 1 else tuple(f"f{j}" for j in range(width)))
+        if len(names) != width:
+            raise ValueError(f"`outputs` must name the {width} output columns, got {len(names)} names")
+        return {name: j for j, name in enumerate(names)}
+
+    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
+        v = np.asarray(self.func(x), dtype=float)
+        v = v[:, None] if v.ndim == 1 else v
+        ok = np.isfinite(v).all(axis=1)
+        return v, ok, ({"non-finite output": int((~ok).sum())} if not ok.all() else {})
+
+    def rule(self, q: int) -> tuple[np.ndarray, list, list]:
+        rules = [m.rule(q) for m in self.marginals]
+        grids = np.meshgrid(*(x for x, _ in rules), indexing="ij")  # itertools.product order
+        return np.stack([g.ravel() for g in grids], axis=1), [x for x, _ in rules], [w for _, w in rules]
+
+
+_INDEPENDENT = (
+    "`correlation` cannot be given to sobol: Sobol indices decompose the variance over independent inputs (the "
+    "ANOVA decomposition), which correlated inputs do not have, so first-order and total indices would not be "
+    "shares of the variance; run sobol without `correlation` (monte_carlo, perturbation and collocation take it)"
+)
+
+
+class StudyModel:
+    """The pole-vault model of a :class:`polevault.Study` as a function of its random parameters with
+    a spread (``names``), evaluated by the shared sample kernel on ``threads`` threads.
+
+    ``outputs`` are those of :func:`sobol`; the kernel records x(t), y(t) on the grid only when one of
+    them is asked for (the release outcomes alone skip the flight positions).
+    """
+
+    def __init__(self, study: stochastic.Study, outputs: Sequence[str], threads: int | None = None):
+        if study.copula is not None:
+            raise ValueError(_INDEPENDENT)
+        self.study = study
+        self.params = study.random
+        self.names = tuple(n for n in study.random if study.marginals[n].std > 0)
+        self.marginals = tuple(study.marginals[n] for n in self.names)
+        self.threads = threads
+        self.outputs = tuple(outputs)
+        grid = any(o in GRID_OUTPUTS for o in self.outputs)
+        self.layout = moments.ValueLayout(len(study.t) if grid else 0, study.mode == "release")
+        self.times, index = step_grid(study)
+        self.index = index if grid else np.empty(0, dtype=np.int64)
+        self._slots = [SPACE.index(n) for n in self.names]
+
+    def columns(self, width: int) -> dict:
+        split = self.layout.split(np.arange(width))
+        return {name: split[name] for name in self.outputs}
+
+    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
+        params = np.tile(self.study.p0, (len(x), 1))  # a writable copy (the kernel's signature)
+        params[:, self._slots] = x
+        values = np.zeros((len(x), self.layout.width))
+        status = np.empty(len(x), dtype=np.int64)
+        valid = stochastic.valid_mask(params)
+        run_samples(params, valid, self.times, self.index, self.layout.release, values, status, self.threads)
+        return values, np.isin(status, SUCCESS), failures(np.bincount(status, minlength=max(SUCCESS) + 8))
+
+    def rule(self, q: int) -> tuple[np.ndarray, list, list]:
+        from .quadrature import tensor_rule
+
+        rule = tensor_rule(self.study, q)
+        # the basis is built in the rule's variable (log x of a log-normal): better conditioned, same indices
+        nodes = [np.log(x) if v == "log" else x for (x, _), v in zip(rule.rules, rule.variables)]
+        return rule.params[:, self._slots], nodes, [w for _, w in rule.rules]
+
+    def __getstate__(self) -> dict:
+        return self.__dict__  # picklable as it is: a Dask task ships the model to its worker
+
+
+# ------------------------------------------------------------------------------------------- result
+
+
+@dataclass(frozen=True)
+class SobolResult:
+    """First-order and total Sobol indices of each output, per random parameter.
+
+    ``first[output][param]`` and ``total[output][param]`` are floats for the release outcomes (tau_f,
+    x_f, y_f, xdot_f, ydot_f, apex) and read-only arrays on ``t`` for ``x`` and ``y``.  Monte Carlo
+    fills ``first_ci`` and ``total_ci`` (same keys, (low, high) pairs or (G, 2) arrays, at confidence
+    ``level``, bootstrap over blocks).  ``variance[output]`` is the output's variance the indices
+    divide (0: indices 0).  ``n`` counts model runs; Monte Carlo's ``n_base`` the base samples kept,
+    ``n_failed`` those dropped and ``failures`` their failed runs by reason.
+    """
+
+    method: str
+    params: tuple
+    outputs: tuple
+    first: dict
+    total: dict
+    variance: dict
+    n: int
+    elapsed_s: float
+    mode: str | None = None
+    t: np.ndarray | None = None
+    q: int | None = None
+    n_base: int | None = None
+    n_failed: int = 0
+    failures: dict = field(default_factory=dict)
+    first_ci: dict | None = None
+    total_ci: dict | None = None
+    level: float | None = None
+    seed: int | None = None
+    problem: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        for f in fields(self):
+            object.__setattr__(self, f.name, moments.frozen(getattr(self, f.name)))
+
+    def to_dict(self) -> dict:
+        """Every field as plain Python (for JSON)."""
+        return {f.name: moments.plain(getattr(self, f.name)) for f in fields(self)}
+
+    def table(self) -> list[dict]:
+        """One row per scalar output and parameter: output, param, first, total (and with Monte Carlo
+        first_low, first_high, total_low, total_high); empty without scalar outputs (spring mode)."""
+        rows = []
+        for out in self.outputs:
+            for p in self.params:
+                if not isinstance(self.first[out][p], float):
+                    break  # a grid output
+                row = {"output": out, "param": p, "first": self.first[out][p], "total": self.total[out][p]}
+                if self.first_ci is not None:
+                    (fl, fh), (tl, th) = self.first_ci[out][p], self.total_ci[out][p]
+                    row.update(first_low=fl, first_high=fh, total_low=tl, total_high=th)
+                rows.append(row)
+        return rows
+
+
+def _per_output(a: np.ndarray, columns: dict, names: tuple, params: tuple) -> dict:
+    """output -> param -> entry of ``a`` (d, width, ...) over the parameters ``names``: a float (or a (low,
+    high) pair) for a scalar output's column, an array for a grid output's columns; a parameter not in
+    ``names`` (zero spread) gets zeros."""
+    extra = a.shape[2:]
+    out = {}
+    for o, col in columns.items():
+        scalar = np.ndim(col) == 0
+        shape = extra if scalar else (len(col),) + extra
+        row = {}
+        for p in params:
+            v = a[names.index(p)][col] if p in names else np.zeros(shape)
+            if scalar:
+                v = float(v) if np.ndim(v) == 0 else tuple(float(x) for x in v)
+            row[p] = v
+        out[o] = row
+    return out
+
+
+# ------------------------------------------------------------------------------------------ methods
+
+
+def design(model, seed: int, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
+    """Base points A, B (stop - start, d) of base samples start..stop-1: the first and last d columns of
+    rows start..stop-1 of ``seed``'s standard-normal stream of width 2 d, each mapped through its
+    parameter's marginal (x = F^-1(Phi(z)))."""
+    d = len(model.marginals)
+    e = streams.standard_normals(seed, start, stop, 2 * d)
+    a = np.empty((stop - start, d))
+    b = np.empty((stop - start, d))
+    for k, m in enumerate(model.marginals):
+        a[:, k] = m.from_normal(e[:, k])
+        b[:, k] = m.from_normal(e[:, d + k])
+    return a, b
+
+
+def _stacked(a: np.ndarray, b: np.ndarray, block: int) -> np.ndarray:
+    """The runs of a range of base samples, block by block: per block of ``block`` base samples its
+    rows of A, of B, then of each AB^(k), so each kernel block holds one matrix of one base block."""
+    d = a.shape[1]
+    parts = []
+    for s in range(0, len(a), block):
+        ab, bb = a[s : s + block], b[s : s + block]
+        parts += [ab, bb]
+        for k in range(d):
+            m = ab.copy()
+            m[:, k] = bb[:, k]
+            parts.append(m)
+    return np.concatenate(parts) if parts else np.empty((0, d))
+
+
+@dataclass(frozen=True)
+class RangeSums:
+    """What :func:`mc_range` returns for base blocks ``b0`` to ``b1``: one :class:`BlockSums` per block (in
+    order), the failed runs by reason and the base samples dropped."""
+
+    b0: int
+    b1: int
+    blocks: tuple
+    failures: dict
+    dropped: int
+
+
+def mc_range(b0: int, b1: int, model, seed: int, n: int) -> RangeSums:
+    """The Saltelli block sums of base blocks ``b0`` to ``b1`` (of ``moments.BLOCK`` base samples) of the
+    ``n`` base samples of ``seed``: a pure function of its arguments, one task of a distributed run
+    (merge the ranges' blocks in block-index order, :class:`polevault.sobol_estimators.SaltelliMerger`)."""
+    block = moments.BLOCK
+    i0, i1 = b0 * block, min(n, b1 * block)
+    a, b = design(model, seed, i0, i1)
+    values, ok, reasons = model.evaluate(_stacked(a, b, block))
+    d, width = a.shape[1], values.shape[1]
+    blocks, dropped, r0 = [], 0, 0
+    for s in range(i0, i1, block):
+        r = min(block, i1 - s)
+        rows = slice(r0, r0 + (d + 2) * r)
+        v = values[rows].reshape(d + 2, r, width)
+        keep = ok[rows].reshape(d + 2, r).all(axis=0)
+        blocks.append(se.saltelli_blocks(v[0], v[1], v[2:], keep))
+        dropped += int(r - keep.sum())
+        r0 += (d + 2) * r
+    return RangeSums(b0, b1, tuple(blocks), reasons, dropped)
+
+
+class _BootGroups:
+    """Block sums grouped for the bootstrap: aligned groups of ``size`` blocks (a power of two, so that
+    at most BOOT_GROUPS groups remain), each merged in tree order as it completes."""
+
+    def __init__(self, n_blocks: int):
+        self.size = 1 << max(0, math.ceil(math.log2(max(1.0, n_blocks / BOOT_GROUPS))))
+        self.groups: list = []
+        self._pending: list = []
+
+    def push(self, blocks) -> None:
+        for blk in blocks:
+            self._pending.append(blk)
+            if len(self._pending) == self.size:
+                self.groups.append(se.merge_blocks(self._pending))
+                self._pending = []
+
+    def result(self) -> list:
+        return self.groups + ([se.merge_blocks(self._pending)] if self._pending else [])
+
+
+def _add(total: dict, part: dict) -> dict:
+    return {k: total.get(k, 0) + part.get(k, 0) for k in {**total, **part}}
+
+
+def _mc(model, n: int, seed: int, chunk: int, n_boot: int, level: float, progress) -> dict:
+    n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
+    per = max(1, chunk // moments.BLOCK)
+    merger, boot = se.SaltelliMerger(), _BootGroups(n_blocks)
+    reasons, dropped = {}, 0
+    d = len(model.names)
+    for b0 in range(0, n_blocks, per):
+        part = mc_range(b0, min(n_blocks, b0 + per), model, seed, n)
+        merger.push_blocks(part.blocks)
+        boot.push(part.blocks)
+        reasons, dropped = _add(reasons, part.failures), dropped + part.dropped
+        if progress is not None:
+            progress(min(n, part.b1 * moments.BLOCK) * (d + 2), n * (d + 2))
+    sums = merger.result()
+    if sums.n < 2:
+        raise ValueError(f"only {sums.n} of {n} base samples succeeded ({reasons}); cannot form Sobol indices")
+    first, total = se.indices(sums)
+    first_ci, total_ci = se.bootstrap(boot.result(), n_boot=n_boot, seed=seed, level=level)
+    return dict(
+        first=first,
+        total=total,
+        variance=sums.m2 / (2 * sums.n),
+        first_ci=first_ci,
+        total_ci=total_ci,
+        n=n * (d + 2),
+        n_base=sums.n,
+        n_failed=dropped,
+        failures=reasons,
+    )
+
+
+def _collocation(model, q: int) -> dict:
+    points, nodes, weights = model.rule(q)
+    values, ok, reasons = model.evaluate(points)
+    if not ok.all():
+        i = int(np.argmin(ok))
+        where = ", ".join(f"{name}={float(v):.6g}" for name, v in zip(model.names, points[i]))
+        raise ValueError(
+            f"collocation node {i} ({where}) failed ({reasons}); {int((~ok).sum())} of {len(ok)} nodes failed - "
+            "a polynomial chaos cannot drop a node without bias: lower the spread or `q`, or use method='mc'"
+        )
+    pce = se.pce_coefficients(values, weights, nodes)
+    first, total = se.indices_from_pce(pce)
+    return dict(first=first, total=total, variance=(pce.coefficients[1:] ** 2).sum(axis=0), n=len(points))
+
+
+def _checked(method, q, n, seed, n_boot, level, chunk, progress) -> tuple:
+    """The method arguments validated (messages naming each), before any work."""
+    if progress is not None and not callable(progress):
+        raise ValueError(f"`progress` must be None or a callable (done, total), got {validate.show(progress)}")
+    return (
+        validate.choice("method", method, METHODS),
+        validate.integer("q", q, 2, Q_MAX),
+        validate.integer("n", n, 2),
+        validate.integer("seed", seed, 0),
+        validate.integer("n_boot", n_boot, 1, se.BOOT_MAX),
+        validate.in_open("level", level, 0.0, 1.0),
+        validate.integer("chunk", chunk, 1),
+    )
+
+
+def indices(
+    model,
+    *,
+    method: str = "collocation",
+    q: int = 7,
+    n: int = 2**14,
+    seed: int = 0,
+    n_boot: int = N_BOOT,
+    level: float = LEVEL,
+    chunk: int = CHUNK,
+    progress: Callable[[int, int], None] | None = None,
+) -> SobolResult:
+    """Sobol indices of a model (:class:`StudyModel` or :class:`FunctionModel`); arguments as :func:`sobol`.
+
+    The one path of both methods for every model: a model gives its inputs' marginals, their tensor
+    rule (``rule(q)``) and ``evaluate(x)`` of (m, d) points to (values, ok, failures by reason).
+    """
+    method, q, n, seed, n_boot, level, chunk = _checked(method, q, n, seed, n_boot, level, chunk, progress)
+    start = time.perf_counter()
+    d = len(model.names)
+    if d == 0:  # nothing varies: every index is 0 (one nominal run gives the outputs' layout)
+        width = model.evaluate(np.zeros((1, 0)))[0].shape[1]
+        zero = np.zeros((0, width))
+        out = dict(first=zero, total=zero, variance=np.zeros(width), n=1)
+        if method == "mc":
+            out.update(first_ci=np.zeros((0, width, 2)), total_ci=np.zeros((0, width, 2)), n_base=n)
+    elif method == "mc":
+        out = _mc(model, n, seed, chunk, n_boot, level, progress)
+    else:
+        out = _collocation(model, q)
+    columns = model.columns(out["variance"].shape[0])
+    names, params = model.names, model.params
+    reasons = out.get("failures", {})
+    if out.get("n_failed"):
+        warnings.warn(
+            f"sobol: {out['n_failed']} of {n} base samples dropped (failed runs: {reasons})",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    variance = {o: (float(out["variance"][c]) if np.ndim(c) == 0 else out["variance"][c]) for o, c in columns.items()}
+    mc = method == "mc"
+    return SobolResult(
+        method=method,
+        params=tuple(params),
+        outputs=tuple(columns),
+        first=_per_output(out["first"], columns, names, params),
+        total=_per_output(out["total"], columns, names, params),
+        variance=variance,
+        n=int(out["n"]),
+        elapsed_s=time.perf_counter() - start,
+        q=None if mc else q,
+        n_base=int(out["n_base"]) if mc else None,
+        n_failed=int(out.get("n_failed", 0)),
+        failures=reasons,
+        first_ci=_per_output(out["first_ci"], columns, names, params) if mc else None,
+        total_ci=_per_output(out["total_ci"], columns, names, params) if mc else None,
+        level=level if mc else None,
+        seed=seed if mc else None,
+    )
+
+
+def _outputs(outputs, mode: str) -> tuple[str, ...]:
+    allowed = GRID_OUTPUTS + (RELEASE_NAMES if mode == "release" else ())
+    if outputs is None:
+        return allowed
+    if isinstance(outputs, str):
+        outputs = [part.strip() for part in outputs.split(",")]
+    try:
+        outputs = tuple(outputs)
+    except TypeError:
+        raise ValueError(
+            f"`outputs` must be output names such as ('apex', 'tau_f'), got {validate.show(outputs)}"
+        ) from None
+    if not outputs:
+        raise ValueError(f"`outputs` must name at least one output ({', '.join(allowed)}), got none")
+    for name in outputs:
+        if not isinstance(name, str) or name not in allowed:
+            hint = " (a release outcome: only in mode='release')" if name in RELEASE_NAMES else ""
+            raise ValueError(
+                f"`outputs` must name outputs of {mode} mode ({', '.join(allowed)}), got {validate.show(name)}{hint}"
+            )
+    if len(set(outputs)) != len(outputs):
+        raise ValueError(f"`outputs` must not repeat an output, got {list(outputs)}")
+    return tuple(o for o in allowed if o in outputs)  # the layout's order
+
+
+def sobol(
+    sigma=DEFAULT,
+    *,
+    uncertain=DEFAULT,
+    correlation=DEFAULT,
+    method: str = "collocation",
+    q: int = 7,
+    n: int = 2**14,
+    mode: str = DEFAULT,
+    outputs: Sequence[str] | None = None,
+    seed: int = 0,
+    n_boot: int = N_BOOT,
+    level: float = LEVEL,
+    eps: float = DEFAULT,
+    theta0: float = DEFAULT,
+    vartheta0: float | None = DEFAULT,
+    random: Sequence[str] = DEFAULT,
+    t=DEFAULT,
+    dt: float = DEFAULT,
+    chunk: int = CHUNK,
+    threads: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> SobolResult:
+    """Sobol first-order and total indices of x(t), y(t) and the release outcomes.
+
+    Parameters
+    ----------
+    sigma : float, mapping or Study
+        A :class:`polevault.Study` (which fixes the study keywords: giving one with it raises), or the
+        relative std of every random parameter (independent Gaussians), as :func:`polevault.monte_carlo`.
+    uncertain : mapping, optional
+        Instead of ``sigma``: name -> distribution of each random parameter (``polevault.LogNormal(cv)``,
+        ``"lognormal:0.1"``, ...; mean = the nominal value).
+    correlation : None
+        Not supported: Sobol indices assume independent inputs, so a correlation (or a Study with one)
+        raises ``ValueError`` naming `correlation`.
+    method : {"collocation", "mc"}
+        Polynomial chaos on the q^d tensor Gauss rule (default), or Monte Carlo (Saltelli design of
+        ``n`` base samples, n (d + 2) runs, with bootstrap confidence intervals).
+    q : int
+        Collocation nodes per random parameter, 2 to 20 (default 7: 343 runs for three parameters).
+    n : int
+        Monte Carlo base samples (>= 2, default 2**14).
+    mode : {"release", "spring"}
+        Default ``"release"`` (the release outcomes are the quantities of interest), unlike the other
+        drivers; a Study's own mode otherwise.
+    outputs : sequence of str, optional
+        Outputs to analyse, of ``x``, ``y`` (indices on the grid ``t``) and in release mode ``tau_f``,
+        ``x_f``, ``y_f``, ``xdot_f``, ``ydot_f``, ``apex``; default all of the mode's.  Asking for no grid
+        output makes Monte Carlo skip the flight positions.
+    seed : int
+        Seed of the counter-based stream (Monte Carlo) and of the bootstrap.
+    n_boot, level : int, float
+        Bootstrap replicates (default 200) and confidence level (default 0.95) of the intervals.
+    eps, theta0, vartheta0, random, t, dt
+        The study keywords, as :func:`polevault.monte_carlo`.
+    chunk : int
+        Base samples drawn and evaluated at once (rounded down to a multiple of 64, at least 64): the
+        memory of a chunk, never all n (d + 2) runs; the indices do not depend on it.
+    threads : int, optional
+        Worker threads of the sample kernel (default Numba's ``NUMBA_NUM_THREADS``).
+    progress : callable, optional
+        Called with (runs done, runs in all) after every Monte Carlo chunk.
+
+    Returns
+    -------
+    SobolResult
+
+    Raises
+    ------
+    ValueError
+        An argument out of its domain, naming it: an unknown ``method``, ``outputs`` not of the mode,
+        a ``correlation``, the study's own errors (distributions, cv, bounds); a failed collocation node.
+    """
+    method, q, n, *_ = _checked(method, q, n, seed, n_boot, level, chunk, progress)
+    if threads is not None:
+        threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
+    if correlation is not DEFAULT and correlation is not None and not isinstance(sigma, stochastic.Study):
+        raise ValueError(_INDEPENDENT)  # before the takeoff solve (a Study with one is refused by StudyModel)
+    if mode is DEFAULT and not isinstance(sigma, stochastic.Study):
+        mode = "release"
+    with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
+        prob = stochastic.study_of(
+            sigma,
+            uncertain=uncertain,
+            correlation=correlation,
+            eps=eps,
+            theta0=theta0,
+            vartheta0=vartheta0,
+            random=random,
+            t=t,
+            mode=mode,
+            dt=dt,
+        )
+    model = StudyModel(prob, _outputs(outputs, prob.mode), threads)
+    d = len(model.names)
+    runs = n * (d + 2) if method == "mc" else q**d
+    warn_work(prob, model.index, runs, f"sobol ({method}) with {runs} model runs")
+    res = indices(model, method=method, q=q, n=n, seed=seed, n_boot=n_boot, level=level, chunk=chunk, progress=progress)
+    return dataclasses.replace(res, mode=prob.mode, t=prob.t, problem=prob.describe())
