@@ -16,6 +16,7 @@ from .moments import Moments
 from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
 from .quadrature import collocation
+from .sobol import SobolResult, sobol
 from .stochastic import Study
 from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
@@ -35,6 +36,8 @@ __all__ = [
     "perturbation",
     "release_samples",
     "simulate",
+    "sobol",
+    "SobolResult",
     "solve_takeoff",
     "Study",
 ]

@@ -12,15 +12,17 @@ from pathlib import Path
 
 import numpy as np
 
-from . import moments, outputs, plots, validate
+from . import moments, outputs, plots, sobol_plots, validate
 from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
 from .quadrature import collocation
+from .sobol import sobol
 from .takeoff import solve_takeoff
 
 SIGMAS = (0.05, 0.10)
+SOBOL_Q = 7  # collocation nodes per parameter of the Sobol section (49 runs for the paper's two parameters)
 PAPER = {"vartheta0": 0.432, "tau_f": 3.337, "h": 1.191, "mc_cpu_s": 45.45, "n": 3000}
-FIGURES = ("fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig6.png")
+FIGURES = ("fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig6.png", "fig7.png", "fig8.png")
 #: everything ``reproduce`` writes into its output directory
 FILES = FIGURES + ("table2.csv", "summary.json", "report.md")
 
@@ -134,6 +136,11 @@ def _reproduce(
     plots.save(plots.std_figure(spring), out / "fig5.png", stage=stage)
     plots.save(plots.apex_figure(hist, release), out / "fig6.png", stage=stage)
 
+    say(f"Sobol indices: collocation q = {SOBOL_Q}, release mode, sigma = 5 %")
+    sob = sobol(0.05, method="collocation", q=SOBOL_Q, mode="release", **common)
+    plots.save(sobol_plots.time_figure(sob), out / "fig7.png", stage=stage)
+    plots.save(sobol_plots.bar_figure(sob), out / "fig8.png", stage=stage)
+
     summary = {
         "takeoff": tk.to_dict(),
         "paper": PAPER,
@@ -143,6 +150,7 @@ def _reproduce(
         "spring": {},
         "release": {},
         "table2": rows,
+        "sobol": {"method": sob.method, "q": sob.q, "runs": sob.n, "elapsed_s": sob.elapsed_s, "table": sob.table()},
     }
     for sigma in SIGMAS:
         mc = spring[sigma]["mc"]
@@ -172,6 +180,40 @@ def _reproduce(
     stage.write_text(out / "report.md", report(summary))
     say(f"done in {summary['elapsed_s']:.1f} s: {out}/")
     return summary
+
+
+def _sobol_section(s: dict) -> list[str]:
+    """Global sensitivity: the Sobol indices of the release outcomes beside PM1's linear shares."""
+    sob = s.get("sobol")
+    if not sob:
+        return []
+    pm1 = s["release"]["0.05"].get("pm1", {}).get("shares") or {}
+    lines = [
+        "## Global sensitivity: Sobol indices (release mode, sigma = 5 %)",
+        "",
+        f"Polynomial chaos on the Gauss-Hermite rule, q = {sob['q']} nodes per parameter ({sob['runs']} runs, "
+        f"{sob['elapsed_s'] * 1e3:.0f} ms). First order: the share of the variance a parameter explains alone; "
+        "total: with its interactions. The PM1 share is the linearised first-order index.",
+        "",
+        "| outcome | parameter | first order | total | PM1 share |",
+        "|---|---|---|---|---|",
+    ]
+    for row in sob["table"]:
+        share = pm1.get(row["param"], {}).get(row["output"])
+        lines.append(
+            f"| {row['output']} | {row['param']} | {row['first']:.4f} | {row['total']:.4f} | "
+            f"{'' if share is None else f'{share:.4f}'} |"
+        )
+    lines += [
+        "",
+        "The totals exceed the first-order indices by the interactions, which the linearisation cannot see.",
+        "",
+        "![Fig. 7](fig7.png)",
+        "",
+        "![Fig. 8](fig8.png)",
+        "",
+    ]
+    return lines
 
 
 def report(s: dict) -> str:
@@ -256,6 +298,9 @@ def report(s: dict) -> str:
         "",
         "![Fig. 6](fig6.png)",
         "",
+    ]
+    lines += _sobol_section(s)
+    lines += [
         "## Table 2: computing time",
         "",
         "| method | wall (median) | CPU (median) | first call | JIT compile | paper CPU |",

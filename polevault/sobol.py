@@ -39,12 +39,14 @@ import numba
 import numpy as np
 
 from . import moments, stochastic, streams, validate
-from . import sobol_estimators as se
 from .kernels import RELEASE_NAMES
 from .parameters import SPACE
 from .samples import compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
 from .status import SUCCESS
 from .stochastic import DEFAULT
+
+# sobol_estimators (its dataclasses and kernels) is imported where it is used, so `import polevault` does not
+# pay for it
 
 METHODS = ("collocation", "mc")
 GRID_OUTPUTS = ("x", "y")
@@ -150,9 +152,6 @@ class StudyModel:
         # the basis is built in the rule's variable (log x of a log-normal): better conditioned, same indices
         nodes = [np.log(x) if v == "log" else x for (x, _), v in zip(rule.rules, rule.variables)]
         return rule.params[:, self._slots], nodes, [w for _, w in rule.rules]
-
-    def __getstate__(self) -> dict:
-        return self.__dict__  # picklable as it is: a Dask task ships the model to its worker
 
 
 # ------------------------------------------------------------------------------------------- result
@@ -281,6 +280,8 @@ def mc_range(b0: int, b1: int, model, seed: int, n: int) -> RangeSums:
     """The Saltelli block sums of base blocks ``b0`` to ``b1`` (of ``moments.BLOCK`` base samples) of the
     ``n`` base samples of ``seed``: a pure function of its arguments, one task of a distributed run
     (merge the ranges' blocks in block-index order, :class:`polevault.sobol_estimators.SaltelliMerger`)."""
+    from . import sobol_estimators as se
+
     block = moments.BLOCK
     i0, i1 = b0 * block, min(n, b1 * block)
     a, b = design(model, seed, i0, i1)
@@ -308,6 +309,8 @@ class _BootGroups:
         self._pending: list = []
 
     def push(self, blocks) -> None:
+        from . import sobol_estimators as se
+
         for blk in blocks:
             self._pending.append(blk)
             if len(self._pending) == self.size:
@@ -315,14 +318,22 @@ class _BootGroups:
                 self._pending = []
 
     def result(self) -> list:
+        from . import sobol_estimators as se
+
         return self.groups + ([se.merge_blocks(self._pending)] if self._pending else [])
 
 
 def _add(total: dict, part: dict) -> dict:
-    return {k: total.get(k, 0) + part.get(k, 0) for k in {**total, **part}}
+    """Counts by reason of both (in the order the reasons first appear: the same in every run)."""
+    out = dict(total)
+    for k, v in part.items():
+        out[k] = out.get(k, 0) + v
+    return out
 
 
 def _mc(model, n: int, seed: int, chunk: int, n_boot: int, level: float, progress) -> dict:
+    from . import sobol_estimators as se
+
     n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
     per = max(1, chunk // moments.BLOCK)
     merger, boot = se.SaltelliMerger(), _BootGroups(n_blocks)
@@ -354,6 +365,8 @@ def _mc(model, n: int, seed: int, chunk: int, n_boot: int, level: float, progres
 
 
 def _collocation(model, q: int) -> dict:
+    from . import sobol_estimators as se
+
     points, nodes, weights = model.rule(q)
     values, ok, reasons = model.evaluate(points)
     if not ok.all():
@@ -370,6 +383,8 @@ def _collocation(model, q: int) -> dict:
 
 def _checked(method, q, n, seed, n_boot, level, chunk, progress) -> tuple:
     """The method arguments validated (messages naming each), before any work."""
+    from . import sobol_estimators as se
+
     if progress is not None and not callable(progress):
         raise ValueError(f"`progress` must be None or a callable (done, total), got {validate.show(progress)}")
     return (

@@ -218,7 +218,10 @@ def _uncertain(uncertain) -> dict:
     for name, dist in uncertain.items():
         validate.choice("uncertain", name, SPACE.names)
         if isinstance(dist, str):
-            dist = distributions.parse(dist)
+            try:
+                dist = distributions.parse(dist)
+            except ValueError as err:  # the form's own message, under the argument it came from
+                raise ValueError(f"`uncertain[{name!r}]`: {err}") from None
         if not isinstance(dist, distributions.Distribution):
             raise ValueError(
                 f"`uncertain[{name!r}]` must be a distribution (polevault.Normal, LogNormal, Uniform, "

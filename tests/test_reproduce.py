@@ -23,7 +23,7 @@ from polevault import cli, monte_carlo, perturbation
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
 
-FIGURES = ("fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig6.png")
+FIGURES = ("fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig6.png", "fig7.png", "fig8.png")
 FILES = FIGURES + ("table2.csv", "summary.json", "report.md")
 V0 = 0.431793802181272
 
