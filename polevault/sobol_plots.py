@@ -7,6 +7,7 @@ import numpy as np
 
 from .plots import _pyplot
 
+
 def _title(res) -> str:
     how = f"collocation q = {res.q}" if res.method == "collocation" else f"Monte Carlo, n = {res.n_base}"
     return f"Sobol indices ({how}, {res.n} runs, {res.mode} mode)"
