@@ -306,15 +306,15 @@ def _cmd_collocation(args) -> int:
     return 0
 
 
-def _sobol_files(out_dir: str | None, outputs: tuple[str, ...]) -> list[Path]:
-    """The files ``polevault sobol`` writes into ``out_dir`` for ``outputs``, checked before computing:
+def _sobol_files(out_dir: str | None, analysed: tuple[str, ...]) -> list[Path]:
+    """The files ``polevault sobol`` writes into ``out_dir`` for the outputs ``analysed``, checked before computing:
     sobol.json, sobol.csv (the release outcomes' table) and sobol_t.csv (the indices of x(t), y(t))."""
     if not out_dir:
         return []
     names = ["sobol.json"]
-    if any(o not in ("x", "y") for o in outputs):
+    if any(o not in ("x", "y") for o in analysed):
         names.append("sobol.csv")
-    if any(o in ("x", "y") for o in outputs):
+    if any(o in ("x", "y") for o in analysed):
         names.append("sobol_t.csv")
     return outputs.check_files(out_dir, names, "--out")
 
