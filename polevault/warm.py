@@ -6,7 +6,8 @@ groups compile (nearly) disjoint kernel sets and run in parallel processes (comp
 each group also compiles the small state driver that every problem uses for its nominal release):
 
 * ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers)
-* ``ensembles``: Monte Carlo, release samples and collocation (the lifted block kernels)
+* ``ensembles``: Monte Carlo, release samples, collocation and Sobol (the lifted block kernels, the Saltelli
+  block sums)
 * ``order2``: second-order perturbation (the 40-slot system and its output kernels)
 """
 
@@ -37,7 +38,7 @@ def _takeoff() -> None:
 
 
 def _ensembles() -> None:
-    from . import collocation, monte_carlo, release_samples
+    from . import collocation, monte_carlo, release_samples, sobol
 
     # the kernels first, under the signatures the sample kernel calls them with: meanwhile the takeoff
     # worker caches the state driver that every problem needs for its nominal release
@@ -50,6 +51,7 @@ def _ensembles() -> None:
     for mode in ("spring", "release"):
         monte_carlo(0.05, 64, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
         collocation(0.05, q=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
+        sobol(0.05, method="mc", n=64, n_boot=1, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
     release_samples(0.05, 64, vartheta0=_VARTHETA0)
 
 
