@@ -25,6 +25,7 @@ import polevault as pv
 from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
 from . import peers, startup
+from . import sobol as sobol_bench
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -263,7 +264,10 @@ def main(argv=None) -> int:
     t_rel = med["mc_release"]  # timed interleaved with spring mode in section 2
     res["release"] = {"spring_s": mc_el, "release_s": t_rel, "ratio": t_rel / mc_el}
 
-    # ---- 6. accuracy per cost --------------------------------------------------------------------------
+    # ---- 6. Sobol indices and non-Gaussian inputs, in benchmarks/sobol.py -----------------------------------
+    res["sobol"] = sobol_bench.measure(say, repeats=max(3, args.repeats // 2))
+
+    # ---- 7. accuracy per cost --------------------------------------------------------------------------
     say("accuracy against cost (reference: collocation q = 12, checked against MC n = 1e6)")
     res["accuracy"] = accuracy(prob, v0, quick=args.quick, pm_cost={1: pm1 / t_nom, 2: pm2 / t_nom})
 
@@ -377,6 +381,7 @@ def print_table(res: dict) -> None:
     )
     print("\n".join(startup.lines(res["startup"])))
     print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
+    print("\n".join(sobol_bench.lines(res["sobol"])))
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():
         if isinstance(pts, str):

@@ -295,6 +295,13 @@ def indices(sums: BlockSums) -> tuple[np.ndarray, np.ndarray]:
     return _ratio(sums.cross / sums.n, var), _ratio(sums.sq / (2 * sums.n), var)
 
 
+def _wsum(w: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """w @ x by einsum's own loops, not BLAS: these products are too small for BLAS threads, which on a
+    busy machine (or beside the sample kernel's threads, or in Dask workers) wait on one another and
+    made a bootstrap 50 times slower (0.5 s instead of 10 ms for 200 replicates of 64 blocks)."""
+    return np.einsum("rb,b...->r...", w, x)
+
+
 def _replicates(w: np.ndarray, n: np.ndarray, mean, m2, diff, cross, sq) -> tuple[np.ndarray, np.ndarray]:
     """Indices of the blocks taken with multiplicities ``w`` (R, B), one replicate a row; the per-block
     arrays are stacked on axis 0.  Matrix products over the blocks, about the first block's mean ``s``:
@@ -302,14 +309,14 @@ def _replicates(w: np.ndarray, n: np.ndarray, mean, m2, diff, cross, sq) -> tupl
     estimators do, and identical block means (zero variance) give exactly 0."""
     r, b = w.shape
     e = mean - mean[0]  # (B, q)
-    nn = w @ n  # (R,)
-    m = (w @ (2 * n[:, None] * e)) / (2 * nn[:, None])  # pooled mean - s, (R, q)
-    var = (w @ m2 + w @ (2 * n[:, None] * e * e) - 2 * nn[:, None] * m * m) / (2 * nn[:, None])
+    nn = _wsum(w, n)  # (R,)
+    m = _wsum(w, 2 * n[:, None] * e) / (2 * nn[:, None])  # pooled mean - s, (R, q)
+    var = (_wsum(w, m2) + _wsum(w, 2 * n[:, None] * e * e) - 2 * nn[:, None] * m * m) / (2 * nn[:, None])
     var = np.maximum(var, 0.0)[:, None, :]
     # sum (fB - mu) D = cross + (mean_b - s) D_b - (mu - s) D_b, summed over the blocks
-    cr = (w @ (cross + e[:, None, :] * diff).reshape(b, -1)).reshape((r,) + diff.shape[1:])
-    cr -= m[:, None, :] * (w @ diff.reshape(b, -1)).reshape(cr.shape)
-    total = (w @ sq.reshape(b, -1)).reshape(cr.shape) / (2 * nn[:, None, None])
+    cr = _wsum(w, (cross + e[:, None, :] * diff).reshape(b, -1)).reshape((r,) + diff.shape[1:])
+    cr -= m[:, None, :] * _wsum(w, diff.reshape(b, -1)).reshape(cr.shape)
+    total = _wsum(w, sq.reshape(b, -1)).reshape(cr.shape) / (2 * nn[:, None, None])
     return _ratio(cr / nn[:, None, None], var), _ratio(total, var)
 
 
@@ -479,11 +486,13 @@ def _values(values, sizes: list[int]) -> np.ndarray:
 
 
 def _transform(values: np.ndarray, projections: list[np.ndarray]) -> np.ndarray:
-    """Apply each 1-D projection along its dimension: (q_1, ..., q_d, q_out) in, same shape out."""
-    c = values
+    """Apply each 1-D projection along its dimension: (q_1, ..., q_d, q_out) in, same shape out (einsum on
+    contiguous reshapes: no BLAS threads, see :func:`_wsum`, and no transposed copies)."""
+    shape = values.shape
+    c = np.ascontiguousarray(values)
     for k, p in enumerate(projections):
-        c = np.moveaxis(np.tensordot(p, c, axes=([1], [k])), 0, k)
-    return c
+        c = np.einsum("ij,ajb->aib", p, c.reshape(math.prod(shape[:k]), shape[k], -1))
+    return c.reshape(shape)
 
 
 def _check_rules(weights_1d, nodes_1d) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -549,6 +558,7 @@ def indices_from_pce(pce: PCE) -> tuple[np.ndarray, np.ndarray]:
     nonconst = active.any(axis=1)
     var = sq[nonconst].sum(axis=0)
     alone = active & (active.sum(axis=1) == 1)[:, None]
-    first = np.stack([sq[alone[:, k]].sum(axis=0) for k in range(active.shape[1])])
-    total = np.stack([sq[active[:, k]].sum(axis=0) for k in range(active.shape[1])])
+    # 0/1 masks times the squared coefficients: one pass each instead of a boolean gather per dimension
+    first = _wsum(alone.T.astype(float), sq)
+    total = _wsum(active.T.astype(float), sq)
     return _ratio(first, var), _ratio(total, var)
