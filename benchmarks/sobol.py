@@ -40,7 +40,9 @@ def measure(say=lambda _msg: None, repeats: int = 5) -> dict:
     """The figures of the module docstring."""
     say("sobol: collocation q = 7, three parameters, release mode")
     three = pv.Study(SIGMA, random=("eps", "vartheta0", "theta0"), mode="release")
-    coll = _interleaved({"collocation": lambda: pv.sobol(three, q=7)}, 4 * repeats)["collocation"]
+    coll_calls = {"sobol": lambda: pv.sobol(three, q=7), "moments": lambda: pv.collocation(three, q=7)}
+    coll_times = _interleaved(coll_calls, 4 * repeats)  # the moments of the same runs: the kernel's share
+    coll = coll_times["sobol"]
     runs_coll = pv.sobol(three, q=7).n
 
     say(f"sobol: Monte Carlo Sobol n = {N_BASE} base samples against monte_carlo, workload W")
@@ -62,7 +64,12 @@ def measure(say=lambda _msg: None, repeats: int = 5) -> dict:
         repeats,
     )
     return {
-        "collocation_q7": {"runs": runs_coll, "median_s": coll, "target_s": 0.020},
+        "collocation_q7": {
+            "runs": runs_coll,
+            "median_s": coll,
+            "collocation_moments_median_s": coll_times["moments"],
+            "target_s": 0.020,
+        },
         "mc": {
             "n_base": N_BASE,
             "runs": runs,
@@ -87,7 +94,7 @@ def lines(res: dict) -> list[str]:
     c, m, ln = res["collocation_q7"], res["mc"], res["lognormal_mc"]
     return [
         f"sobol collocation q = 7 ({c['runs']} runs, release mode): {c['median_s'] * 1e3:.1f} ms "
-        f"(target < {c['target_s'] * 1e3:.0f} ms)",
+        f"(target < {c['target_s'] * 1e3:.0f} ms; the moments of the same runs {c['collocation_moments_median_s'] * 1e3:.1f} ms)",
         f"sobol Monte Carlo n = {m['n_base']} ({m['runs']} runs): {m['sobol_median_s']:.3f} s, monte_carlo of as many "
         f"runs {m['monte_carlo_median_s']:.3f} s, ratio {m['ratio']:.2f} (target <= {m['target_ratio']})",
         f"log-normal / Gaussian Monte Carlo (n = {ln['n']}): {ln['lognormal_median_s']:.3f} / "
