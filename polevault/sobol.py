@@ -38,10 +38,10 @@ from dataclasses import dataclass, field, fields
 import numba
 import numpy as np
 
-from . import moments, stochastic, streams, validate
+from . import budget, moments, stochastic, streams, validate
 from .kernels import RELEASE_NAMES
 from .parameters import SPACE
-from .samples import compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
+from .samples import INVALID, compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
 from .status import SUCCESS
 from .stochastic import DEFAULT
 
@@ -143,7 +143,7 @@ class StudyModel:
         status = np.empty(len(x), dtype=np.int64)
         valid = stochastic.valid_mask(params)
         run_samples(params, valid, self.times, self.index, self.layout.release, values, status, self.threads)
-        return values, np.isin(status, SUCCESS), failures(np.bincount(status, minlength=max(SUCCESS) + 8))
+        return values, np.isin(status, SUCCESS), failures(np.bincount(status, minlength=INVALID + 1))
 
     def rule(self, q: int) -> tuple[np.ndarray, list, list]:
         from .quadrature import tensor_rule
@@ -581,6 +581,15 @@ def sobol(
     model = StudyModel(prob, _outputs(outputs, prob.mode), threads)
     d = len(model.names)
     runs = n * (d + 2) if method == "mc" else q**d
+    at_once = (
+        min(runs, max(moments.BLOCK, chunk // moments.BLOCK * moments.BLOCK) * (d + 2)) if method == "mc" else runs
+    )
+    # per run: its values, parameters, design columns, mask and status
+    budget.require_memory(
+        at_once * (8 * (model.layout.width + len(SPACE) + 2 * d) + 10),
+        f"{at_once} model runs at once",
+        "lower `chunk`" if method == "mc" else "lower `q`",
+    )
     warn_work(prob, model.index, runs, f"sobol ({method}) with {runs} model runs")
     res = indices(model, method=method, q=q, n=n, seed=seed, n_boot=n_boot, level=level, chunk=chunk, progress=progress)
     return dataclasses.replace(res, mode=prob.mode, t=prob.t, problem=prob.describe())
