@@ -51,7 +51,7 @@ from .stochastic import DEFAULT
 METHODS = ("collocation", "mc")
 GRID_OUTPUTS = ("x", "y")
 #: base samples drawn and evaluated per chunk of the Monte Carlo design (a multiple of moments.BLOCK)
-CHUNK = 2048
+CHUNK = 4096
 N_BOOT = 200
 LEVEL = 0.95
 #: most groups the bootstrap resamples: beyond 1024 blocks, aligned groups of 2^k blocks are merged
