@@ -25,6 +25,7 @@ import polevault as pv
 from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
 from . import peers, startup, takeoff_map, vaulter
+from . import sobol as sobol_bench
 from . import sweep as sweep_bench
 
 HERE = Path(__file__).resolve().parent
@@ -267,12 +268,14 @@ def main(argv=None) -> int:
 
     # ---- 6. takeoff maps: benchmarks/takeoff_map.py ---------------------------------------------------
     res["takeoff_map"] = takeoff_map.measure(say)
+    # ---- 7. Sobol indices and non-Gaussian inputs, in benchmarks/sobol.py -----------------------------------
+    res["sobol"] = sobol_bench.measure(say, repeats=max(3, args.repeats // 2))
 
-    # ---- 7. accuracy per cost --------------------------------------------------------------------------
+    # ---- 8. accuracy per cost --------------------------------------------------------------------------
     say("accuracy against cost (reference: collocation q = 12, checked against MC n = 1e6)")
     res["accuracy"] = accuracy(prob, v0, quick=args.quick, pm_cost={1: pm1 / t_nom, 2: pm2 / t_nom})
 
-    # ---- 7. sweep throughput (grid points per second, local and on a 2-worker LocalCluster) ------------------
+    # ---- 9. sweep throughput (grid points per second, local and on a 2-worker LocalCluster) ------------------
     res["sweep"] = sweep_bench.measure(say, side=6 if args.quick else sweep_bench.SIDE)
 
     (HERE / "results.json").write_text(json.dumps(res, indent=2, default=float))
@@ -388,6 +391,7 @@ def print_table(res: dict) -> None:
     print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
     print("\n".join(sweep_bench.lines(res["sweep"])))
     print("\n".join(takeoff_map.lines(res["takeoff_map"])))
+    print("\n".join(sobol_bench.lines(res["sobol"])))
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():
         if isinstance(pts, str):
