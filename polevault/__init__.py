@@ -16,7 +16,7 @@ from .moments import Moments
 from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
 from .quadrature import collocation
-from .sobol import SobolResult, sobol
+from .sobol_indices import SobolResult, sobol
 from .stochastic import Study
 from .sweeps import SweepResult, sweep
 from .takeoff import Takeoff, solve_takeoff

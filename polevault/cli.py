@@ -554,7 +554,7 @@ def _print_sobol(res) -> None:
 
 
 def _cmd_sobol(args) -> int:
-    from .sobol import _outputs, sobol
+    from .sobol_indices import _outputs, sobol
 
     paths = _sobol_files(args.out, _outputs(args.outputs, args.mode))
     res = sobol(

@@ -16,7 +16,7 @@ from . import moments, outputs, plots, sobol_plots, validate
 from .montecarlo import monte_carlo, release_samples
 from .perturb import perturbation
 from .quadrature import collocation
-from .sobol import sobol
+from .sobol_indices import sobol
 from .takeoff import solve_takeoff
 
 SIGMAS = (0.05, 0.10)

@@ -17,7 +17,7 @@ from polevault import moments
 from polevault import sobol_estimators as se
 from polevault.kernels import RELEASE_NAMES
 from polevault.quadrature import node_values
-from polevault.sobol import FunctionModel, StudyModel, design, indices, mc_range
+from polevault.sobol_indices import FunctionModel, StudyModel, design, indices, mc_range
 
 A_ISH, B_ISH = 7.0, 0.1
 THREE = ("eps", "vartheta0", "theta0")

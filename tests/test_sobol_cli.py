@@ -20,7 +20,7 @@ COMPUTE = {
     "mc": ("polevault.montecarlo", "monte_carlo"),
     "pm": ("polevault.perturb", "perturbation"),
     "collocation": ("polevault.quadrature", "collocation"),
-    "sobol": ("polevault.sobol", "indices"),  # sobol() checks its arguments, then indices() computes
+    "sobol": ("polevault.sobol_indices", "indices"),  # sobol() checks its arguments, then indices() computes
 }
 
 
@@ -154,7 +154,7 @@ def test_a_failure_while_writing_leaves_no_file(tmp_path, capsys, monkeypatch):
 
 
 def test_a_failure_while_computing_leaves_no_file(tmp_path, capsys, monkeypatch):
-    module = importlib.import_module("polevault.sobol")  # the module (`polevault.sobol` is the function)
+    module = importlib.import_module("polevault.sobol_indices")
 
     def failing(*args, **kwargs):
         raise RuntimeError("the run failed half-way")
