@@ -10,10 +10,12 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from . import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
+from .clearance import Clearance, clearance_probability
 from .distributions import LogNormal, Normal, TruncatedNormal, Uniform
 from .integrate import IntegrationError
 from .moments import Moments
 from .montecarlo import monte_carlo, release_samples
+from .optimize import Optimum, optimize_takeoff
 from .perturb import perturbation
 from .quadrature import collocation
 from .stochastic import Study
@@ -21,17 +23,21 @@ from .takeoff import Takeoff, solve_takeoff
 from .trajectory import Trajectory, simulate
 
 __all__ = [
+    "Clearance",
     "IntegrationError",
     "LogNormal",
     "Normal",
     "TruncatedNormal",
     "Uniform",
+    "clearance_probability",
     "collocation",
     "Moments",
     "Takeoff",
     "Trajectory",
     "kernels",
     "monte_carlo",
+    "Optimum",
+    "optimize_takeoff",
     "perturbation",
     "release_samples",
     "simulate",

@@ -236,6 +236,129 @@ def _cmd_collocation(args) -> int:
     return 0
 
 
+def _spread_args(args) -> dict:
+    """The spread and nominal keywords of ``clearance`` and ``optimize`` (release mode is implied)."""
+    return dict(
+        sigma=_sigma(args.sigma),
+        eps=args.eps,
+        theta0=_theta0(args.theta0),
+        vartheta0=args.vartheta0,
+        random=tuple(name.strip() for name in args.random.split(",")),
+        dt=args.dt,
+    )
+
+
+def _write_json(path: str | None, data: dict) -> None:
+    if path:
+        with outputs.atomic(path) as fh:
+            fh.write(json.dumps(data, indent=2))
+        print(f"wrote {path}", file=sys.stderr)
+
+
+def _cmd_clearance(args) -> int:
+    from .clearance import clearance_probability
+
+    if args.out:
+        outputs.check_file(args.out, "--out")
+    res = clearance_probability(
+        args.height, method=args.method, n=args.n, seed=args.seed, q=args.q, **_spread_args(args)
+    )
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2))
+    else:
+        se = "" if res.se is None else f" +- {res.se:.2g} (1 SE)"
+        print(f"P(apex > {res.height:g}) = {res.p:.4f}{se}  [{res.method}, n = {res.n}, failed = {res.n_failed}]")
+        print(f"  apex mean {res.mean:.6f}, std {res.std:.6f} (over R0); {res.elapsed_s * 1e3:.1f} ms")
+    _write_json(args.out, res.to_dict())
+    return 0
+
+
+def _bounds_arg(text: str | None) -> dict | None:
+    """theta0=0.3:1.0,eps=0.05:0.3 (angles also as 20deg:50deg)."""
+    if not text:
+        return None
+    rule = f"`--bounds` must be name=low:high pairs such as theta0=20deg:50deg,eps=0.05:0.3, got {text!r}"
+    out = {}
+    for part in text.split(","):
+        name, _, pair = part.partition("=")
+        low, sep, high = pair.partition(":")
+        if not name.strip() or not sep:
+            raise ValueError(rule)
+        try:
+            out[name.strip()] = (float(angle(low)), float(angle(high)))
+        except argparse.ArgumentTypeError:
+            raise ValueError(rule) from None
+    return out
+
+
+def _cmd_optimize(args) -> int:
+    from .optimize import optimize_takeoff
+
+    if args.plot:
+        from .plots import image_format
+
+        image_format(args.plot, "--plot")
+        outputs.check_file(args.plot, "--plot")
+    if args.out:
+        outputs.check_file(args.out, "--out")
+    res = optimize_takeoff(
+        design=tuple(name.strip() for name in args.design.split(",")),
+        objective=args.objective,
+        k=args.k,
+        height=args.height,
+        bounds=_bounds_arg(args.bounds),
+        method=args.method,
+        q=args.q,
+        check_n=args.check_n,
+        seed=args.seed,
+        profile_points=41 if args.plot else 0,
+        **_spread_args(args),
+    )
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2))
+    else:
+        what = f"E[h] - {res.k:g} std[h]" if res.objective_name == "mean-kstd" else f"P(h > {res.height:g})"
+        print(f"robust takeoff: maximise {what} by {res.method} over {', '.join(res.design)}")
+        rows = [(f"optimum {n}", _design_text(n, v)) for n, v in res.x.items()]
+        rows += [(f"zero-spread optimum {n}", _design_text(n, v)) for n, v in res.deterministic_x.items()]
+        rows.append(("objective (method)", f"{res.objective:.6f}"))
+        if res.objective_mc is not None:
+            rows.append((f"objective (MC, n = {res.n_mc})", f"{res.objective_mc:.6f} +- {res.objective_mc_se:.2g}"))
+        rows.append(("apex mean, std", f"{res.mean:.6f}, {res.std:.6f}"))
+        rows.append(("iterations, evaluations", f"{res.iterations}, {res.evaluations} ({res.elapsed_s:.2f} s)"))
+        print(_table(rows))
+    if args.plot:
+        from .optimize_plots import profile_figure
+        from .plots import save
+
+        save(profile_figure(res), args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    _write_json(args.out, res.to_dict())
+    return 0
+
+
+def _design_text(name: str, value: float) -> str:
+    return f"{value:.6f} rad ({math.degrees(value):.3f} deg)" if name == "theta0" else f"{value:.6g}"
+
+
+def _add_spread(p) -> None:
+    p.add_argument(
+        "--sigma",
+        default="0.05",
+        help="relative std of each random parameter, e.g. 0.05, or per parameter eps=0.05,vartheta0=0.1",
+    )
+    p.add_argument("--eps", type=number, default=0.1, help="nominal static deflection (default 0.1)")
+    p.add_argument("--theta0", type=angle, default=math.pi / 6, help="nominal plant angle (default 30deg)")
+    p.add_argument("--vartheta0", type=number, default=None, help="nominal run-up speed (default: the ideal takeoff)")
+    p.add_argument(
+        "--random", default="eps,vartheta0", help="comma-separated random parameters (default eps,vartheta0)"
+    )
+    p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
+    p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--out", metavar="FILE", help="also write the result as JSON into FILE")
+
+
 def _cmd_reproduce(args) -> int:
     from .reproduce import FILES, reproduce
 
@@ -363,6 +486,39 @@ def build_parser() -> argparse.ArgumentParser:
     _add_stochastic(p)
     p.add_argument("--q", type=integer, default=5, help="nodes per random parameter (default 5)")
     p.set_defaults(func=_cmd_collocation)
+
+    p = sub.add_parser(
+        "clearance",
+        help="how likely is a clearance: P(apex > HEIGHT) under the spread",
+        description="P(free-flight apex > HEIGHT) by Monte Carlo, the perturbation method's normal "
+        "approximation, or sampling the apex's polynomial chaos (collocation).",
+        parents=[common],
+        epilog=_EPILOG,
+    )
+    p.add_argument("height", type=number, help="the bar, over the pole length R0")
+    p.add_argument("--method", default="mc", help="mc, pm1, pm2 or collocation (default mc)")
+    p.add_argument("--n", type=integer, default=100_000, help="MC samples or surrogate draws (default 100000)")
+    p.add_argument("--q", type=integer, default=7, help="collocation nodes per random parameter (default 7)")
+    _add_spread(p)
+    p.set_defaults(func=_cmd_clearance)
+
+    p = sub.add_parser(
+        "optimize",
+        help="robust takeoff: the plant angle (and pole) maximising E[h] - k std[h] or P(h > H)",
+        parents=[common],
+        epilog=_EPILOG,
+    )
+    p.add_argument("--design", default="theta0", help="comma-separated design variables (default theta0)")
+    p.add_argument("--objective", default="mean-kstd", help="mean-kstd (default) or clearance")
+    p.add_argument("--k", type=number, default=1.0, help="k of E[h] - k std[h] (default 1)")
+    p.add_argument("--height", type=number, default=None, help="the bar of objective clearance (over R0)")
+    p.add_argument("--bounds", default=None, help="name=low:high pairs, e.g. theta0=20deg:50deg,eps=0.05:0.3")
+    p.add_argument("--method", default="pm1", help="pm1 (default), pm2 or collocation")
+    p.add_argument("--q", type=integer, default=5, help="collocation nodes per random parameter (default 5)")
+    p.add_argument("--check-n", type=integer, default=100_000, help="Monte Carlo check samples (default 100000; 0: none)")
+    p.add_argument("--plot", metavar="FILE", help="draw the objective along each design variable into FILE")
+    _add_spread(p)
+    p.set_defaults(func=_cmd_optimize)
 
     p = sub.add_parser(
         "reproduce",

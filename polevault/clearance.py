@@ -1,0 +1,353 @@
+"""How likely is a clearance: P(apex > height) of the free-flight apex of a study.
+
+Four estimates of one probability:
+
+* ``"mc"``: Monte Carlo over the study's counter-based sample stream (the samples of
+  :func:`polevault.monte_carlo` with the same seed), streamed in chunks; a sample that fails (never
+  releases, collapses, or draws a parameter outside the model's domain) is a vault that does not clear:
+  it is counted in ``n`` and ``n_failed``, never dropped.  Standard error sqrt(p (1 - p) / n).
+* ``"pm1"``, ``"pm2"``: the normal approximation 1 - Phi((height - mean) / std) of the perturbation
+  method's apex moments (no standard error: the error is the Gaussian assumption's).
+* ``"collocation"``: the polynomial chaos of the apex on the tensor Gauss rule of
+  :func:`polevault.quadrature.tensor_rule` (q^d model runs), sampled ``n`` times with inputs from the same
+  distributions and the same counter-based stream as Monte Carlo, so its tails follow the model, not a
+  Gaussian guess.  Its standard error is that of the surrogate draws alone (the surrogate's own
+  truncation error shrinks with ``q``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from . import integrate, kernels, stochastic, streams, validate
+from .samples import compiling_ahead, integrate_blocks, run_samples, step_grid, warn_work
+from .stochastic import DEFAULT
+
+METHODS = ("mc", "pm1", "pm2", "collocation")
+CHUNK = 1 << 15  # samples (or surrogate draws) per chunk: bounds the memory of any n
+Q_DEFAULT = 7  # nodes per random parameter of the collocation surrogate (a polynomial of degree 6 in each)
+_APEX = kernels.RELEASE_NAMES.index("apex")
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """P(apex > height) by one method.
+
+    Attributes
+    ----------
+    p : float
+        The probability, in [0, 1].
+    se : float or None
+        Its standard error: binomial for Monte Carlo and for the collocation surrogate's draws; None
+        for the perturbation method (a normal approximation has no sampling error).
+    method : str
+        "mc", "pm1", "pm2" or "collocation".
+    n : int
+        Monte Carlo samples or surrogate draws (1 for the perturbation method), failed ones included.
+    n_failed : int
+        Monte Carlo samples that failed (counted as not clearing); 0 for the other methods.
+    height : float
+        The bar as given: metres with a vaulter, else over the pole length R0.
+    unit : str
+        "m" with a vaulter, else "R0".
+    mean, std : float
+        The apex's mean and standard deviation by the method (in the unit of ``height``; Monte Carlo and
+        collocation: over the samples or draws that released).
+    q : int or None
+        Collocation nodes per random parameter (None for the other methods).
+    elapsed_s : float
+        Wall time of the estimate (the study's set-up excluded).
+    """
+
+    p: float
+    se: float | None
+    method: str
+    n: int
+    n_failed: int
+    height: float
+    unit: str
+    mean: float
+    std: float
+    q: int | None
+    elapsed_s: float
+
+    def to_dict(self) -> dict:
+        """The fields as plain Python (for JSON)."""
+        return asdict(self)
+
+
+def clearance_probability(
+    height,
+    *,
+    sigma=DEFAULT,
+    uncertain=None,
+    correlation=None,
+    method: str = "mc",
+    n: int = 100_000,
+    seed: int = 0,
+    q: int = Q_DEFAULT,
+    vaulter=None,
+    eps: float = DEFAULT,
+    theta0: float = DEFAULT,
+    vartheta0: float | None = DEFAULT,
+    random: Sequence[str] = DEFAULT,
+    dt: float = DEFAULT,
+) -> Clearance:
+    """P(apex > height): how likely the free-flight apex clears a bar at ``height``.
+
+    Parameters
+    ----------
+    height : float
+        The bar: over the pole length R0 (the model's unit), or in metres with ``vaulter``.  Finite.
+    sigma, uncertain, correlation, random, dt
+        The spread, as in :func:`polevault.monte_carlo` (``sigma`` may be a release-mode
+        :class:`polevault.Study`, which then fixes every study keyword).
+    method : {"mc", "pm1", "pm2", "collocation"}
+        See the module docstring.
+    n : int
+        Monte Carlo samples, or draws of the collocation surrogate (>= 1; ignored by PM).
+    seed : int
+        Seed of the counter-based stream (Monte Carlo and the surrogate's draws).
+    q : int
+        Collocation nodes per random parameter with a spread (2 to 20).
+    vaulter : Vaulter, optional
+        An athlete (duck-typed: ``eps``, ``vartheta0``, ``theta0``, ``pole_length``; an incomplete one is
+        ``solve()``-d first): the nominal parameters come from it (the nominal keywords must then be left
+        out) and ``height`` is in metres.
+    eps, theta0, vartheta0
+        Nominal parameters as in every driver (``vartheta0=None``: the ideal takeoff).
+
+    Returns
+    -------
+    Clearance
+
+    Raises
+    ------
+    ValueError
+        A non-finite ``height``, an unknown ``method``, a bad ``n``, ``q``, ``seed`` or study argument,
+        naming it.
+    """
+    height = validate.finite("height", height)
+    validate.choice("method", method, METHODS)
+    n = validate.integer("n", n, 1)
+    q = validate.integer("q", q, 2, 20)
+    seed = validate.integer("seed", seed, 0)
+    with compiling_ahead(integrate_blocks) if method in ("mc", "collocation") else contextlib.nullcontext():
+        study, scale = release_study(
+            sigma,
+            uncertain=uncertain,
+            correlation=correlation,
+            vaulter=vaulter,
+            eps=eps,
+            theta0=theta0,
+            vartheta0=vartheta0,
+            random=random,
+            dt=dt,
+        )
+    h = height / scale
+    start = time.perf_counter()
+    if method == "mc":
+        p, se, mean, std, count, failed = _monte_carlo(study, h, n, seed)
+    elif method == "collocation":
+        p, se, mean, std = _collocation(study, h, n, seed, q)
+        count, failed = n, 0
+    else:
+        from .perturb import perturbation
+
+        mean, std = perturbation(study, order=int(method[2])).release["apex"]
+        p, se, count, failed = normal_exceedance(h, mean, std), None, 1, 0
+    return Clearance(
+        p=float(p),
+        se=None if se is None else float(se),
+        method=method,
+        n=int(count),
+        n_failed=int(failed),
+        height=height,
+        unit="m" if vaulter is not None else "R0",
+        mean=float(mean) * scale,
+        std=float(std) * scale,
+        q=q if method == "collocation" else None,
+        elapsed_s=time.perf_counter() - start,
+    )
+
+
+def release_study(sigma=DEFAULT, *, vaulter=None, **keywords) -> tuple[stochastic.Study, float]:
+    """(the release-mode Study of the arguments, the length scale: the vaulter's pole length or 1).
+
+    The grid is the single time 0: only the release outcomes are wanted.  A :class:`polevault.Study` as
+    ``sigma`` must be in release mode and comes with no keyword and no vaulter."""
+    given = {k: v for k, v in keywords.items() if v is not DEFAULT and v is not None}
+    if isinstance(sigma, stochastic.Study):
+        if vaulter is not None:
+            raise ValueError("`vaulter` cannot be given together with a Study; build the Study from the vaulter")
+        if sigma.mode != "release":
+            raise ValueError(f"`sigma` must be a release-mode Study (the apex is a release outcome), got {sigma.mode!r}")
+        return stochastic.study_of(sigma, **given), 1.0
+    scale = 1.0
+    if vaulter is not None:
+        nominal = [name for name in ("eps", "theta0", "vartheta0") if keywords.get(name, DEFAULT) is not DEFAULT]
+        if nominal:
+            raise ValueError(f"give `vaulter` or `{nominal[0]}`, not both (the vaulter fixes the nominal parameters)")
+        vaulter = _complete(vaulter)
+        keywords.update(eps=vaulter.eps, theta0=vaulter.theta0, vartheta0=vaulter.vartheta0)
+        scale = validate.positive("vaulter.pole_length", vaulter.pole_length)
+    keywords = {k: v for k, v in keywords.items() if v is not DEFAULT}
+    return stochastic.Study(sigma, t=[0.0], mode="release", **keywords), scale
+
+
+def _complete(vaulter):
+    """The vaulter with its unknown (speed, plant angle or stiffness) solved, if it has one."""
+    if getattr(vaulter, "unknown", None) is not None:
+        vaulter = vaulter.solve()
+    for name in ("eps", "theta0", "vartheta0", "pole_length"):
+        if getattr(vaulter, name, None) is None:
+            raise ValueError(f"`vaulter` must give {name} (a polevault.Vaulter), got {validate.show(vaulter)}")
+    return vaulter
+
+
+def normal_exceedance(h: float, mean: float, std: float) -> float:
+    """1 - Phi((h - mean) / std), the step at h for std = 0."""
+    if std <= 0:
+        return 1.0 if mean > h else 0.0
+    return 0.5 * math.erfc((h - mean) / (std * math.sqrt(2.0)))
+
+
+# ------------------------------------------------------------------------------------------- Monte Carlo
+
+
+def apex_chunks(study: stochastic.Study, n: int, seed: int, chunk: int = CHUNK) -> Iterator[tuple[np.ndarray, int]]:
+    """(apex of the samples that released, count of the failed ones) per chunk of samples 0..n-1 of
+    ``seed``'s counter-based stream (the draws of Monte Carlo), integrated by the shared sample kernel."""
+    times, _ = step_grid(study)
+    warn_work(study, np.zeros(1, dtype=np.int64), n, f"{n} release samples")
+    no_grid = np.empty(0, dtype=np.int64)  # release outcomes only
+    for start in range(0, n, chunk):
+        stop = min(n, start + chunk)
+        params = stochastic.draw_range(study, seed, start, stop)
+        values = np.zeros((stop - start, kernels.N_RELEASE))
+        status = np.empty(stop - start, dtype=np.int64)
+        run_samples(params, stochastic.valid_mask(params), times, no_grid, True, values, status)
+        ok = status == integrate.RELEASED
+        yield values[ok, _APEX], int((~ok).sum())
+
+
+def _monte_carlo(study, h: float, n: int, seed: int):
+    cleared = failed = released = 0
+    shift = total = total2 = 0.0
+    for apex, bad in apex_chunks(study, n, seed):
+        cleared += int(np.count_nonzero(apex > h))
+        failed += bad
+        if released == 0 and len(apex):
+            shift = float(apex[0])  # sums of deviations from a sample: no cancellation in the variance
+        released += len(apex)
+        total += float(np.sum(apex - shift))
+        total2 += float(np.sum((apex - shift) ** 2))
+    p = cleared / n
+    mean = shift + total / released if released else math.nan
+    var = (total2 - total * total / released) / (released - 1) if released > 1 else math.nan
+    return p, math.sqrt(p * (1.0 - p) / n), mean, math.sqrt(max(var, 0.0)), n, failed
+
+
+# -------------------------------------------------------------------------------------------- collocation
+
+
+@dataclass(frozen=True)
+class ApexSurrogate:
+    """The polynomial chaos of the apex over the random parameters with a spread.
+
+    ``pce`` is a :class:`polevault.sobol_estimators.PCE` in the variables of the tensor rule (the
+    parameter itself, log x of a log-normal, or the copula's independent normal e); ``constant`` is the
+    apex when nothing has a spread (then ``pce`` is None)."""
+
+    study: stochastic.Study
+    spread: tuple[str, ...]
+    variables: tuple[str, ...]
+    pce: object | None
+    constant: float
+    power: np.ndarray | None = None  # power_coefficients(pce)
+
+    def draws(self, seed: int, start: int, stop: int) -> np.ndarray:
+        """Surrogate apexes of samples start..stop-1 of ``seed``'s stream (the inputs of Monte Carlo)."""
+        if self.pce is None:
+            return np.full(stop - start, self.constant)
+        st = self.study
+        e = streams.standard_normals(seed, start, stop, len(st.random))
+        z = stochastic.correlated(st, e)
+        u = np.empty((stop - start, len(self.spread)))  # the rule's variables
+        for k, (name, var) in enumerate(zip(self.spread, self.variables)):
+            col = st.random.index(name)
+            if var == "e":
+                u[:, k] = e[:, col]
+            elif var == "log":  # log x = mu + s z of a log-normal, without the exp and log
+                mu, s = st.marginals[name].parent
+                u[:, k] = mu + s * z[:, col]
+            else:
+                u[:, k] = st.marginals[name].from_normal(z[:, col])
+        t = [(u[:, k] - b.centre) / b.half_width for k, b in enumerate(self.pce.bases)]
+        return _horner(self.power, t)
+
+
+def apex_surrogate(study: stochastic.Study, q: int) -> ApexSurrogate:
+    """The apex's polynomial chaos on the q^d tensor rule of ``study`` (q^d model runs; a failed node raises)."""
+    from . import quadrature
+    from .sobol_estimators import pce_coefficients
+
+    rule = quadrature.tensor_rule(study, q)
+    apex = quadrature.node_outputs(study, rule.params)["apex"]
+    if not rule.spread:
+        return ApexSurrogate(study, (), (), None, float(apex[0]))
+    nodes = [np.log(x) if var == "log" else x for (x, _), var in zip(rule.rules, rule.variables)]
+    pce = pce_coefficients(apex, [w for _, w in rule.rules], nodes)
+    constant = float(pce.coefficients[0, 0])  # the mean on the rule
+    return ApexSurrogate(study, rule.spread, rule.variables, pce, constant, power_coefficients(pce))
+
+
+def power_coefficients(pce) -> np.ndarray:
+    """The (single-output) tensor PCE as a tensor (q_1, ..., q_d) of power-series coefficients in each
+    dimension's scaled variable t_k = (u_k - centre_k) / half_width_k (in [-1, 1] over the nodes): the
+    Legendre-based orthonormal bases turned into monomials once, so that an evaluation is Horner's rule."""
+    sizes = [b.r_inv.shape[0] for b in pce.bases]
+    c = pce.coefficients[:, 0].reshape(sizes)
+    for k, basis in enumerate(pce.bases):
+        q = sizes[k]
+        legendre_to_power = np.zeros((q, q))  # column j: the monomial coefficients of P_j
+        for j in range(q):
+            legendre_to_power[: j + 1, j] = np.polynomial.legendre.leg2poly(np.eye(q)[j])[: j + 1]
+        c = np.moveaxis(np.tensordot(legendre_to_power @ basis.r_inv, c, axes=([1], [k])), 0, k)
+    return c
+
+
+def _horner(c: np.ndarray, t: list[np.ndarray]) -> np.ndarray:
+    """sum over multi-indices of c[i_1, ..., i_d] t_1^i_1 ... t_d^i_d, by nested Horner (prod(q) vector
+    multiply-adds; no (m, P) basis matrix)."""
+    if c.ndim == 1:
+        out = np.full(len(t[0]), c[-1])
+        for a in c[-2::-1]:
+            out *= t[0]
+            out += a
+        return out
+    out = _horner(c[-1], t[1:])
+    for i in range(c.shape[0] - 2, -1, -1):
+        out *= t[0]
+        out += _horner(c[i], t[1:])
+    return out
+
+
+def _collocation(study, h: float, n: int, seed: int, q: int):
+    sur = apex_surrogate(study, q)
+    cleared = 0
+    total = total2 = 0.0
+    for start in range(0, n, CHUNK):
+        apex = sur.draws(seed, start, min(n, start + CHUNK)) - sur.constant
+        cleared += int(np.count_nonzero(apex > h - sur.constant))
+        total += float(apex.sum())
+        total2 += float(apex @ apex)
+    p = cleared / n
+    var = (total2 - total * total / n) / (n - 1) if n > 1 else 0.0
+    return p, math.sqrt(p * (1.0 - p) / n), sur.constant + total / n, math.sqrt(max(var, 0.0))
