@@ -165,7 +165,7 @@ def optimize_takeoff(
     from scipy import optimize as so
 
     start_time = time.perf_counter()
-    problem = _Problem.build(
+    problem = Problem.build(
         design=design,
         objective=objective,
         k=k,
@@ -287,7 +287,7 @@ class _Infeasible(Exception):
 
 
 @dataclass
-class _Problem:
+class Problem:
     """The objective over the unit-scaled design u in [0, 1]^d (x = lo + u (hi - lo))."""
 
     design: tuple[str, ...]
