@@ -347,7 +347,7 @@ def _collocation(study, h: float, n: int, seed: int, q: int):
         apex = sur.draws(seed, start, min(n, start + CHUNK)) - sur.constant
         cleared += int(np.count_nonzero(apex > h - sur.constant))
         total += float(apex.sum())
-        total2 += float(apex @ apex)
+        total2 += float(np.einsum("i,i->", apex, apex))  # not BLAS: its idle threads spin against the caller
     p = cleared / n
     var = (total2 - total * total / n) / (n - 1) if n > 1 else 0.0
     return p, math.sqrt(p * (1.0 - p) / n), sur.constant + total / n, math.sqrt(max(var, 0.0))

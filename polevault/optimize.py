@@ -531,7 +531,8 @@ class Problem:
             if sums[0] == 0 and len(apex):
                 shift = float(apex[0])
             d = apex - shift
-            sums += [len(d), d.sum(), d @ d, (d**3).sum(), (d**4).sum()]
+            d2 = d * d  # elementwise, not BLAS (whose idle threads spin against the caller)
+            sums += [len(d), d.sum(), d2.sum(), (d2 * d).sum(), (d2 * d2).sum()]
             failed += bad
         c = sums[0]
         if c < 2:
