@@ -18,6 +18,7 @@ Four estimates of one probability:
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import time
 from collections.abc import Iterator, Sequence
@@ -279,17 +280,22 @@ class ApexSurrogate:
         st = self.study
         e = streams.standard_normals(seed, start, stop, len(st.random))
         z = stochastic.correlated(st, e)
-        u = np.empty((stop - start, len(self.spread)))  # the rule's variables
-        for k, (name, var) in enumerate(zip(self.spread, self.variables)):
+        t = []  # the rule's variables, scaled as the bases take them: t = (u - centre) / half_width
+        for name, var, basis in zip(self.spread, self.variables, self.pce.bases):
             col = st.random.index(name)
+            marginal = st.marginals[name]
             if var == "e":
-                u[:, k] = e[:, col]
-            elif var == "log":  # log x = mu + s z of a log-normal, without the exp and log
-                mu, s = st.marginals[name].parent
-                u[:, k] = mu + s * z[:, col]
+                a, b = 1.0, 0.0
+                source = e[:, col]
+            elif var == "log" or marginal.kind == "normal":  # affine in z: log x = mu + s z, x = mean + std z
+                a, b = (marginal.parent[1], marginal.parent[0]) if var == "log" else (marginal.std, marginal.mean)
+                source = z[:, col]
             else:
-                u[:, k] = st.marginals[name].from_normal(z[:, col])
-        t = [(u[:, k] - b.centre) / b.half_width for k, b in enumerate(self.pce.bases)]
+                a, b = 1.0, 0.0
+                source = marginal.from_normal(z[:, col])
+            scaled = np.multiply(source, a / basis.half_width)  # one pass, contiguous
+            scaled += (b - basis.centre) / basis.half_width
+            t.append(scaled)
         return _horner(self.power, t)
 
 
@@ -315,12 +321,18 @@ def power_coefficients(pce) -> np.ndarray:
     sizes = [b.r_inv.shape[0] for b in pce.bases]
     c = pce.coefficients[:, 0].reshape(sizes)
     for k, basis in enumerate(pce.bases):
-        q = sizes[k]
-        legendre_to_power = np.zeros((q, q))  # column j: the monomial coefficients of P_j
-        for j in range(q):
-            legendre_to_power[: j + 1, j] = np.polynomial.legendre.leg2poly(np.eye(q)[j])[: j + 1]
-        c = np.moveaxis(np.tensordot(legendre_to_power @ basis.r_inv, c, axes=([1], [k])), 0, k)
+        c = np.moveaxis(np.tensordot(_legendre_to_power(sizes[k]) @ basis.r_inv, c, axes=([1], [k])), 0, k)
     return c
+
+
+@functools.cache
+def _legendre_to_power(q: int) -> np.ndarray:
+    """(q, q): column j holds the monomial coefficients of the Legendre polynomial P_j (made once per q)."""
+    out = np.zeros((q, q))
+    for j in range(q):
+        out[: j + 1, j] = np.polynomial.legendre.leg2poly(np.eye(q)[j])[: j + 1]
+    out.flags.writeable = False
+    return out
 
 
 def _horner(c: np.ndarray, t: list[np.ndarray]) -> np.ndarray:
