@@ -154,9 +154,9 @@ def clearance_probability(
     h = height / scale
     start = time.perf_counter()
     if method == "mc":
-        p, se, mean, std, count, failed = _monte_carlo(study, h, n, seed)
+        p, se, mean, std, count, failed = mc_exceedance(study, h, n, seed)
     elif method == "collocation":
-        p, se, mean, std = _collocation(study, h, n, seed, q)
+        p, se, mean, std = surrogate_exceedance(apex_surrogate(study, q), h, n, seed)
         count, failed = n, 0
     else:
         from .perturb import perturbation
@@ -188,7 +188,9 @@ def release_study(sigma=DEFAULT, *, vaulter=None, **keywords) -> tuple[stochasti
         if vaulter is not None:
             raise ValueError("`vaulter` cannot be given together with a Study; build the Study from the vaulter")
         if sigma.mode != "release":
-            raise ValueError(f"`sigma` must be a release-mode Study (the apex is a release outcome), got {sigma.mode!r}")
+            raise ValueError(
+                f"`sigma` must be a release-mode Study (the apex is a release outcome), got {sigma.mode!r}"
+            )
         return stochastic.study_of(sigma, **given), 1.0
     scale = 1.0
     if vaulter is not None:
@@ -238,7 +240,8 @@ def apex_chunks(study: stochastic.Study, n: int, seed: int, chunk: int = CHUNK) 
         yield values[ok, _APEX], int((~ok).sum())
 
 
-def _monte_carlo(study, h: float, n: int, seed: int):
+def mc_exceedance(study, h: float, n: int, seed: int) -> tuple[float, float, float, float, int, int]:
+    """(p, its binomial SE, mean, std of the released, n, failed) over Monte Carlo samples 0..n-1 of ``seed``."""
     cleared = failed = released = 0
     shift = total = total2 = 0.0
     for apex, bad in apex_chunks(study, n, seed):
@@ -351,8 +354,8 @@ def _horner(c: np.ndarray, t: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-def _collocation(study, h: float, n: int, seed: int, q: int):
-    sur = apex_surrogate(study, q)
+def surrogate_exceedance(sur: ApexSurrogate, h: float, n: int, seed: int) -> tuple[float, float, float, float]:
+    """(p, its binomial SE, mean, std) over n draws of the surrogate ``sur`` of ``seed``'s stream, streamed."""
     cleared = 0
     total = total2 = 0.0
     for start in range(0, n, CHUNK):

@@ -515,7 +515,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--bounds", default=None, help="name=low:high pairs, e.g. theta0=20deg:50deg,eps=0.05:0.3")
     p.add_argument("--method", default="pm1", help="pm1 (default), pm2 or collocation")
     p.add_argument("--q", type=integer, default=5, help="collocation nodes per random parameter (default 5)")
-    p.add_argument("--check-n", type=integer, default=100_000, help="Monte Carlo check samples (default 100000; 0: none)")
+    p.add_argument(
+        "--check-n", type=integer, default=100_000, help="Monte Carlo check samples (default 100000; 0: none)"
+    )
     p.add_argument("--plot", metavar="FILE", help="draw the objective along each design variable into FILE")
     _add_spread(p)
     p.set_defaults(func=_cmd_optimize)

@@ -227,7 +227,9 @@ def _design(design) -> tuple[str, ...]:
     try:
         design = tuple(design)
     except TypeError:
-        raise ValueError(f"`design` must be a parameter name or a sequence of them, got {validate.show(design)}") from None
+        raise ValueError(
+            f"`design` must be a parameter name or a sequence of them, got {validate.show(design)}"
+        ) from None
     if not design:
         raise ValueError("`design` must name at least one parameter, got ()")
     for name in design:
@@ -282,7 +284,7 @@ def apex_derivatives(p: np.ndarray, dt: float) -> tuple[float, np.ndarray, np.nd
     return float(out[_APEX]), first, hess
 
 
-class _Infeasible(Exception):
+class _Infeasible(ValueError):
     """No feasible vault at a design (no release, or a spread the study refuses)."""
 
 
@@ -325,7 +327,9 @@ class Problem:
         seed = validate.integer("seed", seed, 0)
         lo, hi = _bounds(bounds, design)
         spread = {key: v for key, v in spread.items() if v is not DEFAULT and v is not None}
-        nominal = {key: v for key, v in dict(eps=eps, theta0=theta0, vartheta0=vartheta0, dt=dt).items() if v is not DEFAULT}
+        nominal = {
+            key: v for key, v in dict(eps=eps, theta0=theta0, vartheta0=vartheta0, dt=dt).items() if v is not DEFAULT
+        }
         base, _ = clearance.release_study(**spread, **nominal)  # validates the study once
         p0 = np.array(base.p0)
         return cls(design, objective, k, height, method, q, n, seed, spread, base.random, p0, base.dt, lo, hi)
@@ -402,15 +406,13 @@ class Problem:
         return self._score(mean, std), mean, std
 
     def _collocation(self, st) -> tuple[float, float, float]:
-        from . import quadrature
-
-        rule = quadrature.tensor_rule(st, self.q)
-        apex = quadrature.node_outputs(st, rule.params)["apex"]
-        mean = apex[0] + rule.weights @ (apex - apex[0])
-        std = math.sqrt(max(float(rule.weights @ (apex - mean) ** 2), 0.0))
+        # the surrogate's mean and variance are the rule's (its constant and discrete Parseval)
+        sur = clearance.apex_surrogate(st, self.q)
+        mean = sur.constant
+        std = 0.0 if sur.pce is None else math.sqrt(float(np.sum(sur.pce.coefficients[1:, 0] ** 2)))
         if self.objective == "mean-kstd":
             return mean - self.k * std, mean, std
-        p, *_ = clearance._collocation(st, self.height, self.n, self.seed, self.q)
+        p, *_ = clearance.surrogate_exceedance(sur, self.height, self.n, self.seed)
         return p, mean, std
 
     def pm1_gradient(self, x) -> tuple[float, np.ndarray]:
@@ -522,7 +524,7 @@ class Problem:
         """(objective, its standard error, failed samples) by Monte Carlo at design x."""
         st = self.study(x)
         if self.objective == "clearance":
-            p, se, *_rest, failed = clearance._monte_carlo(st, self.height, n, self.seed)
+            p, se, *_rest, failed = clearance.mc_exceedance(st, self.height, n, self.seed)
             return float(p), float(se), int(failed)
         shift = 0.0
         sums = np.zeros(5)  # count, then sums of d, d^2, d^3, d^4 with d = h - shift

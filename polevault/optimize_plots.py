@@ -8,7 +8,11 @@ import numpy as np
 
 from .plots import _pyplot
 
-_LABELS = {"theta0": r"plant angle $\theta_0$ (deg)", "eps": r"$\varepsilon = m g / (k R_0)$", "vartheta0": r"$\vartheta_0$"}
+_LABELS = {
+    "theta0": r"plant angle $\theta_0$ (deg)",
+    "eps": r"$\varepsilon = m g / (k R_0)$",
+    "vartheta0": r"$\vartheta_0$",
+}
 
 
 def profile_figure(optimum):
@@ -23,7 +27,9 @@ def profile_figure(optimum):
     names = list(optimum.design)
     fig, axes = plt.subplots(1, len(names), figsize=(5.2 * len(names), 4), squeeze=False)
     ylabel = (
-        rf"$E[h] - {optimum.k:g}\,\mathrm{{std}}[h]$" if optimum.objective_name == "mean-kstd" else rf"$P(h > {optimum.height:g})$"
+        rf"$E[h] - {optimum.k:g}\,\mathrm{{std}}[h]$"
+        if optimum.objective_name == "mean-kstd"
+        else rf"$P(h > {optimum.height:g})$"
     )
     for ax, name in zip(axes[0], names):
         grid, values = optimum.profiles[name]
@@ -33,8 +39,14 @@ def profile_figure(optimum):
         ax.plot([show(x)], [optimum.objective], "*", color="C3", ms=13, label=f"optimum {name} = {_text(name, x)}")
         if optimum.objective_mc is not None:
             ax.errorbar(
-                [show(x)], [optimum.objective_mc], yerr=[2 * optimum.objective_mc_se], fmt="o", color="k", ms=4,
-                capsize=3, label=f"Monte Carlo check (n = {optimum.n_mc}, 2 SE)",
+                [show(x)],
+                [optimum.objective_mc],
+                yerr=[2 * optimum.objective_mc_se],
+                fmt="o",
+                color="k",
+                ms=4,
+                capsize=3,
+                label=f"Monte Carlo check (n = {optimum.n_mc}, 2 SE)",
             )
         d = optimum.deterministic_x[name]
         ax.axvline(show(d), color="0.5", ls="--", lw=1, label=f"zero-spread optimum {_text(name, d)}")

@@ -43,7 +43,8 @@ def test_surrogate_reproduces_the_model_off_its_nodes():
 @pytest.mark.parametrize("method", clearance.METHODS)
 def test_probability_is_in_the_unit_interval_and_falls_with_the_bar(method):
     ps = [
-        pv.clearance_probability(h, sigma=0.05, vartheta0=V0, method=method, n=2000).p for h in (0.0, 1.3, 1.45, 1.6, 9.0)
+        pv.clearance_probability(h, sigma=0.05, vartheta0=V0, method=method, n=2000).p
+        for h in (0.0, 1.3, 1.45, 1.6, 9.0)
     ]
     assert all(0.0 <= p <= 1.0 for p in ps)
     assert ps[0] == 1.0 and ps[-1] == 0.0
@@ -85,27 +86,32 @@ def test_vaulter_takes_metres():
     assert si.mean == pytest.approx(5.0 * nd.mean, rel=1e-12)
 
 
+ATHLETE = SimpleNamespace(eps=0.1, vartheta0=V0, theta0=0.5, pole_length=5.0)
+
+
 @pytest.mark.parametrize(
-    "kwargs, name",
+    "height, kwargs, name",
     [
-        (dict(height=math.nan), "height"),
-        (dict(height=math.inf), "height"),
-        (dict(height="1.4"), "height"),
-        (dict(height=1.4, method="gauss"), "method"),
-        (dict(height=1.4, n=0), "n"),
-        (dict(height=1.4, q=1), "q"),
-        (dict(height=1.4, seed=-1), "seed"),
-        (dict(height=1.4, sigma=0.7), "sigma"),
-        (dict(height=1.4, eps=0.1, vaulter=SimpleNamespace(eps=0.1, vartheta0=V0, theta0=0.5, pole_length=5)), "vaulter"),
-        (dict(height=1.4, sigma=pv.Study(0.05, vartheta0=V0)), "sigma"),  # a spring-mode Study
+        (math.nan, {}, "height"),
+        (math.inf, {}, "height"),
+        ("1.4", {}, "height"),
+        (1.4, dict(method="gauss"), "method"),
+        (1.4, dict(n=0), "n"),
+        (1.4, dict(q=1), "q"),
+        (1.4, dict(seed=-1), "seed"),
+        (1.4, dict(sigma=0.7), "sigma"),
+        (1.4, dict(vaulter=ATHLETE), "vaulter"),  # beside vartheta0: both fix the nominal vault
+        (1.4, dict(sigma="spring study"), "sigma"),  # the apex is a release outcome
     ],
 )
-def test_bad_input_names_the_quantity(kwargs, name):
-    height = kwargs.pop("height")
+def test_bad_input_names_the_quantity(height, kwargs, name):
+    if kwargs.get("sigma") == "spring study":
+        kwargs["sigma"] = pv.Study(0.05, vartheta0=V0)
+        keywords = {}
+    else:
+        keywords = dict(vartheta0=V0)
     with pytest.raises(ValueError, match=f"`{name}`"):
-        pv.clearance_probability(height, vartheta0=V0, **kwargs) if "vaulter" not in kwargs and not isinstance(
-            kwargs.get("sigma"), pv.Study
-        ) else pv.clearance_probability(height, **kwargs)
+        pv.clearance_probability(height, **keywords, **kwargs)
 
 
 def test_result_is_frozen_and_json():

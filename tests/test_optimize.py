@@ -32,7 +32,12 @@ def _score(mean, std, objective, height):
 @pytest.mark.parametrize("objective, height", [("mean-kstd", None), ("clearance", 1.42)])
 def test_one_variable_beats_a_dense_grid(objective, height):
     opt = pv.optimize_takeoff(
-        design="theta0", objective=objective, height=height, sigma=0.05, vartheta0=V0, bounds={"theta0": THETA},
+        design="theta0",
+        objective=objective,
+        height=height,
+        sigma=0.05,
+        vartheta0=V0,
+        bounds={"theta0": THETA},
         check_n=0,
     )
     grid = np.linspace(*THETA, 121)
@@ -49,7 +54,12 @@ def test_one_variable_beats_a_dense_grid(objective, height):
 def test_two_variables_beat_a_dense_grid(objective, height):
     bounds = {"theta0": THETA, "eps": EPS}
     opt = pv.optimize_takeoff(
-        design=("theta0", "eps"), objective=objective, height=height, sigma=0.05, vartheta0=V0, bounds=bounds,
+        design=("theta0", "eps"),
+        objective=objective,
+        height=height,
+        sigma=0.05,
+        vartheta0=V0,
+        bounds=bounds,
         check_n=0,
     )
     thetas, epss = np.linspace(*THETA, 23), np.linspace(*EPS, 15)
@@ -67,9 +77,9 @@ def test_monte_carlo_check_agrees_within_3_se_plus_the_method_error(method):
         design="theta0", sigma=0.05, vartheta0=V0, bounds={"theta0": THETA}, method=method, check_n=20_000, seed=4
     )
     # the method's error at that spread: against collocation with many nodes (exact to ~1e-8 here)
-    ref_mean, ref_std = pv.collocation(0.05, q=10, theta0=opt.x["theta0"], vartheta0=V0, mode="release", t=[0.0]).release[
-        "apex"
-    ]
+    ref_mean, ref_std = pv.collocation(
+        0.05, q=10, theta0=opt.x["theta0"], vartheta0=V0, mode="release", t=[0.0]
+    ).release["apex"]
     error = abs(opt.objective - (ref_mean - ref_std))
     assert opt.n_mc == 20_000 and opt.objective_mc_se > 0
     assert abs(opt.objective - opt.objective_mc) <= 3 * opt.objective_mc_se + error
@@ -78,8 +88,20 @@ def test_monte_carlo_check_agrees_within_3_se_plus_the_method_error(method):
 def test_pm1_gradient_is_the_derivative_of_its_objective():
     for objective, height in (("mean-kstd", None), ("clearance", 1.45)):
         prob = optimize.Problem.build(
-            design=("theta0", "eps"), objective=objective, k=1.5, height=height, bounds={"eps": EPS}, method="pm1",
-            q=5, n=10, seed=0, eps=0.1, theta0=0.55, vartheta0=V0, dt=1e-3, sigma=0.05,
+            design=("theta0", "eps"),
+            objective=objective,
+            k=1.5,
+            height=height,
+            bounds={"eps": EPS},
+            method="pm1",
+            q=5,
+            n=10,
+            seed=0,
+            eps=0.1,
+            theta0=0.55,
+            vartheta0=V0,
+            dt=1e-3,
+            sigma=0.05,
         )
         u = np.array([0.4, 0.3])
         _, grad = prob.minus_objective(u, True)
@@ -99,7 +121,9 @@ def test_deterministic_optimum_is_the_highest_nominal_apex():
 def test_bounds_without_a_feasible_takeoff_raise_naming_bounds():
     # theta0 random with 5 %: near pi/2 more than 5 % of every design's plant angles leave (0, pi/2)
     with pytest.raises(ValueError, match="`bounds`"):
-        pv.optimize_takeoff(design="theta0", sigma=0.05, random=("theta0",), vartheta0=V0, bounds={"theta0": (1.5, 1.55)})
+        pv.optimize_takeoff(
+            design="theta0", sigma=0.05, random=("theta0",), vartheta0=V0, bounds={"theta0": (1.5, 1.55)}
+        )
 
 
 @pytest.mark.parametrize(
