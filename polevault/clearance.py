@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from . import integrate, kernels, stochastic, streams, validate
+from .parameters import SPACE
 from .samples import compiling_ahead, integrate_blocks, run_samples, step_grid, warn_work
 from .stochastic import DEFAULT
 
@@ -194,11 +195,11 @@ def release_study(sigma=DEFAULT, *, vaulter=None, **keywords) -> tuple[stochasti
         return stochastic.study_of(sigma, **given), 1.0
     scale = 1.0
     if vaulter is not None:
-        nominal = [name for name in ("eps", "theta0", "vartheta0") if keywords.get(name, DEFAULT) is not DEFAULT]
-        if nominal:
-            raise ValueError(f"give `vaulter` or `{nominal[0]}`, not both (the vaulter fixes the nominal parameters)")
+        given = next((name for name in SPACE.names if keywords.get(name, DEFAULT) is not DEFAULT), None)
+        if given is not None:
+            raise ValueError(f"give `vaulter` or `{given}`, not both (the vaulter fixes the nominal parameters)")
         vaulter = _complete(vaulter)
-        keywords.update(eps=vaulter.eps, theta0=vaulter.theta0, vartheta0=vaulter.vartheta0)
+        keywords.update({name: getattr(vaulter, name) for name in SPACE.names})
         scale = validate.positive("vaulter.pole_length", vaulter.pole_length)
     keywords = {k: v for k, v in keywords.items() if v is not DEFAULT}
     return stochastic.Study(sigma, t=[0.0], mode="release", **keywords), scale
@@ -208,7 +209,7 @@ def _complete(vaulter):
     """The vaulter with its unknown (speed, plant angle or stiffness) solved, if it has one."""
     if getattr(vaulter, "unknown", None) is not None:
         vaulter = vaulter.solve()
-    for name in ("eps", "theta0", "vartheta0", "pole_length"):
+    for name in (*SPACE.names, "pole_length"):
         if getattr(vaulter, name, None) is None:
             raise ValueError(f"`vaulter` must give {name} (a polevault.Vaulter), got {validate.show(vaulter)}")
     return vaulter

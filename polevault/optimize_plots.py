@@ -8,11 +8,7 @@ import numpy as np
 
 from .plots import _pyplot
 
-_LABELS = {
-    "theta0": r"plant angle $\theta_0$ (deg)",
-    "eps": r"$\varepsilon = m g / (k R_0)$",
-    "vartheta0": r"$\vartheta_0$",
-}
+_LABELS = {"theta0": r"plant angle $\theta_0$ (deg)", "eps": r"$\varepsilon = m g / (k R_0)$"}  # others: the name
 
 
 def profile_figure(optimum):
