@@ -24,7 +24,7 @@ import numpy as np
 import polevault as pv
 from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
-from . import peers, startup, takeoff_map, vaulter
+from . import peers, startup, takeoff_map, vaulter, vaulter_questions
 from . import sobol as sobol_bench
 from . import sweep as sweep_bench
 
@@ -277,6 +277,8 @@ def main(argv=None) -> int:
 
     # ---- 9. sweep throughput (grid points per second, local and on a 2-worker LocalCluster) ------------------
     res["sweep"] = sweep_bench.measure(say, side=6 if args.quick else sweep_bench.SIDE)
+    # ---- 10. the vaulter's questions: robust plant angle and clearance probability ----------------------
+    res["vaulter_questions"] = vaulter_questions.measure(say, args.repeats)
 
     (HERE / "results.json").write_text(json.dumps(res, indent=2, default=float))
     print_table(res)
@@ -392,6 +394,7 @@ def print_table(res: dict) -> None:
     print("\n".join(sweep_bench.lines(res["sweep"])))
     print("\n".join(takeoff_map.lines(res["takeoff_map"])))
     print("\n".join(sobol_bench.lines(res["sobol"])))
+    print("\n".join(vaulter_questions.lines(res["vaulter_questions"])))
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():
         if isinstance(pts, str):
