@@ -97,6 +97,27 @@ class Optimum:
     elapsed_s: float
     profiles: dict = field(default_factory=dict)
 
+    def to_physical(self, vaulter) -> dict:
+        """The optimum in SI for ``vaulter`` (the one it was asked for): the design and the zero-spread
+        design as plant_angle_rad, stiffness_N_per_m, speed_mps (whichever moved), the apex mean and std
+        and a mean-kstd objective in metres (a clearance objective is a probability)."""
+        v = vaulter.solve() if getattr(vaulter, "unknown", None) is not None else vaulter
+        r0 = float(v.pole_length)
+        out = {
+            "x": si_design(self.x, v),
+            "deterministic_x": si_design(self.deterministic_x, v),
+            "apex_mean_m": self.mean * r0,
+            "apex_std_m": self.std * r0,
+            "height_m": None if self.height is None else self.height * r0,
+        }
+        if self.objective_name == "mean-kstd":
+            out["objective_m"] = self.objective * r0
+            out["objective_mc_m"] = None if self.objective_mc is None else self.objective_mc * r0
+            out["objective_mc_se_m"] = None if self.objective_mc_se is None else self.objective_mc_se * r0
+        else:
+            out.update(objective=self.objective, objective_mc=self.objective_mc, objective_mc_se=self.objective_mc_se)
+        return out
+
     def to_dict(self) -> dict:
         """The result as plain Python (for JSON)."""
         out = {name: getattr(self, name) for name in self.__dataclass_fields__ if name != "profiles"}
@@ -127,6 +148,7 @@ def optimize_takeoff(
     check_n: int = 100_000,
     seed: int = 0,
     profile_points: int = 0,
+    vaulter=None,
 ) -> Optimum:
     """Maximise E[h] - k std[h] or P(h > height) of the free-flight apex h over the design variables.
 
@@ -152,6 +174,12 @@ def optimize_takeoff(
         Monte Carlo samples of the check at the optimum (0: no check), with ``seed``.
     profile_points : int
         Points of the objective profile along each design variable (0: none; else >= 3).
+    vaulter : Vaulter, optional
+        Ask in SI: ``design`` then names the vaulter's quantities ``"plant_angle"`` (rad), ``"stiffness"``
+        (N/m) or ``"speed"`` (m/s; not together with stiffness, whose speed scale it is), ``bounds`` are in
+        those units, ``height`` is in metres, and the nominal parameters are the vaulter's (one unknown
+        is solved first; no eps/theta0/vartheta0 beside it).  A moving stiffness keeps the athlete's
+        speed.  ``Optimum.to_physical(vaulter)`` gives the answer in SI.
 
     Returns
     -------
@@ -165,6 +193,9 @@ def optimize_takeoff(
     from scipy import optimize as so
 
     start_time = time.perf_counter()
+    if vaulter is not None:
+        design, bounds, height, nominal = si_question(vaulter, design, bounds, height, eps, theta0, vartheta0)
+        eps, theta0, vartheta0 = (nominal[name] for name in ("eps", "theta0", "vartheta0"))
     problem = Problem.build(
         design=design,
         objective=objective,
@@ -219,6 +250,65 @@ def optimize_takeoff(
         elapsed_s=time.perf_counter() - start_time,
         profiles=profiles,
     )
+
+
+#: the vaulter's design quantities (SI) and the nondimensional parameter each one moves
+SI_DESIGN = {"plant_angle": "theta0", "stiffness": "eps", "speed": "vartheta0"}
+
+
+def si_question(vaulter, design, bounds, height, eps, theta0, vartheta0):
+    """(design, bounds, height, nominal parameters) of an SI question in the model's numbers.
+
+    eps = m g / (k R0) falls as the stiffness k rises, so stiffness bounds (k_lo, k_hi) become eps bounds
+    (m g / (k_hi R0), m g / (k_lo R0)); a speed V is vartheta0 = V / (R0 sqrt(k / m)) at the vaulter's
+    stiffness; a height in metres is height / R0."""
+    given = [
+        name for name, value in (("eps", eps), ("theta0", theta0), ("vartheta0", vartheta0)) if value is not DEFAULT
+    ]
+    if given:
+        raise ValueError(f"give `vaulter` or `{given[0]}`, not both (the vaulter fixes the nominal parameters)")
+    v = vaulter.solve() if getattr(vaulter, "unknown", None) is not None else vaulter
+    names = (design,) if isinstance(design, str) else tuple(design)
+    for name in names:
+        validate.choice("design", name, tuple(SI_DESIGN))
+    if {"speed", "stiffness"} <= set(names):
+        raise ValueError("`design` cannot move both speed and stiffness (the speed's scale is the stiffness)")
+    r0, m, g, k = (float(x) for x in (v.pole_length, v.mass, v.g, v.stiffness))
+    si_bounds = {} if bounds is None else bounds
+    if not isinstance(si_bounds, Mapping):
+        raise ValueError(f"`bounds` must map design variables to (low, high), got {validate.show(si_bounds)}")
+    out = {}
+    for name, pair in si_bounds.items():
+        if name not in names:
+            raise ValueError(f"`bounds` names {name!r}, which is not a design variable (design: {list(names)})")
+        try:
+            a, b = (validate.positive(f"bounds[{name!r}]", x) for x in pair)
+        except TypeError:
+            raise ValueError(f"`bounds[{name!r}]` must be a pair (low, high), got {validate.show(pair)}") from None
+        if not a < b:
+            raise ValueError(f"`bounds[{name!r}]` must have low < high, got ({a!r}, {b!r})")
+        if name == "stiffness":
+            out["eps"] = (m * g / (b * r0), m * g / (a * r0))
+        elif name == "speed":
+            out["vartheta0"] = (a / (r0 * math.sqrt(k / m)), b / (r0 * math.sqrt(k / m)))
+        else:
+            out["theta0"] = (a, b)
+    nd_height = None if height is None else validate.finite("height", height) / r0
+    nominal = {"eps": v.eps, "theta0": v.theta0, "vartheta0": v.vartheta0}
+    return tuple(SI_DESIGN[name] for name in names), out, nd_height, nominal
+
+
+def si_design(x: dict, vaulter) -> dict:
+    """Nondimensional design values (theta0, eps, vartheta0) as the vaulter's SI quantities."""
+    r0, m, g = float(vaulter.pole_length), float(vaulter.mass), float(vaulter.g)
+    out = {}
+    if "theta0" in x:
+        out["plant_angle_rad"] = x["theta0"]
+    if "eps" in x:
+        out["stiffness_N_per_m"] = m * g / (x["eps"] * r0)
+    if "vartheta0" in x:
+        out["speed_mps"] = x["vartheta0"] * r0 * math.sqrt(float(vaulter.stiffness) / m)
+    return out
 
 
 def _design(design) -> tuple[str, ...]:
