@@ -194,8 +194,10 @@ def optimize_takeoff(
 
     start_time = time.perf_counter()
     if vaulter is not None:
-        design, bounds, height, nominal = si_question(vaulter, design, bounds, height, eps, theta0, vartheta0)
-        eps, theta0, vartheta0 = (nominal[name] for name in ("eps", "theta0", "vartheta0"))
+        design, bounds, height, nominal = si_question(
+            vaulter, design, bounds, height, dict(eps=eps, theta0=theta0, vartheta0=vartheta0)
+        )
+        eps, theta0, vartheta0 = nominal["eps"], nominal["theta0"], nominal["vartheta0"]
     problem = Problem.build(
         design=design,
         objective=objective,
@@ -256,15 +258,13 @@ def optimize_takeoff(
 SI_DESIGN = {"plant_angle": "theta0", "stiffness": "eps", "speed": "vartheta0"}
 
 
-def si_question(vaulter, design, bounds, height, eps, theta0, vartheta0):
+def si_question(vaulter, design, bounds, height, nominal_given: dict):
     """(design, bounds, height, nominal parameters) of an SI question in the model's numbers.
 
     eps = m g / (k R0) falls as the stiffness k rises, so stiffness bounds (k_lo, k_hi) become eps bounds
     (m g / (k_hi R0), m g / (k_lo R0)); a speed V is vartheta0 = V / (R0 sqrt(k / m)) at the vaulter's
     stiffness; a height in metres is height / R0."""
-    given = [
-        name for name, value in (("eps", eps), ("theta0", theta0), ("vartheta0", vartheta0)) if value is not DEFAULT
-    ]
+    given = [name for name, value in nominal_given.items() if value is not DEFAULT]
     if given:
         raise ValueError(f"give `vaulter` or `{given[0]}`, not both (the vaulter fixes the nominal parameters)")
     v = vaulter.solve() if getattr(vaulter, "unknown", None) is not None else vaulter
@@ -294,7 +294,7 @@ def si_question(vaulter, design, bounds, height, eps, theta0, vartheta0):
         else:
             out["theta0"] = (a, b)
     nd_height = None if height is None else validate.finite("height", height) / r0
-    nominal = {"eps": v.eps, "theta0": v.theta0, "vartheta0": v.vartheta0}
+    nominal = {name: getattr(v, name) for name in SPACE.names}  # a Vaulter has each nondimensional parameter
     return tuple(SI_DESIGN[name] for name in names), out, nd_height, nominal
 
 
