@@ -197,6 +197,13 @@ class SobolResult:
         """Every field as plain Python (for JSON)."""
         return {f.name: moments.plain(getattr(self, f.name)) for f in fields(self)}
 
+    def to_physical(self, vaulter) -> dict:
+        """In SI for ``vaulter`` (the athlete of the nominal vault): times in s, variances in unit^2; the
+        indices are unitless (see :func:`polevault.units.sobol_to_physical`)."""
+        from .units import sobol_to_physical
+
+        return sobol_to_physical(self, vaulter)
+
     def table(self) -> list[dict]:
         """One row per scalar output and parameter: output, param, first, total (and with Monte Carlo
         first_low, first_high, total_low, total_high); empty without scalar outputs (spring mode)."""

@@ -261,6 +261,15 @@ class SweepResult:
     def numeric_columns(self) -> tuple[str, ...]:
         return tuple(c for c in self.columns if c not in ("status", "reason"))
 
+    def to_physical(self, vaulter) -> list[dict]:
+        """The rows in SI for ``vaulter``'s athlete (its mass, pole length and g): each point's stiffness,
+        speed and plant angle, times in s, lengths in m, speeds in m/s (see
+        :func:`polevault.units.sweep_row_to_physical`)."""
+        from .units import sweep_row_to_physical
+
+        m, r0, g = float(vaulter.mass), float(vaulter.pole_length), float(vaulter.g)
+        return [sweep_row_to_physical(row, m, r0, g) for row in self.rows]
+
     def to_dict(self) -> dict:
         """Plain Python for JSON (NaN as None)."""
         return {

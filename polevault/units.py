@@ -179,3 +179,42 @@ def _release_stats(release: dict | None, v) -> dict | None:
     if release is None:
         return None
     return {si_name(n, KIND_OF[n]): tuple(to_si(x, KIND_OF[n], v) for x in pair) for n, pair in release.items()}
+
+
+def sobol_to_physical(res, vaulter) -> dict:
+    """A :class:`~polevault.SobolResult` in SI: the indices are ratios of variances (unitless, as they
+    are), the times ``t_s`` and each output's variance in its unit squared (``variance_apex_m2``, ...)."""
+    p = res.problem
+    v = matching_vaulter(vaulter, p["eps"], p["vartheta0"], p["theta0"])
+    out = {**v.to_dict(), "method": res.method, "params": list(res.params), "first": res.first, "total": res.total}
+    out["t_s"] = None if res.t is None else to_si(res.t, "time", v)
+    for name, var in res.variance.items():
+        kind = KIND_OF[name]
+        factor = scale(v, kind) ** 2
+        value = var * factor if isinstance(var, np.ndarray) else float(var) * factor
+        out[f"variance_{name}_{KINDS[kind][0]}2"] = value
+    return out
+
+
+def sweep_row_to_physical(row: dict, mass: float, pole_length: float, g: float) -> dict:
+    """One sweep row in SI for an athlete of ``mass`` and grip ``pole_length``: each point's own stiffness
+    (k = m g / (eps R0)), speed and plant angle, and its times, lengths and speeds by kind.  A failed point
+    (NaN parameters) keeps NaN values; status, reason and n_failed are copied."""
+    from .parameters import SPACE
+    from .vaulter import Vaulter
+
+    params = {name: row[name] for name in SPACE.names}
+    out = {"status": row["status"], "reason": row["reason"], "n_failed": row["n_failed"]}
+    if not all(math.isfinite(x) for x in params.values()):
+        return {**out, "stiffness_N_per_m": math.nan, "speed_mps": math.nan, "plant_angle_rad": math.nan}
+    with warnings.catch_warnings():  # a swept point may leave the human ranges: the row reports, not warns
+        warnings.simplefilter("ignore", RuntimeWarning)
+        v = Vaulter.from_nondimensional(**params, mass=mass, pole_length=pole_length, g=g)
+    out.update(stiffness_N_per_m=v.stiffness, speed_mps=v.speed, plant_angle_rad=v.plant_angle)
+    out["release_time_s"] = to_si(row["release_time"], "time", v)
+    out["apex_height_m"] = to_si(row["apex"], "length", v)
+    for key, value in row.items():
+        base, _, stat = key.rpartition("_")
+        if stat in ("mean", "std") and base in KIND_OF:
+            out[si_name(f"{base}_{stat}", KIND_OF[base])] = to_si(value, KIND_OF[base], v)
+    return out
