@@ -96,12 +96,18 @@ def _push(levels, counts, means, m2s, depth, block_counts, block_means, block_m2
 
 
 class Merger:
-    """Binary-counter merge of block statistics fed in block-index order."""
+    """Binary-counter merge of block statistics fed in block-index order.
+
+    An entry at level L holds the merge of 2^L consecutive blocks starting at a multiple of 2^L.  Blocks
+    can be pushed one by one (:meth:`push_blocks`) or as such merged groups (:meth:`push_node`, e.g.
+    computed elsewhere by :func:`tree_nodes`): the tree, and so every bit of the result, is the same.
+    """
 
     DEPTH = 64  # stack entries: enough for 2^63 blocks
 
     def __init__(self, q: int):
         self.q = q
+        self.blocks = 0  # blocks pushed so far
         self._levels = np.zeros(self.DEPTH, dtype=np.int64)
         self._counts = np.zeros(self.DEPTH, dtype=np.int64)
         self._means = np.zeros((self.DEPTH, q))
@@ -128,6 +134,45 @@ class Merger:
                 f"{counts.shape}, {means.shape}, {m2s.shape}"
             )
         self._depth = _push(self._levels, self._counts, self._means, self._m2s, self._depth, counts, means, m2s)
+        self.blocks += b
+
+    def push_node(self, level: int, count: int, mean: np.ndarray, m2: np.ndarray) -> None:
+        """Push the merged statistics of the 2^``level`` blocks that follow those pushed so far.
+
+        The node must be what pushing those blocks into an empty merger leaves as its one entry (see
+        :func:`tree_nodes`), and the blocks pushed so far a multiple of 2^``level``: then every entry on
+        the stack is at ``level`` or above, and the carries below are exactly the merges that pushing
+        the blocks one by one would end with.
+        """
+        if self.blocks % (1 << level):
+            raise ValueError(f"push_node: a node of 2^{level} blocks cannot follow {self.blocks} blocks")
+        d = self._depth
+        self._levels[d] = level
+        self._counts[d] = count
+        self._means[d] = mean
+        self._m2s[d] = m2
+        d += 1
+        while d >= 2 and self._levels[d - 2] == self._levels[d - 1]:  # the carries of _push
+            lo, hi = d - 2, d - 1
+            self._counts[lo] = merge(
+                int(self._counts[lo]),
+                self._means[lo],
+                self._m2s[lo],
+                int(self._counts[hi]),
+                self._means[hi],
+                self._m2s[hi],
+            )
+            self._levels[lo] += 1
+            d -= 1
+        self._depth = d
+        self.blocks += 1 << level
+
+    def nodes(self) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
+        """The stack's entries (level, count, mean, M2), oldest first, as copies."""
+        return [
+            (int(self._levels[d]), int(self._counts[d]), self._means[d].copy(), self._m2s[d].copy())
+            for d in range(self._depth)
+        ]
 
     def result(self) -> tuple[int, np.ndarray, np.ndarray]:
         """(count, mean, M2) of everything pushed so far; the stack is left as it was."""
@@ -137,6 +182,37 @@ class Merger:
             c = merge(int(self._counts[d]), mu1, s21, c, mu, s2)
             mu, s2 = mu1, s21
         return c, mu, s2
+
+
+def aligned_pieces(b0: int, b1: int) -> list[tuple[int, int]]:
+    """Blocks ``b0`` to ``b1`` as consecutive (start, level) pieces of 2^level blocks, each starting at a
+    multiple of its size (the largest such piece at every start): the entries :class:`Merger` builds."""
+    out = []
+    while b0 < b1:
+        level = 0
+        while b0 % (2 << level) == 0 and b0 + (2 << level) <= b1:
+            level += 1
+        out.append((b0, level))
+        b0 += 1 << level
+    return out
+
+
+def tree_nodes(counts: np.ndarray, means: np.ndarray, m2s: np.ndarray, b0: int) -> list[tuple]:
+    """The statistics of blocks ``b0``, ``b0 + 1``, ... (counts (B,), means and m2s (B, q)) reduced to
+    one node (level, count, mean, M2) per :func:`aligned_pieces` piece, for :meth:`Merger.push_node`.
+
+    Pushing these nodes, in order, onto a merger that holds the blocks before ``b0`` gives bit for bit
+    what pushing the blocks themselves gives; a node is a few values per output instead of a row per
+    block, so a range of blocks computed elsewhere (a Dask task) travels back small.
+    """
+    out = []
+    for start, level in aligned_pieces(b0, b0 + len(counts)):
+        piece = slice(start - b0, start - b0 + (1 << level))
+        merger = Merger(means.shape[1])
+        merger.push_blocks(counts[piece], means[piece], m2s[piece])
+        ((lev, count, mean, m2),) = merger.nodes()
+        out.append((lev, count, mean, m2))
+    return out
 
 
 @dataclass(frozen=True)
