@@ -206,11 +206,33 @@ def _stochastic_args(args) -> dict:
     )
 
 
+@contextmanager
+def _client(args):
+    """The Dask client of ``--scheduler`` (a local cluster is started here and closed afterwards), or None."""
+    if args.scheduler is None:
+        yield None
+        return
+    from .distributed import connect, parse_scheduler
+
+    parse_scheduler(args.scheduler, "--scheduler")  # a usage error before anything starts
+    with connect(args.scheduler, name="--scheduler") as client:
+        yield client
+
+
+def _progress(args) -> bool | None:
+    """The ``progress`` argument of the drivers: never with ``--quiet``, else automatic."""
+    return False if args.quiet else None
+
+
 def _cmd_mc(args) -> int:
     from .montecarlo import monte_carlo
 
     _moment_files(args.out, "mc")
-    res = monte_carlo(_sigma(args.sigma), args.n, seed=args.seed, **_stochastic_args(args))
+    sigma = _sigma(args.sigma)
+    with _client(args) as client:
+        res = monte_carlo(
+            sigma, args.n, seed=args.seed, client=client, progress=_progress(args), **_stochastic_args(args)
+        )
     _print_moments(res)
     _write_moments(res, args.out)
     return 0
@@ -274,6 +296,19 @@ def _add_stochastic(p) -> None:
     )
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument("--out", metavar="DIR", help="write <method>.json and <method>.csv into DIR (created if missing)")
+
+
+def _add_execution(p) -> None:
+    """``--scheduler`` and ``--quiet``: where a long ensemble runs, and whether it shows its progress."""
+    p.add_argument(
+        "--scheduler",
+        metavar="local[:N]|tcp://HOST:PORT",
+        help="run on Dask: 'local' starts a local cluster of N worker processes (default: one per core) "
+        "and closes it afterwards; an address uses a running `dask scheduler` (needs polevault[distributed])",
+    )
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress bar (otherwise shown on a terminal after about 2 s)"
+    )
 
 
 class _Parser(argparse.ArgumentParser):
@@ -347,6 +382,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_stochastic(p)
     p.add_argument("--n", type=integer, default=3000, help="number of samples (default 3000)")
     p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
+    _add_execution(p)
     p.set_defaults(func=_cmd_mc)
 
     p = sub.add_parser("pm", help="perturbation-method moments (order 1 or 2)", parents=[common], epilog=_EPILOG)
@@ -441,7 +477,9 @@ def _failure(err: BaseException) -> str:
     """One line for an exception that is not a usage error."""
     if isinstance(err, MemoryError):
         return f"out of memory{f' ({_line(err)})' if str(err) else ''}"
-    if isinstance(err, (RuntimeError, OSError)):  # IntegrationError, Newton not converging; disk, permissions
+    # IntegrationError, Newton not converging; disk, permissions, a scheduler not answering; an optional
+    # dependency not installed (the message names the extra)
+    if isinstance(err, (RuntimeError, OSError, ImportError)):
         return _line(err) or type(err).__name__
     return f"internal error {type(err).__name__}: {_line(err)} (please report it; --debug shows the traceback)"
 

@@ -21,6 +21,7 @@ import numba
 import numpy as np
 
 from . import budget, integrate, kernels, moments, rk4, stochastic, validate
+from . import progress as _progress
 from .kernels import (
     flight_cartesian,
     initial_state_lifted,
@@ -222,10 +223,12 @@ def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) 
     whose samples release early, or fail, cost less).  ``work`` must release the GIL (a ``nogil``
     kernel) and write only into its own blocks, so the result does not depend on the thread count.
     An exception in the caller (Ctrl-C) or in a worker stops the others after their current range.
+    One thread is the caller itself, also in ranges: Python handles a signal only between two calls.
     """
     threads = min(threads, n_blocks)
     if threads <= 1:
-        work(0, n_blocks)
+        for b0 in range(0, n_blocks, _SHARE_BLOCKS):
+            work(b0, min(n_blocks, b0 + _SHARE_BLOCKS))
         return
     size = max(1, min(_SHARE_BLOCKS, n_blocks // (8 * threads)))  # ranges small against a thread's share
     lock = threading.Lock()
@@ -369,14 +372,15 @@ def step_grid(prob: stochastic.Study, t_max: float = T_MAX) -> tuple[np.ndarray,
     return times, index
 
 
-def warn_work(prob: stochastic.Study, index: np.ndarray, n_samples: int, what: str) -> None:
+def warn_work(prob: stochastic.Study, index: np.ndarray, n_samples: int, what: str, cores: int | None = None) -> None:
     """Warn (budget.warn_duration) before an ensemble estimated to run for more than a few minutes:
-    samples times the steps each integrates (to its release in release mode) at NS_PER_SAMPLE_STEP."""
+    samples times the steps each integrates (to its release in release mode) at NS_PER_SAMPLE_STEP,
+    shared by ``cores`` (default: this process's worker threads)."""
     if prob.mode == "release" and prob.release_time is not None:
         steps = math.ceil(prob.release_time / prob.dt)
     else:
         steps = int(index[-1]) if len(index) else 0
-    cores = default_threads()
+    cores = cores or default_threads()
     seconds = n_samples * steps * budget.NS_PER_SAMPLE_STEP * 1e-9 / cores
     budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4)
 
@@ -395,6 +399,8 @@ def monte_carlo(
     seed: int = 0,
     chunk: int = CHUNK,
     threads: int | None = None,
+    client=None,
+    progress: bool | None = None,
 ) -> moments.Moments:
     """Monte Carlo moments of x(t), y(t) (and of the release outcomes in release mode).
 
@@ -431,54 +437,94 @@ def monte_carlo(
         is a pure function of (seed, i), so the same seed gives identical moments for any ``chunk``
         (rounded to a multiple of 64), any thread count and in any process.  (Before the counter-based
         streams, a seed drew one sequential ``default_rng`` stream: the same seed now gives other samples.)
+    chunk : int
+        Samples drawn and integrated at once (rounded down to a multiple of 64, at least 64): the
+        memory of a chunk, and on a cluster the samples of one task.
     threads : int, optional
         Worker threads, in [1, ``NUMBA_NUM_THREADS``] (default: Numba's ``NUMBA_NUM_THREADS`` setting,
-        which defaults to the machine's cores).
+        which defaults to the machine's cores).  Not used with ``client``.
+    client : dask.distributed.Client, optional
+        Run on a Dask cluster instead (``pip install 'polevault[distributed]'``): one task per chunk,
+        one core per Dask worker thread; the moments are bit-identical to the local run for any number
+        of workers, threads per worker and ``chunk`` (see :mod:`polevault.distributed`).
+    progress : bool, optional
+        A progress bar on stderr: None (default) shows one when stderr is a terminal and the run lasts
+        more than about two seconds, True always, False never (see :mod:`polevault.progress`).
     """
     n = validate.integer("n", n, 2)
     chunk = validate.integer("chunk", chunk, 1)
     seed = validate.integer("seed", seed, 0)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
+    progress = _progress.check(progress)
+    if client is not None:
+        from . import distributed
+
+        distributed.check_client(client)
     with compiling_ahead(reduce_blocks, _compile_reduction):
         prob = stochastic.study_of(
             sigma, eps=eps, theta0=theta0, vartheta0=vartheta0, random=random, t=t, mode=mode, dt=dt
         )
     start = time.perf_counter()
-    count, mean, m2, status_counts = _run(prob, n, seed, chunk, threads)
+    with _progress.bar(n, desc="mc", progress=progress) as advance:
+        if client is None:
+            count, mean, m2, status_counts = _run(prob, n, seed, chunk, threads, advance)
+        else:
+            count, mean, m2, status_counts = distributed.monte_carlo_moments(client, prob, n, seed, chunk, advance)
     elapsed = time.perf_counter() - start
     return _result(prob, count, mean, m2, status_counts, elapsed, "mc", n)
 
 
-def _run(prob: stochastic.Study, n: int, seed, chunk: int, threads: int | None = None):
-    release = prob.mode == "release"
-    times, index = step_grid(prob)
-    g = len(prob.t)
-    q = 2 * g + (kernels.N_RELEASE if release else 0)
-    chunk = max(moments.BLOCK, (chunk // moments.BLOCK) * moments.BLOCK)
-    m = min(chunk, n)  # per chunk: the draws, parameters, mask and status, and per block its moments
+def reduce_range(prob: stochastic.Study, seed: int, n: int, times, index, b0: int, b1: int, threads: int | None = None):
+    """Blocks ``b0`` to ``b1`` of the ``n`` samples of ``seed``'s stream, integrated on the step grid
+    ``times``, ``index`` (:func:`step_grid`): per block its (count, mean, M2), and the samples' counts
+    per status code.  The one evaluation of a range, for the local chunks and the Dask tasks alike.
+
+    Returns counts (B,), means (B, q), m2s (B, q) and status counts (``INVALID + 1``,), B = b1 - b0.
+    """
+    i0, i1 = b0 * moments.BLOCK, min(n, b1 * moments.BLOCK)
+    params = stochastic.draw_range(prob, seed, i0, i1)
+    valid = stochastic.valid_mask(params)
+    q = moments.ValueLayout.of(prob).width
+    counts = np.zeros(b1 - b0, dtype=np.int64)
+    means = np.empty((b1 - b0, q))
+    m2s = np.empty((b1 - b0, q))
+    status = np.empty(i1 - i0, dtype=np.int64)
+    run_blocks(params, valid, times, index, prob.mode == "release", q, counts, means, m2s, status, threads)
+    return counts, means, m2s, np.bincount(status, minlength=INVALID + 1)
+
+
+def chunk_blocks(chunk: int) -> int:
+    """Blocks in a chunk of ``chunk`` samples (rounded down to a multiple of ``moments.BLOCK``, at least one)."""
+    return max(1, chunk // moments.BLOCK)
+
+
+def check_chunk_memory(prob: stochastic.Study, n: int, chunk: int) -> None:
+    """``ValueError`` before allocating when one chunk's draws and block moments cannot fit memory."""
+    q = moments.ValueLayout.of(prob).width
+    m = min(chunk_blocks(chunk) * moments.BLOCK, n)  # the draws, parameters, mask and status; per block its moments
     budget.require_memory(
         m * (8 * (len(prob.index) + len(SPACE)) + 9) + 2 * (m // moments.BLOCK + 1) * q * 8 * 2,
         f"a chunk of {m} samples",
         "lower `chunk`",
     )
+
+
+def _run(prob: stochastic.Study, n: int, seed, chunk: int, threads: int | None = None, advance=None):
+    times, index = step_grid(prob)
+    check_chunk_memory(prob, n, chunk)
     warn_work(prob, index, n, f"mc with {n} samples")
-    merger = moments.Merger(q)
+    merger = moments.Merger(moments.ValueLayout.of(prob).width)
     status_counts = np.zeros(INVALID + 1, dtype=np.int64)
-    done = 0
-    while done < n:
-        m = min(chunk, n - done)
-        params = stochastic.draw_range(prob, seed, done, done + m)
-        valid = stochastic.valid_mask(params)
-        n_blocks = (m + moments.BLOCK - 1) // moments.BLOCK
-        counts = np.zeros(n_blocks, dtype=np.int64)
-        means = np.empty((n_blocks, q))
-        m2s = np.empty((n_blocks, q))
-        status = np.empty(m, dtype=np.int64)
-        run_blocks(params, valid, times, index, release, q, counts, means, m2s, status, threads)
+    n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
+    step = chunk_blocks(chunk)
+    for b0 in range(0, n_blocks, step):
+        b1 = min(n_blocks, b0 + step)
+        counts, means, m2s, tally = reduce_range(prob, seed, n, times, index, b0, b1, threads)
         merger.push_blocks(counts, means, m2s)
-        status_counts += np.bincount(status, minlength=INVALID + 1)
-        done += m
+        status_counts += tally
+        if advance is not None:
+            advance(min(n, b1 * moments.BLOCK) - b0 * moments.BLOCK)
     count, mean, m2 = merger.result()
     return count, mean, m2, status_counts
 
