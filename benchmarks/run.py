@@ -24,7 +24,7 @@ import numpy as np
 import polevault as pv
 from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
-from . import peers, startup
+from . import distributed, peers, startup
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -267,6 +267,9 @@ def main(argv=None) -> int:
     say("accuracy against cost (reference: collocation q = 12, checked against MC n = 1e6)")
     res["accuracy"] = accuracy(prob, v0, quick=args.quick, pm_cost={1: pm1 / t_nom, 2: pm2 / t_nom})
 
+    # ---- 7. Monte Carlo on a Dask LocalCluster, in benchmarks/distributed.py ---------------------------
+    res["distributed"] = distributed.measure(say)
+
     (HERE / "results.json").write_text(json.dumps(res, indent=2, default=float))
     print_table(res)
     return 0
@@ -377,6 +380,7 @@ def print_table(res: dict) -> None:
     )
     print("\n".join(startup.lines(res["startup"])))
     print(f"release mode / spring mode = {res['release']['ratio']:.2f}")
+    print("\n".join(distributed.lines(res["distributed"])))
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():
         if isinstance(pts, str):
