@@ -94,6 +94,14 @@ def test_without_dask_a_client_says_how_to_install_it(monkeypatch):
         pv.monte_carlo(SIGMA, 64, client=object())
 
 
+def test_without_dask_the_scheduler_option_says_how_to_install_it(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    assert cli.main(["mc", "--scheduler", "local:1"]) == 1
+    assert capsys.readouterr().err.strip() == (
+        "polevault mc: failed: running on a Dask cluster needs dask.distributed: pip install 'polevault[distributed]'"
+    )
+
+
 @pytest.mark.parametrize("text", ["local:0", "local:x", "lokal", "host:8786", "", "local:2:3"])
 def test_a_bad_scheduler_is_a_usage_error_naming_the_option(capsys, text):
     assert cli.main(["mc", "--scheduler", text]) == 2
