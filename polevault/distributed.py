@@ -82,16 +82,20 @@ def map_block_ranges(
     so that a task recomputed after a lost worker returns the same result.  Results are consumed as
     soon as every range before them has been (the rest wait in memory), so ``consume`` sees the ranges
     in order whatever order the tasks finish in; ``completed(b0, b1)`` is called as each task finishes
-    (a progress bar).  At most ``window`` tasks (default: two per worker thread, at least 4) are
-    submitted at a time, the next as one finishes: the cluster holds a few tasks, not all of a long run,
-    and an interrupt has little to cancel.  The task's exception, or an exception here (Ctrl-C),
-    cancels the submitted tasks not yet finished before it propagates.
+    (a progress bar).  At most ``window`` tasks are in flight (default: two per worker thread, at least
+    4, counted again after every ``window`` finished tasks, so workers that join are used), the next
+    submitted as one finishes: the cluster holds a few tasks, not all of a long run, and an interrupt
+    has little to cancel.  The task's exception, or an exception here (Ctrl-C), cancels the tasks in
+    flight before it propagates.
     """
     distributed = _dask()
     run = uuid.uuid4().hex[:8]
-    if window is None:
-        window = max(4, 2 * sum(client.nthreads().values()))
-    live: dict[str, tuple[int, object]] = {}  # key -> (range index, future) of the tasks not yet finished
+
+    def width() -> int:
+        return window or max(4, 2 * sum(client.nthreads().values()))
+
+    flight = width()
+    live: dict[str, tuple[int, object]] = {}  # key -> (range index, future) of the tasks in flight
 
     def submit(i: int):
         b0, b1 = ranges[i]
@@ -99,15 +103,17 @@ def map_block_ranges(
         live[future.key] = (i, future)
         return future
 
-    submitted = min(window, len(ranges))
+    submitted = min(flight, len(ranges))
     tasks = distributed.as_completed([submit(i) for i in range(submitted)], with_results=True)
     waiting: dict[int, object] = {}
     next_range = 0
     try:
-        for future, result in tasks:
+        for finished, (future, result) in enumerate(tasks, 1):
             i, _ = live.pop(future.key)
             waiting[i] = result
-            if submitted < len(ranges):
+            if finished % flight == 0:
+                flight = width()
+            while submitted < len(ranges) and len(live) < flight:
                 tasks.add(submit(submitted))
                 submitted += 1
             if completed is not None:
