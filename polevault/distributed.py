@@ -104,7 +104,7 @@ def map_block_ranges(
         return future
 
     submitted = min(flight, len(ranges))
-    tasks = distributed.as_completed([submit(i) for i in range(submitted)], with_results=True)
+    tasks = distributed.as_completed([submit(i) for i in range(submitted)], loop=client.loop, with_results=True)
     waiting: dict[int, object] = {}
     next_range = 0
     try:

@@ -143,6 +143,16 @@ def test_two_worker_processes_give_the_local_moments_bit_for_bit(client, local, 
     assert res.n == N and (res.release is None) == (mode == "spring")
 
 
+def _within(seconds: float, fn):
+    """``fn()`` in a thread, failing (instead of hanging) when it has not returned after ``seconds``."""
+    out: dict = {}
+    thread = threading.Thread(target=lambda: out.update(value=fn()), daemon=True)
+    thread.start()
+    thread.join(seconds)
+    assert not thread.is_alive(), f"no result after {seconds} s"
+    return out["value"]
+
+
 def test_one_worker_with_two_threads_and_any_task_size(local):
     import distributed as dd
 
@@ -154,6 +164,12 @@ def test_one_worker_with_two_threads_and_any_task_size(local):
     ):
         for chunk in (256, 3000, 1 << 15):  # 157 tasks, 46-block tasks (not a power of two), 2 tasks
             assert_identical(pv.monte_carlo(SIGMA, N, mode="release", client=one, chunk=chunk), local["release"])
+
+
+def test_a_client_that_is_not_the_default_one_follows_its_own_tasks(client, local):
+    with distributed.connect("local:1"):  # now Dask's default client, on an event loop of its own
+        res = _within(120, lambda: pv.monte_carlo(SIGMA, N, mode="release", client=client, chunk=4096))
+    assert_identical(res, local["release"])
 
 
 def test_a_worker_killed_while_tasks_are_pending_changes_nothing(client, local):
