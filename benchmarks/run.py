@@ -24,7 +24,7 @@ import numpy as np
 import polevault as pv
 from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
 
-from . import peers, startup, takeoff_map, vaulter, vaulter_questions
+from . import distributed, peers, startup, takeoff_map, vaulter, vaulter_questions
 from . import sobol as sobol_bench
 from . import sweep as sweep_bench
 
@@ -279,6 +279,8 @@ def main(argv=None) -> int:
     res["sweep"] = sweep_bench.measure(say, side=6 if args.quick else sweep_bench.SIDE)
     # ---- 10. the vaulter's questions: robust plant angle and clearance probability ----------------------
     res["vaulter_questions"] = vaulter_questions.measure(say, args.repeats)
+    # ---- 11. Monte Carlo on a Dask LocalCluster, in benchmarks/distributed.py ---------------------------
+    res["distributed"] = distributed.measure(say)
 
     (HERE / "results.json").write_text(json.dumps(res, indent=2, default=float))
     print_table(res)
@@ -395,6 +397,7 @@ def print_table(res: dict) -> None:
     print("\n".join(takeoff_map.lines(res["takeoff_map"])))
     print("\n".join(sobol_bench.lines(res["sobol"])))
     print("\n".join(vaulter_questions.lines(res["vaulter_questions"])))
+    print("\n".join(distributed.lines(res["distributed"])))
     print("accuracy (max relative error of std_y):")
     for name, pts in res["accuracy"]["series"].items():
         if isinstance(pts, str):

@@ -41,7 +41,7 @@ _BIG = 1e300
 # x = 0 exactly, so the state stays there (r^2 = 0.81) and the per-step scan never flags it
 _PARK_EPS = 0.1
 _PARK = (0.0, 1.0 - _PARK_EPS, 0.0, 0.0, 1.0 / (1.0 - _PARK_EPS))
-_SHARE_BLOCKS = 8  # most blocks a worker thread takes at once (8 x 64 samples)
+SHARE_BLOCKS = 8  # most blocks a worker thread takes at once (8 x 64 samples)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -217,12 +217,14 @@ def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) 
     whose samples release early, or fail, cost less).  ``work`` must release the GIL (a ``nogil``
     kernel) and write only into its own blocks, so the result does not depend on the thread count.
     An exception in the caller (Ctrl-C) or in a worker stops the others after their current range.
+    One thread is the caller itself, also in ranges: Python handles a signal only between two calls.
     """
     threads = min(threads, n_blocks)
     if threads <= 1:
-        work(0, n_blocks)
+        for b0 in range(0, n_blocks, SHARE_BLOCKS):
+            work(b0, min(n_blocks, b0 + SHARE_BLOCKS))
         return
-    size = max(1, min(_SHARE_BLOCKS, n_blocks // (8 * threads)))  # ranges small against a thread's share
+    size = max(1, min(SHARE_BLOCKS, n_blocks // (8 * threads)))  # ranges small against a thread's share
     lock = threading.Lock()
     taken = [0]
     stop = threading.Event()
@@ -271,7 +273,7 @@ def run_blocks(
     )
 
 
-def _compile_ensemble_kernel(kernel) -> None:
+def compile_ensemble_kernel(kernel) -> None:
     """Compile (and cache) ``kernel`` under the signature :func:`run_blocks` or :func:`run_samples` calls
     it with, on empty arrays (no block runs)."""
     f8, i8, none = np.zeros((0, kernels.N_PARAM)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.bool_)
@@ -281,7 +283,7 @@ def _compile_ensemble_kernel(kernel) -> None:
         kernel(f8, none, np.zeros(1), i8, False, np.zeros((0, 2)), i8.copy(), 0, 0)
 
 
-def _cache_is_cold(kernel) -> bool:
+def cache_is_cold(kernel) -> bool:
     """True when ``kernel`` is neither compiled in this process nor in its (writable) disk cache."""
     cache = getattr(kernel, "_cache", None)
     cache_file = getattr(cache, "_cache_file", None)
@@ -319,7 +321,7 @@ def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iter
     callees of ``kernel`` that the child then finds in the cache instead of compiling them.
     """
     if not (
-        hasattr(os, "fork") and threading.active_count() == 1 and not _numba_pool_launched() and _cache_is_cold(kernel)
+        hasattr(os, "fork") and threading.active_count() == 1 and not _numba_pool_launched() and cache_is_cold(kernel)
     ):
         yield
         return
@@ -330,7 +332,7 @@ def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iter
             null = os.open(os.devnull, os.O_WRONLY)
             os.dup2(null, 1)
             os.dup2(null, 2)
-            _compile_ensemble_kernel(kernel)
+            compile_ensemble_kernel(kernel)
             code = 0
         finally:
             os._exit(code)
@@ -364,14 +366,15 @@ def step_grid(prob: stochastic.Study, t_max: float = T_MAX) -> tuple[np.ndarray,
     return times, index
 
 
-def warn_work(prob: stochastic.Study, index: np.ndarray, n_samples: int, what: str) -> None:
+def warn_work(prob: stochastic.Study, index: np.ndarray, n_samples: int, what: str, cores: int | None = None) -> None:
     """Warn (budget.warn_duration) before an ensemble estimated to run for more than a few minutes:
-    samples times the steps each integrates (to its release in release mode) at NS_PER_SAMPLE_STEP."""
+    samples times the steps each integrates (to its release in release mode) at NS_PER_SAMPLE_STEP,
+    shared by ``cores`` (default: this process's worker threads)."""
     if prob.mode == "release" and prob.release_time is not None:
         steps = math.ceil(prob.release_time / prob.dt)
     else:
         steps = int(index[-1]) if len(index) else 0
-    cores = default_threads()
+    cores = cores or default_threads()
     seconds = n_samples * steps * budget.NS_PER_SAMPLE_STEP * 1e-9 / cores
     budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4)
 
