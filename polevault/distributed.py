@@ -137,6 +137,26 @@ def warm_worker() -> int:
     return os.getpid()
 
 
+def warm_sobol_worker() -> int:
+    """Compile, or load from the Numba cache, the kernels of a Monte Carlo Sobol task in this process (the
+    sample kernel and the Saltelli block sums); returns its pid."""
+    from . import sobol_estimators
+
+    samples.compile_ensemble_kernel(samples.integrate_blocks)
+    sobol_estimators.saltelli_blocks(np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1, 1)))
+    return os.getpid()
+
+
+def warm_sobol(client) -> None:
+    """Warm every worker of ``client`` for Sobol tasks, compiling here first on a cold cache (the workers on
+    this machine then load what it wrote instead of compiling at once, each into the same files)."""
+    from . import sobol_estimators
+
+    if samples.cache_is_cold(samples.integrate_blocks) or samples.cache_is_cold(sobol_estimators._block_kernel):
+        warm_sobol_worker()
+    client.run(warm_sobol_worker)
+
+
 def _mc_range(b0: int, b1: int, prob: stochastic.Study, seed: int, n: int):
     """A Monte Carlo task: blocks ``b0`` to ``b1`` reduced to tree nodes, and their status counts."""
     times, index = samples.step_grid(prob)  # milliseconds: cheaper than shipping the grid with the task

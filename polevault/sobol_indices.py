@@ -39,6 +39,7 @@ import numba
 import numpy as np
 
 from . import budget, moments, stochastic, streams, validate
+from . import progress as _progress
 from .kernels import RELEASE_NAMES
 from .parameters import SPACE
 from .samples import INVALID, compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
@@ -338,21 +339,35 @@ def _add(total: dict, part: dict) -> dict:
     return out
 
 
-def _mc(model, n: int, seed: int, chunk: int, n_boot: int, level: float, progress) -> dict:
+def _mc(model, n: int, seed: int, chunk: int, n_boot: int, level: float, advance, client=None) -> dict:
+    from . import distributed
     from . import sobol_estimators as se
 
     n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
-    per = max(1, chunk // moments.BLOCK)
     merger, boot = se.SaltelliMerger(), _BootGroups(n_blocks)
-    reasons, dropped = {}, 0
+    tally = {"reasons": {}, "dropped": 0}
     d = len(model.names)
-    for b0 in range(0, n_blocks, per):
-        part = mc_range(b0, min(n_blocks, b0 + per), model, seed, n)
+
+    def consume(b0: int, b1: int, part: RangeSums) -> None:  # in block order, locally as on a cluster
         merger.push_blocks(part.blocks)
         boot.push(part.blocks)
-        reasons, dropped = _add(reasons, part.failures), dropped + part.dropped
-        if progress is not None:
-            progress(min(n, part.b1 * moments.BLOCK) * (d + 2), n * (d + 2))
+        tally["reasons"] = _add(tally["reasons"], part.failures)
+        tally["dropped"] += part.dropped
+
+    def completed(b0: int, b1: int) -> None:
+        advance((min(n, b1 * moments.BLOCK) - b0 * moments.BLOCK) * (d + 2))
+
+    ranges = distributed.block_ranges(n_blocks, max(1, chunk // moments.BLOCK))
+    if client is None:
+        for b0, b1 in ranges:
+            consume(b0, b1, mc_range(b0, b1, model, seed, n))
+            completed(b0, b1)
+    else:
+        distributed.warm_sobol(client)
+        distributed.map_block_ranges(
+            client, mc_range, ranges, consume, args=(model, seed, n), name="polevault-sobol", completed=completed
+        )
+    reasons, dropped = tally["reasons"], tally["dropped"]
     sums = merger.result()
     if sums.n < 2:
         raise ValueError(f"only {sums.n} of {n} base samples succeeded ({reasons}); cannot form Sobol indices")
@@ -388,14 +403,23 @@ def _collocation(model, q: int) -> dict:
     return dict(first=first, total=total, variance=(pce.coefficients[1:] ** 2).sum(axis=0), n=len(points))
 
 
-def _checked(method, q, n, seed, n_boot, level, chunk, progress) -> tuple:
+def _checked(method, q, n, seed, n_boot, level, chunk, progress, client=None) -> tuple:
     """The method arguments validated (messages naming each), before any work."""
     from . import sobol_estimators as se
 
-    if progress is not None and not callable(progress):
-        raise ValueError(f"`progress` must be None or a callable (done, total), got {validate.show(progress)}")
+    _progress.check(progress)
+    method = validate.choice("method", method, METHODS)
+    if client is not None:
+        from . import distributed
+
+        distributed.check_client(client)
+        if method != "mc":
+            raise ValueError(
+                f"`client` runs method='mc' on a Dask cluster (the collocation rule's runs are one local batch), "
+                f"got method={method!r}: drop `client` or use method='mc'"
+            )
     return (
-        validate.choice("method", method, METHODS),
+        method,
         validate.integer("q", q, 2, Q_MAX),
         validate.integer("n", n, 2),
         validate.integer("seed", seed, 0),
@@ -403,6 +427,23 @@ def _checked(method, q, n, seed, n_boot, level, chunk, progress) -> tuple:
         validate.in_open("level", level, 0.0, 1.0),
         validate.integer("chunk", chunk, 1),
     )
+
+
+def _method(model, method: str, q: int, n: int, seed: int, n_boot: int, level: float, chunk: int, advance, client):
+    """The arrays of the indices by ``method`` (see :func:`indices`); ``advance(runs)`` follows the runs done."""
+    if not model.names:  # nothing varies: every index is 0 (one nominal run gives the outputs' layout)
+        width = model.evaluate(np.zeros((1, 0)))[0].shape[1]
+        zero = np.zeros((0, width))
+        out = dict(first=zero, total=zero, variance=np.zeros(width), n=1)
+        if method == "mc":
+            out.update(first_ci=np.zeros((0, width, 2)), total_ci=np.zeros((0, width, 2)), n_base=n)
+        advance(1)
+        return out
+    if method == "mc":
+        return _mc(model, n, seed, chunk, n_boot, level, advance, client)
+    out = _collocation(model, q)
+    advance(out["n"])  # the rule's runs are one batch
+    return out
 
 
 def indices(
@@ -415,26 +456,20 @@ def indices(
     n_boot: int = N_BOOT,
     level: float = LEVEL,
     chunk: int = CHUNK,
-    progress: Callable[[int, int], None] | None = None,
+    progress: bool | None = None,
+    client=None,
 ) -> SobolResult:
     """Sobol indices of a model (:class:`StudyModel` or :class:`FunctionModel`); arguments as :func:`sobol`.
 
     The one path of both methods for every model: a model gives its inputs' marginals, their tensor
     rule (``rule(q)``) and ``evaluate(x)`` of (m, d) points to (values, ok, failures by reason).
     """
-    method, q, n, seed, n_boot, level, chunk = _checked(method, q, n, seed, n_boot, level, chunk, progress)
+    method, q, n, seed, n_boot, level, chunk = _checked(method, q, n, seed, n_boot, level, chunk, progress, client)
     start = time.perf_counter()
     d = len(model.names)
-    if d == 0:  # nothing varies: every index is 0 (one nominal run gives the outputs' layout)
-        width = model.evaluate(np.zeros((1, 0)))[0].shape[1]
-        zero = np.zeros((0, width))
-        out = dict(first=zero, total=zero, variance=np.zeros(width), n=1)
-        if method == "mc":
-            out.update(first_ci=np.zeros((0, width, 2)), total_ci=np.zeros((0, width, 2)), n_base=n)
-    elif method == "mc":
-        out = _mc(model, n, seed, chunk, n_boot, level, progress)
-    else:
-        out = _collocation(model, q)
+    runs = (n * (d + 2) if method == "mc" else q**d) if d else 1
+    with _progress.bar(runs, desc="sobol", unit="run", progress=progress) as advance:
+        out = _method(model, method, q, n, seed, n_boot, level, chunk, advance, client)
     columns = model.columns(out["variance"].shape[0])
     names, params = model.names, model.params
     reasons = out.get("failures", {})
@@ -512,7 +547,8 @@ def sobol(
     dt: float = DEFAULT,
     chunk: int = CHUNK,
     threads: int | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    client=None,
+    progress: bool | None = None,
 ) -> SobolResult:
     """Sobol first-order and total indices of x(t), y(t) and the release outcomes.
 
@@ -551,9 +587,15 @@ def sobol(
         Base samples drawn and evaluated at once (rounded down to a multiple of 64, at least 64): the
         memory of a chunk, never all n (d + 2) runs; the indices do not depend on it.
     threads : int, optional
-        Worker threads of the sample kernel (default Numba's ``NUMBA_NUM_THREADS``).
-    progress : callable, optional
-        Called with (runs done, runs in all) after every Monte Carlo chunk.
+        Worker threads of the sample kernel (default Numba's ``NUMBA_NUM_THREADS``).  Not used with ``client``.
+    client : dask.distributed.Client, optional
+        Run Monte Carlo on a Dask cluster (``pip install 'polevault[distributed]'``): one task per chunk,
+        one core per Dask worker thread; indices, intervals and variances are bit-identical to the local
+        run for any number of workers and ``chunk`` (see :mod:`polevault.distributed`).  With
+        ``method="collocation"`` it raises ``ValueError`` naming `client`.
+    progress : bool, optional
+        A progress bar of the model runs on stderr: None (default) shows one when stderr is a terminal
+        and the run lasts more than about two seconds, True always, False never.
 
     Returns
     -------
@@ -565,7 +607,7 @@ def sobol(
         An argument out of its domain, naming it: an unknown ``method``, ``outputs`` not of the mode,
         a ``correlation``, the study's own errors (distributions, cv, bounds); a failed collocation node.
     """
-    method, q, n, *_ = _checked(method, q, n, seed, n_boot, level, chunk, progress)
+    method, q, n, *_ = _checked(method, q, n, seed, n_boot, level, chunk, progress, client)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
     if correlation is not DEFAULT and correlation is not None and not isinstance(sigma, stochastic.Study):
@@ -585,7 +627,7 @@ def sobol(
             mode=mode,
             dt=dt,
         )
-    model = StudyModel(prob, _outputs(outputs, prob.mode), threads)
+    model = StudyModel(prob, _outputs(outputs, prob.mode), 1 if client is not None else threads)  # a task: one core
     d = len(model.names)
     runs = n * (d + 2) if method == "mc" else q**d
     at_once = (
@@ -598,5 +640,16 @@ def sobol(
         "lower `chunk`" if method == "mc" else "lower `q`",
     )
     warn_work(prob, model.index, runs, f"sobol ({method}) with {runs} model runs")
-    res = indices(model, method=method, q=q, n=n, seed=seed, n_boot=n_boot, level=level, chunk=chunk, progress=progress)
+    res = indices(
+        model,
+        method=method,
+        q=q,
+        n=n,
+        seed=seed,
+        n_boot=n_boot,
+        level=level,
+        chunk=chunk,
+        progress=progress,
+        client=client,
+    )
     return dataclasses.replace(res, mode=prob.mode, t=prob.t, problem=prob.describe())

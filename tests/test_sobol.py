@@ -296,11 +296,11 @@ def test_failed_runs_drop_their_base_sample_and_warn():
         pv.sobol(study, q=12, outputs=["apex"])
 
 
-def test_progress_reports_the_runs(small):
+def test_progress_shows_a_bar_of_the_runs(small, capsys):
     study, _ = small
-    seen = []
-    pv.sobol(study, method="mc", n=300, chunk=128, outputs=["apex"], progress=lambda done, total: seen.append(done))
-    assert seen == [128 * 5, 256 * 5, 300 * 5]
+    pv.sobol(study, method="mc", n=300, chunk=128, outputs=["apex"], progress=True)
+    err = capsys.readouterr().err
+    assert "sobol:" in err and "/1.50k" in err  # 300 base samples of (d + 2) = 5 runs
 
 
 def test_lognormal_inputs_use_their_own_rule():

@@ -1,0 +1,85 @@
+"""Monte Carlo Sobol indices and sweeps on a Dask cluster: bit-identical to the local run.
+
+One local cluster of two worker processes (one thread each, the CLI's ``--scheduler local:2``) is shared
+by the module; the local runs it is compared with are computed once.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import polevault as pv
+from polevault import distributed
+
+N = 2**12
+SIGMA = 0.05
+EPS = [0.09, 0.11]
+THETA = [0.5, 0.55]
+
+
+def _plain(res) -> dict:
+    out = res.to_dict()
+    out.pop("elapsed_s")
+    return json.loads(json.dumps(out))  # NaN -> NaN; compared with math.isnan below
+
+
+def _same(a, b) -> bool:
+    """Equal plain values, NaN equal to NaN (an index of a zero variance on the grid)."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return isinstance(b, list) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a):
+        return math.isnan(b)
+    return a == b
+
+
+def assert_identical(a: pv.SobolResult, b: pv.SobolResult) -> None:
+    """Indices, intervals and variances bit for bit (np.array_equal); every other field equal."""
+    for kind in ("first", "total", "first_ci", "total_ci"):
+        for out in a.outputs:
+            for p in a.params:
+                x, y = getattr(a, kind)[out][p], getattr(b, kind)[out][p]
+                assert np.array_equal(np.asarray(x), np.asarray(y), equal_nan=True), (kind, out, p)
+    for out in a.outputs:
+        assert np.array_equal(np.asarray(a.variance[out]), np.asarray(b.variance[out])), out
+    assert _same(_plain(a), _plain(b))
+
+
+@pytest.fixture(scope="module")
+def client():
+    """Two worker processes of one thread each."""
+    with distributed.connect("local:2") as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def local():
+    return pv.sobol(SIGMA, method="mc", n=N, mode="release", threads=2)
+
+
+@pytest.mark.parametrize("chunk", [512, 3000])  # 8 tasks of 8 blocks; 2 tasks of 46 and 18 blocks
+def test_two_worker_processes_give_the_local_indices_bit_for_bit(client, local, chunk):
+    res = pv.sobol(SIGMA, method="mc", n=N, mode="release", client=client, chunk=chunk)
+    assert_identical(res, local)
+    assert res.n_base == N and res.n == N * (len(res.params) + 2)
+
+
+def test_collocation_with_a_client_is_refused_naming_it(client):
+    with pytest.raises(ValueError, match="`client` runs method='mc' on a Dask cluster.*got method='collocation'"):
+        pv.sobol(SIGMA, client=client)
+
+
+def test_a_client_that_is_not_a_dask_client_is_refused_naming_it():
+    with pytest.raises(ValueError, match="`client` must be a dask.distributed.Client, got 'tcp://x:1'"):
+        pv.sobol(SIGMA, method="mc", n=64, client="tcp://x:1")
+
+
+def test_progress_counts_the_runs_of_the_finished_tasks(client, capsys):
+    pv.sobol(SIGMA, method="mc", n=640, chunk=128, outputs=["apex"], client=client, progress=True)
+    err = capsys.readouterr().err
+    assert "sobol:" in err and "/2.56k" in err  # 640 base samples, (d + 2) = 4 runs each
