@@ -32,6 +32,7 @@ from types import MappingProxyType
 import numpy as np
 
 from . import distributions, kernels, outputs, stochastic, validate
+from . import progress as _progress
 from .parameters import SPACE
 
 METHODS = ("pm1", "pm2", "collocation", "mc")
@@ -42,7 +43,6 @@ STATUSES = ("ok", "warning", "failed")
 STUDY_KEYWORDS = tuple(k for k in inspect.signature(stochastic.Study).parameters if k != "mode")
 #: errors that fail one point (a bad value at that point); any other exception is a bug and propagates
 POINT_ERRORS = (ValueError, ArithmeticError, RuntimeError)  # RuntimeError: IntegrationError, Newton
-_DISTRIBUTED = "pip install 'polevault[distributed]'"
 _TABLES = "pip install 'polevault[tables]'"
 
 
@@ -398,7 +398,8 @@ def sweep(
         Run one task per point on its cluster (``pip install 'polevault[distributed]'``); the rows equal
         the local ones.  Warnings are recorded per point, so give the workers one thread each.
     progress : bool or None
-        Reserved for a progress bar (None: automatic); accepted and validated.
+        A progress bar of the points on stderr: None (default) shows one when stderr is a terminal and the
+        sweep lasts more than about two seconds, True always, False never.
     mode : {"release", "spring"}
         Default "release" (the apex).
     **study
@@ -412,8 +413,11 @@ def sweep(
     start = time.perf_counter()
     validate.choice("method", method, METHODS)
     validate.choice("mode", mode, stochastic.MODES)
-    if progress is not None and not isinstance(progress, bool):
-        raise ValueError(f"`progress` must be True, False or None, got {validate.show(progress)}")
+    _progress.check(progress)
+    if client is not None:
+        from . import distributed
+
+        distributed.check_client(client)
     unknown = [k for k in study if k not in STUDY_KEYWORDS]
     if unknown:
         raise TypeError(f"sweep() got an unexpected keyword argument {unknown[0]!r}")
@@ -424,7 +428,8 @@ def sweep(
     keywords = {**study, "mode": mode}
     checked = _check_grid(grid, keywords)
     tasks = list(points(checked, method=method, outputs_=outputs_, keywords=keywords, n=n, q=q, seed=seed))
-    rows = _run_local(tasks) if client is None else _run_on(client, tasks)
+    with _progress.bar(len(tasks), desc="sweep", unit="point", progress=progress) as tick:
+        rows = _run_local(tasks, tick) if client is None else _run_on(client, tasks, tick)
     return SweepResult(
         tuple(rows),
         columns(list(checked), outputs_),
@@ -436,29 +441,37 @@ def sweep(
     )
 
 
-def _no_tick() -> None:
-    """Called once per finished point (the hook of a progress bar)."""
-
-
-def _run_local(tasks: list[Point], tick: Callable[[], None] = _no_tick) -> list[dict]:
+def _run_local(tasks: list[Point], tick: Callable[[int], None]) -> list[dict]:
     rows = []
     for task in tasks:
         rows.append(evaluate(task))
-        tick()
+        tick(1)
     return rows
 
 
-def _run_on(client, tasks: list[Point], tick: Callable[[], None] = _no_tick) -> list[dict]:
-    """One task per point on a ``dask.distributed`` client; rows in task order."""
+def evaluate_range(i0: int, i1: int, tasks: Sequence[Point]) -> list[dict]:
+    """The rows of points ``i0`` to ``i1`` of ``tasks``: one task of a distributed sweep."""
+    return [evaluate(task) for task in tasks[i0:i1]]
+
+
+def _run_on(client, tasks: list[Point], tick: Callable[[int], None]) -> list[dict]:
+    """One task per point on a ``dask.distributed`` client (through :func:`polevault.distributed.map_block_ranges`:
+    a window of tasks in flight on the client's own event loop, cancelled on an error or Ctrl-C); rows in
+    task order."""
+    from . import distributed
+
+    [shared] = client.scatter([tasks], broadcast=False)  # the points once, not with every task
+    rows: list[dict] = []
     try:
-        import distributed  # the client's own package: installed with polevault[distributed]
-    except ImportError:
-        raise ImportError(f"sweep(client=...) needs dask.distributed: {_DISTRIBUTED}") from None
-    futures = client.map(evaluate, tasks, pure=False)
-    try:
-        for _ in distributed.as_completed(futures):
-            tick()
-        return client.gather(futures)
-    except BaseException:
-        client.cancel(futures)  # Ctrl-C: the cluster's pending points stop too
-        raise
+        distributed.map_block_ranges(
+            client,
+            evaluate_range,
+            [(i, i + 1) for i in range(len(tasks))],
+            lambda i0, i1, part: rows.extend(part),
+            args=(shared,),
+            name="polevault-sweep",
+            completed=lambda i0, i1: tick(i1 - i0),
+        )
+    finally:
+        client.cancel([shared])
+    return rows

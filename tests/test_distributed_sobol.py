@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import threading
 
 import numpy as np
 import pytest
@@ -83,3 +84,34 @@ def test_progress_counts_the_runs_of_the_finished_tasks(client, capsys):
     pv.sobol(SIGMA, method="mc", n=640, chunk=128, outputs=["apex"], client=client, progress=True)
     err = capsys.readouterr().err
     assert "sobol:" in err and "/2.56k" in err  # 640 base samples, (d + 2) = 4 runs each
+
+
+# --- sweeps -------------------------------------------------------------------------------------------
+
+
+def _within(seconds: float, fn):
+    """``fn()`` in a thread, failing (instead of hanging) when it has not returned after ``seconds``."""
+    out: dict = {}
+    thread = threading.Thread(target=lambda: out.update(value=fn()), daemon=True)
+    thread.start()
+    thread.join(seconds)
+    assert not thread.is_alive(), f"no result after {seconds} s"
+    return out["value"]
+
+
+@pytest.fixture(scope="module")
+def local_sweep():
+    return pv.sweep({"eps": EPS, "theta0": THETA}, method="pm1", outputs=("apex", "y"))
+
+
+def test_a_sweep_on_a_client_that_is_not_the_default_one_gives_the_local_rows(client, local_sweep):
+    with distributed.connect("local:1"):  # now Dask's default client, on an event loop of its own
+        res = _within(120, lambda: pv.sweep({"eps": EPS, "theta0": THETA}, outputs=("apex", "y"), client=client))
+    assert res == local_sweep  # every row, column and the grid (elapsed_s aside)
+
+
+@pytest.mark.parametrize("on_cluster", [False, True])
+def test_a_sweep_shows_a_bar_of_its_points(client, capsys, on_cluster):
+    pv.sweep({"eps": EPS, "theta0": THETA}, client=client if on_cluster else None, progress=True)
+    err = capsys.readouterr().err
+    assert "sweep:" in err and "/4.00" in err  # four points

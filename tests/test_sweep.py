@@ -210,7 +210,7 @@ def test_bad_arguments_raise_before_any_point():
         pv.sweep({"eps": [0.1]}, mode="spring", outputs=("apex",))
     with pytest.raises(ValueError, match=r"`outputs` must be one of"):
         pv.sweep({"eps": [0.1]}, outputs=("height",))
-    with pytest.raises(ValueError, match=r"`progress` must be True, False or None, got 1"):
+    with pytest.raises(ValueError, match=r"`progress` must be True, False or None \(auto\), got 1"):
         pv.sweep({"eps": [0.1]}, progress=1)
 
 
