@@ -480,16 +480,19 @@ def _cmd_sweep(args) -> int:
         given["sigma"] = _sigma(args.sigma)
     if args.random is not None:
         given["random"] = tuple(name.strip() for name in args.random.split(","))
-    res = sweep(
-        grid,
-        method=args.method,
-        outputs=tuple(o.strip() for o in args.outputs.split(",")),
-        n=args.n,
-        q=args.q,
-        seed=args.seed,
-        mode=args.mode,
-        **given,
-    )
+    with _client(args) as client:
+        res = sweep(
+            grid,
+            method=args.method,
+            outputs=tuple(o.strip() for o in args.outputs.split(",")),
+            n=args.n,
+            q=args.q,
+            seed=args.seed,
+            mode=args.mode,
+            client=client,
+            progress=_progress(args),
+            **given,
+        )
     _print_sweep(res)
     if paths:
         with outputs.staged() as stage:  # all files or none
@@ -576,15 +579,20 @@ def _cmd_sobol(args) -> int:
     from .sobol_indices import _outputs, sobol
 
     paths = _sobol_files(args.out, _outputs(args.outputs, args.mode))
-    res = sobol(
-        method=args.method,
-        q=args.q,
-        n=args.n,
-        outputs=args.outputs,
-        seed=args.seed,
-        n_boot=args.n_boot,
-        **_stochastic_args(args),
-    )
+    if args.scheduler is not None and args.method != "mc":
+        raise ValueError(f"`--scheduler` runs --method mc on a Dask cluster, got --method {args.method}")
+    with _client(args) as client:
+        res = sobol(
+            method=args.method,
+            q=args.q,
+            n=args.n,
+            outputs=args.outputs,
+            seed=args.seed,
+            n_boot=args.n_boot,
+            client=client,
+            progress=_progress(args),
+            **_stochastic_args(args),
+        )
     _print_sobol(res)
     _write_sobol(res, paths)
     return 0
@@ -956,6 +964,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--out", metavar="DIR", help="write sweep.json, sweep.csv (and sweep.png when two parameters vary) into DIR"
     )
+    _add_execution(p)
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser(
@@ -1000,6 +1009,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=integer, default=0, help="random seed of mc and its bootstrap (default 0)")
     p.add_argument("--n-boot", type=integer, default=200, help="bootstrap replicates of mc (default 200)")
+    _add_execution(p)
     p.set_defaults(func=_cmd_sobol)
 
     p = sub.add_parser(

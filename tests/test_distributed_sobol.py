@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import distributed
+from polevault import cli, distributed
 
 N = 2**12
 SIGMA = 0.05
@@ -115,3 +115,29 @@ def test_a_sweep_shows_a_bar_of_its_points(client, capsys, on_cluster):
     pv.sweep({"eps": EPS, "theta0": THETA}, client=client if on_cluster else None, progress=True)
     err = capsys.readouterr().err
     assert "sweep:" in err and "/4.00" in err  # four points
+
+
+def test_the_cli_with_a_local_scheduler_writes_the_local_result(tmp_path, local, capsys):
+    out = tmp_path / "out"
+    args = ["sobol", "--method", "mc", "--n", str(N), "--mode", "release", "--out", str(out)]
+    assert cli.main(args + ["--scheduler", "local:1", "--quiet"]) == 0
+    capsys.readouterr()
+    written = json.loads((out / "sobol.json").read_text())
+    written.pop("elapsed_s")
+    assert _same(written, _plain(local))
+
+
+def test_the_cli_refuses_a_scheduler_for_collocation(capsys):
+    assert cli.main(["sobol", "--scheduler", "local:1"]) == 2
+    assert "`--scheduler` runs --method mc on a Dask cluster, got --method collocation" in capsys.readouterr().err
+
+
+def test_the_sweep_cli_with_a_local_scheduler_writes_the_local_rows(tmp_path, local_sweep, capsys):
+    out = tmp_path / "out"
+    args = ["sweep", "--grid", "eps=0.09,0.11", "--grid", "theta0=0.5,0.55", "--outputs", "apex,y", "--out", str(out)]
+    assert cli.main(args + ["--scheduler", "local:1", "--quiet"]) == 0
+    capsys.readouterr()
+    written = json.loads((out / "sweep.json").read_text())
+    written.pop("elapsed_s")
+    assert _same(written, _plain(local_sweep))
+    assert sorted(p.name for p in out.iterdir()) == ["sweep.csv", "sweep.json", "sweep.png"]
