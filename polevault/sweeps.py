@@ -113,6 +113,73 @@ AXES: dict[str, Axis] = {
 }
 
 
+#: the vaulter's SI quantities a grid can sweep (with ``sweep(..., vaulter=)``), in the unit of each
+SI_AXES = {
+    "mass": "kg",
+    "pole_length": "m",
+    "speed": "m/s",
+    "plant_angle": "rad",
+    "stiffness": "N/m",
+}
+
+
+def athlete_parameters(athlete: Mapping) -> dict:
+    """eps, vartheta0 and theta0 of an athlete's SI quantities: eps = m g / (k R0), vartheta0 = V0 / (R0
+    sqrt(k / m)) (None, the ideal takeoff, for an unknown speed), theta0 = the plant angle."""
+    m, r0, g, k = athlete["mass"], athlete["pole_length"], athlete["g"], athlete["stiffness"]
+    speed = athlete["speed"]
+    return {
+        "eps": m * g / (k * r0),
+        "vartheta0": None if speed is None else speed / (r0 * math.sqrt(k / m)),
+        "theta0": athlete["plant_angle"],
+    }
+
+
+@dataclass(frozen=True)
+class _SISetter:
+    """``apply`` of a vaulter quantity: the athlete (kept under "_vaulter") with it set, and the
+    nondimensional parameters that follow from it."""
+
+    quantity: str
+
+    def __call__(self, keywords: dict, value: float) -> dict:
+        athlete = {**keywords["_vaulter"], self.quantity: value}
+        if athlete["stiffness"] is None or athlete["plant_angle"] is None:  # set by a later axis of the grid
+            return {**keywords, "_vaulter": athlete}
+        return {**keywords, "_vaulter": athlete, **athlete_parameters(athlete)}
+
+
+@dataclass(frozen=True)
+class _SICheck:
+    quantity: str
+
+    def __call__(self, value: float, keywords: Mapping) -> None:
+        if "_vaulter" not in keywords:
+            raise ValueError(f"`grid` sweeps the vaulter's {self.quantity!r}: give the athlete as `vaulter=`")
+        if not value > 0 or (self.quantity == "plant_angle" and not value < math.pi / 2):
+            rule = "in (0, pi/2) rad" if self.quantity == "plant_angle" else f"> 0 {SI_AXES[self.quantity]}"
+            raise ValueError(f"`grid[{self.quantity!r}]` must be {rule}, got {value!r}")
+
+
+for _name, _unit in SI_AXES.items():
+    AXES[_name] = Axis(
+        _name, f"the vaulter's {_name.replace('_', ' ')} ({_unit})", _SISetter(_name), (), _SICheck(_name)
+    )
+
+
+def _athlete(vaulter, grid: Mapping) -> dict:
+    """The vaulter's SI quantities; an unknown stiffness or plant angle must be swept (an unknown speed
+    is the ideal takeoff at every point)."""
+    athlete = {name: getattr(vaulter, name) for name in (*SI_AXES, "g")}
+    missing = [name for name in ("stiffness", "plant_angle") if athlete[name] is None and name not in grid]
+    if missing:
+        raise ValueError(
+            f"`vaulter.{missing[0]}` is None: sweep it in `grid` or give it (only an unknown speed is solved "
+            "at every point, as the ideal takeoff)"
+        )
+    return athlete
+
+
 def register_axis(axis: Axis) -> None:
     """Make ``axis.name`` a grid name of :func:`sweep` (a name already taken raises ``ValueError``)."""
     if axis.name in AXES:
@@ -378,6 +445,7 @@ def sweep(
     q: int = 5,
     seed: int = 0,
     mode: str = "release",
+    vaulter=None,
     **study,
 ) -> SweepResult:
     """Run ``method`` at every point of the full-factorial ``grid``; one row per point.
@@ -402,6 +470,11 @@ def sweep(
         sweep lasts more than about two seconds, True always, False never.
     mode : {"release", "spring"}
         Default "release" (the apex).
+    vaulter : Vaulter, optional
+        An athlete whose SI quantities the grid may sweep (:data:`SI_AXES`: mass, pole_length, speed,
+        plant_angle, stiffness, in kg, m, m/s, rad, N/m); its quantities give eps, vartheta0 and theta0 at
+        every point (an unknown speed: the ideal takeoff of each point), so those cannot be given beside
+        it.  ``SweepResult.to_physical(vaulter)`` converts the rows.
     **study
         The other :class:`polevault.Study` keywords (sigma, uncertain, correlation, eps, theta0, vartheta0,
         random, t, dt), the same at every point.
@@ -426,6 +499,14 @@ def sweep(
     seed = validate.integer("seed", seed, 0)
     outputs_ = _check_outputs(outputs, mode)
     keywords = {**study, "mode": mode}
+    if vaulter is not None:
+        given = [name for name in SPACE if study.get(name) is not None]
+        if given:
+            raise ValueError(f"give `vaulter` or `{given[0]}`, not both (the vaulter fixes the nominal parameters)")
+        athlete = _athlete(vaulter, grid if isinstance(grid, Mapping) else {})
+        keywords["_vaulter"] = athlete
+        if athlete["stiffness"] is not None and athlete["plant_angle"] is not None:
+            keywords.update(athlete_parameters(athlete))
     checked = _check_grid(grid, keywords)
     tasks = list(points(checked, method=method, outputs_=outputs_, keywords=keywords, n=n, q=q, seed=seed))
     with _progress.bar(len(tasks), desc="sweep", unit="point", progress=progress) as tick:

@@ -183,7 +183,7 @@ def test_heatmap_needs_two_swept_parameters(tmp_path):
 @pytest.mark.parametrize(
     "grid, match",
     [
-        ({"mass": [70.0]}, r"`grid` names an unknown parameter 'mass'"),
+        ({"height": [70.0]}, r"`grid` names an unknown parameter 'height'"),
         ({"eps": []}, r"`grid\['eps'\]` must be a non-empty sequence"),
         ({"eps": 0.1}, r"`grid\['eps'\]` must be a non-empty sequence"),
         ({"eps": [0.1, math.nan]}, r"`grid\['eps'\]` must hold finite real numbers, got nan"),

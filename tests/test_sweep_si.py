@@ -1,0 +1,64 @@
+"""A sweep over a vaulter's SI quantities: each point is the nondimensional study of that athlete
+(eps = m g / (k R0), vartheta0 = V0 / (R0 sqrt(k / m)), theta0 = the plant angle), computed here."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import polevault as pv
+
+M, R0, G = 80.0, 5.0, 9.81
+
+
+def _athlete(**changes):
+    base = dict(mass=M, pole_length=R0, speed=9.5, plant_angle=math.radians(30), stiffness=1500.0)
+    return pv.Vaulter(**{**base, **changes})
+
+
+def test_each_point_is_the_study_of_its_athlete():
+    res = pv.sweep(
+        {"stiffness": [1300.0, 1700.0], "plant_angle": [math.radians(28), math.radians(32)]},
+        vaulter=_athlete(),
+        method="pm1",
+    )
+    assert len(res.rows) == 4 and all(r["status"] == "ok" for r in res.rows)
+    for row in res.rows:
+        k, angle = row["stiffness"], row["plant_angle"]
+        eps, v0 = M * G / (k * R0), 9.5 / (R0 * math.sqrt(k / M))
+        assert row["eps"] == pytest.approx(eps, rel=1e-14) and row["vartheta0"] == pytest.approx(v0, rel=1e-14)
+        alone = pv.perturbation(0.05, eps=eps, vartheta0=v0, theta0=angle, mode="release", t=[0.0])
+        assert row["apex_mean"] == pytest.approx(alone.release["apex"][0], rel=1e-12)
+        assert row["apex_std"] == pytest.approx(alone.release["apex"][1], rel=1e-12)
+    si = res.to_physical(_athlete())
+    assert [r["stiffness_N_per_m"] for r in si] == pytest.approx([row["stiffness"] for row in res.rows], rel=1e-12)
+
+
+def test_an_unknown_speed_is_the_ideal_takeoff_of_each_point():
+    res = pv.sweep({"stiffness": [1400.0, 1600.0]}, vaulter=_athlete(speed=None), method="pm1")
+    for row in res.rows:
+        eps = M * G / (row["stiffness"] * R0)
+        assert row["vartheta0"] == pytest.approx(
+            pv.solve_takeoff(eps=eps, theta0=math.radians(30)).vartheta0, rel=1e-12
+        )
+
+
+@pytest.mark.parametrize(
+    "grid, kwargs, match",
+    [
+        ({"stiffness": [1500.0]}, {}, r"give the athlete as `vaulter=`"),
+        ({"stiffness": [-1.0]}, {"vaulter": "athlete"}, r"`grid\['stiffness'\]` must be > 0 N/m"),
+        ({"plant_angle": [2.0]}, {"vaulter": "athlete"}, r"`grid\['plant_angle'\]` must be in \(0, pi/2\)"),
+        ({"mass": [70.0]}, {"vaulter": "no-stiffness"}, r"`vaulter.stiffness` is None: sweep it"),
+        ({"mass": [70.0]}, {"vaulter": "athlete", "eps": 0.1}, r"give `vaulter` or `eps`, not both"),
+    ],
+)
+def test_bad_si_sweeps_name_the_argument(grid, kwargs, match):
+    kwargs = dict(kwargs)
+    if kwargs.get("vaulter") == "athlete":
+        kwargs["vaulter"] = _athlete()
+    elif kwargs.get("vaulter") == "no-stiffness":
+        kwargs["vaulter"] = _athlete(stiffness=None)
+    with pytest.raises(ValueError, match=match):
+        pv.sweep(grid, **kwargs)
