@@ -110,6 +110,10 @@ def map_block_ranges(
     try:
         for finished, (future, result) in enumerate(tasks, 1):
             i, _ = live.pop(future.key)
+            if future.status != "finished":  # cancelled elsewhere: its "result" is the error, never data
+                raise (
+                    result if isinstance(result, BaseException) else RuntimeError(f"task {future.key}: {future.status}")
+                )
             waiting[i] = result
             if finished % flight == 0:
                 flight = width()

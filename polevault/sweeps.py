@@ -541,7 +541,9 @@ def _run_on(client, tasks: list[Point], tick: Callable[[int], None]) -> list[dic
     task order."""
     from . import distributed
 
-    [shared] = client.scatter([tasks], broadcast=False)  # the points once, not with every task
+    # the points once, not with every task, under a key of this call's own (hash=False): a key hashed from
+    # the contents is the next identical sweep's too, and releasing it here cancelled that sweep's tasks
+    [shared] = client.scatter([tasks], broadcast=False, hash=False)
     rows: list[dict] = []
     try:
         distributed.map_block_ranges(

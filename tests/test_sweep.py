@@ -239,6 +239,17 @@ def test_local_cluster_rows_equal_local(pm1_3x3, with_failures, client):
         assert all(a[c] == b[c] or (a[c] != a[c] and b[c] != b[c]) for c in failing.columns)  # NaN == NaN
 
 
+def test_the_same_sweep_again_on_one_client_gives_the_same_rows(client):
+    """The points were scattered under a key hashed from their contents, so the next identical sweep got
+    the same key, and the previous sweep's release of it cancelled the new one's tasks (6 of 8 repeats
+    failed with "'FutureCancelledError' object is not iterable": a cancelled task's error handed on as
+    its rows)."""
+    grid = {"eps": [0.09, 0.1, 0.11], "vartheta0": [0.42, 0.43]}
+    local = pv.sweep(grid, method="pm1")
+    for _ in range(4):
+        assert pv.sweep(grid, method="pm1", client=client).rows == local.rows
+
+
 def test_cli_writes_csv_json_and_heatmap(tmp_path, capsys):
     out = tmp_path / "out"
     argv = ["sweep", "--grid", "eps=0.08:0.12:3", "--grid", "theta0=25deg:35deg:3", "--outputs", "apex,y"]
