@@ -124,15 +124,13 @@ SI_AXES = {
 
 
 def athlete_parameters(athlete: Mapping) -> dict:
-    """eps, vartheta0 and theta0 of an athlete's SI quantities: eps = m g / (k R0), vartheta0 = V0 / (R0
-    sqrt(k / m)) (None, the ideal takeoff, for an unknown speed), theta0 = the plant angle."""
-    m, r0, g, k = athlete["mass"], athlete["pole_length"], athlete["g"], athlete["stiffness"]
-    speed = athlete["speed"]
-    return {
-        "eps": m * g / (k * r0),
-        "vartheta0": None if speed is None else speed / (r0 * math.sqrt(k / m)),
-        "theta0": athlete["plant_angle"],
-    }
+    """eps, vartheta0 and theta0 of an athlete's SI quantities (those of :class:`polevault.Vaulter`:
+    vartheta0 None, the ideal takeoff, for an unknown speed).  The Vaulter checks the quantities and warns
+    outside human ranges, which a sweep records in the point's row."""
+    from .vaulter import Vaulter
+
+    v = Vaulter(**athlete)
+    return {name: getattr(v, name) for name in SPACE.names}
 
 
 @dataclass(frozen=True)
