@@ -600,10 +600,10 @@ def _cmd_sobol(args) -> int:
 
 def _spread_args(args) -> dict:
     """The spread and nominal keywords of ``clearance`` and ``optimize`` (release mode is implied)."""
+    given = {"eps": args.eps, "theta0": None if args.theta0 is None else _theta0(args.theta0)}
     return dict(
         sigma=_sigma(args.sigma),
-        eps=args.eps,
-        theta0=_theta0(args.theta0),
+        **{name: value for name, value in given.items() if value is not None},  # None: the driver's default
         vartheta0=args.vartheta0,
         random=tuple(name.strip() for name in args.random.split(",")),
         dt=args.dt,
@@ -622,15 +622,22 @@ def _cmd_clearance(args) -> int:
 
     if args.out:
         outputs.check_file(args.out, "--out")
-    res = clearance_probability(
-        args.height, method=args.method, n=args.n, seed=args.seed, q=args.q, **_spread_args(args)
-    )
+    spread = _spread_args(args)
+    vaulter = _vaulter(args)
+    if vaulter is not None:  # the bar in metres, the nominal vault the athlete's
+        from .parameters import SPACE
+
+        spread = {k: v for k, v in spread.items() if k not in SPACE.names}
+        spread["vaulter"] = vaulter
+    res = clearance_probability(args.height, method=args.method, n=args.n, seed=args.seed, q=args.q, **spread)
     if args.json:
         print(json.dumps(res.to_dict(), indent=2))
     else:
+        unit = " m" if res.unit == "m" else ""
         se = "" if res.se is None else f" +- {res.se:.2g} (1 SE)"
-        print(f"P(apex > {res.height:g}) = {res.p:.4f}{se}  [{res.method}, n = {res.n}, failed = {res.n_failed}]")
-        print(f"  apex mean {res.mean:.6f}, std {res.std:.6f} (over R0); {res.elapsed_s * 1e3:.1f} ms")
+        print(f"P(apex > {res.height:g}{unit}) = {res.p:.4f}{se}  [{res.method}, n = {res.n}, failed = {res.n_failed}]")
+        over = "m" if res.unit == "m" else "over R0"
+        print(f"  apex mean {res.mean:.6f}, std {res.std:.6f} ({over}); {res.elapsed_s * 1e3:.1f} ms")
     _write_json(args.out, res.to_dict())
     return 0
 
@@ -703,14 +710,34 @@ def _design_text(name: str, value: float) -> str:
     return f"{value:.6f} rad ({math.degrees(value):.3f} deg)" if name == "theta0" else f"{value:.6g}"
 
 
+def _add_si(p, output: str = "the output is in metres and seconds") -> None:
+    """The vaulter in SI units (:func:`_vaulter` reads them)."""
+    from .vaulter import PRESETS
+
+    si = p.add_argument_group(
+        "the vaulter in SI units (instead of --eps --theta0 --vartheta0; the one of --speed, --plant-angle, "
+        "--stiffness left out is solved for, and " + output + ")"
+    )
+    si.add_argument("--mass", type=number, default=None, help="the athlete's mass (kg)")
+    si.add_argument("--pole-length", type=number, default=None, help="the spring's free length R0, about the grip (m)")
+    si.add_argument("--speed", type=number, default=None, help="run-up speed (m/s)")
+    si.add_argument("--plant-angle", type=angle, default=None, help="pole angle at the plant: radians, or 30deg")
+    si.add_argument("--stiffness", type=number, default=None, help="the pole's chord stiffness (N/m)")
+    si.add_argument("--g", type=number, default=None, help="gravitational acceleration (m/s^2, default 9.81)")
+    si.add_argument("--preset", choices=tuple(PRESETS), default=None, help="a documented athlete; options override it")
+    si.add_argument(
+        "--solve-for", choices=("speed", "plant-angle", "stiffness"), default=None, help="the quantity to solve for"
+    )
+
+
 def _add_spread(p) -> None:
     p.add_argument(
         "--sigma",
         default="0.05",
         help="relative std of each random parameter, e.g. 0.05, or per parameter eps=0.05,vartheta0=0.1",
     )
-    p.add_argument("--eps", type=number, default=0.1, help="nominal static deflection (default 0.1)")
-    p.add_argument("--theta0", type=angle, default=math.pi / 6, help="nominal plant angle (default 30deg)")
+    p.add_argument("--eps", type=number, default=None, help="nominal static deflection (default 0.1)")
+    p.add_argument("--theta0", type=angle, default=None, help="nominal plant angle (default 30deg)")
     p.add_argument("--vartheta0", type=number, default=None, help="nominal run-up speed (default: the ideal takeoff)")
     p.add_argument(
         "--random", default="eps,vartheta0", help="comma-separated random parameters (default eps,vartheta0)"
@@ -886,20 +913,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--t-max", type=number, default=30.0, help="horizon within which the release must happen (default 30)"
     )
-    si = p.add_argument_group(
-        "the vaulter in SI units (instead of --eps --theta0 --vartheta0; the one of --speed, --plant-angle, "
-        "--stiffness left out is solved for, and the output is in metres and seconds)"
-    )
-    si.add_argument("--mass", type=number, default=None, help="the athlete's mass (kg)")
-    si.add_argument("--pole-length", type=number, default=None, help="the spring's free length R0, about the grip (m)")
-    si.add_argument("--speed", type=number, default=None, help="run-up speed (m/s)")
-    si.add_argument("--plant-angle", type=angle, default=None, help="pole angle at the plant: radians, or 30deg")
-    si.add_argument("--stiffness", type=number, default=None, help="the pole's chord stiffness (N/m)")
-    si.add_argument("--g", type=number, default=None, help="gravitational acceleration (m/s^2, default 9.81)")
-    si.add_argument("--preset", choices=tuple(PRESETS), default=None, help="a documented athlete; options override it")
-    si.add_argument(
-        "--solve-for", choices=("speed", "plant-angle", "stiffness"), default=None, help="the quantity to solve for"
-    )
+    _add_si(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument(
         "--plot",
@@ -1020,11 +1034,12 @@ def build_parser() -> argparse.ArgumentParser:
         parents=[common],
         epilog=_EPILOG,
     )
-    p.add_argument("height", type=number, help="the bar, over the pole length R0")
+    p.add_argument("height", type=number, help="the bar, over the pole length R0 (in metres with the SI options)")
     p.add_argument("--method", default="mc", help="mc, pm1, pm2 or collocation (default mc)")
     p.add_argument("--n", type=integer, default=100_000, help="MC samples or surrogate draws (default 100000)")
     p.add_argument("--q", type=integer, default=7, help="collocation nodes per random parameter (default 7)")
     _add_spread(p)
+    _add_si(p, "HEIGHT is in metres")
     p.set_defaults(func=_cmd_clearance)
 
     p = sub.add_parser(
