@@ -670,8 +670,16 @@ def _cmd_optimize(args) -> int:
         outputs.check_file(args.plot, "--plot")
     if args.out:
         outputs.check_file(args.out, "--out")
+    spread = _spread_args(args)
+    vaulter = _vaulter(args)
+    if vaulter is not None:  # the design in the athlete's quantities, bounds and the bar in SI
+        from .parameters import SPACE
+
+        spread = {k: v for k, v in spread.items() if k not in SPACE.names}
+        spread["vaulter"] = vaulter
+    design = args.design or ("plant_angle" if vaulter is not None else "theta0")
     res = optimize_takeoff(
-        design=tuple(name.strip() for name in args.design.split(",")),
+        design=tuple(name.strip() for name in design.split(",")),
         objective=args.objective,
         k=args.k,
         height=args.height,
@@ -681,9 +689,11 @@ def _cmd_optimize(args) -> int:
         check_n=args.check_n,
         seed=args.seed,
         profile_points=41 if args.plot else 0,
-        **_spread_args(args),
+        **spread,
     )
-    if args.json:
+    if vaulter is not None:
+        _print_si_optimum(res, vaulter, args.json)
+    elif args.json:
         print(json.dumps(res.to_dict(), indent=2))
     else:
         what = f"E[h] - {res.k:g} std[h]" if res.objective_name == "mean-kstd" else f"P(h > {res.height:g})"
@@ -704,6 +714,30 @@ def _cmd_optimize(args) -> int:
         print(f"wrote {args.plot}", file=sys.stderr)
     _write_json(args.out, res.to_dict())
     return 0
+
+
+def _print_si_optimum(res, vaulter, as_json: bool) -> None:
+    """The optimum in the vaulter's units (``Optimum.to_physical``), or as JSON with the model's numbers."""
+    si = res.to_physical(vaulter)
+    if as_json:
+        print(json.dumps({"physical": si, "nondimensional": res.to_dict()}, indent=2))
+        return
+    what = f"E[h] - {res.k:g} std[h]" if res.objective_name == "mean-kstd" else f"P(h > {si['height_m']:g} m)"
+    print(f"robust takeoff: maximise {what} by {res.method}")
+    rows = [(f"optimum {n}", f"{v:.6g}") for n, v in si["x"].items()]
+    rows += [(f"zero-spread optimum {n}", f"{v:.6g}") for n, v in si["deterministic_x"].items()]
+    if res.objective_name == "mean-kstd":
+        rows.append(("objective (method)", f"{si['objective_m']:.4f} m"))
+        if si["objective_mc_m"] is not None:
+            rows.append(
+                (f"objective (MC, n = {res.n_mc})", f"{si['objective_mc_m']:.4f} +- {si['objective_mc_se_m']:.2g} m")
+            )
+    else:
+        rows.append(("objective (method)", f"{res.objective:.6f}"))
+        if res.objective_mc is not None:
+            rows.append((f"objective (MC, n = {res.n_mc})", f"{res.objective_mc:.6f} +- {res.objective_mc_se:.2g}"))
+    rows.append(("apex mean, std", f"{si['apex_mean_m']:.4f} m, {si['apex_std_m']:.4f} m"))
+    print(_table(rows))
 
 
 def _design_text(name: str, value: float) -> str:
@@ -1048,7 +1082,12 @@ def build_parser() -> argparse.ArgumentParser:
         parents=[common],
         epilog=_EPILOG,
     )
-    p.add_argument("--design", default="theta0", help="comma-separated design variables (default theta0)")
+    p.add_argument(
+        "--design",
+        default=None,
+        help="comma-separated design variables (default theta0; with the SI options plant_angle, stiffness or speed, "
+        "default plant_angle)",
+    )
     p.add_argument("--objective", default="mean-kstd", help="mean-kstd (default) or clearance")
     p.add_argument("--k", type=number, default=1.0, help="k of E[h] - k std[h] (default 1)")
     p.add_argument("--height", type=number, default=None, help="the bar of objective clearance (over R0)")
@@ -1060,6 +1099,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--plot", metavar="FILE", help="draw the objective along each design variable into FILE")
     _add_spread(p)
+    _add_si(p, "--bounds are in their SI units and --height in metres")
     p.set_defaults(func=_cmd_optimize)
 
     p = sub.add_parser(
