@@ -149,11 +149,6 @@ class Study:
         return self.std**2
 
     @property
-    def independent(self) -> bool:
-        """True without a correlation (or with the identity)."""
-        return self.copula is None
-
-    @property
     def nominal(self) -> dict[str, float]:
         """name -> nominal value of every parameter."""
         return SPACE.values(self.p0)
