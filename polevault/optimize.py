@@ -28,6 +28,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -299,16 +300,19 @@ def si_question(vaulter, design, bounds, height, nominal_given: dict):
 
 
 def si_design(x: dict, vaulter) -> dict:
-    """Nondimensional design values (theta0, eps, vartheta0) as the vaulter's SI quantities."""
-    r0, m, g = float(vaulter.pole_length), float(vaulter.mass), float(vaulter.g)
-    out = {}
-    if "theta0" in x:
-        out["plant_angle_rad"] = x["theta0"]
-    if "eps" in x:
-        out["stiffness_N_per_m"] = m * g / (x["eps"] * r0)
-    if "vartheta0" in x:
-        out["speed_mps"] = x["vartheta0"] * r0 * math.sqrt(float(vaulter.stiffness) / m)
-    return out
+    """Nondimensional design values (theta0, eps, vartheta0) as the vaulter's SI quantities: the athlete of
+    those values (``Vaulter.from_nondimensional``, the vaulter's own for the parameters not in ``x``)."""
+    from .vaulter import Vaulter
+
+    nominal = {name: getattr(vaulter, name) for name in SPACE.names}
+    with warnings.catch_warnings():  # a design at its bound may leave the human ranges: the caller reports it
+        warnings.simplefilter("ignore", RuntimeWarning)
+        v = Vaulter.from_nondimensional(
+            **{**nominal, **x}, mass=vaulter.mass, pole_length=vaulter.pole_length, g=vaulter.g
+        )
+    names = {"theta0": ("plant_angle_rad", v.plant_angle), "eps": ("stiffness_N_per_m", v.stiffness)}
+    names["vartheta0"] = ("speed_mps", v.speed)
+    return dict(names[name] for name in x)
 
 
 def _design(design) -> tuple[str, ...]:
