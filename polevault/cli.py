@@ -610,6 +610,19 @@ def _spread_args(args) -> dict:
     )
 
 
+def _spread_and_vaulter(args) -> tuple[dict, object]:
+    """(the keywords of :func:`_spread_args`, the Vaulter of the SI options or None): with a vaulter, it
+    replaces the nominal parameters (its quantities give them; heights and bounds are then in SI)."""
+    spread = _spread_args(args)
+    vaulter = _vaulter(args)
+    if vaulter is not None:
+        from .parameters import SPACE
+
+        spread = {k: v for k, v in spread.items() if k not in SPACE.names}
+        spread["vaulter"] = vaulter
+    return spread, vaulter
+
+
 def _write_json(path: str | None, data: dict) -> None:
     if path:
         with outputs.atomic(path) as fh:
@@ -622,13 +635,7 @@ def _cmd_clearance(args) -> int:
 
     if args.out:
         outputs.check_file(args.out, "--out")
-    spread = _spread_args(args)
-    vaulter = _vaulter(args)
-    if vaulter is not None:  # the bar in metres, the nominal vault the athlete's
-        from .parameters import SPACE
-
-        spread = {k: v for k, v in spread.items() if k not in SPACE.names}
-        spread["vaulter"] = vaulter
+    spread, vaulter = _spread_and_vaulter(args)
     res = clearance_probability(args.height, method=args.method, n=args.n, seed=args.seed, q=args.q, **spread)
     if args.json:
         print(json.dumps(res.to_dict(), indent=2))
@@ -670,13 +677,7 @@ def _cmd_optimize(args) -> int:
         outputs.check_file(args.plot, "--plot")
     if args.out:
         outputs.check_file(args.out, "--out")
-    spread = _spread_args(args)
-    vaulter = _vaulter(args)
-    if vaulter is not None:  # the design in the athlete's quantities, bounds and the bar in SI
-        from .parameters import SPACE
-
-        spread = {k: v for k, v in spread.items() if k not in SPACE.names}
-        spread["vaulter"] = vaulter
+    spread, vaulter = _spread_and_vaulter(args)
     design = args.design or ("plant_angle" if vaulter is not None else "theta0")
     res = optimize_takeoff(
         design=tuple(name.strip() for name in design.split(",")),
