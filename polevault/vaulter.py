@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, fields, replace
+from dataclasses import asdict, dataclass, fields, replace
+
+import numpy as np
 
 from . import validate
 
@@ -378,10 +380,71 @@ class Vaulter:
             ideal = tk.vartheta0 * done.speed_scale
             raise ValueError(
                 f"`speed` = {done.speed:.6g} m/s does not give an ideal takeoff (x' = 0 at release) with this pole "
-                f"and plant angle ({done._known_text('speed')}): the ideal speed is {ideal:.6g} m/s; pass None for "
-                "the quantity to solve for"
+                f"and plant angle ({done._known_text('speed')}): the ideal speed is {ideal:.6g} m/s; vault() "
+                "(`polevault vault`) gives this athlete's own vault, or pass None for the quantity to solve for"
             )
         return tk
+
+    def vault(self, *, dt: float = 1e-3, t_max: float = 30.0) -> "Vault":
+        """This athlete's own vault: the release-mode trajectory of its speed, plant angle and pole, ideal
+        or not (an unknown is solved first, as :meth:`solve`).
+
+        Parameters
+        ----------
+        dt : float
+            RK4 step (nondimensional, in units of sqrt(m/k)); the release is located inside its step.
+        t_max : float
+            Horizon (nondimensional) within which the release must happen.
+
+        Returns
+        -------
+        Vault
+            The release (time, position, velocity), the free-flight apex and the spring peak, nondimensional;
+            ``.to_physical()`` gives them in SI.
+
+        Raises
+        ------
+        NoRelease
+            The mass never lets go of the pole (no upward crossing of r = 1 by ``t_max``, or the spring
+            collapses): there is no release and no flight to report.
+        """
+        from . import integrate
+        from .parameters import SPACE
+        from .takeoff import release_state, spring_peak
+
+        done = self.solve()
+        t_max = validate.positive("t_max", t_max)
+        dt = validate.dt(dt, t_max)
+        p = SPACE.vector(eps=done.eps, vartheta0=done.vartheta0, theta0=done.theta0)
+        try:
+            tau, q = release_state(p, dt=dt, t_max=t_max)
+        except integrate.IntegrationError as err:
+            horizon = f"t_max = {t_max:.6g} ({t_max * done.time_scale:.4g} s)"
+            raise NoRelease(
+                f"this athlete's vault has no release ({done._known_text()}; {horizon}): {err}", err.status
+            ) from None
+        from . import kernels
+
+        out = np.empty(kernels.N_RELEASE)
+        kernels.release_cartesian(tau, q, p, out)
+        peak_t, peak_y = spring_peak(p, dt=dt, t_max=t_max)
+        release = dict(zip(("x", "y", "xdot", "ydot"), map(float, q)))
+        return Vault(
+            vaulter=done,
+            eps=done.eps,
+            theta0=done.theta0,
+            vartheta0=done.vartheta0,
+            release_time=float(tau),
+            release=release,
+            apex_height=float(out[kernels.RELEASE_NAMES.index("apex")]),
+            apex_time=float(tau + release["ydot"] / done.eps),
+            spring_peak_height=float(peak_y),
+            spring_peak_time=float(peak_t),
+            outcome=_outcome(release["xdot"]),
+            dt=dt,
+            t_max=t_max,
+            solved=self.unknown,
+        )
 
     def _known_text(self, skip: str | None = None) -> str:
         shown = []
@@ -395,6 +458,111 @@ class Vaulter:
                 else f"{f.name}={x:.6g} {UNITS[f.name]}"
             )
         return ", ".join(shown)
+
+
+class NoRelease(RuntimeError):
+    """A vault in which the mass never lets go of the pole (``status``: the integration's status code)."""
+
+    def __init__(self, message: str, status: int):
+        super().__init__(message)
+        self.status = status
+
+
+#: what :attr:`Vault.outcome` may be: x' < 0 at release carries the mass on over the box (towards the bar),
+#: x' > 0 sends it back towards the run-up, |x'| <= IDEAL_XDOT is the ideal takeoff
+OUTCOMES = ("forward", "ideal", "falls back")
+#: |x'_f| (nondimensional) up to which a vault's release counts as the ideal takeoff: the stiffness search's
+#: tolerance is 1e-12 at its own step, and the RK4 and event-location error of another step is about 1e-10
+IDEAL_XDOT = 1e-9
+
+
+@dataclass(frozen=True)
+class Vault:
+    """One athlete's vault (:meth:`Vaulter.vault`), nondimensional; :meth:`to_physical` gives it in SI.
+
+    Attributes
+    ----------
+    vaulter : Vaulter
+        The complete athlete (an unknown it had is solved).
+    eps, theta0, vartheta0 : float
+        The model's parameters of that athlete.
+    release_time : float
+        tau_f, the first upward crossing of r = 1 (the spring back at its free length).
+    release : dict
+        x, y, x', y' at the release (x' = 0 is the ideal takeoff).
+    apex_height, apex_time : float
+        The vertex of the flight parabola, y_f + y'_f^2 / (2 eps) at tau_f + y'_f / eps (before the release
+        when the mass falls at release, y'_f < 0).
+    spring_peak_height, spring_peak_time : float
+        The highest point of y if the mass stays on the spring.
+    outcome : {"forward", "ideal", "falls back"}
+        "falls back" when x' > 0 at release: the mass moves back towards the run-up (the vault fails);
+        "forward" when x' < 0 (it moves on over the box); "ideal" when |x'| <= :data:`IDEAL_XDOT`.
+    dt, t_max : float
+        The RK4 step and the horizon.
+    solved : str or None
+        The quantity the ideal takeoff filled in ("speed", "plant_angle", "stiffness"; None: the athlete was
+        complete).
+    """
+
+    vaulter: Vaulter
+    eps: float
+    theta0: float
+    vartheta0: float
+    release_time: float
+    release: dict
+    apex_height: float
+    apex_time: float
+    spring_peak_height: float
+    spring_peak_time: float
+    outcome: str
+    dt: float
+    t_max: float
+    solved: str | None = None
+
+    def to_dict(self) -> dict:
+        """Plain Python (the vaulter under SI names, as :meth:`Vaulter.to_dict`)."""
+        out = asdict(self)
+        out["vaulter"] = self.vaulter.to_dict()
+        return out
+
+    def to_physical(self, vaulter: Vaulter | None = None) -> dict:
+        """This vault in SI, names carrying the unit: the athlete, ``release_time_s``, ``release_x_m``,
+        ``release_y_m``, ``release_xdot_mps``, ``release_ydot_mps``, ``release_speed_mps`` (|(x', y')|),
+        ``apex_height_m``, ``apex_time_s``, ``spring_peak_height_m``, ``spring_peak_time_s``, ``outcome`` and
+        the scales.  ``vaulter`` defaults to the vault's own; another athlete is refused (ValueError)."""
+        from .units import convert, matching_vaulter, to_si
+
+        v = matching_vaulter(self.vaulter if vaulter is None else vaulter, self.eps, self.vartheta0, self.theta0)
+        rel = self.release
+        kinds = {"release_x": "length", "release_y": "length", "release_xdot": "speed", "release_ydot": "speed"}
+        return {
+            **v.to_dict(),
+            "solved": self.solved,
+            "release_time_s": to_si(self.release_time, "time", v),
+            **convert({f"release_{k}": rel[k] for k in ("x", "y", "xdot", "ydot")}, v, kinds),
+            "release_speed_mps": to_si(math.hypot(rel["xdot"], rel["ydot"]), "speed", v),
+            "apex_height_m": to_si(self.apex_height, "length", v),
+            "apex_time_s": to_si(self.apex_time, "time", v),
+            "spring_peak_height_m": to_si(self.spring_peak_height, "length", v),
+            "spring_peak_time_s": to_si(self.spring_peak_time, "time", v),
+            "outcome": self.outcome,
+            "time_scale_s": v.time_scale,
+            "speed_scale_mps": v.speed_scale,
+        }
+
+    def trajectory(self, *, dt: float | None = None):
+        """The release-mode :class:`~polevault.Trajectory` of this vault (pole phase, then the flight to the
+        apex), at the vault's ``dt`` unless given."""
+        from .trajectory import simulate
+
+        return simulate(
+            self.eps, self.theta0, self.vartheta0, mode="release", dt=self.dt if dt is None else dt, t_max=self.t_max
+        )
+
+
+def _outcome(xdot: float) -> str:
+    return "ideal" if abs(xdot) <= IDEAL_XDOT else "falls back" if xdot > 0 else "forward"
 
 
 def _quiet_replace(v: Vaulter, **changes) -> Vaulter:

@@ -296,3 +296,88 @@ def test_physical_results_are_plain_json():
     v = pv.Vaulter.preset("club-men")
     d = v.takeoff().to_physical(v)
     assert json.loads(json.dumps(d)) == d
+
+
+# --- an athlete's own vault (ideal or not) ---------------------------------------------------------------
+def _si_vault(v: pv.Vaulter) -> dict:
+    """The release, apex and spring peak of ``v`` by SciPy in SI (DOP853, rtol 1e-12): the release is the first
+    upward crossing of |X| = R0, the apex the vertex of the flight parabola from it, the spring peak the first
+    later zero of y' turning negative with the mass kept on the spring."""
+    rhs, start = si_rhs(v.stiffness, v.mass, v.pole_length, v.g), si_start(v)
+    release = lambda t, u: math.hypot(u[0], u[1]) - v.pole_length  # noqa: E731
+    release.terminal, release.direction = True, 1
+    sol = solve_ivp(rhs, (0.0, 60.0), start, method="DOP853", events=release, rtol=1e-12, atol=1e-12)
+    assert sol.t_events[0].size == 1
+    t_f, (x, y, vx, vy) = sol.t_events[0][0], sol.y_events[0][0]
+    peak = lambda t, u: u[3]  # noqa: E731
+    peak.direction = -1
+    on = solve_ivp(rhs, (0.0, 60.0), start, method="DOP853", events=peak, rtol=1e-12, atol=1e-12, dense_output=True)
+    t_peak = next(t for t in on.t_events[0] if t > 1e-9)  # y'(0) = 0 turning negative is the start, not a peak
+    return {
+        "release_time_s": t_f,
+        "release_x_m": x,
+        "release_y_m": y,
+        "release_xdot_mps": vx,
+        "release_ydot_mps": vy,
+        "release_speed_mps": math.hypot(vx, vy),
+        "apex_height_m": y + vy**2 / (2 * v.g),
+        "apex_time_s": t_f + vy / v.g,
+        "spring_peak_time_s": t_peak,
+        "spring_peak_height_m": on.sol(t_peak)[1],
+    }
+
+
+@pytest.mark.parametrize(
+    "speed, outcome",
+    [(9.5, "forward"), (5.0, "falls back"), (11.0, "forward")],
+)
+def test_vault_of_a_complete_athlete_matches_solve_ivp_in_si(speed, outcome):
+    v = pv.Vaulter(80.0, 5.0, speed, math.radians(30.0), 1300.0)
+    res = v.vault()
+    d = res.to_physical()
+    ref = _si_vault(v)
+    for name, value in ref.items():
+        assert d[name] == pytest.approx(value, rel=1e-8, abs=1e-8), name
+    assert d["outcome"] == res.outcome == outcome
+    assert (d["release_xdot_mps"] > 0) == (outcome == "falls back")
+    assert d["solved"] is None and d["stiffness_N_per_m"] == 1300.0 and d["speed_mps"] == speed
+    assert d == res.to_physical(v)  # the vault's own athlete is the default
+
+
+def test_ideal_vault_apex_is_energy_conservation():
+    # x' = 0 and r = R0 at release: all the run-up's energy is height, h = V^2 / (2 g) + R0 sin(theta0)
+    v = pv.Vaulter.preset("elite-men")
+    res = v.vault()
+    expected = v.speed**2 / (2 * v.g) + v.pole_length * math.sin(v.plant_angle)
+    d = res.to_physical()
+    assert d["solved"] == "stiffness" and res.outcome == "ideal"
+    assert d["apex_height_m"] == pytest.approx(expected, rel=1e-9)
+    # the same pole given: the same vault, and takeoff() agrees
+    own = pv.Vaulter.preset("elite-men", stiffness=d["stiffness_N_per_m"]).vault().to_physical()
+    assert own["apex_height_m"] == pytest.approx(expected, rel=1e-9) and own["solved"] is None
+    assert own["release_time_s"] == pytest.approx(v.takeoff().to_physical(v)["release_time_s"], rel=1e-9)
+
+
+def test_vault_without_release_is_a_no_release_error():
+    v = pv.Vaulter(80.0, 5.0, 9.5, math.radians(30.0), 1300.0)
+    with pytest.raises(pv.vaulter.NoRelease, match=r"this athlete's vault has no release .*stiffness=1300 N/m.*r = 1"):
+        v.vault(t_max=0.5)  # the spring is still compressed at tau = 0.5
+    with pytest.raises(ValueError, match="`t_max` must be"):
+        v.vault(t_max=-1.0)
+
+
+def test_vault_to_physical_refuses_another_athlete_and_is_plain_json():
+    import json
+
+    res = pv.Vaulter(80.0, 5.0, 9.5, math.radians(30.0), 1300.0).vault()
+    with pytest.raises(ValueError, match="`vaulter.stiffness` = 1500"):
+        res.to_physical(pv.Vaulter(80.0, 5.0, 9.5, math.radians(30.0), 1500.0))
+    json.dumps(res.to_dict())
+    json.dumps(res.to_physical())
+    tr = res.trajectory()
+    assert tr.release_time == res.release_time and tr.apex_height == res.apex_height
+
+
+def test_takeoff_of_a_non_ideal_athlete_points_at_vault():
+    with pytest.raises(ValueError, match=r"vault\(\) \(`polevault vault`\) gives this athlete's own vault"):
+        pv.Vaulter(80.0, 5.0, 9.5, math.radians(30.0), 1300.0).takeoff()
