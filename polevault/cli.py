@@ -232,6 +232,65 @@ def _print_si_takeoff(res, vaulter, as_json: bool) -> None:
     )
 
 
+def _cmd_vault(args) -> int:
+    """``polevault vault``: the athlete's own vault (its pole, speed and angle, ideal or not) in SI."""
+    if args.plot:
+        from .plots import image_format
+
+        image_format(args.plot, "--plot")
+        outputs.check_file(args.plot, "--plot")
+    if args.out:
+        outputs.check_file(args.out, "--out")
+    vaulter = _vaulter(args)
+    if vaulter is None:
+        raise ValueError(
+            "give the athlete: --mass --pole-length --speed --plant-angle --stiffness (one may be left out: the "
+            "ideal takeoff solves it), or --preset NAME"
+        )
+    res = vaulter.vault(dt=args.dt, t_max=args.t_max)
+    d = res.to_physical()
+    data = {"physical": d, "nondimensional": {k: v for k, v in res.to_dict().items() if k != "vaulter"}}
+    if args.json:
+        print(json.dumps(data, indent=2))
+    else:
+        solved = d["solved"]
+        mark = {
+            n: "  (solved: the ideal takeoff)" if n == solved else "" for n in ("speed", "plant_angle", "stiffness")
+        }
+        angle = d["plant_angle_rad"]
+        outcome = {
+            "ideal": "the ideal takeoff (x' = 0 at release)",
+            "forward": "x' < 0 at release: the mass moves on over the box",
+            "falls back": "x' > 0 at release: the mass moves back towards the run-up (the vault fails)",
+        }[d["outcome"]]
+        print(f"vault of the athlete: {outcome}")
+        print(
+            _table(
+                [
+                    ("mass", f"{d['mass_kg']:.6g} kg"),
+                    ("pole length R0", f"{d['pole_length_m']:.6g} m"),
+                    ("run-up speed", f"{d['speed_mps']:.4f} m/s{mark['speed']}"),
+                    ("plant angle", f"{angle:.6f} rad ({math.degrees(angle):.3f} deg){mark['plant_angle']}"),
+                    ("pole stiffness k", f"{d['stiffness_N_per_m']:.2f} N/m{mark['stiffness']}"),
+                    ("eps, vartheta0, theta0", f"{res.eps:.6g}, {res.vartheta0:.6g}, {res.theta0:.6g}"),
+                    ("release time", f"{d['release_time_s']:.4f} s"),
+                    ("release x, y", f"{d['release_x_m']:.4f} m, {d['release_y_m']:.4f} m"),
+                    ("release speed", f"{d['release_speed_mps']:.4f} m/s"),
+                    ("release x', y'", f"{d['release_xdot_mps']:.4g} m/s, {d['release_ydot_mps']:.4f} m/s"),
+                    ("free-flight apex", f"{d['apex_height_m']:.4f} m at t = {d['apex_time_s']:.4f} s"),
+                    ("spring peak", f"{d['spring_peak_height_m']:.4f} m at t = {d['spring_peak_time_s']:.4f} s"),
+                ]
+            )
+        )
+    if args.plot:
+        from .plots import save, trajectory_figure
+
+        save(trajectory_figure(res.trajectory(), vaulter=res.vaulter), args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    _write_json(args.out, data)
+    return 0
+
+
 def _cmd_reality(args) -> int:
     from .reality import reality, report
 
@@ -1177,6 +1236,24 @@ def build_parser() -> argparse.ArgumentParser:
         "(.png, .pdf, .svg, ...) sets the format",
     )
     p.set_defaults(func=_cmd_takeoff)
+
+    p = sub.add_parser(
+        "vault",
+        help="an athlete's own vault (its pole, speed and plant angle, ideal or not) in metres and seconds",
+        parents=[common],
+        description="The release-mode vault of one athlete: release time, position and speed, free-flight apex "
+        "and spring peak in SI.  Unlike takeoff, the athlete need not take off ideally.",
+        epilog=_EPILOG,
+    )
+    _add_si(p, spread=False)
+    p.add_argument("--dt", type=number, default=1e-3, help="RK4 step, in units of sqrt(m/k) (default 1e-3)")
+    p.add_argument(
+        "--t-max", type=number, default=30.0, help="horizon for the release, in units of sqrt(m/k) (default 30)"
+    )
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--out", metavar="FILE", help="also write the result as JSON into FILE, e.g. out/vault.json")
+    p.add_argument("--plot", metavar="FILE", help="draw the trajectory in metres into FILE, e.g. out/vault.png")
+    p.set_defaults(func=_cmd_vault)
 
     p = sub.add_parser(
         "mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)", parents=[common], epilog=_EPILOG

@@ -158,3 +158,51 @@ def test_reproduce_with_a_vaulter_adds_the_section(tmp_path):
 def test_reality_refuses_an_unknown_vaulter():
     with pytest.raises(ValueError, match="`vaulter` must be one of"):
         reality.reality("martians")
+
+
+# --- polevault vault: an athlete's own vault ---------------------------------------------------------------
+VAULT_ARGS = ("--mass", "80", "--pole-length", "5", "--speed", "9.5", "--plant-angle", "30deg", "--stiffness", "1300")
+
+
+def test_vault_prints_the_si_figures_and_writes_json_and_plot(capsys, tmp_path):
+    out_json, plot = tmp_path / "out" / "vault.json", tmp_path / "out" / "vault.png"
+    rc, out, err = _run(capsys, "vault", *VAULT_ARGS, "--out", str(out_json), "--plot", str(plot))
+    assert rc == 0, err
+    d = pv.Vaulter(80.0, 5.0, 9.5, math.radians(30.0), 1300.0).vault().to_physical()
+    assert "x' < 0 at release: the mass moves on over the box" in out
+    assert f"release time            {d['release_time_s']:.4f} s" in out
+    assert f"release speed           {d['release_speed_mps']:.4f} m/s" in out
+    assert f"free-flight apex        {d['apex_height_m']:.4f} m" in out
+    assert f"spring peak             {d['spring_peak_height_m']:.4f} m" in out
+    written = json.loads(out_json.read_text())
+    assert written["physical"] == pytest.approx(d) and written["nondimensional"]["outcome"] == "forward"
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rc, out, _ = _run(capsys, "vault", *VAULT_ARGS, "--json")
+    assert rc == 0 and json.loads(out) == written
+
+
+def test_vault_of_a_preset_solves_its_pole(capsys):
+    rc, out, err = _run(capsys, "vault", "--preset", "elite-men", "--json")
+    assert rc == 0, err
+    d = json.loads(out)["physical"]
+    v = pv.Vaulter.preset("elite-men")
+    assert d["solved"] == "stiffness" and d["outcome"] == "ideal"
+    assert d["apex_height_m"] == pytest.approx(v.speed**2 / (2 * G) + v.pole_length * math.sin(v.plant_angle), rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "args, rc, match",
+    [
+        ((), 2, "polevault vault: error: give the athlete: --mass --pole-length"),
+        ((*VAULT_ARGS, "--t-max", "0.5"), 1, "polevault vault: failed: this athlete's vault has no release"),
+        ((*VAULT_ARGS, "--plot", "out/vault"), 2, "`--plot` must end in an image extension"),
+    ],
+)
+def test_vault_failures_are_one_line(capsys, args, rc, match):
+    code, out, err = _run(capsys, "vault", *args)
+    assert code == rc and out == "" and err.count("\n") == 1 and match in err, err
+
+
+def test_takeoff_of_a_complete_non_ideal_athlete_points_at_vault(capsys):
+    rc, _, err = _run(capsys, "takeoff", *VAULT_ARGS)
+    assert rc == 2 and "(`polevault vault`) gives this athlete's own vault" in err, err
