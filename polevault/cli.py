@@ -666,8 +666,8 @@ def _json_number(v):
 
 def _sweep_vaulter(args, grid: dict):
     """The Vaulter of a sweep's SI options, or None: a quantity the grid sweeps is not also an option (its
-    first grid value stands in for it); an unknown speed is the ideal takeoff of every point, an unknown
-    plant angle or stiffness is solved once, unless the grid sweeps a quantity it depends on."""
+    first grid value stands in for it); the unknown is the ideal takeoff of every point (a plant angle or
+    stiffness is solved once when the grid sweeps none of the athlete's quantities)."""
     from .sweeps import AXES, SI_AXES
 
     swept = {name: grid[name][0] for name in SI_AXES if name in grid}
@@ -687,13 +687,8 @@ def _sweep_vaulter(args, grid: dict):
             f"--grid {model[0]} (nondimensional) cannot be mixed with the SI options: with a vaulter the grid "
             "sweeps its quantities (mass, pole_length, speed, plant_angle, stiffness), sigma or cv"
         )
-    if vaulter.unknown in (None, "speed"):
+    if vaulter.unknown in (None, "speed") or swept:
         return vaulter
-    if swept:
-        raise ValueError(
-            f"{_flag(vaulter.unknown)} is needed when the grid sweeps {next(iter(swept))} (only an unknown --speed "
-            "is solved at every point, as its ideal takeoff)"
-        )
     return vaulter.solve()
 
 

@@ -149,7 +149,8 @@ class _SISetter:
 
     def __call__(self, keywords: dict, value: float) -> dict:
         athlete = {**keywords["_vaulter"], self.quantity: value}
-        if athlete["stiffness"] is None or athlete["plant_angle"] is None:  # set by a later axis of the grid
+        # a later axis sets the one that is None, or the point solves it (``"_solve"``)
+        if athlete["stiffness"] is None or athlete["plant_angle"] is None:
             return {**keywords, "_vaulter": athlete}
         return {**keywords, "_vaulter": athlete, **athlete_parameters(athlete)}
 
@@ -172,21 +173,27 @@ for _name, _unit in SI_AXES.items():
     )
 
 
-def _athlete(vaulter, grid: Mapping) -> dict:
-    """The vaulter's SI quantities; an unknown stiffness or plant angle must be swept (an unknown speed
-    is the ideal takeoff at every point)."""
+def _athlete(vaulter, grid: Mapping) -> tuple[dict, str | None]:
+    """The vaulter's SI quantities, and its unknown stiffness or plant angle that the grid does not sweep
+    (solved at every point by :meth:`polevault.Vaulter.solve`; an unknown speed is the ideal takeoff of every
+    point's Study)."""
     from .vaulter import Vaulter
 
     if not isinstance(vaulter, Vaulter):
         raise ValueError(f"`vaulter` must be a polevault.Vaulter, got {validate.show(vaulter)}")
     athlete = {name: getattr(vaulter, name) for name in (*SI_AXES, "g")}
     missing = [name for name in ("stiffness", "plant_angle") if athlete[name] is None and name not in grid]
-    if missing:
-        raise ValueError(
-            f"`vaulter.{missing[0]}` is None: sweep it in `grid` or give it (only an unknown speed is solved "
-            "at every point, as the ideal takeoff)"
-        )
-    return athlete
+    return athlete, (missing[0] if missing else None)
+
+
+def _solved(keywords: dict, unknown: str) -> dict:
+    """The keywords with the point's athlete completed by its ideal takeoff (its ``unknown`` solved) and the
+    nondimensional parameters of that athlete."""
+    from .vaulter import Vaulter
+
+    done = Vaulter(**keywords["_vaulter"]).solve()
+    athlete = {**keywords["_vaulter"], unknown: getattr(done, unknown)}
+    return {**keywords, "_vaulter": athlete, **{name: getattr(done, name) for name in SPACE.names}}
 
 
 def register_axis(axis: Axis) -> None:
@@ -209,12 +216,23 @@ class Point:
     q: int
     seed: int
 
-    def study(self) -> stochastic.Study:
-        """The point's :class:`polevault.Study` (the study keywords with each axis's value set)."""
+    def resolved(self) -> dict:
+        """The point's study keywords: each axis's value set, then a vaulter's unknown stiffness or plant angle
+        (``"_solve"``) solved for the point's athlete (ValueError when it has no ideal takeoff)."""
         keywords = dict(self.keywords)
         for axis in self.axes:
             keywords = axis.apply(keywords, self.values[axis.name])
-        return stochastic.Study(**{k: v for k, v in keywords.items() if not k.startswith("_")})
+        if keywords.get("_solve") is not None:
+            keywords = _solved(keywords, keywords["_solve"])
+        return keywords
+
+    def study(self) -> stochastic.Study:
+        """The point's :class:`polevault.Study` (the study keywords with each axis's value set)."""
+        return _study(self.resolved())
+
+
+def _study(keywords: Mapping) -> stochastic.Study:
+    return stochastic.Study(**{k: v for k, v in keywords.items() if not k.startswith("_")})
 
 
 def run_method(study: stochastic.Study, method: str, *, n: int = 3000, q: int = 5, seed: int = 0):
@@ -232,23 +250,30 @@ def run_method(study: stochastic.Study, method: str, *, n: int = 3000, q: int = 
     return monte_carlo(study, n, seed=seed)
 
 
-def columns(names: Sequence[str], outputs_: Sequence[str]) -> tuple[str, ...]:
-    """The columns of a sweep's rows: the grid names, the nominal parameters not swept, release_time and
-    apex of the nominal vault, ``<output>_mean`` and ``<output>_std``, n_failed, status, reason."""
+def columns(names: Sequence[str], outputs_: Sequence[str], solved: str | None = None) -> tuple[str, ...]:
+    """The columns of a sweep's rows: the grid names, the vaulter's quantity ``solved`` at every point (in its
+    SI unit) if any, the nominal parameters not swept, release_time and apex of the nominal vault,
+    ``<output>_mean`` and ``<output>_std``, n_failed, status, reason."""
     stats = [f"{o}_{s}" for o in outputs_ for s in ("mean", "std")]
     nominal = [p for p in SPACE if p not in names]
-    return (*names, *nominal, "release_time", "apex", *stats, "n_failed", "status", "reason")
+    extra = () if solved is None else (solved,)
+    return (*names, *extra, *nominal, "release_time", "apex", *stats, "n_failed", "status", "reason")
 
 
 def evaluate(point: Point) -> dict:
     """The row of one grid point (see :func:`columns`); a point that fails has NaN values and the error
     in ``reason``, a point whose run warns the warnings in ``reason``."""
-    row = {**point.values, **dict.fromkeys(columns(list(point.values), point.outputs)[len(point.values) :], math.nan)}
+    solve = point.keywords.get("_solve")
+    names = columns(list(point.values), point.outputs, solve)
+    row = {**point.values, **dict.fromkeys(names[len(point.values) :], math.nan)}
     row.update(n_failed=0, status="ok", reason="")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            study = point.study()
+            keywords = point.resolved()
+            if solve is not None:
+                row[solve] = keywords["_vaulter"][solve]
+            study = _study(keywords)
             row.update(_nominal(study))
             res = run_method(study, point.method, n=point.n, q=point.q, seed=point.seed)
         except POINT_ERRORS as err:
@@ -499,8 +524,11 @@ def sweep(
     vaulter : Vaulter, optional
         An athlete whose SI quantities the grid may sweep (:data:`SI_AXES`: mass, pole_length, speed,
         plant_angle, stiffness, in kg, m, m/s, rad, N/m); its quantities give eps, vartheta0 and theta0 at
-        every point (an unknown speed: the ideal takeoff of each point), so those cannot be given beside
-        it.  ``SweepResult.to_physical(vaulter)`` converts the rows.
+        every point, so those cannot be given beside it.  Its unknown (None) is the ideal takeoff of each
+        point: an unknown speed is solved by the point's Study, an unknown stiffness or plant angle the grid
+        does not sweep by :meth:`polevault.Vaulter.solve` at each point (a pole re-chosen at each speed), and
+        the rows then carry it (column ``stiffness`` in N/m, or ``plant_angle`` in rad).
+        ``SweepResult.to_physical(vaulter)`` converts the rows.
     **study
         The other :class:`polevault.Study` keywords (sigma, uncertain, correlation, eps, theta0, vartheta0,
         random, t, dt), the same at every point.
@@ -529,8 +557,10 @@ def sweep(
         given = [name for name in SPACE if study.get(name) is not None]
         if given:
             raise ValueError(f"give `vaulter` or `{given[0]}`, not both (the vaulter fixes the nominal parameters)")
-        athlete = _athlete(vaulter, grid if isinstance(grid, Mapping) else {})
+        athlete, solve = _athlete(vaulter, grid if isinstance(grid, Mapping) else {})
         keywords["_vaulter"] = athlete
+        if solve is not None:
+            keywords["_solve"] = solve
         if athlete["stiffness"] is not None and athlete["plant_angle"] is not None:
             with warnings.catch_warnings():  # the vaulter has warned about its ranges (a point's row records them)
                 warnings.simplefilter("ignore", RuntimeWarning)
@@ -551,7 +581,7 @@ def sweep(
         rows = _run_local(tasks, tick) if client is None else _run_on(client, tasks, tick)
     return SweepResult(
         tuple(rows),
-        columns(list(checked), outputs_),
+        columns(list(checked), outputs_, keywords.get("_solve")),
         checked,
         method,
         mode,

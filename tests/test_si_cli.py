@@ -204,7 +204,6 @@ def test_bad_si_input_is_one_line(command, args, match, capsys, tmp_path):
     "grid, match",
     [
         ("eps=0.08,0.1", r"--grid eps \(nondimensional\) cannot be mixed with the SI options"),
-        ("speed=9,10", "--stiffness is needed when the grid sweeps speed"),
         ("stiffness=-5,1000", r"`grid\['stiffness'\]` must be > 0 N/m, got -5.0"),
     ],
 )

@@ -50,7 +50,6 @@ def test_an_unknown_speed_is_the_ideal_takeoff_of_each_point():
         ({"stiffness": [1500.0]}, {}, r"give the athlete as `vaulter=`"),
         ({"stiffness": [-1.0]}, {"vaulter": "athlete"}, r"`grid\['stiffness'\]` must be > 0 N/m"),
         ({"plant_angle": [2.0]}, {"vaulter": "athlete"}, r"`grid\['plant_angle'\]` must be in \(0, pi/2\)"),
-        ({"mass": [70.0]}, {"vaulter": "no-stiffness"}, r"`vaulter.stiffness` is None: sweep it"),
         ({"mass": [70.0]}, {"vaulter": "athlete", "eps": 0.1}, r"give `vaulter` or `eps`, not both"),
     ],
 )
@@ -58,7 +57,45 @@ def test_bad_si_sweeps_name_the_argument(grid, kwargs, match):
     kwargs = dict(kwargs)
     if kwargs.get("vaulter") == "athlete":
         kwargs["vaulter"] = _athlete()
-    elif kwargs.get("vaulter") == "no-stiffness":
-        kwargs["vaulter"] = _athlete(stiffness=None)
     with pytest.raises(ValueError, match=match):
         pv.sweep(grid, **kwargs)
+
+
+def test_an_unknown_stiffness_is_the_ideal_pole_of_each_point():
+    # a pole re-chosen at each speed: the rows carry the stiffness Vaulter.solve() gives that athlete
+    speeds = [9.0, 9.5, 4.5]  # no ideal pole at 4.5 m/s: that point fails, naming the stiffness
+    res = pv.sweep({"speed": speeds}, vaulter=_athlete(stiffness=None), method="pm1")
+    assert "stiffness" in res.columns
+    for row, speed in zip(res.rows[:2], speeds):
+        done = _athlete(speed=speed, stiffness=None).solve()
+        assert row["status"] == "ok", row["reason"]
+        assert row["stiffness"] == pytest.approx(done.stiffness, rel=1e-12)
+        assert row["eps"] == pytest.approx(done.eps, rel=1e-12)
+        assert row["vartheta0"] == pytest.approx(done.vartheta0, rel=1e-12)
+        alone = pv.perturbation(0.05, eps=done.eps, vartheta0=done.vartheta0, theta0=done.theta0, mode="release")
+        assert row["apex_mean"] == pytest.approx(alone.release["apex"][0], rel=1e-10)
+    failed = res.rows[2]
+    assert failed["status"] == "failed" and "no ideal takeoff" in failed["reason"] and "`stiffness`" in failed["reason"]
+    assert math.isnan(failed["stiffness"])
+    si = res.to_physical(_athlete(stiffness=None))
+    assert [r["stiffness_N_per_m"] for r in si[:2]] == pytest.approx([r["stiffness"] for r in res.rows[:2]], rel=1e-12)
+    assert si[0]["speed_mps"] == pytest.approx(9.0, rel=1e-12)
+
+
+def test_an_unknown_plant_angle_is_solved_at_each_swept_stiffness():
+    res = pv.sweep({"stiffness": [1400.0, 1600.0]}, vaulter=_athlete(plant_angle=None), method="pm1")
+    for row in res.rows:
+        done = _athlete(plant_angle=None, stiffness=row["stiffness"]).solve()
+        assert row["plant_angle"] == pytest.approx(done.plant_angle, rel=1e-12)
+        assert row["theta0"] == pytest.approx(done.plant_angle, rel=1e-12)
+
+
+def test_the_command_line_sweeps_speed_with_the_pole_solved_at_each_point(capsys):
+    from polevault import cli
+
+    assert cli.main(["sweep", "--grid", "speed=9,9.5", "--preset", "elite-men", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "stiffness_N_per_m" in out
+    for speed in (9.0, 9.5):
+        k = pv.Vaulter.preset("elite-men", speed=speed).solve().stiffness
+        assert f"{k:.6g}" in out
