@@ -1093,7 +1093,8 @@ def _cmd_map(args) -> int:
             pole_length=athlete.pole_length,
             g=athlete.g,
         )
-    print(f"takeoff map: {res.shape[0]} eps x {res.shape[1]} theta0, {res.elapsed_s:.2f} s")
+    axes = ("eps", "theta0") if athlete is None else ("stiffness", "plant angle")
+    print(f"takeoff map: {res.shape[0]} {axes[0]} x {res.shape[1]} {axes[1]}, {res.elapsed_s:.2f} s")
     print(_table([(f"{n} point(s)", reason) for reason, n in res.reasons().items()]))
     ok = res.status == 0
     if ok.any() and athlete is None:

@@ -933,5 +933,5 @@ def write_map(tmap: TakeoffMap, directory, vaulter=None) -> list:
             writer.writerow((*names, "status", "reason"))
             for *values, code in zip(*(np.ravel(c) for c in cols)):
                 writer.writerow([repr(float(v)) for v in values] + [int(code), MESSAGES[int(code)]])
-        plots.save(map_plots.takeoff_map_figure(tmap), paths[2], stage=stage)
+        plots.save(map_plots.takeoff_map_figure(tmap, vaulter=vaulter), paths[2], stage=stage)
     return [Path(p) for p in paths]

@@ -100,3 +100,53 @@ def test_a_failing_save_keeps_the_previous_file_and_leaves_no_temporary(traj, tm
         plots.save(fig, path)
     assert [p.name for p in tmp_path.iterdir()] == ["vault.png"]
     assert path.read_bytes() == b"previous"
+
+
+# --- the takeoff map's figure: an athlete's in SI, labelled colorbars, even bands ---------------------------
+def _colorbar_labels(fig) -> list[str]:
+    """The labels of the figure's colorbars (the axes a colorbar draws into carry its label)."""
+    return [ax.get_ylabel() for ax in fig.axes if ax.get_label() == "<colorbar>"]
+
+
+@pytest.fixture(scope="module")
+def si_map():
+    import polevault as pv
+
+    k, angle = np.array([1200.0, 1600.0, 2000.0]), np.radians([25.0, 30.0, 35.0])
+    return pv.takeoff_map(stiffness=k, plant_angle=angle, mass=80.0, pole_length=5.0)
+
+
+def test_si_map_figure_is_in_metres_newtons_and_degrees(si_map, tmp_path, monkeypatch):
+    from types import SimpleNamespace
+
+    from polevault import map_plots, takeoffmap
+
+    athlete = SimpleNamespace(mass=80.0, pole_length=5.0, g=9.81)
+    drawn = []
+    monkeypatch.setattr(plots, "save", lambda fig, path, stage=None: drawn.append(fig))
+    takeoffmap.write_map(si_map, tmp_path / "map", vaulter=athlete)  # the figure the CLI's --out writes
+    [fig] = drawn
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    assert panels[0].get_ylabel() == "pole stiffness $k$ (N/m)"
+    assert all(ax.get_xlabel() == r"plant angle $\theta_0$ (deg)" for ax in panels)
+    assert _colorbar_labels(fig) == ["run-up speed $V_0$ (m/s)", "apex $h$ (m)"]
+    lo, hi = panels[0].get_ylim()
+    assert lo == pytest.approx(1200.0) and hi == pytest.approx(2000.0)  # the stiffness axis, not eps
+    lo, hi = panels[0].get_xlim()
+    assert lo == pytest.approx(25.0) and hi == pytest.approx(35.0)
+    nd = map_plots.takeoff_map_figure(si_map)
+    assert _colorbar_labels(nd) == [r"$\vartheta_0 = V_0 / (R_0 \sqrt{k/m})$", "$h$ (over $R_0$)"]
+
+
+def test_map_bands_are_even_with_a_long_tail_in_one_band():
+    from polevault import map_plots
+
+    rng = np.random.default_rng(0)
+    apex = np.concatenate([rng.uniform(1.0, 1.5, 950), rng.uniform(1.5, 13.5, 50)])  # a 1/eps tail
+    levels, extend = map_plots._levels(apex)
+    steps = np.diff(levels)
+    assert np.allclose(steps, steps[0]) and extend == "max"
+    assert levels[0] <= apex.min() and levels[-1] < apex.max() and len(levels) >= 6
+    levels, extend = map_plots._levels(np.linspace(0.05, 0.95, 400))
+    assert extend == "neither" and levels[0] <= 0.05 and levels[-1] >= 0.95
+    assert np.allclose(np.diff(levels), np.diff(levels)[0])

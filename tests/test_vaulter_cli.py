@@ -206,3 +206,10 @@ def test_vault_failures_are_one_line(capsys, args, rc, match):
 def test_takeoff_of_a_complete_non_ideal_athlete_points_at_vault(capsys):
     rc, _, err = _run(capsys, "takeoff", *VAULT_ARGS)
     assert rc == 2 and "(`polevault vault`) gives this athlete's own vault" in err, err
+
+
+def test_si_map_names_its_axes_in_si(capsys):
+    argv = ["map", "--mass", "80", "--pole-length", "5", "--stiffness", "1400:1600:2", "--plant-angle", "30deg"]
+    rc, out, err = _run(capsys, *argv)
+    assert rc == 0, err
+    assert out.startswith("takeoff map: 2 stiffness x 1 plant angle, ")
