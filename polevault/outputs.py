@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import secrets
+import stat
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -21,6 +22,38 @@ def _existing_ancestor(path: Path) -> Path:
     while not path.exists() and path != path.parent:
         path = path.parent
     return path
+
+
+def _kind(path: Path) -> str | None:
+    """What ``path`` is when it exists and is not a regular file ("a directory", "a character device", ...),
+    else None (a regular file, a symbolic link to one, or nothing there)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None  # nothing there (or a dangling link): the rename creates a regular file
+    for test, kind in (
+        (stat.S_ISREG, None),
+        (stat.S_ISDIR, "a directory"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return kind
+    return "not a regular file"
+
+
+def check_regular(path, name: str) -> Path:
+    """``path`` unless something other than a regular file is there: the rename that completes a write
+    would replace a device node, a FIFO or a socket with a regular file (as root, deleting /dev/null)."""
+    p = Path(path)
+    kind = _kind(p)
+    if kind == "a directory":
+        raise ValueError(f"`{name}` must name a file, got {str(path)!r}, which is a directory")
+    if kind is not None:
+        raise ValueError(f"`{name}` must name a regular file or a new one, got {str(path)!r}, which is {kind}")
+    return p
 
 
 def _temporary_name(directory: Path, name: str) -> Path:
@@ -54,7 +87,8 @@ def check_dir(path, name: str) -> Path:
     """
     p = Path(path)
     if p.exists() and not p.is_dir():
-        raise ValueError(f"`{name}` must be a directory, got {str(path)!r}, which is a file")
+        kind = _kind(p) or "a file"
+        raise ValueError(f"`{name}` must be a directory, got {str(path)!r}, which is {kind}")
     base = _existing_ancestor(p)
     if not base.is_dir():
         raise ValueError(
@@ -65,10 +99,9 @@ def check_dir(path, name: str) -> Path:
 
 
 def check_file(path, name: str) -> Path:
-    """``path`` as a file that can be written: not a directory, in a directory that exists or can be created."""
-    p = Path(path)
-    if p.is_dir():
-        raise ValueError(f"`{name}` must name a file, got {str(path)!r}, which is a directory")
+    """``path`` as a file that can be written: a regular file or nothing yet (not a directory, a device, a FIFO
+    or a socket), in a directory that exists or can be created."""
+    p = check_regular(path, name)
     base = _existing_ancestor(p.parent)
     if not base.is_dir():
         raise ValueError(
@@ -79,14 +112,15 @@ def check_file(path, name: str) -> Path:
 
 
 def check_files(directory, names: Iterable[str], name: str) -> list[Path]:
-    """``directory`` as by :func:`check_dir`, and none of ``names`` in it a directory."""
+    """``directory`` as by :func:`check_dir`, and each of ``names`` in it a regular file or nothing yet."""
     d = check_dir(directory, name)
     paths = [d / n for n in names]
     for p in paths:
-        if p.is_dir():
+        kind = _kind(p)
+        if kind is not None:
             raise ValueError(
                 f"`{name}` must be a directory where {p.name} can be written, got {str(directory)!r} "
-                f"({str(p)!r} is a directory)"
+                f"({str(p)!r} is {kind})"
             )
     return paths
 
@@ -111,17 +145,25 @@ class Stage:
             d.mkdir()
             self._created.append(d)
 
-    def open(self, path, mode: str = "w", newline: str | None = None) -> IO:
-        """A new temporary file that :meth:`commit` renames onto ``path`` ("w" text UTF-8, or "wb")."""
-        final = Path(path)
-        self._makedirs(final.parent)
-        while True:
-            tmp = _temporary_name(final.parent, final.name)
-            try:
-                fd = _create_exclusive(tmp)
-                break
-            except FileExistsError:
-                continue
+    def open(self, path, mode: str = "w", newline: str | None = None, *, name: str = "path") -> IO:
+        """A new temporary file that :meth:`commit` renames onto ``path`` ("w" text UTF-8, or "wb").
+
+        ``path`` must be a regular file or nothing yet (``ValueError`` naming ``name`` otherwise): the
+        rename would replace a device node, a FIFO or a socket.  An ``OSError`` names ``path``, not the
+        temporary file.
+        """
+        final = check_regular(path, name)
+        try:
+            self._makedirs(final.parent)
+            while True:
+                tmp = _temporary_name(final.parent, final.name)
+                try:
+                    fd = _create_exclusive(tmp)
+                    break
+                except FileExistsError:
+                    continue
+        except OSError as err:
+            raise _naming(err, final) from None
         try:
             fh = os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": newline}))
         except BaseException:
@@ -137,13 +179,27 @@ class Stage:
 
     def commit(self) -> None:
         """Rename every complete temporary file onto its name, in the order they were opened."""
-        for _, _, fh in self._pending:
-            fh.close()
+        for _, final, fh in self._pending:
+            try:
+                fh.close()
+            except OSError as err:  # the last flush: a full disk
+                raise _naming(err, final) from None
         while self._pending:
             tmp, final, _ = self._pending[0]
-            os.replace(tmp, final)
+            check_regular(final, "path")  # not replaced by a device or a FIFO since it was opened
+            try:
+                os.replace(tmp, final)
+            except OSError as err:
+                raise _naming(err, final) from None
             self._pending.pop(0)
         self._created.clear()
+
+    def named(self, err: OSError) -> OSError:
+        """``err`` naming the file given instead of its temporary file, if it names one of this stage's."""
+        for tmp, final, _ in self._pending:
+            if err.filename in (tmp, str(tmp)):
+                return _naming(err, final)
+        return err
 
     def discard(self) -> None:
         """Remove every temporary file not yet renamed, and the directories created for them if empty."""
@@ -162,12 +218,25 @@ class Stage:
         self._created.clear()
 
 
+def _naming(err: OSError, path: Path) -> OSError:
+    """An OSError of the same kind (errno) as ``err`` naming ``path``."""
+    if err.errno is None:
+        return OSError(f"cannot write {str(path)!r}: {err}")
+    return OSError(err.errno, err.strerror, str(path))
+
+
 @contextmanager
 def staged() -> Iterator[Stage]:
     """A :class:`Stage` committed when the block completes and discarded on any exception (Ctrl-C included)."""
     stage = Stage()
     try:
         yield stage
+    except OSError as err:
+        named = stage.named(err)
+        stage.discard()
+        if named is err:
+            raise
+        raise named from None
     except BaseException:
         stage.discard()
         raise
@@ -181,6 +250,12 @@ def staged() -> Iterator[Stage]:
 @contextmanager
 def atomic(path, mode: str = "w", newline: str | None = None) -> Iterator[IO]:
     """One file written under a temporary name and renamed onto ``path`` when the block completes."""
-    with staged() as stage:
-        with stage.open(path, mode, newline) as fh:
-            yield fh
+    final = Path(path)
+    try:
+        with staged() as stage:
+            with stage.open(path, mode, newline) as fh:
+                yield fh
+    except OSError as err:
+        if err.filename is not None:
+            raise
+        raise _naming(err, final) from None  # a write's error (a full disk) names no file

@@ -397,6 +397,7 @@ class SweepResult:
         from .sweep_plots import heatmap_figure
 
         image_format(path)
+        outputs.check_regular(path, "path")  # before drawing
         save(heatmap_figure(self, value, vaulter=vaulter), path, stage=stage)
 
 

@@ -653,3 +653,70 @@ def test_a_long_output_name_is_written(tmp_path, capsys):
     path = tmp_path / ("f" * 240 + ".png")
     assert _exit(["takeoff", "--plot", str(path)]) == 0
     assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+# --- outputs onto a device node or a FIFO: refused before computing, the node left as it was ---------------
+_WRITERS = {
+    "takeoff --plot": (["takeoff", "--plot", "{file}"], "polevault.takeoff", "solve_takeoff"),
+    "clearance --out": (["clearance", "1.6", "--out", "{file}"], "polevault.clearance", "clearance_probability"),
+    "optimize --out": (["optimize", "--out", "{file}"], "polevault.optimize", "optimize_takeoff"),
+    "optimize --plot": (["optimize", "--plot", "{file}"], "polevault.optimize", "optimize_takeoff"),
+    "mc --out": (["mc", "--out", "{dir}"], "polevault.montecarlo", "monte_carlo"),
+    "sweep --out": (["sweep", "--grid", "eps=0.1,0.12", "--out", "{dir}"], "polevault.sweeps", "sweep"),
+    "map --out": (["map", "--out", "{dir}"], "polevault.takeoffmap", "takeoff_map"),
+    "sobol --out": (["sobol", "--out", "{dir}"], "polevault.sobol_indices", "sobol"),
+    "reproduce --out": (["reproduce", "--out", "{dir}"], "polevault.reproduce", "solve_takeoff"),
+}
+#: the file of each command's directory that is made a FIFO
+_IN_DIR = {
+    "mc": "mc.csv",
+    "sweep": "sweep.csv",
+    "map": "takeoff_map.csv",
+    "sobol": "sobol.json",
+    "reproduce": "fig2.png",
+}
+
+
+@pytest.mark.parametrize(
+    "writer, node",
+    # /dev/null has no image extension, so a --plot onto it is refused for that first
+    [(w, n) for w in _WRITERS for n in ("fifo", "/dev/null") if not (n == "/dev/null" and "--plot" in w)],
+)
+def test_an_output_onto_a_fifo_or_a_device_is_refused_before_computing(capsys, tmp_path, monkeypatch, writer, node):
+    import importlib
+    import os
+    import stat
+
+    from polevault import outputs
+
+    argv, module, name = _WRITERS[writer]
+    command = argv[0]
+
+    def computed(*args, **kwargs):
+        raise AssertionError(f"{command} started computing before rejecting its output")
+
+    real = os.replace
+
+    def replace(src, dst, *args, **kwargs):  # a guard: a regression fails here instead of replacing /dev/null
+        assert os.path.realpath(dst) != os.devnull, "an output was renamed onto /dev/null"
+        return real(src, dst, *args, **kwargs)
+
+    monkeypatch.setattr(importlib.import_module(module), name, computed)
+    monkeypatch.setattr(outputs.os, "replace", replace)
+    in_dir = "{dir}" in argv
+    if node == "/dev/null":
+        target, fifo = os.devnull, None  # also as a directory option: a device is not a directory
+    elif in_dir:
+        target, fifo = str(tmp_path), tmp_path / _IN_DIR[command]
+    else:
+        target = str(tmp_path / ("pipe.png" if "--plot" in writer else "pipe.json"))
+        fifo = Path(target)
+    if fifo is not None:
+        os.mkfifo(fifo)
+    assert _exit([a.replace("{file}", target).replace("{dir}", target) for a in argv]) == 2
+    line = _one_line(capsys, f"polevault {command}: error: `--")
+    assert ("FIFO" if fifo is not None else "character device") in line, line
+    assert stat.S_ISCHR(os.stat(os.devnull).st_mode)
+    if fifo is not None:
+        assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+        assert sorted(p.name for p in tmp_path.iterdir()) == [fifo.name]

@@ -76,3 +76,128 @@ def test_written_files_have_the_usual_mode(tmp_path):
     finally:
         os.umask(umask)
     assert stat.S_IMODE((tmp_path / "a.txt").stat().st_mode) == 0o644
+
+
+# --- only regular files are written: a device node, a FIFO or a socket is refused, never replaced ------------
+@pytest.fixture
+def fifo(tmp_path):
+    path = tmp_path / "pipe.csv"
+    os.mkfifo(path)
+    yield path
+    assert stat.S_ISFIFO(os.stat(path).st_mode), "the FIFO was replaced"
+
+
+@pytest.fixture
+def dev_null(monkeypatch):
+    """/dev/null, guarded: a rename onto it fails the test instead of replacing the device (as root)."""
+    real = os.replace
+
+    def replace(src, dst, *args, **kwargs):
+        assert os.path.realpath(dst) != os.devnull, "an output was renamed onto /dev/null"
+        return real(src, dst, *args, **kwargs)
+
+    monkeypatch.setattr(outputs.os, "replace", replace)
+    yield Path(os.devnull)
+    assert stat.S_ISCHR(os.stat(os.devnull).st_mode), "/dev/null is no longer a character device"
+
+
+def test_check_file_refuses_a_fifo_and_a_device(fifo, dev_null):
+    with pytest.raises(
+        ValueError, match=r"`--out` must name a regular file or a new one, got .*pipe.csv'?, which is a FIFO"
+    ):
+        outputs.check_file(fifo, "--out")
+    with pytest.raises(
+        ValueError, match=r"`--plot` must name a regular file .*'/dev/null', which is a character device"
+    ):
+        outputs.check_file(dev_null, "--plot")
+
+
+def test_check_files_refuses_a_fifo_among_the_names(fifo):
+    with pytest.raises(ValueError, match=r"`--out` must be a directory where pipe.csv can be written, .*is a FIFO"):
+        outputs.check_files(fifo.parent, ["a.json", "pipe.csv"], "--out")
+
+
+def test_check_dir_names_the_kind_of_a_non_directory(dev_null):
+    with pytest.raises(ValueError, match=r"`out` must be a directory, got '/dev/null', which is a character device"):
+        outputs.check_dir(dev_null, "out")
+
+
+@pytest.mark.parametrize("how", ["atomic", "staged"])
+def test_writers_refuse_a_fifo_and_a_device_and_leave_them(fifo, dev_null, how):
+    for target in (fifo, dev_null):
+        with pytest.raises(ValueError, match=r"`path` must name a regular file or a new one"):
+            if how == "atomic":
+                with outputs.atomic(target) as fh:
+                    fh.write("x")
+            else:
+                with outputs.staged() as stage:
+                    stage.write_text(fifo.parent / "ok.txt", "fine")
+                    stage.write_text(target, "x")
+    assert sorted(p.name for p in fifo.parent.iterdir()) == ["pipe.csv"]  # no temporary file, no ok.txt
+
+
+def test_a_failed_write_names_the_path_given_not_the_temporary_file():
+    with pytest.raises(OSError) as info:  # /proc refuses new files whatever the permission bits
+        with outputs.atomic("/proc/polevault-out.csv") as fh:
+            fh.write("x")
+    assert "'/proc/polevault-out.csv'" in str(info.value) and ".part" not in str(info.value)
+    assert info.value.filename == "/proc/polevault-out.csv"
+
+
+def test_a_full_disk_names_the_path_given(tmp_path):
+    with pytest.raises(OSError) as info:
+        with outputs.atomic(tmp_path / "a.txt") as fh:
+            fh.write("x")
+            raise OSError(28, "No space left on device")  # what a write on a full disk raises: no file named
+    assert info.value.errno == 28 and info.value.filename == str(tmp_path / "a.txt")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_rename_names_the_path_given(tmp_path, monkeypatch):
+    def refuse(src, dst, *args, **kwargs):
+        raise OSError(18, "Invalid cross-device link", str(src), None, str(dst))
+
+    monkeypatch.setattr(outputs.os, "replace", refuse)
+    with pytest.raises(OSError) as info:
+        with outputs.staged() as stage:
+            stage.write_text(tmp_path / "a.txt", "x")
+    assert info.value.filename == str(tmp_path / "a.txt") and ".part" not in str(info.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture(scope="module")
+def small_sweep():
+    import polevault as pv
+
+    return pv.sweep({"eps": [0.1, 0.12], "theta0": [0.5, 0.55]}, method="pm1")
+
+
+def test_api_writers_refuse_a_fifo_and_a_device(small_sweep, fifo, dev_null, monkeypatch):
+    """SweepResult.to_csv and .heatmap, plots.save and write_map go through the same check: nothing drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from polevault import plots, sweep_plots, takeoffmap
+
+    def drawn(*args, **kwargs):
+        raise AssertionError("the heat map was drawn before its path was checked")
+
+    monkeypatch.setattr(sweep_plots, "heatmap_figure", drawn)
+    png = fifo.parent / "pipe.png"
+    os.mkfifo(png)
+    for write, target in [
+        (lambda p: small_sweep.to_csv(p), fifo),
+        (lambda p: small_sweep.to_csv(p), dev_null),
+        (lambda p: small_sweep.heatmap("apex_mean", p), png),
+        (lambda p: plots.save(Figure(), p), png),
+    ]:
+        with pytest.raises(ValueError, match=r"`path` must name a regular file or a new one, got .*, which is a"):
+            write(target)
+    tmap = takeoffmap.takeoff_map([0.1], [0.5])
+    with pytest.raises(ValueError, match=r"`directory` must be a directory where takeoff_map.csv can be written"):
+        os.mkfifo(fifo.parent / "takeoff_map.csv")
+        takeoffmap.write_map(tmap, fifo.parent)
+    assert stat.S_ISFIFO(os.stat(png).st_mode)
+    assert sorted(p.name for p in fifo.parent.iterdir()) == ["pipe.csv", "pipe.png", "takeoff_map.csv"]
