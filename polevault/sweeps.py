@@ -419,13 +419,33 @@ def _check_grid(grid, keywords: Mapping) -> dict[str, tuple[float, ...]]:
     for name, values in grid.items():
         if name not in AXES:
             raise ValueError(f"`grid` names an unknown parameter {name!r} (known: {', '.join(map(repr, AXES))})")
-        if isinstance(values, (str, bytes)) or not isinstance(values, (Sequence, np.ndarray)) or len(values) == 0:
+        if (
+            isinstance(values, (str, bytes))
+            or not isinstance(values, (Sequence, np.ndarray))
+            or np.ndim(values) == 0
+            or len(values) == 0
+        ):
             raise ValueError(f"`grid[{name!r}]` must be a non-empty sequence of numbers, got {validate.show(values)}")
+        array = np.asarray(values, dtype=object)
+        if array.ndim != 1:  # flattened, its rows would label no point
+            raise ValueError(
+                f"`grid[{name!r}]` must be a one-dimensional sequence of numbers, got "
+                f"{validate.show(array.tolist())} (shape {array.shape})"
+            )
         clash = [k for k in AXES[name].conflicts if keywords.get(k) is not None]
         if clash:
             raise ValueError(f"`grid` sweeps {name!r}, so `{clash[0]}` cannot be given too")
+        # two axes setting the same keyword: the row would show one value and the point use the other's
+        swept = [k for k in AXES[name].conflicts if k != name and k in grid]
+        if swept:
+            raise ValueError(f"`grid` sweeps {swept[0]!r} and {name!r}, which set the same `{swept[0]}`: sweep one")
+        if "_vaulter" in keywords and name in SPACE.names:
+            raise ValueError(
+                f"`grid` sweeps {name!r}, but `vaulter` fixes eps, vartheta0 and theta0: sweep the vaulter's "
+                f"{', '.join(SI_AXES)} instead"
+            )
         checked = []
-        for v in np.asarray(values, dtype=object).ravel():
+        for v in array:
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not math.isfinite(float(v)):
                 raise ValueError(f"`grid[{name!r}]` must hold finite real numbers, got {validate.show(v)}")
             if AXES[name].check is not None:

@@ -191,11 +191,31 @@ def test_heatmap_needs_two_swept_parameters(tmp_path):
         ({"eps": [np.float64(0.1), True]}, r"`grid\['eps'\]` must hold finite real numbers, got True"),
         ({}, r"`grid` must map parameter names"),
         ([0.1, 0.2], r"`grid` must map parameter names"),
+        ({"eps": np.array(0.1)}, r"`grid\['eps'\]` must be a non-empty sequence"),
+        # a 2-D axis was flattened into points its rows could not label
+        ({"eps": [[0.1, 0.2]]}, r"`grid\['eps'\]` must be a one-dimensional sequence of numbers, .*shape \(1, 2\)"),
+        ({"eps": np.array([[0.1], [0.2]])}, r"`grid\['eps'\]` must be a one-dimensional .*shape \(2, 1\)"),
+        # the row said sigma = 0.02 and the point ran at cv = 5 %
+        ({"sigma": [0.02], "cv": [0.05]}, r"`grid` sweeps 'sigma' and 'cv', which set the same `sigma`: sweep one"),
+        ({"cv": [0.05], "sigma": [0.02]}, r"`grid` sweeps 'sigma' and 'cv', which set the same"),
     ],
 )
 def test_bad_grid_raises_naming_grid(grid, match):
     with pytest.raises(ValueError, match=match):
         pv.sweep(grid)
+
+
+def test_a_vaulter_sweep_refuses_a_model_parameter_axis():
+    """The row said eps = 0.2 beside the vartheta0 of the swept stiffness; the point ran at eps = 0.2."""
+    v = pv.Vaulter(mass=80, pole_length=5.0, speed=9.5, plant_angle=math.radians(30), stiffness=None)
+    for grid in ({"stiffness": [1500.0], "eps": [0.2]}, {"eps": [0.2], "stiffness": [1500.0]}):
+        with pytest.raises(ValueError, match=r"`grid` sweeps 'eps', but `vaulter` fixes eps, vartheta0 and theta0"):
+            pv.sweep(grid, vaulter=v)
+
+
+def test_cli_sigma_and_cv_axes_together_are_a_usage_error(capsys):
+    assert cli.main(["sweep", "--grid", "sigma=0.02", "--grid", "cv=0.05"]) == 2
+    assert "`grid` sweeps 'sigma' and 'cv'" in capsys.readouterr().err
 
 
 def test_a_swept_name_cannot_be_given_as_a_keyword_too():
