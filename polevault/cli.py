@@ -523,7 +523,7 @@ def _cmd_collocation(args) -> int:
 def _grid_values(name: str, text: str) -> list[float]:
     """The values of one ``--grid NAME=...``: A:B:N (N evenly spaced from A to B), or v1,v2,... (theta0 takes
     angles such as 25deg)."""
-    read = angle if name in ("theta0", "plant_angle") else number
+    read = {"theta0": lambda text: _theta0(angle(text)), "plant_angle": angle}.get(name, number)
     rule = f"`--grid` {name} must be A:B:N (N points from A to B) or a comma-separated list, got {text!r}"
     try:
         if ":" in text:
@@ -583,6 +583,7 @@ def _cmd_sweep(args) -> int:
         )
     columns, rows = (res.columns, res.rows) if vaulter is None else res.si_table(vaulter)
     _print_sweep(res, columns, rows, vaulter)
+    _all_failed("every point of the sweep failed", len(res.failed), len(res.rows), (r["reason"] for r in res.failed))
     if paths:
         from .units import KIND_OF, si_name
 
@@ -806,6 +807,7 @@ def _cmd_clearance(args) -> int:
         outputs.check_file(args.out, "--out")
     spread, vaulter = _spread_and_vaulter(args)
     res = clearance_probability(args.height, method=args.method, n=args.n, seed=args.seed, q=args.q, **spread)
+    _all_failed("every sampled vault failed", res.n_failed, res.n, [])
     if args.json:
         print(json.dumps(res.to_dict(), indent=2))
     else:
@@ -847,7 +849,7 @@ def _cmd_optimize(args) -> int:
     if args.out:
         outputs.check_file(args.out, "--out")
     spread, vaulter = _spread_and_vaulter(args)
-    design = args.design or ("plant_angle" if vaulter is not None else "theta0")
+    design = args.design if args.design is not None else ("plant_angle" if vaulter is not None else "theta0")
     res = optimize_takeoff(
         design=tuple(name.strip() for name in design.split(",")),
         objective=args.objective,
@@ -1017,14 +1019,16 @@ def _grid_axis(text: str, parse, name: str) -> np.ndarray:
 
 
 def _cmd_map(args) -> int:
-    from .takeoffmap import FILES, takeoff_map, write_map
+    from .takeoffmap import FILES, MESSAGES, takeoff_map, write_map
 
     if args.out:
         outputs.check_files(args.out, FILES, "--out")
     athlete = _map_athlete(args)
     if athlete is None:
-        eps = _grid_axis(args.eps or "0.05:0.2:16", number, "--eps")
-        theta0 = _grid_axis(args.theta0 or "20deg:40deg:21", lambda text: _theta0(angle(text)), "--theta0")
+        eps = _grid_axis("0.05:0.2:16" if args.eps is None else args.eps, number, "--eps")
+        theta0 = _grid_axis(
+            "20deg:40deg:21" if args.theta0 is None else args.theta0, lambda text: _theta0(angle(text)), "--theta0"
+        )
         res = takeoff_map(eps, theta0, dt=args.dt, t_max=args.t_max, search=args.search)
     else:
         stiffness = _grid_axis(args.stiffness, number, "--stiffness")
@@ -1042,6 +1046,8 @@ def _cmd_map(args) -> int:
     print(f"takeoff map: {res.shape[0]} eps x {res.shape[1]} theta0, {res.elapsed_s:.2f} s")
     print(_table([(f"{n} point(s)", reason) for reason, n in res.reasons().items()]))
     ok = res.status == 0
+    reasons = [r for c, r in MESSAGES.items() if c and r in res.reasons()]
+    _all_failed("no point of the map has an ideal takeoff", int((~ok).sum()), ok.size, reasons)
     if ok.any() and athlete is None:
         print(
             f"  vartheta0 from {np.nanmin(res.vartheta0):.6g} to {np.nanmax(res.vartheta0):.6g}; "
@@ -1439,12 +1445,26 @@ def _failure(err: BaseException) -> str:
     return f"internal error {type(err).__name__}: {_line(err)} (please report it; --debug shows the traceback)"
 
 
-def _check_empty_paths(args) -> None:
-    """An empty ``--out`` or ``--plot`` (``--out "$DIR"`` with DIR unset) is an error, not "no output"."""
+def _check_empty_values(args) -> None:
+    """An empty value (``--out "$DIR"`` with DIR unset, ``--design ""``) is an error, not the option's default
+    or "no output"."""
     for option in ("out", "plot"):
         value = getattr(args, option, None)
         if isinstance(value, str) and not value.strip():
             raise ValueError(f"`--{option}` must be a path, got {value!r}")
+    for dest, value in vars(args).items():
+        if dest in ("command", "func"):
+            continue
+        for v in value if isinstance(value, list) else [value]:
+            if isinstance(v, str) and not v.strip():
+                raise ValueError(f"`{_flag(dest)}` must not be empty, got {v!r} (leave the option out for its default)")
+
+
+def _all_failed(message: str, failed: int, count: int, reasons) -> None:
+    """A run whose every point or sample failed is a failure (exit 1, no file written), not a table of NaN."""
+    if count and failed == count:
+        first = next(iter(reasons), "")
+        raise RuntimeError(f"{message} ({failed} of {count}){f'; first: {first}' if first else ''}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -1454,7 +1474,7 @@ def main(argv: list[str] | None = None) -> int:
     debug = args.debug or args.debug_all or os.environ.get(DEBUG_ENV, "") not in ("", "0")
     with _warnings_as_lines(prog), _sigterm_raises():
         try:
-            _check_empty_paths(args)
+            _check_empty_values(args)
             return args.func(args)
         except ValueError as err:  # validation: the message names the parameter, the rule and the value
             if debug:

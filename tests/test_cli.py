@@ -720,3 +720,91 @@ def test_an_output_onto_a_fifo_or_a_device_is_refused_before_computing(capsys, t
     if fifo is not None:
         assert stat.S_ISFIFO(os.stat(fifo).st_mode)
         assert sorted(p.name for p in tmp_path.iterdir()) == [fifo.name]
+
+
+# --- an empty value is refused, not its option's default; a run whose every point failed exits 1 -------------
+_COMPUTE_OF = {
+    "map": ("polevault.takeoffmap", "takeoff_map"),
+    "optimize": ("polevault.optimize", "optimize_takeoff"),
+    "sweep": ("polevault.sweeps", "sweep"),
+    "mc": ("polevault.montecarlo", "monte_carlo"),
+    "sobol": ("polevault.sobol_indices", "sobol"),
+    "clearance": ("polevault.clearance", "clearance_probability"),
+}
+
+
+@pytest.mark.parametrize(
+    "argv, option",
+    [
+        (["map", "--eps=", "--theta0="], "--eps"),  # it ran the default grid
+        (["map", "--theta0", " "], "--theta0"),
+        (["optimize", "--design="], "--design"),  # it optimised theta0
+        (["optimize", "--bounds="], "--bounds"),  # it took the default bounds
+        (["sweep", "--grid", "eps=0.1", "--outputs="], "--outputs"),
+        (["mc", "--random="], "--random"),
+        (["sobol", "--outputs="], "--outputs"),
+        (["clearance", "1.6", "--method="], "--method"),
+    ],
+)
+def test_an_empty_option_value_is_a_usage_error_not_its_default(capsys, monkeypatch, argv, option):
+    import importlib
+
+    module, name = _COMPUTE_OF[argv[0]]
+
+    def computed(*args, **kwargs):
+        raise AssertionError(f"{argv[0]} computed with an empty {option}")
+
+    monkeypatch.setattr(importlib.import_module(module), name, computed)
+    assert _exit(argv) == 2
+    _one_line(capsys, f"polevault {argv[0]}: error: `{option}` must not be empty, got ")
+
+
+def test_a_sweep_whose_every_point_failed_exits_1_and_writes_nothing(capsys, tmp_path):
+    out = tmp_path / "out"
+    assert _exit(["sweep", "--grid", "theta0=1.5,1.52", "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert captured.out.count("failed  NoTakeoff") == 2  # the rows and their reasons are still shown
+    line = captured.err.strip().splitlines()[-1]
+    assert line.startswith("polevault sweep: failed: every point of the sweep failed (2 of 2); first: NoTakeoff")
+    assert not out.exists()
+
+
+def test_a_sweep_with_some_failed_points_still_succeeds(capsys):
+    assert _exit(["sweep", "--grid", "theta0=0.5,1.5"]) == 0
+    assert "(1 failed)" in capsys.readouterr().out
+
+
+def test_a_sweep_grid_plain_number_that_looks_like_degrees_gets_the_hint_before_computing(capsys, monkeypatch):
+    import polevault.sweeps
+
+    monkeypatch.setattr(polevault.sweeps, "sweep", lambda *a, **k: pytest.fail("computed"))
+    assert _exit(["sweep", "--grid", "theta0=25:35:3"]) == 2  # every point failed: 25 rad is outside the domain
+    assert "for degrees write 25deg" in _one_line(capsys, "polevault sweep: error: `theta0` must be in (0, pi/2)")
+
+
+def test_a_map_without_any_takeoff_exits_1_and_writes_nothing(capsys, tmp_path):
+    out = tmp_path / "map"
+    assert _exit(["map", "--eps", "0.1", "--theta0", "1.5:1.52:2", "--out", str(out)]) == 1
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line.startswith(
+        "polevault map: failed: no point of the map has an ideal takeoff (2 of 2); first: no takeoff"
+    )
+    assert not out.exists()
+
+
+def test_a_clearance_whose_every_sample_failed_exits_1(capsys, monkeypatch, tmp_path):
+    import dataclasses
+
+    import polevault.clearance
+
+    real = polevault.clearance.clearance_probability
+
+    def every_vault_failed(*args, **kwargs):  # a failed vault does not clear: p = 0 over nothing that flew
+        res = real(*args, **kwargs)
+        return dataclasses.replace(res, p=0.0, se=0.0, n_failed=res.n)
+
+    monkeypatch.setattr(polevault.clearance, "clearance_probability", every_vault_failed)
+    out = tmp_path / "c.json"
+    assert _exit(["clearance", "1.6", "--n", "1000", "--out", str(out)]) == 1
+    assert "every sampled vault failed (1000 of 1000)" in capsys.readouterr().err
+    assert not out.exists()
