@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import warnings
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 
@@ -30,6 +31,29 @@ SEARCH_RANGE = {"vartheta0": (0.05, 3.0), "theta0": (math.radians(5.0), math.rad
 #: default horizon within which the release must happen
 T_MAX = 30.0
 _XDOT = kernels.RELEASE_NAMES.index("xdot_f")  # row of x'_f in Release.gradient
+#: default largest Richardson estimate of a takeoff's error (see :func:`solve_takeoff`'s ``accuracy``):
+#: the paper's vault estimates 4e-14 at dt = 1e-3, a vault passing 0.001 of the pivot 6e-3
+ACCURACY = 1e-9
+#: most halvings of the step :func:`solve_takeoff` makes to reach ``accuracy`` (dt = 1e-3 -> 3.9e-6)
+MAX_HALVINGS = 8
+#: RK4 is of order 4: the value at 2 h minus the value at h is 15 times the error at h
+_RICHARDSON = 15.0
+
+
+class TakeoffAccuracyWarning(UserWarning):
+    """A takeoff's estimated RK4 error still exceeds the accuracy asked for after the step's halvings."""
+
+
+def validate_tol(value) -> float:
+    """``tol``, |x'_f| at a root, in (0, JUMP_MIN): a jump of the release map keeps |x'_f| >= JUMP_MIN on
+    both sides, so a larger tolerance takes points beside a jump (or every scanned point) for roots."""
+    x = validate.finite("tol", value)
+    if not 0 < x < JUMP_MIN:
+        raise ValueError(
+            f"`tol` must be in (0, {JUMP_MIN:g}) (|x'_f| at a root; at {JUMP_MIN:g} and above, points beside a "
+            f"jump of the release map, or every scanned point, would count as roots), got {validate.show(value)}"
+        )
+    return x
 
 
 @dataclass(frozen=True)
@@ -107,6 +131,8 @@ class Takeoff:
     dt: float
     energy: float = field(default=float("nan"))
     other_roots: tuple[float, ...] = ()
+    #: Richardson estimate of the largest error of the values above at ``dt`` (NaN: not estimated)
+    error_estimate: float = float("nan")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -208,6 +234,7 @@ def solve_takeoff(
     max_iter: int = 40,
     start: float | None = None,
     t_max: float = T_MAX,
+    accuracy: float | None = ACCURACY,
 ) -> Takeoff:
     """Solve x'(tau_f) = 0 for ``unknown`` given the other two parameters.
 
@@ -219,9 +246,12 @@ def solve_takeoff(
         start.
     unknown : {"vartheta0", "theta0", "eps"}
     dt : float
-        RK4 step; the release is located inside its step.
+        RK4 step; the release is located inside its step.  Where the Richardson estimate of the step's
+        error exceeds ``accuracy`` the step is halved (the result's ``dt`` is the step it used).
     tol : float
-        Convergence when |x'_f| <= tol.
+        Convergence when |x'_f| <= tol, in (0, JUMP_MIN): x'_f of a jump of the release map stays
+        above JUMP_MIN on both sides, so a larger ``tol`` would take points beside a jump (or every
+        scanned point) for roots.
     max_iter : int
         Newton iterations allowed per sign bracket.
     start : float, optional
@@ -229,6 +259,20 @@ def solve_takeoff(
         the range's only root is returned, and several raise :class:`AmbiguousTakeoff` listing them.
     t_max : float
         Horizon within which the release must happen.
+    accuracy : float or None
+        Largest estimated error of the result kept: the root and every value at the step ``h`` are
+        compared with those at ``2 h`` (RK4 is of order 4, so their difference over 15 estimates the
+        error at ``h``: in the unknown, x'_f, the release time and state, the apex and the spring
+        peak), and while the estimate exceeds ``accuracy`` the step is halved and the root polished by
+        Newton at the new step, at most MAX_HALVINGS times (then :class:`TakeoffAccuracyWarning`).
+        Vaults that pass within a few thousandths of the pivot need it; the paper's keeps ``dt``.
+        None keeps ``dt`` without estimating.
+
+    Warns
+    -----
+    TakeoffAccuracyWarning
+        The estimate still exceeds ``accuracy`` after MAX_HALVINGS halvings (``error_estimate`` says
+        how far).
 
     Raises
     ------
@@ -239,9 +283,11 @@ def solve_takeoff(
     RuntimeError
         The iteration budget ran out before the chosen root was reached.
     """
+    accuracy = None if accuracy is None else validate.positive("accuracy", accuracy)
     with _peak_compiling_ahead():
         pick, others = _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max)
-    return _takeoff(unknown, pick.rel, dt, t_max, len(pick.residuals), True, pick.residuals, others)
+    rel, peak, step, error = _accurate(unknown, pick.rel, dt, t_max, tol, max_iter, accuracy)
+    return _takeoff(unknown, rel, peak, step, error, len(pick.residuals), pick.residuals, others)
 
 
 @contextlib.contextmanager
@@ -285,7 +331,7 @@ def _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max) -> 
     validate.choice("unknown", unknown, UNKNOWNS)
     t_max = validate.positive("t_max", t_max)
     dt = validate.dt(dt, t_max)
-    tol = validate.positive("tol", tol)
+    tol = validate_tol(tol)
     max_iter = validate.integer("max_iter", max_iter, 1)
     base = _known(eps, theta0, vartheta0, unknown)
     u0 = _newton_start(unknown, start, dict(eps=eps, theta0=theta0, vartheta0=vartheta0)[unknown])
@@ -536,14 +582,96 @@ def _no_root_message(unknown: str, base: dict, brackets: list[_Bracket], values:
     )
 
 
-def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals, others=()) -> Takeoff:
+def _accurate(unknown: str, rel: Release, dt: float, t_max: float, tol: float, max_iter: int, accuracy):
+    """(release, spring peak, step, error estimate) of the root ``rel`` found at ``dt``: the step halved
+    (the root polished by Newton at each) while the Richardson estimate exceeds ``accuracy``."""
+    peak = _peak_of(unknown, rel, dt, t_max)
+    if accuracy is None:
+        return rel, peak, dt, math.nan
+    h = dt
+    for halvings in range(MAX_HALVINGS + 1):
+        error = _richardson(unknown, rel, peak, h, t_max)
+        if error <= accuracy:
+            return rel, peak, h, error
+        finer = _polish(unknown, rel, 0.5 * h, t_max, tol, max_iter) if halvings < MAX_HALVINGS else None
+        if finer is None:
+            break
+        (rel, peak), h = finer, 0.5 * h
+    warnings.warn(
+        TakeoffAccuracyWarning(
+            f"the takeoff's estimated RK4 error is {error:.3g} at dt = {h:.6g}, above `accuracy` = {accuracy:g} "
+            f"({_where(rel.p)}): the vault passes close to the pivot, where steps of this size are too coarse; "
+            "pass a smaller `dt` or a larger `accuracy`"
+        ),
+        stacklevel=3,
+    )
+    return rel, peak, h, error
+
+
+def _polish(unknown: str, rel: Release, h: float, t_max: float, tol: float, max_iter: int):
+    """(release, spring peak) of the root polished by Newton at step ``h`` from ``rel``'s, or None where
+    Newton does not converge, the step is out of range or the vault fails at that step."""
+    try:
+        h = validate.dt(h, t_max)
+        base = SPACE.values(rel.p)
+        u, (lo, hi) = base[unknown], SEARCH_RANGE[unknown]
+        best, last = None, math.inf
+        for _ in range(max_iter):
+            f, df, polished = _residual(unknown, u, base, h, t_max)
+            if best is None or abs(f) < abs(best[0]):
+                best = f, polished
+            # converged, or (a root steeper than tol resolves, as in _refine) |x'_f| stopped contracting
+            if abs(f) <= tol or (abs(f) < JUMP_MIN and abs(f) > 0.5 * last):
+                return best[1], spring_peak(best[1].p, dt=h, t_max=t_max)
+            trial = u - f / df if df != 0 and math.isfinite(df) else math.nan
+            if not lo < trial < hi:
+                return None
+            u, last = trial, abs(f)
+    except (ValueError, integrate.IntegrationError):
+        return None
+    return None
+
+
+def _richardson(unknown: str, rel: Release, peak: tuple, h: float, t_max: float) -> float:
+    """Richardson estimate of the error at step ``h`` of the root ``rel`` and of every value reported at it:
+    max |value at 2 h - value at h| / 15, at the same parameters, over x'_f (0 at h), the unknown (x'_f
+    over its slope), the release time and state, the apex and the spring peak; inf where step 2 h is out
+    of range or the vault fails at it."""
+    try:
+        coarse = release(rel.p, dt=2 * h, t_max=t_max)
+        coarse_peak = spring_peak(rel.p, dt=2 * h, t_max=t_max)
+    except (ValueError, integrate.IntegrationError):
+        return math.inf
+    j = kernels.PARAM_INDEX[unknown]
+    dx = abs(coarse.outcomes["xdot_f"] - rel.outcomes["xdot_f"])
+    slope = abs(rel.gradient[_XDOT, j])
+    diffs = [dx, dx / slope if slope > 0 else math.inf, abs(coarse.tau_f - rel.tau_f)]
+    diffs += [abs(coarse.outcomes[k] - rel.outcomes[k]) for k in ("x_f", "y_f", "ydot_f", "apex")]
+    diffs += [abs(coarse_peak[0] - peak[0]), abs(coarse_peak[1] - peak[1])]
+    return max(diffs) / _RICHARDSON
+
+
+def _peak_of(unknown: str, rel: Release, dt: float, t_max: float) -> tuple[float, float]:
+    """:func:`spring_peak` of the solved vault; a failure says that the takeoff exists and what fails."""
+    try:
+        return spring_peak(rel.p, dt=dt, t_max=t_max)
+    except integrate.IntegrationError as err:
+        u = SPACE.values(rel.p)[unknown]
+        raise integrate.IntegrationError(
+            f"the takeoff exists ({unknown} = {u:.10g}, released at tau = {rel.tau_f:.6g}), but it has no spring "
+            f"peak (the highest y with the mass kept on the spring past the release): on the spring, {err}",
+            err.status,
+        ) from None
+
+
+def _takeoff(unknown, rel: Release, peak, dt, error, iterations, residuals, others=()) -> Takeoff:
     """The result from the converged Newton iterate's release (no second integration)."""
     p = rel.p
     nominal = SPACE.values(p)
     o = rel.outcomes
     e = np.empty(8)
     kernels.energy(np.asarray(rel.state), np.asarray(p), e)
-    peak_t, peak_y = spring_peak(p, dt=dt, t_max=t_max)
+    peak_t, peak_y = peak
     return Takeoff(
         eps=nominal["eps"],
         theta0=nominal["theta0"],
@@ -556,11 +684,12 @@ def _takeoff(unknown, rel: Release, dt, t_max, iterations, converged, residuals,
         spring_peak_height=float(peak_y),
         spring_peak_time=float(peak_t),
         iterations=iterations,
-        converged=converged,
+        converged=True,
         residuals=tuple(float(r) for r in residuals),
         dt=dt,
         energy=float(e[0]),
         other_roots=tuple(others),
+        error_estimate=float(error),
     )
 
 

@@ -846,7 +846,7 @@ def takeoff_map(
         th_axis = _axis("theta0", theta0, lambda v: SPACE.check("theta0", v))
     t_max = validate.positive("t_max", t_max)
     dt = validate.dt(dt, t_max)
-    tol = validate.positive("tol", tol)
+    tol = takeoff.validate_tol(tol)
     max_iter = validate.integer("max_iter", max_iter, 1, MAX_ITER)
     search = validate.choice("search", search, ("scan", "continuation"))
     if not isinstance(spring_peak, (bool, np.bool_)):

@@ -263,7 +263,11 @@ def test_other_unknowns_round_trip_off_the_paper_case(eps, theta0):
         (dict(dt=30.0), r"`dt` must be smaller than the horizon 30, got 30\.0"),
         (dict(dt=0.6, t_max=0.5), r"`dt` must be smaller than the horizon 0\.5, got 0\.6"),
         (dict(unknown="speed"), r"`unknown` must be one of 'vartheta0', 'theta0', 'eps', got 'speed'"),
-        (dict(tol=0.0), r"`tol` must be > 0, got 0\.0"),
+        (dict(tol=0.0), r"`tol` must be in \(0, 1e-06\) .*got 0\.0"),
+        (dict(tol=1.0), r"`tol` must be in \(0, 1e-06\) .*every scanned point.*got 1\.0"),
+        (dict(tol=1e-6), r"`tol` must be in \(0, 1e-06\) .*got 1e-06"),
+        (dict(accuracy=0.0), r"`accuracy` must be > 0, got 0\.0"),
+        (dict(accuracy=float("nan")), r"`accuracy` must be finite, got nan"),
         (
             dict(start=5.0),
             r"`start` is Newton's start for vartheta0 and must lie in its searched range "
@@ -539,3 +543,70 @@ def test_a_root_steeper_than_the_tolerance_allows_is_found_at_floating_point_res
     res = solve_takeoff(0.455078125, 0.3515625)
     assert res.converged and abs(res.release["xdot"]) < 1e-10
     assert res.residuals[-1] > 1e-12  # the case really is beyond tol: the test would not pass on tol alone
+
+
+# --- accuracy at the domain's corners (issue 17) -----------------------------------------------------
+def _tight_reference(eps, v0, theta0):
+    """SciPy DOP853 at rtol 1e-12, atol 1e-14 (tighter than reference.py's atol: r passes ~1e-3)."""
+    from scipy.integrate import solve_ivp
+
+    def run(event):
+        return solve_ivp(
+            ref.rhs, (0.0, 30.0), ref.initial_state(v0, theta0), method="DOP853", rtol=1e-12, atol=1e-14,
+            events=event, args=(eps,),
+        )  # fmt: skip
+
+    rel = run(ref._release_event)
+    k = int(np.flatnonzero(rel.t_events[0] > 1e-9)[0])
+    x, y, xd, yd = ref.cartesian(rel.y_events[0][k])
+    peak = run(ref._ydot_event)
+    m = int(np.flatnonzero(peak.t_events[0] > 1e-9)[0])
+    s = peak.y_events[0][m]
+    return {
+        "xdot": xd,
+        "tau_f": rel.t_events[0][k],
+        "apex": y + yd**2 / (2 * eps),
+        "peak_t": peak.t_events[0][m],
+        "peak_y": s[0] * math.sin(s[2]),
+    }
+
+
+@pytest.mark.parametrize("theta0_deg", [80, 70, 60, 50])
+def test_a_vault_passing_close_to_the_pivot_refines_the_step_until_it_agrees_with_scipy(theta0_deg):
+    """At eps 0.6 the mass passes within ~0.001-0.005 of the pivot: at dt = 1e-3 the root left x'_f =
+    -8.6e-5 (80 deg) and the spring peak off by 3.6e-3.  The Richardson estimate at 2 dt halves the step."""
+    theta0 = math.radians(theta0_deg)
+    res = solve_takeoff(0.6, theta0)
+    want = _tight_reference(0.6, res.vartheta0, theta0)
+    assert abs(want["xdot"]) < 1e-8
+    assert res.release_time == pytest.approx(want["tau_f"], abs=1e-8)
+    assert res.apex_height == pytest.approx(want["apex"], abs=1e-8)
+    assert res.spring_peak_time == pytest.approx(want["peak_t"], abs=1e-8)
+    assert res.spring_peak_height == pytest.approx(want["peak_y"], abs=1e-8)
+    assert res.dt < 1e-3 and res.error_estimate <= takeoff.ACCURACY
+
+
+def test_the_paper_vault_keeps_its_step_and_is_bit_identical_without_the_estimate(paper):
+    plain = solve_takeoff(EPS, TH0, accuracy=None)
+    assert paper.dt == 1e-3 and paper.error_estimate <= takeoff.ACCURACY
+    assert math.isnan(plain.error_estimate)
+    assert dict(paper.to_dict(), error_estimate=None) == dict(plain.to_dict(), error_estimate=None)
+
+
+def test_an_accuracy_the_halvings_cannot_reach_warns_with_the_estimate(monkeypatch):
+    monkeypatch.setattr(takeoff, "MAX_HALVINGS", 1)
+    with pytest.warns(
+        takeoff.TakeoffAccuracyWarning, match=r"estimated RK4 error is .* at dt = 0\.0005, above `accuracy`"
+    ):
+        res = solve_takeoff(0.6, math.radians(80))
+    assert res.dt == 5e-4 and res.error_estimate > takeoff.ACCURACY
+
+
+def test_a_takeoff_without_a_spring_peak_says_the_takeoff_exists():
+    """At (0.6, 3 deg) the takeoff exists (the map finds it); the mass kept on the spring afterwards
+    passes through the pivot.  The message said only 'the state became non-finite at tau = 4.454'."""
+    with pytest.raises(
+        integrate.IntegrationError, match=r"the takeoff exists \(vartheta0 = 2\.385.*no spring peak"
+    ) as err:
+        solve_takeoff(0.6, math.radians(3))
+    assert "non-finite at tau = 4.45" in str(err.value)

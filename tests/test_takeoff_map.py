@@ -155,6 +155,12 @@ def test_bad_input_names_the_argument(kwargs, name):
         polevault.takeoff_map(**kwargs)
 
 
+def test_a_tol_as_large_as_the_jump_test_is_refused_as_in_solve_takeoff():
+    """tol = 1.0 took every scanned point for a root (solve_takeoff listed 21 'solutions')."""
+    with pytest.raises(ValueError, match=r"`tol` must be in \(0, 1e-06\) .*got 1\.0"):
+        polevault.takeoff_map([0.1], [0.5], tol=1.0)
+
+
 def test_bad_value_message_shows_plain_numbers_and_the_index():
     with pytest.raises(ValueError, match=r"`eps` must be in \[0.001, 1\), got 1.5 \(at eps\[1\]\)"):
         polevault.takeoff_map(np.array([0.1, 1.5]), [0.5])
