@@ -24,13 +24,34 @@ def _check_environment() -> None:
     """The environment variables that would otherwise stop Numba's import with a message naming none."""
     import os
 
-    text = os.environ.get("NUMBA_NUM_THREADS", "").strip()
-    try:
-        threads = int(text) if text else 1
-    except ValueError:  # Numba ignores a setting it cannot read, with its own warning
-        return
+    text = os.environ.get("NUMBA_NUM_THREADS")
+    try:  # read as Numba reads it (int(text)); what it cannot read gets its 8-line warning and traceback
+        threads = 1 if text is None else int(text)
+    except ValueError:
+        threads = 0
     if threads < 1:
         raise ValueError(f"the environment variable NUMBA_NUM_THREADS must be an integer >= 1, got {text!r}")
+    _check_numba_settings()
+
+
+def _check_numba_settings() -> None:
+    """Any other NUMBA_* setting Numba cannot read: one line (Numba warns in 8, with a traceback, and ignores it)."""
+    import re
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        import numba.core.config  # noqa: F401  (reads the environment once, at its first import)
+    for w in caught:
+        found = re.match(
+            r"Environment variable '(\w+)' is defined but its associated value '(.*)' could not", str(w.message)
+        )
+        if found:
+            why = str(w.message).strip().splitlines()[-1].split(": ", 1)[-1]
+            raise ValueError(
+                f"the environment variable {found[1]} must be a value Numba reads ({why}), got {found[2]!r}"
+            )
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
 
 try:
@@ -57,7 +78,7 @@ except KeyboardInterrupt:  # Ctrl-C during the (seconds-long, cold) import of th
     print("polevault: interrupted", file=_sys.stderr)
     raise SystemExit(130) from None
 except ValueError as _err:  # the environment's: the command's one line and usage status
-    if not _started_as_command() or "NUMBA_NUM_THREADS" not in str(_err):
+    if not _started_as_command() or "the environment variable NUMBA_" not in str(_err):
         raise
     print(f"polevault: error: {_err}", file=_sys.stderr)
     raise SystemExit(2) from None

@@ -262,3 +262,50 @@ def test_licence_and_citation_files_agree_with_the_package(root):
     assert re.search(rf"^version: {re.escape(polevault.__version__)}$", cff, re.M)
     assert re.search(r"^license: MIT$", cff, re.M)
     assert 'title: "The Perturbation Method for Dynamic Analysis of Pole Vaulting"' in cff
+
+
+# --- (e) the environment Numba reads at import ------------------------------------------------------------
+@pytest.mark.parametrize("threads", ["abc", "", "1.5", "0", "-1"])
+def test_numba_num_threads_numba_cannot_use_is_one_line(threads, tmp_path):
+    """A NUMBA_NUM_THREADS that Numba cannot read (it warns in 8 lines with a traceback) or refuses
+    (below 1) is one line naming the variable, the rule and the value: the command's error (status 2,
+    nothing on stdout) and the ValueError of ``import polevault``, with no Numba warning."""
+    env = clean_env(NUMBA_NUM_THREADS=threads)
+    want = f"the environment variable NUMBA_NUM_THREADS must be an integer >= 1, got {threads!r}"
+    cmd = [sys.executable, "-m", "polevault", "takeoff"]
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+    assert (done.returncode, done.stdout, done.stderr) == (2, "", f"polevault: error: {want}\n")
+    lib = subprocess.run(
+        [sys.executable, "-c", "import polevault"], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120
+    )
+    assert lib.returncode == 1 and lib.stderr.strip().splitlines()[-1] == f"ValueError: {want}"
+    assert "could not be parsed" not in lib.stderr and "Warning" not in lib.stderr
+
+
+def test_numba_num_threads_numba_reads_is_accepted(tmp_path):
+    """A value int() reads with surrounding blanks is Numba's too: no error, the threads it names."""
+    info = run_python(
+        "import json, numba, polevault\nprint(json.dumps({'n': numba.config.NUMBA_NUM_THREADS}))",
+        cwd=tmp_path,
+        NUMBA_NUM_THREADS=" 1 ",
+    )
+    assert info == {"n": 1}
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "rule"), [("NUMBA_OPT", "abc", "supported values"), ("NUMBA_DISABLE_JIT", "x", "int()")]
+)
+def test_other_numba_settings_numba_cannot_read_are_one_line(name, value, rule, tmp_path):
+    """The same for any NUMBA_* setting Numba cannot parse: one line naming it, Numba's rule and the value."""
+    env = clean_env(**{name: value})
+    done = subprocess.run(
+        [sys.executable, "-m", "polevault", "takeoff"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=120,
+    )
+    assert done.returncode == 2 and done.stdout == "" and len(done.stderr.splitlines()) == 1, done.stderr
+    assert done.stderr.startswith(f"polevault: error: the environment variable {name} must be ")
+    assert rule in done.stderr and done.stderr.rstrip().endswith(f"got {value!r}")
