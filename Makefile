@@ -64,7 +64,7 @@ lint: $(VENV)/.stamp-test  ## ruff: lint, and check the formatting (`ruff format
 test: $(VENV)/.stamp-test  ## set up with the test extras, lint, then run the test suite
 	@$(MAKE) --no-print-directory lint
 	@$(MAKE) --no-print-directory warm
-	$(RUN) -m pytest -q
+	$(RUN) -m pytest -q --hypothesis-profile=ci
 
 regenerate-equations: $(VENV)/.stamp-test  ## rerun the symbolic stage into generated/
 	$(PY) -m derive

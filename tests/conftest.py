@@ -191,34 +191,42 @@ def _strategies() -> SimpleNamespace:
 
 
 # --- Hypothesis profiles ------------------------------------------------------------------------
-def _load_hypothesis_profile() -> str:
-    """ "ci" (derandomized: the same examples in every run, so CI cannot flake) when the CI environment
-    variable is set, else "dev" (Hypothesis's random search).  Loaded at import, before the test modules
-    build their ``settings`` objects, which inherit it."""
+#: the derandomized profile (the same examples in every run, so a run cannot flake): `make test` and CI
+#: (`.ci/run` calls `make test`) choose it with `--hypothesis-profile=ci`; so does a set CI variable
+CI_PROFILE = "ci"
+
+
+def _register_hypothesis_profiles() -> str:
+    """Register "ci" and "dev" (Hypothesis's random search) and load "dev", or "ci" where the CI variable
+    is set.  At import, before the test modules build their ``settings`` objects, and before Hypothesis's
+    pytest plugin loads the profile ``--hypothesis-profile`` names."""
     from hypothesis import settings
 
     # recent Hypothesis versions load a similar built-in "ci" profile on their own; older ones do not
-    settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True)
+    settings.register_profile(CI_PROFILE, derandomize=True, database=None, deadline=None, print_blob=True)
     settings.register_profile("dev", parent=settings.get_profile("default"))
-    name = "ci" if os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no") else "dev"
+    in_ci = os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
+    name = CI_PROFILE if in_ci else "dev"
     settings.load_profile(name)
     return name
 
 
-HYPOTHESIS_PROFILE = _load_hypothesis_profile()
+#: the profile loaded at import (``--hypothesis-profile`` may load another before collection)
+HYPOTHESIS_PROFILE = _register_hypothesis_profiles()
+
+
+def _hypothesis_profile() -> str:
+    from hypothesis import settings
+
+    return f"hypothesis profile: {settings.get_current_profile_name()} (derandomize={settings.default.derandomize})"
 
 
 def pytest_report_header(config):
-    return f"hypothesis profile: {HYPOTHESIS_PROFILE}"
+    return _hypothesis_profile()
 
 
 def pytest_terminal_summary(terminalreporter):
-    from hypothesis import settings
-
-    terminalreporter.write_line(
-        f"hypothesis profile: {HYPOTHESIS_PROFILE} "
-        f"(derandomize={settings.default.derandomize}; set CI=1 for the CI profile)"
-    )
+    terminalreporter.write_line(f"{_hypothesis_profile()}; `make test` and CI run --hypothesis-profile={CI_PROFILE}")
 
 
 # --- fixtures -----------------------------------------------------------------------------------

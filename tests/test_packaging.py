@@ -309,3 +309,25 @@ def test_other_numba_settings_numba_cannot_read_are_one_line(name, value, rule, 
     assert done.returncode == 2 and done.stdout == "" and len(done.stderr.splitlines()) == 1, done.stderr
     assert done.stderr.startswith(f"polevault: error: the environment variable {name} must be ")
     assert rule in done.stderr and done.stderr.rstrip().endswith(f"got {value!r}")
+
+
+# --- (f) `make test` and CI run the same, derandomized Hypothesis profile ------------------------------------
+def test_make_test_and_ci_run_derandomize_hypothesis(root):
+    """`.ci/run` runs `make test`, and the pytest command `make test` runs loads the derandomized profile
+    registered in tests/conftest.py also where CI is not set (collection only, of one Hypothesis module)."""
+    assert re.search(r"^make test$", (root / ".ci" / "run").read_text(), re.M)
+    env = {k: v for k, v in clean_env().items() if k not in ("CI", "MAKEFLAGS", "MAKELEVEL")}
+    dry = subprocess.run(["make", "-n", "test"], cwd=root, env=env, capture_output=True, text=True, timeout=60)
+    assert dry.returncode == 0, dry.stderr
+    (line,) = [line for line in dry.stdout.splitlines() if " -m pytest" in line]
+    done = subprocess.run(
+        f"{line} --collect-only -p no:cacheprovider tests/test_generated.py",
+        shell=True,
+        cwd=root,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "hypothesis profile: ci (derandomize=True)" in done.stdout, done.stdout[-2000:]
