@@ -474,10 +474,11 @@ def _client(args):
     if args.scheduler is None:
         yield None
         return
-    from .distributed import connect, parse_scheduler
+    from .distributed import check_worker_timeout, connect, parse_scheduler
 
     parse_scheduler(args.scheduler, "--scheduler")  # a usage error before anything starts
-    with connect(args.scheduler, name="--scheduler") as client:
+    timeout = check_worker_timeout(args.worker_timeout, "--worker-timeout")
+    with connect(args.scheduler, name="--scheduler", worker_timeout=timeout, timeout_name="--worker-timeout") as client:
         yield client
 
 
@@ -492,7 +493,14 @@ def _cmd_mc(args) -> int:
     _moment_files(args.out, "mc")
     study, vaulter = _stochastic_args(args)
     with _client(args) as client:
-        res = monte_carlo(n=args.n, seed=args.seed, client=client, progress=_progress(args), **study)
+        res = monte_carlo(
+            n=args.n,
+            seed=args.seed,
+            client=client,
+            worker_timeout=args.worker_timeout,
+            progress=_progress(args),
+            **study,
+        )
     _print_moments(res, vaulter)
     _write_moments(res, args.out, vaulter)
     return 0
@@ -578,6 +586,7 @@ def _cmd_sweep(args) -> int:
             seed=args.seed,
             mode=args.mode,
             client=client,
+            worker_timeout=args.worker_timeout,
             progress=_progress(args),
             **given,
         )
@@ -760,6 +769,7 @@ def _cmd_sobol(args) -> int:
             seed=args.seed,
             n_boot=args.n_boot,
             client=client,
+            worker_timeout=args.worker_timeout,
             progress=_progress(args),
             **study,
         )
@@ -1103,8 +1113,15 @@ def _add_execution(p) -> None:
     p.add_argument(
         "--scheduler",
         metavar="local[:N]|tcp://HOST:PORT",
-        help="run on Dask: 'local' starts a local cluster of N worker processes (default: one per core) "
-        "and closes it afterwards; an address uses a running `dask scheduler` (needs polevault[distributed])",
+        help="run on Dask: 'local' starts a local cluster of N worker processes (default and at most: one per "
+        "core) and stops them afterwards; an address uses a running `dask scheduler` (needs polevault[distributed])",
+    )
+    p.add_argument(
+        "--worker-timeout",
+        metavar="SECONDS",
+        type=number,
+        default=60.0,
+        help="with --scheduler: give up after this long without a worker (default 60; says so after 2 s)",
     )
     p.add_argument(
         "--quiet", action="store_true", help="no progress bar (otherwise shown on a terminal after about 2 s)"

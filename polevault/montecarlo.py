@@ -54,6 +54,7 @@ def monte_carlo(
     threads: int | None = None,
     client=None,
     progress: bool | None = None,
+    worker_timeout: float = 60.0,
 ) -> moments.Moments:
     """Monte Carlo moments of x(t), y(t) (and of the release outcomes in release mode).
 
@@ -111,6 +112,10 @@ def monte_carlo(
     progress : bool, optional
         A progress bar on stderr: None (default) shows one when stderr is a terminal and the run lasts
         more than about two seconds, True always, False never (see :mod:`polevault.progress`).
+    worker_timeout : float
+        With ``client``: seconds to wait for a worker when its cluster has none (at the start, or after
+        every worker died), default 60; it says so (``ClusterWarning``) after 2 s, then raises
+        ``polevault.distributed.ClusterError``.  ``math.inf`` waits for ever.
     """
     n = validate.integer("n", n, 2)
     chunk = validate.integer("chunk", chunk, 1)
@@ -122,6 +127,7 @@ def monte_carlo(
         from . import distributed
 
         distributed.check_client(client)
+        worker_timeout = distributed.check_worker_timeout(worker_timeout)
     with compiling_ahead(reduce_blocks, compile_reduction):
         prob = stochastic.study_of(
             sigma,
@@ -140,7 +146,9 @@ def monte_carlo(
         if client is None:
             count, mean, m2, status_counts = _run(prob, n, seed, chunk, threads, advance)
         else:
-            count, mean, m2, status_counts = distributed.monte_carlo_moments(client, prob, n, seed, chunk, advance)
+            count, mean, m2, status_counts = distributed.monte_carlo_moments(
+                client, prob, n, seed, chunk, advance, worker_timeout
+            )
     elapsed = time.perf_counter() - start
     return _result(prob, count, mean, m2, status_counts, elapsed, "mc", n)
 

@@ -341,7 +341,9 @@ def _add(total: dict, part: dict) -> dict:
     return out
 
 
-def _mc(model, n: int, seed: int, chunk: int, n_boot: int, level: float, advance, client=None) -> dict:
+def _mc(
+    model, n: int, seed: int, chunk: int, n_boot: int, level: float, advance, client=None, worker_timeout: float = 60.0
+) -> dict:
     from . import distributed
     from . import sobol_estimators as se
 
@@ -365,10 +367,18 @@ def _mc(model, n: int, seed: int, chunk: int, n_boot: int, level: float, advance
             consume(b0, b1, mc_range(b0, b1, model, seed, n))
             completed(b0, b1)
     else:
-        distributed.warm_sobol(client)
-        distributed.map_block_ranges(
-            client, mc_range, ranges, consume, args=(model, seed, n), name="polevault-sobol", completed=completed
-        )
+        with distributed.guarded(client, worker_timeout) as vigil:
+            distributed.warm_sobol(client)
+            distributed.map_block_ranges(
+                client,
+                mc_range,
+                ranges,
+                consume,
+                args=(model, seed, n),
+                name="polevault-sobol",
+                completed=completed,
+                vigil=vigil,
+            )
     reasons, dropped = tally["reasons"], tally["dropped"]
     sums = merger.result()
     if sums.n < 2:
@@ -455,7 +465,19 @@ def _warn_thin_intervals(n: int, n_boot: int, level: float) -> None:
         )
 
 
-def _method(model, method: str, q: int, n: int, seed: int, n_boot: int, level: float, chunk: int, advance, client):
+def _method(
+    model,
+    method: str,
+    q: int,
+    n: int,
+    seed: int,
+    n_boot: int,
+    level: float,
+    chunk: int,
+    advance,
+    client,
+    worker_timeout,
+):
     """The arrays of the indices by ``method`` (see :func:`indices`); ``advance(runs)`` follows the runs done."""
     if not model.names:  # nothing varies: every index is 0 (one nominal run gives the outputs' layout)
         width = model.evaluate(np.zeros((1, 0)))[0].shape[1]
@@ -466,7 +488,7 @@ def _method(model, method: str, q: int, n: int, seed: int, n_boot: int, level: f
         advance(1)
         return out
     if method == "mc":
-        return _mc(model, n, seed, chunk, n_boot, level, advance, client)
+        return _mc(model, n, seed, chunk, n_boot, level, advance, client, worker_timeout)
     out = _collocation(model, q)
     advance(out["n"])  # the rule's runs are one batch
     return out
@@ -484,6 +506,7 @@ def indices(
     chunk: int = CHUNK,
     progress: bool | None = None,
     client=None,
+    worker_timeout: float = 60.0,
 ) -> SobolResult:
     """Sobol indices of a model (:class:`StudyModel` or :class:`FunctionModel`); arguments as :func:`sobol`.
 
@@ -491,13 +514,17 @@ def indices(
     rule (``rule(q)``) and ``evaluate(x)`` of (m, d) points to (values, ok, failures by reason).
     """
     method, q, n, seed, n_boot, level, chunk = _checked(method, q, n, seed, n_boot, level, chunk, progress, client)
+    if client is not None:
+        from . import distributed
+
+        worker_timeout = distributed.check_worker_timeout(worker_timeout)
     if method == "mc":  # here, not in _checked: sobol() checks its arguments twice
         _warn_thin_intervals(n, n_boot, level)
     start = time.perf_counter()
     d = len(model.names)
     runs = (n * (d + 2) if method == "mc" else q**d) if d else 1
     with _progress.bar(runs, desc="sobol", unit="run", progress=progress) as advance:
-        out = _method(model, method, q, n, seed, n_boot, level, chunk, advance, client)
+        out = _method(model, method, q, n, seed, n_boot, level, chunk, advance, client, worker_timeout)
     columns = model.columns(out["variance"].shape[0])
     names, params = model.names, model.params
     reasons = out.get("failures", {})
@@ -577,6 +604,7 @@ def sobol(
     threads: int | None = None,
     client=None,
     progress: bool | None = None,
+    worker_timeout: float = 60.0,
 ) -> SobolResult:
     """Sobol first-order and total indices of x(t), y(t) and the release outcomes.
 
@@ -624,6 +652,9 @@ def sobol(
     progress : bool, optional
         A progress bar of the model runs on stderr: None (default) shows one when stderr is a terminal
         and the run lasts more than about two seconds, True always, False never.
+    worker_timeout : float
+        With ``client``: seconds to wait for a worker when its cluster has none, default 60 (as
+        :func:`polevault.monte_carlo`).
 
     Returns
     -------
@@ -636,6 +667,10 @@ def sobol(
         a ``correlation``, the study's own errors (distributions, cv, bounds); a failed collocation node.
     """
     method, q, n, *_ = _checked(method, q, n, seed, n_boot, level, chunk, progress, client)
+    if client is not None:
+        from . import distributed
+
+        distributed.check_worker_timeout(worker_timeout)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
     if correlation is not DEFAULT and correlation is not None and not isinstance(sigma, stochastic.Study):
@@ -679,5 +714,6 @@ def sobol(
         chunk=chunk,
         progress=progress,
         client=client,
+        worker_timeout=worker_timeout,
     )
     return dataclasses.replace(res, mode=prob.mode, t=prob.t, problem=prob.describe())

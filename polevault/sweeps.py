@@ -472,6 +472,7 @@ def sweep(
     seed: int = 0,
     mode: str = "release",
     vaulter=None,
+    worker_timeout: float = 60.0,
     **study,
 ) -> SweepResult:
     """Run ``method`` at every point of the full-factorial ``grid``; one row per point.
@@ -501,6 +502,9 @@ def sweep(
         plant_angle, stiffness, in kg, m, m/s, rad, N/m); its quantities give eps, vartheta0 and theta0 at
         every point (an unknown speed: the ideal takeoff of each point), so those cannot be given beside
         it.  ``SweepResult.to_physical(vaulter)`` converts the rows.
+    worker_timeout : float
+        With ``client``: seconds to wait for a worker when its cluster has none, default 60 (as
+        :func:`polevault.monte_carlo`).
     **study
         The other :class:`polevault.Study` keywords (sigma, uncertain, correlation, eps, theta0, vartheta0,
         random, t, dt), the same at every point.
@@ -517,6 +521,7 @@ def sweep(
         from . import distributed
 
         distributed.check_client(client)
+        worker_timeout = distributed.check_worker_timeout(worker_timeout)
     unknown = [k for k in study if k not in STUDY_KEYWORDS]
     if unknown:
         raise TypeError(f"sweep() got an unexpected keyword argument {unknown[0]!r}")
@@ -548,7 +553,7 @@ def sweep(
     )
     tasks = list(points(checked, method=method, outputs_=outputs_, keywords=keywords, n=n, q=q, seed=seed))
     with _progress.bar(len(tasks), desc="sweep", unit="point", progress=progress) as tick:
-        rows = _run_local(tasks, tick) if client is None else _run_on(client, tasks, tick)
+        rows = _run_local(tasks, tick) if client is None else _run_on(client, tasks, tick, worker_timeout)
     return SweepResult(
         tuple(rows),
         columns(list(checked), outputs_),
@@ -584,7 +589,7 @@ def evaluate_range(i0: int, i1: int, tasks: Sequence[Point]) -> list[dict]:
     return [evaluate(task) for task in tasks[i0:i1]]
 
 
-def _run_on(client, tasks: list[Point], tick: Callable[[int], None]) -> list[dict]:
+def _run_on(client, tasks: list[Point], tick: Callable[[int], None], worker_timeout: float = 60.0) -> list[dict]:
     """One task per point on a ``dask.distributed`` client (through :func:`polevault.distributed.map_block_ranges`:
     a window of tasks in flight on the client's own event loop, cancelled on an error or Ctrl-C); rows in
     task order."""
@@ -592,18 +597,20 @@ def _run_on(client, tasks: list[Point], tick: Callable[[int], None]) -> list[dic
 
     # the points once, not with every task, under a key of this call's own (hash=False): a key hashed from
     # the contents is the next identical sweep's too, and releasing it here cancelled that sweep's tasks
-    [shared] = client.scatter([tasks], broadcast=False, hash=False)
     rows: list[dict] = []
-    try:
-        distributed.map_block_ranges(
-            client,
-            evaluate_range,
-            [(i, i + 1) for i in range(len(tasks))],
-            lambda i0, i1, part: rows.extend(part),
-            args=(shared,),
-            name="polevault-sweep",
-            completed=lambda i0, i1: tick(i1 - i0),
-        )
-    finally:
-        client.cancel([shared])
+    with distributed.guarded(client, worker_timeout) as vigil:  # a worker first: a scatter to none fails
+        [shared] = client.scatter([tasks], broadcast=False, hash=False)
+        try:
+            distributed.map_block_ranges(
+                client,
+                evaluate_range,
+                [(i, i + 1) for i in range(len(tasks))],
+                lambda i0, i1, part: rows.extend(part),
+                args=(shared,),
+                name="polevault-sweep",
+                completed=lambda i0, i1: tick(i1 - i0),
+                vigil=vigil,
+            )
+        finally:
+            client.cancel([shared])
     return rows

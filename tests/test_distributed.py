@@ -102,13 +102,13 @@ def test_without_dask_the_scheduler_option_says_how_to_install_it(monkeypatch, c
     )
 
 
-@pytest.mark.parametrize("text", ["local:0", "local:x", "lokal", "host:8786", "", "local:2:3"])
+@pytest.mark.parametrize("text", ["local:0", "local:x", "lokal", "host:8786", "", "local:2:3", "udp://h:1"])
 def test_a_bad_scheduler_is_a_usage_error_naming_the_option(capsys, text):
     assert cli.main(["mc", "--scheduler", text]) == 2
     err = capsys.readouterr().err.strip()
     assert err == (
-        "polevault mc: error: `--scheduler` must be local, local:N (N >= 1 worker processes) or a scheduler "
-        f"address such as tcp://HOST:8786, got {text!r}"
+        f"polevault mc: error: `--scheduler` must be local, local:N (1 <= N <= {os.cpu_count()} worker processes, "
+        f"the cores of this machine) or a scheduler address tcp://HOST:PORT or tls://HOST:PORT, got {text!r}"
     )
 
 
