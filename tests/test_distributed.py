@@ -113,7 +113,13 @@ def test_a_bad_scheduler_is_a_usage_error_naming_the_option(capsys, text):
 
 
 @pytest.mark.parametrize(
-    "text, parsed", [("local:3", ("local", 3)), ("tcp://10.0.0.1:8786", ("tcp://10.0.0.1:8786", None))]
+    "text, parsed",
+    [
+        ("local:1", ("local", 1)),
+        (f"local:{os.cpu_count()}", ("local", os.cpu_count())),  # the bound: one worker process per core
+        ("tcp://10.0.0.1:8786", ("tcp://10.0.0.1:8786", None)),
+        ("tls://[::1]:8786", ("tls://[::1]:8786", None)),
+    ],
 )
 def test_scheduler_forms(text, parsed):
     assert distributed.parse_scheduler(text) == parsed
