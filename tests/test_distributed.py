@@ -102,18 +102,24 @@ def test_without_dask_the_scheduler_option_says_how_to_install_it(monkeypatch, c
     )
 
 
-@pytest.mark.parametrize("text", ["local:0", "local:x", "lokal", "host:8786", "", "local:2:3"])
+@pytest.mark.parametrize("text", ["local:0", "local:x", "lokal", "host:8786", "", "local:2:3", "udp://h:1"])
 def test_a_bad_scheduler_is_a_usage_error_naming_the_option(capsys, text):
     assert cli.main(["mc", "--scheduler", text]) == 2
     err = capsys.readouterr().err.strip()
     assert err == (
-        "polevault mc: error: `--scheduler` must be local, local:N (N >= 1 worker processes) or a scheduler "
-        f"address such as tcp://HOST:8786, got {text!r}"
+        f"polevault mc: error: `--scheduler` must be local, local:N (1 <= N <= {os.cpu_count()} worker processes, "
+        f"the cores of this machine) or a scheduler address tcp://HOST:PORT or tls://HOST:PORT, got {text!r}"
     )
 
 
 @pytest.mark.parametrize(
-    "text, parsed", [("local:3", ("local", 3)), ("tcp://10.0.0.1:8786", ("tcp://10.0.0.1:8786", None))]
+    "text, parsed",
+    [
+        ("local:1", ("local", 1)),
+        (f"local:{os.cpu_count()}", ("local", os.cpu_count())),  # the bound: one worker process per core
+        ("tcp://10.0.0.1:8786", ("tcp://10.0.0.1:8786", None)),
+        ("tls://[::1]:8786", ("tls://[::1]:8786", None)),
+    ],
 )
 def test_scheduler_forms(text, parsed):
     assert distributed.parse_scheduler(text) == parsed
