@@ -12,6 +12,8 @@ so the guard touches only the cache folders of this installation's ``polevault``
   cached function on its own file only, so a driver that inlined an old kernel would keep old code.
 * damaged: every cache file must match a checksum recorded by the process that wrote it; a damaged or
   unrecorded file is deleted before Numba can load it, and Numba recompiles it (one warning).
+* in the way: a folder, or a file that cannot be read, where a cache file, the records file or a cache
+  folder of ours belongs is removed (one warning), so the next run is cached again.
 * read-only: with no writable cache folder for our sources, or a NUMBA_CACHE_DIR that is not writable,
   our functions compile in memory for this process (one warning) instead of failing or caching elsewhere.
 
@@ -26,13 +28,21 @@ import hashlib
 import inspect
 import os
 import re
+import shutil
+import sys
 import warnings
 import zlib
 from collections.abc import Iterable
 from pathlib import Path
 
 from numba.core import config
-from numba.core.caching import FunctionCache, IndexDataCacheFile
+from numba.core.caching import (
+    FunctionCache,
+    IndexDataCacheFile,
+    InTreeCacheLocator,
+    UserProvidedCacheLocator,
+    UserWideCacheLocator,
+)
 from numba.core.dispatcher import Dispatcher
 
 from . import _cache_records as records
@@ -95,6 +105,10 @@ def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
     reasons: list[str] = []
     for source in sources:
         source = os.path.abspath(source)
+        try:
+            dropped += clear_folders(source)
+        except OSError:  # an obstacle we cannot remove: Numba's locators pass over it
+            pass
         folder, reason = locate(source)
         if folder is not None:
             try:
@@ -109,7 +123,7 @@ def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
     _hook_numba()
     notes = []
     if dropped:
-        notes.append(f"dropped damaged or unrecorded Numba cache files, to compile again: {'; '.join(dropped)}")
+        notes.append(f"removed damaged or unrecorded Numba cache files, to compile again: {'; '.join(dropped)}")
     if in_memory:
         notes.append(
             f"no writable Numba cache folder for {', '.join(in_memory)} ({'; '.join(reasons)}): "
@@ -117,7 +131,47 @@ def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
             "the compiled kernels"
         )
     if notes:
-        warnings.warn("polevault: " + ". ".join(notes), CacheWarning, stacklevel=3)
+        _warn("polevault: " + ". ".join(notes))
+
+
+def _warn(text: str) -> None:
+    """Warn once (:class:`CacheWarning`) in one line: ``polevault: warning: ...`` under the ``polevault``
+    command (whose own one-line warnings start only after this import), else Python's
+    ``file:line: category: message`` without a source line (the place is the cache, not a line of code)."""
+    from . import _started_as_command
+
+    with warnings.catch_warnings():
+        if _started_as_command():
+            warnings.showwarning = lambda message, *_, **__: print(
+                f"polevault: warning: {text.removeprefix('polevault: ')}", file=sys.stderr
+            )
+        warnings.warn_explicit(text, CacheWarning, filename="polevault", lineno=0, module=__name__)
+
+
+def _remove(path: Path) -> bool:
+    """Remove whatever is at ``path`` (a folder with its contents); False when there was nothing."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+        return True
+    try:
+        path.unlink()
+    except FileNotFoundError:
+        return False
+    return True
+
+
+def clear_folders(source: str) -> list[str]:
+    """Remove anything but a folder where Numba would keep the cache folder of ``source`` (NUMBA_CACHE_DIR's
+    subfolder, the source folder's ``__pycache__``, the user cache folder's subfolder): Numba would pass
+    over that place, and compile in memory where NUMBA_CACHE_DIR asked for it.  Returns what was removed."""
+    probe, file = _probe_function(Path(source) / "__init__.py"), str(Path(source) / "__init__.py")
+    locators = [InTreeCacheLocator, UserWideCacheLocator] + ([UserProvidedCacheLocator] if config.CACHE_DIR else [])
+    removed = []
+    for locator in locators:
+        path = Path(locator(probe, file).get_cache_path())
+        if os.path.lexists(path) and not path.is_dir() and _remove(path):
+            removed.append(f"{path} (not a folder)")
+    return removed
 
 
 def locate(source: str) -> tuple[Path | None, str]:
@@ -159,24 +213,39 @@ def cache_key(kernels_hash: str, source: Path) -> str:
 def check(folder: Path, key: str) -> list[str]:
     """Delete the cache files in ``folder`` that are stale, damaged or unrecorded; returns what to report
     (stale files, and files dropped because the records are missing, are dropped in silence)."""
-    (folder / LEGACY_STAMP).unlink(missing_ok=True)
-    files = records.cache_files(folder)
+    _remove(folder / LEGACY_STAMP)
+    # a folder, a link or anything else but a readable file where Numba writes a cache file is in the way
+    files, in_the_way = [], []
+    for path in records.cache_files(folder):
+        (files if path.is_file() and not path.is_symlink() else in_the_way).append(path)
     # checksums before records: a file written meanwhile was recorded before it took its name
-    sums = {path: records.checksum(path) for path in files}
+    sums: dict[Path, int | None] = {}
+    for path in files:
+        try:
+            sums[path] = records.checksum(path)
+        except FileNotFoundError:  # removed meanwhile (another process's check)
+            files.remove(path)
+        except OSError:  # unreadable: damaged
+            sums[path] = None
+    for path in in_the_way:
+        _remove(path)
+    reported = [f"{path} (not a file)" for path in in_the_way]
     found = records.read(folder)
     if found.key != key:
         for path in files:
             path.unlink(missing_ok=True)
         records.rewrite(folder, key, {})
-        if not found.readable and files:
-            return [f"the {len(files)} file(s) in {folder}, whose checksum file {records.NAME} is unreadable"]
-        return []
-    bad = [path for path, crc in sums.items() if crc not in found.sums.get(path.name, ())]
+        if not found.readable:
+            reported.append(
+                f"{folder / records.NAME} (unreadable; replaced, with the {len(files)} cache file(s) it vouched for)"
+            )
+        return reported
+    bad = [path for path, crc in sums.items() if crc is None or crc not in found.sums.get(path.name, ())]
     for path in bad:
         path.unlink(missing_ok=True)
     if found.lines > 2 * len(files) + 64:  # drop the lines of superseded versions
         records.rewrite(folder, key, {path.name: crc for path, crc in sums.items() if path not in bad})
-    return [str(path) for path in bad]
+    return reported + [str(path) for path in bad]
 
 
 def _hook_numba() -> None:

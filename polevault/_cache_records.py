@@ -9,6 +9,7 @@ file is accepted when its checksum matches any line for its name.
 from __future__ import annotations
 
 import os
+import shutil
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,6 +49,8 @@ def read(folder: Path) -> Records:
         raw = (folder / NAME).read_bytes()
     except FileNotFoundError:
         return Records(None)
+    except OSError:  # a folder, or a file we may not read, in its place: replaced by the next rewrite
+        return Records(None, readable=False)
     try:
         lines = raw.decode("ascii").splitlines()
         head = lines[0].rsplit(" ", 1)
@@ -69,9 +72,12 @@ def _line(crc: int, name: str) -> str:
 def rewrite(folder: Path, key: str, sums: dict[str, int]) -> None:
     """Replace the records file atomically with ``key`` and one line per file in ``sums``."""
     text = f"{HEADER} {key}\n" + "".join(_line(crc, name) for name, crc in sorted(sums.items()))
-    tmp = folder / f"{NAME}.{os.getpid()}.tmp"
+    tmp, target = folder / f"{NAME}.{os.getpid()}.tmp", folder / NAME
+    for path in (tmp, target):  # a folder in the way (os.replace cannot replace a folder by a file)
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
     tmp.write_text(text, encoding="ascii")
-    os.replace(tmp, folder / NAME)
+    os.replace(tmp, target)
 
 
 def add(folder: Path, name: str, crc: int) -> None:
@@ -79,7 +85,7 @@ def add(folder: Path, name: str, crc: int) -> None:
     import, and lines without a header would make the whole file unreadable)."""
     try:
         fd = os.open(folder / NAME, os.O_WRONLY | os.O_APPEND)
-    except FileNotFoundError:
+    except OSError:  # none, or something else in its place: the file goes unrecorded (dropped next time)
         return
     try:
         os.write(fd, _line(crc, name).encode("ascii"))  # one small append: concurrent writers do not mix

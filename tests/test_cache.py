@@ -294,6 +294,83 @@ def test_unreadable_bookkeeping_file_drops_the_cache_with_one_warning(primed, tm
     assert again["hits"] == {"rhs": 1, "merge": 1}
 
 
+def _folder_for(path: Path) -> None:
+    """A folder (with a file in it) in place of ``path``."""
+    _remove(path)
+    (path / "inside").mkdir(parents=True)
+    (path / "inside" / "file").write_text("x")
+
+
+def _dangling_link(path: Path) -> None:
+    _remove(path)
+    path.symlink_to(path.parent / "nowhere")
+
+
+def _file_for(path: Path) -> None:
+    _remove(path)
+    path.write_text("a file where a folder belongs")
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink()
+
+
+#: what is put in the way -> (the place, relative to the primed NUMBA_CACHE_DIR, and how)
+IN_THE_WAY = {
+    "index is a folder": ("generated_*/polar.rhs-*.nbi", _folder_for),
+    "data is a folder": ("polevault_*/moments.merge-*.nbc", _folder_for),
+    "index is a dangling link": ("generated_*/polar.rhs-*.nbi", _dangling_link),
+    "records file is a folder": ("generated_*/polevault-cache.sums", _folder_for),
+    "runtime records file is a folder": ("polevault_*/polevault-cache.sums", _folder_for),
+    "cache folder is a file": ("generated_*", _file_for),
+}
+
+
+@pytest.mark.parametrize("case", sorted(IN_THE_WAY))
+def test_something_in_the_way_of_a_cache_file_is_removed_and_the_next_run_is_cached(primed, tmp_path, case):
+    """A folder, a link or a file where one of our cache files, records files or cache folders belongs is
+    removed with one warning naming it; the run computes the right numbers and the next run loads both
+    kernels from the cache in silence (they compiled in memory on every run, with a warning each time)."""
+    cache = tmp_path / "cache"
+    shutil.copytree(primed, cache, symlinks=True)
+    pattern, obstruct = IN_THE_WAY[case]
+    (victim,) = cache.glob(pattern)
+    obstruct(victim)
+    info = probe({"NUMBA_CACHE_DIR": str(cache)}, cwd=tmp_path)
+    warned = cache_warnings(info)
+    assert len(warned) == 1 and victim.name in warned[0] and "memory" not in warned[0], info["warnings"]
+    again = probe({"NUMBA_CACHE_DIR": str(cache)}, cwd=tmp_path)
+    assert cache_warnings(again) == []
+    assert again["hits"] == {"rhs": 1, "merge": 1}
+
+
+def test_the_command_warns_of_a_repair_in_one_line(primed, tmp_path):
+    """Under the command, the repair's warning is one ``polevault: warning:`` line (Python's warning format
+    printed the file, the line number and the source line of the import); in a library run it is one line
+    as well (no source line), and it comes once."""
+    cache = tmp_path / "cache"
+    shutil.copytree(primed, cache)
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
+    env["NUMBA_CACHE_DIR"] = str(cache)
+    runs = {
+        "command": [sys.executable, "-m", "polevault", "--help"],
+        "library": [sys.executable, "-c", "import polevault"],
+    }
+    for kind, cmd in runs.items():
+        _folder_for(next(cache.glob("generated_*/polevault-cache.sums")))
+        done = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        lines = done.stderr.splitlines()
+        assert len(lines) == 1 and "polevault-cache.sums" in lines[0], (kind, done.stderr)
+        start = (
+            "polevault: warning: removed " if kind == "command" else "polevault:0: CacheWarning: polevault: removed "
+        )
+        assert lines[0].startswith(start), (kind, lines)
+
+
 def test_processes_compiling_at_once_leave_a_cache_that_passes_the_check(tmp_path):
     """Processes that start together on an empty cache (as a parallel warm-up does) each record what they
     write, so the next run finds nothing to drop and loads everything."""
