@@ -17,7 +17,14 @@ install = if [ -x $(VENV)/bin/uv ] && $(VENV)/bin/uv pip install -q --python $(P
 # the bench install's spec: a comma inside a $(call) argument would split it
 BENCH_SPEC := -e '.[test,bench]' pip
 
-.PHONY: reproduce test lint warm regenerate-equations check-generated bench clean
+# `make extras EXTRAS=distributed` (or EXTRAS=units,tables): optional extras into the environment
+# `make reproduce` uses (the distribution, polevault-uq, is installed from this checkout: no index has it)
+EXTRAS ?=
+EXTRA_NAMES := units distributed tables derive
+EXTRAS_SPEC = -e '.[$(EXTRAS)]'
+comma := ,
+
+.PHONY: reproduce test lint warm regenerate-equations check-generated bench clean extras
 
 # a venv without pip (ensurepip alone takes 3 s), uv put in by the interpreter's pip (>= 22.3 for --python);
 # without them, pip in the venv
@@ -50,6 +57,11 @@ $(VENV)/.stamp-warm: pyproject.toml $(wildcard polevault/*.py generated/*.py)
 $(VENV)/.stamp-warm-reproduce: pyproject.toml $(wildcard polevault/*.py generated/*.py)
 	$(RUN) -m polevault.warm --reproduce
 	touch $@
+
+extras: $(VENV)/.stamp-run  ## install optional extras: make extras EXTRAS=units,distributed,tables
+	@test -n "$(EXTRAS)" -a -z "$(filter-out $(EXTRA_NAMES),$(subst $(comma), ,$(EXTRAS)))" || { \
+	  echo "make extras: EXTRAS must name extras among $(EXTRA_NAMES) (comma-separated), got '$(EXTRAS)'" >&2; exit 2; }
+	$(call install,$(EXTRAS_SPEC))
 
 warm: $(VENV)/.stamp-warm  ## fill the Numba cache (after an install), in parallel processes
 

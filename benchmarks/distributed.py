@@ -37,7 +37,7 @@ def _timed(fn) -> tuple[float, pv.Moments]:
 def measure(say=lambda _msg: None, n: int = N, repeats: int = REPEATS) -> dict:
     """Median wall seconds of ``repeats`` interleaved runs of each configuration, and their ratios."""
     if importlib.util.find_spec("distributed") is None:
-        return {"skipped": "dask.distributed not installed (pip install 'polevault[distributed]')"}
+        return {"skipped": "dask.distributed not installed (make extras EXTRAS=distributed)"}
     from polevault.distributed import connect
 
     v0 = pv.solve_takeoff().vartheta0

@@ -48,7 +48,7 @@ def measure(say=lambda _msg: None, side: int = SIDE) -> dict:
     try:
         import distributed
     except ImportError:
-        say("dask.distributed not installed: no cluster row (pip install 'polevault[distributed]')")
+        say("dask.distributed not installed: no cluster row (make extras EXTRAS=distributed)")
         return out
     say("sweep throughput on a 2-worker LocalCluster")
     start = time.perf_counter()

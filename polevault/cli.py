@@ -1104,7 +1104,7 @@ def _add_execution(p) -> None:
         "--scheduler",
         metavar="local[:N]|tcp://HOST:PORT",
         help="run on Dask: 'local' starts a local cluster of N worker processes (default: one per core) "
-        "and closes it afterwards; an address uses a running `dask scheduler` (needs polevault[distributed])",
+        "and closes it afterwards; an address uses a running `dask scheduler` (needs the distributed extra: make extras EXTRAS=distributed)",
     )
     p.add_argument(
         "--quiet", action="store_true", help="no progress bar (otherwise shown on a terminal after about 2 s)"

@@ -12,7 +12,7 @@ and merged once.
 :func:`map_block_ranges` is the layer itself, for any per-range work and any in-order merge (Sobol's
 Monte Carlo sums plug in as Monte Carlo's moments do); :func:`monte_carlo_moments` is Monte Carlo's
 use of it, and :func:`connect` opens a client for ``local[:N]`` or a scheduler address (the CLI's
-``--scheduler``).  Dask is optional: ``pip install 'polevault[distributed]'``; it is imported only here,
+``--scheduler``).  Dask is optional (``make extras EXTRAS=distributed`` in the checkout); it is imported only here,
 inside the functions.
 
 A task integrates its samples on one thread: a Dask worker runs as many tasks at once as it has
@@ -34,7 +34,7 @@ import numpy as np
 from . import moments, montecarlo, samples, stochastic
 from .validate import show
 
-INSTALL = "pip install 'polevault[distributed]'"
+INSTALL = __import__("polevault.extras").extras.install_line("distributed")  # a command that works as written
 #: seconds to wait for a scheduler given by address before giving up
 CONNECT_TIMEOUT = 10
 #: seconds a local worker process busy in a task gets to stop after an interrupt before it is killed

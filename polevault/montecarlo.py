@@ -105,7 +105,7 @@ def monte_carlo(
         Worker threads, in [1, ``NUMBA_NUM_THREADS``] (default: Numba's ``NUMBA_NUM_THREADS`` setting,
         which defaults to the machine's cores).  Not used with ``client``.
     client : dask.distributed.Client, optional
-        Run on a Dask cluster instead (``pip install 'polevault[distributed]'``): one task per chunk,
+        Run on a Dask cluster instead (``make extras EXTRAS=distributed`` in the checkout): one task per chunk,
         one core per Dask worker thread; the moments are bit-identical to the local run for any number
         of workers, threads per worker and ``chunk`` (see :mod:`polevault.distributed`).
     progress : bool, optional

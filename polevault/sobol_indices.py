@@ -617,7 +617,7 @@ def sobol(
     threads : int, optional
         Worker threads of the sample kernel (default Numba's ``NUMBA_NUM_THREADS``).  Not used with ``client``.
     client : dask.distributed.Client, optional
-        Run Monte Carlo on a Dask cluster (``pip install 'polevault[distributed]'``): one task per chunk,
+        Run Monte Carlo on a Dask cluster (``make extras EXTRAS=distributed`` in the checkout): one task per chunk,
         one core per Dask worker thread; indices, intervals and variances are bit-identical to the local
         run for any number of workers and ``chunk`` (see :mod:`polevault.distributed`).  With
         ``method="collocation"`` it raises ``ValueError`` naming `client`.

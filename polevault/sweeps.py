@@ -50,7 +50,7 @@ RELEASE_HORIZON = 7.0
 POINT_BYTES = 4096
 #: errors that fail one point (a bad value at that point); any other exception is a bug and propagates
 POINT_ERRORS = (ValueError, ArithmeticError, RuntimeError)  # RuntimeError: IntegrationError, Newton
-_TABLES = "pip install 'polevault[tables]'"
+_TABLES = __import__("polevault.extras").extras.install_line("tables")  # a command that works as written
 
 
 @dataclass(frozen=True)
@@ -371,7 +371,7 @@ class SweepResult:
         }
 
     def to_pandas(self):
-        """The rows as a ``pandas.DataFrame`` (pandas is optional: ``pip install 'polevault[tables]'``)."""
+        """The rows as a ``pandas.DataFrame`` (pandas is optional: ``make extras EXTRAS=tables`` in the checkout)."""
         try:
             import pandas as pd
         except ImportError:
@@ -489,7 +489,7 @@ def sweep(
         Release outcomes (tau_f, x_f, y_f, xdot_f, ydot_f, apex; release mode) and "x", "y" (mean and std
         at the last output time); each gives ``<name>_mean`` and ``<name>_std`` columns.
     client : dask.distributed.Client, optional
-        Run one task per point on its cluster (``pip install 'polevault[distributed]'``); the rows equal
+        Run one task per point on its cluster (``make extras EXTRAS=distributed`` in the checkout); the rows equal
         the local ones.  Warnings are recorded per point, so give the workers one thread each.
     progress : bool or None
         A progress bar of the points on stderr: None (default) shows one when stderr is a terminal and the

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -90,7 +91,7 @@ def test_a_client_that_is_not_a_dask_client_is_refused_naming_it():
 
 def test_without_dask_a_client_says_how_to_install_it(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
-    with pytest.raises(ImportError, match=r"pip install 'polevault\[distributed\]'"):
+    with pytest.raises(ImportError, match=re.escape(distributed.INSTALL)):
         pv.monte_carlo(SIGMA, 64, client=object())
 
 
@@ -98,7 +99,7 @@ def test_without_dask_the_scheduler_option_says_how_to_install_it(monkeypatch, c
     monkeypatch.setitem(sys.modules, "distributed", None)
     assert cli.main(["mc", "--scheduler", "local:1"]) == 1
     assert capsys.readouterr().err.strip() == (
-        "polevault mc: failed: running on a Dask cluster needs dask.distributed: pip install 'polevault[distributed]'"
+        f"polevault mc: failed: running on a Dask cluster needs dask.distributed: {distributed.INSTALL}"
     )
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -166,12 +167,12 @@ def test_non_editable_install_layout(tmp_path, root):
     assert (target / "polevault" / "generated" / "cartesian.py").is_file()
     records = [
         line.split(",")[0]
-        for d in target.glob("polevault-*.dist-info")
+        for d in target.glob("polevault_uq-*.dist-info")
         for line in (d / "RECORD").read_text().splitlines()
     ]
     assert records and not any(r.startswith(("generated/", "derive/")) for r in records)
     # the licence is an SPDX expression (no deprecated table) and its text ships with the wheel
-    dist_info = next(target.glob("polevault-*.dist-info"))
+    dist_info = next(target.glob("polevault_uq-*.dist-info"))
     assert "License-Expression: MIT" in (dist_info / "METADATA").read_text().splitlines()
     assert "MIT License" in (dist_info / "licenses" / "LICENSE").read_text()
 
@@ -331,3 +332,75 @@ def test_make_test_and_ci_run_derandomize_hypothesis(root):
     )
     assert done.returncode == 0, done.stdout + done.stderr
     assert "hypothesis profile: ci (derandomize=True)" in done.stdout, done.stdout[-2000:]
+
+
+# --- (g) every install line the README shows works as written ----------------------------------------------
+#: an install command quoted in the docs
+INSTALL_LINE = re.compile(r"`((?:make extras|python -m pip install|pip install|uv pip install)\b[^`]*)`")
+
+
+def _doc_install_lines(root: Path) -> list[str]:
+    texts = [root / "README.md", *sorted((root / "docs").glob("*.md"))]
+    return sorted({m[1] for path in texts for m in INSTALL_LINE.finditer(path.read_text(encoding="utf-8"))})
+
+
+def _make_env() -> dict[str, str]:
+    """This environment without what would point make, pip or uv at the test's own environment."""
+    drop = ("MAKEFLAGS", "MAKELEVEL", "MFLAGS", "VIRTUAL_ENV", "PYTHONPATH", "CI")
+    return {k: v for k, v in os.environ.items() if k not in drop}
+
+
+def test_no_text_installs_polevault_from_an_index(root):
+    """The distribution is polevault-uq, installed from the checkout: no doc, message or benchmark tells
+    anyone to install ``polevault`` from a package index, where the name belongs to another project."""
+    assert re.search(r'^name = "polevault-uq"$', (root / "pyproject.toml").read_text(), re.M)
+    files = [root / "README.md", *(root / "docs").rglob("*.md"), *(root / "polevault").glob("*.py")]
+    files += [*(root / "benchmarks").glob("*.py"), root / "Makefile"]
+    wrong = re.compile(r"pip install\s+['\"]?polevault(?:-uq)?\b")
+    hits = [f"{p.relative_to(root)}: {m[0]}" for p in files for m in wrong.finditer(p.read_text(encoding="utf-8"))]
+    assert not hits, hits
+    lines = _doc_install_lines(root)
+    assert "make extras EXTRAS=distributed" in lines and "make extras EXTRAS=units" in lines, lines
+
+
+@pytest.mark.slow
+def test_readme_install_lines_install_this_checkout_s_extras(tmp_path, root):
+    """Each ``make extras EXTRAS=...`` line of the README, run as written in a fresh copy of the checkout
+    (no environment yet), installs polevault-uq from that copy with the extra's packages; the line the
+    library's messages name there (:func:`polevault.extras.install_line`) runs as well; and the README's
+    pip line for an environment of one's own resolves to the copy (a pip dry run)."""
+    src = tmp_path / "src"
+    shutil.copytree(root, src, ignore=shutil.ignore_patterns(*IGNORED))
+    env = _make_env()
+    lines = _doc_install_lines(root)
+    for line in [line for line in lines if line.startswith("make extras")]:
+        done = subprocess.run(line, shell=True, cwd=src, env=env, capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, f"{line}:\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}"
+    python = src / ".venv" / "bin" / "python"
+    code = (
+        "import json, importlib.metadata as m, pint, distributed, pandas, polevault\n"
+        "from polevault import extras\n"
+        "print(json.dumps({'file': polevault.__file__, 'version': m.version('polevault-uq'),\n"
+        "                  'line': extras.install_line('derive')}))\n"
+    )
+    done = subprocess.run([python, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    info = json.loads(done.stdout.strip().splitlines()[-1])
+    assert Path(info["file"]).is_relative_to(src) and info["version"] == polevault_version(root)
+    assert info["line"] == f"make -C {src} extras EXTRAS=derive"
+    done = subprocess.run(info["line"], shell=True, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert subprocess.run([python, "-c", "import sympy"], capture_output=True, timeout=120).returncode == 0
+
+    (pip_line,) = [line for line in lines if "pip install" in line]
+    assert pip_line.startswith("python -m pip install -e '.["), pip_line
+    report = tmp_path / "report.json"
+    cmd = pip_line.replace("python", shlex.quote(sys.executable), 1) + f" --dry-run --quiet --report {report}"
+    done = subprocess.run(cmd, shell=True, cwd=src, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    (ours,) = [item for item in json.loads(report.read_text())["install"] if item["requested"]]
+    assert ours["metadata"]["name"] == "polevault-uq" and ours["download_info"]["url"] == src.as_uri()
+
+
+def polevault_version(root: Path) -> str:
+    return re.search(r'^version = "([^"]+)"$', (root / "pyproject.toml").read_text(), re.M)[1]
