@@ -1175,7 +1175,7 @@ def _add_execution(p) -> None:
         "--scheduler",
         metavar="local[:N]|tcp://HOST:PORT",
         help="run on Dask: 'local' starts a local cluster of N worker processes (default and at most: one per "
-        "core) and stops them afterwards; an address uses a running `dask scheduler` (needs polevault[distributed])",
+        "core) and stops them afterwards; an address uses a running `dask scheduler` (needs the distributed extra: make extras EXTRAS=distributed)",
     )
     p.add_argument(
         "--worker-timeout",
