@@ -433,7 +433,9 @@ def _nominal_and_vaulter(args) -> tuple[dict, object]:
     vaulter = _vaulter(args)
     if vaulter is None:
         return _nominal_args(args), None
-    return vaulter.solve().nondimensional(), vaulter
+    from .units import athlete_nominal  # the nominal vault of every driver's vaulter=
+
+    return athlete_nominal(vaulter)[1], vaulter
 
 
 def _stochastic_args(args) -> tuple[dict, object]:

@@ -14,6 +14,7 @@ import numba
 import numpy as np
 
 from .kernels import RELEASE_NAMES
+from .vaulter import Vaulter
 
 BLOCK = 64
 
@@ -223,6 +224,10 @@ class Moments:
     tau_f, x_f, y_f, xdot_f, ydot_f, apex to (mean, std) in release mode (None in spring mode).
     Monte Carlo fills the standard errors (``se``: name -> array or (se_mean, se_std)); the
     perturbation method fills ``shares``: random parameter -> output -> share of the variance.
+
+    Like every result, the fields are in the model's units (lengths over the pole length R0, times over
+    sqrt(m/k)) whatever units the question was asked in; ``vaulter`` is the athlete of a study computed with
+    ``vaulter=`` (None otherwise), and :meth:`to_physical` gives the result in SI.
     """
 
     method: str
@@ -240,6 +245,7 @@ class Moments:
     failures: dict = field(default_factory=dict)
     se: dict | None = None
     shares: dict | None = None
+    vaulter: Vaulter | None = None
 
     def __post_init__(self):
         # frozen all the way down: every array (also inside se and shares) is a read-only copy, so
@@ -248,14 +254,17 @@ class Moments:
             object.__setattr__(self, f.name, frozen(getattr(self, f.name)))
 
     def to_dict(self) -> dict:
+        """Every field as plain Python (for JSON; the vaulter as its ``to_dict()``, or None)."""
         return {f.name: plain(getattr(self, f.name)) for f in fields(self)}
 
-    def to_physical(self, vaulter) -> dict:
-        """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
-        see :func:`polevault.units.moments_to_physical`."""
-        from .units import moments_to_physical
+    def to_physical(self, vaulter: Vaulter | None = None) -> dict:
+        """This result in SI units, names carrying the unit (see :func:`polevault.units.moments_to_physical`):
+        for the athlete it was computed with (``vaulter=`` of the driver) when ``vaulter`` is None; a
+        ``vaulter`` given must be that athlete (ValueError naming both), or, for a result computed without
+        one, any athlete whose scales match the nominal vault."""
+        from .units import moments_to_physical, result_vaulter
 
-        return moments_to_physical(self, vaulter)
+        return moments_to_physical(self, result_vaulter(self.vaulter, vaulter))
 
 
 @dataclass(frozen=True)
@@ -330,4 +339,6 @@ def plain(value):
         return [plain(v) for v in value]
     if isinstance(value, np.generic):
         return value.item()
+    if isinstance(value, Vaulter):  # its SI fields by name
+        return value.to_dict()
     return value

@@ -12,6 +12,7 @@ import math
 import time
 import warnings
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -31,24 +32,28 @@ from .samples import (
     step_grid,
     warn_work,
 )
-from .stochastic import DEFAULT
+from .stochastic import DT, EPS, MODE, NONE, RANDOM, SIGMA, THETA0
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
 
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
 
 
 def monte_carlo(
-    sigma=DEFAULT,
+    sigma=SIGMA,
     n: int = 3000,
     *,
-    uncertain=DEFAULT,
-    correlation=DEFAULT,
-    eps: float = DEFAULT,
-    theta0: float = DEFAULT,
-    vartheta0: float | None = DEFAULT,
-    random: Sequence[str] = DEFAULT,
-    t=DEFAULT,
-    mode: str = DEFAULT,
-    dt: float = DEFAULT,
+    uncertain=NONE,
+    correlation=NONE,
+    vaulter: Vaulter | None = NONE,
+    eps: float = EPS,
+    theta0: float = THETA0,
+    vartheta0: float | None = NONE,
+    random: Sequence[str] = RANDOM,
+    t=NONE,
+    mode: str = MODE,
+    dt: float = DT,
     seed: int = 0,
     chunk: int = CHUNK,
     threads: int | None = None,
@@ -77,6 +82,12 @@ def monte_carlo(
     correlation : array_like, optional
         Correlation matrix of the random parameters (in the order eps, vartheta0, theta0 of those that
         are random), a Gaussian copula; symmetric positive definite with a unit diagonal.
+    vaulter : Vaulter, optional
+        An athlete (:class:`polevault.Vaulter`; an unknown speed, plant angle or stiffness is solved first:
+        the ideal takeoff) whose eps, theta0 and vartheta0 are the nominal vault, as the command line's
+        ``--preset``/``--mass ...`` options give it; eps, theta0, vartheta0 must then be left out.  The
+        result keeps it (``Moments.vaulter``): ``to_physical()`` converts for it.  Its numbers stay in the
+        model's units, as every result's.
     n : int
         Number of samples (>= 2).  A run estimated to take more than a few minutes warns first
         (``RuntimeWarning`` with the estimate, see :mod:`polevault.budget`).
@@ -127,6 +138,7 @@ def monte_carlo(
             sigma,
             uncertain=uncertain,
             correlation=correlation,
+            vaulter=vaulter,
             eps=eps,
             theta0=theta0,
             vartheta0=vartheta0,
@@ -225,19 +237,20 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
         elapsed_s=elapsed,
         problem=prob.describe(),
         failures=reasons,
+        vaulter=prob.vaulter,
     )
 
 
 def release_samples(
-    sigma=DEFAULT,
+    sigma=SIGMA,
     n: int = 3000,
     *,
-    uncertain=None,
-    correlation=None,
+    uncertain=NONE,
+    correlation=NONE,
     eps: float = 0.1,
     theta0: float = math.pi / 6,
-    vartheta0: float | None = None,
-    random: Sequence[str] = DEFAULT,
+    vartheta0: float | None = NONE,
+    random: Sequence[str] = RANDOM,
     dt: float = 1e-3,
     seed: int = 0,
 ) -> tuple[np.ndarray, dict]:

@@ -35,13 +35,17 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import budget, distributions, integrate, kernels, march, moments, rk4, stochastic, validate
 from .kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
 from .samples import T_MAX as T_RELEASE_MAX
-from .stochastic import DEFAULT
+from .stochastic import DT, EPS, MODE, NONE, RANDOM, SIGMA, THETA0
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
 
 ORDERS = (1, 2)
 _SYSTEM = {1: rk4.SENS1, 2: rk4.SENS2}
@@ -264,23 +268,25 @@ def _joint_moments(study: stochastic.Study):
 
 
 def perturbation(
-    sigma=DEFAULT,
+    sigma=SIGMA,
     *,
     order: int = 1,
-    uncertain=DEFAULT,
-    correlation=DEFAULT,
-    eps: float = DEFAULT,
-    theta0: float = DEFAULT,
-    vartheta0: float | None = DEFAULT,
-    random: Sequence[str] = DEFAULT,
-    t=DEFAULT,
-    mode: str = DEFAULT,
-    dt: float = DEFAULT,
+    uncertain=NONE,
+    correlation=NONE,
+    vaulter: Vaulter | None = NONE,
+    eps: float = EPS,
+    theta0: float = THETA0,
+    vartheta0: float | None = NONE,
+    random: Sequence[str] = RANDOM,
+    t=NONE,
+    mode: str = MODE,
+    dt: float = DT,
 ) -> moments.Moments:
     """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
 
     Arguments as :func:`polevault.monte_carlo` (a :class:`polevault.Study` as ``sigma``, or ``sigma`` and
-    the study keywords, with ``uncertain=`` distributions and ``correlation=``); ``order`` is 1 or 2.
+    the study keywords, with ``uncertain=`` distributions, ``correlation=`` and ``vaulter=``, whose athlete
+    the result keeps for ``to_physical()``); ``order`` is 1 or 2.
     Order 1: Var = J C J^T with C the parameters' covariance (``Study.covariance``).  Order 2 adds the
     second derivatives H: the mean 1/2 tr(H C), and in the variance each distribution's third and fourth
     central moments (independent parameters), Isserlis' theorem (correlated Gaussians) or the joint
@@ -307,6 +313,7 @@ def perturbation(
         sigma,
         uncertain=uncertain,
         correlation=correlation,
+        vaulter=vaulter,
         eps=eps,
         theta0=theta0,
         vartheta0=vartheta0,
@@ -349,6 +356,7 @@ def perturbation(
         elapsed_s=elapsed,
         problem=prob.describe(),
         shares=shares,
+        vaulter=prob.vaulter,
     )
 
 

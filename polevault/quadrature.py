@@ -16,6 +16,7 @@ import itertools
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,7 +24,10 @@ from . import distributions, moments, stochastic, validate
 from .parameters import SPACE
 from .samples import FAILURE_NAMES, compiling_ahead, integrate_blocks, run_samples, step_grid, warn_work
 from .status import SUCCESS
-from .stochastic import DEFAULT
+from .stochastic import DT, EPS, MODE, NONE, RANDOM, SIGMA, THETA0
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
 
 Q_MAX = 20
 
@@ -79,22 +83,24 @@ def nodes(prob: stochastic.Study, q: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def collocation(
-    sigma=DEFAULT,
+    sigma=SIGMA,
     *,
     q: int = 5,
-    uncertain=DEFAULT,
-    correlation=DEFAULT,
-    eps: float = DEFAULT,
-    theta0: float = DEFAULT,
-    vartheta0: float | None = DEFAULT,
-    random: Sequence[str] = DEFAULT,
-    t=DEFAULT,
-    mode: str = DEFAULT,
-    dt: float = DEFAULT,
+    uncertain=NONE,
+    correlation=NONE,
+    vaulter: Vaulter | None = NONE,
+    eps: float = EPS,
+    theta0: float = THETA0,
+    vartheta0: float | None = NONE,
+    random: Sequence[str] = RANDOM,
+    t=NONE,
+    mode: str = MODE,
+    dt: float = DT,
 ) -> moments.Moments:
     """Collocation moments (method ``"gh{q}"``: a q-point Gauss rule per parameter, Gauss-Hermite for the
     paper's Gaussians); arguments as :func:`monte_carlo` (a :class:`polevault.Study` as ``sigma``, or
-    ``sigma`` or ``uncertain`` and ``correlation`` and the study keywords).  The rule of each parameter
+    ``sigma`` or ``uncertain`` and ``correlation`` and the study keywords; ``vaulter=`` an athlete whose
+    nominal vault it is, kept by the result for ``to_physical()``).  The rule of each parameter
     is that of its distribution (see the module docstring).
 
     ``q`` (2 to 20) nodes per random parameter with a spread (q^d model runs).  A node outside the
@@ -108,6 +114,7 @@ def collocation(
             sigma,
             uncertain=uncertain,
             correlation=correlation,
+            vaulter=vaulter,
             eps=eps,
             theta0=theta0,
             vartheta0=vartheta0,
@@ -134,6 +141,7 @@ def collocation(
         n_failed=0,
         elapsed_s=time.perf_counter() - start,
         problem=prob.describe(),
+        vaulter=prob.vaulter,
     )
 
 

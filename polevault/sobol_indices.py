@@ -34,6 +34,7 @@ import time
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -44,7 +45,13 @@ from .kernels import RELEASE_NAMES
 from .parameters import SPACE
 from .samples import INVALID, compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
 from .status import SUCCESS
-from .stochastic import DEFAULT
+from .stochastic import DT, EPS, NONE, RANDOM, SIGMA, THETA0
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
+
+#: sobol's default mode: the release outcomes are its quantities of interest
+RELEASE = stochastic.default("release")
 
 # sobol_estimators (its dataclasses and kernels) is imported where it is used, so `import polevault` does not
 # pay for it
@@ -191,6 +198,7 @@ class SobolResult:
     level: float | None = None
     seed: int | None = None
     problem: dict = field(default_factory=dict)
+    vaulter: Vaulter | None = None
 
     def __post_init__(self):
         for f in fields(self):
@@ -200,12 +208,14 @@ class SobolResult:
         """Every field as plain Python (for JSON)."""
         return {f.name: moments.plain(getattr(self, f.name)) for f in fields(self)}
 
-    def to_physical(self, vaulter) -> dict:
-        """In SI for ``vaulter`` (the athlete of the nominal vault): times in s, variances in unit^2; the
-        indices are unitless (see :func:`polevault.units.sobol_to_physical`)."""
-        from .units import sobol_to_physical
+    def to_physical(self, vaulter: Vaulter | None = None) -> dict:
+        """In SI: times in s, variances in unit^2; the indices are unitless (see
+        :func:`polevault.units.sobol_to_physical`).  For the athlete the result was computed with
+        (``vaulter=``) when ``vaulter`` is None; a ``vaulter`` given must be that athlete (ValueError naming
+        both), or, for a result computed without one, an athlete whose scales match the nominal vault."""
+        from .units import result_vaulter, sobol_to_physical
 
-        return sobol_to_physical(self, vaulter)
+        return sobol_to_physical(self, result_vaulter(self.vaulter, vaulter))
 
     def table(self) -> list[dict]:
         """One row per scalar output and parameter: output, param, first, total (and with Monte Carlo
@@ -555,24 +565,25 @@ def _outputs(outputs, mode: str) -> tuple[str, ...]:
 
 
 def sobol(
-    sigma=DEFAULT,
+    sigma=SIGMA,
     *,
-    uncertain=DEFAULT,
-    correlation=DEFAULT,
+    uncertain=NONE,
+    correlation=NONE,
+    vaulter: Vaulter | None = NONE,
     method: str = "collocation",
     q: int = 7,
     n: int = 2**14,
-    mode: str = DEFAULT,
+    mode: str = RELEASE,
     outputs: Sequence[str] | None = None,
     seed: int = 0,
     n_boot: int = N_BOOT,
     level: float = LEVEL,
-    eps: float = DEFAULT,
-    theta0: float = DEFAULT,
-    vartheta0: float | None = DEFAULT,
-    random: Sequence[str] = DEFAULT,
-    t=DEFAULT,
-    dt: float = DEFAULT,
+    eps: float = EPS,
+    theta0: float = THETA0,
+    vartheta0: float | None = NONE,
+    random: Sequence[str] = RANDOM,
+    t=NONE,
+    dt: float = DT,
     chunk: int = CHUNK,
     threads: int | None = None,
     client=None,
@@ -591,6 +602,9 @@ def sobol(
     correlation : None
         Not supported: Sobol indices assume independent inputs, so a correlation (or a Study with one)
         raises ``ValueError`` naming `correlation`.
+    vaulter : Vaulter, optional
+        An athlete whose nominal vault is the study's, as :func:`polevault.monte_carlo`; the result keeps
+        it (``SobolResult.vaulter``) and ``to_physical()`` converts for it.
     method : {"collocation", "mc"}
         Polynomial chaos on the q^d tensor Gauss rule (default), or Monte Carlo (Saltelli design of
         ``n`` base samples, n (d + 2) runs, with bootstrap confidence intervals).
@@ -638,15 +652,14 @@ def sobol(
     method, q, n, *_ = _checked(method, q, n, seed, n_boot, level, chunk, progress, client)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
-    if correlation is not DEFAULT and correlation is not None and not isinstance(sigma, stochastic.Study):
+    if stochastic.plain(correlation) is not None and not isinstance(sigma, stochastic.Study):
         raise ValueError(_INDEPENDENT)  # before the takeoff solve (a Study with one is refused by StudyModel)
-    if mode is DEFAULT and not isinstance(sigma, stochastic.Study):
-        mode = "release"
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
         prob = stochastic.study_of(
             sigma,
             uncertain=uncertain,
             correlation=correlation,
+            vaulter=vaulter,
             eps=eps,
             theta0=theta0,
             vartheta0=vartheta0,
@@ -680,4 +693,4 @@ def sobol(
         progress=progress,
         client=client,
     )
-    return dataclasses.replace(res, mode=prob.mode, t=prob.t, problem=prob.describe())
+    return dataclasses.replace(res, mode=prob.mode, t=prob.t, problem=prob.describe(), vaulter=prob.vaulter)

@@ -15,12 +15,16 @@ import sys
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import distributions, integrate, streams, validate
 from .parameters import SPACE
 from .trajectory import MODES  # the same modes as a single trajectory
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
 
 RANDOM_DEFAULT = ("eps", "vartheta0")
 N_GRID = 101
@@ -41,26 +45,108 @@ P_OUTSIDE_WARN = 1e-6
 
 
 class _Default:
-    """The default of a driver's study keyword: given or not is told apart from every value."""
+    """The default of a study keyword whose default is not one value (``sigma``: 0.05 without
+    ``uncertain``): given or not is told apart from every value."""
 
     def __repr__(self) -> str:
         return "<study default>"
 
 
-#: the default of the study keywords of the drivers (eps=, mode=, ...); a Study fixes them instead
+#: the "not given" of a keyword without a value of its own (sweeps' fixed keywords, Study's sigma)
 DEFAULT = _Default()
+
+
+class _Marked:
+    """A keyword's default marked as not given: equal to its value and shown as it (``help()`` and
+    ``inspect.signature`` show the real default), yet told apart from the same value given
+    (:func:`is_default`), so that a keyword given beside a Study or a vaulter is refused even when it
+    equals the default."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return repr(self._plain())
+
+    def _plain(self):
+        return self.__class__.__mro__[2](self)
+
+
+class _MarkedFloat(_Marked, float):
+    __slots__ = ()
+
+
+class _MarkedStr(_Marked, str):
+    __slots__ = ()
+
+
+class _MarkedTuple(_Marked, tuple):
+    __slots__ = ()
+
+
+class _MarkedNone:
+    """None as a keyword's default (:data:`NONE`): shown as None, told apart from None given."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "None"
+
+    def __bool__(self) -> bool:
+        return False
+
+    def __reduce__(self):
+        return "NONE"
+
+
+#: None as the default of a study keyword (uncertain, correlation, vaulter, vartheta0, t)
+NONE = _MarkedNone()
+
+
+def default(value):
+    """``value`` (a float, str or tuple) as the default of a keyword: see :class:`_Marked`."""
+    kind = {float: _MarkedFloat, str: _MarkedStr, tuple: _MarkedTuple}[type(value)]
+    return kind(value)
+
+
+def is_default(value) -> bool:
+    """True for a keyword left at its default (:func:`default`, :data:`NONE` or :data:`DEFAULT`)."""
+    return value is DEFAULT or value is NONE or isinstance(value, _Marked)
+
+
+def left_out(value) -> bool:
+    """A keyword not given: its default, or None."""
+    return value is None or is_default(value)
+
+
+def plain(value):
+    """``value`` without its default mark (the plain float, str or tuple; None for :data:`NONE`)."""
+    if value is NONE:
+        return None
+    return value._plain() if isinstance(value, _Marked) else value
+
+
+#: the defaults of the study keywords, as every driver's signature shows them
+SIGMA = default(0.05)
+EPS = default(SPACE["eps"].default)
+THETA0 = default(SPACE["theta0"].default)
+RANDOM = default(RANDOM_DEFAULT)
+MODE = default("spring")
+DT = default(1e-3)
 
 
 @dataclass(frozen=True, eq=False, init=False)
 class Study:
     """One uncertainty study, described once and handed to every method.
 
-    ``Study(sigma=0.05, *, uncertain=None, correlation=None, eps=0.1, theta0=pi/6, vartheta0=None,
-    random=("eps", "vartheta0"), t=None, mode="spring", dt=1e-3)`` validates its arguments once (the
-    messages of every driver), solves the nominal vault (``vartheta0=None``: the ideal takeoff) and fixes
-    the output grid.  Pass it as the first argument of :func:`polevault.monte_carlo`,
-    :func:`polevault.perturbation` or :func:`polevault.collocation` instead of ``sigma`` (with no study
-    keyword beside it).
+    ``Study(sigma=0.05, *, uncertain=None, correlation=None, vaulter=None, eps=0.1, theta0=pi/6,
+    vartheta0=None, random=("eps", "vartheta0"), t=None, mode="spring", dt=1e-3)`` validates its arguments
+    once (the messages of every driver), solves the nominal vault (``vartheta0=None``: the ideal takeoff) and
+    fixes the output grid.  ``vaulter`` (a :class:`polevault.Vaulter`) gives the nominal vault instead of
+    eps, theta0 and vartheta0 (which must then be left out): the athlete's, an unknown solved first (the
+    ideal takeoff), as the command line's ``--preset``/``--mass ...`` options give it; every result of the
+    study keeps it, so its ``to_physical()`` needs no argument.  Pass the Study as the first argument of
+    :func:`polevault.monte_carlo`, :func:`polevault.perturbation`, :func:`polevault.collocation` or
+    :func:`polevault.sobol` instead of ``sigma`` (with no study keyword beside it).
 
     The random parameters and their distributions come either from ``sigma`` (relative standard deviation,
     one float or name -> float, of independent Gaussians over ``random``) or from ``uncertain``: name ->
@@ -94,6 +180,8 @@ class Study:
         apex time in release mode).
     mode, dt, release_time
         ``"spring"`` or ``"release"``, the largest RK4 step, and the nominal tau_f.
+    vaulter : Vaulter or None
+        The athlete of the nominal vault (complete: its unknown solved), or None.
     """
 
     p0: np.ndarray
@@ -109,25 +197,28 @@ class Study:
     t: np.ndarray
     dt: float
     release_time: float | None
+    vaulter: Vaulter | None
 
     def __init__(
         self,
-        sigma=DEFAULT,
+        sigma=SIGMA,
         *,
         uncertain: Mapping | None = None,
         correlation=None,
-        eps: float = SPACE["eps"].default,
-        theta0: float = SPACE["theta0"].default,
-        vartheta0: float | None = SPACE["vartheta0"].default,
-        random: Sequence[str] = DEFAULT,
+        vaulter: Vaulter | None = None,
+        eps: float = EPS,
+        theta0: float = THETA0,
+        vartheta0: float | None = NONE,
+        random: Sequence[str] = RANDOM,
         t=None,
-        mode: str = "spring",
-        dt: float = 1e-3,
+        mode: str = MODE,
+        dt: float = DT,
     ):
         built = _build(
             sigma,
             uncertain=uncertain,
             correlation=correlation,
+            vaulter=vaulter,
             eps=eps,
             theta0=theta0,
             vartheta0=vartheta0,
@@ -232,7 +323,7 @@ def _uncertain(uncertain) -> dict:
 
 
 def _random(random) -> tuple[str, ...]:
-    if random is DEFAULT:
+    if is_default(random):
         return RANDOM_DEFAULT
     if isinstance(random, str):
         random = (random,)
@@ -257,19 +348,33 @@ def _grid(t, horizon: float) -> np.ndarray:
     return validate.times(t)
 
 
-def _build(sigma, *, uncertain, correlation, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
+def _build(sigma, *, uncertain, correlation, vaulter, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
     """Validate the arguments of a :class:`Study` and compute its fields.
 
     The nominal parameters must lie in their nominal domain (``parameters.SPACE``); a random parameter
     whose distribution leaves its sampling domain with probability above P_OUTSIDE_MAX raises, above
-    P_OUTSIDE_WARN warns (the rule of every method).  The grid ``t`` is copied.
+    P_OUTSIDE_WARN warns (the rule of every method).  The grid ``t`` is copied.  A ``vaulter`` gives the
+    nominal parameters (:func:`polevault.units.athlete_nominal`): eps, theta0, vartheta0 must be left out.
     """
+    uncertain, correlation, vaulter, t, mode, dt = map(plain, (uncertain, correlation, vaulter, t, mode, dt))
     validate.choice("mode", mode, MODES)
+    if vaulter is not None:
+        from .units import athlete_nominal
+
+        clash = [n for n, v in (("eps", eps), ("theta0", theta0), ("vartheta0", vartheta0)) if not is_default(v)]
+        if clash:
+            raise ValueError(
+                f"give `vaulter` or `{clash[0]}`, not both (the vaulter fixes the nominal parameters), "
+                f"got {clash[0]}={validate.show(locals()[clash[0]])}"
+            )
+        vaulter, nominal = athlete_nominal(vaulter)
+        eps, theta0, vartheta0 = nominal["eps"], nominal["theta0"], nominal["vartheta0"]
+    eps, theta0, vartheta0 = plain(eps), plain(theta0), plain(vartheta0)
     if uncertain is not None:
-        if sigma is not DEFAULT:
+        if not is_default(sigma):
             raise ValueError("give `sigma` or `uncertain`, not both (`sigma=s` is `uncertain` of Normal(cv=s))")
         given = _uncertain(uncertain)
-        if random is not DEFAULT and set(_random(random)) != set(given):
+        if not is_default(random) and set(_random(random)) != set(given):
             raise ValueError(
                 f"`random` {list(_random(random))} must name the parameters of `uncertain` {sorted(given)}, "
                 "or be left out (the names of `uncertain` are the random parameters)"
@@ -279,7 +384,8 @@ def _build(sigma, *, uncertain, correlation, eps, theta0, vartheta0, random, t, 
     else:
         random = _random(random)
         spread = {
-            name: distributions.Normal(cv) for name, cv in _sigma(0.05 if sigma is DEFAULT else sigma, random).items()
+            name: distributions.Normal(cv)
+            for name, cv in _sigma(plain(SIGMA if is_default(sigma) else sigma), random).items()
         }
     dt = validate.dt(dt)
     from .takeoff import ideal_release, release_state
@@ -332,6 +438,7 @@ def _build(sigma, *, uncertain, correlation, eps, theta0, vartheta0, random, t, 
         t=_read_only(grid),
         dt=dt,
         release_time=float(tau_f),
+        vaulter=vaulter,
     )
 
 
@@ -376,18 +483,18 @@ def _read_only(a: np.ndarray) -> np.ndarray:
 
 def study_of(sigma, **keywords) -> Study:
     """The study a driver runs: ``sigma`` itself when it is a :class:`Study` (then no keyword may be
-    given: the Study fixes them), else a Study of ``sigma`` and the keywords given (not :data:`DEFAULT`;
-    ``sigma`` :data:`DEFAULT` is 0.05 without ``uncertain``)."""
-    given = {name: value for name, value in keywords.items() if value is not DEFAULT}
+    given: the Study fixes them), else a Study of ``sigma`` and the keywords (their defaults marked, see
+    :func:`default`, so a Study tells the given ones apart)."""
     if isinstance(sigma, Study):
+        given = [name for name, value in keywords.items() if not is_default(value)]
         if given:
-            name = next(iter(given))
+            name = given[0]
             raise ValueError(
                 f"`{name}` cannot be given together with a Study, which fixes it; build the Study "
                 f"with it instead (polevault.Study(..., {name}=...))"
             )
         return sigma
-    return Study(sigma, **given)
+    return Study(sigma, **keywords)
 
 
 def _check_domain(p0: np.ndarray, marginals: dict, argument: str) -> None:

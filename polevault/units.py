@@ -79,6 +79,79 @@ def convert(named: dict, vaulter, kinds: dict | None = None) -> dict:
     return {si_name(n, kinds[n]): to_si(x, kinds[n], vaulter) for n, x in named.items()}
 
 
+def checked_vaulter(vaulter, argument: str = "vaulter"):
+    """``vaulter`` if it is a :class:`~polevault.Vaulter`, else TypeError naming ``argument``, what it must be
+    and what was received: the one check of every ``vaulter=`` (drivers, Study, ``to_physical``)."""
+    from .vaulter import PRESETS, Vaulter
+
+    if isinstance(vaulter, Vaulter):
+        return vaulter
+    from . import validate
+
+    shown = validate.show(vaulter)
+    if len(shown) > 80:
+        shown = shown[:77] + "..."
+    hint = ""
+    if isinstance(vaulter, str):
+        hint = (
+            f"; for the preset use polevault.Vaulter.preset({vaulter!r})"
+            if vaulter in PRESETS
+            else f"; the presets are {', '.join(PRESETS)} (polevault.Vaulter.preset(name))"
+        )
+    elif isinstance(vaulter, dict):
+        hint = "; build it with polevault.Vaulter(**...)"
+    raise TypeError(
+        f"`{argument}` must be a polevault.Vaulter (e.g. polevault.Vaulter(mass=80, pole_length=5.0, speed=9.5, "
+        f"plant_angle=math.radians(30), stiffness=None) or polevault.Vaulter.preset('elite-men')), "
+        f"got {type(vaulter).__name__} {shown}{hint}"
+    )
+
+
+def athlete_nominal(vaulter) -> tuple:
+    """(the complete vaulter, its nominal eps, theta0, vartheta0): the one path from an athlete to the nominal
+    vault of every driver and of the command line's SI options (an unknown is solved first: the ideal takeoff)."""
+    done = checked_vaulter(vaulter).solve()
+    return done, done.nondimensional()
+
+
+#: the athlete's quantities two vaulters must share to be the same athlete (relative CONSISTENCY_RTOL)
+_ATHLETE = ("mass", "pole_length", "g", "speed", "plant_angle", "stiffness")
+
+
+def same_athlete(kept, given, skip: tuple = ()) -> None:
+    """ValueError naming both when ``given`` is not the athlete ``kept`` (a result's own vaulter): their mass,
+    pole length and g, and each of speed, plant angle, stiffness that both give, must agree (``skip``: those
+    a result varies, such as a swept quantity)."""
+    from .vaulter import CONSISTENCY_RTOL
+
+    for name in _ATHLETE:
+        a, b = getattr(kept, name), getattr(given, name)
+        if name in skip or a is None or b is None or math.isclose(a, b, rel_tol=CONSISTENCY_RTOL):
+            continue
+        raise ValueError(
+            f"`vaulter` ({given._known_text()}) is not the athlete this result was computed for "
+            f"({kept._known_text()}): its {name} differs; call to_physical() without a vaulter, or compute the "
+            "result again with vaulter= for the other athlete"
+        )
+
+
+def result_vaulter(kept, given, skip: tuple = ()):
+    """The vaulter a result's ``to_physical(vaulter=None)`` converts for: ``kept`` (the one it was computed
+    with) when ``given`` is None, else ``given`` (a Vaulter: :func:`checked_vaulter`), which must be ``kept``'s
+    athlete (:func:`same_athlete`) when the result has one."""
+    if given is None:
+        if kept is None:
+            raise ValueError(
+                "`vaulter` must be given: this result was computed in the model's units without one (pass the "
+                "polevault.Vaulter to convert for, or compute the result with vaulter=)"
+            )
+        return kept
+    given = checked_vaulter(given)
+    if kept is not None:
+        same_athlete(kept, given, skip)
+    return given
+
+
 def matching_vaulter(vaulter, eps: float, vartheta0: float | None, theta0: float):
     """The complete vaulter of a result with these nondimensional parameters, for ``vaulter``'s athlete.
 
@@ -88,8 +161,7 @@ def matching_vaulter(vaulter, eps: float, vartheta0: float | None, theta0: float
     """
     from .vaulter import CONSISTENCY_RTOL, UNITS, Vaulter, _quiet_replace
 
-    if not isinstance(vaulter, Vaulter):
-        raise ValueError(f"`vaulter` must be a polevault.Vaulter, got {type(vaulter).__name__}")
+    checked_vaulter(vaulter)
     with warnings.catch_warnings():  # the vaulter itself has warned about its ranges already
         warnings.simplefilter("ignore", RuntimeWarning)
         full = Vaulter.from_nondimensional(

@@ -1,0 +1,163 @@
+"""``vaulter=`` in every driver and Study: the athlete's nominal vault, kept by the result, so that
+``to_physical()`` needs no argument and refuses another athlete; one TypeError for what is not a Vaulter;
+every result in the model's units; the real defaults in every signature."""
+
+from __future__ import annotations
+
+import inspect
+import math
+
+import numpy as np
+import pytest
+
+import polevault as pv
+
+M, R0, G, V0 = 80.0, 5.0, 9.81, 9.5
+ATHLETE = pv.Vaulter(mass=M, pole_length=R0, speed=V0, plant_angle=math.radians(30), stiffness=None)
+DONE = ATHLETE.solve()
+#: the model's parameters of the athlete by the SI definitions (k = m g / (eps R0), V0 = vartheta0 R0 sqrt(k/m))
+NOMINAL = dict(
+    eps=M * G / (DONE.stiffness * R0),
+    theta0=math.radians(30),
+    vartheta0=V0 / (R0 * math.sqrt(DONE.stiffness / M)),
+)
+OTHER = pv.Vaulter(mass=60.0, pole_length=4.0, speed=8.0, plant_angle=math.radians(30), stiffness=None)
+
+DRIVERS = {
+    "perturbation": lambda **kw: pv.perturbation(0.05, mode="release", dt=1e-2, **kw),
+    "collocation": lambda **kw: pv.collocation(0.05, q=2, mode="release", dt=1e-2, **kw),
+    "monte_carlo": lambda **kw: pv.monte_carlo(0.05, n=128, mode="release", dt=1e-2, progress=False, **kw),
+    "sobol": lambda **kw: pv.sobol(0.05, q=2, dt=1e-2, **kw),
+    "Study": lambda **kw: pv.Study(0.05, mode="release", dt=1e-2, **kw),
+}
+
+
+def _same(a, b) -> None:
+    """Two results' numbers equal bit for bit (elapsed times aside)."""
+    if isinstance(a, pv.Study):
+        np.testing.assert_array_equal(a.p0, b.p0)
+        np.testing.assert_array_equal(a.t, b.t)
+        return
+    da, db = a.to_dict(), b.to_dict()
+    for d in (da, db):
+        d.pop("elapsed_s"), d.pop("vaulter")
+    assert da == db
+
+
+@pytest.mark.parametrize("name", DRIVERS)
+def test_every_driver_and_study_take_vaulter_as_the_athletes_nominal_vault(name):
+    res = DRIVERS[name](vaulter=ATHLETE)
+    nominal = res.nominal if name == "Study" else res.problem
+    for key, value in NOMINAL.items():
+        assert nominal[key] == pytest.approx(value, rel=1e-9), key
+    assert res.vaulter == DONE  # kept, complete (its stiffness solved)
+    if name != "Study":  # no argument: the athlete it was computed with; the same athlete given is accepted
+        _equal_dicts(res.to_physical(), res.to_physical(ATHLETE))
+
+
+def _equal_dicts(a, b) -> None:
+    assert a.keys() == b.keys()
+    for k in a:
+        if isinstance(a[k], dict):
+            _equal_dicts(a[k], b[k])
+        else:
+            np.testing.assert_array_equal(a[k], b[k])
+
+
+def test_a_result_with_vaulter_is_the_nominal_result_bit_for_bit():
+    study = pv.Study(0.05, vaulter=ATHLETE, mode="release", dt=1e-2)
+    nominal = dict(zip(pv.parameters.SPACE.names, study.p0.tolist()))
+    a = pv.perturbation(0.05, vaulter=ATHLETE, mode="release", dt=1e-2)
+    b = pv.perturbation(0.05, mode="release", dt=1e-2, **nominal)
+    _same(a, b)
+    assert a.vaulter == study.vaulter and b.vaulter is None
+
+
+@pytest.mark.parametrize("name", [n for n in DRIVERS if n != "Study"])
+def test_to_physical_refuses_another_athlete_naming_both(name):
+    res = DRIVERS[name](vaulter=ATHLETE)
+    with pytest.raises(ValueError, match=r"mass=60 kg.*is not the athlete this result was computed for.*mass=80 kg"):
+        res.to_physical(OTHER)
+
+
+def test_a_result_without_vaulter_needs_one_to_convert():
+    res = pv.perturbation(0.05, mode="release", dt=1e-2)
+    with pytest.raises(ValueError, match=r"^`vaulter` must be given: this result was computed .* without one"):
+        res.to_physical()
+
+
+@pytest.mark.parametrize("keyword, value", [("eps", 0.1), ("theta0", math.pi / 6), ("vartheta0", None)])
+def test_vaulter_with_a_nominal_keyword_is_refused_even_at_its_default(keyword, value):
+    for call in (pv.Study, pv.perturbation, pv.collocation, pv.monte_carlo, pv.sobol):
+        with pytest.raises(ValueError, match=rf"^give `vaulter` or `{keyword}`, not both"):
+            call(0.05, vaulter=ATHLETE, **{keyword: value})
+
+
+def test_vaulter_with_a_study_is_refused():
+    study = pv.Study(0.05, dt=1e-2)
+    for call in (pv.perturbation, pv.collocation, pv.monte_carlo, pv.sobol):
+        with pytest.raises(ValueError, match=r"^`vaulter` cannot be given together with a Study"):
+            call(study, vaulter=ATHLETE)
+
+
+BAD = [({"mass": 80.0}, "dict"), ("elite-men", "str"), (80.0, "float"), (3, "int")]
+DRIVER_CALLS = {
+    "Study": lambda bad: pv.Study(0.05, vaulter=bad),
+    "perturbation": lambda bad: pv.perturbation(0.05, vaulter=bad),
+    "collocation": lambda bad: pv.collocation(0.05, vaulter=bad),
+    "monte_carlo": lambda bad: pv.monte_carlo(0.05, vaulter=bad),
+    "sobol": lambda bad: pv.sobol(0.05, vaulter=bad),
+    "Moments.to_physical": lambda bad: pv.perturbation(0.05, dt=1e-2).to_physical(bad),
+}
+
+
+@pytest.mark.parametrize("bad, kind", BAD)
+@pytest.mark.parametrize("name", DRIVER_CALLS)
+def test_what_is_not_a_vaulter_is_a_type_error_naming_vaulter_in_every_driver(name, bad, kind):
+    _refused(DRIVER_CALLS[name], bad, kind)
+
+
+def _refused(call, bad, kind) -> None:
+    with pytest.raises(TypeError, match=rf"^`vaulter` must be a polevault.Vaulter .*got {kind} ") as err:
+        call(bad)
+    assert repr(bad) in str(err.value)
+
+
+#: the defaults every driver documents (Study's): a sentinel shown as "<study default>" hid them
+REAL_DEFAULTS = {
+    "sigma": 0.05,
+    "eps": 0.1,
+    "theta0": math.pi / 6,
+    "vartheta0": None,
+    "random": ("eps", "vartheta0"),
+    "mode": "spring",
+    "dt": 1e-3,
+    "uncertain": None,
+    "correlation": None,
+    "vaulter": None,
+    "t": None,
+}
+SIGNED = [pv.Study, pv.monte_carlo, pv.perturbation, pv.collocation, pv.sobol, pv.release_samples]
+
+
+@pytest.mark.parametrize("func", SIGNED, ids=lambda f: f.__name__)
+def test_help_shows_the_real_default_of_every_keyword(func):
+    _shows_real_defaults(func)
+
+
+def _shows_real_defaults(func) -> None:
+    sig = inspect.signature(func)
+    assert "<study default>" not in str(sig)
+    for name, param in sig.parameters.items():
+        if name not in REAL_DEFAULTS:
+            continue
+        expected = "release" if (func is pv.sobol and name == "mode") else REAL_DEFAULTS[name]
+        assert repr(param.default) == repr(expected), (func.__name__, name)
+
+
+def test_a_marked_default_behaves_as_its_value():
+    # the defaults are told apart from the same value given, yet compute as the value
+    a = pv.perturbation(mode="release", dt=1e-2)
+    b = pv.perturbation(0.05, eps=0.1, theta0=math.pi / 6, vartheta0=None, mode="release", dt=1e-2)
+    _same(a, b)
+    assert type(a.mode) is str and type(a.problem["eps"]) is float
