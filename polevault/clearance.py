@@ -24,15 +24,19 @@ import functools
 import math
 import time
 from collections.abc import Iterator, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 
 from . import budget, integrate, kernels, stochastic, streams, validate
-from .parameters import SPACE
+from .moments import plain
 from .samples import compiling_ahead, default_threads, integrate_blocks, run_samples, share_blocks, step_grid, warn_work
-from .stochastic import DEFAULT
+from .stochastic import DT, EPS, NONE, RANDOM, SIGMA, THETA0
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
 
 METHODS = ("mc", "pm1", "pm2", "collocation")
 #: one draw of the apex surrogate (the jitted stream, the transform and the polynomial; measured 40-60 ns
@@ -61,16 +65,21 @@ class Clearance:
     n_failed : int
         Monte Carlo samples that failed (counted as not clearing); 0 for the other methods.
     height : float
-        The bar as given: metres with a vaulter, else over the pole length R0.
+        The bar over the pole length R0 (a bar asked in metres with ``vaulter=`` is converted).
     unit : str
-        "m" with a vaulter, else "R0".
+        "R0": like every result, the fields are in the model's units whatever units the question was
+        asked in; :meth:`to_physical` gives metres.
     mean, std : float
-        The apex's mean and standard deviation by the method (in the unit of ``height``; Monte Carlo and
-        collocation: over the samples or draws that released).
+        The apex's mean and standard deviation by the method, over R0 (Monte Carlo and collocation: over
+        the samples or draws that released).
     q : int or None
         Collocation nodes per random parameter (None for the other methods).
     elapsed_s : float
         Wall time of the estimate (the study's set-up excluded).
+    problem : dict
+        The study (``Study.describe()``: its nominal parameters, spread, mode).
+    vaulter : Vaulter or None
+        The athlete of ``vaulter=`` (complete: its unknown solved), or None.
     """
 
     p: float
@@ -84,28 +93,49 @@ class Clearance:
     std: float
     q: int | None
     elapsed_s: float
+    problem: dict = field(default_factory=dict)
+    vaulter: Vaulter | None = None
 
     def to_dict(self) -> dict:
-        """The fields as plain Python (for JSON)."""
-        return asdict(self)
+        """The fields as plain Python (for JSON; the vaulter as its ``to_dict()``, or None)."""
+        return {f.name: plain(getattr(self, f.name)) for f in fields(self)}
+
+    def to_physical(self, vaulter: Vaulter | None = None) -> dict:
+        """The estimate in SI: the vaulter's fields, ``p``, ``se``, ``method``, ``n``, ``n_failed``, ``q``,
+        ``height_m``, ``apex_mean_m``, ``apex_std_m``.  For the athlete of ``vaulter=`` when ``vaulter`` is
+        None; a ``vaulter`` given must be that athlete (ValueError naming both), or, for an estimate computed
+        without one, an athlete whose scales match the nominal vault."""
+        from .units import matching_vaulter, result_vaulter
+
+        v = result_vaulter(self.vaulter, vaulter)
+        p = self.problem
+        v = matching_vaulter(v, p["eps"], p["vartheta0"], p["theta0"])
+        r0 = v.length_scale
+        return {
+            **v.to_dict(),
+            **{name: getattr(self, name) for name in ("p", "se", "method", "n", "n_failed", "q")},
+            "height_m": self.height * r0,
+            "apex_mean_m": self.mean * r0,
+            "apex_std_m": self.std * r0,
+        }
 
 
 def clearance_probability(
     height,
     *,
-    sigma=DEFAULT,
-    uncertain=None,
-    correlation=None,
+    sigma=SIGMA,
+    uncertain=NONE,
+    correlation=NONE,
     method: str = "mc",
     n: int = 100_000,
     seed: int = 0,
     q: int = Q_DEFAULT,
-    vaulter=None,
-    eps: float = DEFAULT,
-    theta0: float = DEFAULT,
-    vartheta0: float | None = DEFAULT,
-    random: Sequence[str] = DEFAULT,
-    dt: float = DEFAULT,
+    vaulter: Vaulter | None = NONE,
+    eps: float = EPS,
+    theta0: float = THETA0,
+    vartheta0: float | None = NONE,
+    random: Sequence[str] = RANDOM,
+    dt: float = DT,
 ) -> Clearance:
     """P(apex > height): how likely the free-flight apex clears a bar at ``height``.
 
@@ -125,9 +155,10 @@ def clearance_probability(
     q : int
         Collocation nodes per random parameter with a spread (2 to 20).
     vaulter : Vaulter, optional
-        An athlete (duck-typed: ``eps``, ``vartheta0``, ``theta0``, ``pole_length``; an incomplete one is
-        ``solve()``-d first): the nominal parameters come from it (the nominal keywords must then be left
-        out) and ``height`` is in metres.
+        An athlete (:class:`polevault.Vaulter`; an incomplete one is ``solve()``-d first): the nominal
+        parameters come from it (the nominal keywords must then be left out) and ``height`` is in metres.
+        The result stays in the model's units (``height``, ``mean``, ``std`` over R0, as every result's)
+        and keeps the athlete: ``Clearance.to_physical()`` gives metres.
     eps, theta0, vartheta0
         Nominal parameters as in every driver (``vartheta0=None``: the ideal takeoff).
 
@@ -148,7 +179,7 @@ def clearance_probability(
     q = validate.integer("q", q, 2, 20)
     seed = validate.integer("seed", seed, 0)
     with compiling_ahead(integrate_blocks) if method in ("mc", "collocation") else contextlib.nullcontext():
-        study, scale = release_study(
+        study = release_study(
             sigma,
             uncertain=uncertain,
             correlation=correlation,
@@ -159,7 +190,7 @@ def clearance_probability(
             random=random,
             dt=dt,
         )
-    h = height / scale
+    h = height if study.vaulter is None else height / study.vaulter.length_scale
     start = time.perf_counter()
     if method == "mc":
         p, se, mean, std, count, failed = mc_exceedance(study, h, n, seed)
@@ -177,49 +208,29 @@ def clearance_probability(
         method=method,
         n=int(count),
         n_failed=int(failed),
-        height=height,
-        unit="m" if vaulter is not None else "R0",
-        mean=float(mean) * scale,
-        std=float(std) * scale,
+        height=h,
+        unit="R0",
+        mean=float(mean),
+        std=float(std),
         q=q if method == "collocation" else None,
         elapsed_s=time.perf_counter() - start,
+        problem=study.describe(),
+        vaulter=study.vaulter,
     )
 
 
-def release_study(sigma=DEFAULT, *, vaulter=None, **keywords) -> tuple[stochastic.Study, float]:
-    """(the release-mode Study of the arguments, the length scale: the vaulter's pole length or 1).
+def release_study(sigma=SIGMA, *, vaulter: Vaulter | None = None, **keywords) -> stochastic.Study:
+    """The release-mode Study of the arguments (a ``vaulter`` gives its nominal vault, as in every driver).
 
     The grid is the single time 0: only the release outcomes are wanted.  A :class:`polevault.Study` as
     ``sigma`` must be in release mode and comes with no keyword and no vaulter."""
-    given = {k: v for k, v in keywords.items() if v is not DEFAULT and v is not None}
     if isinstance(sigma, stochastic.Study):
-        if vaulter is not None:
-            raise ValueError("`vaulter` cannot be given together with a Study; build the Study from the vaulter")
         if sigma.mode != "release":
             raise ValueError(
                 f"`sigma` must be a release-mode Study (the apex is a release outcome), got {sigma.mode!r}"
             )
-        return stochastic.study_of(sigma, **given), 1.0
-    scale = 1.0
-    if vaulter is not None:
-        given = next((name for name in SPACE.names if keywords.get(name, DEFAULT) is not DEFAULT), None)
-        if given is not None:
-            raise ValueError(f"give `vaulter` or `{given}`, not both (the vaulter fixes the nominal parameters)")
-        vaulter = _complete(vaulter)
-        keywords.update({name: getattr(vaulter, name) for name in SPACE.names})
-        scale = validate.positive("vaulter.pole_length", vaulter.pole_length)
-    keywords = {k: v for k, v in keywords.items() if v is not DEFAULT}
-    return stochastic.Study(sigma, t=[0.0], mode="release", **keywords), scale
-
-
-def _complete(vaulter):
-    """The vaulter with its unknown (speed, plant angle or stiffness) solved, if it has one."""
-    if getattr(vaulter, "unknown", None) is not None:
-        vaulter = vaulter.solve()
-    for name in (*SPACE.names, "pole_length"):
-        if getattr(vaulter, name, None) is None:
-            raise ValueError(f"`vaulter` must give {name} (a polevault.Vaulter), got {validate.show(vaulter)}")
-    return vaulter
+        return stochastic.study_of(sigma, vaulter=vaulter, **keywords)
+    return stochastic.Study(sigma, vaulter=vaulter, t=[0.0], mode="release", **keywords)
 
 
 def normal_exceedance(h: float, mean: float, std: float) -> float:

@@ -808,15 +808,18 @@ def _cmd_clearance(args) -> int:
         outputs.check_file(args.out, "--out")
     spread, vaulter = _spread_and_vaulter(args)
     res = clearance_probability(args.height, method=args.method, n=args.n, seed=args.seed, q=args.q, **spread)
+    si = None if vaulter is None else res.to_physical()  # the result is in R0, as every result
     if args.json:
-        print(json.dumps(res.to_dict(), indent=2))
+        print(json.dumps(_with_physical(res, si), indent=2))
     else:
-        unit = " m" if res.unit == "m" else ""
+        height, mean, std = (
+            (res.height, res.mean, res.std) if si is None else (si["height_m"], si["apex_mean_m"], si["apex_std_m"])
+        )
+        unit, over = ("", "over R0") if si is None else (" m", "m")
         se = "" if res.se is None else f" +- {res.se:.2g} (1 SE)"
-        print(f"P(apex > {res.height:g}{unit}) = {res.p:.4f}{se}  [{res.method}, n = {res.n}, failed = {res.n_failed}]")
-        over = "m" if res.unit == "m" else "over R0"
-        print(f"  apex mean {res.mean:.6f}, std {res.std:.6f} ({over}); {res.elapsed_s * 1e3:.1f} ms")
-    _write_json(args.out, res.to_dict())
+        print(f"P(apex > {height:g}{unit}) = {res.p:.4f}{se}  [{res.method}, n = {res.n}, failed = {res.n_failed}]")
+        print(f"  apex mean {mean:.6f}, std {std:.6f} ({over}); {res.elapsed_s * 1e3:.1f} ms")
+    _write_json(args.out, _with_physical(res, si))
     return 0
 
 

@@ -434,7 +434,7 @@ class Problem:
         nominal = {
             key: v for key, v in dict(eps=eps, theta0=theta0, vartheta0=vartheta0, dt=dt).items() if v is not DEFAULT
         }
-        base, _ = clearance.release_study(**spread, **nominal)  # validates the study once
+        base = clearance.release_study(**spread, **nominal)  # validates the study once
         p0 = np.array(base.p0)
         return cls(design, objective, k, height, method, q, n, seed, spread, base.random, p0, base.dt, lo, hi)
 

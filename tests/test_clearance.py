@@ -77,13 +77,14 @@ def test_failed_samples_count_as_not_clearing():
     assert res.p < 1.0
 
 
-def test_vaulter_takes_metres():
-    athlete = SimpleNamespace(eps=0.1, vartheta0=V0, theta0=math.pi / 6, pole_length=5.0, unknown=None)
+def test_vaulter_takes_metres_and_the_result_stays_in_r0():
+    athlete = pv.Vaulter.from_nondimensional(0.1, V0, math.pi / 6, mass=80.0, pole_length=5.0)
     si = pv.clearance_probability(7.2, sigma=0.05, vaulter=athlete, method="pm1")
     nd = pv.clearance_probability(7.2 / 5.0, sigma=0.05, vartheta0=V0, method="pm1")
-    assert si.unit == "m" and nd.unit == "R0"
+    assert si.unit == nd.unit == "R0"  # every result is in the model's units
     assert si.p == pytest.approx(nd.p, rel=1e-12)
-    assert si.mean == pytest.approx(5.0 * nd.mean, rel=1e-12)
+    assert si.mean == pytest.approx(nd.mean, rel=1e-12) and si.height == pytest.approx(7.2 / 5.0, rel=1e-15)
+    assert si.to_physical()["apex_mean_m"] == pytest.approx(5.0 * nd.mean, rel=1e-12)
 
 
 ATHLETE = SimpleNamespace(eps=0.1, vartheta0=V0, theta0=0.5, pole_length=5.0)

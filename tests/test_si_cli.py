@@ -20,7 +20,8 @@ def test_the_si_clearance_is_the_api_with_the_vaulter(capsys):
     got = json.loads(capsys.readouterr().out)
     v = pv.Vaulter(mass=80, pole_length=5.0, speed=9.5, plant_angle=math.radians(30), stiffness=None)
     want = pv.clearance_probability(6.8, vaulter=v, method="collocation", sigma=0.05)
-    assert got["p"] == want.p and got["unit"] == "m" and got["height"] == 6.8
+    assert got["physical"]["p"] == want.p and got["physical"]["height_m"] == pytest.approx(6.8, rel=1e-15)
+    assert got["nondimensional"]["unit"] == "R0" and got["nondimensional"]["height"] == want.height
 
 
 @pytest.mark.parametrize("extra", [["--eps", "0.1"], ["--theta0", "30deg"], ["--vartheta0", "0.43"]])

@@ -161,3 +161,28 @@ def test_a_marked_default_behaves_as_its_value():
     b = pv.perturbation(0.05, eps=0.1, theta0=math.pi / 6, vartheta0=None, mode="release", dt=1e-2)
     _same(a, b)
     assert type(a.mode) is str and type(a.problem["eps"]) is float
+
+
+@pytest.mark.parametrize("bad, kind", BAD)
+def test_clearance_refuses_what_is_not_a_vaulter(bad, kind):
+    _refused(lambda b: pv.clearance_probability(6.0, sigma=0.05, vaulter=b), bad, kind)
+
+
+def test_help_of_clearance_shows_the_real_defaults():
+    _shows_real_defaults(pv.clearance_probability)
+
+
+def test_clearance_with_a_vaulter_answers_in_the_models_units_and_to_physical_in_metres():
+    si = pv.clearance_probability(6.8, uncertain={"vartheta0": pv.Normal(0.03)}, vaulter=ATHLETE, method="pm1")
+    nd = pv.clearance_probability(6.8 / R0, uncertain={"vartheta0": pv.Normal(0.03)}, method="pm1", **NOMINAL)
+    assert si.unit == nd.unit == "R0"
+    assert si.height == pytest.approx(6.8 / R0, rel=1e-15)
+    assert si.mean == pytest.approx(nd.mean, rel=1e-9) and si.std == pytest.approx(nd.std, rel=1e-9)
+    assert si.p == pytest.approx(nd.p, rel=1e-9)
+    phys = si.to_physical()
+    assert phys["height_m"] == pytest.approx(6.8, rel=1e-15)
+    assert phys["apex_mean_m"] == pytest.approx(nd.mean * R0, rel=1e-9)
+    assert phys["apex_std_m"] == pytest.approx(nd.std * R0, rel=1e-9)
+    assert si.to_dict()["vaulter"] == DONE.to_dict()
+    with pytest.raises(ValueError, match="is not the athlete this result was computed for"):
+        si.to_physical(OTHER)
