@@ -1053,13 +1053,13 @@ def _cmd_map(args) -> int:
             f"apex from {np.nanmin(res.apex_height):.6g} to {np.nanmax(res.apex_height):.6g}"
         )
     elif ok.any():
-        si = res.to_physical(athlete)
+        si = res.to_physical()  # the map's own athlete
         print(
             f"  run-up speed from {np.nanmin(si['speed_mps']):.3f} to {np.nanmax(si['speed_mps']):.3f} m/s; "
             f"apex from {np.nanmin(si['apex_height_m']):.3f} to {np.nanmax(si['apex_height_m']):.3f} m"
         )
     if args.out:
-        paths = write_map(res, args.out, vaulter=athlete)
+        paths = write_map(res, args.out)  # an SI map writes its SI columns
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
     return 0
 

@@ -31,13 +31,17 @@ import time
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import budget, clearance, integrate, kernels, march, rk4, samples, stochastic, validate
+from . import budget, clearance, integrate, kernels, march, rk4, samples, stochastic, units, validate
 from .parameters import SPACE
-from .stochastic import DEFAULT
+from .stochastic import DT, EPS, NONE, RANDOM, SIGMA, THETA0
 from .takeoff import SEARCH_RANGE
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
 
 OBJECTIVES = ("mean-kstd", "clearance")
 METHODS = ("pm1", "pm2", "collocation")
@@ -82,6 +86,12 @@ class Optimum:
     profiles : dict
         Design variable -> (grid, objective) along that variable through the optimum, the others fixed
         (read-only arrays; empty unless ``profile_points`` was given), for the figure.
+    vaulter : Vaulter or None
+        The athlete of ``vaulter=`` (complete: its unknown solved), or None.
+
+    Like every result, the fields are in the model's names and units (``x`` and ``bounds`` by theta0, eps,
+    vartheta0; heights over R0) whatever units the question was asked in; :meth:`to_physical` answers in
+    the SI names of the question (``plant_angle_rad``, ``stiffness_N_per_m``, ``speed_mps``, metres).
     """
 
     x: dict
@@ -103,12 +113,18 @@ class Optimum:
     n_failed_mc: int
     elapsed_s: float
     profiles: dict = field(default_factory=dict)
+    vaulter: Vaulter | None = None
 
-    def to_physical(self, vaulter) -> dict:
-        """The optimum in SI for ``vaulter`` (the one it was asked for): the design and the zero-spread
-        design as plant_angle_rad, stiffness_N_per_m, speed_mps (whichever moved), the apex mean and std
-        and a mean-kstd objective in metres (a clearance objective is a probability)."""
-        v = vaulter.solve() if getattr(vaulter, "unknown", None) is not None else vaulter
+    def to_physical(self, vaulter: Vaulter | None = None) -> dict:
+        """The optimum in SI: the design and the zero-spread design as plant_angle_rad, stiffness_N_per_m,
+        speed_mps (whichever moved), the apex mean and std and a mean-kstd objective in metres (a clearance
+        objective is a probability).  For the athlete of ``vaulter=`` when ``vaulter`` is None; a ``vaulter``
+        given must be that athlete (ValueError naming both); an optimum computed without one converts for
+        any athlete (its mass, pole length and g, and its nominal speed, plant angle, stiffness for the
+        parameters that did not move)."""
+        from .units import athlete_nominal, result_vaulter
+
+        v, _ = athlete_nominal(result_vaulter(self.vaulter, vaulter))
         r0 = float(v.pole_length)
         out = {
             "x": si_design(self.x, v),
@@ -128,6 +144,7 @@ class Optimum:
     def to_dict(self) -> dict:
         """The result as plain Python (for JSON)."""
         out = {name: getattr(self, name) for name in self.__dataclass_fields__ if name != "profiles"}
+        out["vaulter"] = None if self.vaulter is None else self.vaulter.to_dict()
         out["design"] = list(self.design)
         out["bounds"] = {n: list(b) for n, b in self.bounds.items()}
         out["profiles"] = {n: {"grid": g.tolist(), "objective": f.tolist()} for n, (g, f) in self.profiles.items()}
@@ -140,22 +157,22 @@ def optimize_takeoff(
     objective: str = "mean-kstd",
     k: float = 1.0,
     height: float | None = None,
-    sigma=DEFAULT,
-    uncertain=None,
-    correlation=None,
-    random: Sequence[str] = DEFAULT,
+    sigma=SIGMA,
+    uncertain=NONE,
+    correlation=NONE,
+    random: Sequence[str] = RANDOM,
     bounds: Mapping | None = None,
     method: str = "pm1",
     q: int = 5,
     n: int = 100_000,
-    eps: float = DEFAULT,
-    theta0: float = DEFAULT,
-    vartheta0: float | None = DEFAULT,
-    dt: float = DEFAULT,
+    eps: float = EPS,
+    theta0: float = THETA0,
+    vartheta0: float | None = NONE,
+    dt: float = DT,
     check_n: int = 100_000,
     seed: int = 0,
     profile_points: int = 0,
-    vaulter=None,
+    vaulter: Vaulter | None = NONE,
 ) -> Optimum:
     """Maximise E[h] - k std[h] or P(h > height) of the free-flight apex h over the design variables.
 
@@ -186,7 +203,8 @@ def optimize_takeoff(
         (N/m) or ``"speed"`` (m/s; not together with stiffness, whose speed scale it is), ``bounds`` are in
         those units, ``height`` is in metres, and the nominal parameters are the vaulter's (one unknown
         is solved first; no eps/theta0/vartheta0 beside it).  A moving stiffness keeps the athlete's
-        speed.  ``Optimum.to_physical(vaulter)`` gives the answer in SI.
+        speed.  The result keeps the athlete; it is in the model's names and units as every result, and
+        ``Optimum.to_physical()`` gives the answer in SI.
 
     Returns
     -------
@@ -200,8 +218,9 @@ def optimize_takeoff(
     from scipy import optimize as so
 
     start_time = time.perf_counter()
+    vaulter = stochastic.plain(vaulter)
     if vaulter is not None:
-        design, bounds, height, nominal = si_question(
+        vaulter, design, bounds, height, nominal = si_question(
             vaulter, design, bounds, height, dict(eps=eps, theta0=theta0, vartheta0=vartheta0)
         )
         eps, theta0, vartheta0 = nominal["eps"], nominal["theta0"], nominal["vartheta0"]
@@ -262,6 +281,7 @@ def optimize_takeoff(
         n_failed_mc=n_failed,
         elapsed_s=time.perf_counter() - start_time,
         profiles=profiles,
+        vaulter=vaulter,
     )
 
 
@@ -275,10 +295,13 @@ def si_question(vaulter, design, bounds, height, nominal_given: dict):
     eps = m g / (k R0) falls as the stiffness k rises, so stiffness bounds (k_lo, k_hi) become eps bounds
     (m g / (k_hi R0), m g / (k_lo R0)); a speed V is vartheta0 = V / (R0 sqrt(k / m)) at the vaulter's
     stiffness; a height in metres is height / R0."""
-    given = [name for name, value in nominal_given.items() if value is not DEFAULT]
+    given = [name for name, value in nominal_given.items() if not stochastic.is_default(value)]
     if given:
-        raise ValueError(f"give `vaulter` or `{given[0]}`, not both (the vaulter fixes the nominal parameters)")
-    v = vaulter.solve() if getattr(vaulter, "unknown", None) is not None else vaulter
+        raise ValueError(
+            f"give `vaulter` or `{given[0]}`, not both (the vaulter fixes the nominal parameters), "
+            f"got {given[0]}={validate.show(nominal_given[given[0]])}"
+        )
+    v, nominal = units.athlete_nominal(vaulter)
     names = (design,) if isinstance(design, str) else tuple(design)
     for name in names:
         validate.choice("design", name, tuple(SI_DESIGN))
@@ -305,8 +328,7 @@ def si_question(vaulter, design, bounds, height, nominal_given: dict):
         else:
             out["theta0"] = (a, b)
     nd_height = None if height is None else validate.finite("height", height) / r0
-    nominal = {name: getattr(v, name) for name in SPACE.names}  # a Vaulter has each nondimensional parameter
-    return tuple(SI_DESIGN[name] for name in names), out, nd_height, nominal
+    return v, tuple(SI_DESIGN[name] for name in names), out, nd_height, nominal
 
 
 def si_design(x: dict, vaulter) -> dict:
@@ -430,9 +452,11 @@ class Problem:
         n = validate.integer("n", n, 1)
         seed = validate.integer("seed", seed, 0)
         lo, hi = _bounds(bounds, design)
-        spread = {key: v for key, v in spread.items() if v is not DEFAULT and v is not None}
+        spread = {key: v for key, v in spread.items() if not stochastic.left_out(v)}
         nominal = {
-            key: v for key, v in dict(eps=eps, theta0=theta0, vartheta0=vartheta0, dt=dt).items() if v is not DEFAULT
+            key: v
+            for key, v in dict(eps=eps, theta0=theta0, vartheta0=vartheta0, dt=dt).items()
+            if not stochastic.is_default(v)
         }
         base = clearance.release_study(**spread, **nominal)  # validates the study once
         p0 = np.array(base.p0)
@@ -472,7 +496,7 @@ class Problem:
 
     def study(self, x) -> stochastic.Study:
         p = SPACE.values(self.params(x))
-        sigma = self.spread.get("sigma", DEFAULT)
+        sigma = self.spread.get("sigma", stochastic.SIGMA)
         rest = {key: v for key, v in self.spread.items() if key != "sigma"}
         try:
             return stochastic.Study(sigma, **rest, **p, t=[0.0], mode="release", dt=self.dt)

@@ -57,14 +57,17 @@ def profile_figure(optimum, vaulter=None):
     """One panel per design variable: the method's objective along it through the optimum (the others at
     their optimum), the optimum, the Monte Carlo check (with 2 standard errors) and the zero-spread optimum.
 
-    ``optimum`` is a :class:`polevault.optimize.Optimum` computed with ``profile_points`` > 0.  With
-    ``vaulter`` (the one it was asked for) the design axes are in its units (plant angle in degrees,
-    stiffness in N/m, speed in m/s) and a mean-kstd objective in metres.
+    ``optimum`` is a :class:`polevault.optimize.Optimum` computed with ``profile_points`` > 0.  For an
+    optimum computed with ``vaulter=`` (its own athlete, or ``vaulter`` that same athlete) or with a
+    ``vaulter`` given, the design axes are in the athlete's units (plant angle in degrees, stiffness in N/m,
+    speed in m/s) and a mean-kstd objective in metres.
     """
     if not optimum.profiles:
         raise ValueError("`optimum` has no profiles: run optimize_takeoff with profile_points > 0")
-    if vaulter is not None and vaulter.unknown is not None:
-        vaulter = vaulter.solve()
+    if vaulter is not None or optimum.vaulter is not None:
+        from .units import athlete_nominal, result_vaulter
+
+        vaulter, _ = athlete_nominal(result_vaulter(optimum.vaulter, vaulter))
     plt = _pyplot()
     names = list(optimum.design)
     fig, axes = plt.subplots(1, len(names), figsize=(5.2 * len(names), 4), squeeze=False)

@@ -28,12 +28,16 @@ import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import budget, distributions, kernels, outputs, quadrature, samples, stochastic, validate
 from . import progress as _progress
 from .parameters import SPACE
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
 
 METHODS = ("pm1", "pm2", "collocation", "mc")
 #: the summaries of x(t) and y(t) a sweep can report (mean and std at the last output time)
@@ -175,10 +179,9 @@ for _name, _unit in SI_AXES.items():
 def _athlete(vaulter, grid: Mapping) -> dict:
     """The vaulter's SI quantities; an unknown stiffness or plant angle must be swept (an unknown speed
     is the ideal takeoff at every point)."""
-    from .vaulter import Vaulter
+    from .units import checked_vaulter
 
-    if not isinstance(vaulter, Vaulter):
-        raise ValueError(f"`vaulter` must be a polevault.Vaulter, got {validate.show(vaulter)}")
+    checked_vaulter(vaulter)
     athlete = {name: getattr(vaulter, name) for name in (*SI_AXES, "g")}
     missing = [name for name in ("stiffness", "plant_angle") if athlete[name] is None and name not in grid]
     if missing:
@@ -302,6 +305,8 @@ class SweepResult:
         name -> tuple of the values swept.
     method, mode, outputs, elapsed_s
         As given to :func:`sweep`, and its wall time.
+    vaulter : Vaulter or None
+        The athlete of ``vaulter=`` (its swept quantities vary from row to row), or None.
     """
 
     rows: tuple
@@ -311,6 +316,7 @@ class SweepResult:
     mode: str
     outputs: tuple[str, ...]
     elapsed_s: float = field(default=0.0, compare=False)
+    vaulter: Vaulter | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "rows", tuple(MappingProxyType(dict(r)) for r in self.rows))
@@ -337,17 +343,19 @@ class SweepResult:
     def numeric_columns(self) -> tuple[str, ...]:
         return tuple(c for c in self.columns if c not in ("status", "reason"))
 
-    def to_physical(self, vaulter) -> list[dict]:
-        """The rows in SI for ``vaulter``'s athlete (its mass, pole length and g): each point's stiffness,
-        speed and plant angle, times in s, lengths in m, speeds in m/s (see
-        :func:`polevault.units.sweep_row_to_physical`)."""
-        from .units import sweep_row_to_physical
+    def to_physical(self, vaulter: Vaulter | None = None) -> list[dict]:
+        """The rows in SI for an athlete's mass, pole length and g: each point's stiffness, speed and plant
+        angle, times in s, lengths in m, speeds in m/s (see :func:`polevault.units.sweep_row_to_physical`).
+        For the athlete of ``vaulter=`` when ``vaulter`` is None; a ``vaulter`` given must be that athlete
+        in what the grid does not sweep (ValueError naming both)."""
+        from .units import result_vaulter, sweep_row_to_physical
 
+        vaulter = result_vaulter(self.vaulter, vaulter, skip=tuple(self.grid))
         m, r0, g = float(vaulter.mass), float(vaulter.pole_length), float(vaulter.g)
         # a swept mass or pole length is each row's own athlete's (its scales, its k = m g / (eps R0))
         return [sweep_row_to_physical(row, row.get("mass", m), row.get("pole_length", r0), g) for row in self.rows]
 
-    def si_table(self, vaulter) -> tuple[tuple[str, ...], list[dict]]:
+    def si_table(self, vaulter: Vaulter | None = None) -> tuple[tuple[str, ...], list[dict]]:
         """(columns, rows) in SI beside the model's numbers: the columns of :meth:`to_physical` (a failed
         point lacks some: NaN), then this result's columns other than the vaulter's quantities (those are in
         the SI columns, with their unit), status, reason and n_failed last."""
@@ -500,7 +508,7 @@ def sweep(
         An athlete whose SI quantities the grid may sweep (:data:`SI_AXES`: mass, pole_length, speed,
         plant_angle, stiffness, in kg, m, m/s, rad, N/m); its quantities give eps, vartheta0 and theta0 at
         every point (an unknown speed: the ideal takeoff of each point), so those cannot be given beside
-        it.  ``SweepResult.to_physical(vaulter)`` converts the rows.
+        it.  The result keeps it: ``SweepResult.to_physical()`` converts the rows.
     **study
         The other :class:`polevault.Study` keywords (sigma, uncertain, correlation, eps, theta0, vartheta0,
         random, t, dt), the same at every point.
@@ -557,6 +565,7 @@ def sweep(
         mode,
         outputs_,
         elapsed_s=time.perf_counter() - start,
+        vaulter=vaulter,
     )
 
 

@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass, field
 from enum import IntEnum
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -42,6 +43,9 @@ from .kernels import (
     step_state,
 )
 from .parameters import SPACE
+
+if TYPE_CHECKING:
+    from .vaulter import Vaulter
 
 
 class MapStatus(IntEnum):
@@ -616,6 +620,9 @@ class TakeoffMap:
     dt: float
     t_max: float
     elapsed_s: float = field(default=float("nan"), compare=False)
+    #: the athlete of a map computed in SI (``takeoff_map(stiffness=, ..., mass=, pole_length=)``): its mass
+    #: (kg), pole_length (m) and g (m/s^2); None for a map over eps and theta0
+    athlete: dict | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -640,15 +647,39 @@ class TakeoffMap:
         out.update(
             dt=self.dt, t_max=self.t_max, elapsed_s=self.elapsed_s, messages={str(k): v for k, v in MESSAGES.items()}
         )
+        out["athlete"] = None if self.athlete is None else dict(self.athlete)
         return out
 
-    def to_physical(self, vaulter) -> dict:
-        """The map in SI units for one athlete: reads only ``vaulter.mass`` (kg), ``vaulter.pole_length``
-        (m) and ``vaulter.g`` (m/s^2).  Stiffness k = m g / (eps R0), speed V0 = vartheta0 R0 sqrt(k/m),
-        times in units of sqrt(m/k), heights in units of R0."""
-        m = validate.positive("vaulter.mass", vaulter.mass)
-        r0 = validate.positive("vaulter.pole_length", vaulter.pole_length)
-        g = validate.positive("vaulter.g", vaulter.g)
+    def to_physical(self, vaulter: Vaulter | None = None) -> dict:
+        """The map in SI units for one athlete: its mass (kg), pole length (m) and g (m/s^2) make stiffness
+        k = m g / (eps R0), speed V0 = vartheta0 R0 sqrt(k/m), times in units of sqrt(m/k), heights in units
+        of R0.  A map computed in SI converts for its own athlete (``vaulter`` None, or a
+        :class:`polevault.Vaulter` with the same mass, pole length and g: ValueError naming both otherwise);
+        a map over eps and theta0 for the ``vaulter`` given (its speed, plant angle and stiffness are not
+        read: each point has its own)."""
+        from .units import checked_vaulter
+
+        if vaulter is None:
+            if self.athlete is None:
+                raise ValueError(
+                    "`vaulter` must be given: this map is over eps and theta0, without an athlete (pass the "
+                    "polevault.Vaulter whose mass, pole length and g convert it, or compute it with "
+                    "takeoff_map(stiffness=, plant_angle=, mass=, pole_length=))"
+                )
+            m, r0, g = (self.athlete[name] for name in ("mass", "pole_length", "g"))
+        else:
+            v = checked_vaulter(vaulter)
+            m, r0, g = float(v.mass), float(v.pole_length), float(v.g)
+            if self.athlete is not None:
+                for name, x in (("mass", m), ("pole_length", r0), ("g", g)):
+                    own = self.athlete[name]
+                    if not math.isclose(x, own, rel_tol=1e-12):
+                        raise ValueError(
+                            f"`vaulter` (mass={m:g} kg, pole_length={r0:g} m, g={g:g} m/s**2) is not the athlete "
+                            f"this map was computed for (mass={self.athlete['mass']:g} kg, pole_length="
+                            f"{self.athlete['pole_length']:g} m, g={self.athlete['g']:g} m/s**2): its {name} "
+                            "differs; call to_physical() without a vaulter, or compute the map for the other athlete"
+                        )
         k = m * g / (self.eps * r0)  # (n_eps,)
         speed_unit = (r0 * np.sqrt(k / m))[:, None]
         time_unit = np.sqrt(m / k)[:, None]
@@ -684,7 +715,7 @@ def _axis(name: str, values, check) -> np.ndarray:
     return out
 
 
-def _physical_axes(stiffness, plant_angle, mass, pole_length, g) -> tuple[np.ndarray, np.ndarray]:
+def _physical_axes(stiffness, plant_angle, mass, pole_length, g) -> tuple[np.ndarray, np.ndarray, dict]:
     if mass is None or pole_length is None:
         raise ValueError("`mass` and `pole_length` must be given with `stiffness`, got None")
     from .vaulter import UNITS, si_value  # a pint quantity as for a Vaulter (a wrong unit named)
@@ -700,9 +731,10 @@ def _physical_axes(stiffness, plant_angle, mass, pole_length, g) -> tuple[np.nda
                 f"`stiffness` must give eps = m g / (k R0) in {SPACE['eps'].nominal_shown}, got "
                 f"{float(k[i])!r} N/m (eps = {float(e):.6g}, at stiffness[{i}])"
             )
-    return eps, _axis(
+    th = _axis(
         "plant_angle", plant_angle, lambda v: validate.in_open("plant_angle", v, 0.0, math.pi / 2, "(0, pi/2) rad")
     )
+    return eps, th, {"mass": m, "pole_length": r0, "g": g}
 
 
 def _continuation(eps_axis: np.ndarray, th_axis: np.ndarray, common: tuple, dt: float, threads: int) -> np.ndarray:
@@ -838,8 +870,9 @@ def takeoff_map(
             raise ValueError("give either `eps` and `theta0` or `stiffness` and `plant_angle`, got both")
         if stiffness is None or plant_angle is None:
             raise ValueError("`stiffness` and `plant_angle` must be given together, got one of them")
-        eps_axis, th_axis = _physical_axes(stiffness, plant_angle, mass, pole_length, g)
+        eps_axis, th_axis, athlete = _physical_axes(stiffness, plant_angle, mass, pole_length, g)
     else:
+        athlete = None
         if eps is None or theta0 is None:
             raise ValueError("`eps` and `theta0` (or `stiffness` and `plant_angle`) must be given, got None")
         eps_axis = _axis("eps", eps, lambda v: SPACE.check("eps", v))
@@ -895,6 +928,7 @@ def takeoff_map(
         dt=dt,
         t_max=t_max,
         elapsed_s=elapsed,
+        athlete=athlete,
     )
 
 
@@ -905,8 +939,9 @@ _CSV_COLUMNS = (*_AXES, *_VALUES, "status")
 
 def write_map(tmap: TakeoffMap, directory, vaulter=None) -> list:
     """Write :data:`FILES` (JSON of ``to_dict()``, one CSV row per point, the figure) into ``directory``:
-    all of them or none (``outputs.staged``).  With a ``vaulter`` (mass, pole_length, g), the JSON gains
-    ``physical`` (``to_physical``) and the CSV its unit-suffixed columns.  Returns their paths."""
+    all of them or none (``outputs.staged``).  For a map computed in SI, or with a ``vaulter``
+    (:meth:`TakeoffMap.to_physical`), the JSON gains ``physical`` and the CSV its unit-suffixed columns.
+    Returns their paths."""
     import csv
     import json
     from pathlib import Path
@@ -917,7 +952,7 @@ def write_map(tmap: TakeoffMap, directory, vaulter=None) -> list:
     E, T = np.meshgrid(tmap.eps, tmap.theta0, indexing="ij")
     names, cols = list(_CSV_COLUMNS[:-1]), [E, T, *(getattr(tmap, name) for name in _VALUES)]
     doc = tmap.to_dict()
-    if vaulter is not None:
+    if vaulter is not None or tmap.athlete is not None:
         si = tmap.to_physical(vaulter)
         doc["physical"] = {k: np.asarray(v).tolist() for k, v in si.items() if k != "status"}
         k_grid = np.broadcast_to(si["stiffness_N_per_m"][:, None], E.shape)

@@ -132,7 +132,7 @@ def test_sweep_outputs_of_the_wrong_type_are_named(outputs):
 
 @pytest.mark.parametrize("vaulter", ["elite-men", 3, object()])
 def test_sweep_vaulter_that_is_not_a_vaulter_is_named(vaulter):
-    with pytest.raises(ValueError, match="`vaulter`"):
+    with pytest.raises(TypeError, match="`vaulter` must be a polevault.Vaulter"):
         pv.sweep({"stiffness": [1300.0, 1500.0]}, vaulter=vaulter)
 
 

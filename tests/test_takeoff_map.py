@@ -6,7 +6,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -118,8 +117,7 @@ def test_si_grid_for_one_athlete_and_to_physical():
     nd = polevault.takeoff_map(eps, angles)
     assert np.allclose(si.eps, eps, rtol=1e-15)
     assert np.array_equal(si.vartheta0, nd.vartheta0)
-    vaulter = SimpleNamespace(mass=mass, pole_length=length, g=g)  # only these three are read
-    phys = si.to_physical(vaulter)
+    phys = si.to_physical()  # the map's own athlete (its mass, pole length and g)
     assert np.allclose(phys["stiffness_N_per_m"], k, rtol=1e-14)
     speed = phys["speed_mps"]
     assert np.allclose(speed, si.vartheta0 * length * np.sqrt(k / mass)[:, None], rtol=1e-14)

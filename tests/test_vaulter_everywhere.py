@@ -186,3 +186,75 @@ def test_clearance_with_a_vaulter_answers_in_the_models_units_and_to_physical_in
     assert si.to_dict()["vaulter"] == DONE.to_dict()
     with pytest.raises(ValueError, match="is not the athlete this result was computed for"):
         si.to_physical(OTHER)
+
+
+def _entry_points():
+    v = ATHLETE
+    tmap = pv.takeoff_map(stiffness=[1500.0], plant_angle=[math.radians(30)], mass=M, pole_length=R0, dt=1e-2)
+    sweep = pv.sweep({"stiffness": [1500.0]}, vaulter=v, method="pm1", sigma=0.05, dt=1e-2)
+    opt = pv.optimize_takeoff(vaulter=DONE, design="plant_angle", sigma=0.05, check_n=0, dt=1e-2)
+    return {
+        "optimize_takeoff": lambda bad: pv.optimize_takeoff(vaulter=bad, design="plant_angle"),
+        "sweep": lambda bad: pv.sweep({"stiffness": [1500.0]}, vaulter=bad),
+        "TakeoffMap.to_physical": tmap.to_physical,
+        "SweepResult.to_physical": sweep.to_physical,
+        "Optimum.to_physical": opt.to_physical,
+    }
+
+
+@pytest.fixture(scope="module")
+def entry_points():
+    return _entry_points()
+
+
+@pytest.mark.parametrize("bad, kind", BAD)
+def test_what_is_not_a_vaulter_is_the_same_type_error_in_optimize_sweep_and_to_physical(entry_points, bad, kind):
+    for call in entry_points.values():
+        _refused(call, bad, kind)
+
+
+def test_vaulter_none_means_no_vaulter_and_to_physical_none_is_the_results_own(entry_points):
+    # a result computed for an athlete converts for it with no argument (None), as with it given
+    for name in ("TakeoffMap.to_physical", "SweepResult.to_physical", "Optimum.to_physical"):
+        entry_points[name](None)
+
+
+def test_a_takeoff_map_in_si_keeps_its_athlete_and_refuses_another():
+    k, angle = 1500.0, math.radians(30)
+    tmap = pv.takeoff_map(stiffness=[k], plant_angle=[angle], mass=M, pole_length=R0)
+    si = tmap.to_physical()
+    # V0 = vartheta0 R0 sqrt(k / m) for this athlete's mass and grip (the SI definitions)
+    assert si["speed_mps"][0, 0] == pytest.approx(tmap.vartheta0[0, 0] * R0 * math.sqrt(k / M), rel=1e-14)
+    assert si["stiffness_N_per_m"][0] == pytest.approx(k, rel=1e-14)
+    same = pv.Vaulter(mass=M, pole_length=R0, speed=None, plant_angle=angle, stiffness=k)
+    _equal_dicts(tmap.to_physical(same), si)
+    with pytest.raises(ValueError, match=r"mass=60 kg.*is not the athlete this map was computed for.*mass=80 kg"):
+        tmap.to_physical(OTHER)
+    # a map over eps and theta0 has no athlete: any converts it, none is a clear error
+    nd = pv.takeoff_map([0.1], [angle])
+    assert nd.to_physical(OTHER)["stiffness_N_per_m"][0] == pytest.approx(60.0 * G / (0.1 * 4.0), rel=1e-14)
+    with pytest.raises(ValueError, match="^`vaulter` must be given: this map is over eps and theta0"):
+        nd.to_physical()
+
+
+def test_an_optimum_refuses_another_athlete():
+    opt = pv.optimize_takeoff(vaulter=DONE, design="plant_angle", sigma=0.05, check_n=0)
+    assert opt.vaulter == DONE
+    mine = opt.to_physical()
+    assert mine["apex_mean_m"] == pytest.approx(opt.mean * R0, rel=1e-14)
+    assert opt.to_physical(ATHLETE) == mine
+    with pytest.raises(ValueError, match="is not the athlete this result was computed for"):
+        opt.to_physical(OTHER)
+
+
+def test_a_sweep_refuses_another_athlete_but_not_in_what_it_swept():
+    res = pv.sweep({"stiffness": [1400.0, 1600.0]}, vaulter=ATHLETE, method="pm1", sigma=0.05, dt=1e-2)
+    assert res.to_physical() == res.to_physical(ATHLETE)
+    with pytest.raises(ValueError, match="is not the athlete this result was computed for"):
+        res.to_physical(OTHER)
+    # the stiffness is swept: a vaulter with a stiffness of its own is still this athlete
+    assert res.to_physical(pv.Vaulter(M, R0, V0, math.radians(30), 1500.0)) == res.to_physical()
+
+
+def test_help_of_optimize_takeoff_shows_the_real_defaults():
+    _shows_real_defaults(pv.optimize_takeoff)
