@@ -39,6 +39,7 @@ from . import budget, clearance, integrate, kernels, march, rk4, samples, stocha
 from .parameters import SPACE
 from .stochastic import DT, EPS, NONE, RANDOM, SIGMA, THETA0
 from .takeoff import SEARCH_RANGE
+from .vaulter import UNITS
 
 if TYPE_CHECKING:
     from .vaulter import Vaulter
@@ -206,6 +207,12 @@ def optimize_takeoff(
         speed.  The result keeps the athlete; it is in the model's names and units as every result, and
         ``Optimum.to_physical()`` gives the answer in SI.
 
+    Warns
+    -----
+    RuntimeWarning
+        The optimum lies on a bound of a design variable (named, with the bound, in SI with ``vaulter``):
+        the best design may lie beyond it.
+
     Returns
     -------
     Optimum
@@ -258,6 +265,7 @@ def optimize_takeoff(
     obj_mc = se_mc = None
     n_failed = 0
     x_best = problem.x_of(u_best)
+    _warn_on_bound(problem, u_best, vaulter)
     if check_n:
         obj_mc, se_mc, n_failed = problem.monte_carlo(x_best, check_n)
     profiles = problem.profiles(u_best, profile_points) if profile_points else {}
@@ -283,6 +291,35 @@ def optimize_takeoff(
         profiles=profiles,
         vaulter=vaulter,
     )
+
+
+#: how close to a bound (in the unit-scaled design, the bounds mapped onto [0, 1]) an optimum lies on it
+ON_BOUND = 1e-6
+
+
+def _warn_on_bound(problem: Problem, u: np.ndarray, vaulter) -> None:
+    """RuntimeWarning for each design variable whose optimum lies on a bound, naming it and the bound (in
+    the question's units: SI with a vaulter)."""
+    for j, name in enumerate(problem.design):
+        side = "low" if u[j] <= ON_BOUND else "high" if u[j] >= 1.0 - ON_BOUND else None
+        if side is None:
+            continue
+        lo, hi = float(problem.lo[j]), float(problem.hi[j])
+        if vaulter is None:
+            shown, bound, pair = name, f"{lo if side == 'low' else hi:.6g}", f"({lo:.6g}, {hi:.6g})"
+        else:
+            si_name = next(si for si, nd in SI_DESIGN.items() if nd == name)
+            ends = sorted(si_design({name: e}, vaulter)[units.si_name(si_name, UNITS[si_name])] for e in (lo, hi))
+            at = si_design({name: lo if side == "low" else hi}, vaulter)[units.si_name(si_name, UNITS[si_name])]
+            unit = UNITS[si_name]
+            shown, bound, pair = si_name, f"{at:.6g} {unit}", f"({ends[0]:.6g}, {ends[1]:.6g}) {unit}"
+            side = "low" if math.isclose(at, ends[0]) else "high"
+        warnings.warn(
+            f"the optimum of `{shown}` lies on its {side} bound {bound} (`bounds` {pair}): the best design may "
+            "lie beyond it; widen `bounds` to search further",
+            RuntimeWarning,
+            stacklevel=3,
+        )
 
 
 #: the vaulter's design quantities (SI) and the nondimensional parameter each one moves
@@ -315,10 +352,8 @@ def si_question(vaulter, design, bounds, height, nominal_given: dict):
     for name, pair in si_bounds.items():
         if name not in names:
             raise ValueError(f"`bounds` names {name!r}, which is not a design variable (design: {list(names)})")
-        try:
-            a, b = (validate.positive(f"bounds[{name!r}]", x) for x in pair)
-        except TypeError:
-            raise ValueError(f"`bounds[{name!r}]` must be a pair (low, high), got {validate.show(pair)}") from None
+        a, b = _pair(name, pair, f" in {UNITS[name]}")
+        a, b = (validate.positive(f"bounds[{name!r}]", x) for x in (a, b))
         if not a < b:
             raise ValueError(f"`bounds[{name!r}]` must have low < high, got ({a!r}, {b!r})")
         if name == "stiffness":
@@ -329,6 +364,13 @@ def si_question(vaulter, design, bounds, height, nominal_given: dict):
             out["theta0"] = (a, b)
     nd_height = None if height is None else validate.finite("height", height) / r0
     return v, tuple(SI_DESIGN[name] for name in names), out, nd_height, nominal
+
+
+def _pair(name: str, pair, unit: str = "") -> tuple:
+    """(low, high) of ``bounds[name]``: ValueError naming the key, the rule and the value otherwise."""
+    if isinstance(pair, (str, bytes, Mapping)) or not hasattr(pair, "__len__") or len(pair) != 2:
+        raise ValueError(f"`bounds[{name!r}]` must be a pair (low, high){unit}, got {validate.show(pair)}")
+    return tuple(pair)
 
 
 def si_design(x: dict, vaulter) -> dict:
@@ -374,11 +416,7 @@ def _bounds(bounds, design: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"`bounds` names {unknown[0]!r}, which is not a design variable (design: {list(design)})")
     lo, hi = [], []
     for name in design:
-        pair = bounds.get(name, SEARCH_RANGE[name])
-        try:
-            a, b = pair
-        except (TypeError, ValueError):
-            raise ValueError(f"`bounds[{name!r}]` must be a pair (low, high), got {validate.show(pair)}") from None
+        a, b = _pair(name, bounds.get(name, SEARCH_RANGE[name]))
         a, b = validate.finite(f"bounds[{name!r}]", a), validate.finite(f"bounds[{name!r}]", b)
         if not a < b:
             raise ValueError(f"`bounds[{name!r}]` must have low < high, got ({a!r}, {b!r})")

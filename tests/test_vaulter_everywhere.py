@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -258,3 +259,47 @@ def test_a_sweep_refuses_another_athlete_but_not_in_what_it_swept():
 
 def test_help_of_optimize_takeoff_shows_the_real_defaults():
     _shows_real_defaults(pv.optimize_takeoff)
+
+
+@pytest.mark.parametrize(
+    "bounds, vaulter, match",
+    [
+        (
+            {"stiffness": (1000.0, 1500.0, 2000.0)},
+            DONE,
+            r"^`bounds\['stiffness'\]` must be a pair \(low, high\) in N/m",
+        ),
+        ({"stiffness": 1500.0}, DONE, r"^`bounds\['stiffness'\]` must be a pair \(low, high\) in N/m, got 1500.0"),
+        ({"stiffness": "ab"}, DONE, r"^`bounds\['stiffness'\]` must be a pair"),
+        ({"eps": (0.05, 0.1, 0.2)}, None, r"^`bounds\['eps'\]` must be a pair \(low, high\), got \(0.05, 0.1, 0.2\)"),
+    ],
+)
+def test_bounds_not_a_pair_are_refused_naming_the_key_and_value(bounds, vaulter, match):
+    design = "stiffness" if vaulter is not None else "eps"
+    with pytest.raises(ValueError, match=match):
+        pv.optimize_takeoff(vaulter=vaulter, design=design, bounds=bounds, sigma=0.05, check_n=0)
+
+
+def test_an_optimum_on_a_bound_warns_naming_it_in_the_questions_units():
+    # the README's question: the stiffness goes to the top of (1000, 2500) N/m
+    with pytest.warns(RuntimeWarning, match=r"the optimum of `stiffness` lies on its high bound 2500 N/m"):
+        opt = pv.optimize_takeoff(
+            vaulter=DONE,
+            design=("plant_angle", "stiffness"),
+            bounds={"stiffness": (1000.0, 2500.0)},
+            sigma=0.05,
+            check_n=0,
+        )
+    assert opt.to_physical()["x"]["stiffness_N_per_m"] == pytest.approx(2500.0, rel=1e-12)
+    with pytest.warns(
+        RuntimeWarning, match=r"the optimum of `theta0` lies on its high bound 0.4 \(`bounds` \(0.3, 0.4\)"
+    ):
+        pv.optimize_takeoff(design="theta0", bounds={"theta0": (0.3, 0.4)}, sigma=0.05, check_n=0)
+
+
+def test_an_optimum_inside_its_bounds_does_not_warn():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        opt = pv.optimize_takeoff(design="theta0", sigma=0.05, check_n=0)
+    lo, hi = opt.bounds["theta0"]
+    assert lo < opt.x["theta0"] < hi
