@@ -300,6 +300,11 @@ class Vaulter:
         V0 = vartheta0 R0 sqrt(k/m).  One of vartheta0, theta0 may be None (that quantity stays unknown)."""
         from .parameters import SPACE
 
+        if vartheta0 is None and theta0 is None:
+            raise ValueError(
+                "at most one of `vartheta0`, `theta0` may be None (the one the ideal takeoff solves for: the "
+                "speed or the plant angle), got None for both"
+            )
         eps = SPACE.check("eps", eps)
         if vartheta0 is not None:
             vartheta0 = SPACE.check("vartheta0", vartheta0)

@@ -303,3 +303,8 @@ def test_an_optimum_inside_its_bounds_does_not_warn():
         opt = pv.optimize_takeoff(design="theta0", sigma=0.05, check_n=0)
     lo, hi = opt.bounds["theta0"]
     assert lo < opt.x["theta0"] < hi
+
+
+def test_from_nondimensional_names_the_missing_nondimensional_arguments():
+    with pytest.raises(ValueError, match=r"^at most one of `vartheta0`, `theta0` may be None .* got None for both"):
+        pv.Vaulter.from_nondimensional(0.1, None, None, mass=M, pole_length=R0)
