@@ -45,14 +45,14 @@ P_OUTSIDE_WARN = 1e-6
 
 
 class _Default:
-    """The default of a study keyword whose default is not one value (``sigma``: 0.05 without
-    ``uncertain``): given or not is told apart from every value."""
+    """A study keyword not given, told apart from every value (:func:`check_fixed` reads a sweep's fixed
+    keywords with it); the drivers' signatures show their real defaults instead (:func:`default`)."""
 
     def __repr__(self) -> str:
-        return "<study default>"
+        return "<not given>"
 
 
-#: the "not given" of a keyword without a value of its own (sweeps' fixed keywords, Study's sigma)
+#: a study keyword not given (the "missing" of :func:`check_fixed`)
 DEFAULT = _Default()
 
 
