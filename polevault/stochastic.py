@@ -263,6 +263,7 @@ class Study:
             "t": self.t.tolist(),
             "release_time": self.release_time,
             "marginals": {n: m.to_dict() for n, m in self.marginals.items()},
+            "vaulter": None if self.vaulter is None else self.vaulter.to_dict(),
         }
 
 

@@ -5,6 +5,7 @@ every result in the model's units; the real defaults in every signature."""
 from __future__ import annotations
 
 import inspect
+import json
 import math
 import warnings
 
@@ -63,6 +64,11 @@ def _equal_dicts(a, b) -> None:
             _equal_dicts(a[k], b[k])
         else:
             np.testing.assert_array_equal(a[k], b[k])
+
+
+def test_a_study_records_its_athlete_in_its_dict():
+    d = json.loads(json.dumps(pv.Study(0.05, vaulter=ATHLETE, dt=1e-2).to_dict()))
+    assert d["vaulter"] == DONE.to_dict() and pv.Study(0.05, dt=1e-2).to_dict()["vaulter"] is None
 
 
 def test_a_result_with_vaulter_is_the_nominal_result_bit_for_bit():
