@@ -2,8 +2,12 @@
 
 A nondimensional quantity of a given kind times the vaulter's scale of that kind is its SI value
 (:func:`to_si`); SI names carry the unit (:func:`si_name`: ``apex_height`` -> ``apex_height_m``).
-The result types' ``to_physical(vaulter)`` methods call the converters here; tables of other drivers
-(sweeps, Sobol indices) convert their columns with :func:`to_si` by kind.
+The result types' ``to_physical(vaulter=None)`` methods call the converters here; tables of other drivers
+(sweeps, Sobol indices) convert their columns with :func:`to_si` by kind.  One rule for every result: its
+fields are in the model's units, a result computed with ``vaulter=`` keeps the athlete, and
+:func:`result_vaulter` picks the athlete its ``to_physical`` converts for (its own, or the same one given;
+another is refused).  :func:`checked_vaulter` is the one check of every ``vaulter=``, :func:`athlete_nominal`
+the one path from an athlete to its nominal vault.
 """
 
 from __future__ import annotations
