@@ -492,7 +492,9 @@ def _nominal_and_vaulter(args) -> tuple[dict, object]:
     vaulter = _vaulter(args)
     if vaulter is None:
         return _nominal_args(args), None
-    return vaulter.solve().nondimensional(), vaulter
+    from .units import athlete_nominal  # the nominal vault of every driver's vaulter=
+
+    return athlete_nominal(vaulter)[1], vaulter
 
 
 def _stochastic_args(args) -> tuple[dict, object]:
@@ -872,15 +874,18 @@ def _cmd_clearance(args) -> int:
     spread, vaulter = _spread_and_vaulter(args)
     res = clearance_probability(args.height, method=args.method, n=args.n, seed=args.seed, q=args.q, **spread)
     _all_failed("every sampled vault failed", res.n_failed, res.n, [])
+    si = None if vaulter is None else res.to_physical()  # the result is in R0, as every result
     if args.json:
-        print(json.dumps(res.to_dict(), indent=2))
+        print(json.dumps(_with_physical(res, si), indent=2))
     else:
-        unit = " m" if res.unit == "m" else ""
+        height, mean, std = (
+            (res.height, res.mean, res.std) if si is None else (si["height_m"], si["apex_mean_m"], si["apex_std_m"])
+        )
+        unit, over = ("", "over R0") if si is None else (" m", "m")
         se = "" if res.se is None else f" +- {res.se:.2g} (1 SE)"
-        print(f"P(apex > {res.height:g}{unit}) = {res.p:.4f}{se}  [{res.method}, n = {res.n}, failed = {res.n_failed}]")
-        over = "m" if res.unit == "m" else "over R0"
-        print(f"  apex mean {res.mean:.6f}, std {res.std:.6f} ({over}); {res.elapsed_s * 1e3:.1f} ms")
-    _write_json(args.out, res.to_dict())
+        print(f"P(apex > {height:g}{unit}) = {res.p:.4f}{se}  [{res.method}, n = {res.n}, failed = {res.n_failed}]")
+        print(f"  apex mean {mean:.6f}, std {std:.6f} ({over}); {res.elapsed_s * 1e3:.1f} ms")
+    _write_json(args.out, _with_physical(res, si))
     return 0
 
 
@@ -1119,13 +1124,13 @@ def _cmd_map(args) -> int:
             f"apex from {np.nanmin(res.apex_height):.6g} to {np.nanmax(res.apex_height):.6g}"
         )
     elif ok.any():
-        si = res.to_physical(athlete)
+        si = res.to_physical()  # the map's own athlete
         print(
             f"  run-up speed from {np.nanmin(si['speed_mps']):.3f} to {np.nanmax(si['speed_mps']):.3f} m/s; "
             f"apex from {np.nanmin(si['apex_height_m']):.3f} to {np.nanmax(si['apex_height_m']):.3f} m"
         )
     if args.out:
-        paths = write_map(res, args.out, vaulter=athlete)
+        paths = write_map(res, args.out)  # an SI map writes its SI columns
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
     return 0
 
