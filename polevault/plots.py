@@ -152,7 +152,7 @@ def band_figure(results: dict, which: str):
     ax_std.set_ylabel(rf"std of ${which}(\tau)$")
     ax_mean.legend(fontsize=8)
     ax_std.legend(fontsize=8)
-    fig.suptitle(f"{which}(t), sigma = {', '.join(f'{k} {v:.0%}' for k, v in sigma.items())}")
+    fig.suptitle(rf"${which}(\tau)$, sigma = {', '.join(f'{k} {v:.0%}' for k, v in sigma.items())}")
     fig.tight_layout()
     return fig
 
@@ -170,8 +170,10 @@ def std_figure(results_by_sigma: dict):
                 style["lw"] = 1.5 if k == 0 else 2.5
                 ax.plot(res.t, getattr(res, f"std_{which}"), **style)
         ax.set_xlabel(r"$\tau$")
-        ax.set_ylabel(f"std of {which}(t)")
+        ax.set_ylabel(rf"std of ${which}(\tau)$")
         ax.legend(fontsize=7)
+    sigmas = ", ".join(f"{s:.0%}" for s in results_by_sigma)
+    fig.suptitle(rf"std of $x(\tau)$ and $y(\tau)$ at sigma = {sigmas}: Monte Carlo against the perturbation method")
     fig.tight_layout()
     return fig
 
@@ -194,9 +196,10 @@ def apex_figure(samples_by_sigma: dict, release_by_sigma: dict):
                 continue
             mu, sd = res.release["apex"]
             ax.plot(grid, np.exp(-0.5 * ((grid - mu) / sd) ** 2) / (sd * math.sqrt(2 * math.pi)), **_STYLE[method])
-        ax.set_xlabel("free-flight apex h")
+        ax.set_xlabel("free-flight apex $h$ (over $R_0$)")
         ax.set_ylabel("density")
         ax.set_title(f"sigma = {sigma:.0%}")
         ax.legend(fontsize=8)
+    fig.suptitle("distribution of the free-flight apex: Monte Carlo against the normal approximations")
     fig.tight_layout()
     return fig

@@ -230,6 +230,11 @@ def _sobol_section(s: dict) -> list[str]:
         "",
         "The totals exceed the first-order indices by the interactions, which the linearisation cannot see.",
         "",
+        f"Fig. 7 leaves out (shaded grey) the times where the variance of x or y is below "
+        f"{sobol_plots.VARIANCE_FLOOR:g} of its largest: at "
+        "tau = 0 every vault starts at the plant, the variance is zero and the indices (ratios of variances) are "
+        "undefined.",
+        "",
         "![Fig. 7](fig7.png)",
         "",
         "![Fig. 8](fig8.png)",

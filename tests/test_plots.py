@@ -150,3 +150,23 @@ def test_map_bands_are_even_with_a_long_tail_in_one_band():
     levels, extend = map_plots._levels(np.linspace(0.05, 0.95, 400))
     assert extend == "neither" and levels[0] <= 0.05 and levels[-1] >= 0.95
     assert np.allclose(np.diff(levels), np.diff(levels)[0])
+
+
+def test_sobol_time_figure_leaves_out_the_times_of_zero_variance():
+    import polevault as pv
+    from polevault import sobol_plots
+
+    res = pv.sobol(0.05, method="collocation", q=3, mode="release", random=("eps", "vartheta0"))
+    assert res.variance["x"][0] == 0.0  # every vault starts at the plant: the indices are 0/0 at tau = 0
+    fig = sobol_plots.time_figure(res)
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    for ax, out in zip(panels, ("x", "y")):
+        variance = np.asarray(res.variance[out])
+        ok = variance > 1e-9 * variance.max()
+        assert not ok[0] and ok[1:].all()
+        for line in ax.get_lines():
+            y = np.asarray(line.get_ydata(), dtype=float)
+            assert np.isnan(y[0]) and np.isfinite(y[1:]).all(), line.get_label()
+        labels = ax.get_legend_handles_labels()[1]
+        assert any("undefined" in label for label in labels)
+        assert ax.get_ylabel() == rf"Sobol index of ${out}(\tau)$"

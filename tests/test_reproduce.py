@@ -28,11 +28,48 @@ FILES = FIGURES + ("table2.csv", "summary.json", "report.md")
 V0 = 0.431793802181272
 
 
+#: the texts of each figure reproduce saves (file name -> texts), recorded as they are saved
+DRAWN: dict = {}
+
+
+def _texts(fig) -> dict:
+    """A figure's suptitle, and each axes' title, x and y labels (a colorbar's axes: its label)."""
+    parts = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    return {
+        "suptitle": fig._suptitle.get_text() if fig._suptitle is not None else "",
+        "axes": [(ax.get_title(), ax.get_xlabel(), ax.get_ylabel()) for ax in parts],
+        "colorbars": [ax.get_ylabel() or ax.get_xlabel() for ax in bars],
+    }
+
+
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory):
+    from polevault import plots
+
     out = tmp_path_factory.mktemp("reproduce")
-    code = cli.main(["reproduce", "--out", str(out), "--n", "500"])
+    save = plots.save
+
+    def recording(fig, path, **kwargs):
+        DRAWN[Path(path).name] = _texts(fig)
+        save(fig, path, **kwargs)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(plots, "save", recording)
+        code = cli.main(["reproduce", "--out", str(out), "--n", "500"])
     return code, out
+
+
+def test_reproduce_figures_have_titles_axis_and_colorbar_labels(reproduced):
+    assert sorted(DRAWN) == sorted(FIGURES)
+    for name, texts in DRAWN.items():
+        for title, xlabel, ylabel in texts["axes"]:
+            assert xlabel and ylabel, (name, texts)
+            assert texts["suptitle"] or title, (name, texts)  # every panel is titled, or the figure is
+            if xlabel == r"$\tau$":  # a curve over tau is labelled as a function of tau, not of t
+                assert "(t)" not in ylabel and "(t)" not in texts["suptitle"], (name, texts)
+        assert all(texts["colorbars"]), (name, texts)
+    assert "(over $R_0$)" in DRAWN["fig6.png"]["axes"][0][1]  # the apex has its unit
 
 
 @pytest.fixture(scope="module")
