@@ -22,6 +22,23 @@ def _label(name: str) -> str:
     return f"{name.replace('_', ' ')} ({SI_AXES[name]})" if name in SI_AXES else name
 
 
+#: the name suffix of an SI column (``polevault.units.si_name``) and the unit it stands for, longest first
+_SUFFIXES = (("_N_per_m", "N/m"), ("_per_s", "1/s"), ("_mps", "m/s"), ("_rad", "rad"), ("_m", "m"), ("_s", "s"))
+#: the model's units of a sweep's columns, by the quantity they start with
+_MODEL_UNITS = {"apex": "over $R_0$", "x": "over $R_0$", "y": "over $R_0$", "tau_f": r"in units of $\sqrt{m/k}$"}
+
+
+def value_label(value: str) -> str:
+    """A colorbar label for column ``value``: its words and unit ("apex_mean_m" -> "apex mean (m)",
+    "stiffness_N_per_m" -> "stiffness (N/m)", "apex_std" -> "apex std (over $R_0$)")."""
+    for suffix, unit in _SUFFIXES:
+        if value.endswith(suffix):
+            return f"{value[: -len(suffix)].replace('_', ' ')} ({unit})"
+    base = value.rsplit("_", 1)[0] if value.endswith(("_mean", "_std")) else value
+    unit = _MODEL_UNITS.get(base)
+    return value.replace("_", " ") + (f" ({unit})" if unit else "")
+
+
 def _shown(name: str, values: np.ndarray) -> np.ndarray:
     return np.degrees(values) if name in _ANGLES else values
 
@@ -70,13 +87,13 @@ def heatmap_figure(result, value: str, vaulter=None):
     fig, ax = plt.subplots(figsize=(6.4, 5.0))
     xs_, ys_ = _shown(xname, xs), _shown(yname, ys)
     mesh = ax.pcolormesh(_edges(xs_), _edges(ys_), np.ma.masked_invalid(z), cmap="viridis", shading="flat")
-    fig.colorbar(mesh, ax=ax, label=value)
+    fig.colorbar(mesh, ax=ax, label=value_label(value))
     if failed.any():
         fy, fx = np.nonzero(failed)
         ax.plot(xs_[fx], ys_[fy], "x", color="C3", ms=9, mew=2, ls="none", label="failed")
         ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel(_label(xname))
     ax.set_ylabel(_label(yname))
-    ax.set_title(f"{value}: {result.method}, {result.mode} mode, {len(result.rows)} points")
+    ax.set_title(f"{value_label(value)}: {result.method}, {result.mode} mode, {len(result.rows)} points")
     fig.tight_layout()
     return fig

@@ -99,3 +99,18 @@ def test_the_command_line_sweeps_speed_with_the_pole_solved_at_each_point(capsys
     for speed in (9.0, 9.5):
         k = pv.Vaulter.preset("elite-men", speed=speed).solve().stiffness
         assert f"{k:.6g}" in out
+
+
+def test_the_si_heat_map_is_in_the_athletes_units():
+    pytest.importorskip("matplotlib")
+    from polevault import sweep_plots
+
+    grid = {"stiffness": [1300.0, 1700.0], "plant_angle": [math.radians(28), math.radians(32)]}
+    res = pv.sweep(grid, vaulter=_athlete(), method="pm1")
+    fig = sweep_plots.heatmap_figure(res, "apex_mean_m", vaulter=_athlete())
+    ax, bar = (a for a in fig.axes)
+    assert ax.get_xlabel() == "stiffness (N/m)" and ax.get_ylabel() == "plant angle (deg)"
+    assert ax.get_ylim() == pytest.approx((26.0, 34.0))  # cells about 28 and 32 degrees, not radians
+    assert bar.get_ylabel() == "apex mean (m)"
+    assert sweep_plots.value_label("apex_std") == "apex std (over $R_0$)"
+    assert sweep_plots.value_label("speed_mps") == "speed (m/s)"
