@@ -31,6 +31,8 @@ from . import sweep as sweep_bench
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 SIGMA = 0.05
+#: seeds of each Monte Carlo size in the accuracy figure (one seed's error is a random draw about n^-1/2)
+MC_SEEDS = 5
 
 
 def median_time(fn, repeats: int, warm: bool = True) -> tuple[float, object]:
@@ -308,9 +310,9 @@ def accuracy(prob, v0: float, *, quick: bool, pm_cost: dict) -> dict:
     }
     mc = []
     for n in (100, 300, 1000, 3000, 10000, 30000, 100000):
-        e = [err(pv.monte_carlo(SIGMA, n, seed=s, **W)) for s in range(5)]
-        mc.append({"runs": n, "error": statistics.median(e)})
-    out["series"]["Monte Carlo (median of 5 seeds)"] = mc
+        e = [err(pv.monte_carlo(SIGMA, n, seed=s, **W)) for s in range(MC_SEEDS)]
+        mc.append({"runs": n, "error": statistics.median(e), "min": min(e), "max": max(e), "errors": e})
+    out["series"][f"Monte Carlo (median of {MC_SEEDS} seeds)"] = mc
     for order in (1, 2):
         r = pv.perturbation(SIGMA, order=order, **W)
         out["series"][f"PM{order}"] = [
@@ -342,24 +344,53 @@ def accuracy(prob, v0: float, *, quick: bool, pm_cost: dict) -> dict:
 
 
 def plot_accuracy(acc: dict) -> None:
+    """Write :func:`accuracy_figure` into benchmarks/accuracy_cost.png."""
+    import matplotlib.pyplot as plt
+
+    fig = accuracy_figure(acc)
+    fig.savefig(HERE / "accuracy_cost.png", dpi=120)
+    plt.close(fig)
+
+
+def accuracy_figure(acc: dict):
+    """Error against cost of each series of ``acc`` (from :func:`accuracy`); Monte Carlo's median over its
+    seeds, their range and the n^-1/2 line through the medians."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 5))
-    for (name, pts), marker in zip(acc["series"].items(), "osD^v"):
+    fig, ax = plt.subplots(figsize=(7, 5.4))
+    for k, ((name, pts), marker) in enumerate(zip(acc["series"].items(), "osD^v")):
         if isinstance(pts, str):
             continue
-        ax.loglog([p["runs"] for p in pts], [max(p["error"], 1e-16) for p in pts], marker=marker, label=name)
+        runs = np.array([p["runs"] for p in pts], dtype=float)
+        ax.loglog(runs, [max(p["error"], 1e-16) for p in pts], marker=marker, color=f"C{k}", label=name)
+        if "min" in pts[0]:  # Monte Carlo: one run's error is random; its spread over the seeds, and the slope
+            ax.fill_between(
+                runs,
+                [max(p["min"], 1e-16) for p in pts],
+                [p["max"] for p in pts],
+                color=f"C{k}",
+                alpha=0.2,
+                lw=0,
+                label=f"Monte Carlo: range over {len(pts[0]['errors'])} seeds",
+            )
+            # the expected n^-1/2 through the medians (least squares in log-log with the slope fixed)
+            c = math.exp(np.mean(np.log([p["error"] for p in pts]) + 0.5 * np.log(runs)))
+            ax.loglog(
+                runs, c / np.sqrt(runs), color=f"C{k}", ls=":", lw=1, label=r"$\propto n^{-1/2}$ (Monte Carlo's rate)"
+            )
     ax.set_xlabel("model runs (PM: cost in nominal trajectories)")
     ax.set_ylabel("max relative error of std y(t)")
-    ax.set_title("accuracy against cost, workload W (sigma = 5 %)")
+    ax.set_title(
+        "accuracy against cost, workload W (sigma = 5 %)\nMonte Carlo's error is random: median and range over seeds",
+        fontsize=10,
+    )
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(HERE / "accuracy_cost.png", dpi=120)
-    plt.close(fig)
+    return fig
 
 
 def print_table(res: dict) -> None:

@@ -170,3 +170,23 @@ def test_sobol_time_figure_leaves_out_the_times_of_zero_variance():
         labels = ax.get_legend_handles_labels()[1]
         assert any("undefined" in label for label in labels)
         assert ax.get_ylabel() == rf"Sobol index of ${out}(\tau)$"
+
+
+def test_accuracy_cost_figure_shows_the_spread_over_seeds_and_the_mc_rate():
+    import json
+    from pathlib import Path
+
+    from benchmarks.run import accuracy_figure
+
+    acc = json.loads((Path(__file__).resolve().parents[1] / "benchmarks" / "results.json").read_text())["accuracy"]
+    fig = accuracy_figure(acc)
+    [ax] = fig.axes
+    labels = ax.get_legend_handles_labels()[1]
+    assert "Monte Carlo: range over 5 seeds" in labels and r"$\propto n^{-1/2}$ (Monte Carlo's rate)" in labels
+    [mc] = [p for name, p in acc["series"].items() if name.startswith("Monte Carlo")]
+    runs = np.array([p["runs"] for p in mc], dtype=float)
+    [rate] = [line for line in ax.get_lines() if line.get_label().startswith(r"$\propto")]
+    y = np.asarray(rate.get_ydata())
+    assert np.allclose(y * np.sqrt(runs), y[0] * np.sqrt(runs[0]))  # slope -1/2
+    for p in mc:  # each size's median lies inside its seeds' range
+        assert len(p["errors"]) == 5 and p["min"] <= p["error"] <= p["max"]
