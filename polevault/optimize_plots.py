@@ -8,7 +8,11 @@ import numpy as np
 
 from .plots import _pyplot
 
-_LABELS = {"theta0": r"plant angle $\theta_0$ (deg)", "eps": r"$\varepsilon = m g / (k R_0)$"}  # others: the name
+_LABELS = {
+    "theta0": r"plant angle $\theta_0$ (deg)",
+    "eps": r"$\varepsilon = m g / (k R_0)$",
+    "vartheta0": r"run-up speed $\vartheta_0 = V_0 / (R_0 \sqrt{k/m})$",
+}
 #: a vaulter's design quantity (``optimize.SI_DESIGN``): (its SI name from ``optimize.si_design``, axis label,
 #: legend format)
 _SI = {

@@ -190,3 +190,14 @@ def test_accuracy_cost_figure_shows_the_spread_over_seeds_and_the_mc_rate():
     assert np.allclose(y * np.sqrt(runs), y[0] * np.sqrt(runs[0]))  # slope -1/2
     for p in mc:  # each size's median lies inside its seeds' range
         assert len(p["errors"]) == 5 and p["min"] <= p["error"] <= p["max"]
+
+
+def test_optimize_profile_axes_name_every_design_variable_with_its_definition():
+    import polevault as pv
+    from polevault.optimize_plots import profile_figure
+
+    res = pv.optimize_takeoff(design=("theta0", "vartheta0"), sigma=0.05, check_n=0, profile_points=5)
+    fig = profile_figure(res)
+    xlabels = [ax.get_xlabel() for ax in fig.axes]
+    assert xlabels == [r"plant angle $\theta_0$ (deg)", r"run-up speed $\vartheta_0 = V_0 / (R_0 \sqrt{k/m})$"]
+    assert all(ax.get_ylabel() == r"$E[h] - 1\,\mathrm{std}[h]$" for ax in fig.axes)
