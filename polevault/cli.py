@@ -1307,7 +1307,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--out", metavar="DIR", help="write sweep.json, sweep.csv (and sweep.png when two parameters vary) into DIR"
     )
-    _add_si(p, "each point is that athlete's vault, an unknown speed its ideal takeoff; the output is in SI units")
+    _add_si(
+        p,
+        "each point is that athlete's vault, its unknown (speed, plant angle or stiffness) the ideal takeoff of each point; the output is in SI units",
+    )
     _add_execution(p)
     p.set_defaults(func=_cmd_sweep)
 
