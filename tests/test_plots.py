@@ -150,3 +150,54 @@ def test_map_bands_are_even_with_a_long_tail_in_one_band():
     levels, extend = map_plots._levels(np.linspace(0.05, 0.95, 400))
     assert extend == "neither" and levels[0] <= 0.05 and levels[-1] >= 0.95
     assert np.allclose(np.diff(levels), np.diff(levels)[0])
+
+
+def test_sobol_time_figure_leaves_out_the_times_of_zero_variance():
+    import polevault as pv
+    from polevault import sobol_plots
+
+    res = pv.sobol(0.05, method="collocation", q=3, mode="release", random=("eps", "vartheta0"))
+    assert res.variance["x"][0] == 0.0  # every vault starts at the plant: the indices are 0/0 at tau = 0
+    fig = sobol_plots.time_figure(res)
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    for ax, out in zip(panels, ("x", "y")):
+        variance = np.asarray(res.variance[out])
+        ok = variance > 1e-9 * variance.max()
+        assert not ok[0] and ok[1:].all()
+        for line in ax.get_lines():
+            y = np.asarray(line.get_ydata(), dtype=float)
+            assert np.isnan(y[0]) and np.isfinite(y[1:]).all(), line.get_label()
+        labels = ax.get_legend_handles_labels()[1]
+        assert any("undefined" in label for label in labels)
+        assert ax.get_ylabel() == rf"Sobol index of ${out}(\tau)$"
+
+
+def test_accuracy_cost_figure_shows_the_spread_over_seeds_and_the_mc_rate():
+    import json
+    from pathlib import Path
+
+    from benchmarks.run import accuracy_figure
+
+    acc = json.loads((Path(__file__).resolve().parents[1] / "benchmarks" / "results.json").read_text())["accuracy"]
+    fig = accuracy_figure(acc)
+    [ax] = fig.axes
+    labels = ax.get_legend_handles_labels()[1]
+    assert "Monte Carlo: range over 5 seeds" in labels and r"$\propto n^{-1/2}$ (Monte Carlo's rate)" in labels
+    [mc] = [p for name, p in acc["series"].items() if name.startswith("Monte Carlo")]
+    runs = np.array([p["runs"] for p in mc], dtype=float)
+    [rate] = [line for line in ax.get_lines() if line.get_label().startswith(r"$\propto")]
+    y = np.asarray(rate.get_ydata())
+    assert np.allclose(y * np.sqrt(runs), y[0] * np.sqrt(runs[0]))  # slope -1/2
+    for p in mc:  # each size's median lies inside its seeds' range
+        assert len(p["errors"]) == 5 and p["min"] <= p["error"] <= p["max"]
+
+
+def test_optimize_profile_axes_name_every_design_variable_with_its_definition():
+    import polevault as pv
+    from polevault.optimize_plots import profile_figure
+
+    res = pv.optimize_takeoff(design=("theta0", "vartheta0"), sigma=0.05, check_n=0, profile_points=5)
+    fig = profile_figure(res)
+    xlabels = [ax.get_xlabel() for ax in fig.axes]
+    assert xlabels == [r"plant angle $\theta_0$ (deg)", r"run-up speed $\vartheta_0 = V_0 / (R_0 \sqrt{k/m})$"]
+    assert all(ax.get_ylabel() == r"$E[h] - 1\,\mathrm{std}[h]$" for ax in fig.axes)
