@@ -338,7 +338,8 @@ def apex_surrogate(study: stochastic.Study, q: int) -> ApexSurrogate:
     from .sobol_estimators import pce_coefficients
 
     rule = quadrature.tensor_rule(study, q)
-    apex = quadrature.node_outputs(study, rule.params)["apex"]
+    hint = quadrature.node_hint(study, q, ", or use method='mc' (which counts a failed vault as not clearing)")
+    apex = quadrature.node_outputs(study, rule.params, hint)["apex"]
     if not rule.spread:
         return ApexSurrogate(study, (), (), None, float(apex[0]))
     nodes = [np.log(x) if var == "log" else x for (x, _), var in zip(rule.rules, rule.variables)]

@@ -16,6 +16,7 @@ import re
 import signal
 import sys
 import threading
+import traceback
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
@@ -365,11 +366,29 @@ def _athlete_line(vaulter, problem: dict) -> str:
     )
 
 
+def _random(text: str | None) -> tuple[str, ...] | None:
+    """``--random eps,vartheta0`` as names of the model's parameters (None when not given)."""
+    if text is None:
+        return None
+    from .parameters import SPACE
+
+    names = tuple(name.strip() for name in text.split(","))
+    for name in names:
+        if name not in SPACE.names:
+            raise ValueError(
+                f"`--random` must name model parameters ({', '.join(SPACE.names)}), got {name!r} in {text!r}"
+            )
+    if len(set(names)) != len(names):
+        raise ValueError(f"`--random` must not repeat a parameter, got {text!r}")
+    return names
+
+
 def _dists(entries: list[str] | None) -> dict | None:
     """``--dist NAME=FORM`` (repeatable) as ``uncertain``: name -> distribution (None without --dist)."""
     if not entries:
         return None
     from .distributions import parse
+    from .parameters import SPACE
 
     out = {}
     for text in entries:
@@ -379,6 +398,10 @@ def _dists(entries: list[str] | None) -> dict | None:
             raise ValueError(f"`--dist` must be NAME=FORM such as eps=lognormal:0.1, got {text!r}")
         if name in out:
             raise ValueError(f"`--dist` names {name!r} twice, got {text!r}")
+        if name not in SPACE.names:
+            raise ValueError(
+                f"`--dist` NAME must be a model parameter ({', '.join(SPACE.names)}), got {name!r} in {text!r}"
+            )
         try:
             out[name] = parse(form)
         except ValueError as err:
@@ -447,14 +470,19 @@ def _stochastic_args(args) -> tuple[dict, object]:
 def _spread_of(args, out: dict) -> dict:
     """``out`` with the spread of the shared stochastic options."""
     uncertain = _dists(args.dist)
-    given_random = None if args.random is None else tuple(name.strip() for name in args.random.split(","))
+    given_random = _random(args.random)
     if uncertain is not None:
         if args.sigma is not None:
             raise ValueError("give `--sigma` or `--dist`, not both (`--dist NAME=normal:CV` is a Gaussian)")
         out["uncertain"] = uncertain
         random = tuple(uncertain)
+        if given_random is not None and set(given_random) != set(random):
+            raise ValueError(
+                f"`--random` must name the --dist parameters ({', '.join(random)}) or be left out (the names of "
+                f"--dist are the random parameters), got {args.random!r}"
+            )
         if given_random is not None:
-            out["random"] = given_random  # the library checks it names the --dist parameters
+            out["random"] = given_random  # the same names: the library keeps their order
     else:
         out["sigma"] = _sigma("0.05" if args.sigma is None else args.sigma)
         random = out["random"] = given_random or ("eps", "vartheta0")
@@ -567,7 +595,7 @@ def _cmd_sweep(args) -> int:
     if args.sigma is not None:
         given["sigma"] = _sigma(args.sigma)
     if args.random is not None:
-        given["random"] = tuple(name.strip() for name in args.random.split(","))
+        given["random"] = _random(args.random)
     with _client(args) as client:
         res = sweep(
             grid,
@@ -775,7 +803,7 @@ def _spread_args(args) -> dict:
     return dict(
         sigma=_sigma(args.sigma),
         **_nominal_args(args),
-        random=tuple(name.strip() for name in args.random.split(",")),
+        random=_random(args.random),
         dt=args.dt,
     )
 
@@ -919,20 +947,20 @@ def _design_text(name: str, value: float) -> str:
 #: what the spread options name under a vaulter (the model's parameters: their coefficients of variation are
 #: those of the SI quantities, to first order for the stiffness)
 _SI_SPREAD = (
-    "; the random parameters (of --sigma, --random, --dist) keep the model's names: vartheta0 is the run-up "
+    "; the random parameters (of {options}) keep the model's names: vartheta0 is the run-up "
     "speed at the given pole (the same coefficient of variation as the speed), eps = m g/(k R0) the pole (a cv "
     "of eps is, to first order, that of the stiffness), theta0 the plant angle"
 )
 
 
-def _add_si(p, output: str = "the output is in metres and seconds", spread: bool = True) -> None:
-    """The vaulter in SI units (:func:`_vaulter` reads them); ``spread``: the command has --sigma."""
+def _add_si(p, output: str = "the output is in metres and seconds", spread: str | None = "--sigma, --random") -> None:
+    """The vaulter in SI units (:func:`_vaulter` reads them); ``spread``: the command's spread options (None: none)."""
     from .vaulter import PRESETS
 
     si = p.add_argument_group(
         "the vaulter in SI units",
         "instead of --eps --theta0 --vartheta0; the one of --speed, --plant-angle, --stiffness left out is solved "
-        "for, and " + output + (_SI_SPREAD if spread else ""),
+        "for, and " + output + (_SI_SPREAD.format(options=spread) if spread else ""),
     )
     si.add_argument("--mass", type=number, default=None, help="the athlete's mass (kg)")
     si.add_argument("--pole-length", type=number, default=None, help="the spring's free length R0, about the grip (m)")
@@ -1101,7 +1129,7 @@ def _add_stochastic(p, mode: str = "spring", files: str = "<method>.json and <me
     )
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument("--out", metavar="DIR", help=f"write {files} into DIR (created if missing)")
-    _add_si(p, "the output is in metres and seconds, the files carry both")
+    _add_si(p, "the output is in metres and seconds, the files carry both", spread="--sigma, --random, --dist")
 
 
 def _add_execution(p) -> None:
@@ -1174,7 +1202,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--t-max", type=number, default=30.0, help="horizon within which the release must happen (default 30)"
     )
-    _add_si(p, spread=False)
+    _add_si(p, spread=None)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument(
         "--plot",
@@ -1477,13 +1505,13 @@ def main(argv: list[str] | None = None) -> int:
             _check_empty_values(args)
             return args.func(args)
         except ValueError as err:  # validation: the message names the parameter, the rule and the value
-            if debug:
-                raise
+            if debug:  # the traceback too, but the same exit status: --debug must not change what a script sees
+                traceback.print_exc()
             print(f"{prog}: error: {_line(err, 2000)}", file=sys.stderr)
             return EXIT_USAGE
         except KeyboardInterrupt:
-            if debug:
-                raise
+            if debug:  # an uncaught KeyboardInterrupt would kill the process by SIGINT, not exit 130
+                traceback.print_exc()
             print(f"{prog}: interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED
         except _Terminated:

@@ -118,7 +118,7 @@ def collocation(
         )
     start = time.perf_counter()
     params, weights = nodes(prob, q)
-    values = node_values(prob, params, hint=f" - lower `sigma` or `q` (got sigma={prob.sigma}, q={q})")
+    values = node_values(prob, params, hint=node_hint(prob, q))
     # shifted by the first node (the weights sum to 1 only up to rounding): identical values give
     # exactly that value and a variance of exactly 0
     mean = values[0] + weights @ (values - values[0])
@@ -135,6 +135,11 @@ def collocation(
         elapsed_s=time.perf_counter() - start,
         problem=prob.describe(),
     )
+
+
+def node_hint(prob: stochastic.Study, q: int, other: str = "") -> str:
+    """What to change when a node of the q^d rule fails (appended to :func:`node_values`' message)."""
+    return f" - lower `sigma` or `q` (got sigma={prob.sigma}, q={q}){other}"
 
 
 def node_values(prob: stochastic.Study, params: np.ndarray, hint: str = "") -> np.ndarray:
@@ -161,8 +166,8 @@ def node_values(prob: stochastic.Study, params: np.ndarray, hint: str = "") -> n
     return values
 
 
-def node_outputs(prob: stochastic.Study, params: np.ndarray) -> dict[str, np.ndarray]:
+def node_outputs(prob: stochastic.Study, params: np.ndarray, hint: str = "") -> dict[str, np.ndarray]:
     """:func:`node_values` by name: ``"x"`` and ``"y"`` (n, G) on the problem's grid ``prob.t``, and in
     release mode each release outcome of ``kernels.RELEASE_NAMES`` (n,).  A failed point raises
-    ``ValueError``, as in :func:`node_values`."""
-    return moments.ValueLayout.of(prob).split(node_values(prob, params))
+    ``ValueError``, as in :func:`node_values` (``hint`` appended)."""
+    return moments.ValueLayout.of(prob).split(node_values(prob, params, hint))

@@ -130,3 +130,15 @@ def test_cli_prints_and_writes(tmp_path, capsys):
     assert json.loads(out.read_text())["method"] == "pm1"
     assert cli.main(["clearance", "nan", "--method", "pm1"]) == cli.EXIT_USAGE
     assert "`height` must be finite" in capsys.readouterr().err
+
+
+def test_a_failed_collocation_node_gives_the_hint_collocation_gives():
+    """At sigma 0.49 a node of the rule has a negative eps: say what to change, as collocation() does."""
+    with pytest.raises(ValueError) as direct:
+        pv.collocation(0.49, mode="release", q=7)
+    assert "lower `sigma` or `q` (got sigma=" in str(direct.value)
+    with pytest.raises(ValueError) as info:
+        pv.clearance_probability(1.6, sigma=0.49, method="collocation")
+    message = str(info.value)
+    assert message.startswith("collocation node 0 (eps=-0.0837715")
+    assert "lower `sigma` or `q` (got sigma={'eps': 0.49, 'vartheta0': 0.49}, q=7), or use method='mc'" in message

@@ -464,8 +464,8 @@ def test_theta0_plain_number_that_looks_like_degrees_gets_a_hint(capsys, value):
         ("mc", ["--eps", "-1e-2"], ["`eps` must be > 0", "-0.01"]),
         ("mc", ["--vartheta0", "-4e-1"], ["`vartheta0` must be > 0", "-0.4"]),
         ("mc", ["--sigma", "-1e-2"], ["`sigma` must be in [0, 0.5)", "-0.01"]),
-        ("mc", ["--random", "eps,,vartheta0"], ["`random`", "''"]),
-        ("mc", ["--random", "eps,eps"], ["`random`", "repeat"]),
+        ("mc", ["--random", "eps,,vartheta0"], ["`--random`", "''"]),
+        ("mc", ["--random", "eps,eps"], ["`--random`", "repeat"]),
         ("mc", ["--mode", "fly"], ["--mode", "'fly'"]),
         ("pm", ["--order", "3"], ["`order` must be 1 or 2, got 3"]),
         ("pm", ["--order", "-1"], ["`order` must be 1 or 2, got -1"]),
@@ -808,3 +808,60 @@ def test_a_clearance_whose_every_sample_failed_exits_1(capsys, monkeypatch, tmp_
     assert _exit(["clearance", "1.6", "--n", "1000", "--out", str(out)]) == 1
     assert "every sampled vault failed (1000 of 1000)" in capsys.readouterr().err
     assert not out.exists()
+
+
+# --- messages that name what the user typed ----------------------------------------------------------------
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["mc", "--dist", "foo=normal:0.1"], ["`--dist` NAME must be a model parameter", "'foo=normal:0.1'"]),
+        (["sobol", "--dist", "foo=normal:0.1"], ["`--dist` NAME must be a model parameter", "got 'foo'"]),
+        (["mc", "--random", "eps,foo"], ["`--random` must name model parameters (eps, vartheta0, theta0)", "'foo'"]),
+        (["clearance", "1.6", "--random", "foo"], ["`--random` must name model parameters", "got 'foo'"]),
+        (["sweep", "--grid", "eps=0.1", "--random", "foo"], ["`--random` must name model parameters"]),
+        (["mc", "--dist", "eps=normal:0.1", "--random", "vartheta0"], ["`--random` must name the --dist parameters"]),
+    ],
+)
+def test_spread_errors_name_the_options_not_the_python_keywords(capsys, argv, words):
+    assert _exit(argv) == 2
+    line = _one_line(capsys, f"polevault {argv[0]}: error: ")
+    for word in words:
+        assert word in line, (word, line)
+    assert "uncertain" not in line and "`random`" not in line
+
+
+def test_every_option_a_help_mentions_exists_in_that_command(capsys, monkeypatch):
+    """clearance --help and optimize --help spoke of --dist, which both reject."""
+    import re
+
+    monkeypatch.setenv("COLUMNS", "10000")  # no option name broken across lines
+    parser = cli.build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, __import__("argparse")._SubParsersAction)).choices
+    for name, sub in commands.items():
+        mentioned = set(re.findall(r"(?<![\w-])--[a-z][a-z0-9-]*", sub.format_help()))
+        assert mentioned <= set(sub._option_string_actions), (name, mentioned - set(sub._option_string_actions))
+
+
+def test_debug_keeps_the_exit_status_of_a_usage_error(capsys):
+    """--debug showed the traceback by re-raising, which turned the no-takeoff status 2 into 1."""
+    assert _exit(["takeoff", "--theta0", "1.5"]) == 2
+    plain = capsys.readouterr().err
+    assert _exit(["takeoff", "--debug", "--theta0", "1.5"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" in err and err.strip().splitlines()[-1] == plain.strip()
+
+
+def test_debug_keeps_the_exit_status_of_an_interrupt(capsys, monkeypatch):
+    import polevault.montecarlo
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(polevault.montecarlo, "monte_carlo", interrupted)
+    try:
+        code = _exit(["mc", "--debug"])
+    except KeyboardInterrupt:
+        pytest.fail("--debug let the KeyboardInterrupt through: the process dies by SIGINT instead of exiting 130")
+    assert code == 130
+    err = capsys.readouterr().err
+    assert "Traceback" in err and err.strip().splitlines()[-1] == "polevault mc: interrupted"

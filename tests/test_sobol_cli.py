@@ -127,7 +127,7 @@ def test_sobol_usage_errors_exit_2_and_write_nothing(tmp_path, capsys, no_comput
         (["--dist", "eps=lognormal:-0.1"], ["`cv` of eps", ">= 0"]),
         (["--dist", "eps=normal:nan"], ["`cv` of eps", "finite"]),
         (["--dist", "eps=uniform:0.2:0.3"], ["`low`, `high` of eps", "nominal"]),
-        (["--dist", "foo=normal:0.1"], ["`uncertain`", "'foo'"]),
+        (["--dist", "foo=normal:0.1"], ["`--dist` NAME must be a model parameter", "'foo'"]),
     ],
 )
 def test_sobol_bad_distributions_exit_2_and_write_nothing(tmp_path, capsys, args, words):
