@@ -42,12 +42,12 @@ try:
     from .moments import Moments
     from .montecarlo import monte_carlo, release_samples
     from .optimize import Optimum, optimize_takeoff
-    from .perturb import perturbation
+    from .perturb import PerturbationRangeWarning, perturbation
     from .quadrature import collocation
     from .sobol_indices import SobolResult, sobol
     from .stochastic import Study
     from .sweeps import SweepResult, sweep
-    from .takeoff import Takeoff, solve_takeoff
+    from .takeoff import Takeoff, TakeoffAccuracyWarning, solve_takeoff
     from .takeoffmap import TakeoffMap, takeoff_map
     from .trajectory import Trajectory, simulate
     from .vaulter import Vaulter
@@ -73,6 +73,7 @@ __all__ = [
     "collocation",
     "Moments",
     "Takeoff",
+    "TakeoffAccuracyWarning",
     "TakeoffMap",
     "Trajectory",
     "kernels",
@@ -80,6 +81,7 @@ __all__ = [
     "Optimum",
     "optimize_takeoff",
     "perturbation",
+    "PerturbationRangeWarning",
     "release_samples",
     "simulate",
     "sobol",

@@ -33,6 +33,7 @@ from __future__ import annotations
 import functools
 import math
 import time
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -44,6 +45,21 @@ from .samples import T_MAX as T_RELEASE_MAX
 from .stochastic import DEFAULT
 
 ORDERS = (1, 2)
+#: largest estimated error of PM's moments, relative to the first-order std, taken as in the Taylor
+#: expansion's range.  With r the ratio of the second-order terms (PM2's mean correction, and the square
+#: root of what it adds to the variance) to the first-order std, successive terms of the expansion shrink
+#: by about r: PM1, which stops at the first, errs by ~r of its std, PM2 by ~r^2.  So PM1 warns where
+#: r > 1/2 and PM2 where r > 1/sqrt(2); beyond r = 1 the terms no longer shrink at all.  The paper's
+#: vault (spring mode, t to the nominal release) stays below r = 0.15 at sigma = 10 %.
+RANGE_ERROR = 0.5
+
+
+class PerturbationRangeWarning(UserWarning):
+    """The perturbation method's Taylor expansion has left its range at some output times: the ratio r of
+    its second-order terms to the first-order std makes the method's estimated error r^order exceed
+    RANGE_ERROR of the std there.  Collocation or Monte Carlo remain valid."""
+
+
 _SYSTEM = {1: rk4.SENS1, 2: rk4.SENS2}
 _SIZE = {1: kernels.N_SENS1, 2: kernels.N_SENS2}
 _RELEASE = {1: kernels.release_sens1, 2: kernels.release_sens2}
@@ -335,6 +351,8 @@ def perturbation(
             for i, n in enumerate(kernels.RELEASE_NAMES):
                 shares[name][n] = float(_ratio(terms_r[key][i], var_r[i]))
     elapsed = time.perf_counter() - start
+    q2, rel2 = (q, rel) if order == 2 else augmented(prob, 2, warn=False)
+    _check_range(prob, order, _split_grid(q2, 2), None if rel2 is None else _split(rel2, kernels.N_RELEASE, 2), inputs)
     return moments.Moments(
         method=f"pm{order}",
         mode=prob.mode,
@@ -349,6 +367,45 @@ def perturbation(
         elapsed_s=elapsed,
         problem=prob.describe(),
         shares=shares,
+    )
+
+
+def range_ratio(value, first, second, study: stochastic.Study, inputs: InputMoments | None = None) -> np.ndarray:
+    """The size of the second-order Taylor terms relative to the first-order std, per output (shape of
+    ``value``): max(|PM2 mean - PM1 mean|, sqrt|PM2 var - PM1 var|) / PM1 std (0 where both are 0, inf
+    where only the first-order std is 0); ``ratio ** order`` estimates PM's error relative to the std."""
+    _, var1, _ = moments_from_derivatives(value, first, None, study, inputs)
+    mean2, var2, _ = moments_from_derivatives(value, first, second, study, inputs)
+    correction = np.maximum(np.abs(mean2 - np.asarray(value, dtype=float)), np.sqrt(np.abs(var2 - var1)))
+    std1 = np.sqrt(np.maximum(var1, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(std1 > 0, correction / std1, np.where(correction > 0, np.inf, 0.0))
+
+
+def _check_range(prob: stochastic.Study, order: int, grid: tuple, rel: tuple | None, inputs: InputMoments) -> None:
+    """Warn (:class:`PerturbationRangeWarning`) where the estimated error ratio**order exceeds RANGE_ERROR:
+    from the first such output time of x and y, and at each such release outcome."""
+    limit = RANGE_ERROR ** (1.0 / order)  # the ratio r at which r**order reaches RANGE_ERROR
+    ratio = range_ratio(*grid, prob, inputs)  # (4, G): x, y, x', y'
+    bad = []
+    t = np.asarray(prob.t, dtype=float)
+    for row, name in ((0, "x"), (1, "y")):
+        over = np.flatnonzero(ratio[row] > limit)
+        if over.size:
+            worst = float(np.max(ratio[row]))
+            bad.append(f"{name} from t = {t[over[0]]:.4g} ({over.size} of {t.size} times, r up to {worst:.3g})")
+    if rel is not None:
+        r = range_ratio(*rel, prob, inputs)
+        bad += [f"{n} (r = {float(r[i]):.3g})" for i, n in enumerate(kernels.RELEASE_NAMES) if r[i] > limit]
+    if not bad:
+        return
+    warnings.warn(
+        PerturbationRangeWarning(
+            f"pm{order} has left the range of its Taylor expansion: the second-order terms are r times the "
+            f"first-order std, so its moments may be off by ~r^{order} of the std, above {RANGE_ERROR:g} for "
+            f"{'; '.join(bad)}: use collocation (polevault.collocation) or Monte Carlo (polevault.monte_carlo)"
+        ),
+        stacklevel=3,
     )
 
 
@@ -368,7 +425,7 @@ def _split_grid(q: np.ndarray, order: int):
     return value, first, second
 
 
-def augmented(prob: stochastic.Study, order: int):
+def augmented(prob: stochastic.Study, order: int, warn: bool = True):
     """Outputs with derivatives on the grid (G, slots) and, in release mode, the release vector.
 
     The augmented state is marched in bounded segments of the step grid of ``samples.step_grid``
@@ -384,7 +441,8 @@ def augmented(prob: stochastic.Study, order: int):
     grid = march.AlignedGrid(prob.t, prob.dt, T_RELEASE_MAX if release else None)
     index = grid.index
     steps = math.ceil(prob.release_time / prob.dt) if release and prob.release_time else grid.count
-    budget.warn_duration(steps * budget.NS_PER_STEP[order] * 1e-9, f"pm{order} over {steps} steps", stacklevel=4)
+    if warn:
+        budget.warn_duration(steps * budget.NS_PER_STEP[order] * 1e-9, f"pm{order} over {steps} steps", stacklevel=4)
     status, count, tau, event, kept = march.march(system, z0, p, grid.pieces(), release, keep=index)
     integrate.raise_for_status(status, tau, f"nominal p={tuple(map(float, p))}")
     n_terms = 1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)  # value, first, second

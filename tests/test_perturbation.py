@@ -525,3 +525,59 @@ def test_a_long_spring_horizon_keeps_only_the_grid_states(v_ideal, peak_memory):
 def test_a_small_part_of_a_distribution_outside_the_domain_warns_as_in_every_method():
     with pytest.warns(RuntimeWarning, match=r"`sigma` puts 3.2e-05 of `eps` outside its domain \(0, 1\)"):
         perturbation({"eps": 0.25}, vartheta0=0.43, random=("eps",), dt=1e-2)
+
+
+# --- the range of the Taylor expansion (issue 17) ------------------------------------------------------
+def test_pm_far_beyond_the_range_of_its_expansion_warns_and_names_collocation_or_mc():
+    """At t = 100 PM2 gave mean x -74121.9 and std 1.05e5 (on the spring |x| < 1.7; collocation's std 0.68),
+    PM1 std 1841, without a word."""
+    import polevault as pv
+
+    gh = pv.collocation(0.05, q=5, t=[0.0, 100.0], mode="spring")
+    assert gh.std_x[-1] < 1.0  # the yardstick: the spread on the spring stays below the spring's size
+    for order in (1, 2):
+        with pytest.warns(
+            pv.PerturbationRangeWarning, match=r"pm%d has left the range.*collocation.*Monte Carlo" % order
+        ):
+            pm = perturbation(0.05, order=order, t=[0.0, 100.0])
+        assert pm.std_x[-1] > 100 * gh.std_x[-1]  # the warning is no false alarm
+
+
+@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("sigma", [0.05, 0.1])
+def test_the_papers_nominal_case_stays_in_the_range_of_the_expansion(sigma, order):
+    import warnings
+
+    import polevault as pv
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pv.PerturbationRangeWarning)
+        pm = perturbation(sigma, order=order)  # spring mode, t up to the nominal release
+    assert pm.mode == "spring" and pm.t[-1] == pytest.approx(3.323, abs=1e-3)
+
+
+def test_the_range_check_follows_the_spread_not_a_fixed_time():
+    """The second-order terms grow with sigma relative to the first-order std: halving sigma moves the first
+    warned time later, and the warned times are those where PM1 and collocation disagree."""
+    import warnings
+
+    import polevault as pv
+    from polevault import perturb
+
+    t = np.linspace(0.0, 10.0, 41)
+    onsets = {}
+    for sigma in (0.05, 0.025):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            perturbation(sigma, order=1, t=t)
+        text = " ".join(str(w.message) for w in caught if issubclass(w.category, pv.PerturbationRangeWarning))
+        onsets[sigma] = float(text.split("y from t = ")[1].split(" ")[0])
+    assert onsets[0.05] < onsets[0.025]
+    # where PM1 is warned about, it is off from collocation by more than a tenth of its std; before, much less
+    pm = perturbation(0.05, order=1, t=t)
+    gh = pv.collocation(0.05, q=7, t=t)
+    miss = np.abs(pm.std_y[1:] - gh.std_y[1:]) / gh.std_y[1:]  # t = 0: both 0
+    warned = t[1:] >= onsets[0.05]
+    assert miss[warned].min() > 0.1  # 0.115 at the onset, up to 0.82
+    assert miss[~warned].max() < 0.1  # 0.067 just before it
+    assert perturb.RANGE_ERROR == 0.5
