@@ -341,6 +341,24 @@ def bootstrap(
     first_ci, total_ci : ndarray, shape (d, q, 2)
         Lower and upper bounds.  Memory O(n_boot * d * q + blocks * d * q).
     """
+    level = validate.in_open("level", level, 0.0, 1.0)
+    first, total = bootstrap_replicates(block_sums_per_block, n_boot, seed)
+    return percentile_interval(first, level), percentile_interval(total, level)
+
+
+def percentile_interval(replicates: np.ndarray, level: float) -> np.ndarray:
+    """(..., 2) lower and upper percentile bounds at confidence ``level`` of replicates (R, ...): the
+    (1 - level) / 2 and (1 + level) / 2 quantiles (equal tails)."""
+    alpha = (1 - float(level)) / 2
+    qs = [alpha, 1 - alpha]
+    return np.moveaxis(np.quantile(replicates, qs, axis=0), 0, -1)
+
+
+def bootstrap_replicates(
+    block_sums_per_block: Sequence[BlockSums], n_boot: int = 200, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
+    """The bootstrap replicates (n_boot, d, q) of the first-order and total indices that :func:`bootstrap`
+    takes the percentiles of (the same draws for a given seed), e.g. for intervals of their differences."""
     blocks = list(block_sums_per_block)
     if not blocks or not all(isinstance(b, BlockSums) for b in blocks):
         raise ValueError("`block_sums_per_block` must be a non-empty sequence of BlockSums")
@@ -348,7 +366,6 @@ def bootstrap(
     if any(b.shape != shape for b in blocks):
         raise ValueError(f"`block_sums_per_block` must all have shape (d, q) = {shape}")
     n_boot = validate.integer("n_boot", n_boot, 1, BOOT_MAX)
-    level = validate.in_open("level", level, 0.0, 1.0)
     seed = validate.integer("seed", seed, 0)
     blocks = [b for b in blocks if b.n > 0]
     if not blocks:
@@ -363,9 +380,35 @@ def bootstrap(
         draws = rng.integers(0, nb, size=(min(BOOT_CHUNK, n_boot - r), nb))
         w = np.stack([np.bincount(row, minlength=nb) for row in draws]).astype(float)
         first[r : r + len(w)], total[r : r + len(w)] = _replicates(w, n, *stacked)
-    alpha = (1 - float(level)) / 2
-    qs = [alpha, 1 - alpha]
-    return np.moveaxis(np.quantile(first, qs, axis=0), 0, -1), np.moveaxis(np.quantile(total, qs, axis=0), 0, -1)
+    return first, total
+
+
+def implausible(first, total, first_ci, total_ci) -> np.ndarray:
+    """Where estimates break what every Sobol index obeys (0 <= first <= total <= 1) by more than sampling
+    error explains, as a bit mask (d, q).  OUT_OF_RANGE: a first-order or total estimate outside [0, 1]
+    by more than its interval's half-width on that side, or by more than RANGE_SLACK whatever the interval
+    (an interval that wide says the estimate is noise).  FIRST_ABOVE_TOTAL: the first-order estimate above
+    the total's upper bound, or its lower bound above the total estimate.  Arrays as :func:`indices` and
+    :func:`bootstrap` return them."""
+    first, total = np.asarray(first), np.asarray(total)
+    out = _outside(first, first_ci) | _outside(total, total_ci)
+    above = (first > total_ci[..., 1]) | (first_ci[..., 0] > total)
+    return np.where(out, OUT_OF_RANGE, 0) | np.where(above, FIRST_ABOVE_TOTAL, 0)
+
+
+#: largest excess of an index estimate beyond [0, 1] taken as sampling noise, however wide its interval
+RANGE_SLACK = 0.05
+
+
+def _outside(est: np.ndarray, ci: np.ndarray) -> np.ndarray:
+    """est below 0 by more than min(est - low, RANGE_SLACK), or above 1 by more than min(high - est, ...)."""
+    below = -est > np.minimum(ci[..., 1] - est, RANGE_SLACK)
+    above = est - 1 > np.minimum(est - ci[..., 0], RANGE_SLACK)
+    return below | above
+
+
+#: bits of :func:`implausible`'s mask
+OUT_OF_RANGE, FIRST_ABOVE_TOTAL = 1, 2
 
 
 # ---------------------------------------------------------------------------------------- polynomial chaos

@@ -191,6 +191,9 @@ class SobolResult:
     level: float | None = None
     seed: int | None = None
     problem: dict = field(default_factory=dict)
+    #: Monte Carlo estimates that break 0 <= first <= total <= 1 (outside [0, 1], or first above total
+    #: beyond their intervals), one line each: too few samples for these indices
+    flags: tuple = ()
 
     def __post_init__(self):
         for f in fields(self):
@@ -374,8 +377,10 @@ def _mc(model, n: int, seed: int, chunk: int, n_boot: int, level: float, advance
     if sums.n < 2:
         raise ValueError(f"only {sums.n} of {n} base samples succeeded ({reasons}); cannot form Sobol indices")
     first, total = se.indices(sums)
-    first_ci, total_ci = se.bootstrap(boot.result(), n_boot=n_boot, seed=seed, level=level)
+    first_reps, total_reps = se.bootstrap_replicates(boot.result(), n_boot=n_boot, seed=seed)
+    first_ci, total_ci = se.percentile_interval(first_reps, level), se.percentile_interval(total_reps, level)
     return dict(
+        implausible=se.implausible(first, total, first_ci, total_ci),
         first=first,
         total=total,
         variance=sums.m2 / (2 * sums.n),
@@ -509,6 +514,15 @@ def indices(
         )
     variance = {o: (float(out["variance"][c]) if np.ndim(c) == 0 else out["variance"][c]) for o, c in columns.items()}
     mc = method == "mc"
+    flags = _flags(out, columns, names, model) if mc and names else ()
+    if flags:
+        warnings.warn(
+            f"sobol: {len(flags)} Monte Carlo estimate(s) break 0 <= first <= total <= 1 by more than sampling error "
+            f"explains ({'; '.join(flags[:4])}{'; ...' if len(flags) > 4 else ''}): the indices are "
+            f"noise at n = {n}; raise `n` (SobolResult.flags lists them all)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
     return SobolResult(
         method=method,
         params=tuple(params),
@@ -526,7 +540,43 @@ def indices(
         total_ci=_per_output(out["total_ci"], columns, names, params) if mc else None,
         level=level if mc else None,
         seed=seed if mc else None,
+        flags=flags,
     )
+
+
+def _flags(out: dict, columns: dict, names: tuple, model) -> tuple[str, ...]:
+    """One line per (output, parameter) whose estimates :func:`sobol_estimators.implausible` marks."""
+    from . import sobol_estimators as se
+
+    mask, first, total = out["implausible"], out["first"], out["total"]
+    lo_f, hi_f, lo_t, hi_t = (
+        out["first_ci"][..., 0],
+        out["first_ci"][..., 1],
+        out["total_ci"][..., 0],
+        out["total_ci"][..., 1],
+    )
+    lines = []
+    for o, col in columns.items():
+        for k, p in enumerate(names):
+            m = mask[k][col]
+            if np.ndim(col) == 0:
+                c = int(col)
+                f, t = (
+                    f"first({p}) = {first[k, c]:.4g} [{lo_f[k, c]:.4g}, {hi_f[k, c]:.4g}]",
+                    (f"total({p}) = {total[k, c]:.4g} [{lo_t[k, c]:.4g}, {hi_t[k, c]:.4g}]"),
+                )
+                if m & se.OUT_OF_RANGE:
+                    lines.append(f"{o}: {f}, {t}: outside [0, 1]")
+                if m & se.FIRST_ABOVE_TOTAL:
+                    lines.append(f"{o}: {f} above {t}")
+                continue
+            for bit, what in ((se.OUT_OF_RANGE, "outside [0, 1]"), (se.FIRST_ABOVE_TOTAL, "first above total")):
+                hit = np.flatnonzero(m & bit)
+                if hit.size:
+                    times = getattr(model, "study", None)
+                    at = "" if times is None else f" from t = {float(times.t[hit[0]]):.4g}"
+                    lines.append(f"{o}: {p}'s indices {what} at {hit.size} of {len(m)} times{at}")
+    return tuple(lines)
 
 
 def _outputs(outputs, mode: str) -> tuple[str, ...]:

@@ -353,3 +353,25 @@ def test_a_study_with_correlation_is_refused():
         pv.sobol(study)
     with pytest.raises(ValueError, match="`mode` cannot be given together with a Study"):
         pv.sobol(pv.Study(0.05), mode="release")
+
+
+# --- estimates that break the indices' bounds (issue 17) ---------------------------------------------
+def test_mc_estimates_outside_their_bounds_are_flagged_in_the_result_and_warned():
+    """n = 512 at cv 0.49: first(eps) 1.0955 above its total 0.8708, total(vartheta0) 2.09, and only the
+    small-n warning said anything."""
+    with pytest.warns(RuntimeWarning, match=r"break 0 <= first <= total <= 1 .*raise `n`"):
+        res = pv.sobol(0.49, method="mc", n=512, outputs=("apex",))
+    first, total = res.first["apex"], res.total["apex"]
+    assert first["eps"] > total["eps"] and total["vartheta0"] > 1  # the case is still the issue's
+    flagged = " ".join(res.flags)
+    assert "apex: first(eps)" in flagged and "above total(eps)" in flagged
+    assert "total(vartheta0) = 2.09" in flagged and "outside [0, 1]" in flagged
+    assert res.to_dict()["flags"] == list(res.flags)
+
+
+def test_a_well_sampled_mc_run_flags_nothing(mc3):
+    assert mc3.flags == ()
+
+
+def test_collocation_indices_are_never_flagged(coll3):
+    assert coll3.flags == ()

@@ -337,3 +337,23 @@ def test_other_bad_input_names_argument(ishigami_mc):
         se.tensor_indices(np.zeros((9, 1)), [w, w], [x[:2], x])
     with pytest.raises(ValueError, match="one rule per dimension"):
         se.tensor_indices(np.zeros((9, 1)), [w, w], [x])
+
+
+# --- estimates that break 0 <= first <= total <= 1 (issue 17) -------------------------------------------
+def test_implausible_marks_what_sampling_error_does_not_explain():
+    ci = lambda lo, hi: np.array([[[lo, hi]]])  # noqa: E731  (one parameter, one output)
+    one = lambda v: np.array([[v]])  # noqa: E731
+    cases = [
+        # first, first_ci, total, total_ci, mask
+        (0.3, (0.2, 0.4), 0.5, (0.4, 0.6), 0),
+        (-0.003, (-0.02, 0.015), 0.01, (0.005, 0.02), 0),  # below 0 by less than its interval reaches: noise
+        (-0.003, (-0.004, -0.002), 0.01, (0.005, 0.02), se.OUT_OF_RANGE),  # its interval excludes 0
+        (0.05, (0.03, 0.1), 2.09, (0.07, 5.2), se.OUT_OF_RANGE),  # by more than RANGE_SLACK, however wide
+        (1.02, (0.4, 1.5), 1.0, (0.9, 1.1), 0),  # 0.02 above 1, inside the slack and the interval
+        (1.0955, (0.37, 1.56), 0.8708, (0.67, 1.093), se.OUT_OF_RANGE | se.FIRST_ABOVE_TOTAL),
+        (0.95, (0.85, 1.05), 0.93, (0.85, 1.01), 0),  # first above total within the intervals: noise
+        (0.5, (0.45, 0.55), 0.3, (0.25, 0.35), se.FIRST_ABOVE_TOTAL),
+    ]
+    for f, fci, t, tci, want in cases:
+        got = se.implausible(one(f), one(t), ci(*fci), ci(*tci))
+        assert int(got[0, 0]) == want, (f, fci, t, tci)
