@@ -157,3 +157,30 @@ def test_cli_writes_the_profile_figure_and_json(tmp_path, capsys):
     data = json.loads(out.read_text())
     assert data["method"] == "pm1" and len(data["profiles"]["theta0"]["grid"]) == 41
     assert cli.main(["optimize", "--bounds", "theta0=1:0.5"]) == cli.EXIT_USAGE
+
+
+def test_the_monte_carlo_check_is_the_samples_objective_and_its_standard_error():
+    """The check at the optimum against values computed here from the same draws (``release_samples`` of
+    the same seed): mean - k std by numpy, and the standard error by scipy's bootstrap of that statistic.
+    The 3-SE test above let a std 3 % too large or an SE 3 times too large through."""
+    import scipy.stats
+
+    from polevault.kernels import RELEASE_NAMES
+
+    k, n = 1.5, 20_000
+    opt = pv.optimize_takeoff(
+        design="theta0", k=k, sigma=0.05, vartheta0=V0, bounds={"theta0": THETA}, check_n=n, seed=7, dt=1e-2
+    )
+    values, failed = pv.release_samples(0.05, n, theta0=opt.x["theta0"], vartheta0=V0, dt=1e-2, seed=7)
+    apex = values[:, RELEASE_NAMES.index("apex")]
+    assert not failed and len(apex) == n
+
+    def statistic(a, axis):
+        return a.mean(axis=axis) - k * a.std(axis=axis, ddof=1)
+
+    assert opt.objective_mc == pytest.approx(statistic(apex, None), rel=1e-12, abs=1e-12)
+    boot = scipy.stats.bootstrap(
+        (apex,), statistic, n_resamples=400, vectorized=True, method="percentile", random_state=np.random.default_rng(1)
+    )
+    # the bootstrap SE from 400 resamples is itself within ~3.5 % (1/sqrt(2 * 400)): 15 % is > 4 of those
+    assert opt.objective_mc_se == pytest.approx(boot.standard_error, rel=0.15)
