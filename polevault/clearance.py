@@ -396,7 +396,13 @@ def surrogate_exceedance(
     per-chunk sums are added in chunk order, so the result does not depend on the thread count."""
     if sur.pce is None:
         return (1.0 if 0.0 > h - sur.constant else 0.0), 0.0, sur.constant, 0.0  # n draws of the constant
-    budget.warn_duration(n * NS_PER_DRAW * 1e-9, f"{n} draws of the apex surrogate", stacklevel=4)
+    budget.warn_duration(
+        n * NS_PER_DRAW * 1e-9,
+        f"{n} draws of the apex surrogate",
+        stacklevel=4,
+        basis=f"at ~{NS_PER_DRAW:g} ns per draw",
+        lower="`n` (`--n` on the command line)",
+    )
     normals = _jitted_normals()
     power = _padded(sur.power)
     pad = _SURROGATE_DIMS - sur.power.ndim  # leading dimensions of size 1: their variable is never used

@@ -29,6 +29,7 @@ from .samples import (
     run_blocks,
     run_samples,
     step_grid,
+    warn_before_study,
     warn_work,
 )
 from .stochastic import DEFAULT
@@ -122,23 +123,25 @@ def monte_carlo(
         from . import distributed
 
         distributed.check_client(client)
+    keywords = dict(
+        uncertain=uncertain,
+        correlation=correlation,
+        eps=eps,
+        theta0=theta0,
+        vartheta0=vartheta0,
+        random=random,
+        t=t,
+        mode=mode,
+        dt=dt,
+    )
     with compiling_ahead(reduce_blocks, compile_reduction):
-        prob = stochastic.study_of(
-            sigma,
-            uncertain=uncertain,
-            correlation=correlation,
-            eps=eps,
-            theta0=theta0,
-            vartheta0=vartheta0,
-            random=random,
-            t=t,
-            mode=mode,
-            dt=dt,
-        )
+        # at a fine step the nominal takeoff solve is part of the run: estimated (and warned) before it
+        estimated = client is None and warn_before_study(sigma, keywords, n, f"mc with {n} samples", threads)
+        prob = stochastic.study_of(sigma, **keywords)
     start = time.perf_counter()
     with _progress.bar(n, desc="mc", progress=progress) as advance:
         if client is None:
-            count, mean, m2, status_counts = _run(prob, n, seed, chunk, threads, advance)
+            count, mean, m2, status_counts = _run(prob, n, seed, chunk, threads, advance, estimated)
         else:
             count, mean, m2, status_counts = distributed.monte_carlo_moments(client, prob, n, seed, chunk, advance)
     elapsed = time.perf_counter() - start
@@ -180,10 +183,13 @@ def check_chunk_memory(prob: stochastic.Study, n: int, chunk: int) -> None:
     )
 
 
-def _run(prob: stochastic.Study, n: int, seed, chunk: int, threads: int | None = None, advance=None):
+def _run(
+    prob: stochastic.Study, n: int, seed, chunk: int, threads: int | None = None, advance=None, estimated=False
+):
     times, index = step_grid(prob)
     check_chunk_memory(prob, n, chunk)
-    warn_work(prob, index, n, f"mc with {n} samples")
+    if not estimated:  # else warn_before_study has estimated the whole run, its nominal problem included
+        warn_work(prob, index, n, f"mc with {n} samples", threads)
     merger = moments.Merger(moments.ValueLayout.of(prob).width)
     status_counts = np.zeros(INVALID + 1, dtype=np.int64)
     n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK

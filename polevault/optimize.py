@@ -231,7 +231,7 @@ def optimize_takeoff(
     if check_n:  # the check runs after the optimisation: its duration is told before that starts
         steps = math.ceil(RELEASE_TIME / problem.dt)
         seconds = check_n * steps * budget.NS_PER_SAMPLE_STEP * 1e-9 / samples.default_threads()
-        budget.warn_duration(seconds, f"the Monte Carlo check of {check_n} samples (`check_n`)")
+        budget.warn_duration(seconds, f"the Monte Carlo check of {check_n} samples (`check_n`)", lower="`check_n`")
     starts = problem.starts()
     u_best, nit = problem.maximise(so, starts["robust"], problem.minus_objective, problem.gradient_kind)
     u_det, _ = problem.maximise(so, starts["apex"], problem.minus_apex, "exact")

@@ -384,7 +384,9 @@ def augmented(prob: stochastic.Study, order: int):
     grid = march.AlignedGrid(prob.t, prob.dt, T_RELEASE_MAX if release else None)
     index = grid.index
     steps = math.ceil(prob.release_time / prob.dt) if release and prob.release_time else grid.count
-    budget.warn_duration(steps * budget.NS_PER_STEP[order] * 1e-9, f"pm{order} over {steps} steps", stacklevel=4)
+    budget.warn_duration(
+        steps * budget.NS_PER_STEP[order] * 1e-9, f"pm{order} over {steps} steps", stacklevel=4, lower="raise `dt`"
+    )
     status, count, tau, event, kept = march.march(system, z0, p, grid.pieces(), release, keep=index)
     integrate.raise_for_status(status, tau, f"nominal p={tuple(map(float, p))}")
     n_terms = 1 + kernels.N_PARAM + (kernels.N_PAIR if order == 2 else 0)  # value, first, second

@@ -146,7 +146,7 @@ def node_values(prob: stochastic.Study, params: np.ndarray, hint: str = "") -> n
     # would compile a second specialisation of it
     params = np.array(params, dtype=float)
     times, index = step_grid(prob)
-    warn_work(prob, index, len(params), f"{len(params)} model runs")
+    warn_work(prob, index, len(params), f"{len(params)} model runs", lower="`q` or the random parameters")
     values = np.zeros((len(params), moments.ValueLayout.of(prob).width))
     status = np.empty(len(params), dtype=np.int64)
     run_samples(params, stochastic.valid_mask(params), times, index, release, values, status)

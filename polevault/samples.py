@@ -12,6 +12,7 @@ import contextlib
 import math
 import os
 import threading
+import warnings
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor, wait
 
@@ -413,17 +414,102 @@ def step_grid(prob: stochastic.Study, t_max: float = T_MAX) -> tuple[np.ndarray,
     return times, index
 
 
-def warn_work(prob: stochastic.Study, index: np.ndarray, n_samples: int, what: str, cores: int | None = None) -> None:
+#: what to lower when an ensemble cannot finish: its sample count, named in the API and on the command line
+N_OPTION = "`n` (`--n` on the command line)"
+
+
+def ensemble_steps(prob: stochastic.Study, index: np.ndarray | None = None, dt: float | None = None) -> int:
+    """Steps each sample of ``prob`` integrates: to its release in release mode, else the grid's steps
+    (``index[-1]`` of :func:`step_grid`, or counted at ``dt`` without making the grid)."""
+    dt = prob.dt if dt is None else dt
+    if prob.mode == "release" and prob.release_time is not None:
+        return math.ceil(prob.release_time / dt)
+    if index is not None and dt == prob.dt:
+        return int(index[-1]) if len(index) else 0
+    return step_count(prob.t, dt)
+
+
+def ensemble_seconds(steps: int, n_samples: int, cores: int) -> float:
+    """Estimated seconds of ``n_samples`` samples of ``steps`` steps each on ``cores`` worker threads."""
+    return n_samples * steps * budget.NS_PER_SAMPLE_STEP * 1e-9 / cores
+
+
+def warn_work(
+    prob: stochastic.Study,
+    index: np.ndarray,
+    n_samples: int,
+    what: str,
+    cores: int | None = None,
+    lower: str = N_OPTION,
+) -> None:
     """Warn (budget.warn_duration) before an ensemble estimated to run for more than a few minutes:
     samples times the steps each integrates (to its release in release mode) at NS_PER_SAMPLE_STEP,
-    shared by ``cores`` (default: this process's worker threads)."""
-    if prob.mode == "release" and prob.release_time is not None:
-        steps = math.ceil(prob.release_time / prob.dt)
-    else:
-        steps = int(index[-1]) if len(index) else 0
+    shared by ``cores`` (default: this process's worker threads); refuse one that cannot finish,
+    naming ``lower``."""
+    steps = ensemble_steps(prob, index)
     cores = cores or default_threads()
-    seconds = n_samples * steps * budget.NS_PER_SAMPLE_STEP * 1e-9 / cores
-    budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4)
+    seconds = ensemble_seconds(steps, n_samples, cores)
+    budget.warn_duration(seconds, f"{what} over {steps} steps on {cores} thread(s)", stacklevel=4, lower=lower)
+
+
+#: model time one ideal-takeoff solve integrates (the first-order system over the scan of
+#: ``takeoff.SCAN_POINTS`` release maps, its halvings and Newton): 104-111 for the paper's (eps, theta0)
+#: and three others at dt = 1e-3 (a search that finds no takeoff integrates up to five times more)
+TAKEOFF_TIME = 110.0
+#: the step at which :func:`warn_before_study` builds a study to estimate a run at a finer step (a
+#: takeoff solve at this step takes about 10 ms; at a finer step the nominal problem's cost counts)
+COARSE_DT = 1e-3
+
+
+def nominal_seconds(release_time: float, dt: float, solved: bool) -> float:
+    """Estimated seconds of a Study's nominal problem at ``dt``: the takeoff solve when vartheta0 is
+    solved for, else one integration of the state to the release."""
+    if solved:
+        return TAKEOFF_TIME / dt * budget.NS_PER_STEP[1] * 1e-9
+    return release_time / dt * budget.NS_PER_STEP[0] * 1e-9
+
+
+def warn_before_study(
+    sigma, keywords: dict, n_samples: int, what: str, cores: int | None = None, lower: str = N_OPTION
+) -> bool:
+    """Warn (or refuse, naming ``lower``) before a Study at a step finer than COARSE_DT is built, with
+    the estimate of the whole run: its nominal problem (a takeoff solve of ~TAKEOFF_TIME / dt first-order
+    steps, which the Study runs at its step) and the ensemble of ``n_samples``.
+
+    The estimate comes from the same study at COARSE_DT (a few milliseconds: its release time and grid
+    differ from the fine ones by about a step).  Returns True when it has estimated the run (the
+    caller then skips :func:`warn_work`), False when the caller's :func:`warn_work` is the estimate: a
+    Study given (already built), a step of COARSE_DT or coarser (the nominal problem takes milliseconds),
+    or arguments the coarse study rejects (the real one then reports them)."""
+    dt = keywords.get("dt", stochastic.DEFAULT)
+    if isinstance(sigma, stochastic.Study) or dt is stochastic.DEFAULT:
+        return False
+    try:
+        dt = float(dt)
+        if not dt < COARSE_DT:
+            return False
+        with warnings.catch_warnings():  # the real study warns
+            warnings.simplefilter("ignore")
+            coarse = stochastic.study_of(sigma, **{**keywords, "dt": COARSE_DT})
+    except Exception:  # noqa: BLE001  (the real study reports the error, at the step asked for)
+        return False
+    solved = keywords.get("vartheta0", stochastic.DEFAULT) in (None, stochastic.DEFAULT)
+    steps = ensemble_steps(coarse, dt=dt)
+    cores = cores or default_threads()
+    nominal = nominal_seconds(coarse.release_time, dt, solved)
+    seconds = nominal + ensemble_seconds(steps, n_samples, cores)
+    budget.warn_duration(
+        seconds,
+        f"{what} at `dt` = {dt:g} ({'the takeoff solve' if solved else 'the nominal release'} and "
+        f"{n_samples} samples over {steps} steps on {cores} thread(s))",
+        stacklevel=4,
+        lower=f"{lower} or raise `dt`",
+        basis=(
+            f"at ~{budget.NS_PER_STEP[1 if solved else 0]:g} ns per step of the nominal problem, "
+            f"~{budget.NS_PER_SAMPLE_STEP:g} ns per sample-step per core"
+        ),
+    )
+    return True
 
 
 def failures(status_counts: np.ndarray) -> dict:

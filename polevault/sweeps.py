@@ -545,6 +545,7 @@ def sweep(
         f"a sweep of {count} points by {method}",
         basis=f"at ~{POINT_SECONDS:g} s per point at dt = 1e-3 plus its ensemble at ~{budget.NS_PER_SAMPLE_STEP:g} ns "
         "per sample-step per core",
+        lower="the points or `n`",
     )
     tasks = list(points(checked, method=method, outputs_=outputs_, keywords=keywords, n=n, q=q, seed=seed))
     with _progress.bar(len(tasks), desc="sweep", unit="point", progress=progress) as tick:

@@ -863,6 +863,7 @@ def takeoff_map(
         points * POINT_SECONDS[search] * (1e-3 / dt) / threads,
         f"a takeoff map of {points} points ({search})",
         basis=f"at ~{POINT_SECONDS[search]:g} s per point per core at dt = 1e-3, on {threads} thread(s)",
+        lower="the points of the axes",
     )
     common = (grid, hi - lo, n_steps, step, t_max, tol, max_iter, bool(spring_peak))
     start = time.perf_counter()

@@ -65,9 +65,13 @@ class Trajectory:
         return trajectory_to_physical(self, vaulter)
 
 
-#: bytes a returned trajectory needs per point: t and the 8 state and output arrays, plus the state and
-#: output buffers they are assembled from
+#: bytes a trajectory on the spring needs per point at its peak: t and the 8 state and output arrays,
+#: plus the state and output buffers they are assembled from (peak RSS measured 134-141 B per point)
 BYTES_PER_POINT = 18 * 8
+#: bytes a trajectory with a flight needs per point at its peak: the flight's times and outputs, its polar
+#: state (and their temporaries), the stacked state and outputs, then the 9 returned arrays (peak RSS
+#: measured 205-213 B per point at 1e6-1e7 points)
+BYTES_PER_FLIGHT_POINT = 28 * 8
 
 
 def simulate(
@@ -144,7 +148,7 @@ def simulate(
         times, states = _pole(s0, p, end, dt, where)
         return _assemble(mode, p, dt, times, states, len(times), tau, release, apex_time, apex)
     n_flight = march.uniform_count(end, dt, tau) if end > tau else 0
-    _require(count + 1 + n_flight, f"the trajectory to t = {end:.6g} at `dt` = {dt:g}")
+    _require(count + 1 + n_flight, f"the trajectory to t = {end:.6g} at `dt` = {dt:g}", BYTES_PER_FLIGHT_POINT)
     # the same steps again, now keeping them (bit-identical: the same segments from the same start)
     status, _, _, _, pole_s = march.march(
         rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True, keep=np.arange(count)
@@ -162,15 +166,17 @@ def _nominal(eps, vartheta0, theta0) -> tuple[float, float, float]:
     return SPACE.check("eps", eps), SPACE.check("vartheta0", vartheta0), SPACE.check("theta0", theta0)
 
 
-def _require(points: int, what: str) -> None:
-    budget.require_memory(points * BYTES_PER_POINT, f"{what} ({points} points)", "shorten `t_end` or raise `dt`")
+def _require(points: int, what: str, per_point: int = BYTES_PER_POINT) -> None:
+    budget.require_memory(points * per_point, f"{what} ({points} points)", "shorten `t_end` or raise `dt`")
 
 
 def _pole(s0: np.ndarray, p: np.ndarray, t_end: float, dt: float, where: str) -> tuple[np.ndarray, np.ndarray]:
     """Times and states on the spring from 0 to exactly t_end, refused before storing when too large."""
     n = march.uniform_count(t_end, dt)
     _require(n + 1, f"the trajectory to t = {t_end:.6g} at `dt` = {dt:g}")
-    budget.warn_duration(n * budget.NS_PER_STEP[0] * 1e-9, f"simulate over {n} steps", stacklevel=4)
+    budget.warn_duration(
+        n * budget.NS_PER_STEP[0] * 1e-9, f"simulate over {n} steps", stacklevel=4, lower="`t_end` or raise `dt`"
+    )
     times = integrate.uniform_times(t_end, dt)
     states = np.empty((len(times), 4))
     status, _, t_last = integrate.run(rk4.STATE, s0, p, times, False, True, states, np.empty(4))
@@ -237,6 +243,13 @@ def spring_outputs(
     t = validate.times(t)
     dt = validate.dt(dt)
     p = SPACE.vector(eps=eps, vartheta0=vartheta0, theta0=theta0)
+    steps = march.AlignedGrid(t, dt).count  # counted without making the steps
+    # the step times, their index temporaries and the states of every step
+    budget.require_memory(
+        steps * (budget.GRID_BYTES_PER_STEP + 32),
+        f"the steps to t = {float(t[-1]):.6g} at `dt` = {dt:g} ({steps} steps)",
+        "shorten `t` or raise `dt`",
+    )
     times, index = integrate.grid_times(t, dt)
     s0 = np.empty(4)
     kernels.initial_state(p, s0)

@@ -153,7 +153,7 @@ def _refused_by_its_warning(call):
         lambda: pv.sweep({"eps": [0.1, 0.11]}, method="mc", n=10**12),
         lambda: pv.takeoff_map(np.linspace(0.05, 0.2, 3000), np.linspace(0.3, 0.8, 3000), search="continuation"),
         lambda: pv.takeoff_map(np.linspace(0.05, 0.2, 300), np.linspace(0.3, 0.8, 300)),
-        lambda: pv.clearance_probability(1.6, method="collocation", n=10**15),
+        lambda: pv.clearance_probability(1.6, method="collocation", n=10**13),  # 10**15: refused (budget)
     ],
     ids=["sweep-points", "sweep-mc-n", "map-continuation", "map-scan", "clearance-draws"],
 )
