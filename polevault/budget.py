@@ -105,7 +105,9 @@ def require_memory(nbytes: float, what: str, hint: str = "") -> None:
             f"{MEMORY_LIMIT_ENV} sets another limit)"
         )
     if not nbytes <= allowed:
-        raise ValueError(f"{what} would need {size_text(nbytes)} of memory, more than {of}{'; ' + hint if hint else ''}")
+        raise ValueError(
+            f"{what} would need {size_text(nbytes)} of memory, more than {of}{'; ' + hint if hint else ''}"
+        )
 
 
 def warn_duration(

@@ -183,9 +183,7 @@ def check_chunk_memory(prob: stochastic.Study, n: int, chunk: int) -> None:
     )
 
 
-def _run(
-    prob: stochastic.Study, n: int, seed, chunk: int, threads: int | None = None, advance=None, estimated=False
-):
+def _run(prob: stochastic.Study, n: int, seed, chunk: int, threads: int | None = None, advance=None, estimated=False):
     times, index = step_grid(prob)
     check_chunk_memory(prob, n, chunk)
     if not estimated:  # else warn_before_study has estimated the whole run, its nominal problem included

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import signal
 import threading
 import warnings
 from collections.abc import Callable, Iterator
@@ -52,8 +53,11 @@ def _park(i, eps, x, y, xd, yd, w):
 
 
 @numba.njit(cache=True, nogil=True)
-def integrate_block(params, valid, times, grid_index, release, values, status):
+def integrate_block(params, valid, times, grid_index, release, values, status, halt):
     """Integrate a block of samples together (structure of arrays) and write their outputs.
+
+    ``halt`` (1,) int64: another thread sets ``halt[0]`` to stop the run (Ctrl-C); the block then
+    returns at its next step, its values and statuses unfinished (the run's results are discarded).
 
     ``values`` (n, 2 G [+ 6]): per sample x at the G grid times, y at the grid times, then in release
     mode (tau_f, x_f, y_f, x'_f, y'_f, apex); ``grid_index[j]`` is the step index of grid time j in
@@ -105,6 +109,8 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
     for k in range(m - 1):
         if n_live == 0 or (j == g and not release):
             break
+        if halt[0] != 0:  # one load per step of the block: an interrupt stops it within a step
+            return
         h = times[k + 1] - times[k]
         if release:
             for i in range(n):
@@ -160,21 +166,21 @@ def integrate_block(params, valid, times, grid_index, release, values, status):
 
 
 @numba.njit(cache=True, nogil=True)
-def reduce_blocks(params, valid, times, grid_index, release, n_values, counts, means, m2s, status, b0, b1):
+def reduce_blocks(params, valid, times, grid_index, release, n_values, counts, means, m2s, status, b0, b1, halt):
     """Integrate blocks ``b0`` to ``b1`` (of ``moments.BLOCK`` samples) and reduce each to (count, mean,
     M2) in place, without the GIL.
 
     A serial loop: the threads of :func:`share_blocks` run ranges of blocks side by side (a Numba
     ``prange`` loop would cost about 2 s of parallel-loop compilation on every cold start).  One jitted
     level above :func:`integrate_block`: Numba re-optimises a caller's callees with it, so every level
-    adds compile time.
+    adds compile time.  ``halt``: as in :func:`integrate_block` (the remaining blocks return at once).
     """
     n = params.shape[0]
     for blk in range(b0, b1):
         i0 = blk * moments.BLOCK
         i1 = min(n, i0 + moments.BLOCK)
         values = np.zeros((i1 - i0, n_values))
-        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values, status[i0:i1])
+        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values, status[i0:i1], halt)
         ok = np.zeros(i1 - i0, dtype=np.bool_)
         for i in range(i1 - i0):
             ok[i] = status[i0 + i] == integrate.OK or status[i0 + i] == integrate.RELEASED
@@ -182,13 +188,13 @@ def reduce_blocks(params, valid, times, grid_index, release, n_values, counts, m
 
 
 @numba.njit(cache=True, nogil=True)
-def integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1):
+def integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1, halt):
     """:func:`integrate_block` over blocks ``b0`` to ``b1``, keeping every sample's values; no GIL."""
     n = params.shape[0]
     for blk in range(b0, b1):
         i0 = blk * moments.BLOCK
         i1 = min(n, i0 + moments.BLOCK)
-        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values[i0:i1], status[i0:i1])
+        integrate_block(params[i0:i1], valid[i0:i1], times, grid_index, release, values[i0:i1], status[i0:i1], halt)
 
 
 def default_threads() -> int:
@@ -211,20 +217,29 @@ def _pool(threads: int) -> ThreadPoolExecutor:
     return _POOL["executor"]
 
 
-def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) -> None:
+def halt_flag() -> np.ndarray:
+    """A cleared ``halt`` flag for the ensemble kernels (:func:`integrate_block`), for :func:`share_blocks`."""
+    return np.zeros(1, dtype=np.int64)
+
+
+def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None], halt: np.ndarray | None = None) -> None:
     """Call ``work(b0, b1)`` over the ranges that cover blocks 0 to ``n_blocks``, from ``threads`` threads.
 
     The threads take the next range of a few blocks from a shared counter (dynamic sharing: blocks
     whose samples release early, or fail, cost less).  ``work`` must release the GIL (a ``nogil``
     kernel) and write only into its own blocks, so the result does not depend on the thread count.
-    An exception in the caller (Ctrl-C) or in a worker stops the others after their current range.
-    One thread is the caller itself, also in ranges: Python handles a signal only between two calls.
+    An exception in the caller (Ctrl-C) or in a worker stops the others after their current range, and
+    sets ``halt[0]`` (a :func:`halt_flag` that ``work`` passes to the kernels, which then return at their
+    next step: a block at a small ``dt`` runs for seconds).  With a ``halt`` flag the caller only waits,
+    also for one thread (Python handles a signal in the main thread only between two calls); without
+    one, a single thread is the caller itself, in ranges.
     """
     threads = min(threads, n_blocks)
-    if threads <= 1:
+    if threads <= 1 and halt is None:
         for b0 in range(0, n_blocks, SHARE_BLOCKS):
             work(b0, min(n_blocks, b0 + SHARE_BLOCKS))
         return
+    threads = max(threads, 1)
     size = max(1, min(SHARE_BLOCKS, n_blocks // (8 * threads)))  # ranges small against a thread's share
     lock = threading.Lock()
     taken = [0]
@@ -245,7 +260,9 @@ def share_blocks(n_blocks: int, threads: int, work: Callable[[int, int], None]) 
             future.result()
     except BaseException:
         stop.set()
-        wait(futures)  # each finishes its current range (milliseconds) before the caller goes on
+        if halt is not None:
+            halt[0] = 1
+        wait(futures)  # each returns within a step of its block (without ``halt``: after its range)
         raise
 
 
@@ -265,12 +282,14 @@ def run_blocks(
     """Integrate samples in blocks of ``moments.BLOCK`` on ``threads`` threads and reduce each block
     to ``counts[b]``, ``means[b]``, ``m2s[b]``; ``status`` receives one code per sample."""
     n_blocks = (params.shape[0] + moments.BLOCK - 1) // moments.BLOCK
+    halt = halt_flag()
     share_blocks(
         n_blocks,
         threads or default_threads(),
         lambda b0, b1: reduce_blocks(
-            params, valid, times, grid_index, release, n_values, counts, means, m2s, status, b0, b1
+            params, valid, times, grid_index, release, n_values, counts, means, m2s, status, b0, b1, halt
         ),
+        halt,
     )
 
 
@@ -278,10 +297,13 @@ def compile_ensemble_kernel(kernel) -> None:
     """Compile (and cache) ``kernel`` under the signature :func:`run_blocks` or :func:`run_samples` calls
     it with, on empty arrays (no block runs)."""
     f8, i8, none = np.zeros((0, kernels.N_PARAM)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.bool_)
+    halt = halt_flag()
     if kernel is reduce_blocks:
-        kernel(f8, none, np.zeros(1), i8, False, 2, i8.copy(), np.zeros((0, 2)), np.zeros((0, 2)), i8.copy(), 0, 0)
+        kernel(
+            f8, none, np.zeros(1), i8, False, 2, i8.copy(), np.zeros((0, 2)), np.zeros((0, 2)), i8.copy(), 0, 0, halt
+        )
     else:
-        kernel(f8, none, np.zeros(1), i8, False, np.zeros((0, 2)), i8.copy(), 0, 0)
+        kernel(f8, none, np.zeros(1), i8, False, np.zeros((0, 2)), i8.copy(), 0, 0, halt)
 
 
 def cache_is_cold(kernel) -> bool:
@@ -364,6 +386,25 @@ def fork_to_compile(compile_them: Callable[[], None], cold_kernel) -> int | None
     return pid
 
 
+def reap_child(pid: int, stop: bool = False) -> None:
+    """Wait for the compiling child ``pid`` of :func:`fork_to_compile`; with ``stop`` (the parent leaves
+    on an exception: Ctrl-C) kill it first, and so when an interrupt comes while waiting.  Killing it
+    is safe: Numba writes each cache file under a temporary name and renames it whole."""
+    if stop:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
+    try:
+        os.waitpid(pid, 0)
+    except ChildProcessError:  # reaped already
+        pass
+    except BaseException:  # interrupted while waiting: the child goes too
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
+        with contextlib.suppress(ChildProcessError):
+            os.waitpid(pid, 0)
+        raise
+
+
 @contextlib.contextmanager
 def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iterator[None]:
     """On a cold cache, compile the ensemble ``kernel`` (:func:`reduce_blocks` or :func:`integrate_blocks`)
@@ -383,13 +424,15 @@ def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iter
     if pid is None:
         yield
         return
+    done = False
     try:
         compile_release_path()
         if meanwhile is not None:
             meanwhile()
         yield
+        done = True
     finally:
-        os.waitpid(pid, 0)  # whatever the child's outcome, the kernel then loads or compiles here
+        reap_child(pid, stop=not done)  # whatever the child's outcome, the kernel then loads or compiles here
 
 
 def step_count(t_out: np.ndarray, dt: float) -> int:
@@ -520,8 +563,10 @@ def failures(status_counts: np.ndarray) -> dict:
 def run_samples(params, valid, times, grid_index, release: bool, values, status, threads: int | None = None) -> None:
     """Like :func:`run_blocks` but keeps every sample's values (for histograms and collocation)."""
     n_blocks = (params.shape[0] + moments.BLOCK - 1) // moments.BLOCK
+    halt = halt_flag()
     share_blocks(
         n_blocks,
         threads or default_threads(),
-        lambda b0, b1: integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1),
+        lambda b0, b1: integrate_blocks(params, valid, times, grid_index, release, values, status, b0, b1, halt),
+        halt,
     )

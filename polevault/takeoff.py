@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 
@@ -259,10 +258,12 @@ def _peak_compiling_ahead() -> Iterator[None]:
     if pid is None:
         yield
         return
+    done = False
     try:
         yield
+        done = True
     finally:
-        os.waitpid(pid, 0)
+        samples.reap_child(pid, stop=not done)  # killed on Ctrl-C, not waited for
 
 
 def ideal_release(

@@ -457,7 +457,7 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     q = 2 * len(prob.t) + (6 if mode == "release" else 0)
     got = np.zeros((70, q))
     status = np.empty(70, dtype=np.int64)
-    samples.integrate_block(params, valid, times, index, mode == "release", got, status)
+    samples.integrate_block(params, valid, times, index, mode == "release", got, status, samples.halt_flag())
     assert status[3] == samples.INVALID
     from polevault import integrate, kernels, rk4
 
@@ -526,7 +526,9 @@ def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
             p[17] = (0.9, 1e-4, math.pi / 2 - 1e-6)  # r swings towards 1 - 2 eps < 0
         values = np.zeros((64, q))
         status = np.empty(64, dtype=np.int64)
-        samples.integrate_block(p, stoch.valid_mask(p), times, index, mode == "release", values, status)
+        samples.integrate_block(
+            p, stoch.valid_mask(p), times, index, mode == "release", values, status, samples.halt_flag()
+        )
         results.append((values, status))
     (v0, s0), (v1, s1) = results
     assert s1[17] == integrate.COLLAPSE

@@ -113,3 +113,45 @@ def test_sigint_in_a_long_run_exits_130_promptly_and_writes_nothing(tmp_path, ex
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+@pytest.mark.parametrize("threads", ["1", "2"])
+def test_sigint_at_a_small_dt_stops_within_seconds_without_a_traceback(tmp_path, threads):
+    # one block of 64 samples at dt = 1e-6 is seconds of work (3.3e6 steps each): the kernels check a halt
+    # flag every step, so the run stops within a step of Ctrl-C, not after its range of blocks (13 s and more)
+    psutil = pytest.importorskip("psutil")
+    out = tmp_path / "out"
+    out.mkdir()
+    log = tmp_path / "stderr.txt"
+    args = [sys.executable, "-m", "polevault", "mc", "--n", "1000000", "--dt", "1e-6", "--vartheta0", "0.432"]
+    env = {**os.environ, "POLEVAULT_DEBUG": "", "NUMBA_NUM_THREADS": threads}
+    with open(log, "w") as err:
+        proc = subprocess.Popen([*args, "--out", str(out)], stdout=subprocess.DEVNULL, stderr=err, env=env)
+    try:
+        me = psutil.Process(proc.pid)
+        deadline = time.monotonic() + 180
+        # the duration warning comes just before the nominal release (3.3e6 steps: well under 1 s of CPU)
+        # and the samples; 3 s of CPU after it, the samples are being integrated
+        while "estimated to take" not in log.read_text():
+            assert proc.poll() is None and time.monotonic() < deadline, log.read_text()
+            time.sleep(0.05)
+        started = _cpu_seconds(me)
+        while _cpu_seconds(me) < started + 3.0:
+            assert proc.poll() is None and time.monotonic() < deadline, log.read_text()
+            time.sleep(0.05)
+        children = me.children(recursive=True)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=120)
+        stopped = time.monotonic() - sent
+        text = log.read_text()
+        assert proc.returncode == 130, text
+        assert stopped < 5.0, f"{stopped:.1f} s from SIGINT to exit"
+        assert text.strip().splitlines()[-1] == "polevault mc: interrupted" and "Traceback" not in text, text
+        assert list(out.iterdir()) == []
+        _, alive = psutil.wait_procs(children, timeout=10)
+        assert alive == [], "processes outlived the interrupted run"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(30)
