@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass, fields, replace
 import numpy as np
 
 from . import validate
+from .integrate import IntegrationError
 
 #: the three quantities of which one may be unknown, and the nondimensional parameter each one sets
 UNKNOWNS = ("speed", "plant_angle", "stiffness")
@@ -408,7 +409,6 @@ class Vaulter:
             The mass never lets go of the pole (no upward crossing of r = 1 by ``t_max``, or the spring
             collapses): there is no release and no flight to report.
         """
-        from . import integrate
         from .parameters import SPACE
         from .takeoff import release_state, spring_peak
 
@@ -418,7 +418,7 @@ class Vaulter:
         p = SPACE.vector(eps=done.eps, vartheta0=done.vartheta0, theta0=done.theta0)
         try:
             tau, q = release_state(p, dt=dt, t_max=t_max)
-        except integrate.IntegrationError as err:
+        except IntegrationError as err:
             horizon = f"t_max = {t_max:.6g} ({t_max * done.time_scale:.4g} s)"
             raise NoRelease(
                 f"this athlete's vault has no release ({done._known_text()}; {horizon}): {err}", err.status
@@ -460,12 +460,9 @@ class Vaulter:
         return ", ".join(shown)
 
 
-class NoRelease(RuntimeError):
-    """A vault in which the mass never lets go of the pole (``status``: the integration's status code)."""
-
-    def __init__(self, message: str, status: int):
-        super().__init__(message)
-        self.status = status
+class NoRelease(IntegrationError):
+    """A vault in which the mass never lets go of the pole (an :class:`~polevault.IntegrationError`;
+    ``status``: the integration's status code)."""
 
 
 #: what :attr:`Vault.outcome` may be: x' < 0 at release carries the mass on over the box (towards the bar),

@@ -360,8 +360,8 @@ def test_ideal_vault_apex_is_energy_conservation():
 
 def test_vault_without_release_is_a_no_release_error():
     v = pv.Vaulter(80.0, 5.0, 9.5, math.radians(30.0), 1300.0)
-    with pytest.raises(pv.vaulter.NoRelease, match=r"this athlete's vault has no release .*stiffness=1300 N/m.*r = 1"):
-        v.vault(t_max=0.5)  # the spring is still compressed at tau = 0.5
+    with pytest.raises(pv.IntegrationError, match=r"this athlete's vault has no release .*stiffness=1300 N/m.*r = 1"):
+        v.vault(t_max=0.5)  # the spring is still compressed at tau = 0.5: a NoRelease, an IntegrationError
     with pytest.raises(ValueError, match="`t_max` must be"):
         v.vault(t_max=-1.0)
 
