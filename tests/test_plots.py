@@ -201,3 +201,18 @@ def test_optimize_profile_axes_name_every_design_variable_with_its_definition():
     xlabels = [ax.get_xlabel() for ax in fig.axes]
     assert xlabels == [r"plant angle $\theta_0$ (deg)", r"run-up speed $\vartheta_0 = V_0 / (R_0 \sqrt{k/m})$"]
     assert all(ax.get_ylabel() == r"$E[h] - 1\,\mathrm{std}[h]$" for ax in fig.axes)
+
+
+def test_readme_and_help_examples_never_write_into_the_tracked_docs():
+    import re
+    from pathlib import Path
+
+    from polevault import cli
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    written = re.findall(r"--(?:plot|out)[ =]([^\s`]+)", readme)
+    assert written and not [p for p in written if p.startswith("docs")], written
+    assert [p for p in written if p.startswith("out/")], written  # the examples' files go under out/
+    parser = cli.build_parser()
+    helps = [a.help or "" for sub in parser._subparsers._group_actions[0].choices.values() for a in sub._actions]
+    assert not [h for h in helps if "docs/" in h]
