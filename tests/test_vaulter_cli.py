@@ -213,3 +213,24 @@ def test_si_map_names_its_axes_in_si(capsys):
     rc, out, err = _run(capsys, *argv)
     assert rc == 0, err
     assert out.startswith("takeoff map: 2 stiffness x 1 plant angle, ")
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (("--mass", "-80", "--pole-length", "5", "--speed", "9.5", "--plant-angle", "30deg"), "`mass` must be > 0"),
+        (
+            ("--mass", "80", "--pole-length", "5", "--speed", "9.5", "--plant-angle", "100deg", "--stiffness", "1300"),
+            "`plant_angle` must be in",
+        ),
+        (("--mass", "80", "--pole-length", "5", "--speed", "9.5"), "missing: --plant-angle, --stiffness"),
+        ((*VAULT_ARGS, "--dt", "0"), "`dt` must be"),
+        ((*VAULT_ARGS, "--out", "out/"), "--out"),
+    ],
+)
+def test_bad_vault_input_is_one_line_before_computing(capsys, args, match):
+    import re
+
+    rc, out, err = _run(capsys, "vault", *args)
+    assert rc == 2 and out == "" and err.count("\n") == 1, err
+    assert err.startswith("polevault vault: error: ") and re.search(match, err), err
