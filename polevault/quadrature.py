@@ -21,7 +21,15 @@ import numpy as np
 
 from . import distributions, moments, stochastic, validate
 from .parameters import SPACE
-from .samples import FAILURE_NAMES, compiling_ahead, integrate_blocks, run_samples, step_grid, warn_work
+from .samples import (
+    FAILURE_NAMES,
+    compiling_ahead,
+    integrate_blocks,
+    run_samples,
+    step_grid,
+    warn_before_study,
+    warn_work,
+)
 from .status import SUCCESS
 from .stochastic import DEFAULT
 
@@ -103,22 +111,28 @@ def collocation(
     trajectory with std exactly 0.
     """
     q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
+    keywords = dict(
+        uncertain=uncertain,
+        correlation=correlation,
+        eps=eps,
+        theta0=theta0,
+        vartheta0=vartheta0,
+        random=random,
+        t=t,
+        mode=mode,
+        dt=dt,
+    )
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
-        prob = stochastic.study_of(
-            sigma,
-            uncertain=uncertain,
-            correlation=correlation,
-            eps=eps,
-            theta0=theta0,
-            vartheta0=vartheta0,
-            random=random,
-            t=t,
-            mode=mode,
-            dt=dt,
+        # at a fine step the nominal takeoff solve is part of the run: estimated (and warned) before it
+        estimated = warn_before_study(
+            sigma, keywords, lambda coarse: len(nodes(coarse, q)[0]), "collocation", lower="`q`"
         )
+        prob = stochastic.study_of(sigma, **keywords)
     start = time.perf_counter()
     params, weights = nodes(prob, q)
-    values = node_values(prob, params, hint=f" - lower `sigma` or `q` (got sigma={prob.sigma}, q={q})")
+    values = node_values(
+        prob, params, hint=f" - lower `sigma` or `q` (got sigma={prob.sigma}, q={q})", estimated=estimated
+    )
     # shifted by the first node (the weights sum to 1 only up to rounding): identical values give
     # exactly that value and a variance of exactly 0
     mean = values[0] + weights @ (values - values[0])
@@ -137,16 +151,18 @@ def collocation(
     )
 
 
-def node_values(prob: stochastic.Study, params: np.ndarray, hint: str = "") -> np.ndarray:
+def node_values(prob: stochastic.Study, params: np.ndarray, hint: str = "", estimated: bool = False) -> np.ndarray:
     """Outputs at deterministic parameter points (n, n_param): x on the grid, y on the grid, then in release
     mode the release outcomes, through the Monte Carlo sample kernel.  A failed point raises
-    ``ValueError`` naming it: a quadrature or a polynomial fit cannot drop a point without bias."""
+    ``ValueError`` naming it: a quadrature or a polynomial fit cannot drop a point without bias.
+    ``estimated``: the run's duration was estimated already (``samples.warn_before_study``)."""
     release = prob.mode == "release"
     # a writable copy: the kernel is compiled for writable arrays, and a read-only one (a Study's p0 rows)
     # would compile a second specialisation of it
     params = np.array(params, dtype=float)
     times, index = step_grid(prob)
-    warn_work(prob, index, len(params), f"{len(params)} model runs", lower="`q` or the random parameters")
+    if not estimated:
+        warn_work(prob, index, len(params), f"{len(params)} model runs", lower="`q` or the random parameters")
     values = np.zeros((len(params), moments.ValueLayout.of(prob).width))
     status = np.empty(len(params), dtype=np.int64)
     run_samples(params, stochastic.valid_mask(params), times, index, release, values, status)

@@ -513,11 +513,17 @@ def nominal_seconds(release_time: float, dt: float, solved: bool) -> float:
 
 
 def warn_before_study(
-    sigma, keywords: dict, n_samples: int, what: str, cores: int | None = None, lower: str = N_OPTION
+    sigma,
+    keywords: dict,
+    n_samples: int | Callable[[stochastic.Study], int],
+    what: str,
+    cores: int | None = None,
+    lower: str = N_OPTION,
 ) -> bool:
     """Warn (or refuse, naming ``lower``) before a Study at a step finer than COARSE_DT is built, with
     the estimate of the whole run: its nominal problem (a takeoff solve of ~TAKEOFF_TIME / dt first-order
-    steps, which the Study runs at its step) and the ensemble of ``n_samples``.
+    steps, which the Study runs at its step) and the ensemble of ``n_samples`` (or of
+    ``n_samples(study)``, counted on the coarse study: collocation's nodes).
 
     The estimate comes from the same study at COARSE_DT (a few milliseconds: its release time and grid
     differ from the fine ones by about a step).  Returns True when it has estimated the run (the
@@ -534,6 +540,8 @@ def warn_before_study(
         with warnings.catch_warnings():  # the real study warns
             warnings.simplefilter("ignore")
             coarse = stochastic.study_of(sigma, **{**keywords, "dt": COARSE_DT})
+            if callable(n_samples):
+                n_samples = n_samples(coarse)
     except Exception:  # noqa: BLE001  (the real study reports the error, at the step asked for)
         return False
     solved = keywords.get("vartheta0", stochastic.DEFAULT) in (None, stochastic.DEFAULT)

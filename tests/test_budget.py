@@ -109,7 +109,12 @@ def _solve_steps(dt: float) -> int:
     return steps[0]
 
 
-def test_the_mc_estimate_counts_the_takeoff_solve_and_warns_before_it(monkeypatch):
+@pytest.mark.parametrize(
+    "run",
+    [lambda: pv.monte_carlo(0.05, 64, dt=1e-5), lambda: pv.collocation(0.05, q=5, dt=1e-5)],
+    ids=["mc", "collocation"],
+)
+def test_the_ensemble_estimate_counts_the_takeoff_solve_and_warns_before_it(monkeypatch, run):
     # mc --dt 1e-6 --n 1000 took 110 s where its estimate said 5 s: the takeoff solve that finds
     # vartheta0 (~63 integrations of the first-order system at dt) was not counted, and ran before the warning
     monkeypatch.setattr(budget, "WARN_SECONDS", 1.0)
@@ -120,9 +125,9 @@ def test_the_mc_estimate_counts_the_takeoff_solve_and_warns_before_it(monkeypatc
         return real(eps, theta0, unknown, vartheta0, dt, *rest)
 
     monkeypatch.setattr(takeoff, "_solve", fine_solve_comes_after_the_warning)
-    seconds = _estimate_seconds(lambda: pv.monte_carlo(0.05, 64, dt=1e-5))
+    seconds = _estimate_seconds(run)
     solve = _solve_steps(1e-3) * 100 * budget.NS_PER_STEP[1] * 1e-9  # the same steps at dt = 1e-5
-    assert 0.8 * solve <= seconds <= 2.0 * solve  # 64 samples cost little beside the solve
+    assert 0.8 * solve <= seconds <= 2.0 * solve  # 64 samples or 25 nodes cost little beside the solve
 
 
 def test_the_mc_estimate_scales_with_the_step(monkeypatch):
