@@ -172,23 +172,44 @@ def test_a_client_that_is_not_the_default_one_follows_its_own_tasks(client, loca
     assert_identical(res, local["release"])
 
 
-def test_a_worker_killed_while_tasks_are_pending_changes_nothing(client, local):
+def test_a_worker_killed_while_tasks_are_pending_changes_nothing(client, local, monkeypatch):
+    # the client's loop is held at the first finished task until the kill: it submits the next task only
+    # as one finishes (at most a window of them in flight), so tasks are pending at the kill on any
+    # machine, however fast (the run could end before the kill, and the test asserted it had not)
+    from contextlib import contextmanager
+
+    from polevault import montecarlo
+
+    first, killed, finished = threading.Event(), threading.Event(), []
+
+    @contextmanager
+    def held_bar(total, **_):
+        def advance(count):
+            finished.append(count)
+            first.set()
+            assert killed.wait(60), "the worker was not killed"
+
+        yield advance
+
+    monkeypatch.setattr(montecarlo._progress, "bar", held_bar)
     before = client.run(os.getpid)
     out: dict = {}
     run = threading.Thread(
         target=lambda: out.update(res=pv.monte_carlo(SIGMA, N, mode="release", client=client, chunk=1280))
     )
     run.start()
-    deadline = time.monotonic() + 60
-    while not any(client.processing().values()):  # a task is running on some worker
-        assert time.monotonic() < deadline and run.is_alive()
-        time.sleep(0.01)
-    victim = next(iter(before.values()))
-    os.kill(victim, signal.SIGKILL)  # its running task and its results are lost; its nanny starts another
-    assert run.is_alive(), "the run ended before the worker was killed"
+    try:
+        assert first.wait(120), "no task finished"
+        busy = {addr for held in (client.has_what(), client.processing()) for addr, keys in held.items() if keys}
+        victim = next((pid for addr, pid in before.items() if addr in busy), next(iter(before.values())))
+        os.kill(victim, signal.SIGKILL)  # its running task and its results are lost; its nanny starts another
+        assert len(finished) == 1 and run.is_alive()  # held: 31 of the 32 tasks not merged at the kill
+    finally:
+        killed.set()
     run.join(120)
     assert not run.is_alive()
     assert_identical(out["res"], local["release"])  # 32 tasks: the lost ones recomputed, none merged twice
+    assert sum(finished) == N
     client.wait_for_workers(2, timeout=60)  # the module's cluster is whole again
     assert victim not in client.run(os.getpid).values()
 

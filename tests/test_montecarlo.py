@@ -584,15 +584,21 @@ def test_a_horizon_whose_step_grid_cannot_fit_memory_is_refused_before_starting(
         monte_carlo(0.05, 64, vartheta0=V0, t=[0.0, 1e9])
 
 
-def test_a_run_of_days_warns_with_its_estimated_duration_before_starting():
+@pytest.mark.parametrize("cores", [2, 128])
+def test_a_run_of_days_warns_with_its_estimated_duration_before_starting(monkeypatch, cores):
+    # the estimate is shared by the worker threads: n grows with them, so the run is days on any machine
+    # (10**12 samples were 11 h on 128 threads, and the test asked for days)
+    from polevault import samples
+
+    monkeypatch.setattr(samples, "default_threads", lambda: cores)
+    n = 10**12 * cores
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the warning aborts the run before any sample is integrated
         with pytest.raises(
             RuntimeWarning,
-            match=r"mc with 1000000000000 samples .* estimated to take about "
-            r"[0-9.]+ days",
+            match=rf"mc with {n} samples .* on {cores} thread\(s\) is estimated to take about [0-9.]+ days",
         ):
-            monte_carlo(0.05, 10**12, vartheta0=V0)
+            monte_carlo(0.05, n, vartheta0=V0)
 
 
 @pytest.mark.parametrize(
