@@ -226,7 +226,7 @@ def test_optimize_warns_of_a_huge_check_before_optimising(monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         with pytest.raises(RuntimeWarning, match="estimated to take"):
-            pv.optimize_takeoff(bounds={"theta0": (0.35, 0.87)}, check_n=10**15)
+            pv.optimize_takeoff(bounds={"theta0": (0.35, 0.87)}, check_n=10**12)  # days (10**15: refused)
 
 
 @pytest.mark.parametrize("points", [10**18, 10**30])
