@@ -587,7 +587,7 @@ def test_a_horizon_whose_step_grid_cannot_fit_memory_is_refused_before_starting(
 @pytest.mark.parametrize("cores", [2, 128])
 def test_a_run_of_days_warns_with_its_estimated_duration_before_starting(monkeypatch, cores):
     # the estimate is shared by the worker threads: n grows with them, so the run is days on any machine
-    # (10**12 samples were 11 h on 128 threads, and the test asked for days)
+    # (10**12 samples were 22 h on 128 threads, and the test asked for days)
     from polevault import samples
 
     monkeypatch.setattr(samples, "default_threads", lambda: cores)
