@@ -1093,7 +1093,20 @@ def _cmd_map(args) -> int:
     return 0
 
 
-def _add_stochastic(p, mode: str = "spring", files: str = "<method>.json and <method>.csv") -> None:
+#: every command's --mode: one default (clearance and optimize, which have no --mode, are release mode)
+MODE_DEFAULT = "release"
+_MODE_HELP = (
+    "release: each sample releases at its own tau_f and flies (the release outcomes, the apex among them); "
+    "spring: each stays on the spring over [0, tau_f] of the nominal vault, as the paper's Figs. 3-5 "
+    f"(default {MODE_DEFAULT}, in every command)"
+)
+
+
+def _add_mode(p) -> None:
+    p.add_argument("--mode", choices=("release", "spring"), default=MODE_DEFAULT, help=_MODE_HELP)
+
+
+def _add_stochastic(p, files: str = "<method>.json and <method>.csv") -> None:
     p.add_argument(
         "--sigma",
         default=None,
@@ -1121,12 +1134,7 @@ def _add_stochastic(p, mode: str = "spring", files: str = "<method>.json and <me
     p.add_argument(
         "--random", default=None, help="comma-separated random parameters of --sigma (default eps,vartheta0)"
     )
-    p.add_argument(
-        "--mode",
-        choices=("spring", "release"),
-        default=mode,
-        help=f"spring: stay on the spring over [0, tau_f]; release: each sample releases and flies (default {mode})",
-    )
+    _add_mode(p)
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument("--out", metavar="DIR", help=f"write {files} into DIR (created if missing)")
     _add_si(p, "the output is in metres and seconds, the files carry both", spread="--sigma, --random, --dist")
@@ -1213,7 +1221,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_takeoff)
 
     p = sub.add_parser(
-        "mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)", parents=[common], epilog=_EPILOG
+        "mc",
+        help="Monte Carlo moments of x(t), y(t) (and release outcomes)",
+        description="Mean and std of x(t), y(t) (and in release mode of the release outcomes) over n samples of "
+        "the random parameters drawn from counter-based streams (bit-identical for any chunking or thread count), "
+        "with standard errors; --scheduler runs them on Dask.",
+        parents=[common],
+        epilog=_EPILOG,
     )
     _add_stochastic(p)
     p.add_argument("--n", type=integer, default=3000, help="number of samples (default 3000)")
@@ -1221,7 +1235,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_execution(p)
     p.set_defaults(func=_cmd_mc)
 
-    p = sub.add_parser("pm", help="perturbation-method moments (order 1 or 2)", parents=[common], epilog=_EPILOG)
+    p = sub.add_parser(
+        "pm",
+        help="perturbation-method moments (order 1 or 2)",
+        description="Mean and std of x(t), y(t) (and the release outcomes) from the Taylor expansion in the random "
+        "parameters: one trajectory augmented with its first (and second) parameter derivatives, and the variance "
+        "share of each parameter.",
+        parents=[common],
+        epilog=_EPILOG,
+    )
     _add_stochastic(p)
     p.add_argument("--order", type=integer, default=1, metavar="{1,2}", help="Taylor order (default 1)")
     p.set_defaults(func=_cmd_pm)
@@ -1229,6 +1251,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "collocation",
         help="Gauss-Hermite stochastic collocation moments (q^d deterministic runs)",
+        description="Mean and std of x(t), y(t) (and the release outcomes) by a tensor Gauss rule of q nodes per "
+        "random parameter (Gauss-Hermite for Gaussians): q^d deterministic runs, the most accurate per run for "
+        "two or three parameters.",
         parents=[common],
         epilog=_EPILOG,
     )
@@ -1239,6 +1264,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "sweep",
         help="uncertainty moments over a full-factorial grid of parameters (one row per point)",
+        description="One study per point of a full-factorial --grid (eps, theta0, vartheta0, sigma, cv, or an "
+        "athlete's SI quantities): its takeoff and the mean and std of each output by --method, one row per point; "
+        "a point that fails keeps its row with the reason (the command fails if every point does).",
         parents=[common],
         epilog=_EPILOG,
     )
@@ -1260,7 +1288,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--theta0", type=angle, default=None, help="nominal plant angle when not swept (default 30deg)")
     p.add_argument("--vartheta0", type=number, default=None, help="nominal run-up speed (default: the ideal takeoff)")
     p.add_argument("--random", default=None, help="comma-separated random parameters (default eps,vartheta0)")
-    p.add_argument("--mode", choices=("spring", "release"), default="release", help="default release (the apex)")
+    _add_mode(p)
     p.add_argument("--dt", type=number, default=None, help="RK4 step (default 1e-3)")
     p.add_argument("--n", type=integer, default=3000, help="Monte Carlo samples per point (default 3000)")
     p.add_argument("--q", type=integer, default=5, help="collocation nodes per random parameter (default 5)")
@@ -1275,6 +1303,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "map",
         help="ideal takeoff speed and apex over a grid of eps x theta0 (CSV, JSON and a contour figure)",
+        description="The ideal takeoff (x' = 0 at release) at every point of a grid of eps x theta0, or of one "
+        "athlete's pole stiffness x plant angle: run-up speed, release time, apex and spring peak, and why a point "
+        "has no takeoff (the command fails if no point has one).",
         parents=[common],
         epilog=_EPILOG,
     )
@@ -1307,10 +1338,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "sobol",
         help="Sobol first-order and total indices (polynomial chaos on the collocation rule, or Monte Carlo)",
+        description="Global sensitivity: the share of each output's variance a random parameter explains alone "
+        "(first-order index) and with its interactions (total index), by polynomial chaos on the q^d collocation "
+        "rule or by the Monte Carlo Saltelli design with bootstrap confidence intervals.",
         parents=[common],
         epilog=_EPILOG,
     )
-    _add_stochastic(p, mode="release", files="sobol.json, sobol.csv (release outcomes) and sobol_t.csv (x, y)")
+    _add_stochastic(p, files="sobol.json, sobol.csv (release outcomes) and sobol_t.csv (x, y)")
     p.add_argument(
         "--method",
         choices=("collocation", "mc"),
@@ -1348,6 +1382,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "optimize",
         help="robust takeoff: the plant angle (and pole) maximising E[h] - k std[h] or P(h > H)",
+        description="The design (plant angle, pole, ...) maximising E[h] - k std[h] of the free-flight apex h, "
+        "or P(h > HEIGHT), under the spread, at the athlete's run-up speed; checked by Monte Carlo and set beside "
+        "the optimum at zero spread.",
         parents=[common],
         epilog=_EPILOG,
     )
@@ -1373,8 +1410,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "reproduce",
-        help="reproduce the paper: figures 2-6, table2.csv, summary.json, report.md",
-        description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution.",
+        help="reproduce the paper: fig2.png ... fig8.png, table2.csv, summary.json, report.md",
+        description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution (Fig. 6) "
+        "and the Sobol indices (Figs. 7, 8): writes fig2.png ... fig8.png, table2.csv, summary.json and report.md.",
         parents=[common],
         epilog=_EPILOG,
     )

@@ -1,4 +1,5 @@
-"""The paper's reproduction, the main job: figures 2-6, Table 2, a summary and a plain report."""
+"""The paper's reproduction, the main job: figures 2-8 (Figs. 6-8 beyond the paper: the apex distribution and
+the Sobol indices), Table 2, a summary and a plain report."""
 
 from __future__ import annotations
 

@@ -366,6 +366,8 @@ def test_collocation_out_writes_json_and_csv(capsys, tmp_path):
 
     args = [
         "collocation",
+        "--mode",
+        "spring",  # the library's default, compared with below
         "--q",
         "3",
         "--dt",
@@ -491,7 +493,7 @@ def test_every_numeric_option_fails_with_one_line(capsys, command, args, words):
 
 def test_integral_numbers_in_any_notation_are_integers(capsys):
     assert cli.main(["mc", "--n", "3e2", "--seed", "4.0", "--dt", "0.01", "--vartheta0", str(V0)]) == 0
-    assert "mc: spring mode, n = 300" in capsys.readouterr().out
+    assert "mc: release mode, n = 300" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize(
@@ -865,3 +867,40 @@ def test_debug_keeps_the_exit_status_of_an_interrupt(capsys, monkeypatch):
     assert code == 130
     err = capsys.readouterr().err
     assert "Traceback" in err and err.strip().splitlines()[-1] == "polevault mc: interrupted"
+
+
+def test_mode_has_one_default_in_every_command_and_each_help_states_it(capsys, monkeypatch):
+    """--mode defaulted to spring in mc, pm, collocation and to release in sweep, sobol."""
+    monkeypatch.setenv("COLUMNS", "10000")
+    parser = cli.build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, __import__("argparse")._SubParsersAction)).choices
+    with_mode = {name: sub for name, sub in commands.items() if "--mode" in sub._option_string_actions}
+    assert set(with_mode) == {"mc", "pm", "collocation", "sweep", "sobol"}
+    for name, sub in with_mode.items():
+        assert sub._option_string_actions["--mode"].default == "release", name
+        assert "(default release, in every command)" in sub.format_help(), name
+
+
+def test_mc_pm_collocation_default_to_release_mode(capsys):
+    for argv, head in (
+        (["mc", "--n", "300", "--dt", "0.01"], "mc: release mode"),
+        (["pm", "--dt", "0.01"], "pm1: release mode"),
+        (["collocation", "--q", "3", "--dt", "0.01"], "gh3: release mode"),
+    ):
+        assert cli.main(argv) == 0
+        out = capsys.readouterr().out
+        assert out.startswith(head) and "apex" in out, out
+
+
+def test_every_command_has_a_description_and_reproduce_names_what_it_writes(capsys, monkeypatch):
+    from polevault.reproduce import FIGURES
+
+    monkeypatch.setenv("COLUMNS", "10000")
+    parser = cli.build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, __import__("argparse")._SubParsersAction)).choices
+    for name, sub in commands.items():
+        assert sub.description and len(sub.description) > 40, name
+    text = commands["reproduce"].format_help()
+    assert f"{FIGURES[0]} ... {FIGURES[-1]}" in text and "Figs. 2-5" in text
+    top = parser.format_help()
+    assert f"{FIGURES[0]} ... {FIGURES[-1]}" in top  # the command list says the same

@@ -61,7 +61,7 @@ def test_on_a_terminal_the_cli_shows_the_bar_unless_quiet(monkeypatch, capsys, q
     monkeypatch.setattr(sys, "stderr", terminal)
     assert cli.main(["mc", "--n", "640"] + (["--quiet"] if quiet else [])) == 0
     assert ("mc:" in terminal.getvalue()) is not quiet
-    assert "mc: spring mode, n = 640" in capsys.readouterr().out
+    assert "mc: release mode, n = 640" in capsys.readouterr().out
 
 
 def test_auto_waits_for_the_delay_before_showing_anything(monkeypatch):
