@@ -247,6 +247,54 @@ class Moments:
         for f in fields(self):
             object.__setattr__(self, f.name, frozen(getattr(self, f.name)))
 
+    def __repr__(self) -> str:
+        # a summary: the arrays (101 points each) are in the fields and in to_dict()
+        from ._tables import span
+
+        parts = [
+            f"method={self.method!r}",
+            f"mode={self.mode!r}",
+            f"n={self.n}",
+            f"n_failed={self.n_failed}",
+            f"t: {span(self.t)}",
+        ]
+        if len(self.t):
+            parts += [
+                f"{c}(t={self.t[-1]:.6g}) = {getattr(self, c)[-1]:.6g}" for c in ("mean_x", "std_x", "mean_y", "std_y")
+            ]
+        if self.release:
+            parts += [f"release {name} = ({mu:.6g}, {sd:.6g})" for name, (mu, sd) in self.release.items()]
+        if self.shares:
+            parts.append(f"shares of {', '.join(self.shares)}")
+        return f"Moments({', '.join(parts)})"
+
+    def to_pandas(self, release: bool = False):
+        """The moments as a ``pandas.DataFrame`` (pandas is optional: ``pip install 'polevault[tables]'``).
+
+        Parameters
+        ----------
+        release : bool
+            False (default): one row per output time ``t``, columns t, mean_x, std_x, mean_y, std_y (and
+            Monte Carlo's standard errors se_mean_x, se_std_x, se_mean_y, se_std_y).  True: one row per
+            release outcome (index ``output``), columns mean, std (and se_mean, se_std); release mode only.
+        """
+        from ._tables import pandas
+
+        pd = pandas("Moments.to_pandas")
+        curves = ("mean_x", "std_x", "mean_y", "std_y")
+        if not release:
+            data = {"t": self.t, **{c: getattr(self, c) for c in curves}}
+            if self.se is not None:
+                data.update({f"se_{c}": self.se[c] for c in curves})
+            return pd.DataFrame({k: np.asarray(v) for k, v in data.items()})
+        if self.release is None:
+            raise ValueError(f"`release=True` needs release-mode moments, got mode={self.mode!r}")
+        rows = {name: {"mean": mu, "std": sd} for name, (mu, sd) in self.release.items()}
+        if self.se is not None and "release" in self.se:
+            for name, (se_mu, se_sd) in self.se["release"].items():
+                rows[name].update(se_mean=se_mu, se_std=se_sd)
+        return pd.DataFrame.from_dict(rows, orient="index").rename_axis("output")
+
     def to_dict(self) -> dict:
         return {f.name: plain(getattr(self, f.name)) for f in fields(self)}
 

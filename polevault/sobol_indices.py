@@ -196,6 +196,50 @@ class SobolResult:
         for f in fields(self):
             object.__setattr__(self, f.name, moments.frozen(getattr(self, f.name)))
 
+    def __repr__(self) -> str:
+        # a summary: the indices of x(t), y(t) (101 points each) are in the fields and in to_pandas()
+        from ._tables import span
+
+        what = f"q={self.q}" if self.method == "collocation" else f"n_base={self.n_base}"
+        parts = [f"method={self.method!r}", what, f"mode={self.mode!r}", f"n={self.n}", f"params={self.params}"]
+        if self.t is not None:
+            parts.append(f"t: {span(self.t)}")
+        for out in self.outputs:
+            first, total = self.first[out], self.total[out]
+            last = "" if isinstance(next(iter(first.values()), 0.0), float) else " (last t)"
+            pairs = ", ".join(
+                f"{p} {float(np.atleast_1d(first[p])[-1]):.4f}/{float(np.atleast_1d(total[p])[-1]):.4f}"
+                for p in self.params
+            )
+            parts.append(f"{out}{last} first/total: {pairs}")
+        return f"SobolResult({', '.join(parts)})"
+
+    def to_pandas(self):
+        """The indices as a ``pandas.DataFrame`` (pandas is optional: ``pip install 'polevault[tables]'``): one
+        row per output, parameter and, for x and y, output time; columns output, param, t (NaN for a release
+        outcome), first, total (and with Monte Carlo first_low, first_high, total_low, total_high)."""
+        from ._tables import pandas
+
+        pd = pandas("SobolResult.to_pandas")
+        frames = []
+        for out in self.outputs:
+            for p in self.params:
+                first, total = np.atleast_1d(self.first[out][p]), np.atleast_1d(self.total[out][p])
+                scalar = np.ndim(self.first[out][p]) == 0
+                data = {
+                    "output": out,
+                    "param": p,
+                    "t": np.nan if scalar else np.asarray(self.t),
+                    "first": first,
+                    "total": total,
+                }
+                if self.first_ci is not None:
+                    fci = np.reshape(self.first_ci[out][p], (-1, 2))
+                    tci = np.reshape(self.total_ci[out][p], (-1, 2))
+                    data.update(first_low=fci[:, 0], first_high=fci[:, 1], total_low=tci[:, 0], total_high=tci[:, 1])
+                frames.append(pd.DataFrame(data))
+        return pd.concat(frames, ignore_index=True)
+
     def to_dict(self) -> dict:
         """Every field as plain Python (for JSON)."""
         return {f.name: moments.plain(getattr(self, f.name)) for f in fields(self)}

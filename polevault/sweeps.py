@@ -31,7 +31,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from . import budget, distributions, kernels, outputs, quadrature, samples, stochastic, validate
+from . import _tables, budget, distributions, kernels, outputs, quadrature, samples, stochastic, validate
 from . import progress as _progress
 from .parameters import SPACE
 
@@ -50,7 +50,6 @@ RELEASE_HORIZON = 7.0
 POINT_BYTES = 4096
 #: errors that fail one point (a bad value at that point); any other exception is a bug and propagates
 POINT_ERRORS = (ValueError, ArithmeticError, RuntimeError)  # RuntimeError: IntegrationError, Newton
-_TABLES = "pip install 'polevault[tables]'"
 
 
 @dataclass(frozen=True)
@@ -316,6 +315,17 @@ class SweepResult:
         object.__setattr__(self, "rows", tuple(MappingProxyType(dict(r)) for r in self.rows))
         object.__setattr__(self, "grid", MappingProxyType({k: tuple(v) for k, v in self.grid.items()}))
 
+    def __repr__(self) -> str:
+        # a summary: the rows are in ``rows`` and in to_pandas()
+        axes = ", ".join(
+            f"{k}: {len(v)} in [{min(v):.6g}, {max(v):.6g}]" if len(v) > 1 else f"{k}={v[0]:.6g}"
+            for k, v in self.grid.items()
+        )
+        return (
+            f"SweepResult(method={self.method!r}, mode={self.mode!r}, outputs={self.outputs}, {len(self.rows)} "
+            f"points ({len(self.failed)} failed), grid {axes})"
+        )
+
     @property
     def varying(self) -> tuple[str, ...]:
         """The grid names with more than one value."""
@@ -372,10 +382,7 @@ class SweepResult:
 
     def to_pandas(self):
         """The rows as a ``pandas.DataFrame`` (pandas is optional: ``pip install 'polevault[tables]'``)."""
-        try:
-            import pandas as pd
-        except ImportError:
-            raise ImportError(f"SweepResult.to_pandas needs pandas: {_TABLES}") from None
+        pd = _tables.pandas("SweepResult.to_pandas")
         return pd.DataFrame([dict(r) for r in self.rows], columns=list(self.columns))
 
     def to_csv(self, path, *, stage: outputs.Stage | None = None, vaulter=None) -> None:

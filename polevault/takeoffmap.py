@@ -621,6 +621,34 @@ class TakeoffMap:
     def shape(self) -> tuple[int, int]:
         return self.status.shape
 
+    def __repr__(self) -> str:
+        # a summary: the (len(eps), len(theta0)) arrays are in the fields and in to_pandas()
+        from ._tables import span
+
+        found = int(np.count_nonzero(self.status == 0))
+        return (
+            f"TakeoffMap({self.shape[0]} eps x {self.shape[1]} theta0, eps: {span(self.eps)}, "
+            f"theta0: {span(self.theta0)} rad, {found} of {self.status.size} with an ideal takeoff, "
+            f"vartheta0: {span(self.vartheta0)}, apex_height: {span(self.apex_height)}, dt={self.dt:g}, "
+            f"t_max={self.t_max:g})"
+        )
+
+    def to_pandas(self):
+        """The grid as a ``pandas.DataFrame`` (pandas is optional: ``pip install 'polevault[tables]'``): one row
+        per point (eps varying slowest), columns eps, theta0, vartheta0, release_time, apex_height,
+        spring_peak_height, spring_peak_time (NaN where there is no takeoff), status, reason, roots, scanned."""
+        from ._tables import pandas
+
+        pd = pandas("TakeoffMap.to_pandas")
+        eps, theta0 = np.meshgrid(self.eps, self.theta0, indexing="ij")
+        data = {"eps": eps.ravel(), "theta0": theta0.ravel()}
+        data.update({name: getattr(self, name).ravel() for name in _VALUES})
+        data["status"] = self.status.ravel()
+        data["reason"] = [MESSAGES[int(c)] for c in self.status.ravel()]
+        data["roots"] = self.roots.ravel()
+        data["scanned"] = self.scanned.ravel()
+        return pd.DataFrame(data)
+
     @property
     def n_failed(self) -> int:
         return int(np.count_nonzero(self.status))
