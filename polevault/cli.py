@@ -514,15 +514,59 @@ def _progress(args) -> bool | None:
     return False if args.quiet else None
 
 
+def _add_plot(p, what: str) -> None:
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        help=f"also draw {what} into FILE; its extension (.png, .pdf, .svg, ...) sets the format",
+    )
+
+
+def _check_plot(args) -> None:
+    """``--plot FILE``: an image extension, a regular file or a new one, checked before computing."""
+    if args.plot:
+        from .plots import image_format
+
+        image_format(args.plot, "--plot")
+        outputs.check_file(args.plot, "--plot")
+
+
+def _draw(args, figure) -> None:
+    """Draw ``figure()`` into ``--plot FILE`` (nothing without --plot)."""
+    if args.plot:
+        from .plots import save
+
+        save(figure(), args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+
+
+def _moments_plot(args) -> None:
+    """The moments' --plot: checked before computing; it draws the model's numbers (tau, x/R0, y/R0)."""
+    _check_plot(args)
+    if args.plot and any(getattr(args, name, None) is not None for name in _SI_OPTIONS):
+        raise ValueError(
+            "`--plot` draws y(t) in the model's units (tau, y/R0), not with the SI options: give --eps --theta0 "
+            "--vartheta0, or use --out for the SI columns"
+        )
+
+
+def _band(res):
+    from .plots import band_figure
+
+    return band_figure({res.method: res}, "y")
+
+
 def _cmd_mc(args) -> int:
     from .montecarlo import monte_carlo
 
     _moment_files(args.out, "mc")
+    _moments_plot(args)
     study, vaulter = _stochastic_args(args)
     with _client(args) as client:
         res = monte_carlo(n=args.n, seed=args.seed, client=client, progress=_progress(args), **study)
     _print_moments(res, vaulter)
     _write_moments(res, args.out, vaulter)
+    _draw(args, lambda: _band(res))
     return 0
 
 
@@ -530,10 +574,12 @@ def _cmd_pm(args) -> int:
     from .perturb import perturbation
 
     _moment_files(args.out, f"pm{args.order}")
+    _moments_plot(args)
     study, vaulter = _stochastic_args(args)
     res = perturbation(order=args.order, **study)
     _print_moments(res, vaulter)
     _write_moments(res, args.out, vaulter)
+    _draw(args, lambda: _band(res))
     return 0
 
 
@@ -541,10 +587,12 @@ def _cmd_collocation(args) -> int:
     from .quadrature import collocation
 
     _moment_files(args.out, f"gh{args.q}")
+    _moments_plot(args)
     study, vaulter = _stochastic_args(args)
     res = collocation(q=args.q, **study)
     _print_moments(res, vaulter)
     _write_moments(res, args.out, vaulter)
+    _draw(args, lambda: _band(res))
     return 0
 
 
@@ -588,6 +636,10 @@ def _cmd_sweep(args) -> int:
     grid = _grid(args.grid)
     files = ["sweep.json", "sweep.csv"] + (["sweep.png"] if sum(len(v) > 1 for v in grid.values()) == 2 else [])
     paths = outputs.check_files(args.out, files, "--out") if args.out else []
+    _check_plot(args)
+    if args.plot and "sweep.png" not in files:
+        varying = [name for name, values in grid.items() if len(values) > 1]
+        raise ValueError(f"`--plot` draws a heat map over two swept parameters, got {len(varying)} that vary")
     vaulter = _sweep_vaulter(args, grid)
     given = {k: v for k, v in _nominal_args(args).items() if v is not None} if vaulter is None else {"vaulter": vaulter}
     if args.dt is not None:
@@ -626,6 +678,12 @@ def _cmd_sweep(args) -> int:
             if len(paths) == 3:
                 res.heatmap(value, paths[2], stage=stage, vaulter=vaulter)
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
+    if args.plot:
+        from .units import KIND_OF, si_name
+
+        first = f"{res.outputs[0]}_mean"
+        res.heatmap(first if vaulter is None else si_name(first, KIND_OF[res.outputs[0]]), args.plot, vaulter=vaulter)
+        print(f"wrote {args.plot}", file=sys.stderr)
     return 0
 
 
@@ -777,6 +835,7 @@ def _cmd_sobol(args) -> int:
     from .sobol_indices import _outputs, sobol
 
     paths = _sobol_files(args.out, _outputs(args.outputs, args.mode))
+    _check_plot(args)
     if args.scheduler is not None and args.method != "mc":
         raise ValueError(f"`--scheduler` runs --method mc on a Dask cluster, got --method {args.method}")
     study, vaulter = _stochastic_args(args)
@@ -795,7 +854,15 @@ def _cmd_sobol(args) -> int:
     si = None if vaulter is None else res.to_physical(vaulter)
     _print_sobol(res, vaulter, si)
     _write_sobol(res, paths, si)
+    _draw(args, lambda: _sobol_figure(res))
     return 0
+
+
+def _sobol_figure(res):
+    """--plot of sobol: the release outcomes' bar chart, or without them the indices of x(t), y(t)."""
+    from .sobol_plots import bar_figure, time_figure
+
+    return bar_figure(res) if any(o not in ("x", "y") for o in res.outputs) else time_figure(res)
 
 
 def _spread_args(args) -> dict:
@@ -1051,6 +1118,7 @@ def _cmd_map(args) -> int:
 
     if args.out:
         outputs.check_files(args.out, FILES, "--out")
+    _check_plot(args)
     athlete = _map_athlete(args)
     if athlete is None:
         eps = _grid_axis("0.05:0.2:16" if args.eps is None else args.eps, number, "--eps")
@@ -1090,6 +1158,9 @@ def _cmd_map(args) -> int:
     if args.out:
         paths = write_map(res, args.out, vaulter=athlete)
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
+    from .map_plots import takeoff_map_figure
+
+    _draw(args, lambda: takeoff_map_figure(res))
     return 0
 
 
@@ -1230,6 +1301,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_EPILOG,
     )
     _add_stochastic(p)
+    _add_plot(p, "the mean +- std of y(t) and its std (as the paper's Fig. 4)")
     p.add_argument("--n", type=integer, default=3000, help="number of samples (default 3000)")
     p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
     _add_execution(p)
@@ -1245,6 +1317,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_EPILOG,
     )
     _add_stochastic(p)
+    _add_plot(p, "the mean +- std of y(t) and its std (as the paper's Fig. 4)")
     p.add_argument("--order", type=integer, default=1, metavar="{1,2}", help="Taylor order (default 1)")
     p.set_defaults(func=_cmd_pm)
 
@@ -1258,6 +1331,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_EPILOG,
     )
     _add_stochastic(p)
+    _add_plot(p, "the mean +- std of y(t) and its std (as the paper's Fig. 4)")
     p.add_argument("--q", type=integer, default=5, help="nodes per random parameter (default 5)")
     p.set_defaults(func=_cmd_collocation)
 
@@ -1296,6 +1370,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--out", metavar="DIR", help="write sweep.json, sweep.csv (and sweep.png when two parameters vary) into DIR"
     )
+    _add_plot(p, "the heat map of the first output's mean over the two swept parameters")
     _add_si(p, "each point is that athlete's vault, an unknown speed its ideal takeoff; the output is in SI units")
     _add_execution(p)
     p.set_defaults(func=_cmd_sweep)
@@ -1333,6 +1408,7 @@ def build_parser() -> argparse.ArgumentParser:
         "finds a second takeoff appearing between neighbours; some 100 times slower)",
     )
     p.add_argument("--out", metavar="DIR", help="write takeoff_map.json, .csv and .png into DIR")
+    _add_plot(p, "the contours of vartheta0 and the apex over the grid (the --out figure)")
     p.set_defaults(func=_cmd_map)
 
     p = sub.add_parser(
@@ -1360,6 +1436,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=integer, default=0, help="random seed of mc and its bootstrap (default 0)")
     p.add_argument("--n-boot", type=integer, default=200, help="bootstrap replicates of mc (default 200)")
+    _add_plot(p, "the indices: a bar chart of the release outcomes', or those of x(t), y(t) over time")
     _add_execution(p)
     p.set_defaults(func=_cmd_sobol)
 

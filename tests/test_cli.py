@@ -663,6 +663,15 @@ _WRITERS = {
     "clearance --out": (["clearance", "1.6", "--out", "{file}"], "polevault.clearance", "clearance_probability"),
     "optimize --out": (["optimize", "--out", "{file}"], "polevault.optimize", "optimize_takeoff"),
     "optimize --plot": (["optimize", "--plot", "{file}"], "polevault.optimize", "optimize_takeoff"),
+    "mc --plot": (["mc", "--plot", "{file}"], "polevault.montecarlo", "monte_carlo"),
+    "collocation --plot": (["collocation", "--plot", "{file}"], "polevault.quadrature", "collocation"),
+    "sweep --plot": (
+        ["sweep", "--grid", "eps=0.1,0.12", "--grid", "theta0=0.5,0.6", "--plot", "{file}"],
+        "polevault.sweeps",
+        "sweep",
+    ),
+    "map --plot": (["map", "--plot", "{file}"], "polevault.takeoffmap", "takeoff_map"),
+    "sobol --plot": (["sobol", "--plot", "{file}"], "polevault.sobol_indices", "sobol"),
     "mc --out": (["mc", "--out", "{dir}"], "polevault.montecarlo", "monte_carlo"),
     "sweep --out": (["sweep", "--grid", "eps=0.1,0.12", "--out", "{dir}"], "polevault.sweeps", "sweep"),
     "map --out": (["map", "--out", "{dir}"], "polevault.takeoffmap", "takeoff_map"),
@@ -904,3 +913,66 @@ def test_every_command_has_a_description_and_reproduce_names_what_it_writes(caps
     assert f"{FIGURES[0]} ... {FIGURES[-1]}" in text and "Figs. 2-5" in text
     top = parser.format_help()
     assert f"{FIGURES[0]} ... {FIGURES[-1]}" in top  # the command list says the same
+
+
+# --- --plot on every command that has a figure ---------------------------------------------------------------
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["mc", "--n", "300", "--dt", "0.01"],
+        ["pm", "--dt", "0.01"],
+        ["collocation", "--q", "3", "--dt", "0.01"],
+        ["sobol", "--q", "3", "--dt", "0.01"],
+        ["sobol", "--q", "3", "--dt", "0.01", "--mode", "spring"],  # no release outcome: x(t), y(t) over time
+        ["map", "--eps", "0.08:0.1:2", "--theta0", "25deg:30deg:2"],
+        ["sweep", "--grid", "eps=0.08,0.1", "--grid", "theta0=25deg,30deg"],
+    ],
+    ids=["mc", "pm", "collocation", "sobol", "sobol-spring", "map", "sweep"],
+)
+def test_plot_draws_the_figure_into_the_file(capsys, tmp_path, argv):
+    path = tmp_path / "sub" / "fig.png"
+    assert cli.main([*argv, "--plot", str(path)]) == 0
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert capsys.readouterr().err.strip().splitlines()[-1] == f"wrote {path}"
+    assert sorted(p.name for p in path.parent.iterdir()) == ["fig.png"]
+
+
+def test_mc_plot_draws_the_moments_of_the_run(capsys, tmp_path, monkeypatch):
+    import polevault as pv
+    from polevault import plots
+
+    drawn = []
+    real = plots.save
+    monkeypatch.setattr(plots, "save", lambda fig, path, **kw: (drawn.append(fig.axes), real(fig, path, **kw)))
+    assert cli.main(["mc", "--n", "300", "--dt", "0.01", "--plot", str(tmp_path / "mc.png")]) == 0
+    ref = pv.monte_carlo(0.05, n=300, dt=0.01, mode="release")
+    ax_mean, ax_std = drawn[0]
+    np.testing.assert_array_equal(ax_mean.lines[0].get_ydata(), ref.mean_y)
+    np.testing.assert_array_equal(ax_std.lines[0].get_ydata(), ref.std_y)
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["sweep", "--grid", "eps=0.08,0.1", "--plot"], ["`--plot` draws a heat map over two swept parameters, got 1"]),
+        (
+            ["mc", "--mass", "80", "--pole-length", "5", "--speed", "9.5", "--plot"],
+            ["`--plot` draws y(t)", "SI options"],
+        ),
+        (["map", "--plot"], ["`--plot` must end in an image extension"]),
+    ],
+)
+def test_plot_refusals_come_before_computing(capsys, tmp_path, monkeypatch, argv, words):
+    import importlib
+
+    module, name = _COMPUTE_OF[argv[0]]
+    monkeypatch.setattr(importlib.import_module(module), name, lambda *a, **k: pytest.fail("computed"))
+    import polevault.vaulter
+
+    monkeypatch.setattr(polevault.vaulter.Vaulter, "solve", lambda self: pytest.fail("solved the takeoff"))
+    target = str(tmp_path / ("fig" if argv[0] == "map" else "fig.png"))
+    assert _exit([*argv, target]) == 2
+    line = _one_line(capsys, f"polevault {argv[0]}: error: ")
+    for word in words:
+        assert word in line, (word, line)
+    assert list(tmp_path.iterdir()) == []
