@@ -174,7 +174,17 @@ def test_a_failure_while_computing_leaves_no_file(tmp_path, capsys, monkeypatch)
 @pytest.mark.parametrize("command", ["mc", "pm", "collocation"])
 def test_dist_and_correlation_reach_the_library(tmp_path, capsys, command):
     out = tmp_path / command
-    argv = [command, "--dist", "eps=lognormal:0.1", "--dist", "vartheta0=uniform:0.05", "--dt", "1e-2"]
+    argv = [
+        command,
+        "--mode",
+        "spring",
+        "--dist",
+        "eps=lognormal:0.1",
+        "--dist",
+        "vartheta0=uniform:0.05",
+        "--dt",
+        "1e-2",
+    ]
     argv += ["--correlation", "vartheta0,eps=0.4", "--vartheta0", str(V0), "--out", str(out)]
     extra = {"mc": ["--n", "256"], "pm": [], "collocation": ["--q", "3"]}[command]
     assert cli.main(argv + extra) == 0
@@ -197,7 +207,8 @@ def test_dist_and_correlation_reach_the_library(tmp_path, capsys, command):
 
 
 def test_correlation_of_sigma_parameters_is_in_the_parameter_order(capsys):
-    argv = ["pm", "--random", "theta0,eps,vartheta0", "--correlation", "theta0,eps=-0.3", "--vartheta0", str(V0)]
+    argv = ["pm", "--mode", "spring", "--random", "theta0,eps,vartheta0", "--correlation", "theta0,eps=-0.3"]
+    argv += ["--vartheta0", str(V0)]
     assert cli.main(argv + ["--correlation", "vartheta0,theta0=0.2", "--dt", "1e-2"]) == 0
     printed = capsys.readouterr().out
     c = np.eye(3)
@@ -257,7 +268,7 @@ def test_bad_correlations_are_the_library_messages(capsys, args, words):
 
 
 def test_sigma_still_defaults_to_five_percent_on_eps_and_vartheta0(capsys):
-    assert cli.main(["pm", "--vartheta0", str(V0), "--dt", "1e-2"]) == 0
+    assert cli.main(["pm", "--mode", "spring", "--vartheta0", str(V0), "--dt", "1e-2"]) == 0
     printed = capsys.readouterr().out
     ref = pv.perturbation(0.05, dt=1e-2, vartheta0=V0)
     row = next(line for line in printed.splitlines() if line.strip().startswith("3.3"))
