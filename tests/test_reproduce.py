@@ -181,6 +181,8 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
 def test_cli_mc_writes_json_and_csv(tmp_path, capsys):
     args = [
         "mc",
+        "--mode",
+        "spring",  # as the library's default, compared with below
         "--n",
         "300",
         "--seed",
