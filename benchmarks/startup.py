@@ -25,8 +25,14 @@ from . import standalone
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-#: command name -> CLI arguments (``mc`` with a small n: start-up, not throughput)
-COMMANDS = {"takeoff": ["takeoff"], "mc": ["mc", "--n", "200"], "pm": ["pm"], "collocation": ["collocation"]}
+#: command name -> CLI arguments (``mc`` with a small n: start-up, not throughput; spring mode, as the figures in
+#: the README's start-up table were measured before --mode defaulted to release)
+COMMANDS = {
+    "takeoff": ["takeoff"],
+    "mc": ["mc", "--n", "200", "--mode", "spring"],
+    "pm": ["pm", "--mode", "spring"],
+    "collocation": ["collocation", "--mode", "spring"],
+}
 WARM_REPEATS = 3
 #: cold runs per command (one alone swung by 1-2 s on this VM)
 COLD_REPEATS = 3
