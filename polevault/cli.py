@@ -2,8 +2,9 @@
 
 Every failure is one line on stderr: ``polevault <command>: error: ...`` with exit status 2 for a
 usage error (an argument or output path, found before anything is computed), ``... failed: ...``
-with 1 for a failure while running, ``... interrupted`` with 130 on Ctrl-C.  ``--debug`` (or
-``POLEVAULT_DEBUG=1``) lets an unexpected error's traceback through, for bug reports.
+with 1 for a failure while running (a run whose every point or sample failed included), ``... interrupted``
+with 130 on Ctrl-C.  ``--debug`` (or ``POLEVAULT_DEBUG=1``) also shows the traceback, for bug reports,
+without changing the exit status (an unexpected error's traceback is let through: exit 1).
 """
 
 from __future__ import annotations
@@ -1231,11 +1232,14 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-_DEBUG_HELP = f"on an unexpected error, show the Python traceback (for bug reports; also {DEBUG_ENV}=1)"
+_DEBUG_HELP = (
+    f"on an error, show the Python traceback (for bug reports; the exit status stays the same; also {DEBUG_ENV}=1)"
+)
 _EPILOG = (
-    f"Exit status: 0 done, 1 failed while running, 2 usage error (found before computing), "
-    f"130 interrupted (Ctrl-C), 143 terminated (SIGTERM); every error is one line on stderr, and no output "
-    f"file is left half-written. --debug or {DEBUG_ENV}=1 shows the traceback of an unexpected error."
+    f"Exit status: 0 done, 1 failed while running (also when every point or sample of the run failed), 2 usage "
+    f"error (found before computing), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); every error is one line "
+    f"on stderr, and no output file is left half-written. --debug or {DEBUG_ENV}=1 also shows the traceback, "
+    f"with the same exit status."
 )
 
 
