@@ -2,8 +2,9 @@
 
 Every failure is one line on stderr: ``polevault <command>: error: ...`` with exit status 2 for a
 usage error (an argument or output path, found before anything is computed), ``... failed: ...``
-with 1 for a failure while running, ``... interrupted`` with 130 on Ctrl-C.  ``--debug`` (or
-``POLEVAULT_DEBUG=1``) lets an unexpected error's traceback through, for bug reports.
+with 1 for a failure while running (a run whose every point or sample failed included), ``... interrupted``
+with 130 on Ctrl-C.  ``--debug`` (or ``POLEVAULT_DEBUG=1``) also shows the traceback, for bug reports,
+without changing the exit status (an unexpected error's traceback is let through: exit 1).
 """
 
 from __future__ import annotations
@@ -576,10 +577,53 @@ def _progress(args) -> bool | None:
     return False if args.quiet else None
 
 
+def _add_plot(p, what: str) -> None:
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        help=f"also draw {what} into FILE; its extension (.png, .pdf, .svg, ...) sets the format",
+    )
+
+
+def _check_plot(args) -> None:
+    """``--plot FILE``: an image extension, a regular file or a new one, checked before computing."""
+    if args.plot:
+        from .plots import image_format
+
+        image_format(args.plot, "--plot")
+        outputs.check_file(args.plot, "--plot")
+
+
+def _draw(args, figure) -> None:
+    """Draw ``figure()`` into ``--plot FILE`` (nothing without --plot)."""
+    if args.plot:
+        from .plots import save
+
+        save(figure(), args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+
+
+def _moments_plot(args) -> None:
+    """The moments' --plot: checked before computing; it draws the model's numbers (tau, x/R0, y/R0)."""
+    _check_plot(args)
+    if args.plot and any(getattr(args, name, None) is not None for name in _SI_OPTIONS):
+        raise ValueError(
+            "`--plot` draws y(t) in the model's units (tau, y/R0), not with the SI options: give --eps --theta0 "
+            "--vartheta0, or use --out for the SI columns"
+        )
+
+
+def _band(res):
+    from .plots import band_figure
+
+    return band_figure({res.method: res}, "y")
+
+
 def _cmd_mc(args) -> int:
     from .montecarlo import monte_carlo
 
     _moment_files(args.out, "mc")
+    _moments_plot(args)
     study, vaulter = _stochastic_args(args)
     with _client(args) as client:
         res = monte_carlo(
@@ -592,6 +636,7 @@ def _cmd_mc(args) -> int:
         )
     _print_moments(res, vaulter)
     _write_moments(res, args.out, vaulter)
+    _draw(args, lambda: _band(res))
     return 0
 
 
@@ -599,10 +644,12 @@ def _cmd_pm(args) -> int:
     from .perturb import perturbation
 
     _moment_files(args.out, f"pm{args.order}")
+    _moments_plot(args)
     study, vaulter = _stochastic_args(args)
     res = perturbation(order=args.order, **study)
     _print_moments(res, vaulter)
     _write_moments(res, args.out, vaulter)
+    _draw(args, lambda: _band(res))
     return 0
 
 
@@ -610,10 +657,12 @@ def _cmd_collocation(args) -> int:
     from .quadrature import collocation
 
     _moment_files(args.out, f"gh{args.q}")
+    _moments_plot(args)
     study, vaulter = _stochastic_args(args)
     res = collocation(q=args.q, **study)
     _print_moments(res, vaulter)
     _write_moments(res, args.out, vaulter)
+    _draw(args, lambda: _band(res))
     return 0
 
 
@@ -657,6 +706,10 @@ def _cmd_sweep(args) -> int:
     grid = _grid(args.grid)
     files = ["sweep.json", "sweep.csv"] + (["sweep.png"] if sum(len(v) > 1 for v in grid.values()) == 2 else [])
     paths = outputs.check_files(args.out, files, "--out") if args.out else []
+    _check_plot(args)
+    if args.plot and "sweep.png" not in files:
+        varying = [name for name, values in grid.items() if len(values) > 1]
+        raise ValueError(f"`--plot` draws a heat map over two swept parameters, got {len(varying)} that vary")
     vaulter = _sweep_vaulter(args, grid)
     given = {k: v for k, v in _nominal_args(args).items() if v is not None} if vaulter is None else {"vaulter": vaulter}
     if args.dt is not None:
@@ -696,6 +749,12 @@ def _cmd_sweep(args) -> int:
             if len(paths) == 3:
                 res.heatmap(value, paths[2], stage=stage, vaulter=vaulter)
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
+    if args.plot:
+        from .units import KIND_OF, si_name
+
+        first = f"{res.outputs[0]}_mean"
+        res.heatmap(first if vaulter is None else si_name(first, KIND_OF[res.outputs[0]]), args.plot, vaulter=vaulter)
+        print(f"wrote {args.plot}", file=sys.stderr)
     return 0
 
 
@@ -842,6 +901,7 @@ def _cmd_sobol(args) -> int:
     from .sobol_indices import _outputs, sobol
 
     paths = _sobol_files(args.out, _outputs(args.outputs, args.mode))
+    _check_plot(args)
     if args.scheduler is not None and args.method != "mc":
         raise ValueError(f"`--scheduler` runs --method mc on a Dask cluster, got --method {args.method}")
     study, vaulter = _stochastic_args(args)
@@ -861,7 +921,15 @@ def _cmd_sobol(args) -> int:
     si = None if vaulter is None else res.to_physical(vaulter)
     _print_sobol(res, vaulter, si)
     _write_sobol(res, paths, si)
+    _draw(args, lambda: _sobol_figure(res))
     return 0
+
+
+def _sobol_figure(res):
+    """--plot of sobol: the release outcomes' bar chart, or without them the indices of x(t), y(t)."""
+    from .sobol_plots import bar_figure, time_figure
+
+    return bar_figure(res) if any(o not in ("x", "y") for o in res.outputs) else time_figure(res)
 
 
 def _spread_args(args) -> dict:
@@ -1120,6 +1188,7 @@ def _cmd_map(args) -> int:
 
     if args.out:
         outputs.check_files(args.out, FILES, "--out")
+    _check_plot(args)
     athlete = _map_athlete(args)
     if athlete is None:
         eps = _grid_axis("0.05:0.2:16" if args.eps is None else args.eps, number, "--eps")
@@ -1160,10 +1229,26 @@ def _cmd_map(args) -> int:
     if args.out:
         paths = write_map(res, args.out)  # an SI map writes its SI columns
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
+    from .map_plots import takeoff_map_figure
+
+    _draw(args, lambda: takeoff_map_figure(res))
     return 0
 
 
-def _add_stochastic(p, mode: str = "spring", files: str = "<method>.json and <method>.csv") -> None:
+#: every command's --mode: one default (clearance and optimize, which have no --mode, are release mode)
+MODE_DEFAULT = "release"
+_MODE_HELP = (
+    "release: each sample releases at its own tau_f and flies (the release outcomes, the apex among them); "
+    "spring: each stays on the spring over [0, tau_f] of the nominal vault, as the paper's Figs. 3-5 "
+    f"(default {MODE_DEFAULT}, in every command)"
+)
+
+
+def _add_mode(p) -> None:
+    p.add_argument("--mode", choices=("release", "spring"), default=MODE_DEFAULT, help=_MODE_HELP)
+
+
+def _add_stochastic(p, files: str = "<method>.json and <method>.csv") -> None:
     p.add_argument(
         "--sigma",
         default=None,
@@ -1191,12 +1276,7 @@ def _add_stochastic(p, mode: str = "spring", files: str = "<method>.json and <me
     p.add_argument(
         "--random", default=None, help="comma-separated random parameters of --sigma (default eps,vartheta0)"
     )
-    p.add_argument(
-        "--mode",
-        choices=("spring", "release"),
-        default=mode,
-        help=f"spring: stay on the spring over [0, tau_f]; release: each sample releases and flies (default {mode})",
-    )
+    _add_mode(p)
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step (default 1e-3)")
     p.add_argument("--out", metavar="DIR", help=f"write {files} into DIR (created if missing)")
     _add_si(p, "the output is in metres and seconds, the files carry both", spread="--sigma, --random, --dist")
@@ -1229,11 +1309,14 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-_DEBUG_HELP = f"on an unexpected error, show the Python traceback (for bug reports; also {DEBUG_ENV}=1)"
+_DEBUG_HELP = (
+    f"on an error, show the Python traceback (for bug reports; the exit status stays the same; also {DEBUG_ENV}=1)"
+)
 _EPILOG = (
-    f"Exit status: 0 done, 1 failed while running, 2 usage error (found before computing), "
-    f"130 interrupted (Ctrl-C), 143 terminated (SIGTERM); every error is one line on stderr, and no output "
-    f"file is left half-written. --debug or {DEBUG_ENV}=1 shows the traceback of an unexpected error."
+    f"Exit status: 0 done, 1 failed while running (also when every point or sample of the run failed), 2 usage "
+    f"error (found before computing), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); every error is one line "
+    f"on stderr, and no output file is left half-written. --debug or {DEBUG_ENV}=1 also shows the traceback, "
+    f"with the same exit status."
 )
 
 
@@ -1308,32 +1391,55 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_vault)
 
     p = sub.add_parser(
-        "mc", help="Monte Carlo moments of x(t), y(t) (and release outcomes)", parents=[common], epilog=_EPILOG
+        "mc",
+        help="Monte Carlo moments of x(t), y(t) (and release outcomes)",
+        description="Mean and std of x(t), y(t) (and in release mode of the release outcomes) over n samples of "
+        "the random parameters drawn from counter-based streams (bit-identical for any chunking or thread count), "
+        "with standard errors; --scheduler runs them on Dask.",
+        parents=[common],
+        epilog=_EPILOG,
     )
     _add_stochastic(p)
+    _add_plot(p, "the mean +- std of y(t) and its std (as the paper's Fig. 4)")
     p.add_argument("--n", type=integer, default=3000, help="number of samples (default 3000)")
     p.add_argument("--seed", type=integer, default=0, help="random seed (default 0)")
     _add_execution(p)
     p.set_defaults(func=_cmd_mc)
 
-    p = sub.add_parser("pm", help="perturbation-method moments (order 1 or 2)", parents=[common], epilog=_EPILOG)
+    p = sub.add_parser(
+        "pm",
+        help="perturbation-method moments (order 1 or 2)",
+        description="Mean and std of x(t), y(t) (and the release outcomes) from the Taylor expansion in the random "
+        "parameters: one trajectory augmented with its first (and second) parameter derivatives, and the variance "
+        "share of each parameter.",
+        parents=[common],
+        epilog=_EPILOG,
+    )
     _add_stochastic(p)
+    _add_plot(p, "the mean +- std of y(t) and its std (as the paper's Fig. 4)")
     p.add_argument("--order", type=integer, default=1, metavar="{1,2}", help="Taylor order (default 1)")
     p.set_defaults(func=_cmd_pm)
 
     p = sub.add_parser(
         "collocation",
         help="Gauss-Hermite stochastic collocation moments (q^d deterministic runs)",
+        description="Mean and std of x(t), y(t) (and the release outcomes) by a tensor Gauss rule of q nodes per "
+        "random parameter (Gauss-Hermite for Gaussians): q^d deterministic runs, the most accurate per run for "
+        "two or three parameters.",
         parents=[common],
         epilog=_EPILOG,
     )
     _add_stochastic(p)
+    _add_plot(p, "the mean +- std of y(t) and its std (as the paper's Fig. 4)")
     p.add_argument("--q", type=integer, default=5, help="nodes per random parameter (default 5)")
     p.set_defaults(func=_cmd_collocation)
 
     p = sub.add_parser(
         "sweep",
         help="uncertainty moments over a full-factorial grid of parameters (one row per point)",
+        description="One study per point of a full-factorial --grid (eps, theta0, vartheta0, sigma, cv, or an "
+        "athlete's SI quantities): its takeoff and the mean and std of each output by --method, one row per point; "
+        "a point that fails keeps its row with the reason (the command fails if every point does).",
         parents=[common],
         epilog=_EPILOG,
     )
@@ -1355,7 +1461,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--theta0", type=angle, default=None, help="nominal plant angle when not swept (default 30deg)")
     p.add_argument("--vartheta0", type=number, default=None, help="nominal run-up speed (default: the ideal takeoff)")
     p.add_argument("--random", default=None, help="comma-separated random parameters (default eps,vartheta0)")
-    p.add_argument("--mode", choices=("spring", "release"), default="release", help="default release (the apex)")
+    _add_mode(p)
     p.add_argument("--dt", type=number, default=None, help="RK4 step (default 1e-3)")
     p.add_argument("--n", type=integer, default=3000, help="Monte Carlo samples per point (default 3000)")
     p.add_argument("--q", type=integer, default=5, help="collocation nodes per random parameter (default 5)")
@@ -1363,6 +1469,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--out", metavar="DIR", help="write sweep.json, sweep.csv (and sweep.png when two parameters vary) into DIR"
     )
+    _add_plot(p, "the heat map of the first output's mean over the two swept parameters")
     _add_si(
         p,
         "each point is that athlete's vault, its unknown (speed, plant angle or stiffness) the ideal takeoff of each point; the output is in SI units",
@@ -1373,6 +1480,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "map",
         help="ideal takeoff speed and apex over a grid of eps x theta0 (CSV, JSON and a contour figure)",
+        description="The ideal takeoff (x' = 0 at release) at every point of a grid of eps x theta0, or of one "
+        "athlete's pole stiffness x plant angle: run-up speed, release time, apex and spring peak, and why a point "
+        "has no takeoff (the command fails if no point has one).",
         parents=[common],
         epilog=_EPILOG,
     )
@@ -1400,15 +1510,19 @@ def build_parser() -> argparse.ArgumentParser:
         "finds a second takeoff appearing between neighbours; some 100 times slower)",
     )
     p.add_argument("--out", metavar="DIR", help="write takeoff_map.json, .csv and .png into DIR")
+    _add_plot(p, "the contours of vartheta0 and the apex over the grid (the --out figure)")
     p.set_defaults(func=_cmd_map)
 
     p = sub.add_parser(
         "sobol",
         help="Sobol first-order and total indices (polynomial chaos on the collocation rule, or Monte Carlo)",
+        description="Global sensitivity: the share of each output's variance a random parameter explains alone "
+        "(first-order index) and with its interactions (total index), by polynomial chaos on the q^d collocation "
+        "rule or by the Monte Carlo Saltelli design with bootstrap confidence intervals.",
         parents=[common],
         epilog=_EPILOG,
     )
-    _add_stochastic(p, mode="release", files="sobol.json, sobol.csv (release outcomes) and sobol_t.csv (x, y)")
+    _add_stochastic(p, files="sobol.json, sobol.csv (release outcomes) and sobol_t.csv (x, y)")
     p.add_argument(
         "--method",
         choices=("collocation", "mc"),
@@ -1424,6 +1538,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=integer, default=0, help="random seed of mc and its bootstrap (default 0)")
     p.add_argument("--n-boot", type=integer, default=200, help="bootstrap replicates of mc (default 200)")
+    _add_plot(p, "the indices: a bar chart of the release outcomes', or those of x(t), y(t) over time")
     _add_execution(p)
     p.set_defaults(func=_cmd_sobol)
 
@@ -1446,6 +1561,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "optimize",
         help="robust takeoff: the plant angle (and pole) maximising E[h] - k std[h] or P(h > H)",
+        description="The design (plant angle, pole, ...) maximising E[h] - k std[h] of the free-flight apex h, "
+        "or P(h > HEIGHT), under the spread, at the athlete's run-up speed; checked by Monte Carlo and set beside "
+        "the optimum at zero spread.",
         parents=[common],
         epilog=_EPILOG,
     )
@@ -1471,8 +1589,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "reproduce",
-        help="reproduce the paper: figures 2-6, table2.csv, summary.json, report.md",
-        description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution.",
+        help="reproduce the paper: fig2.png ... fig8.png, table2.csv, summary.json, report.md",
+        description="Reproduce the paper's takeoff, Figs. 2-5 and Table 2, plus the apex distribution (Fig. 6) "
+        "and the Sobol indices (Figs. 7, 8): writes fig2.png ... fig8.png, table2.csv, summary.json and report.md.",
         parents=[common],
         epilog=_EPILOG,
     )

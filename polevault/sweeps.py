@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import budget, distributions, kernels, outputs, quadrature, samples, stochastic, validate
+from . import _tables, budget, distributions, kernels, outputs, quadrature, samples, stochastic, validate
 from . import progress as _progress
 from .parameters import SPACE
 
@@ -54,7 +54,6 @@ RELEASE_HORIZON = 7.0
 POINT_BYTES = 4096
 #: errors that fail one point (a bad value at that point); any other exception is a bug and propagates
 POINT_ERRORS = (ValueError, ArithmeticError, RuntimeError)  # RuntimeError: IntegrationError, Newton
-_TABLES = __import__("polevault.extras").extras.install_line("tables")  # a command that works as written
 
 
 @dataclass(frozen=True)
@@ -347,6 +346,17 @@ class SweepResult:
         object.__setattr__(self, "rows", tuple(MappingProxyType(dict(r)) for r in self.rows))
         object.__setattr__(self, "grid", MappingProxyType({k: tuple(v) for k, v in self.grid.items()}))
 
+    def __repr__(self) -> str:
+        # a summary: the rows are in ``rows`` and in to_pandas()
+        axes = ", ".join(
+            f"{k}: {len(v)} in [{min(v):.6g}, {max(v):.6g}]" if len(v) > 1 else f"{k}={v[0]:.6g}"
+            for k, v in self.grid.items()
+        )
+        return (
+            f"SweepResult(method={self.method!r}, mode={self.mode!r}, outputs={self.outputs}, {len(self.rows)} "
+            f"points ({len(self.failed)} failed), grid {axes})"
+        )
+
     @property
     def varying(self) -> tuple[str, ...]:
         """The grid names with more than one value."""
@@ -405,10 +415,7 @@ class SweepResult:
 
     def to_pandas(self):
         """The rows as a ``pandas.DataFrame`` (pandas is optional: ``make extras EXTRAS=tables`` in the checkout)."""
-        try:
-            import pandas as pd
-        except ImportError:
-            raise ImportError(f"SweepResult.to_pandas needs pandas: {_TABLES}") from None
+        pd = _tables.pandas("SweepResult.to_pandas")
         return pd.DataFrame([dict(r) for r in self.rows], columns=list(self.columns))
 
     def to_csv(self, path, *, stage: outputs.Stage | None = None, vaulter=None) -> None:

@@ -366,6 +366,8 @@ def test_collocation_out_writes_json_and_csv(capsys, tmp_path):
 
     args = [
         "collocation",
+        "--mode",
+        "spring",  # the library's default, compared with below
         "--q",
         "3",
         "--dt",
@@ -491,7 +493,7 @@ def test_every_numeric_option_fails_with_one_line(capsys, command, args, words):
 
 def test_integral_numbers_in_any_notation_are_integers(capsys):
     assert cli.main(["mc", "--n", "3e2", "--seed", "4.0", "--dt", "0.01", "--vartheta0", str(V0)]) == 0
-    assert "mc: spring mode, n = 300" in capsys.readouterr().out
+    assert "mc: release mode, n = 300" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize(
@@ -661,6 +663,15 @@ _WRITERS = {
     "clearance --out": (["clearance", "1.6", "--out", "{file}"], "polevault.clearance", "clearance_probability"),
     "optimize --out": (["optimize", "--out", "{file}"], "polevault.optimize", "optimize_takeoff"),
     "optimize --plot": (["optimize", "--plot", "{file}"], "polevault.optimize", "optimize_takeoff"),
+    "mc --plot": (["mc", "--plot", "{file}"], "polevault.montecarlo", "monte_carlo"),
+    "collocation --plot": (["collocation", "--plot", "{file}"], "polevault.quadrature", "collocation"),
+    "sweep --plot": (
+        ["sweep", "--grid", "eps=0.1,0.12", "--grid", "theta0=0.5,0.6", "--plot", "{file}"],
+        "polevault.sweeps",
+        "sweep",
+    ),
+    "map --plot": (["map", "--plot", "{file}"], "polevault.takeoffmap", "takeoff_map"),
+    "sobol --plot": (["sobol", "--plot", "{file}"], "polevault.sobol_indices", "sobol"),
     "mc --out": (["mc", "--out", "{dir}"], "polevault.montecarlo", "monte_carlo"),
     "sweep --out": (["sweep", "--grid", "eps=0.1,0.12", "--out", "{dir}"], "polevault.sweeps", "sweep"),
     "map --out": (["map", "--out", "{dir}"], "polevault.takeoffmap", "takeoff_map"),
@@ -865,3 +876,103 @@ def test_debug_keeps_the_exit_status_of_an_interrupt(capsys, monkeypatch):
     assert code == 130
     err = capsys.readouterr().err
     assert "Traceback" in err and err.strip().splitlines()[-1] == "polevault mc: interrupted"
+
+
+def test_mode_has_one_default_in_every_command_and_each_help_states_it(capsys, monkeypatch):
+    """--mode defaulted to spring in mc, pm, collocation and to release in sweep, sobol."""
+    monkeypatch.setenv("COLUMNS", "10000")
+    parser = cli.build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, __import__("argparse")._SubParsersAction)).choices
+    with_mode = {name: sub for name, sub in commands.items() if "--mode" in sub._option_string_actions}
+    assert set(with_mode) == {"mc", "pm", "collocation", "sweep", "sobol"}
+    for name, sub in with_mode.items():
+        assert sub._option_string_actions["--mode"].default == "release", name
+        assert "(default release, in every command)" in sub.format_help(), name
+
+
+def test_mc_pm_collocation_default_to_release_mode(capsys):
+    for argv, head in (
+        (["mc", "--n", "300", "--dt", "0.01"], "mc: release mode"),
+        (["pm", "--dt", "0.01"], "pm1: release mode"),
+        (["collocation", "--q", "3", "--dt", "0.01"], "gh3: release mode"),
+    ):
+        assert cli.main(argv) == 0
+        out = capsys.readouterr().out
+        assert out.startswith(head) and "apex" in out, out
+
+
+def test_every_command_has_a_description_and_reproduce_names_what_it_writes(capsys, monkeypatch):
+    from polevault.reproduce import FIGURES
+
+    monkeypatch.setenv("COLUMNS", "10000")
+    parser = cli.build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, __import__("argparse")._SubParsersAction)).choices
+    for name, sub in commands.items():
+        assert sub.description and len(sub.description) > 40, name
+    text = commands["reproduce"].format_help()
+    assert f"{FIGURES[0]} ... {FIGURES[-1]}" in text and "Figs. 2-5" in text
+    top = parser.format_help()
+    assert f"{FIGURES[0]} ... {FIGURES[-1]}" in top  # the command list says the same
+
+
+# --- --plot on every command that has a figure ---------------------------------------------------------------
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["mc", "--n", "300", "--dt", "0.01"],
+        ["pm", "--dt", "0.01"],
+        ["collocation", "--q", "3", "--dt", "0.01"],
+        ["sobol", "--q", "3", "--dt", "0.01"],
+        ["sobol", "--q", "3", "--dt", "0.01", "--mode", "spring"],  # no release outcome: x(t), y(t) over time
+        ["map", "--eps", "0.08:0.1:2", "--theta0", "25deg:30deg:2"],
+        ["sweep", "--grid", "eps=0.08,0.1", "--grid", "theta0=25deg,30deg"],
+    ],
+    ids=["mc", "pm", "collocation", "sobol", "sobol-spring", "map", "sweep"],
+)
+def test_plot_draws_the_figure_into_the_file(capsys, tmp_path, argv):
+    path = tmp_path / "sub" / "fig.png"
+    assert cli.main([*argv, "--plot", str(path)]) == 0
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert capsys.readouterr().err.strip().splitlines()[-1] == f"wrote {path}"
+    assert sorted(p.name for p in path.parent.iterdir()) == ["fig.png"]
+
+
+def test_mc_plot_draws_the_moments_of_the_run(capsys, tmp_path, monkeypatch):
+    import polevault as pv
+    from polevault import plots
+
+    drawn = []
+    real = plots.save
+    monkeypatch.setattr(plots, "save", lambda fig, path, **kw: (drawn.append(fig.axes), real(fig, path, **kw)))
+    assert cli.main(["mc", "--n", "300", "--dt", "0.01", "--plot", str(tmp_path / "mc.png")]) == 0
+    ref = pv.monte_carlo(0.05, n=300, dt=0.01, mode="release")
+    ax_mean, ax_std = drawn[0]
+    np.testing.assert_array_equal(ax_mean.lines[0].get_ydata(), ref.mean_y)
+    np.testing.assert_array_equal(ax_std.lines[0].get_ydata(), ref.std_y)
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["sweep", "--grid", "eps=0.08,0.1", "--plot"], ["`--plot` draws a heat map over two swept parameters, got 1"]),
+        (
+            ["mc", "--mass", "80", "--pole-length", "5", "--speed", "9.5", "--plot"],
+            ["`--plot` draws y(t)", "SI options"],
+        ),
+        (["map", "--plot"], ["`--plot` must end in an image extension"]),
+    ],
+)
+def test_plot_refusals_come_before_computing(capsys, tmp_path, monkeypatch, argv, words):
+    import importlib
+
+    module, name = _COMPUTE_OF[argv[0]]
+    monkeypatch.setattr(importlib.import_module(module), name, lambda *a, **k: pytest.fail("computed"))
+    import polevault.vaulter
+
+    monkeypatch.setattr(polevault.vaulter.Vaulter, "solve", lambda self: pytest.fail("solved the takeoff"))
+    target = str(tmp_path / ("fig" if argv[0] == "map" else "fig.png"))
+    assert _exit([*argv, target]) == 2
+    line = _one_line(capsys, f"polevault {argv[0]}: error: ")
+    for word in words:
+        assert word in line, (word, line)
+    assert list(tmp_path.iterdir()) == []
