@@ -357,3 +357,24 @@ def test_implausible_marks_what_sampling_error_does_not_explain():
     for f, fci, t, tci, want in cases:
         got = se.implausible(one(f), one(t), ci(*fci), ci(*tci))
         assert int(got[0, 0]) == want, (f, fci, t, tci)
+
+
+def test_bootstrap_intervals_cover_the_closed_form_at_their_level_over_repeated_seeds():
+    """Coverage of the six Ishigami intervals over REPS independent designs.  Band: the hits of one interval
+    over REPS designs are Binomial(REPS, LEVEL); the six intervals of a design are correlated, and at worst
+    move together, so the pooled coverage is taken with REPS trials, not 6 REPS: its sd is at most
+    sqrt(LEVEL (1 - LEVEL) / REPS) = 0.028, and +-3.29 sd (two-sided 1e-3) gives [0.707, 0.893].
+    Measured: 0.787 (the percentile bootstrap covers slightly less than its level at this n); with the
+    quantiles at 1 - level instead of (1 - level) / 2, 80 % intervals shrink to 60 % ones: 0.589."""
+    LEVEL, REPS, N, BLOCK = 0.8, 200, 8192, 256  # 32 blocks: above the 20 sobol() asks for
+    s1, st = ishigami_exact()
+    exact = np.concatenate([s1, st])
+    hits = 0
+    for seed in range(REPS):
+        a, b, ab = saltelli_design(N, 3, seed)
+        blocks = se.block_sums(ishigami(a)[:, None], ishigami(b)[:, None], ishigami(ab)[..., None], block=BLOCK)
+        first_ci, total_ci = se.bootstrap(blocks, n_boot=200, seed=seed, level=LEVEL)
+        ci = np.concatenate([first_ci[:, 0], total_ci[:, 0]])
+        hits += int(np.count_nonzero((ci[:, 0] <= exact) & (exact <= ci[:, 1])))
+    coverage = hits / (6 * REPS)
+    assert abs(coverage - LEVEL) <= 3.29 * math.sqrt(LEVEL * (1 - LEVEL) / REPS), coverage
