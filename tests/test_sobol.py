@@ -375,3 +375,20 @@ def test_a_well_sampled_mc_run_flags_nothing(mc3):
 
 def test_collocation_indices_are_never_flagged(coll3):
     assert coll3.flags == ()
+
+
+def test_mc_indices_have_no_2_percent_bias_against_a_closed_form():
+    """f = x1 + 2 x2 + 3 x3 on [-1, 1]^3: first = total = (1, 4, 9) / 14.  At n = 2^18 the relative 95 %
+    half-widths of first(x3) and the totals are ~0.5 % (SE ~0.25 %); their mean relative error must stay
+    within 1 % (about 4 SE of the mean), which a bias of 2 % in every index (x1.02) cannot."""
+    coef = np.array([1.0, 2.0, 3.0])
+    exact = coef**2 / (coef**2).sum()
+    marginals = [pv.Uniform(low=-1.0, high=1.0).bind(0.0, f"x{k + 1}") for k in range(3)]
+    res = indices(FunctionModel(lambda x: x @ coef, marginals), method="mc", n=2**18, seed=0)
+    first, total = as_arrays(res, "f"), as_arrays(res, "f", "total")
+    est = np.array([first[2], *total])
+    want = np.array([exact[2], *exact])
+    ci = np.array([res.first_ci["f"]["x3"], *(res.total_ci["f"][p] for p in res.params)])
+    assert np.all((ci[:, 1] - ci[:, 0]) / 2 / want < 0.007)  # the test is as tight as its docstring says
+    assert abs(np.mean(est / want - 1)) < 0.01
+    np.testing.assert_allclose(est, want, rtol=0.015)
