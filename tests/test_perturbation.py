@@ -581,3 +581,35 @@ def test_the_range_check_follows_the_spread_not_a_fixed_time():
     assert miss[warned].min() > 0.1  # 0.115 at the onset, up to 0.82
     assert miss[~warned].max() < 0.1  # 0.067 just before it
     assert perturb.RANGE_ERROR == 0.5
+
+
+# --- the sign of each sensitivity as PM reads it (issue 17, item 13) --------------------------------------
+def _reference_outputs(mode: str, p, t) -> np.ndarray:
+    """x, y, x', y' on ``t`` (spring mode) or the release outcomes (release mode), by SciPy."""
+    eps, v0, th0 = p
+    if mode == "spring":
+        return ref.cartesian(ref.reference_state(eps, v0, th0, t)).T  # (4, G)
+    out = ref.release_outcomes(eps, v0, th0)
+    return np.array([out[n] for n in kernels.RELEASE_NAMES])
+
+
+@pytest.mark.parametrize("mode", ["spring", "release"])
+@pytest.mark.parametrize("j", range(NP), ids=ALL)
+def test_each_first_sensitivity_pm_reads_has_the_sign_and_size_of_the_reference(v_ideal, mode, j):
+    """d/dp_j as perturbation() takes it from the augmented layout (_split_grid, _split) against central
+    differences of SciPy's solution.  PM1's variance squares each sensitivity, so a sign error (d/dvartheta0
+    negated) survived every test but the correlated ones."""
+    from polevault.perturb import _split, _split_grid
+
+    t = np.array([0.5, 1.5, 2.5, 3.2])
+    prob = _problem(mode, v_ideal, t=t)
+    q, rel = augmented(prob, 1)
+    first = _split_grid(q, 1)[1][j] if mode == "spring" else _split(rel, R, 1)[1][j]
+    h = H_REL * prob.p0[j]
+    e = np.zeros(NP)
+    e[j] = h
+    fd = (_reference_outputs(mode, prob.p0 + e, t) - _reference_outputs(mode, prob.p0 - e, t)) / (2 * h)
+    big = np.abs(fd) > 1e-3  # well above the differences' noise (~1e-7)
+    assert big.sum() >= 4
+    assert np.array_equal(np.sign(first[big]), np.sign(fd[big]))
+    np.testing.assert_allclose(first, fd, rtol=1e-5, atol=1e-6)
