@@ -292,6 +292,7 @@ def perturbation(
     t=DEFAULT,
     mode: str = DEFAULT,
     dt: float = DEFAULT,
+    check_range: bool = True,
 ) -> moments.Moments:
     """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
 
@@ -315,10 +316,18 @@ def perturbation(
     negative, and then another share exceeds 1), so that the shares sum to 1.  With a correlation a
     per-parameter share is not unique; this split keeps each parameter's share as it would be alone.
     ``elapsed_s`` times the augmented integration and the moments, not the set-up (takeoff solve,
-    validation).
+    validation) nor the range check.
+
+    With ``check_range`` (default) the moments are checked against the Taylor expansion's range at
+    every output time: where the second-order terms are r times the first-order std, PM's error is
+    ~r^order of the std, and above RANGE_ERROR it warns (:class:`PerturbationRangeWarning`), naming
+    collocation and Monte Carlo.  At order 1 the check integrates the order-2 system too (about 2.5
+    times PM1's own cost); ``check_range=False`` skips it (to time the method alone).
     """
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
+    if not isinstance(check_range, (bool, np.bool_)):
+        raise ValueError(f"`check_range` must be True or False, got {validate.show(check_range)}")
     prob = stochastic.study_of(
         sigma,
         uncertain=uncertain,
@@ -351,8 +360,10 @@ def perturbation(
             for i, n in enumerate(kernels.RELEASE_NAMES):
                 shares[name][n] = float(_ratio(terms_r[key][i], var_r[i]))
     elapsed = time.perf_counter() - start
-    q2, rel2 = (q, rel) if order == 2 else augmented(prob, 2, warn=False)
-    _check_range(prob, order, _split_grid(q2, 2), None if rel2 is None else _split(rel2, kernels.N_RELEASE, 2), inputs)
+    if check_range:
+        q2, rel2 = (q, rel) if order == 2 else augmented(prob, 2, warn=False)
+        rel2 = None if rel2 is None else _split(rel2, kernels.N_RELEASE, 2)
+        _check_range(prob, order, _split_grid(q2, 2), rel2, inputs)
     return moments.Moments(
         method=f"pm{order}",
         mode=prob.mode,

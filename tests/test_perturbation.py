@@ -613,3 +613,18 @@ def test_each_first_sensitivity_pm_reads_has_the_sign_and_size_of_the_reference(
     assert big.sum() >= 4
     assert np.array_equal(np.sign(first[big]), np.sign(fd[big]))
     np.testing.assert_allclose(first, fd, rtol=1e-5, atol=1e-6)
+
+
+def test_check_range_false_skips_the_check_and_changes_no_moment():
+    import warnings
+
+    import polevault as pv
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pv.PerturbationRangeWarning)
+        quiet = perturbation(0.05, order=1, t=[0.0, 100.0], check_range=False)
+    with pytest.warns(pv.PerturbationRangeWarning):
+        checked = perturbation(0.05, order=1, t=[0.0, 100.0])
+    assert np.array_equal(quiet.std_x, checked.std_x) and np.array_equal(quiet.mean_y, checked.mean_y)
+    with pytest.raises(ValueError, match=r"`check_range` must be True or False, got 'no'"):
+        perturbation(0.05, check_range="no")
