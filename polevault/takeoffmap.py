@@ -6,8 +6,9 @@ for ``unknown="vartheta0"`` without a start: the scan of ``takeoff.SEARCH_RANGE`
 each sign bracket (bisection when a step leaves it or stalls, a jump told from a root as there), and the
 spring peak of the solved vault.  The arithmetic is that of the per-call solver (the same generated
 first-order RK4 system, step grid and event location), so a point returns the root ``solve_takeoff``
-returns, and a point where ``solve_takeoff`` raises gets a status that names the reason instead of a
-number.  Worker threads share the points (``samples.share_blocks``).
+returns with ``accuracy=None`` (the map keeps ``dt``, where solve_takeoff halves the step for vaults
+passing close to the pivot), and a point where ``solve_takeoff`` raises gets a status that names the
+reason instead of a number.  Worker threads share the points (``samples.share_blocks``).
 
 ``search="continuation"`` (the default) trades that guarantee for speed: the first column is solved
 along eps by Newton from each point's solved neighbour, then each further column all at once from the
@@ -820,7 +821,7 @@ def takeoff_map(
         solve_takeoff's (started at the map's root) to 1e-10, but a second takeoff that appears between
         neighbours goes unnoticed.  "scan" runs solve_takeoff's whole search at every point (its scan of
         the vartheta0 range decides whether the takeoff exists and is unique): the values and statuses
-        of ``solve_takeoff(eps, theta0)`` exactly, some 100 times slower.
+        of ``solve_takeoff(eps, theta0, accuracy=None)`` exactly, some 100 times slower.
     spring_peak : bool
         Also locate the spring peak of every solved vault (one more integration per point; a vault
         without one gets status NO_SPRING_PEAK, as solve_takeoff raises there).
