@@ -321,8 +321,9 @@ def perturbation(
     With ``check_range`` (default) the moments are checked against the Taylor expansion's range at
     every output time: where the second-order terms are r times the first-order std, PM's error is
     ~r^order of the std, and above RANGE_ERROR it warns (:class:`PerturbationRangeWarning`), naming
-    collocation and Monte Carlo.  At order 1 the check integrates the order-2 system too (about 2.5
-    times PM1's own cost); ``check_range=False`` skips it (to time the method alone).
+    collocation and Monte Carlo.  At order 1, which has no second derivatives, their diagonal comes from
+    the state at one std either side of each random parameter (2 d state runs, no second-order kernel);
+    ``check_range=False`` skips the check (to time the method alone).
     """
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
@@ -361,9 +362,13 @@ def perturbation(
                 shares[name][n] = float(_ratio(terms_r[key][i], var_r[i]))
     elapsed = time.perf_counter() - start
     if check_range:
-        q2, rel2 = (q, rel) if order == 2 else augmented(prob, 2, warn=False)
-        rel2 = None if rel2 is None else _split(rel2, kernels.N_RELEASE, 2)
-        _check_range(prob, order, _split_grid(q2, 2), rel2, inputs)
+        grid_d = _split_grid(q, order)
+        rel_d = None if rel is None else _split(rel, kernels.N_RELEASE, order)
+        if order == 2:
+            ratios = range_ratio(*grid_d, prob, inputs), None if rel_d is None else range_ratio(*rel_d, prob, inputs)
+        else:  # PM1 has no second derivatives: the linear model's miss of the state at +-1 std per parameter
+            ratios = _probe_ratio(prob, inputs, grid_d, rel_d)
+        _check_range(prob, order, *ratios)
     return moments.Moments(
         method=f"pm{order}",
         mode=prob.mode,
@@ -381,6 +386,67 @@ def perturbation(
     )
 
 
+def _state_outputs(prob: stochastic.Study, p: np.ndarray):
+    """(x, y, x', y') on ``prob.t`` (4, G) and, in release mode, the release outcomes (6,) of the vault at
+    parameters ``p``, from the state alone (the steps of :func:`augmented`)."""
+    z0 = np.empty(kernels.N_STATE)
+    kernels.initial_state(p, z0)
+    release = prob.mode == "release"
+    grid = march.AlignedGrid(prob.t, prob.dt, T_RELEASE_MAX if release else None)
+    status, count, tau, event, kept = march.march(rk4.STATE, z0, p, grid.pieces(), release, keep=grid.index)
+    integrate.raise_for_status(status, tau, f"p={tuple(map(float, p))}")
+    t = np.asarray(prob.t, dtype=float)
+    reached = int(np.searchsorted(grid.index, count, side="left"))  # grid times before the release
+    q = np.empty((len(t), kernels.N_OUTPUT))
+    integrate.outputs_of(kept[:reached], p, q[:reached])
+    if reached < len(t):
+        integrate.flight_of(t[reached:], tau, event, p, q[reached:])
+    if not release:
+        return q.T, None
+    x, y, xd, yd = (float(v) for v in _cartesian(event, p))
+    return q.T, np.array([tau, x, y, xd, yd, y + yd * yd / (2.0 * p[kernels.PARAM_INDEX["eps"]])])
+
+
+def _cartesian(state: np.ndarray, p: np.ndarray) -> np.ndarray:
+    out = np.empty(kernels.N_OUTPUT)
+    kernels.outputs(state, p, out)
+    return out
+
+
+def _probe_ratio(prob: stochastic.Study, inputs: InputMoments, grid_d: tuple, rel_d: tuple | None):
+    """PM1's range ratio without second derivatives: r = sqrt(sum_n (miss_n+^2 + miss_n-^2) / 2) / std1, where
+    miss_n+- = q(p0 +- s_n e_n) - q0 -+ J_n s_n is the linear model's miss at one std s_n of each random
+    parameter, from 2 d runs of the state (no second-order kernel).  In the quadratic regime the miss is
+    1/2 H_nn s_n^2, the second-order term :func:`range_ratio` measures; beyond it the miss carries every
+    higher order along the axis.  Returns (4, G) and (6,) or None."""
+    p0 = np.array(prob.p0)
+    derivs = (grid_d, rel_d)
+    base = tuple(None if d is None else np.asarray(d[0]) for d in derivs)  # the augmented run's values
+    sq = [np.zeros(base[0].shape), None if base[1] is None else np.zeros(kernels.N_RELEASE)]
+    for j in inputs.index:
+        s = math.sqrt(inputs.variance[j])
+        if s == 0:
+            continue
+        e = np.zeros_like(p0)
+        e[j] = s
+        for sign in (1.0, -1.0):
+            moved = _state_outputs(prob, p0 + sign * e)
+            for k in range(2):
+                if sq[k] is not None:
+                    miss = moved[k] - base[k] - sign * s * np.asarray(derivs[k][1][j])
+                    sq[k] = sq[k] + 0.5 * miss * miss
+    out = []
+    for k in range(2):
+        if sq[k] is None:
+            out.append(None)
+            continue
+        _, var1, _ = moments_from_derivatives(*derivs[k][:2], None, prob, inputs)
+        std1, size = np.sqrt(np.maximum(var1, 0.0)), np.sqrt(sq[k])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out.append(np.where(std1 > 0, size / std1, np.where(size > 0, np.inf, 0.0)))
+    return tuple(out)
+
+
 def range_ratio(value, first, second, study: stochastic.Study, inputs: InputMoments | None = None) -> np.ndarray:
     """The size of the second-order Taylor terms relative to the first-order std, per output (shape of
     ``value``): max(|PM2 mean - PM1 mean|, sqrt|PM2 var - PM1 var|) / PM1 std (0 where both are 0, inf
@@ -393,11 +459,16 @@ def range_ratio(value, first, second, study: stochastic.Study, inputs: InputMome
         return np.where(std1 > 0, correction / std1, np.where(correction > 0, np.inf, 0.0))
 
 
-def _check_range(prob: stochastic.Study, order: int, grid: tuple, rel: tuple | None, inputs: InputMoments) -> None:
+_WHAT_R = {
+    1: "the linear model misses the vault at one std of each parameter by",
+    2: "the second-order terms are",
+}
+
+
+def _check_range(prob: stochastic.Study, order: int, ratio: np.ndarray, rel_ratio: np.ndarray | None) -> None:
     """Warn (:class:`PerturbationRangeWarning`) where the estimated error ratio**order exceeds RANGE_ERROR:
-    from the first such output time of x and y, and at each such release outcome."""
+    from the first such output time of x and y (``ratio`` (4, G)), and at each such release outcome."""
     limit = RANGE_ERROR ** (1.0 / order)  # the ratio r at which r**order reaches RANGE_ERROR
-    ratio = range_ratio(*grid, prob, inputs)  # (4, G): x, y, x', y'
     bad = []
     t = np.asarray(prob.t, dtype=float)
     for row, name in ((0, "x"), (1, "y")):
@@ -405,15 +476,15 @@ def _check_range(prob: stochastic.Study, order: int, grid: tuple, rel: tuple | N
         if over.size:
             worst = float(np.max(ratio[row]))
             bad.append(f"{name} from t = {t[over[0]]:.4g} ({over.size} of {t.size} times, r up to {worst:.3g})")
-    if rel is not None:
-        r = range_ratio(*rel, prob, inputs)
+    if rel_ratio is not None:
+        r = rel_ratio
         bad += [f"{n} (r = {float(r[i]):.3g})" for i, n in enumerate(kernels.RELEASE_NAMES) if r[i] > limit]
     if not bad:
         return
     warnings.warn(
         PerturbationRangeWarning(
-            f"pm{order} has left the range of its Taylor expansion: the second-order terms are r times the "
-            f"first-order std, so its moments may be off by ~r^{order} of the std, above {RANGE_ERROR:g} for "
+            f"pm{order} has left the range of its Taylor expansion: {_WHAT_R[order]} r times the first-order "
+            f"std, so its moments may be off by ~r^{order} of the std, above {RANGE_ERROR:g} for "
             f"{'; '.join(bad)}: use collocation (polevault.collocation) or Monte Carlo (polevault.monte_carlo)"
         ),
         stacklevel=3,

@@ -573,13 +573,13 @@ def test_the_range_check_follows_the_spread_not_a_fixed_time():
         text = " ".join(str(w.message) for w in caught if issubclass(w.category, pv.PerturbationRangeWarning))
         onsets[sigma] = float(text.split("y from t = ")[1].split(" ")[0])
     assert onsets[0.05] < onsets[0.025]
-    # where PM1 is warned about, it is off from collocation by more than a tenth of its std; before, much less
+    # where PM1 is warned about, its std is off from collocation's by a third or more; before, by less
     pm = perturbation(0.05, order=1, t=t)
     gh = pv.collocation(0.05, q=7, t=t)
     miss = np.abs(pm.std_y[1:] - gh.std_y[1:]) / gh.std_y[1:]  # t = 0: both 0
     warned = t[1:] >= onsets[0.05]
-    assert miss[warned].min() > 0.1  # 0.115 at the onset, up to 0.82
-    assert miss[~warned].max() < 0.1  # 0.067 just before it
+    assert miss[warned].min() > 0.3  # 0.33 at the onset (t = 5.75, r = 0.72), up to 0.82
+    assert miss[~warned].max() < 0.25  # 0.20 just before it (r = 0.48)
     assert perturb.RANGE_ERROR == 0.5
 
 
