@@ -614,7 +614,7 @@ def _polish(unknown: str, rel: Release, h: float, t_max: float, tol: float, max_
     try:
         h = validate.dt(h, t_max)
         base = SPACE.values(rel.p)
-        u, (lo, hi) = base[unknown], SEARCH_RANGE[unknown]
+        u = base[unknown]
         best, last = None, math.inf
         for _ in range(max_iter):
             f, df, polished = _residual(unknown, u, base, h, t_max)
@@ -624,9 +624,9 @@ def _polish(unknown: str, rel: Release, h: float, t_max: float, tol: float, max_
             if abs(f) <= tol or (abs(f) < JUMP_MIN and abs(f) > 0.5 * last):
                 return best[1], spring_peak(best[1].p, dt=h, t_max=t_max)
             trial = u - f / df if df != 0 and math.isfinite(df) else math.nan
-            if not lo < trial < hi:
+            if not math.isfinite(trial):
                 return None
-            u, last = trial, abs(f)
+            u, last = SPACE.check(unknown, trial), abs(f)  # the model's domain (a root may sit on the scan's end)
     except (ValueError, integrate.IntegrationError):
         return None
     return None

@@ -610,3 +610,17 @@ def test_a_takeoff_without_a_spring_peak_says_the_takeoff_exists():
     ) as err:
         solve_takeoff(0.6, math.radians(3))
     assert "non-finite at tau = 4.45" in str(err.value)
+
+
+def test_the_step_refinement_holds_for_every_unknown():
+    """Back-solving the refined (0.6, 80 deg) vault for theta0 or eps returns them to 1e-9, each at the
+    refined step; eps's root sits on its search range's end (0.6), where Newton's polish must not stop."""
+    import warnings
+
+    res = solve_takeoff(0.6, math.radians(80))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", takeoff.TakeoffAccuracyWarning)
+        th = solve_takeoff(0.6, unknown="theta0", vartheta0=res.vartheta0, start=math.radians(79))
+        ep = solve_takeoff(None, math.radians(80), unknown="eps", vartheta0=res.vartheta0, start=0.59)
+    assert th.theta0 == pytest.approx(math.radians(80), abs=1e-9) and th.dt < 1e-3
+    assert ep.eps == pytest.approx(0.6, abs=1e-9) and ep.dt < 1e-3
