@@ -573,11 +573,58 @@ def test_the_range_check_follows_the_spread_not_a_fixed_time():
         text = " ".join(str(w.message) for w in caught if issubclass(w.category, pv.PerturbationRangeWarning))
         onsets[sigma] = float(text.split("y from t = ")[1].split(" ")[0])
     assert onsets[0.05] < onsets[0.025]
-    # where PM1 is warned about, it is off from collocation by more than a tenth of its std; before, much less
+    # where PM1 is warned about, its std is off from collocation's by a third or more; before, by less
     pm = perturbation(0.05, order=1, t=t)
     gh = pv.collocation(0.05, q=7, t=t)
     miss = np.abs(pm.std_y[1:] - gh.std_y[1:]) / gh.std_y[1:]  # t = 0: both 0
     warned = t[1:] >= onsets[0.05]
-    assert miss[warned].min() > 0.1  # 0.115 at the onset, up to 0.82
-    assert miss[~warned].max() < 0.1  # 0.067 just before it
+    assert miss[warned].min() > 0.3  # 0.33 at the onset (t = 5.75, r = 0.72), up to 0.82
+    assert miss[~warned].max() < 0.25  # 0.20 just before it (r = 0.48)
     assert perturb.RANGE_ERROR == 0.5
+
+
+# --- the sign of each sensitivity as PM reads it (issue 17, item 13) --------------------------------------
+def _reference_outputs(mode: str, p, t) -> np.ndarray:
+    """x, y, x', y' on ``t`` (spring mode) or the release outcomes (release mode), by SciPy."""
+    eps, v0, th0 = p
+    if mode == "spring":
+        return ref.cartesian(ref.reference_state(eps, v0, th0, t)).T  # (4, G)
+    out = ref.release_outcomes(eps, v0, th0)
+    return np.array([out[n] for n in kernels.RELEASE_NAMES])
+
+
+@pytest.mark.parametrize("mode", ["spring", "release"])
+@pytest.mark.parametrize("j", range(NP), ids=ALL)
+def test_each_first_sensitivity_pm_reads_has_the_sign_and_size_of_the_reference(v_ideal, mode, j):
+    """d/dp_j as perturbation() takes it from the augmented layout (_split_grid, _split) against central
+    differences of SciPy's solution.  PM1's variance squares each sensitivity, so a sign error (d/dvartheta0
+    negated) survived every test but the correlated ones."""
+    from polevault.perturb import _split, _split_grid
+
+    t = np.array([0.5, 1.5, 2.5, 3.2])
+    prob = _problem(mode, v_ideal, t=t)
+    q, rel = augmented(prob, 1)
+    first = _split_grid(q, 1)[1][j] if mode == "spring" else _split(rel, R, 1)[1][j]
+    h = H_REL * prob.p0[j]
+    e = np.zeros(NP)
+    e[j] = h
+    fd = (_reference_outputs(mode, prob.p0 + e, t) - _reference_outputs(mode, prob.p0 - e, t)) / (2 * h)
+    big = np.abs(fd) > 1e-3  # well above the differences' noise (~1e-7)
+    assert big.sum() >= 4
+    assert np.array_equal(np.sign(first[big]), np.sign(fd[big]))
+    np.testing.assert_allclose(first, fd, rtol=1e-5, atol=1e-6)
+
+
+def test_check_range_false_skips_the_check_and_changes_no_moment():
+    import warnings
+
+    import polevault as pv
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pv.PerturbationRangeWarning)
+        quiet = perturbation(0.05, order=1, t=[0.0, 100.0], check_range=False)
+    with pytest.warns(pv.PerturbationRangeWarning):
+        checked = perturbation(0.05, order=1, t=[0.0, 100.0])
+    assert np.array_equal(quiet.std_x, checked.std_x) and np.array_equal(quiet.mean_y, checked.mean_y)
+    with pytest.raises(ValueError, match=r"`check_range` must be True or False, got 'no'"):
+        perturbation(0.05, check_range="no")
