@@ -324,28 +324,33 @@ def _workers(children: list[psutil.Process]) -> list[psutil.Process]:
 
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 @pytest.mark.parametrize("when", ["running", "starting"])
-def test_a_signal_stops_the_command_and_every_process_it_started(sig, status, when):
+def test_a_signal_stops_the_command_and_every_process_it_started(tmp_path, sig, status, when):
+    """While the workers run tasks, and while they start: a worker whose start hangs (a Dask preload that
+    sleeps, as a worker process among dozens on a few cores does) was waited for, for ever."""
+    env = dict(os.environ)
+    if when == "starting":
+        (tmp_path / "slow_start.py").write_text("import time\n\ndef dask_setup(worker):\n    time.sleep(600)\n")
+        env["DASK_DISTRIBUTED__WORKER__PRELOAD"] = json.dumps([str(tmp_path / "slow_start.py")])
     run = subprocess.Popen(
         [sys.executable, "-m", "polevault", "mc", "--n", str(BIG), "--scheduler", "local:2", "--quiet"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         cwd="/",
+        env=env,
     )
     seen: dict[int, psutil.Process] = {}
     try:
-        wanted = 2 if when == "running" else 1
 
         def up() -> bool:
             seen.update({c.pid: c for c in _family(run)})
-            return len(_workers(list(seen.values()))) >= wanted
+            return len(_workers(list(seen.values()))) >= 2
 
         _wait_for("worker processes", up, seconds=180, poll=0.02)
-        if when == "running":
-            time.sleep(3)  # the workers are in tasks now
+        time.sleep(3)  # the workers are in tasks now, or in their start
         seen.update({c.pid: c for c in _family(run)})
         run.send_signal(sig)
-        out, err = run.communicate(timeout=60)  # promptly: well within the minutes the run would take
+        out, err = run.communicate(timeout=60)  # promptly: the run would take minutes, a hung start for ever
     finally:
         _stop([run.pid, *seen])
     assert run.returncode == status, err
