@@ -54,6 +54,7 @@ WATCH_INTERVAL = 0.5
 #: the address schemes a scheduler is reached by (Dask's tcp and tls)
 SCHEMES = ("tcp", "tls")
 _LOCAL = re.compile(r"local(?::(\d+))?")
+_WORKER_PROCESS = "Dask Worker process"  # the name a nanny gives its worker's multiprocessing.Process
 
 
 def _scheduler_rule() -> str:
@@ -448,11 +449,16 @@ def _halt(cluster, before: set[int]) -> None:
 
 
 def _kill_children(before: set[int], grace: float = 0.0) -> None:
-    """Kill the ``multiprocessing`` children of this process started since ``before`` (by pid), after
-    ``grace`` seconds for them to exit by themselves, and reap them."""
+    """Kill the Dask worker processes that this process started since ``before`` (by pid; a nanny's
+    ``multiprocessing`` child, not another of the caller's), after ``grace`` seconds for them to exit by
+    themselves, and reap them."""
     import multiprocessing
 
-    children = [child for child in multiprocessing.active_children() if child.pid not in before]
+    children = [
+        child
+        for child in multiprocessing.active_children()
+        if child.pid not in before and child.name.startswith(_WORKER_PROCESS)
+    ]
     deadline = time.monotonic() + grace
     for child in children:
         child.join(max(0.0, deadline - time.monotonic()))

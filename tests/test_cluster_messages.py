@@ -374,3 +374,15 @@ def test_math_inf_waits_for_ever_and_a_connect_gives_a_working_cluster():
         with warnings.catch_warnings():
             warnings.simplefilter("error", distributed.ClusterWarning)
             assert pv.monte_carlo(SIGMA, 2000, client=client).n == 2000
+
+
+def test_the_callers_own_processes_outlive_the_local_cluster():
+    fork = multiprocessing.get_context("fork")
+    with distributed.connect("local:1"):
+        mine = fork.Process(target=time.sleep, args=(60,), name="the caller's")
+        mine.start()
+    try:
+        assert mine.is_alive()  # only the cluster's worker processes are stopped
+    finally:
+        mine.kill()
+        mine.join(10)
