@@ -197,11 +197,13 @@ def guarded(client, worker_timeout: float = WORKER_TIMEOUT) -> Iterator[Vigil]:
     """A run on ``client``'s cluster: first waits for a worker (saying so after :data:`NO_WORKER_NOTICE`
     seconds, giving up after ``worker_timeout``), then yields the :class:`Vigil` to hand to
     :func:`map_block_ranges`; an error of the cluster's leaves as a one-line :class:`ClusterError`."""
+    import asyncio
+
     vigil = Vigil(client, worker_timeout)
     try:
         vigil.wait()
         yield vigil
-    except Exception as err:
+    except (Exception, asyncio.CancelledError) as err:  # not an interrupt: Ctrl-C stays Ctrl-C
         explained = vigil.explain(err)
         if explained is err:
             raise
