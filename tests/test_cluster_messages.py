@@ -261,7 +261,7 @@ def test_a_task_whose_workers_died_is_named_with_the_deaths():
     assert f"died 1 time (the last: {busy[0]}), so Dask gave up on it" in str(err)
 
 
-def test_a_worker_without_polevault_is_named(procs):
+def test_a_worker_without_polevault_is_named_by_every_command(procs):
     _, address = procs.scheduler()
     site = sysconfig.get_paths()["purelib"]  # dask without polevault: -S skips the .pth of polevault's install
     procs.worker(
@@ -270,12 +270,17 @@ def test_a_worker_without_polevault_is_named(procs):
         env={"PYTHONPATH": site},
         cwd=procs.tmp_path,
     )
-    run = _cli(["mc", "--n", "20000", "--scheduler", address, "--quiet"])
-    assert run.returncode == 1, run.stderr
-    assert run.stderr == (
-        f"polevault mc: failed: a worker of the Dask cluster at {address} cannot import polevault: install "
-        f"polevault {pv.__version__} on every worker (in the Python environment `dask worker` runs in)\n"
-    )
+    for command in (
+        ["mc", "--n", "20000"],
+        ["sweep", "--grid", "eps=0.08:0.12:3"],
+        ["sobol", "--method", "mc", "--n", "2048", "--outputs", "apex"],
+    ):
+        run = _cli([*command, "--scheduler", address, "--quiet"])
+        assert run.returncode == 1, run.stderr
+        assert run.stderr == (
+            f"polevault {command[0]}: failed: a worker of the Dask cluster at {address} cannot import polevault: "
+            f"install polevault {pv.__version__} on every worker (in the Python environment `dask worker` runs in)\n"
+        )
 
 
 def test_a_lost_scheduler_is_one_line(procs):
