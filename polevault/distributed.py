@@ -568,7 +568,7 @@ class Vigil:
             yield
         finally:
             stop.set()
-            thread.join()
+            thread.join(CLOSE_TIMEOUT)  # a daemon: a look held up by a lost scheduler does not hold the run
 
     def explain(self, err: BaseException) -> BaseException:
         """A :class:`ClusterError` naming the cause of ``err`` when it is the cluster's (a task whose workers
