@@ -54,6 +54,7 @@ WATCH_INTERVAL = 0.5
 #: the address schemes a scheduler is reached by (Dask's tcp and tls)
 SCHEMES = ("tcp", "tls")
 _LOCAL = re.compile(r"local(?::(\d+))?")
+_WORKER_PROCESS = "Dask Worker process"  # the name a nanny gives its worker's multiprocessing.Process
 
 
 def _scheduler_rule() -> str:
@@ -196,11 +197,13 @@ def guarded(client, worker_timeout: float = WORKER_TIMEOUT) -> Iterator[Vigil]:
     """A run on ``client``'s cluster: first waits for a worker (saying so after :data:`NO_WORKER_NOTICE`
     seconds, giving up after ``worker_timeout``), then yields the :class:`Vigil` to hand to
     :func:`map_block_ranges`; an error of the cluster's leaves as a one-line :class:`ClusterError`."""
+    import asyncio
+
     vigil = Vigil(client, worker_timeout)
     try:
         vigil.wait()
         yield vigil
-    except Exception as err:
+    except (Exception, asyncio.CancelledError) as err:  # not an interrupt: Ctrl-C stays Ctrl-C
         explained = vigil.explain(err)
         if explained is err:
             raise
@@ -448,11 +451,16 @@ def _halt(cluster, before: set[int]) -> None:
 
 
 def _kill_children(before: set[int], grace: float = 0.0) -> None:
-    """Kill the ``multiprocessing`` children of this process started since ``before`` (by pid), after
-    ``grace`` seconds for them to exit by themselves, and reap them."""
+    """Kill the Dask worker processes that this process started since ``before`` (by pid; a nanny's
+    ``multiprocessing`` child, not another of the caller's), after ``grace`` seconds for them to exit by
+    themselves, and reap them."""
     import multiprocessing
 
-    children = [child for child in multiprocessing.active_children() if child.pid not in before]
+    children = [
+        child
+        for child in multiprocessing.active_children()
+        if child.pid not in before and child.name.startswith(_WORKER_PROCESS)
+    ]
     deadline = time.monotonic() + grace
     for child in children:
         child.join(max(0.0, deadline - time.monotonic()))
@@ -560,7 +568,7 @@ class Vigil:
             yield
         finally:
             stop.set()
-            thread.join()
+            thread.join(CLOSE_TIMEOUT)  # a daemon: a look held up by a lost scheduler does not hold the run
 
     def explain(self, err: BaseException) -> BaseException:
         """A :class:`ClusterError` naming the cause of ``err`` when it is the cluster's (a task whose workers

@@ -261,7 +261,7 @@ def test_a_task_whose_workers_died_is_named_with_the_deaths():
     assert f"died 1 time (the last: {busy[0]}), so Dask gave up on it" in str(err)
 
 
-def test_a_worker_without_polevault_is_named(procs):
+def test_a_worker_without_polevault_is_named_by_every_command(procs):
     _, address = procs.scheduler()
     site = sysconfig.get_paths()["purelib"]  # dask without polevault: -S skips the .pth of polevault's install
     procs.worker(
@@ -270,12 +270,17 @@ def test_a_worker_without_polevault_is_named(procs):
         env={"PYTHONPATH": site},
         cwd=procs.tmp_path,
     )
-    run = _cli(["mc", "--n", "20000", "--scheduler", address, "--quiet"])
-    assert run.returncode == 1, run.stderr
-    assert run.stderr == (
-        f"polevault mc: failed: a worker of the Dask cluster at {address} cannot import polevault: install "
-        f"polevault {pv.__version__} on every worker (in the Python environment `dask worker` runs in)\n"
-    )
+    for command in (
+        ["mc", "--n", "20000"],
+        ["sweep", "--grid", "eps=0.08:0.12:3"],
+        ["sobol", "--method", "mc", "--n", "2048", "--outputs", "apex"],
+    ):
+        run = _cli([*command, "--scheduler", address, "--quiet"])
+        assert run.returncode == 1, run.stderr
+        assert run.stderr == (
+            f"polevault {command[0]}: failed: a worker of the Dask cluster at {address} cannot import polevault: "
+            f"install polevault {pv.__version__} on every worker (in the Python environment `dask worker` runs in)\n"
+        )
 
 
 def test_a_lost_scheduler_is_one_line(procs):
@@ -324,28 +329,33 @@ def _workers(children: list[psutil.Process]) -> list[psutil.Process]:
 
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 @pytest.mark.parametrize("when", ["running", "starting"])
-def test_a_signal_stops_the_command_and_every_process_it_started(sig, status, when):
+def test_a_signal_stops_the_command_and_every_process_it_started(tmp_path, sig, status, when):
+    """While the workers run tasks, and while they start: a worker whose start hangs (a Dask preload that
+    sleeps, as a worker process among dozens on a few cores does) was waited for, for ever."""
+    env = dict(os.environ)
+    if when == "starting":
+        (tmp_path / "slow_start.py").write_text("import time\n\ndef dask_setup(worker):\n    time.sleep(600)\n")
+        env["DASK_DISTRIBUTED__WORKER__PRELOAD"] = json.dumps([str(tmp_path / "slow_start.py")])
     run = subprocess.Popen(
         [sys.executable, "-m", "polevault", "mc", "--n", str(BIG), "--scheduler", "local:2", "--quiet"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         cwd="/",
+        env=env,
     )
     seen: dict[int, psutil.Process] = {}
     try:
-        wanted = 2 if when == "running" else 1
 
         def up() -> bool:
             seen.update({c.pid: c for c in _family(run)})
-            return len(_workers(list(seen.values()))) >= wanted
+            return len(_workers(list(seen.values()))) >= 2
 
         _wait_for("worker processes", up, seconds=180, poll=0.02)
-        if when == "running":
-            time.sleep(3)  # the workers are in tasks now
+        time.sleep(3)  # the workers are in tasks now, or in their start
         seen.update({c.pid: c for c in _family(run)})
         run.send_signal(sig)
-        out, err = run.communicate(timeout=60)  # promptly: well within the minutes the run would take
+        out, err = run.communicate(timeout=60)  # promptly: the run would take minutes, a hung start for ever
     finally:
         _stop([run.pid, *seen])
     assert run.returncode == status, err
@@ -369,3 +379,15 @@ def test_math_inf_waits_for_ever_and_a_connect_gives_a_working_cluster():
         with warnings.catch_warnings():
             warnings.simplefilter("error", distributed.ClusterWarning)
             assert pv.monte_carlo(SIGMA, 2000, client=client).n == 2000
+
+
+def test_the_callers_own_processes_outlive_the_local_cluster():
+    fork = multiprocessing.get_context("fork")
+    with distributed.connect("local:1"):
+        mine = fork.Process(target=time.sleep, args=(60,), name="the caller's")
+        mine.start()
+    try:
+        assert mine.is_alive()  # only the cluster's worker processes are stopped
+    finally:
+        mine.kill()
+        mine.join(10)
