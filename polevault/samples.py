@@ -544,7 +544,9 @@ def warn_before_study(
                 n_samples = n_samples(coarse)
     except Exception:  # noqa: BLE001  (the real study reports the error, at the step asked for)
         return False
-    solved = keywords.get("vartheta0", stochastic.DEFAULT) in (None, stochastic.DEFAULT)
+    # the Study solves the ideal takeoff at `dt` when vartheta0 is left out and no athlete gives it (a vaulter's
+    # unknown is solved at its own step); a marked default (stochastic.NONE) is not None: ask left_out
+    solved = stochastic.left_out(keywords.get("vartheta0")) and stochastic.left_out(keywords.get("vaulter"))
     steps = ensemble_steps(coarse, dt=dt)
     cores = cores or default_threads()
     nominal = nominal_seconds(coarse.release_time, dt, solved)

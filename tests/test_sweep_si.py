@@ -23,7 +23,11 @@ def test_each_point_is_the_study_of_its_athlete():
         vaulter=_athlete(),
         method="pm1",
     )
-    assert len(res.rows) == 4 and all(r["status"] == "ok" for r in res.rows)
+    assert len(res.rows) == 4
+    # a soft pole planted steep (1300 N/m, 32 deg) takes PM1 out of its range for y_f (collocation: std 0.0080
+    # against PM1's 0.0020): that point warns so; every point is computed
+    for r in res.rows:
+        assert r["status"] == "ok" or (r["status"] == "warning" and "range of its Taylor expansion" in r["reason"]), r
     for row in res.rows:
         k, angle = row["stiffness"], row["plant_angle"]
         eps, v0 = M * G / (k * R0), 9.5 / (R0 * math.sqrt(k / M))
