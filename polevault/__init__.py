@@ -71,7 +71,7 @@ try:
     from .takeoff import Takeoff, TakeoffAccuracyWarning, solve_takeoff
     from .takeoffmap import TakeoffMap, takeoff_map
     from .trajectory import Trajectory, simulate
-    from .vaulter import Vaulter
+    from .vaulter import NoRelease, Vault, Vaulter
 except KeyboardInterrupt:  # Ctrl-C during the (seconds-long, cold) import of the command: one line, 130
     if not _started_as_command():
         raise
@@ -112,5 +112,7 @@ __all__ = [
     "Study",
     "SweepResult",
     "sweep",
+    "Vault",
     "Vaulter",
+    "NoRelease",
 ]

@@ -381,3 +381,11 @@ def test_vault_to_physical_refuses_another_athlete_and_is_plain_json():
 def test_takeoff_of_a_non_ideal_athlete_points_at_vault():
     with pytest.raises(ValueError, match=r"vault\(\) \(`polevault vault`\) gives this athlete's own vault"):
         pv.Vaulter(80.0, 5.0, 9.5, math.radians(30.0), 1300.0).takeoff()
+
+
+def test_the_vault_result_and_its_failure_are_exported():
+    # `except polevault.NoRelease` and isinstance(x, polevault.Vault) must work without reaching into modules
+    from polevault import vaulter
+
+    assert pv.Vault is vaulter.Vault and pv.NoRelease is vaulter.NoRelease
+    assert {"Vault", "NoRelease"} <= set(pv.__all__)
