@@ -1455,6 +1455,9 @@ def main(argv: list[str] | None = None) -> int:
     with _warnings_as_lines(prog), _sigterm_raises():
         try:
             _check_empty_paths(args)
+            from .warm import compile_first_use  # the kernels `make reproduce` leaves to their first use
+
+            compile_first_use(args.command, prog, getattr(args, "quiet", False))
             return args.func(args)
         except ValueError as err:  # validation: the message names the parameter, the rule and the value
             if debug:

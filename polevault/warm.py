@@ -16,8 +16,10 @@ each group also compiles the small state driver that every problem uses for its 
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
 import multiprocessing
+import os
 import sys
 import time
 import warnings
@@ -41,20 +43,27 @@ def _takeoff() -> None:
     sweep({"eps": [0.1]}, vartheta0=_VARTHETA0)  # a sweep's nominal apex calls release_cartesian from Python
 
 
-def _maps() -> None:
+def _maps_steps() -> list:
     from . import clearance_probability, takeoff_map, takeoffmap
 
-    # the clearance surrogate's draws: the jitted stream and the Horner kernel (polevault.stream_kernel,
-    # clearance); here, not with the ensembles, because the paper's reproduction does not use them
-    clearance_probability(1.4, sigma=0.05, vartheta0=_VARTHETA0, method="collocation", q=2, n=64)
-
-    for search in ("scan", "continuation"):  # the map kernels: both searches, with the spring peak
-        takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search=search)
-    # the polar spring peak of the points continuation's gate re-solves (none of the grid above)
     one, ok = np.ones(1), np.empty(1, dtype=np.bool_)
-    takeoffmap.peak_points(
-        0.1 * one, _VARTHETA0 * one, math.pi / 6 * one, 10, 0.1, 1.0, np.empty(1), np.empty(1), ok, 0, 1
-    )
+    return [
+        # the clearance surrogate's draws: the jitted stream and the Horner kernel (polevault.stream_kernel,
+        # clearance); here, not with the ensembles, because the paper's reproduction does not use them
+        lambda: clearance_probability(1.4, sigma=0.05, vartheta0=_VARTHETA0, method="collocation", q=2, n=64),
+        # the map kernels: both searches, with the spring peak
+        lambda: takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search="scan"),
+        lambda: takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search="continuation"),
+        # the polar spring peak of the points continuation's gate re-solves (none of the grid above)
+        lambda: takeoffmap.peak_points(
+            0.1 * one, _VARTHETA0 * one, math.pi / 6 * one, 10, 0.1, 1.0, np.empty(1), np.empty(1), ok, 0, 1
+        ),
+    ]
+
+
+def _maps() -> None:
+    for step in _maps_steps():
+        step()
 
 
 def _ensembles() -> None:
@@ -97,6 +106,52 @@ GROUPS = {"takeoff": _takeoff, "maps": _maps, "ensembles": _ensembles, "order2":
 REPRODUCE = ("takeoff", "ensembles", "order2")
 #: compile CPU seconds of each group measured on the 2-core development machine (only the order matters)
 _SIZE = {"maps": 12.6, "ensembles": 9.1, "order2": 7.4, "takeoff": 4.7}
+
+
+#: the commands whose kernels ``make reproduce`` leaves to their first use -> the group that compiles them
+FIRST_USE = {"map": "maps"}
+#: what a group compiles, as the line before its first use says
+_WHAT = {"maps": "the takeoff-map kernels"}
+#: the steps of a group that compiles on first use (each step one tick of the progress bar)
+_STEPS = {"maps": _maps_steps}
+#: functions ("module.name") whose index file in the cache shows that their group was compiled
+_MARKERS = {"maps": ("takeoffmap.solve_line", "takeoffmap.solve_points", "takeoffmap.peak_points")}
+
+
+def is_cached(group: str) -> bool:
+    """Whether the Numba cache holds ``group``'s kernels (an index file for each of its marker functions);
+    True where our functions compile in memory (the cache's own warning says so)."""
+    for name in _MARKERS[group]:
+        module, attr = name.rsplit(".", 1)
+        dispatcher = getattr(importlib.import_module(f"{__package__}.{module}"), attr)
+        index = getattr(getattr(dispatcher._cache, "_cache_file", None), "_index_path", None)
+        if index is not None and not os.path.exists(index):
+            return False
+    return True
+
+
+def compile_first_use(command: str, prog: str, quiet: bool = False) -> None:
+    """Before ``command`` runs: when the kernels it needs beyond ``make reproduce``'s are not cached yet,
+    one line on stderr saying that they compile once, then their compilation under a progress bar (on a
+    terminal; ``quiet``: neither), so that a first run that takes a minute does not look hung."""
+    group = FIRST_USE.get(command)
+    if group is None or is_cached(group):
+        return
+    if not quiet:
+        print(
+            f"{prog}: compiling {_WHAT[group]} once, for this and every later run (which load them from the "
+            "cache; `make warm` compiles every command's kernels ahead)",
+            file=sys.stderr,
+            flush=True,
+        )
+    from tqdm import tqdm
+
+    steps = _STEPS[group]()
+    bar = tqdm(steps, desc=f"{prog}: compiling", unit="step", file=sys.stderr, leave=False, disable=quiet or None)
+    with warnings.catch_warnings():  # tiny problems on purpose, as in warm()
+        warnings.simplefilter("ignore")
+        for step in bar:
+            step()
 
 
 def warm(group: str) -> None:
