@@ -20,23 +20,41 @@ pytestmark = pytest.mark.slow
 #: the callees of the block kernel that the parent compiles while the child compiles the block kernel
 RELEASE_PATH = ("radial_lifted", "step_lifted", "release_cartesian", "flight_cartesian")
 
+#: one cold ensemble run, reporting what the checks below need (one cold compile for all of them)
 _SPLIT = """
 import json, os, sys
-forks = []
+forks, loaded = [], []
 os.register_at_fork(before=lambda: forks.append(1))
+os.register_at_fork(before=lambda: loaded.append("numba.cpython.mathimpl" in sys.modules))
+if sys.argv[1] == "parallel":  # a Numba thread pool runs before (native threads a forked child would not have)
+    import numba, numpy as np
+    @numba.njit(parallel=True)
+    def total(a):
+        s = 0.0
+        for i in numba.prange(a.shape[0]):
+            s += a[i]
+        return s
+    total(np.ones(1000))
+from numba.core.caching import NullCache
 import polevault as pv
-from polevault import kernels
-if sys.argv[1] == "mc":
-    pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
+from polevault import kernels, samples
+if sys.argv[1] == "nocache":  # as when the functions compile in memory (a read-only cache folder)
+    samples.reduce_blocks._cache = NullCache()
+if sys.argv[1] == "collocation":
+    m = pv.collocation(0.05, q=2, vartheta0=0.432, t=[0.0, 1.0, 2.0])
 else:
-    pv.collocation(0.05, q=2, vartheta0=0.432, t=[0.0, 1.0, 2.0])
+    m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
+k = samples.reduce_blocks
 names = sys.argv[2:]
-print(json.dumps({"forks": len(forks), "misses": {n: sum(getattr(kernels, n).stats.cache_misses.values()) for n in names}}))
+print(json.dumps({"forks": len(forks), "loaded": loaded, "std_y": m.std_y.tolist(),
+                  "hits": sum(k.stats.cache_hits.values()), "block_misses": sum(k.stats.cache_misses.values()),
+                  "misses": {n: sum(getattr(kernels, n).stats.cache_misses.values()) for n in names}}))
 """
 
 
-def _split(tmp_path: Path, driver: str) -> dict:
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+def _split(cache: Path, driver: str) -> dict:
+    """Run :data:`_SPLIT` (``driver``: mc, collocation, nocache or parallel) on the cache folder ``cache``."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
     names = [*RELEASE_PATH, "step_block_lifted"]
     proc = subprocess.run(
         [sys.executable, "-c", _SPLIT, driver, *names], capture_output=True, text=True, env=env, timeout=600
@@ -45,42 +63,61 @@ def _split(tmp_path: Path, driver: str) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.skipif(not hasattr(os, "fork"), reason="compiling ahead needs os.fork")
+@pytest.fixture(scope="module")
+def cold_mc(tmp_path_factory) -> tuple[Path, dict]:
+    """One cold Monte Carlo run on an empty cache: (the cache folder, its report)."""
+    cache = tmp_path_factory.mktemp("cold-mc")
+    return cache, _split(cache, "mc")
+
+
+needs_fork = pytest.mark.skipif(not hasattr(os, "fork"), reason="compiling ahead needs os.fork")
+
+
+@needs_fork
 @pytest.mark.parametrize("driver", ["mc", "collocation"])
-def test_cold_ensemble_parent_compiles_the_release_path_under_the_child_s_signatures(tmp_path, driver):
+def test_cold_ensemble_parent_compiles_the_release_path_under_the_child_s_signatures(cold_mc, tmp_path, driver):
     """On a cold cache the parent compiles the release path of the block kernel (which the child types
     last) and the child the block step: each kernel is compiled once, in one of the two processes, under
     one signature (a parent compiling another signature would leave the child a second one to compile)."""
-    got = _split(tmp_path, driver)
+    cache, got = cold_mc if driver == "mc" else (tmp_path, _split(tmp_path, driver))
     assert got["forks"] == 1
     assert got["misses"] == {**dict.fromkeys(RELEASE_PATH, 1), "step_block_lifted": 0}
-    data = sorted(p.name for p in tmp_path.rglob("*.nbc"))
+    data = sorted(p.name for p in cache.rglob("*.nbc"))
     assert data and all(name.endswith(".1.nbc") for name in data), data
     for name in RELEASE_PATH:
         assert any(f".{name}-" in d for d in data), (name, data)
 
 
-_INHERIT = """
-import json, os, sys
-loaded = []
-os.register_at_fork(before=lambda: loaded.append("numba.cpython.mathimpl" in sys.modules))
-import polevault as pv
-pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
-print(json.dumps(loaded))
-"""
-
-
-@pytest.mark.skipif(not hasattr(os, "fork"), reason="compiling ahead needs os.fork")
-def test_cold_ensemble_child_inherits_the_loaded_compiler(tmp_path):
+@needs_fork
+def test_cold_ensemble_child_inherits_the_loaded_compiler(cold_mc):
     """Numba loads its typing and lowering registries on a process's first compilation; a cold ensemble
     run loads them before it forks, so the child compiling the block kernel does not load them again."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    proc = subprocess.run([sys.executable, "-c", _INHERIT], capture_output=True, text=True, env=env, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    assert json.loads(proc.stdout.strip().splitlines()[-1]) == [True]
+    assert cold_mc[1]["loaded"] == [True]
 
 
-@pytest.mark.parametrize("stamp", [".stamp-run", ".stamp-test", ".stamp-bench"])
+@needs_fork
+def test_cold_monte_carlo_compiles_its_kernel_in_a_child_and_a_warm_one_does_not_fork(cold_mc, tmp_path):
+    """On a cold cache the block kernel compiles in one forked child beside the nominal problem and
+    the parent loads it from the cache (a hit, no miss); a warm cache forks nothing; without a cache to
+    hand over, nothing forks either and the kernel compiles in the process.  The moments are the same."""
+    cache, cold = cold_mc
+    assert (cold["forks"], cold["hits"], cold["block_misses"]) == (1, 1, 0)
+    warm = _split(cache, "mc")
+    assert (warm["forks"], warm["hits"], warm["block_misses"]) == (0, 1, 0)
+    memory = _split(tmp_path, "nocache")
+    assert (memory["forks"], memory["hits"], memory["block_misses"]) == (0, 0, 1)
+    assert cold["std_y"] == warm["std_y"] == memory["std_y"]
+
+
+def test_no_compile_ahead_after_a_numba_parallel_region(cold_mc, tmp_path):
+    """A process whose Numba thread pool runs (native threads a forked child would not have) compiles
+    the block kernel itself: no fork, a miss, the same moments as with the child."""
+    got = _split(tmp_path, "parallel")
+    assert (got["forks"], got["block_misses"]) == (0, 1)
+    assert got["std_y"] == cold_mc[1]["std_y"]
+
+
+@pytest.mark.parametrize("stamp", [".stamp-run", ".stamp-test", ".stamp-bench", "extras EXTRAS=units,tables"])
 def test_every_install_recipe_is_valid_shell(tmp_path, stamp):
     """Each install recipe of the Makefile, as make expands it, parses as shell (a comma inside a $(call)
     argument once split the bench spec and left `make bench` with an unterminated quote)."""
@@ -91,10 +128,14 @@ def test_every_install_recipe_is_valid_shell(tmp_path, stamp):
     root = Path(__file__).resolve().parents[1]
     venv = tmp_path / "v"
     done = subprocess.run(
-        ["make", "-n", "-B", f"VENV={venv}", f"{venv}/{stamp}"], cwd=root, capture_output=True, text=True
+        ["make", "-n", "-B", f"VENV={venv}", *([f"{venv}/{stamp}"] if stamp.startswith(".") else stamp.split())],
+        cwd=root,
+        capture_output=True,
+        text=True,
     )
     assert done.returncode == 0, done.stderr
-    lines = [line for line in done.stdout.splitlines() if line.strip()]
+    # a recipe line continued with a backslash is one shell command
+    lines = [line for line in done.stdout.replace("\\\n", " ").splitlines() if line.strip()]
     assert any("install" in line for line in lines)
     for line in lines:
         parsed = subprocess.run(["sh", "-n", "-c", line], capture_output=True, text=True)

@@ -30,7 +30,8 @@ order2 = {name: bool(getattr(kernels, name).signatures) for name in ("outputs_se
 step_misses = {name: sum(getattr(kernels, name).stats.cache_misses.values()) for name in names}
 drivers = {f.__name__: {"hits": sum(f.stats.cache_hits.values()), "misses": sum(f.stats.cache_misses.values())}
            for f in (*getattr(integrate, "RUNS", ()), *getattr(rk4, "LOCATES", ()))}
-print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers": drivers, "order2": order2}))
+print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers": drivers, "order2": order2,
+                  "peak": globals().get("peak")}))
 """
 
 
@@ -47,11 +48,18 @@ def _child(code: str, cache_dir) -> dict:
     return got
 
 
-def test_takeoff_compiles_only_the_state_and_first_order_steps(tmp_path):
+@pytest.fixture(scope="module")
+def cold_takeoff(tmp_path_factory) -> list[dict]:
+    """``solve_takeoff()`` twice on one empty cache (cold, then warm): each run's forks, the statuses of the
+    forked children, the spring peak, and the :data:`_REPORT` of what it compiled."""
+    cache = tmp_path_factory.mktemp("cold-takeoff")
+    return [_child(_PEAK_AHEAD, cache) for _ in range(2)]
+
+
+def test_takeoff_compiles_only_the_state_and_first_order_steps(cold_takeoff):
     """The takeoff runs the first-order system (Newton) and the state (spring peak); compiling its
     driver must not compile the 40-slot second-order step nor the lifted steps of Monte Carlo."""
-    got = _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)
-    assert got["compiled_steps"] == {
+    assert cold_takeoff[0]["compiled_steps"] == {
         "step_state": True,
         "step_sens1": True,
         "step_sens2": False,
@@ -150,7 +158,7 @@ def test_warm_fills_the_cache_with_every_kernel_the_public_api_runs(tmp_path):
     arguments, both modes) without compiling anything: the warm-up compiled the same signatures."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     warm = subprocess.run(
-        [sys.executable, "-m", "polevault.warm"], capture_output=True, text=True, env=env, timeout=900
+        [sys.executable, "-m", "polevault.warm", "--jobs", "2"], capture_output=True, text=True, env=env, timeout=900
     )
     assert warm.returncode == 0, warm.stderr
     proc = subprocess.run([sys.executable, "-c", _MISSES], capture_output=True, text=True, env=env, timeout=900)
@@ -193,72 +201,6 @@ def test_ensembles_compile_no_parallel_loop(tmp_path):
     assert json.loads(proc.stdout.strip().splitlines()[-1]) == {"parallel": [], "layer": None}
 
 
-_AHEAD = """
-import json, os, sys
-forks = []
-os.register_at_fork(before=lambda: forks.append(1))
-from numba.core.caching import NullCache
-import polevault as pv
-from polevault import samples
-if sys.argv[1] == "nocache":  # as when the functions compile in memory (a read-only cache folder)
-    samples.reduce_blocks._cache = NullCache()
-m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
-k = samples.reduce_blocks
-print(json.dumps({"forks": len(forks), "hits": sum(k.stats.cache_hits.values()),
-                  "misses": sum(k.stats.cache_misses.values()), "std_y": m.std_y.tolist()}))
-"""
-
-
-def _ahead(tmp_path, how: str) -> dict:
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    proc = subprocess.run([sys.executable, "-c", _AHEAD, how], capture_output=True, text=True, env=env, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
-@pytest.mark.skipif(not hasattr(os, "fork"), reason="compiling ahead needs os.fork")
-def test_cold_monte_carlo_compiles_its_kernel_in_a_child_and_a_warm_one_does_not_fork(tmp_path):
-    """On a cold cache the block kernel compiles in one forked child beside the nominal problem and
-    the parent loads it from the cache (a hit, no miss); a warm cache forks nothing; without a cache to
-    hand over, nothing forks either and the kernel compiles in the process.  The moments are the same."""
-    cold = _ahead(tmp_path, "cache")
-    assert (cold["forks"], cold["hits"], cold["misses"]) == (1, 1, 0)
-    warm = _ahead(tmp_path, "cache")
-    assert (warm["forks"], warm["hits"], warm["misses"]) == (0, 1, 0)
-    memory = _ahead(tmp_path / "other", "nocache")
-    assert (memory["forks"], memory["hits"], memory["misses"]) == (0, 0, 1)
-    assert cold["std_y"] == warm["std_y"] == memory["std_y"]
-
-
-def test_no_compile_ahead_after_a_numba_parallel_region(tmp_path):
-    """A process whose Numba thread pool runs (native threads a forked child would not have) compiles
-    the block kernel itself: no fork, a miss, the same moments as with the child."""
-    code = """
-import json, os
-import numba, numpy as np
-forks = []
-os.register_at_fork(before=lambda: forks.append(1))
-@numba.njit(parallel=True)
-def total(a):
-    s = 0.0
-    for i in numba.prange(a.shape[0]):
-        s += a[i]
-    return s
-total(np.ones(1000))
-import polevault as pv
-from polevault import samples
-m = pv.monte_carlo(0.05, 200, vartheta0=0.432, t=[0.0, 1.0, 2.0])
-k = samples.reduce_blocks
-print(json.dumps({"forks": len(forks), "misses": sum(k.stats.cache_misses.values()), "std_y": m.std_y.tolist()}))
-"""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    got = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert (got["forks"], got["misses"]) == (0, 1)
-    assert got["std_y"] == _ahead(tmp_path / "other", "cache")["std_y"]
-
-
 def test_warm_for_reproduce_skips_the_takeoff_map_group(monkeypatch):
     """`make reproduce` warms only what the reproduction runs (the map kernels are 12 s of compile CPU)."""
     from polevault import warm
@@ -299,24 +241,18 @@ def recording(pid, options):
 os.waitpid = recording
 import polevault as pv
 from polevault import integrate
-res = pv.solve_takeoff(0.1, 0.5235987755982988)
-print(json.dumps({"forks": len(forks), "statuses": statuses, "loaded": bool(integrate.run_state.signatures),
-                  "peak": [res.spring_peak_time, res.spring_peak_height]}))
+res = pv.solve_takeoff()
+peak = {"forks": len(forks), "statuses": statuses, "loaded": bool(integrate.run_state.signatures),
+        "peak": [res.spring_peak_time, res.spring_peak_height]}
 """
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="compiling ahead needs os.fork")
-def test_cold_takeoff_compiles_the_spring_peak_in_a_child_that_succeeds(tmp_path):
+def test_cold_takeoff_compiles_the_spring_peak_in_a_child_that_succeeds(cold_takeoff):
     """On a cold cache the spring peak's state march compiles in a forked child beside Newton, and the
     child succeeds (it once died at once on a step its own validation refused, and the parent compiled
     everything itself); a warm cache forks nothing.  The peak is the same."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    runs = []
-    for _ in range(2):
-        proc = subprocess.run([sys.executable, "-c", _PEAK_AHEAD], capture_output=True, text=True, env=env, timeout=600)
-        assert proc.returncode == 0, proc.stderr
-        runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
-    cold, warm = runs
+    cold, warm = (run["peak"] for run in cold_takeoff)
     assert (cold["forks"], cold["statuses"]) == (1, [0])
     assert (warm["forks"], warm["statuses"]) == (0, [])
     assert cold["peak"] == warm["peak"]
