@@ -1722,7 +1722,7 @@ def main(argv: list[str] | None = None) -> int:
             _check_empty_values(args)
             from .warm import compile_first_use  # the kernels `make reproduce` leaves to their first use
 
-            compile_first_use(args.command, prog, getattr(args, "quiet", False))
+            compile_first_use(args.command, prog, getattr(args, "quiet", False), getattr(args, "method", None))
             return args.func(args)
         except ValueError as err:  # validation: the message names the parameter, the rule and the value
             if debug:  # the traceback too, but the same exit status: --debug must not change what a script sees

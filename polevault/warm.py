@@ -6,8 +6,9 @@ groups compile (nearly) disjoint kernel sets and run in parallel processes (comp
 each group also compiles the small state driver that every problem uses for its nominal release):
 
 * ``takeoff``: the takeoff solver, trajectories, first-order perturbation (state and first-order drivers), sweeps
-* ``maps``: the takeoff-map kernels (both searches, with the spring peak) and the clearance surrogate's
-  draws (the jitted stream and surrogate evaluation): what the vaulter's questions add to the paper
+* ``maps``: the takeoff-map kernels (both searches, with the spring peak): what the vaulter's maps add
+* ``clearance``: the clearance surrogate's draws (the jitted stream and surrogate evaluation) of
+  ``clearance_probability(method="collocation")``
 * ``ensembles``: Monte Carlo, release samples, collocation and Sobol (the lifted block kernels, the
   Saltelli block sums)
 * ``order2``: second-order perturbation (the 40-slot system and its output kernels)
@@ -43,14 +44,24 @@ def _takeoff() -> None:
     sweep({"eps": [0.1]}, vartheta0=_VARTHETA0)  # a sweep's nominal apex calls release_cartesian from Python
 
 
+def _clearance_steps() -> list:
+    from . import clearance_probability
+
+    # the jitted stream and the Horner kernel (polevault.stream_kernel, clearance); not with the ensembles,
+    # because the paper's reproduction does not use them
+    return [lambda: clearance_probability(1.4, sigma=0.05, vartheta0=_VARTHETA0, method="collocation", q=2, n=64)]
+
+
+def _clearance() -> None:
+    for step in _clearance_steps():
+        step()
+
+
 def _maps_steps() -> list:
-    from . import clearance_probability, takeoff_map, takeoffmap
+    from . import takeoff_map, takeoffmap
 
     one, ok = np.ones(1), np.empty(1, dtype=np.bool_)
     return [
-        # the clearance surrogate's draws: the jitted stream and the Horner kernel (polevault.stream_kernel,
-        # clearance); here, not with the ensembles, because the paper's reproduction does not use them
-        lambda: clearance_probability(1.4, sigma=0.05, vartheta0=_VARTHETA0, method="collocation", q=2, n=64),
         # the map kernels: both searches, with the spring peak
         lambda: takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search="scan"),
         lambda: takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search="continuation"),
@@ -101,21 +112,27 @@ def _order2() -> None:
         perturbation(0.05, order=2, vartheta0=_VARTHETA0, mode=mode, t=_GRID)
 
 
-GROUPS = {"takeoff": _takeoff, "maps": _maps, "ensembles": _ensembles, "order2": _order2}
+GROUPS = {"takeoff": _takeoff, "maps": _maps, "clearance": _clearance, "ensembles": _ensembles, "order2": _order2}
 #: the groups `polevault reproduce` needs (``make reproduce`` warms only these)
 REPRODUCE = ("takeoff", "ensembles", "order2")
 #: compile CPU seconds of each group measured on the 2-core development machine (only the order matters)
-_SIZE = {"maps": 12.6, "ensembles": 9.1, "order2": 7.4, "takeoff": 4.7}
+_SIZE = {"maps": 10.6, "ensembles": 9.1, "order2": 7.4, "takeoff": 4.7, "clearance": 2.0}
 
 
-#: the commands whose kernels ``make reproduce`` leaves to their first use -> the group that compiles them
-FIRST_USE = {"map": "maps"}
+#: the commands whose kernels ``make reproduce`` leaves to their first use -> the group that compiles them and
+#: the values of the command's ``--method`` that need it (None: every run of the command).  Measured: after
+#: ``python -m polevault.warm --reproduce`` every other command (takeoff, vault, mc, pm, collocation, sobol,
+#: sweep, optimize, clearance by mc or pm) runs with no cache miss
+FIRST_USE = {"map": ("maps", None), "clearance": ("clearance", ("collocation",))}
 #: what a group compiles, as the line before its first use says
-_WHAT = {"maps": "the takeoff-map kernels"}
+_WHAT = {"maps": "the takeoff-map kernels", "clearance": "the clearance surrogate's kernels"}
 #: the steps of a group that compiles on first use (each step one tick of the progress bar)
-_STEPS = {"maps": _maps_steps}
+_STEPS = {"maps": _maps_steps, "clearance": _clearance_steps}
 #: functions ("module.name") whose index file in the cache shows that their group was compiled
-_MARKERS = {"maps": ("takeoffmap.solve_line", "takeoffmap.solve_points", "takeoffmap.peak_points")}
+_MARKERS = {
+    "maps": ("takeoffmap.solve_line", "takeoffmap.solve_points", "takeoffmap.peak_points"),
+    "clearance": ("clearance.surrogate_sums", "stream_kernel.fill_standard_normals"),
+}
 
 
 def is_cached(group: str) -> bool:
@@ -130,12 +147,13 @@ def is_cached(group: str) -> bool:
     return True
 
 
-def compile_first_use(command: str, prog: str, quiet: bool = False) -> None:
-    """Before ``command`` runs: when the kernels it needs beyond ``make reproduce``'s are not cached yet,
-    one line on stderr saying that they compile once, then their compilation under a progress bar (on a
-    terminal; ``quiet``: neither), so that a first run that takes a minute does not look hung."""
-    group = FIRST_USE.get(command)
-    if group is None or is_cached(group):
+def compile_first_use(command: str, prog: str, quiet: bool = False, method: str | None = None) -> None:
+    """Before ``command`` runs (by ``method``, where it has one): when the kernels it needs beyond ``make
+    reproduce``'s are not cached yet, one line on stderr saying that they compile once, then their
+    compilation under a progress bar (on a terminal; ``quiet``: neither), so that a first run that takes a
+    minute does not look hung."""
+    group, methods = FIRST_USE.get(command, (None, None))
+    if group is None or (methods is not None and method not in methods) or is_cached(group):
         return
     if not quiet:
         print(

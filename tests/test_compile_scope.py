@@ -169,7 +169,7 @@ def test_warm_fills_the_cache_with_every_kernel_the_public_api_runs(tmp_path):
 def test_warm_rejects_an_unknown_group():
     from polevault import warm
 
-    with pytest.raises(ValueError, match="`group` must be one of takeoff, maps, ensembles, order2, got 'x'"):
+    with pytest.raises(ValueError, match="`group` must be one of takeoff, maps, clearance, ensembles, order2, got 'x'"):
         warm.warm("x")
 
 

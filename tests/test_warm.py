@@ -43,15 +43,18 @@ print(json.dumps({"rc": rc, "after_warm": after_warm, "end": misses()}))
 """
 
 
-def _map(tmp_path, out: str) -> tuple[dict, list[str]]:
+def _cli(tmp_path, *argv: str) -> tuple[dict, list[str]]:
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "cache")
-    argv = ["map", "--eps", "0.1:0.11:2", "--theta0", "30deg:31deg:2", "--out", str(tmp_path / out)]
     proc = subprocess.run(
         [sys.executable, "-c", _RUN, *argv], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     return json.loads(proc.stdout.strip().splitlines()[-1]), proc.stderr.splitlines()
+
+
+def _map(tmp_path, out: str) -> tuple[dict, list[str]]:
+    return _cli(tmp_path, "map", "--eps", "0.1:0.11:2", "--theta0", "30deg:31deg:2", "--out", str(tmp_path / out))
 
 
 def test_first_map_says_it_compiles_once_and_the_next_starts_warm(tmp_path):
@@ -67,3 +70,24 @@ def test_first_map_says_it_compiles_once_and_the_next_starts_warm(tmp_path):
     second, err = _map(tmp_path, "two")
     assert second["rc"] == 0 and not [line for line in err if "compiling" in line], err
     assert second["end"] == {} and second["after_warm"] == {}, second
+
+
+def test_first_collocation_clearance_says_it_compiles_once_and_a_monte_carlo_one_does_not(tmp_path):
+    """`polevault clearance --method collocation` draws from the surrogate, whose kernels `make reproduce`
+    does not warm: its first run says so in one line and compiles them before the run (the run compiles
+    none of them itself); the next says nothing.  By Monte Carlo the surrogate is not used: no line."""
+    argv = ("clearance", "1.45", "--sigma", "0.05", "--n", "2000")
+    mc, err = _cli(tmp_path, *argv, "--method", "mc")
+    assert mc["rc"] == 0 and not [line for line in err if "compiling" in line], err
+    surrogate = ("polevault.clearance.surrogate_sums", "polevault.stream_kernel.fill_standard_normals")
+    assert not set(surrogate) & set(mc["end"]), mc
+    first, err = _cli(tmp_path, *argv, "--method", "collocation")
+    said = [line for line in err if "compiling" in line]
+    assert len(said) == 1 and said[0].startswith(
+        "polevault clearance: compiling the clearance surrogate's kernels once"
+    )
+    assert {name: first["end"].get(name) for name in surrogate} == {name: 1 for name in surrogate}, first
+    assert all(first["after_warm"].get(name) == 1 for name in surrogate), first  # compiled by the announced step
+    second, err = _cli(tmp_path, *argv, "--method", "collocation")
+    assert second["rc"] == 0 and not [line for line in err if "compiling" in line], err
+    assert second["end"] == {}, second
