@@ -1090,14 +1090,22 @@ _SI_SPREAD = (
 )
 
 
-def _add_si(p, output: str = "the output is in metres and seconds", spread: str | None = "--sigma, --random") -> None:
-    """The vaulter in SI units (:func:`_vaulter` reads them); ``spread``: the command's spread options (None: none)."""
+def _add_si(
+    p,
+    output: str = "the output is in metres and seconds",
+    spread: str | None = "--sigma, --random",
+    instead: bool = True,
+) -> None:
+    """The vaulter in SI units (:func:`_vaulter` reads them); ``spread``: the command's spread options (None: none);
+    ``instead``: the command also takes the model's --eps --theta0 --vartheta0, which these replace."""
     from .vaulter import PRESETS
 
     si = p.add_argument_group(
         "the vaulter in SI units",
-        "instead of --eps --theta0 --vartheta0; the one of --speed, --plant-angle, --stiffness left out is solved "
-        "for, and " + output + (_SI_SPREAD.format(options=spread) if spread else ""),
+        ("instead of --eps --theta0 --vartheta0; " if instead else "")
+        + "the one of --speed, --plant-angle, --stiffness left out is solved for, and "
+        + output
+        + (_SI_SPREAD.format(options=spread) if spread else ""),
     )
     si.add_argument("--mass", type=number, default=None, help="the athlete's mass (kg)")
     si.add_argument("--pole-length", type=number, default=None, help="the spring's free length R0, about the grip (m)")
@@ -1380,7 +1388,7 @@ def build_parser() -> argparse.ArgumentParser:
         "and spring peak in SI.  Unlike takeoff, the athlete need not take off ideally.",
         epilog=_EPILOG,
     )
-    _add_si(p, spread=False)
+    _add_si(p, spread=False, instead=False)
     p.add_argument("--dt", type=number, default=1e-3, help="RK4 step, in units of sqrt(m/k) (default 1e-3)")
     p.add_argument(
         "--t-max", type=number, default=30.0, help="horizon for the release, in units of sqrt(m/k) (default 30)"

@@ -44,7 +44,9 @@ def takeoff_map_figure(tmap, *, mark_paper: bool = True, vaulter=None):
     plt = _pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
     th = np.degrees(np.asarray(tmap.theta0))
-    if vaulter is None:
+    # a map computed in SI is drawn for its own athlete; one over eps and theta0 for the vaulter given
+    nondimensional = vaulter is None and tmap.athlete is None
+    if nondimensional:
         pole = np.asarray(tmap.eps)
         speed, apex = np.asarray(tmap.vartheta0, dtype=float), np.asarray(tmap.apex_height, dtype=float)
         panels = (
@@ -54,14 +56,16 @@ def takeoff_map_figure(tmap, *, mark_paper: bool = True, vaulter=None):
         pole_label = r"static deflection $\varepsilon = m g / (k R_0)$"
         paper = PAPER_POINT[0]
     else:
-        si = tmap.to_physical(vaulter)
+        si = tmap.to_physical(vaulter)  # None: the map's own athlete
+        own = tmap.athlete if vaulter is None else {k: float(getattr(vaulter, k)) for k in ("mass", "pole_length", "g")}
+        mass, r0, g = (float(own[k]) for k in ("mass", "pole_length", "g"))
         pole = np.asarray(si["stiffness_N_per_m"])
         panels = (
             (si["speed_mps"], "required run-up speed $V_0$ (m/s)", "run-up speed $V_0$ (m/s)", "viridis"),
             (si["apex_height_m"], "free-flight apex $h$ (m)", "apex $h$ (m)", "magma"),
         )
         pole_label = "pole stiffness $k$ (N/m)"
-        paper = float(vaulter.mass) * float(vaulter.g) / (PAPER_POINT[0] * float(vaulter.pole_length))
+        paper = mass * g / (PAPER_POINT[0] * r0)
     T, P = np.meshgrid(th, pole)
     failed = np.asarray(tmap.status) != 0
     for ax, (values, title, bar, cmap) in zip(axes, panels):
@@ -78,17 +82,15 @@ def takeoff_map_figure(tmap, *, mark_paper: bool = True, vaulter=None):
         if failed.any():
             ax.plot(T[failed], P[failed], "x", color="0.35", ms=4, label=f"no ideal takeoff ({int(failed.sum())})")
         inside = pole.min() <= paper <= pole.max() and th.min() <= 30.0 <= th.max()
-        if mark_paper and (vaulter is None or inside):
+        if mark_paper and (nondimensional or inside):
             e0, t0, v0 = PAPER_POINT
-            what = rf"$\vartheta_0$ = {v0}" if vaulter is None else rf"$\varepsilon$ = {e0:g}, k = {paper:.0f} N/m"
+            what = rf"$\vartheta_0$ = {v0}" if nondimensional else rf"$\varepsilon$ = {e0:g}, k = {paper:.0f} N/m"
             ax.plot(math.degrees(t0), paper, "*", color="C3", ms=13, mec="w", label=f"paper: {what}")
         ax.set_xlabel(r"plant angle $\theta_0$ (deg)")
         ax.set_title(title)
         ax.legend(fontsize=7, loc="upper right")
     axes[0].set_ylabel(pole_label)
-    if vaulter is not None:
-        fig.suptitle(
-            f"ideal takeoffs of an athlete of {float(vaulter.mass):g} kg, $R_0$ = {float(vaulter.pole_length):g} m"
-        )
+    if not nondimensional:
+        fig.suptitle(f"ideal takeoffs of an athlete of {mass:g} kg, $R_0$ = {r0:g} m")
     fig.tight_layout()
     return fig

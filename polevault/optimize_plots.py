@@ -6,13 +6,9 @@ import math
 
 import numpy as np
 
+from .parameters import SPACE
 from .plots import _pyplot
 
-_LABELS = {
-    "theta0": r"plant angle $\theta_0$ (deg)",
-    "eps": r"$\varepsilon = m g / (k R_0)$",
-    "vartheta0": r"run-up speed $\vartheta_0 = V_0 / (R_0 \sqrt{k/m})$",
-}
 #: a vaulter's design quantity (``optimize.SI_DESIGN``): (its SI name from ``optimize.si_design``, axis label,
 #: legend format)
 _SI = {
@@ -49,7 +45,7 @@ class _Axis:
 
     @property
     def label(self) -> str:
-        return _LABELS.get(self.name, self.name) if self.vaulter is None else _SI[self.quantity][1]
+        return SPACE[self.name].label if self.vaulter is None else _SI[self.quantity][1]
 
     def text(self, value: float) -> str:
         if self.vaulter is None:

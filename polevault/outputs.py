@@ -48,6 +48,10 @@ def check_regular(path, name: str) -> Path:
     """``path`` unless something other than a regular file is there: the rename that completes a write
     would replace a device node, a FIFO or a socket with a regular file (as root, deleting /dev/null)."""
     p = Path(path)
+    text = os.fspath(path)
+    # Path() drops a trailing separator: "out/" (a directory, maybe not made yet) would become a file "out"
+    if isinstance(text, str) and text.endswith(tuple(sep for sep in (os.sep, os.altsep) if sep)):
+        raise ValueError(f"`{name}` must name a file, got {str(path)!r}, which names a directory")
     kind = _kind(p)
     if kind == "a directory":
         raise ValueError(f"`{name}` must name a file, got {str(path)!r}, which is a directory")

@@ -38,6 +38,7 @@ class Parameter:
     sample_shown: str
     default: float | None  # None: the ideal takeoff solves it
     positive: bool = True  # a value <= 0 is reported as "must be > 0" before the domain
+    label: str = ""  # a figure's axis label (matplotlib mathtext); angles are drawn in degrees
 
     def in_nominal(self, x: float) -> bool:
         lo, hi, lo_closed, hi_closed = self.nominal
@@ -77,12 +78,14 @@ _SPEC = {
         nominal=(1e-3, 1.0, True, False, "[0.001, 1)"),
         sample=(0.0, 1.0, "(0, 1)"),
         default=0.1,
+        label=r"$\varepsilon = m g / (k R_0)$",
     ),
     "vartheta0": dict(
         description="run-up speed V0 / (R0 sqrt(k/m)) in units of the spring's speed",
         nominal=(0.0, 10.0, False, True, "(0, 10]"),
         sample=(0.0, math.inf, "(0, inf)"),
         default=None,
+        label=r"run-up speed $\vartheta_0 = V_0 / (R_0 \sqrt{k/m})$",
     ),
     "theta0": dict(
         description="plant angle of the pole from the horizontal (rad)",
@@ -90,6 +93,7 @@ _SPEC = {
         sample=(0.0, math.pi / 2, "(0, pi/2)"),
         default=math.pi / 6,
         positive=False,
+        label=r"plant angle $\theta_0$ (deg)",
     ),
 }
 
@@ -120,6 +124,7 @@ class ParameterSpace(Mapping):
                     sample_shown,
                     s["default"],
                     s.get("positive", True),
+                    s.get("label", name),
                 )
             )
         self._params = {p.name: p for p in params}

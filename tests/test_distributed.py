@@ -103,7 +103,7 @@ def test_without_dask_the_scheduler_option_says_how_to_install_it(monkeypatch, c
     )
 
 
-@pytest.mark.parametrize("text", ["local:0", "local:x", "lokal", "host:8786", "", "local:2:3", "udp://h:1"])
+@pytest.mark.parametrize("text", ["local:0", "local:x", "lokal", "host:8786", "local:2:3", "udp://h:1"])
 def test_a_bad_scheduler_is_a_usage_error_naming_the_option(capsys, text):
     assert cli.main(["mc", "--scheduler", text]) == 2
     err = capsys.readouterr().err.strip()
@@ -111,6 +111,13 @@ def test_a_bad_scheduler_is_a_usage_error_naming_the_option(capsys, text):
         f"polevault mc: error: `--scheduler` must be local, local:N (1 <= N <= {os.cpu_count()} worker processes, "
         f"the cores of this machine) or a scheduler address tcp://HOST:PORT or tls://HOST:PORT, got {text!r}"
     )
+
+
+def test_an_empty_scheduler_is_a_usage_error_naming_the_option(capsys):
+    # an empty value is not the default: the rule of every option (a script's unset variable)
+    assert cli.main(["mc", "--scheduler", ""]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "polevault mc: error: `--scheduler` must not be empty, got '' (leave the option out for its default)"
 
 
 @pytest.mark.parametrize(

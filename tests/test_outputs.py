@@ -201,3 +201,11 @@ def test_api_writers_refuse_a_fifo_and_a_device(small_sweep, fifo, dev_null, mon
         takeoffmap.write_map(tmap, fifo.parent)
     assert stat.S_ISFIFO(os.stat(png).st_mode)
     assert sorted(p.name for p in fifo.parent.iterdir()) == ["pipe.csv", "pipe.png", "takeoff_map.csv"]
+
+
+def test_a_path_ending_in_a_separator_is_a_directory_even_before_it_exists(tmp_path, monkeypatch):
+    # Path("out/") is Path("out"): `--out out/` wrote a file named out where no directory out existed yet
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match="`--out` must name a file, got 'out/', which names a directory"):
+        outputs.check_file("out/", "--out")
+    assert not (tmp_path / "out").exists()

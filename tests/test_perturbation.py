@@ -527,7 +527,7 @@ def test_a_small_part_of_a_distribution_outside_the_domain_warns_as_in_every_met
         perturbation({"eps": 0.25}, vartheta0=0.43, random=("eps",), dt=1e-2)
 
 
-# --- the range of the Taylor expansion (issue 17) ------------------------------------------------------
+# --- the range of the Taylor expansion ----------------------------------------------------------------
 def test_pm_far_beyond_the_range_of_its_expansion_warns_and_names_collocation_or_mc():
     """At t = 100 PM2 gave mean x -74121.9 and std 1.05e5 (on the spring |x| < 1.7; collocation's std 0.68),
     PM1 std 1841, without a word."""
@@ -583,7 +583,7 @@ def test_the_range_check_follows_the_spread_not_a_fixed_time():
     assert perturb.RANGE_ERROR == 0.5
 
 
-# --- the sign of each sensitivity as PM reads it (issue 17, item 13) --------------------------------------
+# --- the sign of each sensitivity as PM reads it --------------------------------------------------------
 def _reference_outputs(mode: str, p, t) -> np.ndarray:
     """x, y, x', y' on ``t`` (spring mode) or the release outcomes (release mode), by SciPy."""
     eps, v0, th0 = p

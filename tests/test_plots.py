@@ -117,14 +117,11 @@ def si_map():
 
 
 def test_si_map_figure_is_in_metres_newtons_and_degrees(si_map, tmp_path, monkeypatch):
-    from types import SimpleNamespace
-
     from polevault import map_plots, takeoffmap
 
-    athlete = SimpleNamespace(mass=80.0, pole_length=5.0, g=9.81)
     drawn = []
     monkeypatch.setattr(plots, "save", lambda fig, path, stage=None: drawn.append(fig))
-    takeoffmap.write_map(si_map, tmp_path / "map", vaulter=athlete)  # the figure the CLI's --out writes
+    takeoffmap.write_map(si_map, tmp_path / "map")  # the figure the CLI's --out writes (the map keeps its athlete)
     [fig] = drawn
     panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
     assert panels[0].get_ylabel() == "pole stiffness $k$ (N/m)"
@@ -134,7 +131,13 @@ def test_si_map_figure_is_in_metres_newtons_and_degrees(si_map, tmp_path, monkey
     assert lo == pytest.approx(1200.0) and hi == pytest.approx(2000.0)  # the stiffness axis, not eps
     lo, hi = panels[0].get_xlim()
     assert lo == pytest.approx(25.0) and hi == pytest.approx(35.0)
-    nd = map_plots.takeoff_map_figure(si_map)
+    # the map keeps its athlete: drawn without a vaulter it is still the athlete's figure (the CLI's --plot)
+    own = map_plots.takeoff_map_figure(si_map)
+    assert _colorbar_labels(own) == ["run-up speed $V_0$ (m/s)", "apex $h$ (m)"]
+    assert own.axes[0].get_ylabel() == "pole stiffness $k$ (N/m)"
+    nd = map_plots.takeoff_map_figure(
+        takeoffmap.takeoff_map([0.1, 0.11], np.radians([28.0, 32.0]))
+    )  # over eps: the model's
     assert _colorbar_labels(nd) == [r"$\vartheta_0 = V_0 / (R_0 \sqrt{k/m})$", "$h$ (over $R_0$)"]
 
 

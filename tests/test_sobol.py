@@ -355,7 +355,7 @@ def test_a_study_with_correlation_is_refused():
         pv.sobol(pv.Study(0.05), mode="release")
 
 
-# --- estimates that break the indices' bounds (issue 17) ---------------------------------------------
+# --- estimates that break the indices' bounds -------------------------------------------------------
 def test_mc_estimates_outside_their_bounds_are_flagged_in_the_result_and_warned():
     """n = 512 at cv 0.49: first(eps) 1.0955 above its total 0.8708, total(vartheta0) 2.09, and only the
     small-n warning said anything."""

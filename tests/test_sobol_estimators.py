@@ -339,7 +339,7 @@ def test_other_bad_input_names_argument(ishigami_mc):
         se.tensor_indices(np.zeros((9, 1)), [w, w], [x])
 
 
-# --- estimates that break 0 <= first <= total <= 1 (issue 17) -------------------------------------------
+# --- estimates that break 0 <= first <= total <= 1 -----------------------------------------------------
 def test_implausible_marks_what_sampling_error_does_not_explain():
     ci = lambda lo, hi: np.array([[[lo, hi]]])  # noqa: E731  (one parameter, one output)
     one = lambda v: np.array([[v]])  # noqa: E731

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import sys
 
 import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import cli, sweeps
+from polevault import cli, extras, sweeps
 
 EPS = [0.08, 0.1, 0.12]
 THETA = [math.radians(25), math.radians(30), math.radians(35)]
@@ -86,8 +87,11 @@ def test_a_point_that_warns_keeps_its_values_and_the_warning():
     res = pv.sweep({"sigma": [0.15, 0.05]}, eps=0.6)
     with pytest.warns(RuntimeWarning, match="outside its domain") as caught:
         ref = pv.perturbation(pv.Study(0.15, eps=0.6, mode="release"), order=1)
-    assert [r["status"] for r in res.rows] == ["warning", "ok"]
-    assert res.rows[0]["reason"] == str(caught[0].message)
+    # and at eps = 0.6 PM1 is out of its range at either sigma (sigma 0.05: apex std 0.047 where collocation
+    # q = 9 gives 0.316): each point's reason carries every warning it raised, in order
+    assert [r["status"] for r in res.rows] == ["warning", "warning"]
+    assert res.rows[0]["reason"].startswith(str(caught[0].message) + "; pm1 has left the range")
+    assert res.rows[1]["reason"].startswith("pm1 has left the range of its Taylor expansion")
     assert (res.rows[0]["apex_mean"], res.rows[0]["apex_std"]) == ref.release["apex"]
 
 
@@ -134,7 +138,7 @@ def test_to_pandas_round_trip(pm1_3x3, with_failures, tmp_path):
 
 def test_to_pandas_without_pandas_names_the_extra(pm1_3x3, monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)
-    with pytest.raises(ImportError, match=r"polevault\[tables\]"):
+    with pytest.raises(ImportError, match=re.escape(extras.install_line("tables"))):  # a line that works as written
         pm1_3x3.to_pandas()
 
 
@@ -236,7 +240,7 @@ def test_bad_arguments_raise_before_any_point():
 
 def test_client_without_dask_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
-    with pytest.raises(ImportError, match=r"polevault\[distributed\]"):
+    with pytest.raises(ImportError, match=re.escape(extras.install_line("distributed"))):
         pv.sweep({"eps": [0.1]}, client=object())
 
 

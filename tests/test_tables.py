@@ -4,12 +4,14 @@ reprs that summarise instead of dumping 101-element arrays."""
 from __future__ import annotations
 
 import math
+import re
 import sys
 
 import numpy as np
 import pytest
 
 import polevault as pv
+from polevault import extras
 
 CURVES = ("mean_x", "std_x", "mean_y", "std_y")
 
@@ -95,7 +97,8 @@ def test_to_pandas_without_pandas_names_the_extra(request, monkeypatch, which):
     res = request.getfixturevalue(which)
     monkeypatch.setitem(sys.modules, "pandas", None)
     name = type(res).__name__
-    with pytest.raises(ImportError, match=rf"{name}.to_pandas needs pandas: pip install 'polevault\[tables\]'"):
+    line = re.escape(extras.install_line("tables"))  # a command that works as written (test_packaging runs it)
+    with pytest.raises(ImportError, match=rf"{name}\.to_pandas needs pandas: {line}$"):
         res.to_pandas()
 
 

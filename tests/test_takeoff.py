@@ -545,7 +545,7 @@ def test_a_root_steeper_than_the_tolerance_allows_is_found_at_floating_point_res
     assert res.residuals[-1] > 1e-12  # the case really is beyond tol: the test would not pass on tol alone
 
 
-# --- accuracy at the domain's corners (issue 17) -----------------------------------------------------
+# --- accuracy at the domain's corners ---------------------------------------------------------------
 def _tight_reference(eps, v0, theta0):
     """SciPy DOP853 at rtol 1e-12, atol 1e-14 (tighter than reference.py's atol: r passes ~1e-3)."""
     from scipy.integrate import solve_ivp
