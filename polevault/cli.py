@@ -121,11 +121,7 @@ def _print_takeoff(res, as_json: bool) -> None:
 def _cmd_takeoff(args) -> int:
     from .takeoff import solve_takeoff
 
-    if args.plot:
-        from .plots import image_format
-
-        image_format(args.plot, "--plot")
-        outputs.check_file(args.plot, "--plot")
+    _check_plot(args)
     vaulter = _vaulter(args)
     if vaulter is not None:
         res = vaulter.takeoff(dt=args.dt, t_max=args.t_max)
@@ -236,11 +232,7 @@ def _print_si_takeoff(res, vaulter, as_json: bool) -> None:
 
 def _cmd_vault(args) -> int:
     """``polevault vault``: the athlete's own vault (its pole, speed and angle, ideal or not) in SI."""
-    if args.plot:
-        from .plots import image_format
-
-        image_format(args.plot, "--plot")
-        outputs.check_file(args.plot, "--plot")
+    _check_plot(args)
     if args.out:
         outputs.check_file(args.out, "--out")
     vaulter = _vaulter(args)
@@ -1006,11 +998,7 @@ def _bounds_arg(text: str | None) -> dict | None:
 def _cmd_optimize(args) -> int:
     from .optimize import optimize_takeoff
 
-    if args.plot:
-        from .plots import image_format
-
-        image_format(args.plot, "--plot")
-        outputs.check_file(args.plot, "--plot")
+    _check_plot(args)
     if args.out:
         outputs.check_file(args.out, "--out")
     spread, vaulter = _spread_and_vaulter(args)
