@@ -15,37 +15,49 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 pytestmark = pytest.mark.slow
 
+#: ``snap()`` records what the process (and its forked children) compiled so far: a kernel counts when
+#: this process lists a signature (compiled or loaded) or the cache folder holds its index file (what a
+#: forked child compiled shows only there)
+_SNAP = """
+import json, os
+from pathlib import Path
+STEP_NAMES = ("step_state", "step_sens1", "step_sens2", "step_lifted", "step_block_lifted")
+ORDER2_NAMES = ("outputs_sens2", "flight_sens2", "release_sens2")
+snaps = []
+def snap():
+    from polevault import kernels
+    cached = {path.name.split("-")[0].split(".")[-1] for path in Path(os.environ["NUMBA_CACHE_DIR"]).rglob("*.nbi")}
+    done = lambda name: bool(getattr(kernels, name).signatures) or name in cached
+    snaps.append({"compiled_steps": {name: done(name) for name in STEP_NAMES},
+                  "order2": {name: done(name) for name in ORDER2_NAMES}})
+"""
+
 _REPORT = """
-import json
 from polevault import integrate, kernels, rk4
-names = ("step_state", "step_sens1", "step_sens2", "step_lifted", "step_block_lifted")
-steps = {name: bool(getattr(kernels, name).signatures) for name in names}  # compiled or loaded
-order2 = {name: bool(getattr(kernels, name).signatures) for name in ("outputs_sens2", "flight_sens2", "release_sens2")}
-step_misses = {name: sum(getattr(kernels, name).stats.cache_misses.values()) for name in names}
+snap()
+step_misses = {name: sum(getattr(kernels, name).stats.cache_misses.values()) for name in STEP_NAMES}
 drivers = {f.__name__: {"hits": sum(f.stats.cache_hits.values()), "misses": sum(f.stats.cache_misses.values())}
            for f in (*getattr(integrate, "RUNS", ()), *getattr(rk4, "LOCATES", ()))}
-print(json.dumps({"compiled_steps": steps, "step_misses": step_misses, "drivers": drivers, "order2": order2,
-                  "peak": globals().get("peak")}))
+print(json.dumps({**snaps[-1], "snaps": snaps, "step_misses": step_misses, "drivers": drivers,
+                  "peak": globals().get("peak"), "extra": globals().get("extra")}))
 """
 
 
 def _child(code: str, cache_dir) -> dict:
+    """Run ``code`` in a fresh interpreter on the cache folder ``cache_dir`` and return its :data:`_REPORT`
+    (``snaps``: each ``snap()`` the code took, the last one at the end; ``compiled_steps`` and ``order2``:
+    that last one)."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
-    proc = subprocess.run([sys.executable, "-c", code + _REPORT], capture_output=True, text=True, env=env, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-c", _SNAP + code + _REPORT], capture_output=True, text=True, env=env, timeout=600
+    )
     assert proc.returncode == 0, proc.stderr
-    got = json.loads(proc.stdout.strip().splitlines()[-1])
-    # a cold ensemble run compiles its block kernel (and so the lifted steps) in a forked child: what
-    # either process compiled is in the cache folder, one index file per function
-    cached = {path.name.split("-")[0].split(".")[-1] for path in Path(cache_dir).rglob("*.nbi")}
-    for group in ("compiled_steps", "order2"):
-        got[group] = {name: done or name in cached for name, done in got[group].items()}
-    return got
+    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 @pytest.fixture(scope="module")
@@ -68,21 +80,54 @@ def test_takeoff_compiles_only_the_state_and_first_order_steps(cold_takeoff):
     }
 
 
-def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_drivers(tmp_path):
+#: a cold ensemble process: Monte Carlo at a given vartheta0 (``snap()``), then the threaded release-mode Monte
+#: Carlo and a collocation, reporting the ``parallel=True`` functions it holds and Numba's threading layer
+_COLD_ENSEMBLES = """
+import sys
+import numba
+from numba.core.dispatcher import Dispatcher
+import polevault as pv
+pv.monte_carlo(0.05, 64, vartheta0=0.432)
+snap()
+pv.monte_carlo(0.05, 640, vartheta0=0.432, mode="release", threads=2)
+pv.collocation(0.05, q=2, vartheta0=0.432)
+parallel = sorted(obj.py_func.__qualname__ for name, module in list(sys.modules.items()) if name.startswith("polevault")
+                  for obj in vars(module).values()
+                  if isinstance(obj, Dispatcher) and obj.targetoptions.get("parallel") and obj.signatures)
+try:
+    layer = numba.threading_layer()  # raises until a parallel region has launched Numba's thread pool
+except ValueError:
+    layer = None
+extra = {"parallel": parallel, "layer": layer}
+"""
+
+
+@pytest.fixture(scope="module")
+def cold_ensembles(tmp_path_factory) -> list[dict]:
+    """Three processes on one empty cache: :data:`_COLD_ENSEMBLES`, then ``solve_takeoff()`` (which compiles
+    and caches the takeoff drivers), then Monte Carlo at the default vartheta0; their :data:`_REPORT`."""
+    cache = tmp_path_factory.mktemp("cold-ensembles")
+    first = _child(_COLD_ENSEMBLES, cache)
+    takeoff = _child("import polevault as pv\npv.solve_takeoff()\n", cache)
+    again = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", cache)
+    return [first, takeoff, again]
+
+
+def test_monte_carlo_compiles_no_polar_sensitivity_step_and_reuses_the_cached_drivers(cold_ensembles):
     """Monte Carlo at a given vartheta0 runs the lifted form (and the state, for the nominal release
     time that sets the default grid), no polar sensitivities; a later process that needs the takeoff
     driver (default vartheta0: the first-order Newton solve, no state run) loads it from the cache
     instead of compiling it."""
-    got = _child("import polevault as pv\npv.monte_carlo(0.05, 64, vartheta0=0.432)\n", tmp_path)
-    assert got["compiled_steps"] == {
+    first, _, again = cold_ensembles
+    assert first["snaps"][0]["compiled_steps"] == {
         "step_state": True,
         "step_sens1": False,
         "step_sens2": False,
         "step_lifted": True,
         "step_block_lifted": True,
     }
-    _child("import polevault as pv\npv.solve_takeoff()\n", tmp_path)  # compiles and caches the takeoff drivers
-    again = _child("import polevault as pv\npv.monte_carlo(0.05, 64)\n", tmp_path)
+    # nor did the rest of that process touch the first-order driver: the takeoff process compiled it
+    assert first["drivers"]["run_sens1"] == {"hits": 0, "misses": 0} and not first["compiled_steps"]["step_sens1"]
     assert again["drivers"]["run_sens1"] == {"hits": 1, "misses": 0}
     assert again["drivers"]["run_state"] == {"hits": 0, "misses": 0}  # the ideal takeoff needs no spring peak
     assert not any(again["step_misses"].values())  # every kernel came from the cache
@@ -173,32 +218,11 @@ def test_warm_rejects_an_unknown_group():
         warm.warm("x")
 
 
-_PARALLEL = """
-import json, sys
-import numba
-from numba.core.dispatcher import Dispatcher
-import polevault as pv
-pv.monte_carlo(0.05, 640, vartheta0=0.432, mode="release", threads=2)
-pv.collocation(0.05, q=2, vartheta0=0.432)
-parallel = sorted(obj.py_func.__qualname__ for name, module in list(sys.modules.items()) if name.startswith("polevault")
-                  for obj in vars(module).values()
-                  if isinstance(obj, Dispatcher) and obj.targetoptions.get("parallel") and obj.signatures)
-try:
-    layer = numba.threading_layer()  # raises until a parallel region has launched Numba's thread pool
-except ValueError:
-    layer = None
-print(json.dumps({"parallel": parallel, "layer": layer}))
-"""
-
-
-def test_ensembles_compile_no_parallel_loop(tmp_path):
+def test_ensembles_compile_no_parallel_loop(cold_ensembles):
     """Monte Carlo and collocation share blocks of samples among Python threads running a serial
     ``nogil`` kernel: a cold run compiles no ``parallel=True`` function (a ``prange`` loop costs about
     2 s of compilation) and never launches Numba's threading layer."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    proc = subprocess.run([sys.executable, "-c", _PARALLEL], capture_output=True, text=True, env=env, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    assert json.loads(proc.stdout.strip().splitlines()[-1]) == {"parallel": [], "layer": None}
+    assert cold_ensembles[0]["extra"] == {"parallel": [], "layer": None}
 
 
 def test_warm_for_reproduce_skips_the_takeoff_map_group(monkeypatch):
