@@ -70,6 +70,18 @@ def cold_mc(tmp_path_factory) -> tuple[Path, dict]:
     return cache, _split(cache, "mc")
 
 
+@pytest.fixture(scope="module")
+def in_process(tmp_path_factory) -> dict[str, dict]:
+    """Two runs that compile the block kernel in the process, one after the other on one empty cache: with
+    no cache for the block kernel ("nocache"), then after a Numba parallel region ("parallel").  The first
+    leaves the block kernel uncached (asserted), so the second still finds it cold; it finds the rest of
+    the release path cached, which neither check is about."""
+    cache = tmp_path_factory.mktemp("in-process")
+    memory = _split(cache, "nocache")
+    assert not [p for p in cache.rglob("*.nbi") if ".reduce_blocks-" in p.name]
+    return {"nocache": memory, "parallel": _split(cache, "parallel")}
+
+
 needs_fork = pytest.mark.skipif(not hasattr(os, "fork"), reason="compiling ahead needs os.fork")
 
 
@@ -96,7 +108,7 @@ def test_cold_ensemble_child_inherits_the_loaded_compiler(cold_mc):
 
 
 @needs_fork
-def test_cold_monte_carlo_compiles_its_kernel_in_a_child_and_a_warm_one_does_not_fork(cold_mc, tmp_path):
+def test_cold_monte_carlo_compiles_its_kernel_in_a_child_and_a_warm_one_does_not_fork(cold_mc, in_process):
     """On a cold cache the block kernel compiles in one forked child beside the nominal problem and
     the parent loads it from the cache (a hit, no miss); a warm cache forks nothing; without a cache to
     hand over, nothing forks either and the kernel compiles in the process.  The moments are the same."""
@@ -104,15 +116,15 @@ def test_cold_monte_carlo_compiles_its_kernel_in_a_child_and_a_warm_one_does_not
     assert (cold["forks"], cold["hits"], cold["block_misses"]) == (1, 1, 0)
     warm = _split(cache, "mc")
     assert (warm["forks"], warm["hits"], warm["block_misses"]) == (0, 1, 0)
-    memory = _split(tmp_path, "nocache")
+    memory = in_process["nocache"]
     assert (memory["forks"], memory["hits"], memory["block_misses"]) == (0, 0, 1)
     assert cold["std_y"] == warm["std_y"] == memory["std_y"]
 
 
-def test_no_compile_ahead_after_a_numba_parallel_region(cold_mc, tmp_path):
+def test_no_compile_ahead_after_a_numba_parallel_region(cold_mc, in_process):
     """A process whose Numba thread pool runs (native threads a forked child would not have) compiles
     the block kernel itself: no fork, a miss, the same moments as with the child."""
-    got = _split(tmp_path, "parallel")
+    got = in_process["parallel"]
     assert (got["forks"], got["block_misses"]) == (0, 1)
     assert got["std_y"] == cold_mc[1]["std_y"]
 
