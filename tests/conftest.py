@@ -310,3 +310,18 @@ def _peak_memory(fn: Callable):
 def peak_memory_fixture():
     """``peak_memory(fn) -> (fn(), peak bytes)``: what a call allocates at most (tracemalloc)."""
     return _peak_memory
+
+
+@pytest.fixture(scope="session")
+def warmed_cache(tmp_path_factory) -> Path:
+    """A NUMBA_CACHE_DIR as after `make warm`: ``python -m polevault.warm --jobs 2`` run once per session into
+    an empty folder (it must succeed).  Tests copy it (``shutil.copytree``) before running anything on it."""
+    import subprocess
+
+    cache = tmp_path_factory.mktemp("warmed-cache")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+    warm = subprocess.run(
+        [sys.executable, "-m", "polevault.warm", "--jobs", "2"], capture_output=True, text=True, env=env, timeout=900
+    )
+    assert warm.returncode == 0, warm.stderr
+    return cache

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -198,14 +199,13 @@ print(json.dumps(misses))
 """
 
 
-def test_warm_fills_the_cache_with_every_kernel_the_public_api_runs(tmp_path):
+def test_warm_fills_the_cache_with_every_kernel_the_public_api_runs(warmed_cache, tmp_path):
     """After ``python -m polevault.warm`` a new process runs every driver of the public API (default
-    arguments, both modes) without compiling anything: the warm-up compiled the same signatures."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    warm = subprocess.run(
-        [sys.executable, "-m", "polevault.warm", "--jobs", "2"], capture_output=True, text=True, env=env, timeout=900
-    )
-    assert warm.returncode == 0, warm.stderr
+    arguments, both modes) without compiling anything: the warm-up compiled the same signatures.  The
+    warm-up (into an empty cache) is the session's :func:`warmed_cache`; the API runs on a copy of it."""
+    cache = tmp_path / "cache"
+    shutil.copytree(warmed_cache, cache)
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
     proc = subprocess.run([sys.executable, "-c", _MISSES], capture_output=True, text=True, env=env, timeout=900)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout.strip().splitlines()[-1]) == {}

@@ -1,14 +1,15 @@
 """The first use of kernels that ``make reproduce`` does not warm: one line says they compile once (with a
 progress bar on a terminal), the command then compiles none of them itself, and the next run loads them.
 
-Runs in fresh subprocesses on an empty ``NUMBA_CACHE_DIR`` (nothing the test process compiled or cached
-can hide a problem).
+Runs in fresh subprocesses on a private copy of the session's warm-up cache (``warmed_cache``) less the map
+kernels (nothing the test process compiled or cached can hide a problem).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -43,6 +44,16 @@ print(json.dumps({"rc": rc, "after_warm": after_warm, "end": misses()}))
 """
 
 
+def _reproduce_cache(warmed_cache, cache) -> None:
+    """A cache without the map kernels, as after ``make reproduce``: a copy of the full warm-up's cache less
+    the files of the map kernels (``polevault/takeoffmap.py``; missing files are no damage to the guard)."""
+    shutil.copytree(warmed_cache, cache)
+    dropped = [path for path in cache.rglob("takeoffmap.*") if path.suffix in (".nbi", ".nbc")]
+    assert dropped
+    for path in dropped:
+        path.unlink()
+
+
 def _map(tmp_path, out: str) -> tuple[dict, list[str]]:
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "cache")
@@ -54,10 +65,11 @@ def _map(tmp_path, out: str) -> tuple[dict, list[str]]:
     return json.loads(proc.stdout.strip().splitlines()[-1]), proc.stderr.splitlines()
 
 
-def test_first_map_says_it_compiles_once_and_the_next_starts_warm(tmp_path):
+def test_first_map_says_it_compiles_once_and_the_next_starts_warm(warmed_cache, tmp_path):
     """The first `polevault map` on a cache without the map kernels (as after `make reproduce`) says in one
     line that it compiles them once, and its own run compiles no map kernel after that; the second run
     says nothing of compiling and compiles nothing at all."""
+    _reproduce_cache(warmed_cache, tmp_path / "cache")
     first, err = _map(tmp_path, "one")
     assert first["rc"] == 0
     said = [line for line in err if "compiling" in line]
