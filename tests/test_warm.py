@@ -1,14 +1,15 @@
 """The first use of kernels that ``make reproduce`` does not warm: one line says they compile once (with a
 progress bar on a terminal), the command then compiles none of them itself, and the next run loads them.
 
-Runs in fresh subprocesses on an empty ``NUMBA_CACHE_DIR`` (nothing the test process compiled or cached
-can hide a problem).
+Runs in fresh subprocesses on a private copy of the session's warm-up cache (``warmed_cache``) less the
+kernels under test (nothing the test process compiled or cached can hide a problem).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -43,6 +44,16 @@ print(json.dumps({"rc": rc, "after_warm": after_warm, "end": misses()}))
 """
 
 
+def _reproduce_cache(warmed_cache, cache, *modules: str) -> None:
+    """A cache without the kernels of ``modules`` (e.g. ``takeoffmap``), as after ``make reproduce``: a copy of
+    the full warm-up's cache less their files (missing files are no damage to the cache guard)."""
+    shutil.copytree(warmed_cache, cache)
+    dropped = [p for m in modules for p in cache.rglob(f"{m}.*") if p.suffix in (".nbi", ".nbc")]
+    assert dropped
+    for path in dropped:
+        path.unlink()
+
+
 def _cli(tmp_path, *argv: str) -> tuple[dict, list[str]]:
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "cache")
@@ -57,10 +68,11 @@ def _map(tmp_path, out: str) -> tuple[dict, list[str]]:
     return _cli(tmp_path, "map", "--eps", "0.1:0.11:2", "--theta0", "30deg:31deg:2", "--out", str(tmp_path / out))
 
 
-def test_first_map_says_it_compiles_once_and_the_next_starts_warm(tmp_path):
+def test_first_map_says_it_compiles_once_and_the_next_starts_warm(warmed_cache, tmp_path):
     """The first `polevault map` on a cache without the map kernels (as after `make reproduce`) says in one
     line that it compiles them once, and its own run compiles no map kernel after that; the second run
     says nothing of compiling and compiles nothing at all."""
+    _reproduce_cache(warmed_cache, tmp_path / "cache", "takeoffmap")
     first, err = _map(tmp_path, "one")
     assert first["rc"] == 0
     said = [line for line in err if "compiling" in line]
@@ -72,10 +84,11 @@ def test_first_map_says_it_compiles_once_and_the_next_starts_warm(tmp_path):
     assert second["end"] == {} and second["after_warm"] == {}, second
 
 
-def test_first_collocation_clearance_says_it_compiles_once_and_a_monte_carlo_one_does_not(tmp_path):
+def test_first_collocation_clearance_says_it_compiles_once_and_a_monte_carlo_one_does_not(warmed_cache, tmp_path):
     """`polevault clearance --method collocation` draws from the surrogate, whose kernels `make reproduce`
     does not warm: its first run says so in one line and compiles them before the run (the run compiles
     none of them itself); the next says nothing.  By Monte Carlo the surrogate is not used: no line."""
+    _reproduce_cache(warmed_cache, tmp_path / "cache", "clearance", "stream_kernel")
     argv = ("clearance", "1.45", "--sigma", "0.05", "--n", "2000")
     mc, err = _cli(tmp_path, *argv, "--method", "mc")
     assert mc["rc"] == 0 and not [line for line in err if "compiling" in line], err
