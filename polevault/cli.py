@@ -1669,6 +1669,16 @@ def _sigterm_raises():
         signal.signal(signal.SIGTERM, previous)
 
 
+def _ignore_further_interrupts() -> None:
+    """After the interrupt is reported, the process only exits: a second Ctrl-C (or SIGINT) arriving while
+    the cluster's threads and processes wind down would raise KeyboardInterrupt outside ``main`` and end
+    the process by SIGINT instead of status 130 (seen once in the suite as a returncode of -2)."""
+    from . import _started_as_command  # only the command's own process: a caller of main() keeps its Ctrl-C
+
+    if _started_as_command() and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _line(message, limit: int = 400) -> str:
     """``message`` on one line, cut at ``limit`` characters (a Numba typing error runs to pages)."""
     text = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
@@ -1729,6 +1739,7 @@ def main(argv: list[str] | None = None) -> int:
             if debug:  # an uncaught KeyboardInterrupt would kill the process by SIGINT, not exit 130
                 traceback.print_exc()
             print(f"{prog}: interrupted", file=sys.stderr)
+            _ignore_further_interrupts()
             return EXIT_INTERRUPTED
         except _Terminated:
             print(f"{prog}: terminated", file=sys.stderr)
