@@ -207,27 +207,39 @@ def _print_si_takeoff(res, vaulter, as_json: bool) -> None:
         print(json.dumps({"physical": d, "nondimensional": res.to_dict()}, indent=2, default=float))
         return
     solved = d["solved"]
-    mark = {n: "  (solved)" if n == solved else "" for n in ("speed", "plant_angle", "stiffness")}
-    angle = d["plant_angle_rad"]
     print(f"ideal takeoff (x' = 0 at release){f', solved for {solved}' if solved else ''}:")
-    print(
-        _table(
-            [
-                ("mass", f"{d['mass_kg']:.6g} kg"),
-                ("pole length R0", f"{d['pole_length_m']:.6g} m"),
-                ("run-up speed", f"{d['speed_mps']:.4f} m/s{mark['speed']}"),
-                ("plant angle", f"{angle:.6f} rad ({math.degrees(angle):.3f} deg){mark['plant_angle']}"),
-                ("pole stiffness k", f"{d['stiffness_N_per_m']:.2f} N/m{mark['stiffness']}"),
-                ("eps, vartheta0, theta0", f"{res.eps:.6g}, {res.vartheta0:.6g}, {res.theta0:.6g}"),
-                ("time scale sqrt(m/k)", f"{d['time_scale_s']:.6f} s"),
-                ("release time", f"{d['release_time_s']:.4f} s"),
-                ("release x, y", f"{d['release_x_m']:.4f} m, {d['release_y_m']:.4f} m"),
-                ("release speed", f"{d['release_speed_mps']:.4f} m/s (x' = {d['release_xdot_mps']:.1e} m/s)"),
-                ("free-flight apex", f"{d['apex_height_m']:.4f} m at t = {d['apex_time_s']:.4f} s"),
-                ("spring peak", f"{d['spring_peak_height_m']:.4f} m at t = {d['spring_peak_time_s']:.4f} s"),
-            ]
-        )
-    )
+    rows = [
+        *_athlete_rows(d, res, "  (solved)"),
+        ("time scale sqrt(m/k)", f"{d['time_scale_s']:.6f} s"),
+        ("release time", f"{d['release_time_s']:.4f} s"),
+        ("release x, y", f"{d['release_x_m']:.4f} m, {d['release_y_m']:.4f} m"),
+        ("release speed", f"{d['release_speed_mps']:.4f} m/s (x' = {d['release_xdot_mps']:.1e} m/s)"),
+        *_flight_rows(d),
+    ]
+    print(_table(rows))
+
+
+def _athlete_rows(d: dict, res, solved_mark: str) -> list[tuple[str, str]]:
+    """The athlete's rows of an SI vault table (``d`` its ``to_physical()``), ``solved_mark`` beside the
+    quantity its ideal takeoff solved."""
+    mark = {n: solved_mark if n == d["solved"] else "" for n in ("speed", "plant_angle", "stiffness")}
+    angle = d["plant_angle_rad"]
+    return [
+        ("mass", f"{d['mass_kg']:.6g} kg"),
+        ("pole length R0", f"{d['pole_length_m']:.6g} m"),
+        ("run-up speed", f"{d['speed_mps']:.4f} m/s{mark['speed']}"),
+        ("plant angle", f"{angle:.6f} rad ({math.degrees(angle):.3f} deg){mark['plant_angle']}"),
+        ("pole stiffness k", f"{d['stiffness_N_per_m']:.2f} N/m{mark['stiffness']}"),
+        ("eps, vartheta0, theta0", f"{res.eps:.6g}, {res.vartheta0:.6g}, {res.theta0:.6g}"),
+    ]
+
+
+def _flight_rows(d: dict) -> list[tuple[str, str]]:
+    """The apex and spring-peak rows of an SI vault table."""
+    return [
+        ("free-flight apex", f"{d['apex_height_m']:.4f} m at t = {d['apex_time_s']:.4f} s"),
+        ("spring peak", f"{d['spring_peak_height_m']:.4f} m at t = {d['spring_peak_time_s']:.4f} s"),
+    ]
 
 
 def _cmd_vault(args) -> int:
@@ -247,35 +259,21 @@ def _cmd_vault(args) -> int:
     if args.json:
         print(json.dumps(data, indent=2))
     else:
-        solved = d["solved"]
-        mark = {
-            n: "  (solved: the ideal takeoff)" if n == solved else "" for n in ("speed", "plant_angle", "stiffness")
-        }
-        angle = d["plant_angle_rad"]
         outcome = {
             "ideal": "the ideal takeoff (x' = 0 at release)",
             "forward": "x' < 0 at release: the mass moves on over the box",
             "falls back": "x' > 0 at release: the mass moves back towards the run-up (the vault fails)",
         }[d["outcome"]]
         print(f"vault of the athlete: {outcome}")
-        print(
-            _table(
-                [
-                    ("mass", f"{d['mass_kg']:.6g} kg"),
-                    ("pole length R0", f"{d['pole_length_m']:.6g} m"),
-                    ("run-up speed", f"{d['speed_mps']:.4f} m/s{mark['speed']}"),
-                    ("plant angle", f"{angle:.6f} rad ({math.degrees(angle):.3f} deg){mark['plant_angle']}"),
-                    ("pole stiffness k", f"{d['stiffness_N_per_m']:.2f} N/m{mark['stiffness']}"),
-                    ("eps, vartheta0, theta0", f"{res.eps:.6g}, {res.vartheta0:.6g}, {res.theta0:.6g}"),
-                    ("release time", f"{d['release_time_s']:.4f} s"),
-                    ("release x, y", f"{d['release_x_m']:.4f} m, {d['release_y_m']:.4f} m"),
-                    ("release speed", f"{d['release_speed_mps']:.4f} m/s"),
-                    ("release x', y'", f"{d['release_xdot_mps']:.4g} m/s, {d['release_ydot_mps']:.4f} m/s"),
-                    ("free-flight apex", f"{d['apex_height_m']:.4f} m at t = {d['apex_time_s']:.4f} s"),
-                    ("spring peak", f"{d['spring_peak_height_m']:.4f} m at t = {d['spring_peak_time_s']:.4f} s"),
-                ]
-            )
-        )
+        rows = [
+            *_athlete_rows(d, res, "  (solved: the ideal takeoff)"),
+            ("release time", f"{d['release_time_s']:.4f} s"),
+            ("release x, y", f"{d['release_x_m']:.4f} m, {d['release_y_m']:.4f} m"),
+            ("release speed", f"{d['release_speed_mps']:.4f} m/s"),
+            ("release x', y'", f"{d['release_xdot_mps']:.4g} m/s, {d['release_ydot_mps']:.4f} m/s"),
+            *_flight_rows(d),
+        ]
+        print(_table(rows))
     if args.plot:
         from .plots import save, trajectory_figure
 
