@@ -348,7 +348,8 @@ def _with_physical(res, physical) -> dict:
 
     if physical is None:
         return res.to_dict()
-    return {"physical": plain(physical), "nondimensional": res.to_dict()}
+    model = getattr(res, "to_model_dict", res.to_dict)  # an optimum's x answers in SI names: not here
+    return {"physical": plain(physical), "nondimensional": model()}
 
 
 def _write_moments(res, out_dir: str | None, vaulter=None) -> None:

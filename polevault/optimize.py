@@ -68,7 +68,9 @@ class Optimum:
     Attributes
     ----------
     x : dict
-        Design variable -> value at the optimum.
+        Design variable -> value at the optimum, in the terms of the question: with ``vaulter=`` the SI
+        names and units of :meth:`to_physical` (``plant_angle_rad``, ``stiffness_N_per_m``, ``speed_mps``),
+        else the model's (``theta0``, ``eps``, ``vartheta0``).  ``model_x`` is always the model's.
     objective : float
         The objective there by the method (E[h] - k std[h], or P(h > height)).
     objective_mc, objective_mc_se : float or None
@@ -78,7 +80,8 @@ class Optimum:
         Iterations of the local search.
     deterministic_x : dict
         The optimum at zero spread: the design of the highest nominal apex (the zero-spread limit of both
-        objectives; a bar below it is then cleared with certainty).
+        objectives; a bar below it is then cleared with certainty).  Named as ``x`` (``model_deterministic_x``: the
+        model's names).
     mean, std : float
         E[h] and std[h] at the optimum by the method.
     design, method, objective_name, k, height, bounds, evaluations, n_mc, n_failed_mc, elapsed_s
@@ -89,10 +92,13 @@ class Optimum:
         (read-only arrays; empty unless ``profile_points`` was given), for the figure.
     vaulter : Vaulter or None
         The athlete of ``vaulter=`` (complete: its unknown solved), or None.
+    model_x, model_deterministic_x : dict
+        ``x`` and ``deterministic_x`` by the model's names and numbers (theta0, eps, vartheta0).
 
-    Like every result, the fields are in the model's names and units (``x`` and ``bounds`` by theta0, eps,
-    vartheta0; heights over R0) whatever units the question was asked in; :meth:`to_physical` answers in
-    the SI names of the question (``plant_angle_rad``, ``stiffness_N_per_m``, ``speed_mps``, metres).
+    Like every result, the other fields are in the model's names and units (``bounds`` and ``profiles``
+    by theta0, eps, vartheta0; heights over R0) whatever units the question was asked in; the design itself
+    answers in the question's names, whose unit suffixes say the units; :meth:`to_physical` answers
+    everything in SI.
     """
 
     x: dict
@@ -115,6 +121,8 @@ class Optimum:
     elapsed_s: float
     profiles: dict = field(default_factory=dict)
     vaulter: Vaulter | None = None
+    model_x: dict = field(default_factory=dict)
+    model_deterministic_x: dict = field(default_factory=dict)
 
     def to_physical(self, vaulter: Vaulter | None = None) -> dict:
         """The optimum in SI: the design and the zero-spread design as plant_angle_rad, stiffness_N_per_m,
@@ -128,8 +136,8 @@ class Optimum:
         v, _ = athlete_nominal(result_vaulter(self.vaulter, vaulter))
         r0 = float(v.pole_length)
         out = {
-            "x": si_design(self.x, v),
-            "deterministic_x": si_design(self.deterministic_x, v),
+            "x": si_design(self.model_x, v),
+            "deterministic_x": si_design(self.model_deterministic_x, v),
             "apex_mean_m": self.mean * r0,
             "apex_std_m": self.std * r0,
             "height_m": None if self.height is None else self.height * r0,
@@ -149,6 +157,12 @@ class Optimum:
         out["design"] = list(self.design)
         out["bounds"] = {n: list(b) for n, b in self.bounds.items()}
         out["profiles"] = {n: {"grid": g.tolist(), "objective": f.tolist()} for n, (g, f) in self.profiles.items()}
+        return out
+
+    def to_model_dict(self) -> dict:
+        """:meth:`to_dict` in the model's names throughout (``x`` and ``deterministic_x`` as ``model_x``...)."""
+        out = self.to_dict()
+        out["x"], out["deterministic_x"] = dict(self.model_x), dict(self.model_deterministic_x)
         return out
 
 
@@ -269,13 +283,14 @@ def optimize_takeoff(
     if check_n:
         obj_mc, se_mc, n_failed = problem.monte_carlo(x_best, check_n)
     profiles = problem.profiles(u_best, profile_points) if profile_points else {}
+    model_x, model_det = problem.named(x_best), problem.named(problem.x_of(u_det))
     return Optimum(
-        x=problem.named(x_best),
+        x=model_x if vaulter is None else si_design(model_x, vaulter),
         objective=float(value),
         objective_mc=obj_mc,
         objective_mc_se=se_mc,
         iterations=int(nit),
-        deterministic_x=problem.named(problem.x_of(u_det)),
+        deterministic_x=model_det if vaulter is None else si_design(model_det, vaulter),
         mean=float(mean),
         std=float(std),
         design=problem.design,
@@ -290,6 +305,8 @@ def optimize_takeoff(
         elapsed_s=time.perf_counter() - start_time,
         profiles=profiles,
         vaulter=vaulter,
+        model_x=model_x,
+        model_deterministic_x=model_det,
     )
 
 

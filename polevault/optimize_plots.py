@@ -83,7 +83,7 @@ def profile_figure(optimum, vaulter=None):
         show = _Axis(name, vaulter)
         grid, values = optimum.profiles[name]
         ax.plot(show(grid), np.asarray(values) * scale, color="C0", lw=1.5, label=f"{optimum.method} objective")
-        x = optimum.x[name]
+        x = optimum.model_x[name]
         ax.plot(
             [show(x)],
             [optimum.objective * scale],
@@ -103,7 +103,7 @@ def profile_figure(optimum, vaulter=None):
                 capsize=3,
                 label=f"Monte Carlo check (n = {optimum.n_mc}, 2 SE)",
             )
-        d = optimum.deterministic_x[name]
+        d = optimum.model_deterministic_x[name]
         ax.axvline(show(d), color="0.5", ls="--", lw=1, label=f"zero-spread optimum {show.text(d)}")
         ax.set_xlabel(show.label)
         ax.set_ylabel(ylabel)

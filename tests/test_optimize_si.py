@@ -38,10 +38,13 @@ def test_the_si_question_is_the_nondimensional_one_with_its_units_converted_by_h
         vartheta0=9.5 / (R0 * math.sqrt(v.stiffness / M)),
         check_n=0,
     )
-    assert si.x == pytest.approx(nd.x, rel=1e-12) and si.objective == pytest.approx(nd.objective, rel=1e-12)
+    assert si.model_x == pytest.approx(nd.x, rel=1e-12) and si.objective == pytest.approx(nd.objective, rel=1e-12)
     phys = si.to_physical(v)
     k = phys["x"]["stiffness_N_per_m"]
-    assert k_lo <= k <= k_hi and k == pytest.approx(M * G / (si.x["eps"] * R0), rel=1e-12)
+    assert k_lo <= k <= k_hi and k == pytest.approx(M * G / (si.model_x["eps"] * R0), rel=1e-12)
+    # asked in SI, the design answers in SI names and units
+    assert si.x == phys["x"] and si.deterministic_x == phys["deterministic_x"]
+    assert set(si.x) == {"stiffness_N_per_m", "plant_angle_rad"} and set(nd.x) == {"theta0", "eps"}
     assert math.radians(22) <= phys["x"]["plant_angle_rad"] <= math.radians(38)
     assert phys["objective_m"] == pytest.approx((si.mean - si.std) * R0, rel=1e-9)  # k = 1: mean - std, in m
 
