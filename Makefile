@@ -3,6 +3,9 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
+# the test suite runs in one pytest-xdist process per core, at most 8 (most of its time is single-threaded
+# compiling in subprocesses; each file's tests stay in one process, so its module fixtures run once)
+TEST_JOBS ?= $(shell $(PYTHON) -c "import os; print(max(1, min(len(os.sched_getaffinity(0)), 8)))" 2>/dev/null || echo 1)
 # $(RUN) writes the bytecode of the modules it imports, also where PYTHONDONTWRITEBYTECODE is set: the run
 # environment is installed without compiling every module of SciPy and Matplotlib (most of pip's 15 s), and
 # each module the warm-up and the reproduction import is compiled once, then loaded
@@ -76,7 +79,7 @@ lint: $(VENV)/.stamp-test  ## ruff: lint, and check the formatting (`ruff format
 test: $(VENV)/.stamp-test  ## set up with the test extras, lint, then run the test suite
 	@$(MAKE) --no-print-directory lint
 	@$(MAKE) --no-print-directory warm
-	$(RUN) -m pytest -q --hypothesis-profile=ci
+	$(RUN) -m pytest -q --hypothesis-profile=ci -n $(TEST_JOBS) --dist loadfile
 
 regenerate-equations: $(VENV)/.stamp-test  ## rerun the symbolic stage into generated/
 	$(PY) -m derive
