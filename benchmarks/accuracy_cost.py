@@ -9,7 +9,7 @@ import math
 import sys
 
 import polevault as pv
-from polevault import stochastic
+from polevault.uncertainty import study as stochastic
 
 from . import standalone
 from .run import SIGMA, accuracy

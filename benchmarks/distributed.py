@@ -38,7 +38,7 @@ def measure(say=lambda _msg: None, n: int = N, repeats: int = REPEATS) -> dict:
     """Median wall seconds of ``repeats`` interleaved runs of each configuration, and their ratios."""
     if importlib.util.find_spec("distributed") is None:
         return {"skipped": "dask.distributed not installed (make extras EXTRAS=distributed)"}
-    from polevault.distributed import connect
+    from polevault.uncertainty.distributed import connect
 
     v0 = pv.solve_takeoff().vartheta0
     say(f"Monte Carlo n = {n}: local threads against LocalCluster 1 and 2 workers")

@@ -120,7 +120,7 @@ def chaospy_pce(order: int, prob, evaluate):
     dist = chaospy.J(*[chaospy.Normal(0, 1) for _ in range(dims)])
     nodes, weights = chaospy.generate_quadrature(order, dist, rule="gaussian")
     expansion = chaospy.generate_expansion(order, dist)
-    from polevault import stochastic
+    from polevault.uncertainty import study as stochastic
 
     params = stochastic.scaled(prob, nodes.T)
     values = evaluate(params)

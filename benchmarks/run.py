@@ -22,7 +22,10 @@ import numba
 import numpy as np
 
 import polevault as pv
-from polevault import integrate, kernels, moments, quadrature, stochastic, trajectory
+from polevault.model import integrate, kernels, trajectory
+from polevault.uncertainty import collocation as quadrature
+from polevault.uncertainty import moments
+from polevault.uncertainty import study as stochastic
 
 from . import distributed, peers, startup, takeoff_map, vaulter, vaulter_questions
 from . import sobol as sobol_bench

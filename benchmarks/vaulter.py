@@ -12,7 +12,7 @@ import time
 import warnings
 
 import polevault as pv
-from polevault import reality
+from polevault.athlete import reality
 
 REPEATS = 5
 

@@ -56,22 +56,22 @@ def _check_numba_settings() -> None:
 
 try:
     _check_environment()
-    from . import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
-    from .clearance import Clearance, clearance_probability
-    from .distributions import LogNormal, Normal, TruncatedNormal, Uniform
-    from .integrate import IntegrationError
-    from .moments import Moments
-    from .montecarlo import monte_carlo, release_samples
-    from .optimize import Optimum, optimize_takeoff
-    from .perturb import PerturbationRangeWarning, perturbation
-    from .quadrature import collocation
-    from .sobol_indices import SobolResult, sobol
-    from .stochastic import Study
-    from .sweeps import SweepResult, sweep
-    from .takeoff import Takeoff, TakeoffAccuracyWarning, solve_takeoff
-    from .takeoffmap import TakeoffMap, takeoff_map
-    from .trajectory import Trajectory, simulate
-    from .vaulter import NoRelease, Vault, Vaulter
+    from .athlete.vaulter import NoRelease, Vault, Vaulter
+    from .design.optimize import Optimum, optimize_takeoff
+    from .design.sweeps import SweepResult, sweep
+    from .maps.takeoff_map import TakeoffMap, takeoff_map
+    from .model import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
+    from .model.integrate import IntegrationError
+    from .model.takeoff import Takeoff, TakeoffAccuracyWarning, solve_takeoff
+    from .model.trajectory import Trajectory, simulate
+    from .uncertainty.clearance import Clearance, clearance_probability
+    from .uncertainty.collocation import collocation
+    from .uncertainty.distributions import LogNormal, Normal, TruncatedNormal, Uniform
+    from .uncertainty.moments import Moments
+    from .uncertainty.montecarlo import monte_carlo, release_samples
+    from .uncertainty.perturbation import PerturbationRangeWarning, perturbation
+    from .uncertainty.sobol import SobolResult, sobol
+    from .uncertainty.study import Study
 except KeyboardInterrupt:  # Ctrl-C during the (seconds-long, cold) import of the command: one line, 130
     if not _started_as_command():
         raise

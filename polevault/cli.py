@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, outputs
+from . import __version__
+from .runtime import outputs
 
 EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 1, 130, 143
 DEBUG_ENV = "POLEVAULT_DEBUG"
@@ -58,7 +59,7 @@ def angle(text: str) -> float:
 def _theta0(value: float) -> float:
     """The plant angle as a plain float; a plain number > pi/2 that is a valid angle in degrees gets a hint."""
     if getattr(value, "plain", False) and math.pi / 2 < value <= 90:
-        from .parameters import SPACE
+        from .model.parameters import SPACE
 
         try:
             SPACE.check("theta0", float(value))
@@ -119,7 +120,7 @@ def _print_takeoff(res, as_json: bool) -> None:
 
 
 def _cmd_takeoff(args) -> int:
-    from .takeoff import solve_takeoff
+    from .model.takeoff import solve_takeoff
 
     _check_plot(args)
     vaulter = _vaulter(args)
@@ -132,7 +133,7 @@ def _cmd_takeoff(args) -> int:
         res = solve_takeoff(args.eps, theta0, unknown=unknown, vartheta0=args.vartheta0, dt=args.dt, t_max=args.t_max)
         _print_takeoff(res, args.json)
     if args.plot:
-        from .plots import save, trajectory_figure
+        from .plots.figures import save, trajectory_figure
 
         save(trajectory_figure(eps=res.eps, theta0=res.theta0, vartheta0=res.vartheta0, vaulter=vaulter), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
@@ -155,7 +156,7 @@ def _vaulter(args, swept: dict | None = None):
     si = [n for n in _SI_OPTIONS if getattr(args, n, None) is not None] + list(swept)
     if not si:
         return None
-    from .parameters import SPACE
+    from .model.parameters import SPACE
 
     nd = [n for n in (*SPACE.names, "unknown") if getattr(args, n, None) is not None]
     if nd:
@@ -163,7 +164,7 @@ def _vaulter(args, swept: dict | None = None):
             f"{_flag(si[0])} (SI) cannot be mixed with {_flag(nd[0])} (nondimensional): give the vaulter as --mass "
             "--pole-length and two of --speed --plant-angle --stiffness, or as --eps --theta0 --vartheta0"
         )
-    from .vaulter import PRESETS, Vaulter
+    from .athlete.vaulter import PRESETS, Vaulter
 
     values = dict(PRESETS[args.preset]) if args.preset else dict.fromkeys(("mass", "pole_length", "speed"))
     values.setdefault("plant_angle", None)
@@ -275,7 +276,7 @@ def _cmd_vault(args) -> int:
         ]
         print(_table(rows))
     if args.plot:
-        from .plots import save, trajectory_figure
+        from .plots.figures import save, trajectory_figure
 
         save(trajectory_figure(res.trajectory(), vaulter=res.vaulter), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
@@ -284,11 +285,11 @@ def _cmd_vault(args) -> int:
 
 
 def _cmd_reality(args) -> int:
-    from .reality import reality, report
+    from .athlete.reality import reality, report
 
     res = reality(args.vaulter)
     if args.json:
-        from .moments import plain
+        from .uncertainty.moments import plain
 
         print(json.dumps(plain(res), indent=2))
     else:
@@ -344,7 +345,7 @@ def _moment_table(res, vaulter) -> tuple[list[str], list[np.ndarray], dict | Non
 def _with_physical(res, physical) -> dict:
     """The JSON of a result: its ``to_dict()``, or with its SI values (``to_physical(vaulter)``, None without a
     vaulter) {"physical": SI, "nondimensional": to_dict()}."""
-    from .moments import plain
+    from .uncertainty.moments import plain
 
     if physical is None:
         return res.to_dict()
@@ -405,7 +406,7 @@ def _si_heading(name: str) -> str:
 def _athlete_line(vaulter, problem: dict) -> str:
     """The athlete of a result's nominal vault (``problem``: its eps, vartheta0, theta0) in one line, the
     quantity the ideal takeoff solved for marked."""
-    from .units import matching_vaulter
+    from .athlete.units import matching_vaulter
 
     done = matching_vaulter(vaulter, problem["eps"], problem["vartheta0"], problem["theta0"])
     solved = vaulter.unknown
@@ -421,7 +422,7 @@ def _random(text: str | None) -> tuple[str, ...] | None:
     """``--random eps,vartheta0`` as names of the model's parameters (None when not given)."""
     if text is None:
         return None
-    from .parameters import SPACE
+    from .model.parameters import SPACE
 
     names = tuple(name.strip() for name in text.split(","))
     for name in names:
@@ -438,8 +439,8 @@ def _dists(entries: list[str] | None) -> dict | None:
     """``--dist NAME=FORM`` (repeatable) as ``uncertain``: name -> distribution (None without --dist)."""
     if not entries:
         return None
-    from .distributions import parse
-    from .parameters import SPACE
+    from .model.parameters import SPACE
+    from .uncertainty.distributions import parse
 
     out = {}
     for text in entries:
@@ -465,7 +466,7 @@ def _correlation(entries: list[str] | None, random: tuple[str, ...]):
     parameter space); pairs not given are uncorrelated.  The matrix itself is checked by the library."""
     if not entries:
         return None
-    from .parameters import SPACE
+    from .model.parameters import SPACE
 
     names = sorted(random, key=SPACE.index)
     matrix = np.eye(len(names))
@@ -507,7 +508,7 @@ def _nominal_and_vaulter(args) -> tuple[dict, object]:
     vaulter = _vaulter(args)
     if vaulter is None:
         return _nominal_args(args), None
-    from .units import athlete_nominal  # the nominal vault of every driver's vaulter=
+    from .athlete.units import athlete_nominal  # the nominal vault of every driver's vaulter=
 
     return athlete_nominal(vaulter)[1], vaulter
 
@@ -540,7 +541,7 @@ def _spread_of(args, out: dict) -> dict:
         out["sigma"] = _sigma("0.05" if args.sigma is None else args.sigma)
         random = out["random"] = given_random or ("eps", "vartheta0")
     if args.correlation:
-        from .parameters import SPACE
+        from .model.parameters import SPACE
 
         for name in random:  # an unknown name is the library's to report, with its message
             if name not in SPACE.names:
@@ -555,7 +556,7 @@ def _client(args):
     if args.scheduler is None:
         yield None
         return
-    from .distributed import check_worker_timeout, connect, parse_scheduler
+    from .uncertainty.distributed import check_worker_timeout, connect, parse_scheduler
 
     parse_scheduler(args.scheduler, "--scheduler")  # a usage error before anything starts
     timeout = check_worker_timeout(args.worker_timeout, "--worker-timeout")
@@ -579,7 +580,7 @@ def _add_plot(p, what: str) -> None:
 def _check_plot(args) -> None:
     """``--plot FILE``: an image extension, a regular file or a new one, checked before computing."""
     if args.plot:
-        from .plots import image_format
+        from .plots.figures import image_format
 
         image_format(args.plot, "--plot")
         outputs.check_file(args.plot, "--plot")
@@ -588,7 +589,7 @@ def _check_plot(args) -> None:
 def _draw(args, figure) -> None:
     """Draw ``figure()`` into ``--plot FILE`` (nothing without --plot)."""
     if args.plot:
-        from .plots import save
+        from .plots.figures import save
 
         save(figure(), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
@@ -605,13 +606,13 @@ def _moments_plot(args) -> None:
 
 
 def _band(res):
-    from .plots import band_figure
+    from .plots.figures import band_figure
 
     return band_figure({res.method: res}, "y")
 
 
 def _cmd_mc(args) -> int:
-    from .montecarlo import monte_carlo
+    from .uncertainty.montecarlo import monte_carlo
 
     _moment_files(args.out, "mc")
     _moments_plot(args)
@@ -632,7 +633,7 @@ def _cmd_mc(args) -> int:
 
 
 def _cmd_pm(args) -> int:
-    from .perturb import perturbation
+    from .uncertainty.perturbation import perturbation
 
     _moment_files(args.out, f"pm{args.order}")
     _moments_plot(args)
@@ -645,7 +646,7 @@ def _cmd_pm(args) -> int:
 
 
 def _cmd_collocation(args) -> int:
-    from .quadrature import collocation
+    from .uncertainty.collocation import collocation
 
     _moment_files(args.out, f"gh{args.q}")
     _moments_plot(args)
@@ -692,7 +693,7 @@ def _grid(items: list[str]) -> dict[str, list[float]]:
 
 
 def _cmd_sweep(args) -> int:
-    from .sweeps import sweep
+    from .design.sweeps import sweep
 
     grid = _grid(args.grid)
     files = ["sweep.json", "sweep.csv"] + (["sweep.png"] if sum(len(v) > 1 for v in grid.values()) == 2 else [])
@@ -727,7 +728,7 @@ def _cmd_sweep(args) -> int:
     _print_sweep(res, columns, rows, vaulter)
     _all_failed("every point of the sweep failed", len(res.failed), len(res.rows), (r["reason"] for r in res.failed))
     if paths:
-        from .units import KIND_OF, si_name
+        from .athlete.units import KIND_OF, si_name
 
         first = res.outputs[0]
         value = f"{first}_mean" if vaulter is None else si_name(f"{first}_mean", KIND_OF[first])
@@ -741,7 +742,7 @@ def _cmd_sweep(args) -> int:
                 res.heatmap(value, paths[2], stage=stage, vaulter=vaulter)
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
     if args.plot:
-        from .units import KIND_OF, si_name
+        from .athlete.units import KIND_OF, si_name
 
         first = f"{res.outputs[0]}_mean"
         res.heatmap(first if vaulter is None else si_name(first, KIND_OF[res.outputs[0]]), args.plot, vaulter=vaulter)
@@ -758,7 +759,7 @@ def _sweep_vaulter(args, grid: dict):
     """The Vaulter of a sweep's SI options, or None: a quantity the grid sweeps is not also an option (its
     first grid value stands in for it); the unknown is the ideal takeoff of every point (a plant angle or
     stiffness is solved once when the grid sweeps none of the athlete's quantities)."""
-    from .sweeps import AXES, SI_AXES
+    from .design.sweeps import AXES, SI_AXES
 
     swept = {name: grid[name][0] for name in SI_AXES if name in grid}
     for name in swept:
@@ -769,7 +770,7 @@ def _sweep_vaulter(args, grid: dict):
     vaulter = _vaulter(args, swept)
     if vaulter is None:
         return None
-    from .parameters import SPACE
+    from .model.parameters import SPACE
 
     model = [name for name in SPACE.names if name in grid]
     if model:
@@ -784,7 +785,7 @@ def _sweep_vaulter(args, grid: dict):
 
 def _print_sweep(res, columns, rows, vaulter) -> None:
     """The rows (in SI with a vaulter: then the SI columns, and of the model's only what was swept)."""
-    from .sweeps import SI_AXES
+    from .design.sweeps import SI_AXES
 
     failed = len(res.failed)
     print(f"sweep: {res.method}, {res.mode} mode, {len(res.rows)} points ({failed} failed), {res.elapsed_s:.2f} s")
@@ -814,7 +815,7 @@ def _sobol_files(out_dir: str | None, analysed: tuple[str, ...]) -> list[Path]:
 
 def _sobol_variance_si(name: str, si: dict) -> tuple[str, float]:
     """(the SI name of output ``name``, its variance in that unit squared) from ``SobolResult.to_physical``."""
-    from .units import KIND_OF, si_name
+    from .athlete.units import KIND_OF, si_name
 
     out = si_name(name, KIND_OF[name])
     return out, si[f"variance_{out}2"]
@@ -889,7 +890,7 @@ def _print_sobol(res, vaulter=None, si: dict | None = None) -> None:
 
 
 def _cmd_sobol(args) -> int:
-    from .sobol_indices import _outputs, sobol
+    from .uncertainty.sobol import _outputs, sobol
 
     paths = _sobol_files(args.out, _outputs(args.outputs, args.mode))
     _check_plot(args)
@@ -918,7 +919,7 @@ def _cmd_sobol(args) -> int:
 
 def _sobol_figure(res):
     """--plot of sobol: the release outcomes' bar chart, or without them the indices of x(t), y(t)."""
-    from .sobol_plots import bar_figure, time_figure
+    from .plots.sobol import bar_figure, time_figure
 
     return bar_figure(res) if any(o not in ("x", "y") for o in res.outputs) else time_figure(res)
 
@@ -939,7 +940,7 @@ def _spread_and_vaulter(args) -> tuple[dict, object]:
     spread = _spread_args(args)
     vaulter = _vaulter(args)
     if vaulter is not None:
-        from .parameters import SPACE
+        from .model.parameters import SPACE
 
         spread = {k: v for k, v in spread.items() if k not in SPACE.names}
         spread["vaulter"] = vaulter
@@ -954,7 +955,7 @@ def _write_json(path: str | None, data: dict) -> None:
 
 
 def _cmd_clearance(args) -> int:
-    from .clearance import clearance_probability
+    from .uncertainty.clearance import clearance_probability
 
     if args.out:
         outputs.check_file(args.out, "--out")
@@ -995,7 +996,7 @@ def _bounds_arg(text: str | None) -> dict | None:
 
 
 def _cmd_optimize(args) -> int:
-    from .optimize import optimize_takeoff
+    from .design.optimize import optimize_takeoff
 
     _check_plot(args)
     if args.out:
@@ -1032,8 +1033,8 @@ def _cmd_optimize(args) -> int:
         rows.append(("iterations, evaluations", f"{res.iterations}, {res.evaluations} ({res.elapsed_s:.2f} s)"))
         print(_table(rows))
     if args.plot:
-        from .optimize_plots import profile_figure
-        from .plots import save
+        from .plots.figures import save
+        from .plots.optimize import profile_figure
 
         save(profile_figure(res, vaulter), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
@@ -1085,7 +1086,7 @@ def _add_si(
 ) -> None:
     """The vaulter in SI units (:func:`_vaulter` reads them); ``spread``: the command's spread options (None: none);
     ``instead``: the command also takes the model's --eps --theta0 --vartheta0, which these replace."""
-    from .vaulter import PRESETS
+    from .athlete.vaulter import PRESETS
 
     si = p.add_argument_group(
         "the vaulter in SI units",
@@ -1179,7 +1180,7 @@ def _grid_axis(text: str, parse, name: str) -> np.ndarray:
 
 
 def _cmd_map(args) -> int:
-    from .takeoffmap import FILES, MESSAGES, takeoff_map, write_map
+    from .maps.takeoff_map import FILES, MESSAGES, takeoff_map, write_map
 
     if args.out:
         outputs.check_files(args.out, FILES, "--out")
@@ -1224,7 +1225,7 @@ def _cmd_map(args) -> int:
     if args.out:
         paths = write_map(res, args.out)  # an SI map writes its SI columns
         print(f"wrote {', '.join(map(str, paths))}", file=sys.stderr)
-    from .map_plots import takeoff_map_figure
+    from .plots.takeoff_map import takeoff_map_figure
 
     _draw(args, lambda: takeoff_map_figure(res))
     return 0
@@ -1316,8 +1317,8 @@ _EPILOG = (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .takeoff import UNKNOWNS
-    from .vaulter import PRESETS
+    from .athlete.vaulter import PRESETS
+    from .model.takeoff import UNKNOWNS
 
     parser = _Parser(
         prog="polevault",

@@ -13,12 +13,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import moments, outputs, plots, sobol_plots, validate
-from .montecarlo import monte_carlo, release_samples
-from .perturb import perturbation
-from .quadrature import collocation
-from .sobol_indices import sobol
-from .takeoff import solve_takeoff
+from .model.takeoff import solve_takeoff
+from .plots import figures
+from .plots import sobol as sobol_plots
+from .runtime import outputs, validate
+from .uncertainty import moments
+from .uncertainty.collocation import collocation
+from .uncertainty.montecarlo import monte_carlo, release_samples
+from .uncertainty.perturbation import perturbation
+from .uncertainty.sobol import sobol
 
 SIGMAS = (0.05, 0.10)
 SOBOL_Q = 7  # collocation nodes per parameter of the Sobol section (49 runs for the paper's two parameters)
@@ -59,7 +62,7 @@ def reproduce(
     """Run the reproduction into ``out``; returns the summary (also written as summary.json).
 
     ``vaulter`` (a :meth:`~polevault.Vaulter.preset` name) adds the results in metres and seconds for that
-    athlete beside measurements of real vaults (:mod:`polevault.reality`) to the report and the summary.
+    athlete beside measurements of real vaults (:mod:`polevault.athlete.reality`) to the report and the summary.
 
     The arguments and ``out`` are checked before anything is computed; the files (:data:`FILES`) are
     written under temporary names and renamed together at the end, so an interrupted or failed run
@@ -70,7 +73,7 @@ def reproduce(
     dt = validate.dt(dt)
     repeats = validate.integer("repeats", repeats, 1)
     if vaulter is not None:
-        from .vaulter import PRESETS
+        from .athlete.vaulter import PRESETS
 
         validate.choice("vaulter", vaulter, PRESETS)
     out = Path(out)
@@ -93,8 +96,8 @@ def _reproduce(
 
     say("takeoff: solving the boundary-value problem")
     tk = solve_takeoff(0.1, math.pi / 6, dt=dt)
-    plots.save(
-        plots.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png", stage=stage
+    figures.save(
+        figures.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png", stage=stage
     )
     common = dict(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0, dt=dt)
 
@@ -147,15 +150,15 @@ def _reproduce(
         hist[sigma], _ = release_samples(sigma, n, seed=seed, **common)
 
     say("figures 3-6")
-    plots.save(plots.band_figure(spring[0.05], "x"), out / "fig3.png", stage=stage)
-    plots.save(plots.band_figure(spring[0.05], "y"), out / "fig4.png", stage=stage)
-    plots.save(plots.std_figure(spring), out / "fig5.png", stage=stage)
-    plots.save(plots.apex_figure(hist, release), out / "fig6.png", stage=stage)
+    figures.save(figures.band_figure(spring[0.05], "x"), out / "fig3.png", stage=stage)
+    figures.save(figures.band_figure(spring[0.05], "y"), out / "fig4.png", stage=stage)
+    figures.save(figures.std_figure(spring), out / "fig5.png", stage=stage)
+    figures.save(figures.apex_figure(hist, release), out / "fig6.png", stage=stage)
 
     say(f"Sobol indices: collocation q = {SOBOL_Q}, release mode, sigma = 5 %")
     sob = sobol(0.05, method="collocation", q=SOBOL_Q, mode="release", **common)
-    plots.save(sobol_plots.time_figure(sob), out / "fig7.png", stage=stage)
-    plots.save(sobol_plots.bar_figure(sob), out / "fig8.png", stage=stage)
+    figures.save(sobol_plots.time_figure(sob), out / "fig7.png", stage=stage)
+    figures.save(sobol_plots.bar_figure(sob), out / "fig8.png", stage=stage)
 
     summary = {
         "takeoff": tk.to_dict(),
@@ -193,7 +196,7 @@ def _reproduce(
         }
     text = report(summary)
     if vaulter is not None:
-        from . import reality
+        from .athlete import reality
 
         say(f"the model against real vaults, for {vaulter}")
         summary["reality"] = reality.reality(vaulter)

@@ -27,7 +27,7 @@ import warnings
 
 import numpy as np
 
-from . import kernels
+from .model import kernels
 
 #: the paper's takeoff speed at eps = 0.1, theta0 = pi/6 (close enough: only the signatures matter)
 _VARTHETA0 = 0.432
@@ -47,7 +47,7 @@ def _takeoff() -> None:
 def _clearance_steps() -> list:
     from . import clearance_probability
 
-    # the jitted stream and the Horner kernel (polevault.stream_kernel, clearance); not with the ensembles,
+    # the jitted stream and the Horner kernel (polevault.uncertainty.stream_kernel, clearance); not with the ensembles,
     # because the paper's reproduction does not use them
     return [lambda: clearance_probability(1.4, sigma=0.05, vartheta0=_VARTHETA0, method="collocation", q=2, n=64)]
 
@@ -58,7 +58,8 @@ def _clearance() -> None:
 
 
 def _maps_steps() -> list:
-    from . import takeoff_map, takeoffmap
+    from .maps import takeoff_map as maps
+    from .maps.takeoff_map import takeoff_map
 
     one, ok = np.ones(1), np.empty(1, dtype=np.bool_)
     return [
@@ -66,7 +67,7 @@ def _maps_steps() -> list:
         lambda: takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search="scan"),
         lambda: takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search="continuation"),
         # the polar spring peak of the points continuation's gate re-solves (none of the grid above)
-        lambda: takeoffmap.peak_points(
+        lambda: maps.peak_points(
             0.1 * one, _VARTHETA0 * one, math.pi / 6 * one, 10, 0.1, 1.0, np.empty(1), np.empty(1), ok, 0, 1
         ),
     ]
@@ -130,8 +131,8 @@ _WHAT = {"maps": "the takeoff-map kernels", "clearance": "the clearance surrogat
 _STEPS = {"maps": _maps_steps, "clearance": _clearance_steps}
 #: functions ("module.name") whose index file in the cache shows that their group was compiled
 _MARKERS = {
-    "maps": ("takeoffmap.solve_line", "takeoffmap.solve_points", "takeoffmap.peak_points"),
-    "clearance": ("clearance.surrogate_sums", "stream_kernel.fill_standard_normals"),
+    "maps": ("maps.takeoff_map.solve_line", "maps.takeoff_map.solve_points", "maps.takeoff_map.peak_points"),
+    "clearance": ("uncertainty.clearance.surrogate_sums", "uncertainty.stream_kernel.fill_standard_normals"),
 }
 
 

@@ -9,7 +9,7 @@ Helpers are handed to tests as session-scoped fixtures (``call``, ``fd``, ``asse
 ``@given(data=st.data())``.
 
 Layouts (see ``derive/catalog.py`` and the metadata of ``polevault.generated.polar``, read here through
-``polevault.kernels``): state s = (r, r', theta, theta'), parameters p in the order of
+``polevault.model.kernels``): state s = (r, r', theta, theta'), parameters p in the order of
 ``kernels.PARAM_NAMES`` (today eps, vartheta0, theta0); augmented vectors z1 (16 slots) and z2 (40 slots
 with three parameters) are parameter-major: z[4 + 4 j + i] = d s_i / d p_j and
 z[16 + 4 m + i] = d^2 s_i / d p_j d p_k with (j, k) = PAIRS[m].
@@ -37,7 +37,7 @@ if str(ROOT) not in sys.path:
 # --- valid domain -------------------------------------------------------------------------------
 #: bounds of the state slots (r, r', theta, theta')
 STATE_BOUNDS = ((0.5, 1.5), (-1.0, 1.0), (0.1, 1.4), (-1.0, 1.0))
-from polevault import kernels  # noqa: E402  (after the path set-up; prepares the Numba cache first)
+from polevault.model import kernels  # noqa: E402  (after the path set-up; prepares the Numba cache first)
 
 #: the parameters, in the order of the generated metadata (a new parameter needs bounds and a nominal below)
 PARAM_NAMES = tuple(kernels.PARAM_NAMES)

@@ -1,6 +1,6 @@
 """Independent SciPy reference for the pole-vault spring-mass model.
 
-The equations are written out here by hand (numpy), *not* taken from ``polevault.kernels``, and
+The equations are written out here by hand (numpy), *not* taken from ``polevault.model.kernels``, and
 integrated with SciPy's DOP853 at ``rtol = atol = 1e-12``; the release is a terminal event.  Tests
 of the runtime core, Monte Carlo and perturbation modules compare against these functions.
 

@@ -1,4 +1,4 @@
-"""The resource budget (polevault.budget): what a run is refused for before it starts (memory it would need,
+"""The resource budget (polevault.runtime.budget): what a run is refused for before it starts (memory it would need,
 a duration it cannot finish in), and estimates that count what the run really does."""
 
 from __future__ import annotations
@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import budget, march, takeoff
-from polevault.trajectory import simulate, spring_outputs
+from polevault.model import march, takeoff
+from polevault.model.trajectory import simulate, spring_outputs
+from polevault.runtime import budget
 
 EPS, TH0, V0 = 0.1, math.pi / 6, 0.432
 

@@ -508,7 +508,7 @@ def test_records_file_round_trip_and_garbage(tmp_path):
     file is empty, garbage of any kind is unreadable, and appending never creates a headerless file."""
     import zlib
 
-    from polevault import _cache_records as records
+    from polevault.runtime import cache_records as records
 
     assert records.read(tmp_path) == records.Records(None)
     records.add(tmp_path, "f-1.py311.nbi", 1)

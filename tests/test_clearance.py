@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import clearance, cli, quadrature
+from polevault import cli
+from polevault.uncertainty import clearance
+from polevault.uncertainty import collocation as quadrature
 
 V0 = 0.4317938  # the ideal takeoff of eps = 0.1, theta0 = pi/6 (explicit: no takeoff solve per call)
 

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import clearance, quadrature, stream_kernel, streams
+from polevault.uncertainty import clearance, stream_kernel, streams
+from polevault.uncertainty import collocation as quadrature
 
 V0 = 0.4317938  # the ideal takeoff of eps = 0.1, theta0 = pi/6 (explicit: no takeoff solve per study)
 B = streams.BLOCK_ROWS
@@ -137,7 +138,7 @@ def test_without_numbas_ziggurat_tables_the_draws_come_from_numpy(monkeypatch):
             raise ImportError("moved")
         return real_import(name, *args, **kwargs)
 
-    monkeypatch.delitem(sys.modules, "polevault.stream_kernel", raising=False)
+    monkeypatch.delitem(sys.modules, "polevault.uncertainty.stream_kernel", raising=False)
     monkeypatch.setattr(builtins, "__import__", no_tables)
     got = pv.clearance_probability(1.3, uncertain={"vartheta0": pv.Normal(0.05)}, method="collocation", n=5000)
     assert (got.p, got.se) == (want.p, want.se)

@@ -223,13 +223,13 @@ def test_console_script_help():
 
 def test_integration_failure_exits_1_with_a_message_not_a_traceback(capsys, monkeypatch):
     """An IntegrationError (here: a collapse) is reported as a failure with its message, exit code 1."""
-    import polevault.takeoff
-    from polevault.integrate import COLLAPSE, IntegrationError
+    import polevault.model.takeoff
+    from polevault.model.integrate import COLLAPSE, IntegrationError
 
     def collapse(*args, **kwargs):
         raise IntegrationError("the spring collapsed (r < 0.001) at tau = 15", COLLAPSE)
 
-    monkeypatch.setattr(polevault.takeoff, "solve_takeoff", collapse)
+    monkeypatch.setattr(polevault.model.takeoff, "solve_takeoff", collapse)
     assert cli.main(["takeoff"]) == 1
     err = capsys.readouterr().err
     assert "failed: the spring collapsed" in err and "Traceback" not in err
@@ -250,10 +250,10 @@ V0 = 0.431793802181272
 STOCHASTIC = ("mc", "pm", "collocation")
 CHEAP = {"mc": ["--n", "300", "--dt", "0.01"], "pm": ["--dt", "0.01"], "collocation": ["--q", "3", "--dt", "0.01"]}
 COMPUTE = {
-    "takeoff": ("polevault.takeoff", "solve_takeoff"),
-    "mc": ("polevault.montecarlo", "monte_carlo"),
-    "pm": ("polevault.perturb", "perturbation"),
-    "collocation": ("polevault.quadrature", "collocation"),
+    "takeoff": ("polevault.model.takeoff", "solve_takeoff"),
+    "mc": ("polevault.uncertainty.montecarlo", "monte_carlo"),
+    "pm": ("polevault.uncertainty.perturbation", "perturbation"),
+    "collocation": ("polevault.uncertainty.collocation", "collocation"),
     "reproduce": ("polevault.reproduce", "solve_takeoff"),
 }
 
@@ -530,12 +530,12 @@ def test_sigma_duplicates_and_unknown_names_give_one_line(capsys, no_compute, te
     ],
 )
 def test_unexpected_exceptions_become_one_line_exit_1(capsys, monkeypatch, exc, words):
-    import polevault.takeoff
+    import polevault.model.takeoff
 
     def boom(*args, **kwargs):
         raise exc
 
-    monkeypatch.setattr(polevault.takeoff, "solve_takeoff", boom)
+    monkeypatch.setattr(polevault.model.takeoff, "solve_takeoff", boom)
     monkeypatch.delenv("POLEVAULT_DEBUG", raising=False)
     assert _exit(["takeoff"]) == 1
     line = _one_line(capsys, "polevault takeoff: failed: ")
@@ -545,12 +545,12 @@ def test_unexpected_exceptions_become_one_line_exit_1(capsys, monkeypatch, exc, 
 
 @pytest.mark.parametrize("how", ["flag", "global flag", "env"])
 def test_debug_keeps_the_traceback(capsys, monkeypatch, how):
-    import polevault.takeoff
+    import polevault.model.takeoff
 
     def boom(*args, **kwargs):
         raise TypeError("unsupported operand")
 
-    monkeypatch.setattr(polevault.takeoff, "solve_takeoff", boom)
+    monkeypatch.setattr(polevault.model.takeoff, "solve_takeoff", boom)
     monkeypatch.delenv("POLEVAULT_DEBUG", raising=False)
     argv = {"flag": ["takeoff", "--debug"], "global flag": ["--debug", "takeoff"], "env": ["takeoff"]}[how]
     if how == "env":
@@ -568,12 +568,12 @@ def test_help_mentions_debug_and_exit_statuses(capsys):
 
 
 def test_keyboard_interrupt_in_process_exits_130_with_one_line(capsys, monkeypatch, tmp_path):
-    import polevault.montecarlo
+    import polevault.uncertainty.montecarlo
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(polevault.montecarlo, "monte_carlo", interrupted)
+    monkeypatch.setattr(polevault.uncertainty.montecarlo, "monte_carlo", interrupted)
     assert _exit(["mc", "--out", str(tmp_path / "new")]) == 130
     assert _one_line(capsys, "polevault mc: ") == "polevault mc: interrupted"
     assert list(tmp_path.iterdir()) == []
@@ -624,15 +624,15 @@ def test_version(capsys):
 def test_library_warnings_are_one_line(capsys, monkeypatch):
     import warnings
 
-    import polevault.montecarlo
+    import polevault.uncertainty.montecarlo
 
-    real = polevault.montecarlo.monte_carlo
+    real = polevault.uncertainty.montecarlo.monte_carlo
 
     def warn_then_run(*args, **kwargs):
         warnings.warn("mc: 3 of 300 samples excluded ({'collapse': 3})", RuntimeWarning, stacklevel=2)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(polevault.montecarlo, "monte_carlo", warn_then_run)
+    monkeypatch.setattr(polevault.uncertainty.montecarlo, "monte_carlo", warn_then_run)
     assert _exit(["mc", *CHEAP["mc"], "--vartheta0", str(V0)]) == 0
     assert capsys.readouterr().err.strip().splitlines() == [
         "polevault mc: warning: mc: 3 of 300 samples excluded ({'collapse': 3})"
@@ -659,23 +659,27 @@ def test_a_long_output_name_is_written(tmp_path, capsys):
 
 # --- outputs onto a device node or a FIFO: refused before computing, the node left as it was ---------------
 _WRITERS = {
-    "takeoff --plot": (["takeoff", "--plot", "{file}"], "polevault.takeoff", "solve_takeoff"),
-    "clearance --out": (["clearance", "1.6", "--out", "{file}"], "polevault.clearance", "clearance_probability"),
-    "optimize --out": (["optimize", "--out", "{file}"], "polevault.optimize", "optimize_takeoff"),
-    "optimize --plot": (["optimize", "--plot", "{file}"], "polevault.optimize", "optimize_takeoff"),
-    "mc --plot": (["mc", "--plot", "{file}"], "polevault.montecarlo", "monte_carlo"),
-    "collocation --plot": (["collocation", "--plot", "{file}"], "polevault.quadrature", "collocation"),
+    "takeoff --plot": (["takeoff", "--plot", "{file}"], "polevault.model.takeoff", "solve_takeoff"),
+    "clearance --out": (
+        ["clearance", "1.6", "--out", "{file}"],
+        "polevault.uncertainty.clearance",
+        "clearance_probability",
+    ),
+    "optimize --out": (["optimize", "--out", "{file}"], "polevault.design.optimize", "optimize_takeoff"),
+    "optimize --plot": (["optimize", "--plot", "{file}"], "polevault.design.optimize", "optimize_takeoff"),
+    "mc --plot": (["mc", "--plot", "{file}"], "polevault.uncertainty.montecarlo", "monte_carlo"),
+    "collocation --plot": (["collocation", "--plot", "{file}"], "polevault.uncertainty.collocation", "collocation"),
     "sweep --plot": (
         ["sweep", "--grid", "eps=0.1,0.12", "--grid", "theta0=0.5,0.6", "--plot", "{file}"],
-        "polevault.sweeps",
+        "polevault.design.sweeps",
         "sweep",
     ),
-    "map --plot": (["map", "--plot", "{file}"], "polevault.takeoffmap", "takeoff_map"),
-    "sobol --plot": (["sobol", "--plot", "{file}"], "polevault.sobol_indices", "sobol"),
-    "mc --out": (["mc", "--out", "{dir}"], "polevault.montecarlo", "monte_carlo"),
-    "sweep --out": (["sweep", "--grid", "eps=0.1,0.12", "--out", "{dir}"], "polevault.sweeps", "sweep"),
-    "map --out": (["map", "--out", "{dir}"], "polevault.takeoffmap", "takeoff_map"),
-    "sobol --out": (["sobol", "--out", "{dir}"], "polevault.sobol_indices", "sobol"),
+    "map --plot": (["map", "--plot", "{file}"], "polevault.maps.takeoff_map", "takeoff_map"),
+    "sobol --plot": (["sobol", "--plot", "{file}"], "polevault.uncertainty.sobol", "sobol"),
+    "mc --out": (["mc", "--out", "{dir}"], "polevault.uncertainty.montecarlo", "monte_carlo"),
+    "sweep --out": (["sweep", "--grid", "eps=0.1,0.12", "--out", "{dir}"], "polevault.design.sweeps", "sweep"),
+    "map --out": (["map", "--out", "{dir}"], "polevault.maps.takeoff_map", "takeoff_map"),
+    "sobol --out": (["sobol", "--out", "{dir}"], "polevault.uncertainty.sobol", "sobol"),
     "reproduce --out": (["reproduce", "--out", "{dir}"], "polevault.reproduce", "solve_takeoff"),
 }
 #: the file of each command's directory that is made a FIFO
@@ -698,7 +702,7 @@ def test_an_output_onto_a_fifo_or_a_device_is_refused_before_computing(capsys, t
     import os
     import stat
 
-    from polevault import outputs
+    from polevault.runtime import outputs
 
     argv, module, name = _WRITERS[writer]
     command = argv[0]
@@ -735,12 +739,12 @@ def test_an_output_onto_a_fifo_or_a_device_is_refused_before_computing(capsys, t
 
 # --- an empty value is refused, not its option's default; a run whose every point failed exits 1 -------------
 _COMPUTE_OF = {
-    "map": ("polevault.takeoffmap", "takeoff_map"),
-    "optimize": ("polevault.optimize", "optimize_takeoff"),
-    "sweep": ("polevault.sweeps", "sweep"),
-    "mc": ("polevault.montecarlo", "monte_carlo"),
-    "sobol": ("polevault.sobol_indices", "sobol"),
-    "clearance": ("polevault.clearance", "clearance_probability"),
+    "map": ("polevault.maps.takeoff_map", "takeoff_map"),
+    "optimize": ("polevault.design.optimize", "optimize_takeoff"),
+    "sweep": ("polevault.design.sweeps", "sweep"),
+    "mc": ("polevault.uncertainty.montecarlo", "monte_carlo"),
+    "sobol": ("polevault.uncertainty.sobol", "sobol"),
+    "clearance": ("polevault.uncertainty.clearance", "clearance_probability"),
 }
 
 
@@ -786,9 +790,9 @@ def test_a_sweep_with_some_failed_points_still_succeeds(capsys):
 
 
 def test_a_sweep_grid_plain_number_that_looks_like_degrees_gets_the_hint_before_computing(capsys, monkeypatch):
-    import polevault.sweeps
+    import polevault.design.sweeps
 
-    monkeypatch.setattr(polevault.sweeps, "sweep", lambda *a, **k: pytest.fail("computed"))
+    monkeypatch.setattr(polevault.design.sweeps, "sweep", lambda *a, **k: pytest.fail("computed"))
     assert _exit(["sweep", "--grid", "theta0=25:35:3"]) == 2  # every point failed: 25 rad is outside the domain
     assert "for degrees write 25deg" in _one_line(capsys, "polevault sweep: error: `theta0` must be in (0, pi/2)")
 
@@ -806,15 +810,15 @@ def test_a_map_without_any_takeoff_exits_1_and_writes_nothing(capsys, tmp_path):
 def test_a_clearance_whose_every_sample_failed_exits_1(capsys, monkeypatch, tmp_path):
     import dataclasses
 
-    import polevault.clearance
+    import polevault.uncertainty.clearance
 
-    real = polevault.clearance.clearance_probability
+    real = polevault.uncertainty.clearance.clearance_probability
 
     def every_vault_failed(*args, **kwargs):  # a failed vault does not clear: p = 0 over nothing that flew
         res = real(*args, **kwargs)
         return dataclasses.replace(res, p=0.0, se=0.0, n_failed=res.n)
 
-    monkeypatch.setattr(polevault.clearance, "clearance_probability", every_vault_failed)
+    monkeypatch.setattr(polevault.uncertainty.clearance, "clearance_probability", every_vault_failed)
     out = tmp_path / "c.json"
     assert _exit(["clearance", "1.6", "--n", "1000", "--out", str(out)]) == 1
     assert "every sampled vault failed (1000 of 1000)" in capsys.readouterr().err
@@ -863,12 +867,12 @@ def test_debug_keeps_the_exit_status_of_a_usage_error(capsys):
 
 
 def test_debug_keeps_the_exit_status_of_an_interrupt(capsys, monkeypatch):
-    import polevault.montecarlo
+    import polevault.uncertainty.montecarlo
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(polevault.montecarlo, "monte_carlo", interrupted)
+    monkeypatch.setattr(polevault.uncertainty.montecarlo, "monte_carlo", interrupted)
     try:
         code = _exit(["mc", "--debug"])
     except KeyboardInterrupt:
@@ -939,7 +943,7 @@ def test_plot_draws_the_figure_into_the_file(capsys, tmp_path, argv):
 
 def test_mc_plot_draws_the_moments_of_the_run(capsys, tmp_path, monkeypatch):
     import polevault as pv
-    from polevault import plots
+    from polevault.plots import figures as plots
 
     drawn = []
     real = plots.save
@@ -967,9 +971,9 @@ def test_plot_refusals_come_before_computing(capsys, tmp_path, monkeypatch, argv
 
     module, name = _COMPUTE_OF[argv[0]]
     monkeypatch.setattr(importlib.import_module(module), name, lambda *a, **k: pytest.fail("computed"))
-    import polevault.vaulter
+    import polevault.athlete.vaulter
 
-    monkeypatch.setattr(polevault.vaulter.Vaulter, "solve", lambda self: pytest.fail("solved the takeoff"))
+    monkeypatch.setattr(polevault.athlete.vaulter.Vaulter, "solve", lambda self: pytest.fail("solved the takeoff"))
     target = str(tmp_path / ("fig" if argv[0] == "map" else "fig.png"))
     assert _exit([*argv, target]) == 2
     line = _one_line(capsys, f"polevault {argv[0]}: error: ")

@@ -1,4 +1,4 @@
-"""Clusters that go wrong (polevault.distributed): bounded, stopped on every way out, and named in one line.
+"""Clusters that go wrong (polevault.uncertainty.distributed): bounded, stopped on every way out, and named in one line.
 
 Everything here is real: local clusters of worker processes, and ``dask scheduler`` / ``dask worker``
 subprocesses that the tests kill by PID (a worker, to lose it; the scheduler, to lose it).  Every process
@@ -25,7 +25,8 @@ import psutil
 import pytest
 
 import polevault as pv
-from polevault import cli, distributed
+from polevault import cli
+from polevault.uncertainty import distributed
 
 SIGMA = 0.05
 CORES = os.cpu_count() or 1

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import kernels, stochastic
-from polevault import quadrature as C
+from polevault.model import kernels
+from polevault.uncertainty import collocation as C
+from polevault.uncertainty import study as stochastic
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402

@@ -1,4 +1,4 @@
-"""Monte Carlo on a Dask cluster (polevault.distributed): bit-identical to the local threaded run.
+"""Monte Carlo on a Dask cluster (polevault.uncertainty.distributed): bit-identical to the local threaded run.
 
 The merge of tree nodes is checked without Dask; the rest runs on one local cluster of two worker
 processes shared by the module, on a one-worker cluster with two threads, and on a real ``dask
@@ -21,7 +21,8 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import cli, distributed, moments
+from polevault import cli
+from polevault.uncertainty import distributed, moments
 
 N = 40000
 SIGMA = 0.05
@@ -192,7 +193,7 @@ def test_a_worker_killed_while_tasks_are_pending_changes_nothing(client, local, 
     # machine, however fast (the run could end before the kill, and the test asserted it had not)
     from contextlib import contextmanager
 
-    from polevault import montecarlo
+    from polevault.uncertainty import montecarlo
 
     first, killed, finished = threading.Event(), threading.Event(), []
 

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import cli, distributed
+from polevault import cli
+from polevault.uncertainty import distributed
 
 N = 2**12
 SIGMA = 0.05

@@ -8,7 +8,7 @@ import pytest
 import scipy.integrate
 import scipy.stats as st
 
-from polevault import distributions as D
+from polevault.uncertainty import distributions as D
 
 NOMINAL = 0.1
 

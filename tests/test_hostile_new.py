@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import cli, distributed
+from polevault import cli
+from polevault.uncertainty import distributed
 
 EPS2 = {"eps": [0.1, 0.11]}
 
@@ -217,7 +218,7 @@ def test_cli_clearance_with_a_stiffness_outside_the_model_is_a_usage_error(capsy
 
 
 def test_optimize_warns_of_a_huge_check_before_optimising(monkeypatch):
-    from polevault import optimize
+    from polevault.design import optimize
 
     def never(*args, **kwargs):
         raise AssertionError("the optimisation ran before the warning")
@@ -242,7 +243,7 @@ _INTERRUPT_AT_IMPORT = """
 import sys
 class Stop:
     def find_spec(self, name, path=None, target=None):
-        if name == "polevault.kernels":
+        if name == "polevault.model.kernels":
             raise KeyboardInterrupt
 sys.meta_path.insert(0, Stop())
 sys.argv[0] = {argv0!r}

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import polevault
-from polevault import integrate, kernels, march, rk4
+from polevault.model import integrate, kernels, march, rk4
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402

@@ -1,5 +1,5 @@
-"""The batched takeoff-map continuation (polevault.map_batch) and the batched spring peak
-(polevault.spring_peaks): every point equals solve_takeoff's in every field, the gate that keeps it so,
+"""The batched takeoff-map continuation (polevault.maps.continuation) and the batched spring peak
+(polevault.maps.spring_peaks): every point equals solve_takeoff's in every field, the gate that keeps it so,
 the Lagrange prediction, and the peak kernel against the polar one and SciPy."""
 
 from __future__ import annotations
@@ -11,9 +11,11 @@ import pytest
 import reference as ref
 
 import polevault
-from polevault import map_batch, march, spring_peaks
-from polevault import takeoffmap as tm
-from polevault.takeoff import T_MAX, solve_takeoff
+from polevault.maps import continuation as map_batch
+from polevault.maps import spring_peaks
+from polevault.maps import takeoff_map as tm
+from polevault.model import march
+from polevault.model.takeoff import T_MAX, solve_takeoff
 
 #: soft poles at low plant angles: the lifted form's RK4 error reaches 1e-10 here, so the gate must act
 SOFT_EPS = np.linspace(0.1, 0.3, 6)
@@ -143,7 +145,7 @@ def test_batched_peaks_keep_the_no_peak_rule_of_the_segment():
 def test_scan_ahead_is_the_polar_scan_of_the_range():
     """The batched scan gives the values the polar full search computes at its scan points: the same
     failures, x'_f to RK4's form difference, dx'_f/du (a central difference there, exact here) closely."""
-    from polevault import takeoff
+    from polevault.model import takeoff
 
     grid = takeoff._scan_grid("vartheta0")
     batch = map_batch.ReleaseBatch(T_MAX, 1e-3, 1)
@@ -165,7 +167,7 @@ def test_narrowed_brackets_hold_the_jump_or_the_root():
     """At (0.09, 60 deg) x'_f changes sign only across a jump of the release map (solve_takeoff says so):
     its bracket narrows to the jump test's width with |x'_f| >= JUMP_MIN at both ends; at the paper's
     point the bracket narrows around the root SciPy finds."""
-    from polevault import takeoff
+    from polevault.model import takeoff
 
     grid = takeoff._scan_grid("vartheta0")
     span = takeoff.SEARCH_RANGE["vartheta0"][1] - takeoff.SEARCH_RANGE["vartheta0"][0]
@@ -194,7 +196,7 @@ def test_a_root_steeper_than_the_jump_test_is_handed_to_newton(eps, theta0_deg):
     has |x'_f| >= JUMP_MIN at both ends.  The batch must not call it a jump (it did, and the map said
     'no takeoff' where solve_takeoff finds one), and must hand Newton a bracket wide enough for the polar
     search to reach the root as it does from the whole cell."""
-    from polevault import takeoff
+    from polevault.model import takeoff
 
     theta0 = math.radians(theta0_deg)
     root = solve_takeoff(eps, theta0).vartheta0

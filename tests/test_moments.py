@@ -12,7 +12,7 @@ import json
 import numpy as np
 import pytest
 
-from polevault import moments
+from polevault.uncertainty import moments
 
 Q = 7  # columns (outputs) of the test data
 

@@ -22,9 +22,9 @@ import numba
 import numpy as np
 import pytest
 
-from polevault import kernels
-from polevault.montecarlo import CHUNK, monte_carlo, release_samples
-from polevault.streams import standard_normals
+from polevault.model import kernels
+from polevault.uncertainty.montecarlo import CHUNK, monte_carlo, release_samples
+from polevault.uncertainty.streams import standard_normals
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
@@ -143,7 +143,7 @@ _MOMENTS_CHILD = textwrap.dedent("""
     import json, sys
     import numba
     from polevault import kernels
-    from polevault.montecarlo import monte_carlo
+    from polevault.uncertainty.montecarlo import monte_carlo
     n, kw = int(sys.argv[1]), json.loads(sys.argv[2])
     assert numba.config.NUMBA_NUM_THREADS >= kw["threads"], numba.config.NUMBA_NUM_THREADS
     m = monte_carlo(0.05, n, **kw)
@@ -182,7 +182,7 @@ def test_another_process_gives_bitwise_identical_moments(determinism_base):
 
 def test_monte_carlo_draws_the_counter_based_stream():
     """The samples are those of ``stochastic.draw_range`` (so a distributed run can draw any range)."""
-    from polevault import stochastic
+    from polevault.uncertainty import study as stochastic
 
     prob = stochastic.study_of(
         0.05, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=[0.0], mode="release", dt=1e-2
@@ -190,7 +190,7 @@ def test_monte_carlo_draws_the_counter_based_stream():
     values, _ = release_samples(0.05, 130, eps=EPS, theta0=THETA0, vartheta0=V0, dt=1e-2, seed=4)
     params = stochastic.draw_range(prob, 4, 0, 130)
     # tau_f of each sample is the release of its drawn parameters: compare the first one with a direct solve
-    from polevault.takeoff import release_state
+    from polevault.model.takeoff import release_state
 
     assert values[0, 0] == pytest.approx(release_state(params[0], dt=1e-2)[0], abs=1e-6)
     assert values[-1, 0] == pytest.approx(release_state(params[-1], dt=1e-2)[0], abs=1e-6)
@@ -218,7 +218,7 @@ def test_share_blocks_runs_every_block_once(threads, n_blocks):
     once, in ranges of consecutive blocks, whatever the thread count."""
     import threading
 
-    from polevault.samples import share_blocks
+    from polevault.uncertainty.ensemble import share_blocks
 
     seen = np.zeros(n_blocks, dtype=np.int64)
     lock = threading.Lock()
@@ -233,7 +233,7 @@ def test_share_blocks_runs_every_block_once(threads, n_blocks):
 
 
 def test_share_blocks_passes_on_a_worker_error():
-    from polevault.samples import share_blocks
+    from polevault.uncertainty.ensemble import share_blocks
 
     def work(b0, b1):
         if b0 <= 5 < b1:
@@ -246,8 +246,9 @@ def test_share_blocks_passes_on_a_worker_error():
 @pytest.mark.parametrize("threads", [2, 3])
 def test_run_samples_gives_every_sample_the_same_values_on_any_thread_count(threads):
     """release_samples and collocation keep every sample: each block is written by one thread only."""
-    from polevault import integrate, samples
-    from polevault import stochastic as stoch
+    from polevault.model import integrate
+    from polevault.uncertainty import ensemble as samples
+    from polevault.uncertainty import study as stoch
 
     prob = stoch.Study(
         0.05,
@@ -437,8 +438,8 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     driver integrate.run on the same lifted system gives (grid values before the release, the
     generated flight after it, the release outcomes), statuses included, with an invalid sample in
     the block."""
-    from polevault import samples
-    from polevault import stochastic as stoch
+    from polevault.uncertainty import ensemble as samples
+    from polevault.uncertainty import study as stoch
 
     prob = stoch.Study(
         0.08,
@@ -459,7 +460,7 @@ def test_block_kernel_equals_the_scalar_sample_kernel(mode):
     status = np.empty(70, dtype=np.int64)
     samples.integrate_block(params, valid, times, index, mode == "release", got, status, samples.halt_flag())
     assert status[3] == samples.INVALID
-    from polevault import integrate, kernels, rk4
+    from polevault.model import integrate, kernels, rk4
 
     g = len(prob.t)
     for i in range(70):
@@ -493,7 +494,7 @@ def test_seed_is_validated(seed):
 def test_parked_samples_stay_where_the_scan_never_flags_them():
     """The parking state (a static equilibrium) stays inside the scan's range r^2 in [R_MIN^2, 1) for
     the whole release horizon, at the default step and at the largest one."""
-    from polevault import samples
+    from polevault.uncertainty import ensemble as samples
 
     for h, steps in ((1e-3, int(samples.T_MAX / 1e-3)), (0.1, int(samples.T_MAX / 0.1))):
         v = [np.array([c]) for c in samples.PARK]
@@ -510,8 +511,9 @@ def test_parked_samples_stay_where_the_scan_never_flags_them():
 def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
     """A sample whose spring collapses part-way (a heavy mass on a vertical pole) is reported as a
     collapse, and every other sample of its block gets exactly what it gets without that sample."""
-    from polevault import integrate, samples
-    from polevault import stochastic as stoch
+    from polevault.model import integrate
+    from polevault.uncertainty import ensemble as samples
+    from polevault.uncertainty import study as stoch
 
     prob = stoch.Study(
         0.08, eps=EPS, theta0=THETA0, vartheta0=V0, random=("eps", "vartheta0"), t=None, mode=mode, dt=1e-3
@@ -540,7 +542,8 @@ def test_a_sample_failing_mid_run_leaves_the_others_untouched(mode):
 # --- zero spread, resources, hostile input ----------------------------------------------------------
 @pytest.mark.parametrize("mode", ["spring", "release"])
 def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
-    from polevault import quadrature, stochastic
+    from polevault.uncertainty import collocation as quadrature
+    from polevault.uncertainty import study as stochastic
 
     mc = monte_carlo(0.0, 200, vartheta0=V0, mode=mode, dt=1e-2)
     prob = stochastic.Study(
@@ -556,7 +559,7 @@ def test_zero_sigma_gives_exactly_the_nominal_trajectory_and_zero_std(mode):
 
 
 def test_zero_sigma_parameter_is_drawn_exactly_at_its_nominal_value():
-    from polevault import stochastic
+    from polevault.uncertainty import study as stochastic
 
     prob = stochastic.Study(
         {"eps": 0.05, "vartheta0": 0.0},
@@ -588,7 +591,7 @@ def test_a_horizon_whose_step_grid_cannot_fit_memory_is_refused_before_starting(
 def test_a_run_of_days_warns_with_its_estimated_duration_before_starting(monkeypatch, cores):
     # the estimate is shared by the worker threads: n grows with them, so the run is days on any machine
     # (10**12 samples were 22 h on 128 threads, and the test asked for days)
-    from polevault import samples
+    from polevault.uncertainty import ensemble as samples
 
     monkeypatch.setattr(samples, "default_threads", lambda: cores)
     n = 10**12 * cores
@@ -640,7 +643,7 @@ def test_worker_threads_are_started_once_per_process():
     import threading
     import time
 
-    from polevault import samples
+    from polevault.uncertainty import ensemble as samples
 
     def workers() -> set:
         return {t.ident for t in threading.enumerate() if t.name.startswith("polevault-mc")}

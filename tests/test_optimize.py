@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import cli, optimize
+from polevault import cli
+from polevault.design import optimize
 
 V0 = 0.4317938  # the ideal takeoff of eps = 0.1, theta0 = pi/6
 THETA = (0.35, 0.9)
@@ -165,7 +166,7 @@ def test_the_monte_carlo_check_is_the_samples_objective_and_its_standard_error()
     The 3-SE test above let a std 3 % too large or an SE 3 times too large through."""
     import scipy.stats
 
-    from polevault.kernels import RELEASE_NAMES
+    from polevault.model.kernels import RELEASE_NAMES
 
     k, n = 1.5, 20_000
     opt = pv.optimize_takeoff(

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from polevault import outputs
+from polevault.runtime import outputs
 
 
 def test_check_dir_accepts_existing_and_creatable_directories_without_creating_them(tmp_path):
@@ -179,7 +179,9 @@ def test_api_writers_refuse_a_fifo_and_a_device(small_sweep, fifo, dev_null, mon
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    from polevault import plots, sweep_plots, takeoffmap
+    from polevault.maps import takeoff_map as takeoffmap
+    from polevault.plots import figures as plots
+    from polevault.plots import sweep as sweep_plots
 
     def drawn(*args, **kwargs):
         raise AssertionError("the heat map was drawn before its path was checked")

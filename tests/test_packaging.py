@@ -57,7 +57,7 @@ def test_import_polevault_does_not_load_sympy(tmp_path, root):
     derive, and maps polevault.generated onto the project's generated/ folder."""
     info = run_python(
         "import json, sys, importlib.util\n"
-        "import polevault, polevault.kernels, polevault.generated.polar as polar\n"
+        "import polevault, polevault.model.kernels, polevault.generated.polar as polar\n"
         "print(json.dumps({'sympy': sorted(m for m in sys.modules if m == 'sympy' or m.startswith('sympy.')),\n"
         "                  'derive': 'derive' in sys.modules,\n"
         "                  'polar': polar.__file__,\n"
@@ -208,7 +208,8 @@ def test_init_hash_follows_the_generated_modules(monkeypatch):
     import re
 
     from derive import write
-    from polevault import generated, kernels
+    from polevault import generated
+    from polevault.model import kernels
 
     def hashes(files):
         return {
@@ -367,7 +368,7 @@ def test_no_text_installs_polevault_from_an_index(root):
 def test_readme_install_lines_install_this_checkout_s_extras(tmp_path, root):
     """Each ``make extras EXTRAS=...`` line of the README, run as written in a fresh copy of the checkout
     (no environment yet), installs polevault-uq from that copy with the extra's packages; the line the
-    library's messages name there (:func:`polevault.extras.install_line`) runs as well; and the README's
+    library's messages name there (:func:`polevault.runtime.extras.install_line`) runs as well; and the README's
     pip line for an environment of one's own resolves to the copy (a pip dry run)."""
     src = tmp_path / "src"
     shutil.copytree(root, src, ignore=shutil.ignore_patterns(*IGNORED))

@@ -31,9 +31,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polevault import kernels, stochastic
-from polevault.montecarlo import monte_carlo
-from polevault.perturb import augmented, perturbation, propagate
+from polevault.model import kernels
+from polevault.uncertainty import study as stochastic
+from polevault.uncertainty.montecarlo import monte_carlo
+from polevault.uncertainty.perturbation import augmented, perturbation, propagate
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
@@ -562,7 +563,7 @@ def test_the_range_check_follows_the_spread_not_a_fixed_time():
     import warnings
 
     import polevault as pv
-    from polevault import perturb
+    from polevault.uncertainty import perturbation as perturb
 
     t = np.linspace(0.0, 10.0, 41)
     onsets = {}
@@ -599,7 +600,7 @@ def test_each_first_sensitivity_pm_reads_has_the_sign_and_size_of_the_reference(
     """d/dp_j as perturbation() takes it from the augmented layout (_split_grid, _split) against central
     differences of SciPy's solution.  PM1's variance squares each sensitivity, so a sign error (d/dvartheta0
     negated) survived every test but the correlated ones."""
-    from polevault.perturb import _split, _split_grid
+    from polevault.uncertainty.perturbation import _split, _split_grid
 
     t = np.array([0.5, 1.5, 2.5, 3.2])
     prob = _problem(mode, v_ideal, t=t)

@@ -11,8 +11,11 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import kernels, perturb, quadrature, stochastic
-from polevault.parameters import SPACE
+from polevault.model import kernels
+from polevault.model.parameters import SPACE
+from polevault.uncertainty import collocation as quadrature
+from polevault.uncertainty import perturbation as perturb
+from polevault.uncertainty import study as stochastic
 
 V0 = 0.432
 EPS = 0.1

@@ -10,7 +10,8 @@ import pytest
 matplotlib = pytest.importorskip("matplotlib")
 matplotlib.use("Agg")
 
-from polevault import plots, simulate  # noqa: E402
+from polevault import simulate  # noqa: E402
+from polevault.plots import figures as plots  # noqa: E402
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -117,7 +118,8 @@ def si_map():
 
 
 def test_si_map_figure_is_in_metres_newtons_and_degrees(si_map, tmp_path, monkeypatch):
-    from polevault import map_plots, takeoffmap
+    from polevault.maps import takeoff_map as takeoffmap
+    from polevault.plots import takeoff_map as map_plots
 
     drawn = []
     monkeypatch.setattr(plots, "save", lambda fig, path, stage=None: drawn.append(fig))
@@ -142,7 +144,7 @@ def test_si_map_figure_is_in_metres_newtons_and_degrees(si_map, tmp_path, monkey
 
 
 def test_map_bands_are_even_with_a_long_tail_in_one_band():
-    from polevault import map_plots
+    from polevault.plots import takeoff_map as map_plots
 
     rng = np.random.default_rng(0)
     apex = np.concatenate([rng.uniform(1.0, 1.5, 950), rng.uniform(1.5, 13.5, 50)])  # a 1/eps tail
@@ -157,7 +159,7 @@ def test_map_bands_are_even_with_a_long_tail_in_one_band():
 
 def test_sobol_time_figure_leaves_out_the_times_of_zero_variance():
     import polevault as pv
-    from polevault import sobol_plots
+    from polevault.plots import sobol as sobol_plots
 
     res = pv.sobol(0.05, method="collocation", q=3, mode="release", random=("eps", "vartheta0"))
     assert res.variance["x"][0] == 0.0  # every vault starts at the plant: the indices are 0/0 at tau = 0
@@ -197,7 +199,7 @@ def test_accuracy_cost_figure_shows_the_spread_over_seeds_and_the_mc_rate():
 
 def test_optimize_profile_axes_name_every_design_variable_with_its_definition():
     import polevault as pv
-    from polevault.optimize_plots import profile_figure
+    from polevault.plots.optimize import profile_figure
 
     res = pv.optimize_takeoff(design=("theta0", "vartheta0"), sigma=0.05, check_n=0, profile_points=5)
     fig = profile_figure(res)

@@ -9,9 +9,9 @@ import warnings
 import pytest
 
 import polevault as pv
-from polevault import reality, vaulter
-from polevault.parameters import SPACE
-from polevault.takeoff import SEARCH_RANGE
+from polevault.athlete import reality, vaulter
+from polevault.model.parameters import SPACE
+from polevault.model.takeoff import SEARCH_RANGE
 
 DOCS = pathlib.Path(__file__).resolve().parents[1] / "docs" / "vaulters.md"
 

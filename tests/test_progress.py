@@ -1,4 +1,4 @@
-"""Progress bars of long runs (polevault.progress) and interrupts (Ctrl-C) of local and distributed runs."""
+"""Progress bars of long runs (polevault.runtime.progress) and interrupts (Ctrl-C) of local and distributed runs."""
 
 from __future__ import annotations
 
@@ -12,7 +12,9 @@ import time
 import pytest
 
 import polevault as pv
-from polevault import cli, progress, samples
+from polevault import cli
+from polevault.runtime import progress
+from polevault.uncertainty import ensemble as samples
 
 
 def test_a_single_thread_returns_to_python_between_small_ranges():

@@ -45,7 +45,7 @@ def _texts(fig) -> dict:
 
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory):
-    from polevault import plots
+    from polevault.plots import figures as plots
 
     out = tmp_path_factory.mktemp("reproduce")
     save = plots.save

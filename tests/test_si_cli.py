@@ -57,7 +57,7 @@ def test_the_si_optimum_is_the_api_with_the_vaulter(capsys):
 
 # --- every command with the nominal parameters takes the vaulter in SI --------------------------------------
 # A complete athlete (no solve: fast) whose nondimensional parameters are written out here, independently of
-# polevault.units: eps = m g / (k R0), vartheta0 = V0 / (R0 sqrt(k/m)); back to SI, lengths times R0, times
+# polevault.athlete.units: eps = m g / (k R0), vartheta0 = V0 / (R0 sqrt(k/m)); back to SI, lengths times R0, times
 # times sqrt(m/k), speeds times R0 sqrt(k/m).
 M, R0, V0, K, G = 80.0, 5.0, 9.5, 1500.0, 9.81
 ANGLE = math.radians(30)
@@ -248,7 +248,7 @@ def test_sweep_to_physical_converts_a_swept_mass_with_each_rows_mass():
 @pytest.fixture
 def figures(monkeypatch):
     """The figures the CLI saves (matplotlib objects, inspected instead of the image)."""
-    from polevault import plots
+    from polevault.plots import figures as plots
 
     saved = []
     monkeypatch.setattr(plots, "save", lambda fig, path, stage=None: saved.append(fig))
@@ -317,7 +317,7 @@ def test_the_si_map_is_one_athletes_stiffness_by_plant_angle(tmp_path, capsys):
     import math
 
     from polevault import cli
-    from polevault.takeoff import solve_takeoff
+    from polevault.model.takeoff import solve_takeoff
 
     mass, length, g = 80.0, 5.0, 9.81
     out = tmp_path / "map"

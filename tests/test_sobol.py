@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import moments
-from polevault import sobol_estimators as se
-from polevault.kernels import RELEASE_NAMES
-from polevault.quadrature import node_values
-from polevault.sobol_indices import FunctionModel, StudyModel, design, indices, mc_range
+from polevault.model.kernels import RELEASE_NAMES
+from polevault.uncertainty import moments
+from polevault.uncertainty import sobol_estimators as se
+from polevault.uncertainty.collocation import node_values
+from polevault.uncertainty.sobol import FunctionModel, StudyModel, design, indices, mc_range
 
 A_ISH, B_ISH = 7.0, 0.1
 THREE = ("eps", "vartheta0", "theta0")

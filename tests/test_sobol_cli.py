@@ -12,15 +12,15 @@ import pytest
 
 import polevault as pv
 from polevault import cli
-from polevault.kernels import RELEASE_NAMES
+from polevault.model.kernels import RELEASE_NAMES
 
 THREE = ("eps", "vartheta0", "theta0")
 V0 = 0.4318  # a run-up speed near the ideal one: skips the takeoff solve
 COMPUTE = {
-    "mc": ("polevault.montecarlo", "monte_carlo"),
-    "pm": ("polevault.perturb", "perturbation"),
-    "collocation": ("polevault.quadrature", "collocation"),
-    "sobol": ("polevault.sobol_indices", "indices"),  # sobol() checks its arguments, then indices() computes
+    "mc": ("polevault.uncertainty.montecarlo", "monte_carlo"),
+    "pm": ("polevault.uncertainty.perturbation", "perturbation"),
+    "collocation": ("polevault.uncertainty.collocation", "collocation"),
+    "sobol": ("polevault.uncertainty.sobol", "indices"),  # sobol() checks its arguments, then indices() computes
 }
 
 
@@ -154,7 +154,7 @@ def test_a_failure_while_writing_leaves_no_file(tmp_path, capsys, monkeypatch):
 
 
 def test_a_failure_while_computing_leaves_no_file(tmp_path, capsys, monkeypatch):
-    module = importlib.import_module("polevault.sobol_indices")
+    module = importlib.import_module("polevault.uncertainty.sobol")
 
     def failing(*args, **kwargs):
         raise RuntimeError("the run failed half-way")

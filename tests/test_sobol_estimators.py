@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from polevault import moments
-from polevault import sobol_estimators as se
+from polevault.uncertainty import moments
+from polevault.uncertainty import sobol_estimators as se
 
 A_ISH, B_ISH = 7.0, 0.1
 

@@ -14,8 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from polevault import kernels, stochastic
-from polevault.streams import standard_normals
+from polevault.model import kernels
+from polevault.uncertainty import study as stochastic
+from polevault.uncertainty.streams import standard_normals
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402

@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from polevault import stochastic, streams
-from polevault.parameters import SPACE
+from polevault.model.parameters import SPACE
+from polevault.uncertainty import streams
+from polevault.uncertainty import study as stochastic
 
 N = 5 * streams.BLOCK_ROWS + 37  # several blocks and a partial one
 

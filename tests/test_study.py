@@ -19,9 +19,13 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import integrate, kernels, moments, quadrature, samples, stochastic
-from polevault.parameters import SPACE
-from polevault.status import MESSAGES, Status
+from polevault.model import integrate, kernels
+from polevault.model.parameters import SPACE
+from polevault.runtime.status import MESSAGES, Status
+from polevault.uncertainty import collocation as quadrature
+from polevault.uncertainty import ensemble as samples
+from polevault.uncertainty import moments
+from polevault.uncertainty import study as stochastic
 
 V0 = 0.4317938
 PACKAGE = Path(pv.__file__).resolve().parent
@@ -286,7 +290,7 @@ def test_no_python_module_hard_codes_the_parameter_layout():
     for path in sorted(PACKAGE.glob("*.py")):
         if path.name not in ("parameters.py", "kernels.py"):
             leaks += layout_leaks(path.read_text(), path.name)
-    assert not leaks, "ask polevault.parameters.SPACE by name instead:\n" + "\n".join(leaks)
+    assert not leaks, "ask polevault.model.parameters.SPACE by name instead:\n" + "\n".join(leaks)
 
 
 def test_the_layout_check_finds_the_patterns_it_forbids():
@@ -309,7 +313,8 @@ def test_a_studys_read_only_arrays_compile_no_second_specialisation(study):
     a second specialisation of every kernel it reaches."""
     import numba
 
-    from polevault import perturb, rk4
+    from polevault.model import rk4
+    from polevault.uncertainty import perturbation as perturb
 
     dispatchers = [
         getattr(kernels, n) for n in dir(kernels) if isinstance(getattr(kernels, n), numba.core.registry.CPUDispatcher)

@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import cli, extras, sweeps
+from polevault import cli
+from polevault.design import sweeps
+from polevault.runtime import extras
 
 EPS = [0.08, 0.1, 0.12]
 THETA = [math.radians(25), math.radians(30), math.radians(35)]
@@ -169,7 +171,7 @@ def test_heatmap_file_written(pm1_3x3, with_failures, tmp_path):
 
 
 def test_heatmap_values_are_the_rows(pm1_3x3):
-    from polevault.sweep_plots import table
+    from polevault.plots.sweep import table
 
     xname, yname, xs, ys, z, failed = table(pm1_3x3, "apex_mean")
     assert (xname, yname) == ("eps", "theta0")

@@ -107,7 +107,7 @@ def test_the_command_line_sweeps_speed_with_the_pole_solved_at_each_point(capsys
 
 def test_the_si_heat_map_is_in_the_athletes_units():
     pytest.importorskip("matplotlib")
-    from polevault import sweep_plots
+    from polevault.plots import sweep as sweep_plots
 
     grid = {"stiffness": [1300.0, 1700.0], "plant_angle": [math.radians(28), math.radians(32)]}
     res = pv.sweep(grid, vaulter=_athlete(), method="pm1")

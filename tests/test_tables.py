@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault import extras
+from polevault.runtime import extras
 
 CURVES = ("mean_x", "std_x", "mean_y", "std_y")
 

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import polevault
-from polevault import integrate, kernels, rk4, takeoff
-from polevault.takeoff import release, solve_takeoff, spring_peak
+from polevault.model import integrate, kernels, rk4, takeoff
+from polevault.model.takeoff import release, solve_takeoff, spring_peak
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402

@@ -12,8 +12,8 @@ import pytest
 
 import polevault
 from polevault import cli
-from polevault import takeoffmap as tm
-from polevault.takeoff import AmbiguousTakeoff, NoTakeoff, solve_takeoff
+from polevault.maps import takeoff_map as tm
+from polevault.model.takeoff import AmbiguousTakeoff, NoTakeoff, solve_takeoff
 
 #: a grid crossing every outcome: takeoffs, no sign change, sign changes only at jumps, two takeoffs
 EPS = np.linspace(0.02, 0.5, 6)
@@ -196,8 +196,8 @@ def test_cli_map_writes_its_files_and_reports_bad_ranges(tmp_path, capsys):
 def test_spring_peak_kernel_is_takeoffs_spring_peak(p):
     """The kernel stops at the turn only where the energy rules out a later failure; elsewhere it runs
     the segment out, and fails exactly where takeoff.spring_peak raises."""
-    from polevault import integrate, march
-    from polevault.takeoff import spring_peak
+    from polevault.model import integrate, march
+    from polevault.model.takeoff import spring_peak
 
     n = march.uniform_count(30.0, 1e-3)
     ok, t, y = tm._spring_peak(*p, n, 30.0 / n, 30.0)

@@ -235,7 +235,7 @@ def test_collapsing_spring_raises(mode, t_end):
 # --- spring_outputs: the nominal trajectory on an output grid -------------------------------------------
 def test_spring_outputs_match_scipy_and_are_the_nominal_of_the_stochastic_methods(v_ideal):
     from polevault import perturbation
-    from polevault.trajectory import spring_outputs
+    from polevault.model.trajectory import spring_outputs
 
     t = np.linspace(0.0, 3.3, 34)
     out = spring_outputs(t, eps=EPS, theta0=TH0, vartheta0=v_ideal, dt=1e-3)
@@ -259,7 +259,7 @@ def test_spring_outputs_match_scipy_and_are_the_nominal_of_the_stochastic_method
     ],
 )
 def test_spring_outputs_validates_the_grid(t, message, v_ideal):
-    from polevault.trajectory import spring_outputs
+    from polevault.model.trajectory import spring_outputs
 
     with pytest.raises(ValueError, match=message.replace("[", r"\[")):
         spring_outputs(t, vartheta0=v_ideal)
@@ -321,7 +321,7 @@ def test_trajectory_arrays_are_read_only(vault):
     "t_end, dt, t0", [(30.0, 1e-3, 0.0), (6.37, 0.02, 3.32), (1.0, 1.0 / 3, 0.0), (1e-9, 1e-3, 0.0)]
 )
 def test_uniform_segments_are_the_uniform_times_piece_by_piece(t_end, dt, t0):
-    from polevault import integrate, march
+    from polevault.model import integrate, march
 
     whole = integrate.uniform_times(t_end, dt, t0)
     for size in (1, 7, 1 << 14):
@@ -344,7 +344,7 @@ def test_uniform_segments_are_the_uniform_times_piece_by_piece(t_end, dt, t0):
     ],
 )
 def test_aligned_grid_pieces_are_the_step_grid(t, dt, t_max):
-    from polevault import integrate, march
+    from polevault.model import integrate, march
 
     times, index = integrate.grid_times(np.asarray(t, dtype=float), dt)
     if t_max is not None and times[-1] < t_max:
@@ -357,7 +357,7 @@ def test_aligned_grid_pieces_are_the_step_grid(t, dt, t_max):
 
 
 def test_march_in_segments_is_bit_identical_to_one_run(v_ideal):
-    from polevault import integrate, kernels, march, rk4
+    from polevault.model import integrate, kernels, march, rk4
 
     p = np.array([EPS, v_ideal, TH0])
     z0 = np.empty(kernels.N_SENS1)

@@ -13,8 +13,9 @@ import pytest
 import scipy.stats
 
 import polevault as pv
-from polevault import distributions, stochastic, streams
-from polevault.parameters import SPACE
+from polevault.model.parameters import SPACE
+from polevault.uncertainty import distributions, streams
+from polevault.uncertainty import study as stochastic
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
@@ -86,7 +87,7 @@ def test_the_identity_correlation_is_independent_exactly():
 def test_correlated_log_normal_monte_carlo_matches_scipy_on_independently_made_draws():
     """Monte Carlo of a log-normal eps and a uniform vartheta0 under a copula correlation 0.5: its moments
     equal those of solve_ivp trajectories at draws made here from the same standard normals with
-    numpy's Cholesky factor and scipy.stats quantiles (independent of polevault.distributions)."""
+    numpy's Cholesky factor and scipy.stats quantiles (independent of polevault.uncertainty.distributions)."""
     n, seed, t = 40, 5, [0.0, 1.0, 2.0]
     rho = 0.5
     uncertain = {"eps": "lognormal:0.1", "vartheta0": pv.Uniform(cv=0.05)}
@@ -146,7 +147,7 @@ def test_a_gaussian_study_does_not_import_scipy_stats():
 def test_the_collocation_rule_of_each_kind_integrates_polynomials_exactly(kind):
     """E[eps^a vartheta0^b] for a + b <= 2q - 1 by the tensor rule equals the product of the raw moments
     of the two marginals, from scipy.stats (independent of the rules)."""
-    from polevault import quadrature
+    from polevault.uncertainty import collocation as quadrature
 
     q = 4
     study = pv.Study(uncertain={"eps": KINDS[kind], "vartheta0": "uniform:0.05"}, vartheta0=V0, t=[0.0, 1.0])

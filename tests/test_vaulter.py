@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import polevault as pv
-from polevault import units
-from polevault.vaulter import STIFFNESS_TOL, xdot_at_release
+from polevault.athlete import units
+from polevault.athlete.vaulter import STIFFNESS_TOL, xdot_at_release
 
 G = 9.81
 SETTINGS = dict(derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -385,7 +385,7 @@ def test_takeoff_of_a_non_ideal_athlete_points_at_vault():
 
 def test_the_vault_result_and_its_failure_are_exported():
     # `except polevault.NoRelease` and isinstance(x, polevault.Vault) must work without reaching into modules
-    from polevault import vaulter
+    from polevault.athlete import vaulter
 
     assert pv.Vault is vaulter.Vault and pv.NoRelease is vaulter.NoRelease
     assert {"Vault", "NoRelease"} <= set(pv.__all__)

@@ -9,7 +9,8 @@ import warnings
 import pytest
 
 import polevault as pv
-from polevault import cli, reality
+from polevault import cli
+from polevault.athlete import reality
 
 G = 9.81
 

@@ -77,7 +77,7 @@ def test_first_map_says_it_compiles_once_and_the_next_starts_warm(warmed_cache, 
     assert first["rc"] == 0
     said = [line for line in err if "compiling" in line]
     assert len(said) == 1 and said[0].startswith("polevault map: compiling the takeoff-map kernels once"), err
-    maps = {name: n for name, n in first["end"].items() if name.startswith("polevault.takeoffmap.")}
+    maps = {name: n for name, n in first["end"].items() if name.startswith("polevault.maps.takeoff_map.")}
     assert maps and maps == {k: v for k, v in first["after_warm"].items() if k in maps}, first
     second, err = _map(tmp_path, "two")
     assert second["rc"] == 0 and not [line for line in err if "compiling" in line], err
@@ -92,7 +92,10 @@ def test_first_collocation_clearance_says_it_compiles_once_and_a_monte_carlo_one
     argv = ("clearance", "1.45", "--sigma", "0.05", "--n", "2000")
     mc, err = _cli(tmp_path, *argv, "--method", "mc")
     assert mc["rc"] == 0 and not [line for line in err if "compiling" in line], err
-    surrogate = ("polevault.clearance.surrogate_sums", "polevault.stream_kernel.fill_standard_normals")
+    surrogate = (
+        "polevault.uncertainty.clearance.surrogate_sums",
+        "polevault.uncertainty.stream_kernel.fill_standard_normals",
+    )
     assert not set(surrogate) & set(mc["end"]), mc
     first, err = _cli(tmp_path, *argv, "--method", "collocation")
     said = [line for line in err if "compiling" in line]

@@ -1,0 +1,1 @@
+"""The athlete: SI units, the Vaulter, and the model against real vaults."""

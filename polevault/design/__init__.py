@@ -1,0 +1,1 @@
+"""Design questions: robust optimisation and parameter sweeps."""

@@ -1,0 +1,1 @@
+"""Runtime services: the compile cache, budgets, progress, outputs, validation, statuses, extras."""
