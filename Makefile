@@ -4,7 +4,8 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 # the test suite runs in one pytest-xdist process per core, at most 8 (most of its time is single-threaded
-# compiling in subprocesses; each file's tests stay in one process, so its module fixtures run once)
+# compiling in subprocesses; each file's tests stay in one process, so its module fixtures run once); the
+# tests that time signals against a running command (marked `exclusive`) then run alone
 TEST_JOBS ?= $(shell $(PYTHON) -c "import os; print(max(1, min(len(os.sched_getaffinity(0)), 8)))" 2>/dev/null || echo 1)
 # $(RUN) writes the bytecode of the modules it imports, also where PYTHONDONTWRITEBYTECODE is set: the run
 # environment is installed without compiling every module of SciPy and Matplotlib (most of pip's 15 s), and
@@ -79,7 +80,8 @@ lint: $(VENV)/.stamp-test  ## ruff: lint, and check the formatting (`ruff format
 test: $(VENV)/.stamp-test  ## set up with the test extras, lint, then run the test suite
 	@$(MAKE) --no-print-directory lint
 	@$(MAKE) --no-print-directory warm
-	$(RUN) -m pytest -q --hypothesis-profile=ci -n $(TEST_JOBS) --dist loadfile
+	$(RUN) -m pytest -q --hypothesis-profile=ci -n $(TEST_JOBS) --dist loadfile -m "not exclusive"
+	$(RUN) -m pytest -q --hypothesis-profile=ci -m exclusive
 
 regenerate-equations: $(VENV)/.stamp-test  ## rerun the symbolic stage into generated/
 	$(PY) -m derive

@@ -7,81 +7,82 @@ emitted as Numba kernels into :mod:`polevault.generated`; this package is the ru
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+import importlib as _importlib
 
-import sys as _sys
+from . import _moved
+from .runtime import environment as _environment
 
+_moved.install()  # the flat module paths of earlier versions import for one release, with a warning
 
-def _started_as_command() -> bool:
-    """Whether this import is the ``polevault`` command's (the console script or ``python -m polevault``),
-    which imports the package before :func:`polevault.cli.main` can catch anything."""
-    argv = list(getattr(_sys, "orig_argv", ()))
-    as_module = any(a == "-m" and b == "polevault" for a, b in zip(argv, argv[1:]))
-    return as_module or bool(_sys.argv) and _sys.argv[0].replace("\\", "/").rsplit("/", 1)[-1] == "polevault"
+__version__ = _environment.VERSION
+
+#: public name -> the module that defines it; loaded on first use (PEP 562), so ``import polevault`` loads
+#: no Numba until a kernel is needed
+_EXPORTS = {
+    "Clearance": "uncertainty.clearance",
+    "clearance_probability": "uncertainty.clearance",
+    "LogNormal": "uncertainty.distributions",
+    "Normal": "uncertainty.distributions",
+    "TruncatedNormal": "uncertainty.distributions",
+    "Uniform": "uncertainty.distributions",
+    "IntegrationError": "model.integrate",
+    "Moments": "uncertainty.moments",
+    "monte_carlo": "uncertainty.montecarlo",
+    "release_samples": "uncertainty.montecarlo",
+    "Optimum": "design.optimize",
+    "optimize_takeoff": "design.optimize",
+    "PerturbationRangeWarning": "uncertainty.perturbation",
+    "perturbation": "uncertainty.perturbation",
+    "collocation": "uncertainty.collocation",
+    "SobolResult": "uncertainty.sobol",
+    "sobol": "uncertainty.sobol",
+    "Study": "uncertainty.study",
+    "SweepResult": "design.sweeps",
+    "sweep": "design.sweeps",
+    "Takeoff": "model.takeoff",
+    "TakeoffAccuracyWarning": "model.takeoff",
+    "solve_takeoff": "model.takeoff",
+    "TakeoffMap": "maps.takeoff_map",
+    "takeoff_map": "maps.takeoff_map",
+    "Trajectory": "model.trajectory",
+    "simulate": "model.trajectory",
+    "NoRelease": "athlete.vaulter",
+    "Vault": "athlete.vaulter",
+    "Vaulter": "athlete.vaulter",
+}
+#: public modules reachable as attributes (``polevault.kernels``: the generated kernels' one door)
+_MODULES = {"kernels": "model.kernels"}
+
+_checked = False
 
 
 def _check_environment() -> None:
-    """The environment variables that would otherwise stop Numba's import with a message naming none."""
-    import os
-
-    text = os.environ.get("NUMBA_NUM_THREADS")
-    try:  # read as Numba reads it (int(text)); what it cannot read gets its 8-line warning and traceback
-        threads = 1 if text is None else int(text)
-    except ValueError:
-        threads = 0
-    if threads < 1:
-        raise ValueError(f"the environment variable NUMBA_NUM_THREADS must be an integer >= 1, got {text!r}")
-    _check_numba_settings()
+    """The NUMBA_* settings, once, before the first kernel module loads (one line for what Numba cannot read)."""
+    global _checked
+    if not _checked:
+        _environment.check_environment()
+        _checked = True
 
 
-def _check_numba_settings() -> None:
-    """Any other NUMBA_* setting Numba cannot read: one line (Numba warns in 8, with a traceback, and ignores it)."""
-    import re
-    import warnings
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        import numba.core.config  # noqa: F401  (reads the environment once, at its first import)
-    for w in caught:
-        found = re.match(
-            r"Environment variable '(\w+)' is defined but its associated value '(.*)' could not", str(w.message)
-        )
-        if found:
-            why = str(w.message).strip().splitlines()[-1].split(": ", 1)[-1]
-            raise ValueError(
-                f"the environment variable {found[1]} must be a value Numba reads ({why}), got {found[2]!r}"
-            )
-        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-
-
-try:
+def __getattr__(name: str):
+    where = _EXPORTS.get(name) or _MODULES.get(name)
+    if where is None:
+        raise AttributeError(f"module 'polevault' has no attribute {name!r}")
     _check_environment()
-    from .athlete.vaulter import NoRelease, Vault, Vaulter
-    from .design.optimize import Optimum, optimize_takeoff
-    from .design.sweeps import SweepResult, sweep
-    from .maps.takeoff_map import TakeoffMap, takeoff_map
-    from .model import kernels  # noqa: F401  (checks the Numba cache against the generated kernels)
-    from .model.integrate import IntegrationError
-    from .model.takeoff import Takeoff, TakeoffAccuracyWarning, solve_takeoff
-    from .model.trajectory import Trajectory, simulate
-    from .uncertainty.clearance import Clearance, clearance_probability
-    from .uncertainty.collocation import collocation
-    from .uncertainty.distributions import LogNormal, Normal, TruncatedNormal, Uniform
-    from .uncertainty.moments import Moments
-    from .uncertainty.montecarlo import monte_carlo, release_samples
-    from .uncertainty.perturbation import PerturbationRangeWarning, perturbation
-    from .uncertainty.sobol import SobolResult, sobol
-    from .uncertainty.study import Study
-except KeyboardInterrupt:  # Ctrl-C during the (seconds-long, cold) import of the command: one line, 130
-    if not _started_as_command():
-        raise
-    print("polevault: interrupted", file=_sys.stderr)
-    raise SystemExit(130) from None
-except ValueError as _err:  # the environment's: the command's one line and usage status
-    if not _started_as_command() or "the environment variable NUMBA_" not in str(_err):
-        raise
-    print(f"polevault: error: {_err}", file=_sys.stderr)
-    raise SystemExit(2) from None
+    module = _importlib.import_module(f"{__name__}.{where}")
+    value = module if name in _MODULES else getattr(module, name)
+    globals()[name] = value  # later lookups skip __getattr__
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS, *_MODULES})
+
+
+if _environment.started_as_command():  # the command needs the kernels at once: check and load them here,
+    with _environment.command_import():  # where Ctrl-C and a bad NUMBA_* setting are one line and a status
+        _check_environment()
+        from .model import kernels  # noqa: F401
 
 __all__ = [
     "Clearance",

@@ -1180,7 +1180,8 @@ def _grid_axis(text: str, parse, name: str) -> np.ndarray:
 
 
 def _cmd_map(args) -> int:
-    from .maps.takeoff_map import FILES, MESSAGES, takeoff_map, write_map
+    from .maps.takeoff_map import MESSAGES, takeoff_map
+    from .plots.takeoff_map import FILES, write_map
 
     if args.out:
         outputs.check_files(args.out, FILES, "--out")
@@ -1673,9 +1674,11 @@ def _ignore_further_interrupts() -> None:
     """After the interrupt is reported, the process only exits: a second Ctrl-C (or SIGINT) arriving while
     the cluster's threads and processes wind down would raise KeyboardInterrupt outside ``main`` and end
     the process by SIGINT instead of status 130 (seen once in the suite as a returncode of -2)."""
-    from . import _started_as_command  # only the command's own process: a caller of main() keeps its Ctrl-C
+    from .runtime.environment import (
+        started_as_command,  # only the command's own process: a caller of main() keeps its Ctrl-C
+    )
 
-    if _started_as_command() and threading.current_thread() is threading.main_thread():
+    if started_as_command() and threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 

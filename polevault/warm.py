@@ -35,7 +35,10 @@ _GRID = np.linspace(0.0, 3.3, 11)  # an explicit grid: no nominal release time t
 
 
 def _takeoff() -> None:
-    from . import perturbation, simulate, solve_takeoff, sweep
+    from .design.sweeps import sweep
+    from .model.takeoff import solve_takeoff
+    from .model.trajectory import simulate
+    from .uncertainty.perturbation import perturbation
 
     solve_takeoff()
     for mode in ("spring", "release"):
@@ -45,7 +48,7 @@ def _takeoff() -> None:
 
 
 def _clearance_steps() -> list:
-    from . import clearance_probability
+    from .uncertainty.clearance import clearance_probability
 
     # the jitted stream and the Horner kernel (polevault.uncertainty.stream_kernel, clearance); not with the ensembles,
     # because the paper's reproduction does not use them
@@ -79,7 +82,9 @@ def _maps() -> None:
 
 
 def _ensembles() -> None:
-    from . import collocation, monte_carlo, release_samples, sobol
+    from .uncertainty.collocation import collocation
+    from .uncertainty.montecarlo import monte_carlo, release_samples
+    from .uncertainty.sobol import sobol
 
     # the kernels first, under the signatures the sample kernel calls them with: meanwhile the takeoff
     # worker caches the state driver that every problem needs for its nominal release
@@ -97,7 +102,7 @@ def _ensembles() -> None:
 
 
 def _order2() -> None:
-    from . import perturbation
+    from .uncertainty.perturbation import perturbation
 
     # the large order-2 kernels first (as for the ensembles), under the signatures of the drivers
     p = np.array([0.1, _VARTHETA0, math.pi / 6])

@@ -232,6 +232,10 @@ def pytest_terminal_summary(terminalreporter):
 # --- fixtures -----------------------------------------------------------------------------------
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: takes several seconds (subprocesses, builds, installs)")
+    config.addinivalue_line(
+        "markers",
+        "exclusive: times signals against a running command; `make test` runs these alone, after the parallel part",
+    )
 
 
 @pytest.fixture(scope="session")

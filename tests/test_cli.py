@@ -579,6 +579,7 @@ def test_keyboard_interrupt_in_process_exits_130_with_one_line(capsys, monkeypat
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.exclusive  # a timing of signals: run alone, after the parallel part of the suite
 @pytest.mark.slow
 @pytest.mark.parametrize("signame, code, word", [("SIGINT", 130, "interrupted"), ("SIGTERM", 143, "terminated")])
 def test_ctrl_c_or_sigterm_during_a_long_monte_carlo_subprocess(tmp_path, signame, code, word):

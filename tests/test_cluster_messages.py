@@ -328,6 +328,7 @@ def _workers(children: list[psutil.Process]) -> list[psutil.Process]:
     return out
 
 
+@pytest.mark.exclusive  # a timing of signals: run alone, after the parallel part of the suite
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 @pytest.mark.parametrize("when", ["running", "starting"])
 def test_a_signal_stops_the_command_and_every_process_it_started(tmp_path, sig, status, when):

@@ -182,6 +182,7 @@ def test_api_writers_refuse_a_fifo_and_a_device(small_sweep, fifo, dev_null, mon
     from polevault.maps import takeoff_map as takeoffmap
     from polevault.plots import figures as plots
     from polevault.plots import sweep as sweep_plots
+    from polevault.plots import takeoff_map as map_files
 
     def drawn(*args, **kwargs):
         raise AssertionError("the heat map was drawn before its path was checked")
@@ -200,7 +201,7 @@ def test_api_writers_refuse_a_fifo_and_a_device(small_sweep, fifo, dev_null, mon
     tmap = takeoffmap.takeoff_map([0.1], [0.5])
     with pytest.raises(ValueError, match=r"`directory` must be a directory where takeoff_map.csv can be written"):
         os.mkfifo(fifo.parent / "takeoff_map.csv")
-        takeoffmap.write_map(tmap, fifo.parent)
+        map_files.write_map(tmap, fifo.parent)
     assert stat.S_ISFIFO(os.stat(png).st_mode)
     assert sorted(p.name for p in fifo.parent.iterdir()) == ["pipe.csv", "pipe.png", "takeoff_map.csv"]
 

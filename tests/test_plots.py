@@ -119,11 +119,12 @@ def si_map():
 
 def test_si_map_figure_is_in_metres_newtons_and_degrees(si_map, tmp_path, monkeypatch):
     from polevault.maps import takeoff_map as takeoffmap
+    from polevault.plots import takeoff_map as map_files
     from polevault.plots import takeoff_map as map_plots
 
     drawn = []
     monkeypatch.setattr(plots, "save", lambda fig, path, stage=None: drawn.append(fig))
-    takeoffmap.write_map(si_map, tmp_path / "map")  # the figure the CLI's --out writes (the map keeps its athlete)
+    map_files.write_map(si_map, tmp_path / "map")  # the figure the CLI's --out writes (the map keeps its athlete)
     [fig] = drawn
     panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
     assert panels[0].get_ylabel() == "pole stiffness $k$ (N/m)"

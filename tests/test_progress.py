@@ -82,6 +82,7 @@ def _cpu_seconds(proc) -> float:
     return times.user + times.system
 
 
+@pytest.mark.exclusive  # a timing of signals: run alone, after the parallel part of the suite
 @pytest.mark.parametrize(
     "extra, env",
     [([], {"NUMBA_NUM_THREADS": "1"}), (["--scheduler", "local:1"], {})],
@@ -117,6 +118,7 @@ def test_sigint_in_a_long_run_exits_130_promptly_and_writes_nothing(tmp_path, ex
             proc.kill()
 
 
+@pytest.mark.exclusive  # a timing of signals: run alone, after the parallel part of the suite
 @pytest.mark.parametrize("threads", ["1", "2"])
 def test_sigint_at_a_small_dt_stops_within_seconds_without_a_traceback(tmp_path, threads):
     # one block of 64 samples at dt = 1e-6 is seconds of work (3.3e6 steps each): the kernels check a halt

@@ -14,6 +14,7 @@ import polevault
 from polevault import cli
 from polevault.maps import takeoff_map as tm
 from polevault.model.takeoff import AmbiguousTakeoff, NoTakeoff, solve_takeoff
+from polevault.plots import takeoff_map as map_files
 
 #: a grid crossing every outcome: takeoffs, no sign change, sign changes only at jumps, two takeoffs
 EPS = np.linspace(0.02, 0.5, 6)
@@ -165,8 +166,8 @@ def test_bad_value_message_shows_plain_numbers_and_the_index():
 
 
 def test_write_map_writes_the_figure_json_and_csv(wide, tmp_path):
-    paths = tm.write_map(wide, tmp_path / "new")
-    assert [p.name for p in paths] == list(tm.FILES)
+    paths = map_files.write_map(wide, tmp_path / "new")
+    assert [p.name for p in paths] == list(map_files.FILES)
     assert paths[2].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = list(csv.DictReader(paths[1].open()))
     assert len(rows) == wide.status.size

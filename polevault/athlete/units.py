@@ -17,98 +17,8 @@ import warnings
 
 import numpy as np
 
-#: kind -> (name suffix, the vaulter's scale as a function of it)
-KINDS = {
-    "length": ("m", lambda v: v.length_scale),
-    "time": ("s", lambda v: v.time_scale),
-    "speed": ("mps", lambda v: v.speed_scale),
-    "rate": ("per_s", lambda v: 1.0 / v.time_scale),  # angular velocity theta' (rad/s)
-    "angle": ("rad", lambda v: 1.0),
-    "energy": ("J", lambda v: v.energy_scale),
-}
-#: SI unit -> name suffix (``m/s`` cannot be part of a name)
-_SUFFIX = {"kg": "kg", "m": "m", "s": "s", "m/s": "mps", "rad": "rad", "N/m": "N_per_m", "m/s**2": "mps2", "J": "J"}
-#: the kind of each nondimensional output, state and release quantity
-KIND_OF = {
-    "t": "time",
-    "x": "length",
-    "y": "length",
-    "r": "length",
-    "xdot": "speed",
-    "ydot": "speed",
-    "rdot": "speed",
-    "theta": "angle",
-    "thetadot": "rate",
-    "tau_f": "time",
-    "x_f": "length",
-    "y_f": "length",
-    "xdot_f": "speed",
-    "ydot_f": "speed",
-    "apex": "length",
-}
-
-
-def si_name(name: str, unit_or_kind: str) -> str:
-    """``name`` with the unit's suffix: ("apex_height", "length") -> "apex_height_m", ("stiffness", "N/m") ->
-    "stiffness_N_per_m"."""
-    suffix = KINDS[unit_or_kind][0] if unit_or_kind in KINDS else _SUFFIX[unit_or_kind]
-    return f"{name}_{suffix}"
-
-
-def scale(vaulter, kind: str) -> float:
-    """The factor from nondimensional to SI for ``kind`` (:data:`KINDS`) of a complete vaulter."""
-    from ..runtime import validate
-
-    validate.choice("kind", kind, KINDS)
-    if vaulter.stiffness is None:
-        raise ValueError("`vaulter` must be complete (its stiffness known) to convert times and speeds: call solve()")
-    return float(KINDS[kind][1](vaulter))
-
-
-def to_si(value, kind: str, vaulter):
-    """The SI value of a nondimensional ``value`` (a number, None, or an array: a read-only copy) of ``kind``."""
-    factor = scale(vaulter, kind)
-    if value is None:
-        return None
-    if isinstance(value, np.ndarray):
-        out = value * factor
-        out.flags.writeable = False
-        return out
-    return float(value) * factor
-
-
-def convert(named: dict, vaulter, kinds: dict | None = None) -> dict:
-    """{si_name: SI value} of nondimensional ``named`` values, their kinds from ``kinds`` or :data:`KIND_OF`."""
-    kinds = kinds or KIND_OF
-    return {si_name(n, kinds[n]): to_si(x, kinds[n], vaulter) for n, x in named.items()}
-
-
-def checked_vaulter(vaulter, argument: str = "vaulter"):
-    """``vaulter`` if it is a :class:`~polevault.Vaulter`, else TypeError naming ``argument``, what it must be
-    and what was received: the one check of every ``vaulter=`` (drivers, Study, ``to_physical``)."""
-    from .vaulter import PRESETS, Vaulter
-
-    if isinstance(vaulter, Vaulter):
-        return vaulter
-    from ..runtime import validate
-
-    shown = validate.show(vaulter)
-    if len(shown) > 80:
-        shown = shown[:77] + "..."
-    hint = ""
-    if isinstance(vaulter, str):
-        hint = (
-            f"; for the preset use polevault.Vaulter.preset({vaulter!r})"
-            if vaulter in PRESETS
-            else f"; the presets are {', '.join(PRESETS)} (polevault.Vaulter.preset(name))"
-        )
-    elif isinstance(vaulter, dict):
-        hint = "; build it with polevault.Vaulter(**...)"
-    raise TypeError(
-        f"`{argument}` must be a polevault.Vaulter (e.g. polevault.Vaulter(mass=80, pole_length=5.0, speed=9.5, "
-        f"plant_angle=math.radians(30), stiffness=None) or polevault.Vaulter.preset('elite-men')), "
-        f"got {type(vaulter).__name__} {shown}{hint}"
-    )
+from .si import KIND_OF, KINDS, convert, scale, si_name, to_si  # noqa: F401  (the converters' names, here too)
+from .vaulter import CONSISTENCY_RTOL, Vaulter, checked_vaulter, matching_vaulter  # noqa: F401  (one check of every vaulter=)
 
 
 def athlete_nominal(vaulter) -> tuple:
@@ -126,8 +36,6 @@ def same_athlete(kept, given, skip: tuple = ()) -> None:
     """ValueError naming both when ``given`` is not the athlete ``kept`` (a result's own vaulter): their mass,
     pole length and g, and each of speed, plant angle, stiffness that both give, must agree (``skip``: those
     a result varies, such as a swept quantity)."""
-    from .vaulter import CONSISTENCY_RTOL
-
     for name in _ATHLETE:
         a, b = getattr(kept, name), getattr(given, name)
         if name in skip or a is None or b is None or math.isclose(a, b, rel_tol=CONSISTENCY_RTOL):
@@ -156,32 +64,11 @@ def result_vaulter(kept, given, skip: tuple = ()):
     return given
 
 
-def matching_vaulter(vaulter, eps: float, vartheta0: float | None, theta0: float):
-    """The complete vaulter of a result with these nondimensional parameters, for ``vaulter``'s athlete.
+def model_result_to_physical(result, vaulter) -> dict:
+    """A model result (:class:`~polevault.Takeoff` or :class:`~polevault.Trajectory`) in SI for ``vaulter``."""
+    from ..model.takeoff import Takeoff
 
-    Its mass, pole length and g are ``vaulter``'s; its stiffness, speed and plant angle are the result's.
-    Those ``vaulter`` gives must agree with the result's (relative :data:`~polevault.athlete.vaulter.CONSISTENCY_RTOL`):
-    ValueError naming the first that does not (a result converted with another athlete's scales is wrong).
-    """
-    from .vaulter import CONSISTENCY_RTOL, UNITS, Vaulter, _quiet_replace
-
-    checked_vaulter(vaulter)
-    with warnings.catch_warnings():  # the vaulter itself has warned about its ranges already
-        warnings.simplefilter("ignore", RuntimeWarning)
-        full = Vaulter.from_nondimensional(
-            eps, vartheta0, theta0, mass=vaulter.mass, pole_length=vaulter.pole_length, g=vaulter.g
-        )
-    for name in ("stiffness", "speed", "plant_angle"):
-        given, own = getattr(vaulter, name), getattr(full, name)
-        if given is not None and own is not None and not math.isclose(given, own, rel_tol=CONSISTENCY_RTOL):
-            raise ValueError(
-                f"`vaulter.{name}` = {given:.10g} {UNITS[name]} does not match the result's {own:.10g} {UNITS[name]} "
-                f"(eps={eps:.6g}, vartheta0={vartheta0 if vartheta0 is None else f'{vartheta0:.6g}'}, "
-                f"theta0={theta0:.6g}): convert with the vaulter the result was computed for"
-            )
-    # the vaulter's own values where it gives them (not their round trip), the result's for its unknown
-    given = {n: getattr(vaulter, n) for n in ("stiffness", "speed", "plant_angle") if getattr(vaulter, n) is not None}
-    return _quiet_replace(full, **given)
+    return (takeoff_to_physical if isinstance(result, Takeoff) else trajectory_to_physical)(result, vaulter)
 
 
 def takeoff_to_physical(tk, vaulter) -> dict:
@@ -277,7 +164,6 @@ def sweep_row_to_physical(row: dict, mass: float, pole_length: float, g: float) 
     (k = m g / (eps R0)), speed and plant angle, and its times, lengths and speeds by kind.  A failed point
     (NaN parameters) keeps NaN values; status, reason and n_failed are copied."""
     from ..model.parameters import SPACE
-    from .vaulter import Vaulter
 
     params = {name: row[name] for name in SPACE.names}
     out = {"status": row["status"], "reason": row["reason"], "n_failed": row["n_failed"]}

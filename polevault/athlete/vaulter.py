@@ -23,6 +23,7 @@ import numpy as np
 
 from ..model.integrate import IntegrationError
 from ..runtime import validate
+from .si import convert, si_name, to_si
 
 #: the three quantities of which one may be unknown, and the nondimensional parameter each one sets
 UNKNOWNS = ("speed", "plant_angle", "stiffness")
@@ -333,7 +334,6 @@ class Vaulter:
 
     def to_dict(self) -> dict:
         """The vaulter with SI names carrying the unit (``mass_kg``, ``stiffness_N_per_m``, ...)."""
-        from .units import si_name
 
         return {si_name(f.name, UNITS[f.name]): getattr(self, f.name) for f in fields(self)}
 
@@ -533,8 +533,6 @@ class Vault:
         ``release_y_m``, ``release_xdot_mps``, ``release_ydot_mps``, ``release_speed_mps`` (|(x', y')|),
         ``apex_height_m``, ``apex_time_s``, ``spring_peak_height_m``, ``spring_peak_time_s``, ``outcome`` and
         the scales.  ``vaulter`` defaults to the vault's own; another athlete is refused (ValueError)."""
-        from .units import convert, matching_vaulter, to_si
-
         v = matching_vaulter(self.vaulter if vaulter is None else vaulter, self.eps, self.vartheta0, self.theta0)
         rel = self.release
         kinds = {"release_x": "length", "release_y": "length", "release_xdot": "speed", "release_ydot": "speed"}
@@ -631,3 +629,53 @@ def _solve_stiffness(v: Vaulter) -> float:
             "give the stiffness and solve for another quantity"
         )
     return k_of[0]
+
+
+def checked_vaulter(vaulter, argument: str = "vaulter"):
+    """``vaulter`` if it is a :class:`~polevault.Vaulter`, else TypeError naming ``argument``, what it must be
+    and what was received: the one check of every ``vaulter=`` (drivers, Study, ``to_physical``)."""
+    if isinstance(vaulter, Vaulter):
+        return vaulter
+    shown = validate.show(vaulter)
+    if len(shown) > 80:
+        shown = shown[:77] + "..."
+    hint = ""
+    if isinstance(vaulter, str):
+        hint = (
+            f"; for the preset use polevault.Vaulter.preset({vaulter!r})"
+            if vaulter in PRESETS
+            else f"; the presets are {', '.join(PRESETS)} (polevault.Vaulter.preset(name))"
+        )
+    elif isinstance(vaulter, dict):
+        hint = "; build it with polevault.Vaulter(**...)"
+    raise TypeError(
+        f"`{argument}` must be a polevault.Vaulter (e.g. polevault.Vaulter(mass=80, pole_length=5.0, speed=9.5, "
+        f"plant_angle=math.radians(30), stiffness=None) or polevault.Vaulter.preset('elite-men')), "
+        f"got {type(vaulter).__name__} {shown}{hint}"
+    )
+
+
+def matching_vaulter(vaulter, eps: float, vartheta0: float | None, theta0: float):
+    """The complete vaulter of a result with these nondimensional parameters, for ``vaulter``'s athlete.
+
+    Its mass, pole length and g are ``vaulter``'s; its stiffness, speed and plant angle are the result's.
+    Those ``vaulter`` gives must agree with the result's (relative :data:`~polevault.athlete.vaulter.CONSISTENCY_RTOL`):
+    ValueError naming the first that does not (a result converted with another athlete's scales is wrong).
+    """
+    checked_vaulter(vaulter)
+    with warnings.catch_warnings():  # the vaulter itself has warned about its ranges already
+        warnings.simplefilter("ignore", RuntimeWarning)
+        full = Vaulter.from_nondimensional(
+            eps, vartheta0, theta0, mass=vaulter.mass, pole_length=vaulter.pole_length, g=vaulter.g
+        )
+    for name in ("stiffness", "speed", "plant_angle"):
+        given, own = getattr(vaulter, name), getattr(full, name)
+        if given is not None and own is not None and not math.isclose(given, own, rel_tol=CONSISTENCY_RTOL):
+            raise ValueError(
+                f"`vaulter.{name}` = {given:.10g} {UNITS[name]} does not match the result's {own:.10g} {UNITS[name]} "
+                f"(eps={eps:.6g}, vartheta0={vartheta0 if vartheta0 is None else f'{vartheta0:.6g}'}, "
+                f"theta0={theta0:.6g}): convert with the vaulter the result was computed for"
+            )
+    # the vaulter's own values where it gives them (not their round trip), the result's for its unknown
+    given = {n: getattr(vaulter, n) for n in ("stiffness", "speed", "plant_angle") if getattr(vaulter, n) is not None}
+    return _quiet_replace(full, **given)

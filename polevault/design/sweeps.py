@@ -437,12 +437,9 @@ class SweepResult:
         """Draw column ``value`` over the two swept parameters into ``path`` (its extension sets the
         format; see :func:`polevault.plots.sweep.heatmap_figure`; with ``vaulter``, ``value`` may be an SI
         column of :meth:`si_table`, such as "apex_mean_m")."""
-        from ..plots.figures import image_format, save
-        from ..plots.sweep import heatmap_figure
+        from ..plots import sweep as sweep_plots  # the one import up from design: a figure is a front end's
 
-        image_format(path)
-        outputs.check_regular(path, "path")  # before drawing
-        save(heatmap_figure(self, value, vaulter=vaulter), path, stage=stage)
+        sweep_plots.save_heatmap(self, value, path, stage=stage, vaulter=vaulter)
 
 
 def _json_value(v):

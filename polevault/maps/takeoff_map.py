@@ -592,8 +592,8 @@ def solve_line(eps, theta0, along_eps, grid, span, n_steps, step, t_max, tol, ma
 
 # --- the public driver and its result -----------------------------------------------------------------
 #: the grid's axes, and the fields every point has (NaN where its status is not 0)
-_AXES = ("eps", "theta0")
-_VALUES = ("vartheta0", "release_time", "apex_height", "spring_peak_height", "spring_peak_time")
+AXES = ("eps", "theta0")
+VALUES = ("vartheta0", "release_time", "apex_height", "spring_peak_height", "spring_peak_time")
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
@@ -653,7 +653,7 @@ class TakeoffMap:
         pd = pandas("TakeoffMap.to_pandas")
         eps, theta0 = np.meshgrid(self.eps, self.theta0, indexing="ij")
         data = {"eps": eps.ravel(), "theta0": theta0.ravel()}
-        data.update({name: getattr(self, name).ravel() for name in _VALUES})
+        data.update({name: getattr(self, name).ravel() for name in VALUES})
         data["status"] = self.status.ravel()
         data["reason"] = [MESSAGES[int(c)] for c in self.status.ravel()]
         data["roots"] = self.roots.ravel()
@@ -675,7 +675,7 @@ class TakeoffMap:
 
     def to_dict(self) -> dict:
         """Plain lists and numbers for JSON (NaN where a point has no takeoff)."""
-        out = {name: getattr(self, name).tolist() for name in (*_AXES, *_VALUES, "status", "roots", "scanned")}
+        out = {name: getattr(self, name).tolist() for name in (*AXES, *VALUES, "status", "roots", "scanned")}
         out.update(
             dt=self.dt, t_max=self.t_max, elapsed_s=self.elapsed_s, messages={str(k): v for k, v in MESSAGES.items()}
         )
@@ -963,45 +963,3 @@ def takeoff_map(
         elapsed_s=elapsed,
         athlete=athlete,
     )
-
-
-#: the files :func:`write_map` writes into its directory
-FILES = ("takeoff_map.json", "takeoff_map.csv", "takeoff_map.png")
-_CSV_COLUMNS = (*_AXES, *_VALUES, "status")
-
-
-def write_map(tmap: TakeoffMap, directory, vaulter=None) -> list:
-    """Write :data:`FILES` (JSON of ``to_dict()``, one CSV row per point, the figure) into ``directory``:
-    all of them or none (``outputs.staged``).  For a map computed in SI, or with a ``vaulter``
-    (:meth:`TakeoffMap.to_physical`), the JSON gains ``physical`` and the CSV its unit-suffixed columns.
-    Returns their paths."""
-    import csv
-    import json
-    from pathlib import Path
-
-    from ..plots import figures
-    from ..plots import takeoff_map as map_plots
-    from ..runtime import outputs
-
-    paths = outputs.check_files(directory, FILES, "directory")
-    E, T = np.meshgrid(tmap.eps, tmap.theta0, indexing="ij")
-    names, cols = list(_CSV_COLUMNS[:-1]), [E, T, *(getattr(tmap, name) for name in _VALUES)]
-    doc = tmap.to_dict()
-    if vaulter is not None or tmap.athlete is not None:
-        si = tmap.to_physical(vaulter)
-        doc["physical"] = {k: np.asarray(v).tolist() for k, v in si.items() if k != "status"}
-        k_grid = np.broadcast_to(si["stiffness_N_per_m"][:, None], E.shape)
-        extra = {"stiffness_N_per_m": k_grid, "plant_angle_deg": np.degrees(T)}
-        extra.update((k, si[k]) for k in ("speed_mps", "release_time_s", "apex_height_m", "spring_peak_height_m"))
-        names += list(extra)
-        cols += list(extra.values())
-    cols.append(tmap.status)
-    with outputs.staged() as stage:
-        stage.write_text(paths[0], json.dumps(doc, indent=1))
-        with stage.open(paths[1], newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow((*names, "status", "reason"))
-            for *values, code in zip(*(np.ravel(c) for c in cols)):
-                writer.writerow([repr(float(v)) for v in values] + [int(code), MESSAGES[int(code)]])
-        figures.save(map_plots.takeoff_map_figure(tmap, vaulter=vaulter), paths[2], stage=stage)
-    return [Path(p) for p in paths]

@@ -13,16 +13,14 @@ root nearest it is returned; without one the root must be the only one.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import warnings
-from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..runtime import validate
-from . import integrate, kernels, march, rk4
+from ..runtime import compile_ahead, validate
+from . import integrate, kernels, march, physical, rk4
 from .parameters import SPACE
 
 UNKNOWNS = ("vartheta0", "theta0", "eps")
@@ -140,9 +138,7 @@ class Takeoff:
     def to_physical(self, vaulter) -> dict:
         """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
         see :func:`polevault.athlete.units.takeoff_to_physical`."""
-        from ..athlete.units import takeoff_to_physical
-
-        return takeoff_to_physical(self, vaulter)
+        return physical.to_physical(self, vaulter)
 
 
 class NoTakeoff(ValueError):
@@ -290,27 +286,14 @@ def solve_takeoff(
     return _takeoff(unknown, rel, peak, step, error, len(pick.residuals), pick.residuals, others)
 
 
-@contextlib.contextmanager
-def _peak_compiling_ahead() -> Iterator[None]:
+def _peak_compiling_ahead():
     """On a cold cache, compile the spring peak's state march in a forked child while the body (Newton on
     the first-order system) compiles its own kernels, then wait for it: :func:`spring_peak` then loads
-    them from the cache it wrote (about 1.5 s of a cold ``polevault takeoff`` on a second core), where
-    ``samples.fork_to_compile`` can fork."""
-    from ..uncertainty import ensemble
-
-    pid = ensemble.fork_to_compile(
+    them from the cache it wrote (about 1.5 s of a cold ``polevault takeoff`` on a second core)."""
+    return compile_ahead.ahead(
         lambda: spring_peak(np.array([0.1, 0.4318, math.pi / 6]), dt=0.1, t_max=T_MAX),  # few steps: the signatures
         integrate.run_state,
     )
-    if pid is None:
-        yield
-        return
-    done = False
-    try:
-        yield
-        done = True
-    finally:
-        ensemble.reap_child(pid, stop=not done)  # killed on Ctrl-C, not waited for
 
 
 def ideal_release(

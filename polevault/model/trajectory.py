@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..runtime import budget, validate
-from . import integrate, kernels, march, rk4
+from . import integrate, kernels, march, physical, rk4
 from .parameters import SPACE
 
 MODES = ("release", "spring")
@@ -61,9 +61,7 @@ class Trajectory:
     def to_physical(self, vaulter) -> dict:
         """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
         see :func:`polevault.athlete.units.trajectory_to_physical`."""
-        from ..athlete.units import trajectory_to_physical
-
-        return trajectory_to_physical(self, vaulter)
+        return physical.to_physical(self, vaulter)
 
 
 #: bytes a trajectory on the spring needs per point at its peak: t and the 8 state and output arrays,

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from ..runtime import validate
-from .figures import _pyplot
+from ..runtime import outputs, validate
+from .figures import _pyplot, image_format, save
 
 #: the grid names read as angles in radians (shown in degrees)
 _ANGLES = ("theta0", "plant_angle")
@@ -97,3 +97,11 @@ def heatmap_figure(result, value: str, vaulter=None):
     ax.set_title(f"{value_label(value)}: {result.method}, {result.mode} mode, {len(result.rows)} points")
     fig.tight_layout()
     return fig
+
+
+def save_heatmap(result, value: str, path, *, stage: outputs.Stage | None = None, vaulter=None) -> None:
+    """:func:`heatmap_figure` written to ``path`` (:meth:`~polevault.design.sweeps.SweepResult.heatmap`):
+    the format and the target are checked before anything is drawn."""
+    image_format(path)
+    outputs.check_regular(path, "path")  # before drawing
+    save(heatmap_figure(result, value, vaulter=vaulter), path, stage=stage)

@@ -1,4 +1,5 @@
-"""Figures of a :class:`~polevault.maps.takeoff_map.TakeoffMap` (matplotlib, imported when a figure is drawn)."""
+"""Figures and files of a :class:`~polevault.maps.takeoff_map.TakeoffMap` (matplotlib, imported when a figure is
+drawn): the map's figure, and its JSON, CSV and figure written together."""
 
 from __future__ import annotations
 
@@ -6,7 +7,9 @@ import math
 
 import numpy as np
 
-from .figures import _pyplot
+from ..maps.takeoff_map import AXES, MESSAGES, VALUES
+from ..runtime import outputs
+from .figures import _pyplot, save
 
 #: the paper's ideal takeoff (eps, theta0, vartheta0), marked on the maps
 PAPER_POINT = (0.1, math.pi / 6, 0.432)
@@ -94,3 +97,41 @@ def takeoff_map_figure(tmap, *, mark_paper: bool = True, vaulter=None):
         fig.suptitle(f"ideal takeoffs of an athlete of {mass:g} kg, $R_0$ = {r0:g} m")
     fig.tight_layout()
     return fig
+
+
+#: the files :func:`write_map` writes into its directory
+FILES = ("takeoff_map.json", "takeoff_map.csv", "takeoff_map.png")
+_CSV_COLUMNS = (*AXES, *VALUES, "status")
+
+
+def write_map(tmap, directory, vaulter=None) -> list:
+    """Write :data:`FILES` of a :class:`~polevault.maps.takeoff_map.TakeoffMap` (JSON of ``to_dict()``, one CSV row per point, the figure) into ``directory``:
+    all of them or none (``outputs.staged``).  For a map computed in SI, or with a ``vaulter``
+    (:meth:`TakeoffMap.to_physical`), the JSON gains ``physical`` and the CSV its unit-suffixed columns.
+    Returns their paths."""
+    import csv
+    import json
+    from pathlib import Path
+
+    paths = outputs.check_files(directory, FILES, "directory")
+    E, T = np.meshgrid(tmap.eps, tmap.theta0, indexing="ij")
+    names, cols = list(_CSV_COLUMNS[:-1]), [E, T, *(getattr(tmap, name) for name in VALUES)]
+    doc = tmap.to_dict()
+    if vaulter is not None or tmap.athlete is not None:
+        si = tmap.to_physical(vaulter)
+        doc["physical"] = {k: np.asarray(v).tolist() for k, v in si.items() if k != "status"}
+        k_grid = np.broadcast_to(si["stiffness_N_per_m"][:, None], E.shape)
+        extra = {"stiffness_N_per_m": k_grid, "plant_angle_deg": np.degrees(T)}
+        extra.update((k, si[k]) for k in ("speed_mps", "release_time_s", "apex_height_m", "spring_peak_height_m"))
+        names += list(extra)
+        cols += list(extra.values())
+    cols.append(tmap.status)
+    with outputs.staged() as stage:
+        stage.write_text(paths[0], json.dumps(doc, indent=1))
+        with stage.open(paths[1], newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow((*names, "status", "reason"))
+            for *values, code in zip(*(np.ravel(c) for c in cols)):
+                writer.writerow([repr(float(v)) for v in values] + [int(code), MESSAGES[int(code)]])
+        save(takeoff_map_figure(tmap, vaulter=vaulter), paths[2], stage=stage)
+    return [Path(p) for p in paths]

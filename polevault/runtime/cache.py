@@ -139,10 +139,10 @@ def _warn(text: str) -> None:
     """Warn once (:class:`CacheWarning`) in one line: ``polevault: warning: ...`` under the ``polevault``
     command (whose own one-line warnings start only after this import), else Python's
     ``file:line: category: message`` without a source line (the place is the cache, not a line of code)."""
-    from .. import _started_as_command
+    from .environment import started_as_command
 
     with warnings.catch_warnings():
-        if _started_as_command():
+        if started_as_command():
             warnings.showwarning = lambda message, *_, **__: print(
                 f"polevault: warning: {text.removeprefix('polevault: ')}", file=sys.stderr
             )

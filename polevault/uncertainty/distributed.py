@@ -35,9 +35,9 @@ from contextlib import contextmanager, nullcontext
 
 import numpy as np
 
-from ..runtime import extras
+from ..runtime import compile_ahead, environment, extras
 from ..runtime.validate import show
-from . import ensemble, moments, montecarlo, study
+from . import ensemble, mc_blocks, moments, study
 
 INSTALL = extras.install_line("distributed")  # a command that works as written
 #: seconds to wait for a scheduler given by address before giving up
@@ -237,7 +237,9 @@ def warm_sobol(client) -> None:
     this machine then load what it wrote instead of compiling at once, each into the same files)."""
     from . import sobol_estimators
 
-    if ensemble.cache_is_cold(ensemble.integrate_blocks) or ensemble.cache_is_cold(sobol_estimators._block_kernel):
+    if compile_ahead.cache_is_cold(ensemble.integrate_blocks) or compile_ahead.cache_is_cold(
+        sobol_estimators._block_kernel
+    ):
         warm_sobol_worker()
     client.run(warm_sobol_worker)
 
@@ -245,7 +247,7 @@ def warm_sobol(client) -> None:
 def _mc_range(b0: int, b1: int, prob: study.Study, seed: int, n: int):
     """A Monte Carlo task: blocks ``b0`` to ``b1`` reduced to tree nodes, and their status counts."""
     times, index = ensemble.step_grid(prob)  # milliseconds: cheaper than shipping the grid with the task
-    counts, means, m2s, tally = montecarlo.reduce_range(prob, seed, n, times, index, b0, b1, threads=1)
+    counts, means, m2s, tally = mc_blocks.reduce_range(prob, seed, n, times, index, b0, b1, threads=1)
     return moments.tree_nodes(counts, means, m2s, b0), tally
 
 
@@ -261,10 +263,10 @@ def monte_carlo_moments(
 
 def _monte_carlo_moments(client, prob: study.Study, n: int, seed: int, chunk: int, advance, vigil: Vigil):
     times, index = ensemble.step_grid(prob)
-    montecarlo.check_chunk_memory(prob, n, chunk)  # what one task allocates on its worker
+    mc_blocks.check_chunk_memory(prob, n, chunk)  # what one task allocates on its worker
     cores = sum(client.nthreads().values())
     ensemble.warn_work(prob, index, n, f"mc with {n} samples", cores=cores or None)
-    if ensemble.cache_is_cold(ensemble.reduce_blocks):
+    if compile_ahead.cache_is_cold(ensemble.reduce_blocks):
         warm_worker()  # here first: compiled once into the cache that workers on this machine then load
     client.run(warm_worker)
     merger = moments.Merger(moments.ValueLayout.of(prob).width)
@@ -282,7 +284,7 @@ def _monte_carlo_moments(client, prob: study.Study, n: int, seed: int, chunk: in
             advance(min(n, b1 * moments.BLOCK) - b0 * moments.BLOCK)
 
     n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
-    ranges = block_ranges(n_blocks, montecarlo.chunk_blocks(chunk))
+    ranges = block_ranges(n_blocks, mc_blocks.chunk_blocks(chunk))
     map_block_ranges(
         client, _mc_range, ranges, consume, args=(prob, seed, n), name="polevault-mc", completed=completed, vigil=vigil
     )
@@ -598,6 +600,4 @@ class Vigil:
 
 
 def _version() -> str:
-    from .. import __version__
-
-    return __version__
+    return environment.VERSION

@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-import signal
 import threading
 import warnings
 from collections.abc import Callable, Iterator
@@ -23,7 +22,7 @@ import numpy as np
 from ..model import integrate, kernels, rk4
 from ..model.kernels import flight_cartesian, initial_state_lifted, release_cartesian, step_block_lifted
 from ..model.takeoff import T_MAX as T_RELEASE_MAX
-from ..runtime import budget
+from ..runtime import budget, compile_ahead
 from ..runtime.status import SAMPLE_FAILURES, Status
 from ..runtime.status import names as status_names
 from . import moments, study
@@ -303,14 +302,6 @@ def compile_ensemble_kernel(kernel) -> None:
         kernel(f8, none, np.zeros(1), i8, False, np.zeros((0, 2)), i8.copy(), 0, 0, halt)
 
 
-def cache_is_cold(kernel) -> bool:
-    """True when ``kernel`` is neither compiled in this process nor in its (writable) disk cache."""
-    cache = getattr(kernel, "_cache", None)
-    cache_file = getattr(cache, "_cache_file", None)
-    index = getattr(cache_file, "_index_path", None)
-    return not kernel.signatures and index is not None and not os.path.exists(index)
-
-
 #: a compressed lifted state (x, y, x', y', w = 1/r) and the paper's parameters: any finite values do
 _LIFTED = (0.3, 0.8, 0.2, -0.1, 1.0 / math.hypot(0.3, 0.8))
 _PARAMS = (0.1, 0.432, math.pi / 6)
@@ -340,96 +331,27 @@ def compile_reduction(q: int = 2) -> None:
     moments.Merger(q).push_blocks(np.zeros(0, dtype=np.int64), np.zeros((0, q)), np.zeros((0, q)))
 
 
-def numba_pool_launched() -> bool:
-    """True once a Numba parallel region has started its native (OpenMP, TBB or workqueue) threads."""
-    from numba.np.ufunc import parallel
-
-    return bool(getattr(parallel, "_is_initialized", True))  # unknown (another Numba): assume launched
-
-
-def load_compiler() -> None:
-    """Load Numba's typing and lowering registries (some 200 modules, about 0.3 s, on a process's first
-    compilation): before a fork, the child inherits them instead of loading them again."""
-    from numba.core.registry import cpu_target
-
-    cpu_target.typing_context.refresh()
-    cpu_target.target_context.refresh()
-
-
-def fork_to_compile(compile_them: Callable[[], None], cold_kernel) -> int | None:
-    """Fork a child that runs ``compile_them`` (filling the disk cache) and leaves; its pid, or None when
-    no child can help: without ``os.fork``, with other threads running (a forked child gets only the
-    calling thread; Numba's native thread pool counts), or when ``cold_kernel`` is compiled already or
-    has no writable cache to hand over.  The caller runs its own work, then waits for the pid."""
-    if not (
-        hasattr(os, "fork")
-        and threading.active_count() == 1
-        and not numba_pool_launched()
-        and cache_is_cold(cold_kernel)
-    ):
-        return None
-    load_compiler()
-    pid = os.fork()
-    if pid == 0:  # the child: compile, write the cache, leave without running the parent's exit handlers
-        code = 1
-        try:
-            null = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(null, 1)
-            os.dup2(null, 2)
-            compile_them()
-            code = 0
-        finally:
-            os._exit(code)
-    return pid
-
-
-def reap_child(pid: int, stop: bool = False) -> None:
-    """Wait for the compiling child ``pid`` of :func:`fork_to_compile`; with ``stop`` (the parent leaves
-    on an exception: Ctrl-C) kill it first, and so when an interrupt comes while waiting.  Killing it
-    is safe: Numba writes each cache file under a temporary name and renames it whole."""
-    if stop:
-        with contextlib.suppress(ProcessLookupError):
-            os.kill(pid, signal.SIGKILL)
-    try:
-        os.waitpid(pid, 0)
-    except ChildProcessError:  # reaped already
-        pass
-    except BaseException:  # interrupted while waiting: the child goes too
-        with contextlib.suppress(ProcessLookupError):
-            os.kill(pid, signal.SIGKILL)
-        with contextlib.suppress(ChildProcessError):
-            os.waitpid(pid, 0)
-        raise
-
-
 @contextlib.contextmanager
 def compiling_ahead(kernel, meanwhile: Callable[[], None] | None = None) -> Iterator[None]:
     """On a cold cache, compile the ensemble ``kernel`` (:func:`reduce_blocks` or :func:`integrate_blocks`)
     in a forked child while the body runs (the nominal problem: the takeoff and release drivers), then
-    wait for it: the kernel is loaded from the cache it wrote.  Compilation is single-threaded, so this
-    uses a second core for the longest compilation of a cold Monte Carlo or collocation run.
+    wait for it: the kernel is loaded from the cache it wrote (:func:`~polevault.runtime.compile_ahead.ahead`).
+    Compilation is single-threaded, so this uses a second core for the longest compilation of a cold
+    Monte Carlo or collocation run.
 
-    Does nothing on a warm cache, when the functions compile in memory (no cache to hand over), without
-    ``os.fork`` or with other threads running (a forked child gets only the calling thread), Numba's
-    native thread pool included (launched by a parallel region elsewhere in the process).
     Only when a child compiles, the parent first compiles the callees the child needs last
     (:func:`compile_release_path`), then runs ``meanwhile``, then the body: ``meanwhile`` compiles
     kernels the parent needs later, and callees of ``kernel`` that the child then finds in the cache
     instead of compiling them.
     """
-    pid = fork_to_compile(lambda: compile_ensemble_kernel(kernel), kernel)
-    if pid is None:
-        yield
-        return
-    done = False
-    try:
+
+    def before() -> None:
         compile_release_path()
         if meanwhile is not None:
             meanwhile()
+
+    with compile_ahead.ahead(lambda: compile_ensemble_kernel(kernel), kernel, before=before):
         yield
-        done = True
-    finally:
-        reap_child(pid, stop=not done)  # whatever the child's outcome, the kernel then loads or compiles here
 
 
 def step_count(t_out: np.ndarray, dt: float) -> int:
