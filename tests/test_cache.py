@@ -437,7 +437,7 @@ def test_new_kernels_or_runtime_code_drop_this_installations_runtime_cache(tmp_p
     env = {"NUMBA_CACHE_DIR": str(cache)}
     probe(env, cwd=tmp_path, pythonpath=site)
     assert numba_files(cache_folder(cache, site / "polevault"))
-    with open(site / "polevault" / "cli.py", "a") as f:
+    with open(site / "polevault" / "cli" / "__init__.py", "a") as f:
         f.write("\n# a change without jitted code\n")
     assert probe(env, cwd=tmp_path, pythonpath=site)["hits"] == {"rhs": 1, "merge": 1}
 

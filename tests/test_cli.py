@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 
 from polevault import cli
+from polevault.cli import takeoff as takeoff_command
+from polevault.cli.arguments import angle
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference as ref  # noqa: E402
@@ -82,9 +84,9 @@ def test_theta0_in_degrees_equals_radians(capsys):
     assert deg["theta0"] == pytest.approx(math.pi / 6, abs=1e-15)
     rad = _json(capsys, "--theta0", "0.5235987755982988")
     assert rad["vartheta0"] == pytest.approx(deg["vartheta0"], abs=1e-14)
-    assert cli.angle("30deg") == pytest.approx(cli.angle("0.5235987755982988"), abs=1e-15)
-    assert cli.angle(" 45DEG ") == pytest.approx(math.pi / 4)
-    assert cli.angle("45°") == pytest.approx(math.pi / 4)
+    assert angle("30deg") == pytest.approx(angle("0.5235987755982988"), abs=1e-15)
+    assert angle(" 45DEG ") == pytest.approx(math.pi / 4)
+    assert angle("45°") == pytest.approx(math.pi / 4)
 
 
 def _assert_newton_stepped(d):
@@ -353,7 +355,7 @@ def test_a_failing_write_leaves_no_partial_file(capsys, tmp_path, monkeypatch):
         fh.write("t,mean_x")
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(cli.np, "savetxt", full)
+    monkeypatch.setattr(np, "savetxt", full)
     (tmp_path / "mc.json").write_text("old")
     assert _exit(["mc", *CHEAP["mc"], "--vartheta0", str(V0), "--out", str(tmp_path)]) == 1
     assert "No space left on device" in _one_line(capsys, "polevault mc: failed: ")
@@ -645,7 +647,7 @@ def test_a_closed_stdout_ends_quietly(capsys, monkeypatch):
     def closed(*args, **kwargs):
         raise BrokenPipeError(32, "Broken pipe")
 
-    monkeypatch.setattr(cli, "_table", closed)
+    monkeypatch.setattr(takeoff_command, "table", closed)
     assert _exit(["takeoff"]) == 1
     assert capsys.readouterr().err == ""
 
