@@ -45,7 +45,7 @@ print(json.dumps({"rc": rc, "after_warm": after_warm, "end": misses()}))
 
 
 def _reproduce_cache(warmed_cache, cache, *modules: str) -> None:
-    """A cache without the kernels of ``modules`` (e.g. ``takeoffmap``), as after ``make reproduce``: a copy of
+    """A cache without the kernels of ``modules`` (e.g. ``takeoff_map``), as after ``make reproduce``: a copy of
     the full warm-up's cache less their files (missing files are no damage to the cache guard)."""
     shutil.copytree(warmed_cache, cache)
     dropped = [p for m in modules for p in cache.rglob(f"{m}.*") if p.suffix in (".nbi", ".nbc")]
@@ -72,7 +72,7 @@ def test_first_map_says_it_compiles_once_and_the_next_starts_warm(warmed_cache, 
     """The first `polevault map` on a cache without the map kernels (as after `make reproduce`) says in one
     line that it compiles them once, and its own run compiles no map kernel after that; the second run
     says nothing of compiling and compiles nothing at all."""
-    _reproduce_cache(warmed_cache, tmp_path / "cache", "takeoffmap")
+    _reproduce_cache(warmed_cache, tmp_path / "cache", "takeoff_map")
     first, err = _map(tmp_path, "one")
     assert first["rc"] == 0
     said = [line for line in err if "compiling" in line]
