@@ -6,7 +6,7 @@ from __future__ import annotations
 from ..model.trajectory import MODES
 from ..uncertainty import study
 from ..uncertainty.distributed import WORKER_TIMEOUT
-from .arguments import angle, integer, number, shown, shown_angle
+from .arguments import angle, declared, integer, number, shown, shown_angle
 
 #: every command's --mode: one default (clearance and optimize, which have no --mode, are release mode),
 #: although the library's ensembles default to the paper's spring mode
@@ -52,7 +52,7 @@ def add_si(
     si.add_argument("--speed", type=number, default=None, help="run-up speed (m/s)")
     si.add_argument("--plant-angle", type=angle, default=None, help="pole angle at the plant: radians, or 30deg")
     si.add_argument("--stiffness", type=number, default=None, help="the pole's chord stiffness (N/m)")
-    g = shown(Vaulter.__dataclass_fields__["g"].default)
+    g = shown(declared(Vaulter, "g")["g"])
     si.add_argument("--g", type=number, default=None, help=f"gravitational acceleration (m/s^2, default {g})")
     si.add_argument("--preset", choices=tuple(PRESETS), default=None, help="a documented athlete; options override it")
     si.add_argument(
