@@ -14,6 +14,7 @@ import polevault as pv
 from polevault import cli
 from polevault.uncertainty import clearance
 from polevault.uncertainty import collocation as quadrature
+from polevault.uncertainty.study import draw_range
 
 V0 = 0.4317938  # the ideal takeoff of eps = 0.1, theta0 = pi/6 (explicit: no takeoff solve per call)
 
@@ -37,7 +38,7 @@ def test_surrogate_reproduces_the_model_off_its_nodes():
     study = pv.Study(0.05, vartheta0=V0, mode="release", t=[0.0])
     sur = clearance.apex_surrogate(study, 7)
     draws = sur.draws(5, 0, 200)
-    params = pv.stochastic.draw_range(study, 5, 0, 200)  # the same inputs, through the model itself
+    params = draw_range(study, 5, 0, 200)  # the same inputs, through the model itself
     exact = quadrature.node_outputs(study, params)["apex"]
     assert np.max(np.abs(draws - exact)) < 1e-4 * np.std(exact) * 10
 

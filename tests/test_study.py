@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import inspect
 import json
 import math
 import pickle
@@ -24,7 +25,7 @@ from polevault.model.parameters import SPACE
 from polevault.runtime.status import MESSAGES, Status
 from polevault.uncertainty import collocation as quadrature
 from polevault.uncertainty import ensemble as samples
-from polevault.uncertainty import moments
+from polevault.uncertainty import moments, study_keywords
 from polevault.uncertainty import study as stochastic
 
 V0 = 0.4317938
@@ -287,7 +288,7 @@ def _assigned_name(tree: ast.AST, target: ast.AST) -> str | None:
 
 def test_no_python_module_hard_codes_the_parameter_layout():
     leaks = []
-    for path in sorted(PACKAGE.glob("*.py")):
+    for path in sorted(PACKAGE.rglob("*.py")):  # every layer's subpackage
         if path.name not in ("parameters.py", "kernels.py"):
             leaks += layout_leaks(path.read_text(), path.name)
     assert not leaks, "ask polevault.model.parameters.SPACE by name instead:\n" + "\n".join(leaks)
@@ -331,3 +332,111 @@ def test_a_studys_read_only_arrays_compile_no_second_specialisation(study):
         if (d, sig) not in before and any(isinstance(a, numba.types.Array) and not a.mutable for a in sig)
     ]
     assert not read_only
+
+
+# --- the study keywords, defined once -------------------------------------------------------------
+ALL_KEYWORDS = tuple(study_keywords.KEYWORDS)
+#: the study keywords each driver takes (the others it does not take, or has its own of that name)
+TAKEN = {
+    "Study": ALL_KEYWORDS,
+    "monte_carlo": ALL_KEYWORDS,
+    "perturbation": ALL_KEYWORDS,
+    "collocation": ALL_KEYWORDS,
+    "sobol": ALL_KEYWORDS,
+    "release_samples": tuple(k for k in ALL_KEYWORDS if k not in ("vaulter", "t", "mode")),
+    "clearance_probability": tuple(k for k in ALL_KEYWORDS if k not in ("t", "mode")),
+    "optimize_takeoff": tuple(k for k in ALL_KEYWORDS if k not in ("t", "mode", "vaulter")),
+    "sweep": tuple(k for k in ALL_KEYWORDS if k not in ("mode", "vaulter")),
+}
+
+
+def _driver(name: str):
+    return getattr(pv, name)
+
+
+@pytest.mark.parametrize("name", TAKEN)
+def test_every_driver_shows_each_study_keyword_with_its_type_default_and_entry(name):
+    driver = _driver(name)
+    params = inspect.signature(driver).parameters
+    doc = inspect.getdoc(driver)
+    section = re.split(r"\n\n\w[\w ]*\n---+\n", doc.split("\nParameters\n----------\n", 1)[1])[0]
+    for key in TAKEN[name]:
+        spec = study_keywords.KEYWORDS[key]
+        shown = "release" if (name, key) == ("sobol", "mode") else study_keywords.plain(spec.default)
+        assert params[key].annotation == spec.annotation, (name, key)
+        assert repr(params[key].default) == repr(shown), (name, key)
+        assert study_keywords.is_default(params[key].default), (name, key)  # told apart from the value given
+        entry = study_keywords.KEYWORDS[key].entry(shown)
+        assert len(re.findall(rf"^{key} : ", section, re.M)) == 1 and entry in section, (name, key)
+
+
+@pytest.mark.parametrize("name", TAKEN)
+def test_a_keyword_a_driver_does_not_take_is_pythons_type_error(name):
+    driver = _driver(name)
+    qualname = "Study.__init__" if name == "Study" else name
+    first = {"clearance_probability": (1.0,), "sweep": ({"eps": [0.1]},)}.get(name, ())
+    for bad in (
+        "sed",
+        *(k for k in ALL_KEYWORDS if k not in TAKEN[name] and k not in inspect.signature(driver).parameters),
+    ):
+        with pytest.raises(TypeError, match=rf"^{re.escape(qualname)}\(\) got an unexpected keyword argument '{bad}'$"):
+            driver(*first, **{bad: 1})
+
+
+def test_the_study_keywords_are_written_out_only_where_they_are_defined():
+    """No driver of the uncertainty or design layers spells out the study keywords again: in a signature or
+    in a call (the old 11-line ``study_of(...)``), beyond three of them (a Study's own nominal keywords)."""
+    names = set(ALL_KEYWORDS)
+    found = []
+    for folder in ("uncertainty", "design"):
+        for path in sorted((PACKAGE / folder).glob("*.py")):
+            if path.name in ("study.py", "study_keywords.py"):
+                continue
+            source = path.read_text()
+            assert "as stochastic" not in source, f"{path.name}: the study module goes by one name"
+            for node in ast.walk(ast.parse(source)):
+                if isinstance(node, ast.Call):
+                    spelled = {k.arg for k in node.keywords} & names
+                elif isinstance(node, ast.FunctionDef):
+                    spelled = {a.arg for a in (*node.args.args, *node.args.kwonlyargs)} & names
+                else:
+                    continue
+                if len(spelled) > 3:
+                    found.append(f"{path.name}:{node.lineno}: {sorted(spelled)}")
+    assert not found, "take them through study_keywords.takes_study / received:\n" + "\n".join(found)
+
+
+def test_takes_study_refuses_a_driver_that_would_drift():
+    with pytest.raises(TypeError, match=r"must end in \*\*study"):
+        study_keywords.takes_study()(lambda sigma=study_keywords.SIGMA: None)
+    with pytest.raises(TypeError, match=r"`sigma` must default to the study keyword's 0.05"):
+        study_keywords.takes_study()(lambda sigma=0.05, **study: None)  # a plain 0.05: a given value
+    with pytest.raises(TypeError, match=r"not study keywords: \['sgima'\]"):
+        study_keywords.takes_study(without=("sgima",))
+
+
+def test_received_fills_the_marked_defaults_and_keeps_what_was_given():
+    @study_keywords.takes_study(mode="release")
+    def driver(sigma=study_keywords.SIGMA, *, n: int = 1, **study):
+        """A driver.
+
+        Parameters
+        ----------
+        n : int
+            Its own.
+
+        Returns
+        -------
+        None
+        """
+        return study_keywords.received(driver, study)
+
+    got = driver(eps=0.2, uncertain=None)
+    assert list(got) == [k for k in ALL_KEYWORDS if k != "sigma"]
+    assert got["eps"] == 0.2 and not study_keywords.is_default(got["eps"])
+    assert got["uncertain"] is None and not study_keywords.is_default(got["uncertain"])  # None given
+    assert got["mode"] == "release" and study_keywords.is_default(got["mode"])
+    assert study_keywords.is_default(got["dt"]) and got["dt"] == 1e-3
+    doc = driver.__doc__
+    assert doc.index("n : int") < doc.index("sigma : ") < doc.index("dt : ") < doc.index("Returns\n-------")
+    assert "mode : str, default 'release'" in doc

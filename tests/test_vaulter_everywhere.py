@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import polevault as pv
+from polevault.model.parameters import SPACE
 
 M, R0, G, V0 = 80.0, 5.0, 9.81, 9.5
 ATHLETE = pv.Vaulter(mass=M, pole_length=R0, speed=V0, plant_angle=math.radians(30), stiffness=None)
@@ -73,7 +74,7 @@ def test_a_study_records_its_athlete_in_its_dict():
 
 def test_a_result_with_vaulter_is_the_nominal_result_bit_for_bit():
     study = pv.Study(0.05, vaulter=ATHLETE, mode="release", dt=1e-2)
-    nominal = dict(zip(pv.parameters.SPACE.names, study.p0.tolist()))
+    nominal = dict(zip(SPACE.names, study.p0.tolist()))
     a = pv.perturbation(0.05, vaulter=ATHLETE, mode="release", dt=1e-2)
     b = pv.perturbation(0.05, mode="release", dt=1e-2, **nominal)
     _same(a, b)

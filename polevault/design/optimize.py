@@ -42,8 +42,8 @@ from ..model.parameters import SPACE
 from ..model.takeoff import SEARCH_RANGE
 from ..runtime import budget, validate
 from ..uncertainty import clearance, ensemble
-from ..uncertainty import study as stochastic
-from ..uncertainty.study import DT, EPS, NONE, RANDOM, SIGMA, THETA0
+from ..uncertainty.study import Study
+from ..uncertainty.study_keywords import SIGMA, is_default, left_out, received, takes_study
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
@@ -170,30 +170,29 @@ class Optimum:
         return out
 
 
+@takes_study(without=("t", "mode", "vaulter"))  # its vaulter asks the question in SI
 def optimize_takeoff(
     *,
     design: Sequence[str] | str = ("theta0",),
     objective: str = "mean-kstd",
     k: float = 1.0,
     height: float | None = None,
-    sigma=SIGMA,
-    uncertain=NONE,
-    correlation=NONE,
-    random: Sequence[str] = RANDOM,
     bounds: Mapping | None = None,
     method: str = "pm1",
     q: int = 5,
     n: int = 100_000,
-    eps: float = EPS,
-    theta0: float = THETA0,
-    vartheta0: float | None = NONE,
-    dt: float = DT,
     check_n: int = 100_000,
     seed: int = 0,
     profile_points: int = 0,
-    vaulter: Vaulter | None = NONE,
+    vaulter: Vaulter | None = None,
+    **study,
 ) -> Optimum:
     """Maximise E[h] - k std[h] or P(h > height) of the free-flight apex h over the design variables.
+
+    The study keywords (below) are those of every driver: the spread (``sigma`` or ``uncertain``,
+    ``correlation``, ``random``), the nominal parameters and ``dt``.  The design starts from its nominal
+    values (clipped to the bounds); ``vartheta0`` stays fixed (None: the ideal-takeoff speed of the
+    nominal design).
 
     Parameters
     ----------
@@ -202,17 +201,12 @@ def optimize_takeoff(
     objective : {"mean-kstd", "clearance"}
         ``"mean-kstd"`` with ``k`` (>= 0, default 1), or ``"clearance"`` with ``height`` (over the pole
         length R0, finite).
-    sigma, uncertain, correlation, random
-        The spread, as in :func:`polevault.monte_carlo`.
     bounds : mapping, optional
         Design variable -> (low, high), inside the parameter's domain; a variable left out searches the
         takeoff solver's range (``takeoff.SEARCH_RANGE``).
     method : {"pm1", "pm2", "collocation"}
         How the objective is estimated (see the module docstring); ``q`` collocation nodes per random
         parameter (2 to 20) and ``n`` draws of its surrogate for the clearance.
-    eps, theta0, vartheta0, dt
-        Nominal parameters as in every driver; the design starts from its nominal values (clipped to the
-        bounds); ``vartheta0`` stays fixed (None: the ideal-takeoff speed of the nominal design).
     check_n : int
         Monte Carlo samples of the check at the optimum (0: no check), with ``seed``.
     profile_points : int
@@ -240,33 +234,25 @@ def optimize_takeoff(
     ValueError
         A bad argument, naming it; ``bounds`` in which no design has a feasible vault.
     """
+    keywords = received(optimize_takeoff, study)
     from scipy import optimize as so
 
     start_time = time.perf_counter()
-    vaulter = stochastic.plain(vaulter)
     if vaulter is not None:
-        vaulter, design, bounds, height, nominal = si_question(
-            vaulter, design, bounds, height, dict(eps=eps, theta0=theta0, vartheta0=vartheta0)
-        )
-        eps, theta0, vartheta0 = nominal["eps"], nominal["theta0"], nominal["vartheta0"]
+        given = dict(eps=keywords["eps"], theta0=keywords["theta0"], vartheta0=keywords["vartheta0"])
+        vaulter, design, bounds, height, nominal = si_question(vaulter, design, bounds, height, given)
+        keywords.update({name: nominal[name] for name in given})
     problem = Problem.build(
         design=design,
         objective=objective,
         k=k,
         height=height,
-        sigma=sigma,
-        uncertain=uncertain,
-        correlation=correlation,
-        random=random,
         bounds=bounds,
         method=method,
         q=q,
         n=n,
-        eps=eps,
-        theta0=theta0,
-        vartheta0=vartheta0,
-        dt=dt,
         seed=seed,
+        **keywords,
     )
     check_n = validate.integer("check_n", check_n, 0)
     profile_points = validate.integer("profile_points", profile_points, 0, PROFILE_MAX)
@@ -353,7 +339,7 @@ def si_question(vaulter, design, bounds, height, nominal_given: dict):
     eps = m g / (k R0) falls as the stiffness k rises, so stiffness bounds (k_lo, k_hi) become eps bounds
     (m g / (k_hi R0), m g / (k_lo R0)); a speed V is vartheta0 = V / (R0 sqrt(k / m)) at the vaulter's
     stiffness; a height in metres is height / R0."""
-    given = [name for name, value in nominal_given.items() if not stochastic.is_default(value)]
+    given = [name for name, value in nominal_given.items() if not is_default(value)]
     if given:
         raise ValueError(
             f"give `vaulter` or `{given[0]}`, not both (the vaulter fixes the nominal parameters), "
@@ -494,7 +480,8 @@ class Problem:
     evaluations: int = 0
 
     @classmethod
-    def build(cls, *, design, objective, k, height, bounds, method, q, n, seed, eps, theta0, vartheta0, dt, **spread):
+    def build(cls, *, design, objective, k, height, bounds, method, q, n, seed, **study):
+        """The problem of :func:`optimize_takeoff`'s arguments: ``study`` its study keywords."""
         design = _design(design)
         validate.choice("objective", objective, OBJECTIVES)
         validate.choice("method", method, METHODS)
@@ -511,12 +498,10 @@ class Problem:
         n = validate.integer("n", n, 1)
         seed = validate.integer("seed", seed, 0)
         lo, hi = _bounds(bounds, design)
-        spread = {key: v for key, v in spread.items() if not stochastic.left_out(v)}
-        nominal = {
-            key: v
-            for key, v in dict(eps=eps, theta0=theta0, vartheta0=vartheta0, dt=dt).items()
-            if not stochastic.is_default(v)
-        }
+        # the spread stays with the problem (each design's Study); the nominal vault and dt are the design's
+        fixed = (*SPACE.names, "dt")
+        spread = {key: v for key, v in study.items() if key not in fixed and not left_out(v)}
+        nominal = {key: v for key, v in study.items() if key in fixed and not is_default(v)}
         base = clearance.release_study(**spread, **nominal)  # validates the study once
         p0 = np.array(base.p0)
         return cls(design, objective, k, height, method, q, n, seed, spread, base.random, p0, base.dt, lo, hi)
@@ -553,12 +538,12 @@ class Problem:
             jac[v, self.design.index("eps")] = p[v] / (2.0 * p[e])
         return jac
 
-    def study(self, x) -> stochastic.Study:
+    def study(self, x) -> Study:
         p = SPACE.values(self.params(x))
-        sigma = self.spread.get("sigma", stochastic.SIGMA)
+        sigma = self.spread.get("sigma", SIGMA)
         rest = {key: v for key, v in self.spread.items() if key != "sigma"}
         try:
-            return stochastic.Study(sigma, **rest, **p, t=[0.0], mode="release", dt=self.dt)
+            return Study(sigma, **rest, **p, t=[0.0], mode="release", dt=self.dt)
         except ValueError as err:
             raise _Infeasible(str(err)) from None
 

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import inspect
 import itertools
 import math
 import numbers
@@ -38,7 +37,8 @@ from ..runtime import budget, outputs, tables, validate
 from ..runtime import progress as _progress
 from ..uncertainty import collocation, distributions
 from ..uncertainty import ensemble as samples
-from ..uncertainty import study as stochastic
+from ..uncertainty.study import MODES, RANDOM_DEFAULT, Study, check_fixed
+from ..uncertainty.study_keywords import check_names, takes_study
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
@@ -47,8 +47,6 @@ METHODS = ("pm1", "pm2", "collocation", "mc")
 #: the summaries of x(t) and y(t) a sweep can report (mean and std at the last output time)
 CURVES = ("x", "y")
 STATUSES = ("ok", "warning", "failed")
-#: Study keywords a sweep passes on (``mode`` is its own keyword: its default differs)
-STUDY_KEYWORDS = tuple(k for k in inspect.signature(stochastic.Study).parameters if k != "mode")
 #: seconds one point's takeoff search and perturbation trajectory take at dt = 1e-3 (measured ~0.09 s on a
 #: 2-core x86-64 machine, 2026), for the duration warning of large sweeps
 POINT_SECONDS = 0.1
@@ -232,16 +230,16 @@ class Point:
             keywords = _solved(keywords, keywords["_solve"])
         return keywords
 
-    def study(self) -> stochastic.Study:
+    def study(self) -> Study:
         """The point's :class:`polevault.Study` (the study keywords with each axis's value set)."""
         return _study(self.resolved())
 
 
-def _study(keywords: Mapping) -> stochastic.Study:
-    return stochastic.Study(**{k: v for k, v in keywords.items() if not k.startswith("_")})
+def _study(keywords: Mapping) -> Study:
+    return Study(**{k: v for k, v in keywords.items() if not k.startswith("_")})
 
 
-def run_method(study: stochastic.Study, method: str, *, n: int = 3000, q: int = 5, seed: int = 0):
+def run_method(study: Study, method: str, *, n: int = 3000, q: int = 5, seed: int = 0):
     """The :class:`polevault.Moments` of ``method`` on ``study``, as one call of its driver."""
     from ..uncertainty.collocation import collocation
     from ..uncertainty.montecarlo import monte_carlo
@@ -291,7 +289,7 @@ def evaluate(point: Point) -> dict:
     return row
 
 
-def _nominal(study: stochastic.Study) -> dict:
+def _nominal(study: Study) -> dict:
     """The takeoff of a study: its nominal parameters, release time and free-flight apex."""
     from ..model.takeoff import release_state
 
@@ -525,6 +523,7 @@ def points(grid: Mapping, *, method: str, outputs_: Sequence[str], keywords: Map
         yield Point(dict(zip(names, combo)), axes, dict(keywords), method, tuple(outputs_), n, q, seed)
 
 
+@takes_study(without=("mode", "vaulter"))  # its own: mode defaults to release, the vaulter's quantities are swept
 def sweep(
     grid: Mapping[str, Sequence[float]],
     *,
@@ -541,6 +540,9 @@ def sweep(
     **study,
 ) -> SweepResult:
     """Run ``method`` at every point of the full-factorial ``grid``; one row per point.
+
+    The study keywords (below) are those of every driver, the same at every point (each left out is the
+    Study's default); a name the grid sweeps cannot also be given.
 
     Parameters
     ----------
@@ -573,9 +575,6 @@ def sweep(
     worker_timeout : float
         With ``client``: seconds to wait for a worker when its cluster has none, default 60 (as
         :func:`polevault.monte_carlo`).
-    **study
-        The other :class:`polevault.Study` keywords (sigma, uncertain, correlation, eps, theta0, vartheta0,
-        random, t, dt), the same at every point.
 
     Returns
     -------
@@ -583,16 +582,14 @@ def sweep(
     """
     start = time.perf_counter()
     validate.choice("method", method, METHODS)
-    validate.choice("mode", mode, stochastic.MODES)
+    validate.choice("mode", mode, MODES)
     _progress.check(progress)
     if client is not None:
         from ..uncertainty import distributed
 
         distributed.check_client(client)
         worker_timeout = distributed.check_worker_timeout(worker_timeout)
-    unknown = [k for k in study if k not in STUDY_KEYWORDS]
-    if unknown:
-        raise TypeError(f"sweep() got an unexpected keyword argument {unknown[0]!r}")
+    check_names(sweep, study)
     n = validate.integer("n", n, 2)
     q = validate.integer("q", q, 2, collocation.Q_MAX)  # every point's collocation would refuse more
     seed = validate.integer("seed", seed, 0)
@@ -612,7 +609,7 @@ def sweep(
                 keywords.update(athlete_parameters(athlete))
     checked = _check_grid(grid, keywords)
     # a keyword wrong at every point is the caller's error, not a table of failed rows
-    stochastic.check_fixed(keywords, [*checked, *(SPACE.names if vaulter is not None else ())])
+    check_fixed(keywords, [*checked, *(SPACE.names if vaulter is not None else ())])
     count = math.prod(len(values) for values in checked.values())
     budget.require_memory(count * POINT_BYTES, f"a sweep of {count} points", "sweep fewer points")
     budget.warn_duration(
@@ -641,7 +638,7 @@ def _seconds(count: int, method: str, n: int, q: int, keywords: Mapping) -> floa
     """Estimated duration of a local sweep of ``count`` points: each point's takeoff and trajectory
     (POINT_SECONDS) and its ensemble (n samples, or q^d collocation nodes) shared by the worker threads."""
     dt = keywords.get("dt") or 1e-3
-    spread = keywords.get("uncertain") or keywords.get("random") or stochastic.RANDOM_DEFAULT
+    spread = keywords.get("uncertain") or keywords.get("random") or RANDOM_DEFAULT
     d = 1 if isinstance(spread, str) else len(spread)
     runs = n if method == "mc" else q**d if method == "collocation" else 0
     ensemble = runs * (RELEASE_HORIZON / dt) * budget.NS_PER_SAMPLE_STEP * 1e-9 / samples.default_threads()

@@ -23,7 +23,7 @@ import contextlib
 import functools
 import math
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING
 
@@ -33,7 +33,6 @@ import numpy as np
 from ..model import integrate, kernels
 from ..runtime import budget, validate
 from . import streams
-from . import study as stochastic
 from .ensemble import (
     compiling_ahead,
     default_threads,
@@ -44,7 +43,8 @@ from .ensemble import (
     warn_work,
 )
 from .moments import plain
-from .study import DT, EPS, NONE, RANDOM, SIGMA, THETA0
+from .study import Study, draw_range, study_of, valid_mask
+from .study_keywords import SIGMA, received, takes_study
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
@@ -131,32 +131,22 @@ class Clearance:
         }
 
 
+@takes_study(without=("t", "mode"))
 def clearance_probability(
-    height,
-    *,
-    sigma=SIGMA,
-    uncertain=NONE,
-    correlation=NONE,
-    method: str = "mc",
-    n: int = 100_000,
-    seed: int = 0,
-    q: int = Q_DEFAULT,
-    vaulter: Vaulter | None = NONE,
-    eps: float = EPS,
-    theta0: float = THETA0,
-    vartheta0: float | None = NONE,
-    random: Sequence[str] = RANDOM,
-    dt: float = DT,
+    height, *, method: str = "mc", n: int = 100_000, seed: int = 0, q: int = Q_DEFAULT, **study
 ) -> Clearance:
     """P(apex > height): how likely the free-flight apex clears a bar at ``height``.
+
+    The study keywords (below) are those of every driver in release mode (``sigma`` may be a release-mode
+    :class:`polevault.Study`, which then fixes every study keyword).  With ``vaulter`` (an incomplete one
+    is ``solve()``-d first) ``height`` is in metres; the result stays in the model's units (``height``,
+    ``mean``, ``std`` over R0, as every result's) and keeps the athlete: ``Clearance.to_physical()``
+    gives metres.
 
     Parameters
     ----------
     height : float
         The bar: over the pole length R0 (the model's unit), or in metres with ``vaulter``.  Finite.
-    sigma, uncertain, correlation, random, dt
-        The spread, as in :func:`polevault.monte_carlo` (``sigma`` may be a release-mode
-        :class:`polevault.Study`, which then fixes every study keyword).
     method : {"mc", "pm1", "pm2", "collocation"}
         See the module docstring.
     n : int
@@ -165,13 +155,6 @@ def clearance_probability(
         Seed of the counter-based stream (Monte Carlo and the surrogate's draws).
     q : int
         Collocation nodes per random parameter with a spread (2 to 20).
-    vaulter : Vaulter, optional
-        An athlete (:class:`polevault.Vaulter`; an incomplete one is ``solve()``-d first): the nominal
-        parameters come from it (the nominal keywords must then be left out) and ``height`` is in metres.
-        The result stays in the model's units (``height``, ``mean``, ``std`` over R0, as every result's)
-        and keeps the athlete: ``Clearance.to_physical()`` gives metres.
-    eps, theta0, vartheta0
-        Nominal parameters as in every driver (``vartheta0=None``: the ideal takeoff).
 
     Returns
     -------
@@ -183,6 +166,7 @@ def clearance_probability(
         A non-finite ``height``, an unknown ``method``, a bad ``n``, ``q``, ``seed`` or study argument,
         naming it.
     """
+    keywords = received(clearance_probability, study)
     height = validate.finite("height", height)
     validate.choice("method", method, METHODS)
     # one sample has no spread: std NaN and a binomial SE of 0 (PM ignores n)
@@ -190,28 +174,18 @@ def clearance_probability(
     q = validate.integer("q", q, 2, 20)
     seed = validate.integer("seed", seed, 0)
     with compiling_ahead(integrate_blocks) if method in ("mc", "collocation") else contextlib.nullcontext():
-        study = release_study(
-            sigma,
-            uncertain=uncertain,
-            correlation=correlation,
-            vaulter=vaulter,
-            eps=eps,
-            theta0=theta0,
-            vartheta0=vartheta0,
-            random=random,
-            dt=dt,
-        )
-    h = height if study.vaulter is None else height / study.vaulter.length_scale
+        prob = release_study(**keywords)
+    h = height if prob.vaulter is None else height / prob.vaulter.length_scale
     start = time.perf_counter()
     if method == "mc":
-        p, se, mean, std, count, failed = mc_exceedance(study, h, n, seed)
+        p, se, mean, std, count, failed = mc_exceedance(prob, h, n, seed)
     elif method == "collocation":
-        p, se, mean, std = surrogate_exceedance(apex_surrogate(study, q), h, n, seed)
+        p, se, mean, std = surrogate_exceedance(apex_surrogate(prob, q), h, n, seed)
         count, failed = n, 0
     else:
         from .perturbation import perturbation
 
-        mean, std = perturbation(study, order=int(method[2])).release["apex"]
+        mean, std = perturbation(prob, order=int(method[2])).release["apex"]
         p, se, count, failed = normal_exceedance(h, mean, std), None, 1, 0
     return Clearance(
         p=float(p),
@@ -225,23 +199,23 @@ def clearance_probability(
         std=float(std),
         q=q if method == "collocation" else None,
         elapsed_s=time.perf_counter() - start,
-        problem=study.describe(),
-        vaulter=study.vaulter,
+        problem=prob.describe(),
+        vaulter=prob.vaulter,
     )
 
 
-def release_study(sigma=SIGMA, *, vaulter: Vaulter | None = None, **keywords) -> stochastic.Study:
+def release_study(sigma=SIGMA, *, vaulter: Vaulter | None = None, **keywords) -> Study:
     """The release-mode Study of the arguments (a ``vaulter`` gives its nominal vault, as in every driver).
 
     The grid is the single time 0: only the release outcomes are wanted.  A :class:`polevault.Study` as
     ``sigma`` must be in release mode and comes with no keyword and no vaulter."""
-    if isinstance(sigma, stochastic.Study):
+    if isinstance(sigma, Study):
         if sigma.mode != "release":
             raise ValueError(
                 f"`sigma` must be a release-mode Study (the apex is a release outcome), got {sigma.mode!r}"
             )
-        return stochastic.study_of(sigma, vaulter=vaulter, **keywords)
-    return stochastic.Study(sigma, vaulter=vaulter, t=[0.0], mode="release", **keywords)
+        return study_of(sigma, vaulter=vaulter, **keywords)
+    return Study(sigma, vaulter=vaulter, t=[0.0], mode="release", **keywords)
 
 
 def normal_exceedance(h: float, mean: float, std: float) -> float:
@@ -254,7 +228,7 @@ def normal_exceedance(h: float, mean: float, std: float) -> float:
 # ------------------------------------------------------------------------------------------- Monte Carlo
 
 
-def apex_chunks(study: stochastic.Study, n: int, seed: int, chunk: int = CHUNK) -> Iterator[tuple[np.ndarray, int]]:
+def apex_chunks(study: Study, n: int, seed: int, chunk: int = CHUNK) -> Iterator[tuple[np.ndarray, int]]:
     """(apex of the samples that released, count of the failed ones) per chunk of samples 0..n-1 of
     ``seed``'s counter-based stream (the draws of Monte Carlo), integrated by the shared sample kernel."""
     times, _ = step_grid(study)
@@ -262,10 +236,10 @@ def apex_chunks(study: stochastic.Study, n: int, seed: int, chunk: int = CHUNK) 
     no_grid = np.empty(0, dtype=np.int64)  # release outcomes only
     for start in range(0, n, chunk):
         stop = min(n, start + chunk)
-        params = stochastic.draw_range(study, seed, start, stop)
+        params = draw_range(study, seed, start, stop)
         values = np.zeros((stop - start, kernels.N_RELEASE))
         status = np.empty(stop - start, dtype=np.int64)
-        run_samples(params, stochastic.valid_mask(params), times, no_grid, True, values, status)
+        run_samples(params, valid_mask(params), times, no_grid, True, values, status)
         ok = status == integrate.RELEASED
         yield values[ok, _APEX], int((~ok).sum())
 
@@ -299,7 +273,7 @@ class ApexSurrogate:
     parameter itself, log x of a log-normal, or the copula's independent normal e); ``constant`` is the
     apex when nothing has a spread (then ``pce`` is None)."""
 
-    study: stochastic.Study
+    study: Study
     spread: tuple[str, ...]
     variables: tuple[str, ...]
     pce: object | None
@@ -354,7 +328,7 @@ class ApexSurrogate:
         return out
 
 
-def apex_surrogate(study: stochastic.Study, q: int) -> ApexSurrogate:
+def apex_surrogate(study: Study, q: int) -> ApexSurrogate:
     """The apex's polynomial chaos on the q^d tensor rule of ``study`` (q^d model runs; a failed node raises)."""
     from . import collocation
     from .sobol_estimators import pce_coefficients

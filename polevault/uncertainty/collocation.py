@@ -14,16 +14,14 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..model.parameters import SPACE
 from ..runtime import validate
 from ..runtime.status import SUCCESS
-from . import distributions, moments, study
+from . import distributions, moments
 from .ensemble import (
     FAILURE_NAMES,
     compiling_ahead,
@@ -33,10 +31,8 @@ from .ensemble import (
     warn_before_study,
     warn_work,
 )
-from .study import DT, EPS, MODE, NONE, RANDOM, SIGMA, THETA0
-
-if TYPE_CHECKING:
-    from ..athlete.vaulter import Vaulter
+from .study import Study, correlated, scaled, study_of, valid_mask
+from .study_keywords import SIGMA, received, takes_study
 
 Q_MAX = 20
 
@@ -57,7 +53,7 @@ class TensorRule:
     index: np.ndarray  # (q^d, d) node index of each tensor point in each one-dimensional rule
 
 
-def tensor_rule(prob: study.Study, q: int) -> TensorRule:
+def tensor_rule(prob: Study, q: int) -> TensorRule:
     """The q^d tensor rule over the d random parameters with a spread (a parameter with zero spread
     gets no dimension: it would repeat every node q times at one value, whose weights sum to 1 only up
     to rounding; with no spread at all the rule is the nominal point alone, weight 1)."""
@@ -77,7 +73,7 @@ def tensor_rule(prob: study.Study, q: int) -> TensorRule:
         e = np.zeros((len(combos), len(prob.random)))
         for k, name in enumerate(spread):
             e[:, prob.random.index(name)] = x[combos[:, k]]
-        params = study.scaled(prob, study.correlated(prob, e))
+        params = scaled(prob, correlated(prob, e))
         variables = ("e",) * len(spread)
     weights = np.ones(len(combos))
     for k in range(len(spread)):
@@ -85,57 +81,36 @@ def tensor_rule(prob: study.Study, q: int) -> TensorRule:
     return TensorRule(params, weights, spread, rules, variables, combos)
 
 
-def nodes(prob: study.Study, q: int) -> tuple[np.ndarray, np.ndarray]:
+def nodes(prob: Study, q: int) -> tuple[np.ndarray, np.ndarray]:
     """(q^d, n_param) parameter nodes and their weights of :func:`tensor_rule`."""
     rule = tensor_rule(prob, q)
     return rule.params, rule.weights
 
 
-def collocation(
-    sigma=SIGMA,
-    *,
-    q: int = 5,
-    uncertain=NONE,
-    correlation=NONE,
-    vaulter: Vaulter | None = NONE,
-    eps: float = EPS,
-    theta0: float = THETA0,
-    vartheta0: float | None = NONE,
-    random: Sequence[str] = RANDOM,
-    t=NONE,
-    mode: str = MODE,
-    dt: float = DT,
-) -> moments.Moments:
+@takes_study()
+def collocation(sigma=SIGMA, *, q: int = 5, **study) -> moments.Moments:
     """Collocation moments (method ``"gh{q}"``: a q-point Gauss rule per parameter, Gauss-Hermite for the
-    paper's Gaussians); arguments as :func:`monte_carlo` (a :class:`polevault.Study` as ``sigma``, or
-    ``sigma`` or ``uncertain`` and ``correlation`` and the study keywords; ``vaulter=`` an athlete whose
-    nominal vault it is, kept by the result for ``to_physical()``).  The rule of each parameter
-    is that of its distribution (see the module docstring).
+    paper's Gaussians): a :class:`polevault.Study` as ``sigma``, or ``sigma`` and the study keywords (below,
+    as in every driver; a ``vaulter``'s athlete is kept by the result for ``to_physical()``).  The rule of
+    each parameter is that of its distribution (see the module docstring).
 
-    ``q`` (2 to 20) nodes per random parameter with a spread (q^d model runs).  A node outside the
-    model's domain (possible for large sigma times the outer nodes) or a failing node raises
-    ``ValueError``: a quadrature cannot drop a node without bias.  sigma = 0 gives exactly the nominal
-    trajectory with std exactly 0.
+    A node outside the model's domain (possible for large sigma times the outer nodes) or a failing node
+    raises ``ValueError``: a quadrature cannot drop a node without bias.  sigma = 0 gives exactly the
+    nominal trajectory with std exactly 0.
+
+    Parameters
+    ----------
+    q : int
+        Nodes per random parameter with a spread, 2 to 20 (q^d model runs).
     """
+    keywords = received(collocation, study)
     q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
-    keywords = dict(
-        uncertain=uncertain,
-        correlation=correlation,
-        vaulter=vaulter,
-        eps=eps,
-        theta0=theta0,
-        vartheta0=vartheta0,
-        random=random,
-        t=t,
-        mode=mode,
-        dt=dt,
-    )
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
         # at a fine step the nominal takeoff solve is part of the run: estimated (and warned) before it
         estimated = warn_before_study(
             sigma, keywords, lambda coarse: len(nodes(coarse, q)[0]), "collocation", lower="`q`"
         )
-        prob = study.study_of(sigma, **keywords)
+        prob = study_of(sigma, **keywords)
     start = time.perf_counter()
     params, weights = nodes(prob, q)
     values = node_values(prob, params, hint=node_hint(prob, q), estimated=estimated)
@@ -158,12 +133,12 @@ def collocation(
     )
 
 
-def node_hint(prob: study.Study, q: int, other: str = "") -> str:
+def node_hint(prob: Study, q: int, other: str = "") -> str:
     """What to change when a node of the q^d rule fails (appended to :func:`node_values`' message)."""
     return f" - lower `sigma` or `q` (got sigma={prob.sigma}, q={q}){other}"
 
 
-def node_values(prob: study.Study, params: np.ndarray, hint: str = "", estimated: bool = False) -> np.ndarray:
+def node_values(prob: Study, params: np.ndarray, hint: str = "", estimated: bool = False) -> np.ndarray:
     """Outputs at deterministic parameter points (n, n_param): x on the grid, y on the grid, then in release
     mode the release outcomes, through the Monte Carlo sample kernel.  A failed point raises
     ``ValueError`` naming it: a quadrature or a polynomial fit cannot drop a point without bias.
@@ -177,7 +152,7 @@ def node_values(prob: study.Study, params: np.ndarray, hint: str = "", estimated
         warn_work(prob, index, len(params), f"{len(params)} model runs", lower="`q` or the random parameters")
     values = np.zeros((len(params), moments.ValueLayout.of(prob).width))
     status = np.empty(len(params), dtype=np.int64)
-    run_samples(params, study.valid_mask(params), times, index, release, values, status)
+    run_samples(params, valid_mask(params), times, index, release, values, status)
     bad = ~np.isin(status, SUCCESS)
     if bad.any():
         i = int(np.argmax(bad))
@@ -189,7 +164,7 @@ def node_values(prob: study.Study, params: np.ndarray, hint: str = "", estimated
     return values
 
 
-def node_outputs(prob: study.Study, params: np.ndarray, hint: str = "") -> dict[str, np.ndarray]:
+def node_outputs(prob: Study, params: np.ndarray, hint: str = "") -> dict[str, np.ndarray]:
     """:func:`node_values` by name: ``"x"`` and ``"y"`` (n, G) on the problem's grid ``prob.t``, and in
     release mode each release outcome of ``kernels.RELEASE_NAMES`` (n,).  A failed point raises
     ``ValueError``, as in :func:`node_values` (``hint`` appended)."""

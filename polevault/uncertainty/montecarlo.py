@@ -11,8 +11,6 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -21,7 +19,7 @@ from ..model import integrate, kernels
 from ..model.parameters import SPACE
 from ..runtime import budget, validate
 from ..runtime import progress as _progress
-from . import moments, study
+from . import moments
 from .ensemble import (
     INVALID,
     compile_reduction,
@@ -35,79 +33,35 @@ from .ensemble import (
     warn_before_study,
     warn_work,
 )
-from .study import DT, EPS, MODE, NONE, RANDOM, SIGMA, THETA0
-
-if TYPE_CHECKING:
-    from ..athlete.vaulter import Vaulter
+from .study import Study, draw_range, study_of, valid_mask
+from .study_keywords import SIGMA, received, takes_study
 
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
 
 
+@takes_study()
 def monte_carlo(
     sigma=SIGMA,
     n: int = 3000,
     *,
-    uncertain=NONE,
-    correlation=NONE,
-    vaulter: Vaulter | None = NONE,
-    eps: float = EPS,
-    theta0: float = THETA0,
-    vartheta0: float | None = NONE,
-    random: Sequence[str] = RANDOM,
-    t=NONE,
-    mode: str = MODE,
-    dt: float = DT,
     seed: int = 0,
     chunk: int = CHUNK,
     threads: int | None = None,
     client=None,
     progress: bool | None = None,
     worker_timeout: float = 60.0,
+    **study,
 ) -> moments.Moments:
     """Monte Carlo moments of x(t), y(t) (and of the release outcomes in release mode).
 
+    ``sigma`` may be a :class:`polevault.Study` (``pv.monte_carlo(study, n=3000)``), which fixes every
+    study keyword; else ``sigma`` and the study keywords (below, as in every driver) describe the study.
+
     Parameters
     ----------
-    sigma : float, mapping or Study
-        A :class:`polevault.Study` (``pv.monte_carlo(study, n=3000)``), which fixes every study keyword
-        below (eps, theta0, vartheta0, random, t, mode, dt: giving one with it raises ``ValueError``);
-        else the relative standard deviation of every random parameter, or name -> value; in [0, 0.5),
-        and the keywords (defaults as :class:`polevault.Study`) describe the study.  The same
-        rule holds in every method (Monte Carlo, perturbation, collocation): a parameter whose Gaussian
-        puts more than ``stochastic.P_OUTSIDE_MAX`` (5 %) of its probability outside the model's domain
-        (``stochastic.SAMPLE_DOMAIN``: eps in (0, 1), vartheta0 > 0, theta0 in (0, pi/2)) raises
-        ``ValueError``; more than ``stochastic.P_OUTSIDE_WARN`` (1e-6) warns (``RuntimeWarning``).
-        sigma = 0 gives exactly the nominal trajectory with std exactly 0.
-    uncertain : mapping, optional
-        Instead of ``sigma``: name -> distribution of each random parameter (``polevault.Normal(cv)``,
-        ``LogNormal(cv)``, ``Uniform(cv)`` or ``Uniform(low=, high=)``, ``TruncatedNormal(cv, low, high)``,
-        or a text form such as ``"lognormal:0.1"``; mean = the nominal value); its names are the random
-        parameters (docs/distributions.md).
-    correlation : array_like, optional
-        Correlation matrix of the random parameters (in the order eps, vartheta0, theta0 of those that
-        are random), a Gaussian copula; symmetric positive definite with a unit diagonal.
-    vaulter : Vaulter, optional
-        An athlete (:class:`polevault.Vaulter`; an unknown speed, plant angle or stiffness is solved first:
-        the ideal takeoff) whose eps, theta0 and vartheta0 are the nominal vault, as the command line's
-        ``--preset``/``--mass ...`` options give it; eps, theta0, vartheta0 must then be left out.  The
-        result keeps it (``Moments.vaulter``): ``to_physical()`` converts for it.  Its numbers stay in the
-        model's units, as every result's.
     n : int
         Number of samples (>= 2).  A run estimated to take more than a few minutes warns first
         (``RuntimeWarning`` with the estimate, see :mod:`polevault.runtime.budget`).
-    eps, theta0, vartheta0 : float
-        Nominal parameters, in their domain: eps in [1e-3, 1), vartheta0 in (0, 10], theta0 in
-        (0, pi/2) (see :data:`polevault.model.parameters.SPACE`); ``vartheta0=None`` (the default) is the ideal
-        takeoff speed; eps defaults to 0.1 and theta0 to pi/6.
-    random : sequence of {"eps", "vartheta0", "theta0"}
-        The random parameters (default eps and vartheta0, as in the paper).
-    t : array_like, optional
-        Output times (default 101 points on [0, T], T the nominal tau_f in spring mode and the nominal
-        apex time in release mode).
-    mode : {"spring", "release"}
-        Default "spring".
-    dt : float
-        Largest RK4 step (default 1e-3); each output interval is split into equal steps.
     seed : int
         Seed of the counter-based sample stream (:func:`polevault.uncertainty.streams.standard_normals`): sample i
         is a pure function of (seed, i), so the same seed gives identical moments for any ``chunk``
@@ -131,6 +85,7 @@ def monte_carlo(
         every worker died), default 60; it says so (``ClusterWarning``) after 2 s, then raises
         ``polevault.uncertainty.distributed.ClusterError``.  ``math.inf`` waits for ever.
     """
+    keywords = received(monte_carlo, study)
     n = validate.integer("n", n, 2)
     chunk = validate.integer("chunk", chunk, 1)
     seed = validate.integer("seed", seed, 0)
@@ -142,22 +97,10 @@ def monte_carlo(
 
         distributed.check_client(client)
         worker_timeout = distributed.check_worker_timeout(worker_timeout)
-    keywords = dict(
-        uncertain=uncertain,
-        correlation=correlation,
-        vaulter=vaulter,
-        eps=eps,
-        theta0=theta0,
-        vartheta0=vartheta0,
-        random=random,
-        t=t,
-        mode=mode,
-        dt=dt,
-    )
     with compiling_ahead(reduce_blocks, compile_reduction):
         # at a fine step the nominal takeoff solve is part of the run: estimated (and warned) before it
         estimated = client is None and warn_before_study(sigma, keywords, n, f"mc with {n} samples", threads)
-        prob = study.study_of(sigma, **keywords)
+        prob = study_of(sigma, **keywords)
     start = time.perf_counter()
     with _progress.bar(n, desc="mc", progress=progress) as advance:
         if client is None:
@@ -170,7 +113,7 @@ def monte_carlo(
     return _result(prob, count, mean, m2, status_counts, elapsed, "mc", n)
 
 
-def reduce_range(prob: study.Study, seed: int, n: int, times, index, b0: int, b1: int, threads: int | None = None):
+def reduce_range(prob: Study, seed: int, n: int, times, index, b0: int, b1: int, threads: int | None = None):
     """Blocks ``b0`` to ``b1`` of the ``n`` samples of ``seed``'s stream, integrated on the step grid
     ``times``, ``index`` (:func:`step_grid`): per block its (count, mean, M2), and the samples' counts
     per status code.  The one evaluation of a range, for the local chunks and the Dask tasks alike.
@@ -178,8 +121,8 @@ def reduce_range(prob: study.Study, seed: int, n: int, times, index, b0: int, b1
     Returns counts (B,), means (B, q), m2s (B, q) and status counts (``INVALID + 1``,), B = b1 - b0.
     """
     i0, i1 = b0 * moments.BLOCK, min(n, b1 * moments.BLOCK)
-    params = study.draw_range(prob, seed, i0, i1)
-    valid = study.valid_mask(params)
+    params = draw_range(prob, seed, i0, i1)
+    valid = valid_mask(params)
     q = moments.ValueLayout.of(prob).width
     counts = np.zeros(b1 - b0, dtype=np.int64)
     means = np.empty((b1 - b0, q))
@@ -194,7 +137,7 @@ def chunk_blocks(chunk: int) -> int:
     return max(1, chunk // moments.BLOCK)
 
 
-def check_chunk_memory(prob: study.Study, n: int, chunk: int) -> None:
+def check_chunk_memory(prob: Study, n: int, chunk: int) -> None:
     """``ValueError`` before allocating when one chunk's draws and block moments cannot fit memory."""
     q = moments.ValueLayout.of(prob).width
     m = min(chunk_blocks(chunk) * moments.BLOCK, n)  # the draws, parameters, mask and status; per block its moments
@@ -205,7 +148,7 @@ def check_chunk_memory(prob: study.Study, n: int, chunk: int) -> None:
     )
 
 
-def _run(prob: study.Study, n: int, seed, chunk: int, threads: int | None = None, advance=None, estimated=False):
+def _run(prob: Study, n: int, seed, chunk: int, threads: int | None = None, advance=None, estimated=False):
     times, index = step_grid(prob)
     check_chunk_memory(prob, n, chunk)
     if not estimated:  # else warn_before_study has estimated the whole run, its nominal problem included
@@ -255,40 +198,26 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
     )
 
 
-def release_samples(
-    sigma=SIGMA,
-    n: int = 3000,
-    *,
-    uncertain=NONE,
-    correlation=NONE,
-    eps: float = 0.1,
-    theta0: float = math.pi / 6,
-    vartheta0: float | None = NONE,
-    random: Sequence[str] = RANDOM,
-    dt: float = 1e-3,
-    seed: int = 0,
-) -> tuple[np.ndarray, dict]:
+@takes_study(without=("vaulter", "t", "mode"))
+def release_samples(sigma=SIGMA, n: int = 3000, *, seed: int = 0, **study) -> tuple[np.ndarray, dict]:
     """Per-sample release outcomes (n_ok, 6) in the order of ``kernels.RELEASE_NAMES``.
 
     The same draws as :func:`monte_carlo` with the same seed (and the same ``sigma`` or ``uncertain`` and
     ``correlation``).  Failed samples are left out and
     counted in the returned mapping reason -> count.
+
+    Parameters
+    ----------
+    n : int
+        Number of samples (>= 2).
+    seed : int
+        Seed of the counter-based sample stream, as :func:`monte_carlo`'s.
     """
+    keywords = received(release_samples, study)
     n = validate.integer("n", n, 2)
     seed = validate.integer("seed", seed, 0)
     with compiling_ahead(integrate_blocks):
-        prob = study.Study(
-            sigma,
-            uncertain=uncertain,
-            correlation=correlation,
-            eps=eps,
-            theta0=theta0,
-            vartheta0=vartheta0,
-            random=random,
-            t=[0.0],
-            mode="release",
-            dt=dt,
-        )
+        prob = Study(sigma, **keywords, t=[0.0], mode="release")
     times, index = step_grid(prob)
     budget.require_memory(
         n * (8 * (len(prob.index) + len(SPACE) + kernels.N_RELEASE) + 9) * 2,
@@ -296,8 +225,8 @@ def release_samples(
         "lower `n`",
     )
     warn_work(prob, index, n, f"release_samples with {n} samples")
-    params = study.draw_range(prob, seed, 0, n)
-    valid = study.valid_mask(params)
+    params = draw_range(prob, seed, 0, n)
+    valid = valid_mask(params)
     values = np.zeros((n, moments.ValueLayout(0, True).width))  # no grid: the release outcomes only
     status = np.empty(n, dtype=np.int64)
     run_samples(params, valid, times, np.empty(0, dtype=np.int64), True, values, status)

@@ -34,9 +34,7 @@ import functools
 import math
 import time
 import warnings
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -44,12 +42,9 @@ from ..model import integrate, kernels, march, rk4
 from ..model.kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
 from ..runtime import budget, validate
 from . import distributions, moments
-from . import study as stochastic
 from .ensemble import T_MAX as T_RELEASE_MAX
-from .study import DT, EPS, MODE, NONE, RANDOM, SIGMA, THETA0
-
-if TYPE_CHECKING:
-    from ..athlete.vaulter import Vaulter
+from .study import Study, correlated, scaled, study_of
+from .study_keywords import SIGMA, received, takes_study
 
 ORDERS = (1, 2)
 #: largest estimated error of PM's moments, relative to the first-order std, taken as in the Taylor
@@ -126,7 +121,7 @@ def propagate(value, first, second, variance, random_index):
     return mean, var, terms
 
 
-def moments_from_derivatives(value, first, second, study: stochastic.Study, inputs: InputMoments | None = None):
+def moments_from_derivatives(value, first, second, study: Study, inputs: InputMoments | None = None):
     """Mean, variance and variance terms of outputs from their derivatives, for the study's
     distributions and correlation (the Taylor polynomial's moments, see the module docstring).
 
@@ -225,10 +220,10 @@ class InputMoments:
     variance: np.ndarray
     covariance: np.ndarray
     independent: bool
-    study: stochastic.Study
+    study: Study
 
     @classmethod
-    def of(cls, study: stochastic.Study) -> InputMoments:
+    def of(cls, study: Study) -> InputMoments:
         """The input moments of ``study``."""
         idx = tuple(study.index)
         cov = np.asarray(study.covariance)[np.ix_(idx, idx)]
@@ -267,7 +262,7 @@ class InputMoments:
         return _joint_moments(self.study)
 
 
-def _joint_moments(study: stochastic.Study):
+def _joint_moments(study: Study):
     """(d, d), (d, d, d), (d, d, d, d) central moment tensors of the random parameters under the copula,
     by a tensor Gauss-Hermite rule (_JOINT_Q points per dimension) in its independent normals e:
     x = F^-1(Phi(L e)); the integrands are smooth, and the tensors come out within ~1e-9 relative."""
@@ -276,7 +271,7 @@ def _joint_moments(study: stochastic.Study):
     grids = np.meshgrid(*([x] * d), indexing="ij")
     e = np.stack([g.ravel() for g in grids], axis=1)
     weight = np.prod(np.meshgrid(*([w] * d), indexing="ij"), axis=0).ravel()
-    values = stochastic.scaled(study, stochastic.correlated(study, e))[:, list(study.index)]
+    values = scaled(study, correlated(study, e))[:, list(study.index)]
     dev = values - weight @ values
     wd = dev * weight[:, None]
     m2 = wd.T @ dev
@@ -286,27 +281,12 @@ def _joint_moments(study: stochastic.Study):
     return m2, m3, m4
 
 
-def perturbation(
-    sigma=SIGMA,
-    *,
-    order: int = 1,
-    uncertain=NONE,
-    correlation=NONE,
-    vaulter: Vaulter | None = NONE,
-    eps: float = EPS,
-    theta0: float = THETA0,
-    vartheta0: float | None = NONE,
-    random: Sequence[str] = RANDOM,
-    t=NONE,
-    mode: str = MODE,
-    dt: float = DT,
-    check_range: bool = True,
-) -> moments.Moments:
+@takes_study()
+def perturbation(sigma=SIGMA, *, order: int = 1, check_range: bool = True, **study) -> moments.Moments:
     """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
 
-    Arguments as :func:`polevault.monte_carlo` (a :class:`polevault.Study` as ``sigma``, or ``sigma`` and
-    the study keywords, with ``uncertain=`` distributions, ``correlation=`` and ``vaulter=``, whose athlete
-    the result keeps for ``to_physical()``); ``order`` is 1 or 2.
+    A :class:`polevault.Study` as ``sigma``, or ``sigma`` and the study keywords (below, as in every
+    driver; a ``vaulter``'s athlete is kept by the result for ``to_physical()``); ``order`` is 1 or 2.
     Order 1: Var = J C J^T with C the parameters' covariance (``Study.covariance``).  Order 2 adds the
     second derivatives H: the mean 1/2 tr(H C), and in the variance each distribution's third and fourth
     central moments (independent parameters), Isserlis' theorem (correlated Gaussians) or the joint
@@ -333,24 +313,20 @@ def perturbation(
     collocation and Monte Carlo.  At order 1, which has no second derivatives, their diagonal comes from
     the state at one std either side of each random parameter (2 d state runs, no second-order kernel);
     ``check_range=False`` skips the check (to time the method alone).
+
+    Parameters
+    ----------
+    order : int
+        1 or 2: the order of the Taylor expansion.
+    check_range : bool
+        Check the moments against the Taylor expansion's range (default True, see above).
     """
+    keywords = received(perturbation, study)
     if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)) or order not in ORDERS:
         raise ValueError(f"`order` must be 1 or 2, got {validate.show(order)}")
     if not isinstance(check_range, (bool, np.bool_)):
         raise ValueError(f"`check_range` must be True or False, got {validate.show(check_range)}")
-    prob = stochastic.study_of(
-        sigma,
-        uncertain=uncertain,
-        correlation=correlation,
-        vaulter=vaulter,
-        eps=eps,
-        theta0=theta0,
-        vartheta0=vartheta0,
-        random=random,
-        t=t,
-        mode=mode,
-        dt=dt,
-    )
+    prob = study_of(sigma, **keywords)
     start = time.perf_counter()
     q, rel = augmented(prob, order)
     inputs = InputMoments.of(prob)
@@ -397,7 +373,7 @@ def perturbation(
     )
 
 
-def _state_outputs(prob: stochastic.Study, p: np.ndarray):
+def _state_outputs(prob: Study, p: np.ndarray):
     """(x, y, x', y') on ``prob.t`` (4, G) and, in release mode, the release outcomes (6,) of the vault at
     parameters ``p``, from the state alone (the steps of :func:`augmented`)."""
     z0 = np.empty(kernels.N_STATE)
@@ -424,7 +400,7 @@ def _cartesian(state: np.ndarray, p: np.ndarray) -> np.ndarray:
     return out
 
 
-def _probe_ratio(prob: stochastic.Study, inputs: InputMoments, grid_d: tuple, rel_d: tuple | None):
+def _probe_ratio(prob: Study, inputs: InputMoments, grid_d: tuple, rel_d: tuple | None):
     """PM1's range ratio without second derivatives: r = sqrt(sum_n (miss_n+^2 + miss_n-^2) / 2) / std1, where
     miss_n+- = q(p0 +- s_n e_n) - q0 -+ J_n s_n is the linear model's miss at one std s_n of each random
     parameter, from 2 d runs of the state (no second-order kernel).  In the quadratic regime the miss is
@@ -458,7 +434,7 @@ def _probe_ratio(prob: stochastic.Study, inputs: InputMoments, grid_d: tuple, re
     return tuple(out)
 
 
-def range_ratio(value, first, second, study: stochastic.Study, inputs: InputMoments | None = None) -> np.ndarray:
+def range_ratio(value, first, second, study: Study, inputs: InputMoments | None = None) -> np.ndarray:
     """The size of the second-order Taylor terms relative to the first-order std, per output (shape of
     ``value``): max(|PM2 mean - PM1 mean|, sqrt|PM2 var - PM1 var|) / PM1 std (0 where both are 0, inf
     where only the first-order std is 0); ``ratio ** order`` estimates PM's error relative to the std."""
@@ -476,7 +452,7 @@ _WHAT_R = {
 }
 
 
-def _check_range(prob: stochastic.Study, order: int, ratio: np.ndarray, rel_ratio: np.ndarray | None) -> None:
+def _check_range(prob: Study, order: int, ratio: np.ndarray, rel_ratio: np.ndarray | None) -> None:
     """Warn (:class:`PerturbationRangeWarning`) where the estimated error ratio**order exceeds RANGE_ERROR:
     from the first such output time of x and y (``ratio`` (4, G)), and at each such release outcome."""
     limit = RANGE_ERROR ** (1.0 / order)  # the ratio r at which r**order reaches RANGE_ERROR
@@ -518,7 +494,7 @@ def _split_grid(q: np.ndarray, order: int):
     return value, first, second
 
 
-def augmented(prob: stochastic.Study, order: int, warn: bool = True):
+def augmented(prob: Study, order: int, warn: bool = True):
     """Outputs with derivatives on the grid (G, slots) and, in release mode, the release vector.
 
     The augmented state is marched in bounded segments of the step grid of ``samples.step_grid``

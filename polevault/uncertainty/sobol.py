@@ -45,15 +45,12 @@ from ..runtime import budget, validate
 from ..runtime import progress as _progress
 from ..runtime.status import SUCCESS
 from . import moments, streams
-from . import study as stochastic
 from .ensemble import INVALID, compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
-from .study import DT, EPS, NONE, RANDOM, SIGMA, THETA0
+from .study import Study, study_of, valid_mask
+from .study_keywords import SIGMA, plain, received, takes_study
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
-
-#: sobol's default mode: the release outcomes are its quantities of interest
-RELEASE = stochastic.default("release")
 
 # sobol_estimators (its dataclasses and kernels) is imported where it is used, so `import polevault` does not
 # pay for it
@@ -129,7 +126,7 @@ class StudyModel:
     them is asked for (the release outcomes alone skip the flight positions).
     """
 
-    def __init__(self, study: stochastic.Study, outputs: Sequence[str], threads: int | None = None):
+    def __init__(self, study: Study, outputs: Sequence[str], threads: int | None = None):
         if study.copula is not None:
             raise ValueError(_INDEPENDENT)
         self.study = study
@@ -153,7 +150,7 @@ class StudyModel:
         params[:, self._slots] = x
         values = np.zeros((len(x), self.layout.width))
         status = np.empty(len(x), dtype=np.int64)
-        valid = stochastic.valid_mask(params)
+        valid = valid_mask(params)
         run_samples(params, valid, self.times, self.index, self.layout.release, values, status, self.threads)
         return values, np.isin(status, SUCCESS), failures(np.bincount(status, minlength=INVALID + 1))
 
@@ -687,48 +684,35 @@ def _outputs(outputs, mode: str) -> tuple[str, ...]:
     return tuple(o for o in allowed if o in outputs)  # the layout's order
 
 
+@takes_study(mode="release")  # the release outcomes are its quantities of interest
 def sobol(
     sigma=SIGMA,
     *,
-    uncertain=NONE,
-    correlation=NONE,
-    vaulter: Vaulter | None = NONE,
     method: str = "collocation",
     q: int = 7,
     n: int = 2**14,
-    mode: str = RELEASE,
     outputs: Sequence[str] | None = None,
     seed: int = 0,
     n_boot: int = N_BOOT,
     level: float = LEVEL,
-    eps: float = EPS,
-    theta0: float = THETA0,
-    vartheta0: float | None = NONE,
-    random: Sequence[str] = RANDOM,
-    t=NONE,
-    dt: float = DT,
     chunk: int = CHUNK,
     threads: int | None = None,
     client=None,
     progress: bool | None = None,
     worker_timeout: float = 60.0,
+    **study,
 ) -> SobolResult:
     """Sobol first-order and total indices of x(t), y(t) and the release outcomes.
 
+    ``sigma`` may be a :class:`polevault.Study` (which fixes the study keywords), as in every driver.
+    ``correlation`` is not supported: Sobol indices assume independent inputs, so a correlation (or a
+    Study with one) raises ``ValueError`` naming `correlation`.  ``mode`` defaults to ``"release"`` (the
+    release outcomes are the quantities of interest), unlike the other drivers; a Study's own mode
+    otherwise.  With a ``vaulter`` the result keeps it (``SobolResult.vaulter``) and ``to_physical()``
+    converts for it.
+
     Parameters
     ----------
-    sigma : float, mapping or Study
-        A :class:`polevault.Study` (which fixes the study keywords: giving one with it raises), or the
-        relative std of every random parameter (independent Gaussians), as :func:`polevault.monte_carlo`.
-    uncertain : mapping, optional
-        Instead of ``sigma``: name -> distribution of each random parameter (``polevault.LogNormal(cv)``,
-        ``"lognormal:0.1"``, ...; mean = the nominal value).
-    correlation : None
-        Not supported: Sobol indices assume independent inputs, so a correlation (or a Study with one)
-        raises ``ValueError`` naming `correlation`.
-    vaulter : Vaulter, optional
-        An athlete whose nominal vault is the study's, as :func:`polevault.monte_carlo`; the result keeps
-        it (``SobolResult.vaulter``) and ``to_physical()`` converts for it.
     method : {"collocation", "mc"}
         Polynomial chaos on the q^d tensor Gauss rule (default), or Monte Carlo (Saltelli design of
         ``n`` base samples, n (d + 2) runs, with bootstrap confidence intervals).
@@ -736,9 +720,6 @@ def sobol(
         Collocation nodes per random parameter, 2 to 20 (default 7: 343 runs for three parameters).
     n : int
         Monte Carlo base samples (>= 2, default 2**14).
-    mode : {"release", "spring"}
-        Default ``"release"`` (the release outcomes are the quantities of interest), unlike the other
-        drivers; a Study's own mode otherwise.
     outputs : sequence of str, optional
         Outputs to analyse, of ``x``, ``y`` (indices on the grid ``t``) and in release mode ``tau_f``,
         ``x_f``, ``y_f``, ``xdot_f``, ``ydot_f``, ``apex``; default all of the mode's.  Asking for no grid
@@ -747,8 +728,6 @@ def sobol(
         Seed of the counter-based stream (Monte Carlo) and of the bootstrap.
     n_boot, level : int, float
         Bootstrap replicates (default 200) and confidence level (default 0.95) of the intervals.
-    eps, theta0, vartheta0, random, t, dt
-        The study keywords, as :func:`polevault.monte_carlo`.
     chunk : int
         Base samples drawn and evaluated at once (rounded down to a multiple of 64, at least 64): the
         memory of a chunk, never all n (d + 2) runs; the indices do not depend on it.
@@ -776,6 +755,7 @@ def sobol(
         An argument out of its domain, naming it: an unknown ``method``, ``outputs`` not of the mode,
         a ``correlation``, the study's own errors (distributions, cv, bounds); a failed collocation node.
     """
+    keywords = received(sobol, study)
     method, q, n, *_ = _checked(method, q, n, seed, n_boot, level, chunk, progress, client)
     if client is not None:
         from . import distributed
@@ -783,22 +763,10 @@ def sobol(
         distributed.check_worker_timeout(worker_timeout)
     if threads is not None:
         threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
-    if stochastic.plain(correlation) is not None and not isinstance(sigma, stochastic.Study):
+    if plain(keywords["correlation"]) is not None and not isinstance(sigma, Study):
         raise ValueError(_INDEPENDENT)  # before the takeoff solve (a Study with one is refused by StudyModel)
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
-        prob = stochastic.study_of(
-            sigma,
-            uncertain=uncertain,
-            correlation=correlation,
-            vaulter=vaulter,
-            eps=eps,
-            theta0=theta0,
-            vartheta0=vartheta0,
-            random=random,
-            t=t,
-            mode=mode,
-            dt=dt,
-        )
+        prob = study_of(sigma, **keywords)
     model = StudyModel(prob, _outputs(outputs, prob.mode), 1 if client is not None else threads)  # a task: one core
     d = len(model.names)
     runs = n * (d + 2) if method == "mc" else q**d

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import sys
 import warnings
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -24,11 +24,21 @@ from ..model.parameters import SPACE
 from ..model.trajectory import MODES  # the same modes as a single trajectory
 from ..runtime import validate
 from . import distributions, streams
+from .study_keywords import (
+    DEFAULT,
+    MODE,
+    RANDOM_DEFAULT,
+    SIGMA,
+    is_default,
+    left_out,  # noqa: F401  (read as study.left_out where a driver's keywords are estimated before its Study)
+    plain,
+    received,
+    takes_study,
+)
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
 
-RANDOM_DEFAULT = ("eps", "vartheta0")
 N_GRID = 101
 SIGMA_MAX = 0.5
 #: the model's domain of a sampled parameter (open intervals, from ``parameters.SPACE``): what
@@ -46,117 +56,20 @@ P_OUTSIDE_MAX = 0.05
 P_OUTSIDE_WARN = 1e-6
 
 
-class _Default:
-    """A study keyword not given, told apart from every value (:func:`check_fixed` reads a sweep's fixed
-    keywords with it); the drivers' signatures show their real defaults instead (:func:`default`)."""
-
-    def __repr__(self) -> str:
-        return "<not given>"
-
-
-#: a study keyword not given (the "missing" of :func:`check_fixed`)
-DEFAULT = _Default()
-
-
-class _Marked:
-    """A keyword's default marked as not given: equal to its value and shown as it (``help()`` and
-    ``inspect.signature`` show the real default), yet told apart from the same value given
-    (:func:`is_default`), so that a keyword given beside a Study or a vaulter is refused even when it
-    equals the default."""
-
-    __slots__ = ()
-
-    def __repr__(self) -> str:
-        return repr(self._plain())
-
-    def _plain(self):
-        return self.__class__.__mro__[2](self)
-
-
-class _MarkedFloat(_Marked, float):
-    __slots__ = ()
-
-
-class _MarkedStr(_Marked, str):
-    __slots__ = ()
-
-
-class _MarkedTuple(_Marked, tuple):
-    __slots__ = ()
-
-
-class _MarkedNone:
-    """None as a keyword's default (:data:`NONE`): shown as None, told apart from None given."""
-
-    __slots__ = ()
-
-    def __repr__(self) -> str:
-        return "None"
-
-    def __bool__(self) -> bool:
-        return False
-
-    def __reduce__(self):
-        return "NONE"
-
-
-#: None as the default of a study keyword (uncertain, correlation, vaulter, vartheta0, t)
-NONE = _MarkedNone()
-
-
-def default(value):
-    """``value`` (a float, str or tuple) as the default of a keyword: see :class:`_Marked`."""
-    kind = {float: _MarkedFloat, str: _MarkedStr, tuple: _MarkedTuple}[type(value)]
-    return kind(value)
-
-
-def is_default(value) -> bool:
-    """True for a keyword left at its default (:func:`default`, :data:`NONE` or :data:`DEFAULT`)."""
-    return value is DEFAULT or value is NONE or isinstance(value, _Marked)
-
-
-def left_out(value) -> bool:
-    """A keyword not given: its default, or None."""
-    return value is None or is_default(value)
-
-
-def plain(value):
-    """``value`` without its default mark (the plain float, str or tuple; None for :data:`NONE`)."""
-    if value is NONE:
-        return None
-    return value._plain() if isinstance(value, _Marked) else value
-
-
-#: the defaults of the study keywords, as every driver's signature shows them
-SIGMA = default(0.05)
-EPS = default(SPACE["eps"].default)
-THETA0 = default(SPACE["theta0"].default)
-RANDOM = default(RANDOM_DEFAULT)
-MODE = default("spring")
-DT = default(1e-3)
-
-
+@takes_study()
 @dataclass(frozen=True, eq=False, init=False)
 class Study:
     """One uncertainty study, described once and handed to every method.
 
-    ``Study(sigma=0.05, *, uncertain=None, correlation=None, vaulter=None, eps=0.1, theta0=pi/6,
-    vartheta0=None, random=("eps", "vartheta0"), t=None, mode="spring", dt=1e-3)`` validates its arguments
-    once (the messages of every driver), solves the nominal vault (``vartheta0=None``: the ideal takeoff) and
-    fixes the output grid.  ``vaulter`` (a :class:`polevault.Vaulter`) gives the nominal vault instead of
-    eps, theta0 and vartheta0 (which must then be left out): the athlete's, an unknown solved first (the
-    ideal takeoff), as the command line's ``--preset``/``--mass ...`` options give it; every result of the
-    study keeps it, so its ``to_physical()`` needs no argument.  Pass the Study as the first argument of
+    ``Study(sigma, **keywords)`` (the study keywords of every driver, under "Parameters") validates its
+    arguments once (the messages of every driver), solves the nominal vault (``vartheta0=None``: the
+    ideal takeoff) and fixes the output grid.  ``vaulter`` (a
+    :class:`polevault.Vaulter`) gives the nominal vault instead of the nominal parameters (which must then
+    be left out): the athlete's, an unknown solved first (the ideal takeoff), as the command line's
+    ``--preset``/``--mass ...`` options give it; every result of the study keeps it, so its
+    ``to_physical()`` needs no argument.  Pass the Study as the first argument of
     :func:`polevault.monte_carlo`, :func:`polevault.perturbation`, :func:`polevault.collocation` or
     :func:`polevault.sobol` instead of ``sigma`` (with no study keyword beside it).
-
-    The random parameters and their distributions come either from ``sigma`` (relative standard deviation,
-    one float or name -> float, of independent Gaussians over ``random``) or from ``uncertain``: name ->
-    distribution (``polevault.Normal(cv)``, ``LogNormal(cv)``, ``Uniform(cv)`` or ``Uniform(low=, high=)``,
-    ``TruncatedNormal(cv, low, high)``, or their text forms such as ``"lognormal:0.1"``), each with mean =
-    the nominal value; its names are the random parameters.  ``correlation`` (d x d over the random
-    parameters in the order of ``parameters.SPACE``, symmetric positive definite, unit diagonal) couples
-    them through a Gaussian copula; None: independent.
 
     Attributes
     ----------
@@ -201,34 +114,8 @@ class Study:
     release_time: float | None
     vaulter: Vaulter | None
 
-    def __init__(
-        self,
-        sigma=SIGMA,
-        *,
-        uncertain: Mapping | None = None,
-        correlation=None,
-        vaulter: Vaulter | None = None,
-        eps: float = EPS,
-        theta0: float = THETA0,
-        vartheta0: float | None = NONE,
-        random: Sequence[str] = RANDOM,
-        t=None,
-        mode: str = MODE,
-        dt: float = DT,
-    ):
-        built = _build(
-            sigma,
-            uncertain=uncertain,
-            correlation=correlation,
-            vaulter=vaulter,
-            eps=eps,
-            theta0=theta0,
-            vartheta0=vartheta0,
-            random=random,
-            t=t,
-            mode=mode,
-            dt=dt,
-        )
+    def __init__(self, sigma=SIGMA, **study):
+        built = _build(sigma, **received(Study.__init__, study))
         for name, value in built.items():
             object.__setattr__(self, name, value)
 
@@ -452,7 +339,7 @@ def check_fixed(keywords: Mapping, swept: Iterable[str] = ()) -> None:
     nominal values (a takeoff, the domain rule of the distributions) is left to each Study."""
     swept = set(swept)
     get = keywords.get
-    validate.choice("mode", get("mode", "spring"), MODES)
+    validate.choice("mode", get("mode", MODE), MODES)
     random, uncertain = get("random", DEFAULT), get("uncertain")
     if uncertain is not None:
         if get("sigma", DEFAULT) is not DEFAULT and "sigma" not in swept:
