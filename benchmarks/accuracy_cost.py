@@ -9,7 +9,7 @@ import math
 import sys
 
 import polevault as pv
-from polevault.uncertainty import study as stochastic
+from polevault.uncertainty import study
 
 from . import standalone
 from .run import SIGMA, accuracy
@@ -25,7 +25,7 @@ def main(argv=None) -> int:
         raise SystemExit("benchmarks/results.json has no PM cost: run `make bench` once")
     pm_cost = {order: series[f"PM{order}"][0]["runs"] for order in (1, 2)}
     v0 = pv.solve_takeoff().vartheta0
-    prob = stochastic.Study(
+    prob = study.Study(
         SIGMA, eps=0.1, theta0=math.pi / 6, vartheta0=v0, random=("eps", "vartheta0"), t=None, mode="spring", dt=1e-3
     )
     standalone.say("accuracy against cost (reference: collocation q = 12, checked against MC n = 1e6)")

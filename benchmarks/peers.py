@@ -120,9 +120,9 @@ def chaospy_pce(order: int, prob, evaluate):
     dist = chaospy.J(*[chaospy.Normal(0, 1) for _ in range(dims)])
     nodes, weights = chaospy.generate_quadrature(order, dist, rule="gaussian")
     expansion = chaospy.generate_expansion(order, dist)
-    from polevault.uncertainty import study as stochastic
+    from polevault.uncertainty import study
 
-    params = stochastic.scaled(prob, nodes.T)
+    params = study.scaled(prob, nodes.T)
     values = evaluate(params)
     model = chaospy.fit_quadrature(expansion, nodes, weights, values)
     return np.asarray(chaospy.E(model, dist)), np.asarray(chaospy.Std(model, dist)), nodes.shape[1]

@@ -24,8 +24,7 @@ import numpy as np
 import polevault as pv
 from polevault.model import integrate, kernels, trajectory
 from polevault.uncertainty import collocation as quadrature
-from polevault.uncertainty import moments
-from polevault.uncertainty import study as stochastic
+from polevault.uncertainty import moments, study
 
 from . import distributed, peers, startup, takeoff_map, vaulter, vaulter_questions
 from . import sobol as sobol_bench
@@ -116,13 +115,13 @@ def main(argv=None) -> int:
     tk = pv.solve_takeoff()
     v0 = tk.vartheta0
     W = dict(vartheta0=v0)
-    prob = stochastic.Study(
+    prob = study.Study(
         SIGMA, eps=0.1, theta0=math.pi / 6, vartheta0=v0, random=("eps", "vartheta0"), t=None, mode="spring", dt=1e-3
     )
     times, index = integrate.grid_times(prob.t, prob.dt)
     steps = len(times) - 1
     n = 3000
-    params = stochastic.draw_range(prob, 0, 0, n)  # the samples of monte_carlo's default seed 0
+    params = study.draw_range(prob, 0, 0, n)  # the samples of monte_carlo's default seed 0
     ref = pv.monte_carlo(SIGMA, n, **W)
 
     # ---- 1. Monte Carlo against the peers -------------------------------------------------------------

@@ -238,8 +238,11 @@ def takes_study(*, without: tuple[str, ...] = (), **defaults) -> Callable:
 
     def sign(target):
         func = target.__init__ if isinstance(target, type) else target
-        values = {name: default(defaults[name]) if name in defaults else k.default for name, k in KEYWORDS.items()}
-        taken = {name: values[name] for name in KEYWORDS if name not in without}
+        taken = {
+            name: default(defaults[name]) if name in defaults else k.default
+            for name, k in KEYWORDS.items()
+            if name not in without
+        }
         listed = set(inspect.signature(func).parameters)  # the def's own
         func.__signature__ = _signature(func, taken)
         #: the study keywords the driver receives in ``**study``, with their defaults (read by :func:`received`)
