@@ -190,9 +190,9 @@ def optimize_takeoff(
     """Maximise E[h] - k std[h] or P(h > height) of the free-flight apex h over the design variables.
 
     The study keywords (below) are those of every driver: the spread (``sigma`` or ``uncertain``,
-    ``correlation``, ``random``), the nominal parameters and ``dt``.  The design starts from its nominal
-    values (clipped to the bounds); ``vartheta0`` stays fixed (None: the ideal-takeoff speed of the
-    nominal design).
+    ``correlation``, ``random``; ``sigma`` is a spread here, not a Study), the nominal parameters and
+    ``dt``.  The design starts from its nominal values (clipped to the bounds); ``vartheta0`` stays fixed
+    (None: the ideal-takeoff speed of the nominal design).
 
     Parameters
     ----------

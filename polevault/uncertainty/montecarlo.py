@@ -204,7 +204,7 @@ def release_samples(sigma=SIGMA, n: int = 3000, *, seed: int = 0, **study) -> tu
 
     The same draws as :func:`monte_carlo` with the same seed (and the same ``sigma`` or ``uncertain`` and
     ``correlation``).  Failed samples are left out and
-    counted in the returned mapping reason -> count.
+    counted in the returned mapping reason -> count.  ``sigma`` is a spread here, not a Study.
 
     Parameters
     ----------
