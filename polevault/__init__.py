@@ -57,10 +57,11 @@ _checked = False
 
 
 def _check_environment() -> None:
-    """The NUMBA_* settings, once, before the first kernel module loads (one line for what Numba cannot read)."""
+    """The other NUMBA_* settings, once, before the first kernel module loads (one line for what Numba
+    cannot read; reading them imports Numba's configuration)."""
     global _checked
     if not _checked:
-        _environment.check_environment()
+        _environment.check_numba_settings()
         _checked = True
 
 
@@ -79,8 +80,11 @@ def __dir__() -> list[str]:
     return sorted({*globals(), *_EXPORTS, *_MODULES})
 
 
-if _environment.started_as_command():  # the command needs the kernels at once: check and load them here,
+if not _environment.started_as_command():
+    _environment.check_threads()  # read from the text, no Numba import: a bad value fails the import at once
+else:  # the command needs the kernels at once: check and load them here,
     with _environment.command_import():  # where Ctrl-C and a bad NUMBA_* setting are one line and a status
+        _environment.check_threads()
         _check_environment()
         from .model import kernels  # noqa: F401
 

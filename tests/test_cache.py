@@ -23,6 +23,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from polevault.runtime.cache import JITTED
+
 ROOT = Path(__file__).resolve().parents[1]
 NUMBA_FILES = (".nbi", ".nbc")
 IGNORED = shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc", "*.pyc")
@@ -34,7 +36,8 @@ import numpy as np
 with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always")
     import polevault
-    from polevault import kernels, moments
+    from polevault.model import kernels
+    from polevault.uncertainty import moments
     out = np.empty(4)
     kernels.rhs(np.array([0.9, 0.1, 0.5, 0.2]), np.array([0.1, 0.432, 0.5]), out)
     mean, m2 = np.array([1.0, -2.0]), np.array([0.5, 0.0])
@@ -180,7 +183,7 @@ def test_matching_cache_is_loaded_and_left_untouched(primed, tmp_path):
     shutil.copytree(primed, cache)
     before = numba_files(cache)
     assert any(p.parent.name.startswith("generated_") for p in before)
-    assert any(p.parent.name.startswith("polevault_") for p in before)
+    assert any(p.parent.name.startswith("uncertainty_") for p in before)  # moments.merge's folder
     info = probe({"NUMBA_CACHE_DIR": str(cache)}, cwd=tmp_path)
     assert info["hits"] == {"rhs": 1, "merge": 1}
     assert cache_warnings(info) == []
@@ -191,12 +194,16 @@ def test_every_jitted_function_caches_through_the_guard(tmp_path):
     """Whichever runtime module is imported first, the guard has chosen the cache folders before Numba
     decorates any of polevault's functions: each one caches through the recording cache (a function cached
     past the guard would write files the next run has to drop as unrecorded)."""
-    modules = sorted(p.stem for p in (ROOT / "polevault").glob("*.py") if "numba" in p.read_text())
+    modules = sorted(
+        ".".join(p.relative_to(ROOT / "polevault").with_suffix("").parts)
+        for p in (ROOT / "polevault").rglob("*.py")
+        if JITTED.search(p.read_bytes())  # the modules that define jitted functions
+    )
     code = """
 import importlib, json, sys
 from numba.core.dispatcher import Dispatcher
 importlib.import_module("polevault." + sys.argv[1])
-from polevault import _cache
+from polevault.runtime import cache as _cache
 seen = {}
 for name, module in list(sys.modules.items()):
     if name.startswith("polevault"):
@@ -321,10 +328,10 @@ def _remove(path: Path) -> None:
 #: what is put in the way -> (the place, relative to the primed NUMBA_CACHE_DIR, and how)
 IN_THE_WAY = {
     "index is a folder": ("generated_*/polar.rhs-*.nbi", _folder_for),
-    "data is a folder": ("polevault_*/moments.merge-*.nbc", _folder_for),
+    "data is a folder": ("uncertainty_*/moments.merge-*.nbc", _folder_for),
     "index is a dangling link": ("generated_*/polar.rhs-*.nbi", _dangling_link),
     "records file is a folder": ("generated_*/polevault-cache.sums", _folder_for),
-    "runtime records file is a folder": ("polevault_*/polevault-cache.sums", _folder_for),
+    "runtime records file is a folder": ("uncertainty_*/polevault-cache.sums", _folder_for),
     "cache folder is a file": ("generated_*", _file_for),
 }
 
@@ -349,15 +356,16 @@ def test_something_in_the_way_of_a_cache_file_is_removed_and_the_next_run_is_cac
 
 def test_the_command_warns_of_a_repair_in_one_line(primed, tmp_path):
     """Under the command, the repair's warning is one ``polevault: warning:`` line (Python's warning format
-    printed the file, the line number and the source line of the import); in a library run it is one line
-    as well (no source line), and it comes once."""
+    printed the file, the line number and the source line of the import); in a library run (at the first use
+    of the kernels: ``import polevault`` alone loads none) it is one line as well (no source line), and it
+    comes once."""
     cache = tmp_path / "cache"
     shutil.copytree(primed, cache)
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
     env["NUMBA_CACHE_DIR"] = str(cache)
     runs = {
         "command": [sys.executable, "-m", "polevault", "--help"],
-        "library": [sys.executable, "-c", "import polevault"],
+        "library": [sys.executable, "-c", "import polevault; polevault.kernels"],  # the kernels' first use
     }
     for kind, cmd in runs.items():
         _folder_for(next(cache.glob("generated_*/polevault-cache.sums")))
@@ -436,7 +444,7 @@ def test_new_kernels_or_runtime_code_drop_this_installations_runtime_cache(tmp_p
     site = install_copy(tmp_path / "site")
     env = {"NUMBA_CACHE_DIR": str(cache)}
     probe(env, cwd=tmp_path, pythonpath=site)
-    assert numba_files(cache_folder(cache, site / "polevault"))
+    assert numba_files(cache_folder(cache, site / "polevault" / "uncertainty"))  # moments.merge's folder
     with open(site / "polevault" / "cli" / "__init__.py", "a") as f:
         f.write("\n# a change without jitted code\n")
     assert probe(env, cwd=tmp_path, pythonpath=site)["hits"] == {"rhs": 1, "merge": 1}
@@ -450,7 +458,8 @@ def test_new_kernels_or_runtime_code_drop_this_installations_runtime_cache(tmp_p
     assert info["hits"]["merge"] == 0
     assert cache_warnings(info) == []
 
-    with open(site / "polevault" / "rk4.py", "a") as f:
+    # a jitted module of another folder (model/) than the kernel that may inline it (uncertainty/moments)
+    with open(site / "polevault" / "model" / "rk4.py", "a") as f:
         f.write("\n# a change in a module with jitted code\n")
     info = probe(env, cwd=tmp_path, pythonpath=site)
     assert info["hits"] == {"rhs": 1, "merge": 0}

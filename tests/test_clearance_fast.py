@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 import polevault as pv
-from polevault.uncertainty import clearance, stream_kernel, streams
+from polevault.uncertainty import clearance, distributions, stream_kernel, streams
 from polevault.uncertainty import collocation as quadrature
+from polevault.uncertainty.study import draw_range
 
 V0 = 0.4317938  # the ideal takeoff of eps = 0.1, theta0 = pi/6 (explicit: no takeoff solve per study)
 B = streams.BLOCK_ROWS
@@ -60,7 +61,7 @@ def test_surrogate_draws_reproduce_the_model_off_the_nodes(name):
     """The rule's variables of every kind (x, log x, the copula's e, a mapped uniform or truncated x):
     the surrogate at Monte Carlo's draws against the model itself at the same parameters."""
     sur = _surrogate(name, q=7)
-    params = pv.stochastic.draw_range(sur.study, 5, 0, 300)
+    params = draw_range(sur.study, 5, 0, 300)
     exact = quadrature.node_outputs(sur.study, params)["apex"]
     # q = 7 resolves the apex over +-3 std to about 1e-5 of its spread; a wrong variable misses by O(1)
     assert np.max(np.abs(sur.draws(5, 0, 300) - exact)) < 1e-3 * np.std(exact)
@@ -111,9 +112,9 @@ def test_no_spread_clears_as_its_constant():
 
 def test_gauss_hermite_rule_is_made_once_and_handed_out_safely():
     x, w = np.polynomial.hermite_e.hermegauss(7)
-    nodes, weights = pv.distributions.gauss_hermite(7)
+    nodes, weights = distributions.gauss_hermite(7)
     assert np.array_equal(nodes, x) and np.array_equal(weights, w / w.sum())
-    assert pv.distributions.gauss_hermite(7)[0] is nodes  # cached
+    assert distributions.gauss_hermite(7)[0] is nodes  # cached
     assert not nodes.flags.writeable and not weights.flags.writeable
     marginal = pv.Normal(0.05).bind(0.1, "eps")
     rx, rw = marginal.rule(7)

@@ -37,7 +37,8 @@ if sys.argv[1] == "parallel":  # a Numba thread pool runs before (native threads
     total(np.ones(1000))
 from numba.core.caching import NullCache
 import polevault as pv
-from polevault import kernels, samples
+from polevault.model import kernels
+from polevault.uncertainty import ensemble as samples
 if sys.argv[1] == "nocache":  # as when the functions compile in memory (a read-only cache folder)
     samples.reduce_blocks._cache = NullCache()
 if sys.argv[1] == "collocation":

@@ -31,7 +31,7 @@ STEP_NAMES = ("step_state", "step_sens1", "step_sens2", "step_lifted", "step_blo
 ORDER2_NAMES = ("outputs_sens2", "flight_sens2", "release_sens2")
 snaps = []
 def snap():
-    from polevault import kernels
+    from polevault.model import kernels
     cached = {path.name.split("-")[0].split(".")[-1] for path in Path(os.environ["NUMBA_CACHE_DIR"]).rglob("*.nbi")}
     done = lambda name: bool(getattr(kernels, name).signatures) or name in cached
     snaps.append({"compiled_steps": {name: done(name) for name in STEP_NAMES},
@@ -39,7 +39,7 @@ def snap():
 """
 
 _REPORT = """
-from polevault import integrate, kernels, rk4
+from polevault.model import integrate, kernels, rk4
 snap()
 step_misses = {name: sum(getattr(kernels, name).stats.cache_misses.values()) for name in STEP_NAMES}
 drivers = {f.__name__: {"hits": sum(f.stats.cache_hits.values()), "misses": sum(f.stats.cache_misses.values())}
@@ -159,7 +159,7 @@ def test_the_system_dispatchers_refuse_jitted_callers_with_the_function_to_call(
     per-system function, not compile every system's kernel."""
     code = """
 import numba, numpy as np
-from polevault import rk4
+from polevault.model import rk4
 @numba.njit
 def f(z):
     rk4.locate_release(rk4.LIFT, 0.1, z, z, z, z)
@@ -264,7 +264,7 @@ def recording(pid, options):
     return got
 os.waitpid = recording
 import polevault as pv
-from polevault import integrate
+from polevault.model import integrate
 res = pv.solve_takeoff()
 peak = {"forks": len(forks), "statuses": statuses, "loaded": bool(integrate.run_state.signatures),
         "peak": [res.spring_peak_time, res.spring_peak_height]}

@@ -122,7 +122,8 @@ def test_import_polevault_loads_no_numba_until_a_kernel_is_needed():
         "print(before, 'numba' in sys.modules)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("] ")
-    assert out[0] == "['polevault.runtime', 'polevault.runtime.environment'", out
+    loaded = set(out[0].strip("[").replace("'", "").split(", "))
+    assert loaded <= {"polevault._moved", "polevault.runtime", "polevault.runtime.environment"}, out
     assert out[1].strip() == "True"  # the Vaulter's module reaches the kernels: loaded on first use
 
 

@@ -142,7 +142,7 @@ def test_same_seed_gives_bitwise_identical_moments(determinism_base, variant):
 _MOMENTS_CHILD = textwrap.dedent("""
     import json, sys
     import numba
-    from polevault import kernels
+    from polevault.model import kernels
     from polevault.uncertainty.montecarlo import monte_carlo
     n, kw = int(sys.argv[1]), json.loads(sys.argv[2])
     assert numba.config.NUMBA_NUM_THREADS >= kw["threads"], numba.config.NUMBA_NUM_THREADS

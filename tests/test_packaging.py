@@ -321,18 +321,20 @@ def test_make_test_and_ci_run_derandomize_hypothesis(root):
     env = {k: v for k, v in clean_env().items() if k not in ("CI", "MAKEFLAGS", "MAKELEVEL")}
     dry = subprocess.run(["make", "-n", "test"], cwd=root, env=env, capture_output=True, text=True, timeout=60)
     assert dry.returncode == 0, dry.stderr
-    (line,) = [line for line in dry.stdout.splitlines() if " -m pytest" in line]
-    done = subprocess.run(
-        f"{line} --collect-only -p no:cacheprovider tests/test_generated.py",
-        shell=True,
-        cwd=root,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert done.returncode == 0, done.stdout + done.stderr
-    assert "hypothesis profile: ci (derandomize=True)" in done.stdout, done.stdout[-2000:]
+    lines = [line for line in dry.stdout.splitlines() if " -m pytest" in line]
+    assert len(lines) == 2, lines  # the parallel part, then the tests that run alone
+    for line in lines:
+        done = subprocess.run(
+            f"{line} --collect-only -p no:cacheprovider tests/test_generated.py",
+            shell=True,
+            cwd=root,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert done.returncode in (0, 5), done.stdout + done.stderr  # 5: the `exclusive` part selects none here
+        assert "hypothesis profile: ci (derandomize=True)" in done.stdout, done.stdout[-2000:]
 
 
 # --- (g) every install line the README shows works as written ----------------------------------------------
@@ -355,7 +357,7 @@ def test_no_text_installs_polevault_from_an_index(root):
     """The distribution is polevault-uq, installed from the checkout: no doc, message or benchmark tells
     anyone to install ``polevault`` from a package index, where the name belongs to another project."""
     assert re.search(r'^name = "polevault-uq"$', (root / "pyproject.toml").read_text(), re.M)
-    files = [root / "README.md", *(root / "docs").rglob("*.md"), *(root / "polevault").glob("*.py")]
+    files = [root / "README.md", *(root / "docs").rglob("*.md"), *(root / "polevault").rglob("*.py")]
     files += [*(root / "benchmarks").glob("*.py"), root / "Makefile"]
     wrong = re.compile(r"pip install\s+['\"]?polevault(?:-uq)?\b")
     hits = [f"{p.relative_to(root)}: {m[0]}" for p in files for m in wrong.finditer(p.read_text(encoding="utf-8"))]
@@ -380,7 +382,7 @@ def test_readme_install_lines_install_this_checkout_s_extras(tmp_path, root):
     python = src / ".venv" / "bin" / "python"
     code = (
         "import json, importlib.metadata as m, pint, distributed, pandas, polevault\n"
-        "from polevault import extras\n"
+        "from polevault.runtime import extras\n"
         "print(json.dumps({'file': polevault.__file__, 'version': m.version('polevault-uq'),\n"
         "                  'line': extras.install_line('derive')}))\n"
     )

@@ -50,7 +50,7 @@ def test_ranges_drawn_in_shuffled_order_give_the_same_rows():
 
 _CHILD = """
 import json, sys
-from polevault import streams
+from polevault.uncertainty import streams
 a, b = int(sys.argv[1]), int(sys.argv[2])
 print(json.dumps(streams.standard_normals(2**63 + 5, a, b, 3).tolist()))
 """

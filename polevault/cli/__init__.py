@@ -45,9 +45,6 @@ def main(argv: list[str] | None = None) -> int:
     with warnings_as_lines(prog), sigterm_raises():
         try:
             check_empty_values(args)
-            from ..warm import compile_first_use  # the kernels `make reproduce` leaves to their first use
-
-            compile_first_use(args.command, prog, getattr(args, "quiet", False), getattr(args, "method", None))
             return args.func(args)
         except ValueError as err:  # validation: the message names the parameter, the rule and the value
             if debug:  # the traceback too, but the same exit status: --debug must not change what a script sees

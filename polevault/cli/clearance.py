@@ -7,6 +7,7 @@ import json
 from ..runtime import outputs
 from ..uncertainty import clearance
 from .arguments import declared, integer, number
+from .execution import compile_first_use
 from .options import add_si, add_spread
 from .process import all_failed
 from .study import spread_and_vaulter
@@ -37,6 +38,7 @@ def _cmd_clearance(args) -> int:
     if args.out:
         outputs.check_file(args.out, "--out")
     spread, vaulter = spread_and_vaulter(args)
+    compile_first_use(args)
     res = clearance.clearance_probability(args.height, method=args.method, n=args.n, seed=args.seed, q=args.q, **spread)
     all_failed("every sampled vault failed", res.n_failed, res.n, [])
     si = None if vaulter is None else res.to_physical()  # the result is in R0, as every result

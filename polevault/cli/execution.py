@@ -23,3 +23,12 @@ def client_of(args):
 def progress_of(args) -> bool | None:
     """The ``progress`` argument of the drivers: never with ``--quiet``, else automatic."""
     return False if args.quiet else None
+
+
+def compile_first_use(args) -> None:
+    """The kernels ``make reproduce`` leaves to the command's first use, compiled now with a line saying so
+    (:func:`polevault.warm.compile_first_use`): after the command has checked its arguments and outputs, so
+    that a refused run is refused at once, not after a compile of half a minute."""
+    from ..warm import compile_first_use as compile_now
+
+    compile_now(args.command, f"polevault {args.command}", getattr(args, "quiet", False), getattr(args, "method", None))

@@ -12,6 +12,7 @@ from ..maps import takeoff_map
 from ..plots import takeoff_map as map_files
 from ..runtime import outputs
 from .arguments import angle, declared, flag, number, shown, theta0_of
+from .execution import compile_first_use
 from .grids import grid_axis
 from .options import add_plot
 from .plotting import check_plot, draw
@@ -68,9 +69,11 @@ def _cmd_map(args) -> int:
         outputs.check_files(args.out, map_files.FILES, "--out")
     check_plot(args)
     athlete = _map_athlete(args)
-    res = _computed(args, athlete)
-    axes = ("eps", "theta0") if athlete is None else ("stiffness", "plant angle")
-    print(f"takeoff map: {res.shape[0]} {axes[0]} x {res.shape[1]} {axes[1]}, {res.elapsed_s:.2f} s")
+    axes = _axes(args, athlete)
+    compile_first_use(args)
+    res = takeoff_map.takeoff_map(**axes, dt=args.dt, t_max=args.t_max, search=args.search)
+    rows, columns = ("eps", "theta0") if athlete is None else ("stiffness", "plant angle")
+    print(f"takeoff map: {res.shape[0]} {rows} x {res.shape[1]} {columns}, {res.elapsed_s:.2f} s")
     print(table([(f"{n} point(s)", reason) for reason, n in res.reasons().items()]))
     ok = res.status == 0
     reasons = [r for c, r in takeoff_map.MESSAGES.items() if c and r in res.reasons()]
@@ -102,24 +105,22 @@ def _map_athlete(args):
     return SimpleNamespace(mass=args.mass, pole_length=args.pole_length, g=args.g)  # what to_physical reads
 
 
-def _computed(args, athlete):
-    """The map of the axes given (the model's or the athlete's)."""
+def _axes(args, athlete) -> dict:
+    """The keywords of ``takeoff_map`` for the axes given (the model's or the athlete's), parsed before any
+    kernel compiles or runs."""
     if athlete is None:
         eps = grid_axis(EPS_AXIS if args.eps is None else args.eps, number, "--eps")
         theta0 = grid_axis(
             THETA0_AXIS if args.theta0 is None else args.theta0, lambda text: theta0_of(angle(text)), "--theta0"
         )
-        return takeoff_map.takeoff_map(eps, theta0, dt=args.dt, t_max=args.t_max, search=args.search)
-    return takeoff_map.takeoff_map(
-        stiffness=grid_axis(args.stiffness, number, "--stiffness"),
-        plant_angle=grid_axis(args.plant_angle, angle, "--plant-angle"),
-        dt=args.dt,
-        t_max=args.t_max,
-        search=args.search,
-        mass=athlete.mass,
-        pole_length=athlete.pole_length,
-        g=athlete.g,
-    )
+        return {"eps": eps, "theta0": theta0}
+    return {
+        "stiffness": grid_axis(args.stiffness, number, "--stiffness"),
+        "plant_angle": grid_axis(args.plant_angle, angle, "--plant-angle"),
+        "mass": athlete.mass,
+        "pole_length": athlete.pole_length,
+        "g": athlete.g,
+    }
 
 
 def _print_ranges(res, athlete) -> None:

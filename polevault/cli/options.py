@@ -4,7 +4,7 @@ options, --mode, the execution options and --plot.  Their defaults are the libra
 from __future__ import annotations
 
 from ..model.trajectory import MODES
-from ..uncertainty import study
+from ..uncertainty import study_keywords as keywords
 from ..uncertainty.distributed import WORKER_TIMEOUT
 from .arguments import angle, declared, integer, number, shown, shown_angle
 
@@ -17,8 +17,8 @@ _MODE_HELP = (
     f"(default {MODE_DEFAULT}, in every command)"
 )
 #: the defaults of the study keywords, as the drivers declare them
-SIGMA, DT, RANDOM = study.plain(study.SIGMA), study.plain(study.DT), study.RANDOM_DEFAULT
-EPS, THETA0 = study.plain(study.EPS), study.plain(study.THETA0)
+SIGMA, DT, RANDOM = (keywords.plain(keywords.KEYWORDS[name].default) for name in ("sigma", "dt", "random"))
+EPS, THETA0 = (keywords.plain(keywords.KEYWORDS[name].default) for name in ("eps", "theta0"))
 
 #: what the spread options name under a vaulter (the model's parameters: their coefficients of variation are
 #: those of the SI quantities, to first order for the stiffness)

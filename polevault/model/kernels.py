@@ -21,8 +21,11 @@ from .. import generated
 from ..runtime import cache
 
 # before any generated module is imported: Numba chooses each function's cache when it decorates it
-# every folder of the package with jitted code, and the generated kernels' (one cache key covers them all)
-cache.prepare(generated.INPUT_HASH, (*cache.jitted_folders(Path(__file__).parents[1]), Path(generated.__file__).parent))
+# every folder of the package with jitted code (one cache key covers them all), and the generated kernels'
+_GENERATED = Path(generated.__file__).parent
+cache.prepare(
+    generated.INPUT_HASH, (*cache.jitted_folders(Path(__file__).parents[1]), _GENERATED), self_contained=(_GENERATED,)
+)
 
 from ..generated.cartesian import (  # noqa: E402
     flight_cartesian,

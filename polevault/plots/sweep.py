@@ -7,7 +7,8 @@ import math
 import numpy as np
 
 from ..runtime import outputs, validate
-from .figures import _pyplot, image_format, save
+from . import figures
+from .figures import _pyplot
 
 #: the grid names read as angles in radians (shown in degrees)
 _ANGLES = ("theta0", "plant_angle")
@@ -102,6 +103,6 @@ def heatmap_figure(result, value: str, vaulter=None):
 def save_heatmap(result, value: str, path, *, stage: outputs.Stage | None = None, vaulter=None) -> None:
     """:func:`heatmap_figure` written to ``path`` (:meth:`~polevault.design.sweeps.SweepResult.heatmap`):
     the format and the target are checked before anything is drawn."""
-    image_format(path)
+    figures.image_format(path)
     outputs.check_regular(path, "path")  # before drawing
-    save(heatmap_figure(result, value, vaulter=vaulter), path, stage=stage)
+    figures.save(heatmap_figure(result, value, vaulter=vaulter), path, stage=stage)

@@ -9,7 +9,8 @@ import numpy as np
 
 from ..maps.takeoff_map import AXES, MESSAGES, VALUES
 from ..runtime import outputs
-from .figures import _pyplot, save
+from . import figures
+from .figures import _pyplot
 
 #: the paper's ideal takeoff (eps, theta0, vartheta0), marked on the maps
 PAPER_POINT = (0.1, math.pi / 6, 0.432)
@@ -133,5 +134,5 @@ def write_map(tmap, directory, vaulter=None) -> list:
             writer.writerow((*names, "status", "reason"))
             for *values, code in zip(*(np.ravel(c) for c in cols)):
                 writer.writerow([repr(float(v)) for v in values] + [int(code), MESSAGES[int(code)]])
-        save(takeoff_map_figure(tmap, vaulter=vaulter), paths[2], stage=stage)
+        figures.save(takeoff_map_figure(tmap, vaulter=vaulter), paths[2], stage=stage)
     return [Path(p) for p in paths]

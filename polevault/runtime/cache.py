@@ -96,15 +96,20 @@ class RecordingCache(FunctionCache):
         )
 
 
-def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
+def prepare(kernels_hash: str, sources: Iterable[Path], self_contained: Iterable[Path] = ()) -> None:
     """Check the cache folders of ``sources`` (the folders of our jitted modules) and choose how their
-    functions are cached in this process; warns once (:class:`CacheWarning`) when anything went wrong."""
+    functions are cached in this process; warns once (:class:`CacheWarning`) when anything went wrong.
+
+    One key covers the text of every folder of ``sources`` (a function may inline one of another folder),
+    except for the ``self_contained`` among them (the generated kernels, which call nothing of ours): each of
+    those has a key of its own text."""
     config.reload_config()  # NUMBA_CACHE_DIR as it is now, as Numba reads it when it compiles
     dropped: list[str] = []
     in_memory: list[str] = []
     reasons: list[str] = []
     sources = list(dict.fromkeys(os.path.abspath(source) for source in sources))  # installed: generated is inside
-    key = cache_key(kernels_hash, map(Path, sources))
+    alone = {os.path.abspath(source) for source in self_contained}
+    shared = cache_key(kernels_hash, [Path(source) for source in sources if source not in alone])
     for source in sources:
         try:
             dropped += clear_folders(source)
@@ -113,6 +118,7 @@ def prepare(kernels_hash: str, sources: Iterable[Path]) -> None:
         folder, reason = locate(source)
         if folder is not None:
             try:
+                key = cache_key(kernels_hash, [Path(source)]) if source in alone else shared
                 dropped += check(folder, key)
             except OSError as exc:
                 folder, reason = None, f"cannot repair {folder} ({exc})"

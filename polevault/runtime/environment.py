@@ -25,6 +25,12 @@ def started_as_command() -> bool:
 def check_environment() -> None:
     """ValueError in one line for a NUMBA_* setting Numba cannot read (Numba's own is an 8-line warning
     with a traceback, or a failed import); imports Numba's configuration."""
+    check_threads()
+    check_numba_settings()
+
+
+def check_threads() -> None:
+    """ValueError in one line for a NUMBA_NUM_THREADS Numba cannot use (read from the text: no Numba import)."""
     text = os.environ.get("NUMBA_NUM_THREADS")
     try:  # read as Numba reads it (int(text)); what it cannot read gets its 8-line warning and traceback
         threads = 1 if text is None else int(text)
@@ -32,10 +38,9 @@ def check_environment() -> None:
         threads = 0
     if threads < 1:
         raise ValueError(f"the environment variable NUMBA_NUM_THREADS must be an integer >= 1, got {text!r}")
-    _check_numba_settings()
 
 
-def _check_numba_settings() -> None:
+def check_numba_settings() -> None:
     """Any other NUMBA_* setting Numba cannot read: one line (Numba warns in 8, with a traceback, and ignores it)."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

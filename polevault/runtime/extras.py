@@ -23,7 +23,7 @@ DISTRIBUTION = "polevault-uq"
 
 def checkout() -> Path | None:
     """The source checkout this ``polevault`` is imported from (an editable install), or None."""
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]  # polevault/runtime/extras.py -> the checkout
     try:
         pyproject = (root / "pyproject.toml").read_text(encoding="utf-8")
     except OSError:
