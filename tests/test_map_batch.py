@@ -12,7 +12,7 @@ import reference as ref
 
 import polevault
 from polevault.maps import continuation as map_batch
-from polevault.maps import spring_peaks
+from polevault.maps import point_search, spring_peaks
 from polevault.maps import takeoff_map as tm
 from polevault.model import march
 from polevault.model.takeoff import T_MAX, solve_takeoff
@@ -109,7 +109,7 @@ def test_batched_peaks_decide_as_the_polar_kernel_and_agree_where_rk4_is_accurat
     t2, y2, _ = spring_peaks.spring_peaks(params, 2e-3, T_MAX)
     close = 0
     for k, p in enumerate(params):
-        ok, tp, yp = tm._spring_peak(*p, *_steps())
+        ok, tp, yp = point_search._spring_peak(*p, *_steps())
         if not ok:
             continue
         assert found[k], p
@@ -136,7 +136,7 @@ def test_batched_peaks_keep_the_no_peak_rule_of_the_segment():
     params = np.array([[0.6, 0.2, 0.2], [0.3, 0.9, 1.2], [0.1, 0.4317938021807958, math.pi / 6]])
     _, _, found = spring_peaks.spring_peaks(params, 1e-3, 30.0)
     for k, p in enumerate(params):
-        ok, _, _ = tm._spring_peak(*p, *_steps(t_max=30.0))
+        ok, _, _ = point_search._spring_peak(*p, *_steps(t_max=30.0))
         assert found[k] == ok
     _, _, short = spring_peaks.spring_peaks(params[2:], 1e-3, 0.5)
     assert not short[0]
@@ -153,14 +153,14 @@ def test_scan_ahead_is_the_polar_scan_of_the_range():
     theta0 = math.radians(50.0)
     ahead = map_batch.scan_ahead(batch, eps, theta0, grid)
     n, step, t_max = _steps()
-    buf, out = np.empty(tm._SEGMENT + 1), np.empty(tm._N_OUT)
+    buf, out = np.empty(point_search._SEGMENT + 1), np.empty(point_search._N_OUT)
     for i, e in enumerate(eps):
         for k, u in enumerate(grid):
-            status = tm._release(e, u, theta0, n, step, t_max, buf, out)
-            assert ahead[i, 1, k] == (0 if status == tm._RELEASED else status)
-            if status == tm._RELEASED:
-                assert abs(ahead[i, 0, k] - out[tm._XDOT]) <= 1e-10
-                assert ahead[i, 2, k] == pytest.approx(out[tm._DXDOT], rel=1e-6)
+            status = point_search._release(e, u, theta0, n, step, t_max, buf, out)
+            assert ahead[i, 1, k] == (0 if status == point_search._RELEASED else status)
+            if status == point_search._RELEASED:
+                assert abs(ahead[i, 0, k] - out[point_search._XDOT]) <= 1e-10
+                assert ahead[i, 2, k] == pytest.approx(out[point_search._DXDOT], rel=1e-6)
 
 
 def test_narrowed_brackets_hold_the_jump_or_the_root():

@@ -12,6 +12,7 @@ import pytest
 
 import polevault
 from polevault import cli
+from polevault.maps import point_search
 from polevault.maps import takeoff_map as tm
 from polevault.model.takeoff import AmbiguousTakeoff, NoTakeoff, solve_takeoff
 from polevault.plots import takeoff_map as map_files
@@ -201,7 +202,7 @@ def test_spring_peak_kernel_is_takeoffs_spring_peak(p):
     from polevault.model.takeoff import spring_peak
 
     n = march.uniform_count(30.0, 1e-3)
-    ok, t, y = tm._spring_peak(*p, n, 30.0 / n, 30.0)
+    ok, t, y = point_search._spring_peak(*p, n, 30.0 / n, 30.0)
     try:
         want = spring_peak(np.array(p))
     except integrate.IntegrationError:

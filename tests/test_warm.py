@@ -72,12 +72,12 @@ def test_first_map_says_it_compiles_once_and_the_next_starts_warm(warmed_cache, 
     """The first `polevault map` on a cache without the map kernels (as after `make reproduce`) says in one
     line that it compiles them once, and its own run compiles no map kernel after that; the second run
     says nothing of compiling and compiles nothing at all."""
-    _reproduce_cache(warmed_cache, tmp_path / "cache", "takeoffmap")
+    _reproduce_cache(warmed_cache, tmp_path / "cache", "point_search")
     first, err = _map(tmp_path, "one")
     assert first["rc"] == 0
     said = [line for line in err if "compiling" in line]
     assert len(said) == 1 and said[0].startswith("polevault map: compiling the takeoff-map kernels once"), err
-    maps = {name: n for name, n in first["end"].items() if name.startswith("polevault.maps.takeoff_map.")}
+    maps = {name: n for name, n in first["end"].items() if name.startswith("polevault.maps.point_search.")}
     assert maps and maps == {k: v for k, v in first["after_warm"].items() if k in maps}, first
     second, err = _map(tmp_path, "two")
     assert second["rc"] == 0 and not [line for line in err if "compiling" in line], err
