@@ -102,8 +102,50 @@ def _reproduce(
     common = dict(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0, dt=dt)
 
     say(f"table 2: CPU time, median of {repeats} repeats after warm-up")
+    rows, timed_results = _table2(out, stage, common, n, seed, repeats)
+    spring, release, hist = _both_sigmas(timed_results, common, n, seed, say)
+
+    say("figures 3-6")
+    figures.save(figures.band_figure(spring[0.05], "x"), out / "fig3.png", stage=stage)
+    figures.save(figures.band_figure(spring[0.05], "y"), out / "fig4.png", stage=stage)
+    figures.save(figures.std_figure(spring), out / "fig5.png", stage=stage)
+    figures.save(figures.apex_figure(hist, release), out / "fig6.png", stage=stage)
+
+    say(f"Sobol indices: collocation q = {SOBOL_Q}, release mode, sigma = 5 %")
+    sob = sobol(0.05, method="collocation", q=SOBOL_Q, mode="release", **common)
+    figures.save(sobol_plots.time_figure(sob), out / "fig7.png", stage=stage)
+    figures.save(sobol_plots.bar_figure(sob), out / "fig8.png", stage=stage)
+
+    summary = {
+        "takeoff": tk.to_dict(),
+        "paper": PAPER,
+        "n": n,
+        "seed": seed,
+        "dt": dt,
+        "spring": {f"{sigma:g}": _spring_entry(spring[sigma]) for sigma in SIGMAS},
+        "release": {f"{sigma:g}": _release_entry(release[sigma]) for sigma in SIGMAS},
+        "table2": rows,
+        "sobol": {"method": sob.method, "q": sob.q, "runs": sob.n, "elapsed_s": sob.elapsed_s, "table": sob.table()},
+    }
+    text = report(summary)
+    if vaulter is not None:
+        from .athlete import reality
+
+        say(f"the model against real vaults, for {vaulter}")
+        summary["reality"] = reality.reality(vaulter)
+        text += "\n" + reality.report(summary["reality"])
+    summary["elapsed_s"] = time.perf_counter() - t_start
+    stage.write_text(out / "summary.json", json.dumps(moments.plain(summary), indent=2))
+    stage.write_text(out / "report.md", text)
+    say(f"done in {summary['elapsed_s']:.1f} s: {out}/")
+    return summary
+
+
+def _table2(out: Path, stage: outputs.Stage, common: dict, n: int, seed: int, repeats: int) -> tuple[list, dict]:
+    """Table 2 (each method timed, written as table2.csv): its rows, and the sigma = 5 % spring-mode
+    results, reused by the figures instead of recomputed."""
     rows = []
-    timed_results = {}  # the sigma = 5 % spring-mode results, reused below instead of recomputed
+    timed_results = {}
     for key, label, fn in (
         ("mc", f"Monte Carlo (n = {n})", lambda: monte_carlo(0.05, n, seed=seed, **common)),
         ("pm1", "perturbation, order 1", lambda: perturbation(0.05, order=1, **common)),
@@ -126,7 +168,12 @@ def _reproduce(
         writer.writeheader()
         for row in rows:
             writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    return rows, timed_results
 
+
+def _both_sigmas(timed_results: dict, common: dict, n: int, seed: int, say: Callable[[str], None]):
+    """Per sigma of :data:`SIGMAS`: the spring-mode and release-mode results of every method, and the
+    release samples of Monte Carlo (Fig. 6's histogram)."""
     spring, release, hist = {}, {}, {}
     for sigma in SIGMAS:
         say(f"sigma = {sigma:.0%}: Monte Carlo (n = {n}) and perturbation, spring mode")
@@ -148,64 +195,37 @@ def _reproduce(
             "gh5": collocation(sigma, q=5, mode="release", **common),
         }
         hist[sigma], _ = release_samples(sigma, n, seed=seed, **common)
+    return spring, release, hist
 
-    say("figures 3-6")
-    figures.save(figures.band_figure(spring[0.05], "x"), out / "fig3.png", stage=stage)
-    figures.save(figures.band_figure(spring[0.05], "y"), out / "fig4.png", stage=stage)
-    figures.save(figures.std_figure(spring), out / "fig5.png", stage=stage)
-    figures.save(figures.apex_figure(hist, release), out / "fig6.png", stage=stage)
 
-    say(f"Sobol indices: collocation q = {SOBOL_Q}, release mode, sigma = 5 %")
-    sob = sobol(0.05, method="collocation", q=SOBOL_Q, mode="release", **common)
-    figures.save(sobol_plots.time_figure(sob), out / "fig7.png", stage=stage)
-    figures.save(sobol_plots.bar_figure(sob), out / "fig8.png", stage=stage)
-
-    summary = {
-        "takeoff": tk.to_dict(),
-        "paper": PAPER,
-        "n": n,
-        "seed": seed,
-        "dt": dt,
-        "spring": {},
-        "release": {},
-        "table2": rows,
-        "sobol": {"method": sob.method, "q": sob.q, "runs": sob.n, "elapsed_s": sob.elapsed_s, "table": sob.table()},
-    }
-    for sigma in SIGMAS:
-        mc = spring[sigma]["mc"]
-        entry = {}
-        for m in ("pm1", "pm2", "gh5"):
-            pm = spring[sigma][m]
-            entry[m] = {
-                "max_rel_diff_mean_x": _max_rel(pm.mean_x, mc.mean_x, 1e-3),
-                "max_rel_diff_mean_y": _max_rel(pm.mean_y, mc.mean_y, 1e-3),
-                "max_rel_diff_std_x": _max_rel(pm.std_x[1:], mc.std_x[1:], 1e-3),
-                "max_rel_diff_std_y": _max_rel(pm.std_y[1:], mc.std_y[1:], 1e-3),
-                "elapsed_s": pm.elapsed_s,
-            }
-        entry["mc"] = {"elapsed_s": mc.elapsed_s, "n_failed": mc.n_failed, "failures": mc.failures}
-        summary["spring"][f"{sigma:g}"] = entry
-        summary["release"][f"{sigma:g}"] = {
-            m: {
-                "release": r.release,
-                "n_failed": r.n_failed,
-                "shares": {k: {o: v for o, v in d.items() if o not in ("x", "y")} for k, d in (r.shares or {}).items()}
-                or None,
-            }
-            for m, r in release[sigma].items()
+def _spring_entry(results: dict) -> dict:
+    """The summary of one sigma in spring mode: each method's largest differences from Monte Carlo."""
+    mc = results["mc"]
+    entry = {}
+    for m in ("pm1", "pm2", "gh5"):
+        pm = results[m]
+        entry[m] = {
+            "max_rel_diff_mean_x": _max_rel(pm.mean_x, mc.mean_x, 1e-3),
+            "max_rel_diff_mean_y": _max_rel(pm.mean_y, mc.mean_y, 1e-3),
+            "max_rel_diff_std_x": _max_rel(pm.std_x[1:], mc.std_x[1:], 1e-3),
+            "max_rel_diff_std_y": _max_rel(pm.std_y[1:], mc.std_y[1:], 1e-3),
+            "elapsed_s": pm.elapsed_s,
         }
-    text = report(summary)
-    if vaulter is not None:
-        from .athlete import reality
+    entry["mc"] = {"elapsed_s": mc.elapsed_s, "n_failed": mc.n_failed, "failures": mc.failures}
+    return entry
 
-        say(f"the model against real vaults, for {vaulter}")
-        summary["reality"] = reality.reality(vaulter)
-        text += "\n" + reality.report(summary["reality"])
-    summary["elapsed_s"] = time.perf_counter() - t_start
-    stage.write_text(out / "summary.json", json.dumps(moments.plain(summary), indent=2))
-    stage.write_text(out / "report.md", text)
-    say(f"done in {summary['elapsed_s']:.1f} s: {out}/")
-    return summary
+
+def _release_entry(results: dict) -> dict:
+    """The summary of one sigma in release mode: each method's release outcomes and variance shares."""
+    return {
+        m: {
+            "release": r.release,
+            "n_failed": r.n_failed,
+            "shares": {k: {o: v for o, v in d.items() if o not in ("x", "y")} for k, d in (r.shares or {}).items()}
+            or None,
+        }
+        for m, r in results.items()
+    }
 
 
 def _sobol_section(s: dict) -> list[str]:
@@ -249,11 +269,18 @@ def _sobol_section(s: dict) -> list[str]:
 
 def report(s: dict) -> str:
     """The reproduction in plain words beside the paper's claims."""
+    lines = _takeoff_section(s)
+    lines += _agreement_section(s)
+    lines += _release_section(s)
+    lines += _sobol_section(s)
+    lines += _table2_section(s)
+    return "\n".join(lines)
+
+
+def _takeoff_section(s: dict) -> list[str]:
+    """The report's title, the takeoff beside the paper's (Fig. 2) and the errata of the paper's equations."""
     tk = s["takeoff"]
-    t2 = {row["method"]: row for row in s["table2"]}
-    mc_row = next(v for k, v in t2.items() if k.startswith("Monte"))
-    pm1_row = t2["perturbation, order 1"]
-    lines = [
+    return [
         '# Reproduction of "The Perturbation Method for Dynamic Analysis of Pole Vaulting"',
         "",
         f"Generated by `polevault reproduce` (n = {s['n']}, seed = {s['seed']}, RK4 dt = {s['dt']}).",
@@ -276,6 +303,12 @@ def report(s: dict) -> str:
         "- Eq. (15): x^n = r^n cos(theta) - r theta^n sin(theta) (the paper prints +).",
         "- Eq. (19): the two parameters use independent normals aleph_1, aleph_2.",
         "",
+    ]
+
+
+def _agreement_section(s: dict) -> list[str]:
+    """Monte Carlo against the perturbation method and collocation, spring mode (Figs. 3-5)."""
+    lines = [
         "## Monte Carlo against the perturbation method (Section 4, Figs. 3-5)",
         "",
         "Spring mode, as the paper plots: every sample stays on the spring over [0, tau_f nominal].",
@@ -306,6 +339,13 @@ def report(s: dict) -> str:
         "",
         "![Fig. 5](fig5.png)",
         "",
+    ]
+    return lines
+
+
+def _release_section(s: dict) -> list[str]:
+    """The release outcomes of every method (Fig. 6)."""
+    lines = [
         "## Performance of the vault (release mode)",
         "",
         "Each sample releases at its own tau_f and flies. Mean +- std of the outcomes:",
@@ -330,8 +370,15 @@ def report(s: dict) -> str:
         "![Fig. 6](fig6.png)",
         "",
     ]
-    lines += _sobol_section(s)
-    lines += [
+    return lines
+
+
+def _table2_section(s: dict) -> list[str]:
+    """Table 2: the computing time of each method, against the paper's Monte Carlo."""
+    t2 = {row["method"]: row for row in s["table2"]}
+    mc_row = next(v for k, v in t2.items() if k.startswith("Monte"))
+    pm1_row = t2["perturbation, order 1"]
+    lines = [
         "## Table 2: computing time",
         "",
         "| method | wall (median) | CPU (median) | first call | JIT compile | paper CPU |",
@@ -348,4 +395,4 @@ def report(s: dict) -> str:
         f"first-order perturbation method {pm1_row['wall_median_s'] * 1e3:.1f} ms.",
         "",
     ]
-    return "\n".join(lines)
+    return lines

@@ -76,6 +76,40 @@ def _slope(speeds, heights) -> float | None:
     return float(np.polyfit(s, h, 1)[0])
 
 
+def _as_vaulter(vaulter: str | Vaulter) -> Vaulter:
+    """The Vaulter of a preset name, or the Vaulter given (ValueError for anything else)."""
+    if isinstance(vaulter, str):
+        validate.choice("vaulter", vaulter, PRESETS)
+    v = Vaulter.preset(vaulter) if isinstance(vaulter, str) else vaulter
+    if not isinstance(v, Vaulter):
+        raise ValueError(f"`vaulter` must be a preset name or a polevault.Vaulter, got {type(vaulter).__name__}")
+    return v
+
+
+def _rates_at_own_speed(v: Vaulter, done: Vaulter) -> tuple[float | None, float]:
+    """dh/dV at the vaulter's own speed: the pole re-chosen (central difference through the stiffness solve;
+    None where a neighbouring speed has no ideal takeoff) and the pole kept (chain rule through the generated
+    sensitivities)."""
+    dv = 1e-3 * done.speed
+    up, down = (
+        _adapted_apex(Vaulter(v.mass, v.pole_length, done.speed + s, done.plant_angle, None, v.g)) for s in (dv, -dv)
+    )
+    adapted = None if up is None or down is None else (up - down) / (2 * dv)
+    return adapted, _fixed_pole_apex(done)[1]
+
+
+def _speed_sweep(v: Vaulter, done: Vaulter, speeds) -> dict:
+    """The apex over the run-up ``speeds``, the pole re-chosen at each and the vaulter's own pole kept."""
+    sweep = {"speed_mps": [float(s) for s in speeds], "adapted_pole_apex_m": [], "fixed_pole_apex_m": []}
+    for s in speeds:
+        sweep["adapted_pole_apex_m"].append(
+            _adapted_apex(Vaulter(v.mass, v.pole_length, float(s), done.plant_angle, None, v.g))
+        )
+        fixed = _fixed_pole_apex(Vaulter(v.mass, v.pole_length, float(s), done.plant_angle, done.stiffness, v.g))
+        sweep["fixed_pole_apex_m"].append(None if fixed is None else fixed[0])
+    return sweep
+
+
 def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dict:
     """The model beside the measurements for ``vaulter`` (a preset name or a Vaulter with one unknown or none).
 
@@ -87,11 +121,7 @@ def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dic
     """
     from ..model.takeoff import solve_takeoff
 
-    if isinstance(vaulter, str):
-        validate.choice("vaulter", vaulter, PRESETS)
-    v = Vaulter.preset(vaulter) if isinstance(vaulter, str) else vaulter
-    if not isinstance(v, Vaulter):
-        raise ValueError(f"`vaulter` must be a preset name or a polevault.Vaulter, got {type(vaulter).__name__}")
+    v = _as_vaulter(vaulter)
     with warnings.catch_warnings():  # the intermediate vaulters' human-range warnings are noise here
         warnings.simplefilter("ignore", RuntimeWarning)
         done = v.solve()
@@ -100,22 +130,8 @@ def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dic
             PAPER["eps"], None, PAPER["theta0"], mass=v.mass, pole_length=v.pole_length, g=v.g
         )
         paper = solve_takeoff(PAPER["eps"], PAPER["theta0"]).to_physical(paper_v)
-        # dh/dV at the vaulter's own speed: the pole re-chosen (central difference through the stiffness solve)
-        # and the pole kept (chain rule through the generated sensitivities)
-        dv = 1e-3 * done.speed
-        up, down = (
-            _adapted_apex(Vaulter(v.mass, v.pole_length, done.speed + s, done.plant_angle, None, v.g))
-            for s in (dv, -dv)
-        )
-        adapted = None if up is None or down is None else (up - down) / (2 * dv)
-        kept = _fixed_pole_apex(done)[1]
-        sweep = {"speed_mps": [float(s) for s in speeds], "adapted_pole_apex_m": [], "fixed_pole_apex_m": []}
-        for s in speeds:
-            sweep["adapted_pole_apex_m"].append(
-                _adapted_apex(Vaulter(v.mass, v.pole_length, float(s), done.plant_angle, None, v.g))
-            )
-            fixed = _fixed_pole_apex(Vaulter(v.mass, v.pole_length, float(s), done.plant_angle, done.stiffness, v.g))
-            sweep["fixed_pole_apex_m"].append(None if fixed is None else fixed[0])
+        adapted, kept = _rates_at_own_speed(v, done)
+        sweep = _speed_sweep(v, done, speeds)
     sweep["adapted_pole_slope"] = _slope(speeds, sweep["adapted_pole_apex_m"])
     sweep["fixed_pole_slope"] = _slope(speeds, sweep["fixed_pole_apex_m"])
     lo, hi = LINTHORNE_WEETMAN["speed_range_mps"]
@@ -153,9 +169,15 @@ def _m(x, digits: int = 2) -> str:
 
 def report(r: dict) -> str:
     """The comparison as a Markdown section (``polevault reality``, and ``polevault reproduce --vaulter``)."""
-    v, p, d, s, wr, lw = r["vaulter"], r["paper"], r["dh_dv"], r["sweep"], r["world_record"], r["linthorne_weetman"]
+    lines = _vault_table(r) + _rate_section(r) + _record_section(r)
+    return "\n".join(lines)
+
+
+def _vault_table(r: dict) -> list[str]:
+    """The vaulter, and its ideal takeoff beside the paper's vault for its mass and grip."""
+    v, p = r["vaulter"], r["paper"]
     name = f' "{r["preset"]}"' if r["preset"] else ""
-    lines = [
+    return [
         "## The model against real vaults",
         "",
         f"Vaulter{name}: {v['mass_kg']:g} kg, grip (spring free length) {v['pole_length_m']:g} m, run-up "
@@ -175,6 +197,13 @@ def report(r: dict) -> str:
         "",
         "Heights are above the pivot (the box), taken at runway level.",
         "",
+    ]
+
+
+def _rate_section(r: dict) -> list[str]:
+    """The model's rise of the peak height with the run-up speed beside the measured rate, and why they differ."""
+    d, s, wr, lw = r["dh_dv"], r["sweep"], r["world_record"], r["linthorne_weetman"]
+    return [
         "### Peak height against run-up speed",
         "",
         f"{lw['source']} measured the peak height of one experienced vaulter rising **{lw['slope_m_per_mps']} m per "
@@ -220,6 +249,13 @@ def report(r: dict) -> str:
         f"= {wr['start_height_m']:.2f} m, the height of the top hand, while a real centre of mass takes off about 1 m "
         "lower; the pole is a linear chord spring, not a bending, buckling pole with its own timing.",
         "",
+    ]
+
+
+def _record_section(r: dict) -> list[str]:
+    """The world record against the model's apex for this vaulter."""
+    v, wr = r["vaulter"], r["world_record"]
+    return [
         "### The world record",
         "",
         f"The {wr['event']} world record is {wr['height_m']:.2f} m ({wr['holder']}, {wr['year']}; the record when this was "
@@ -232,4 +268,3 @@ def report(r: dict) -> str:
         "disagreement in absolute height is therefore not a test of the model; the rate dh/dV above is.",
         "",
     ]
-    return "\n".join(lines)

@@ -127,17 +127,7 @@ def simulate(
 
     # locate the release first, storing nothing: the spring-mode default horizon is tau_f, and the size
     # of a release-mode trajectory is known only once tau_f and the apex are
-    status, count, tau, event, _ = march.march(rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True)
-    integrate.raise_for_status(status, tau, where, horizon="t_max")
-    q = np.empty(4)
-    kernels.outputs(event, p, q)
-    release = dict(zip(kernels.OUTPUT_NAMES, map(float, q)))
-    # the apex is the vertex of the flight parabola, h = y_f + y'_f^2/(2 eps) at tau_f + y'_f/eps, as in
-    # every other driver (the generated apex kernel); a mass falling at release has its vertex before tau_f
-    apex_time = tau + q[3] / eps
-    h = np.empty(8)
-    kernels.apex_height(event, p, h)
-    apex = float(h[0])
+    count, tau, event, release, apex_time, apex = _locate_release(s0, p, eps, t_max, dt, where)
     if mode == "spring":
         times, states = _pole(s0, p, tau, dt, where)
         return _assemble(mode, p, dt, times, states, len(times), tau, release, apex_time, apex)
@@ -148,16 +138,36 @@ def simulate(
         return _assemble(mode, p, dt, times, states, len(times), tau, release, apex_time, apex)
     n_flight = march.uniform_count(end, dt, tau) if end > tau else 0
     _require(count + 1 + n_flight, f"the trajectory to t = {end:.6g} at `dt` = {dt:g}", BYTES_PER_FLIGHT_POINT)
-    # the same steps again, now keeping them (bit-identical: the same segments from the same start)
-    status, _, _, _, pole_s = march.march(
-        rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True, keep=np.arange(count)
-    )
-    pole_t = np.append(march.uniform_head(t_max, dt, count), tau)
-    pole_s = np.vstack([pole_s, event])
+    pole_t, pole_s = _kept_pole(s0, p, t_max, dt, count, tau, event)
     flight_t = integrate.uniform_times(end, dt, tau)[1:] if end > tau else np.empty(0)
     flight_q = np.empty((len(flight_t), 4))
     integrate.flight_of(flight_t, tau, event, p, flight_q)
     return _assemble(mode, p, dt, pole_t, pole_s, len(pole_t), tau, release, apex_time, apex, flight_t, flight_q)
+
+
+def _locate_release(s0, p, eps, t_max, dt, where) -> tuple[int, float, np.ndarray, dict, float, float]:
+    """The release, marched in segments without storing a step: the steps before it, tau_f, the state
+    there, the outputs there, and the apex (time, height) of the flight that follows."""
+    status, count, tau, event, _ = march.march(rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True)
+    integrate.raise_for_status(status, tau, where, horizon="t_max")
+    q = np.empty(4)
+    kernels.outputs(event, p, q)
+    release = dict(zip(kernels.OUTPUT_NAMES, map(float, q)))
+    # the apex is the vertex of the flight parabola, h = y_f + y'_f^2/(2 eps) at tau_f + y'_f/eps, as in
+    # every other driver (the generated apex kernel); a mass falling at release has its vertex before tau_f
+    apex_time = tau + q[3] / eps
+    h = np.empty(8)
+    kernels.apex_height(event, p, h)
+    return count, tau, event, release, apex_time, float(h[0])
+
+
+def _kept_pole(s0, p, t_max, dt, count, tau, event) -> tuple[np.ndarray, np.ndarray]:
+    """The pole phase's times and states through the release instant: the same steps as
+    :func:`_locate_release` marched again, now keeping them (bit-identical: the same segments from the
+    same start)."""
+    _, _, _, _, pole_s = march.march(rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True, keep=np.arange(count))
+    pole_t = np.append(march.uniform_head(t_max, dt, count), tau)
+    return pole_t, np.vstack([pole_s, event])
 
 
 def _nominal(eps, vartheta0, theta0) -> tuple[float, float, float]:
