@@ -210,7 +210,7 @@ def narrow_brackets(
     failing band on both sides (kind JUMP).  Each of those steps would cost the polar search one march,
     most of them to a late release or to t_max.
     """
-    from ..model.takeoff import JUMP_MIN, JUMP_WIDTH
+    from ..model.takeoff import JUMP_WIDTH
 
     width = JUMP_WIDTH * span
     f, bad = ahead[:, 0], ahead[:, 1] != 0
@@ -221,73 +221,98 @@ def narrow_brackets(
     i, c = np.nonzero(cell)
     if i.size == 0:
         return out
-    m = i.size
-    lo, hi = grid[c].astype(float), grid[c + 1].astype(float)
-    f_lo, f_hi = f[i, c].copy(), f[i, c + 1].copy()
-    kind = np.full(m, np.nan)  # decided kind; NaN while open
-    # Newton gets the last bracket at least HANDOFF wide: narrower, the polar jump test could take a steep
-    # root for a jump before Newton's steps reach it (as they do from the whole cell)
-    handoff = np.stack([lo, f_lo, hi, f_hi])
-    # cleaning state, as the polar search's: side 0 walks from the end where x'_f > 0, side 1 from the
-    # other, towards the failing point x
-    cleaning = np.zeros(m, dtype=bool)
-    side = np.zeros(m, dtype=int)
-    e, f_e, x, first_bad = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    s = _Brackets(grid[c].astype(float), f[i, c].copy(), grid[c + 1].astype(float), f[i, c + 1].copy())
     while True:
-        bisect = np.isnan(kind) & ~cleaning
-        narrow = bisect & (hi - lo <= width)
-        kind[narrow] = np.where(np.minimum(np.abs(f_lo[narrow]), np.abs(f_hi[narrow])) >= JUMP_MIN, JUMP, NEWTON)
-        # a cleaning side within the width of the failure: the other side, or a jump when both are
-        done_side = cleaning & (np.abs(x - e) <= width)
-        second = done_side & (side == 0)
-        neg_lo = second & (f_lo < 0)
-        side[second], x[second] = 1, first_bad[second]
-        e[second] = np.where(neg_lo[second], lo[second], hi[second])
-        f_e[second] = np.where(neg_lo[second], f_lo[second], f_hi[second])
-        both = done_side & (side == 1) & ~second
-        kind[both], cleaning[both] = JUMP, False
-        live = np.flatnonzero(np.isnan(kind))
+        _settle(s, width)
+        live = np.flatnonzero(np.isnan(s.kind))
         if live.size == 0:
             break
-        clean = cleaning[live]
-        mid = np.where(clean, 0.5 * (e[live] + x[live]), 0.5 * (lo[live] + hi[live]))
+        clean = s.cleaning[live]
+        mid = np.where(clean, 0.5 * (s.e[live] + s.x[live]), 0.5 * (s.lo[live] + s.hi[live]))
         values, released = batch.values(eps[i[live]], mid, theta0)
         fm = values[:, _XDOT]
-        # bisection steps
-        k, ok, fk, mk = live[~clean], released[~clean], fm[~clean], mid[~clean]
-        near = ok & (np.abs(fk) < JUMP_MIN)
-        kind[k[near]] = NEWTON
-        failed = k[~ok]
-        cleaning[failed], side[failed], x[failed], first_bad[failed] = True, 0, mk[~ok], mk[~ok]
-        pos_lo = f_lo[failed] > 0
-        e[failed] = np.where(pos_lo, lo[failed], hi[failed])
-        f_e[failed] = np.where(pos_lo, f_lo[failed], f_hi[failed])
-        go, fk, mk = k[ok & ~near], fk[ok & ~near], mk[ok & ~near]
-        up = (fk > 0) == (f_lo[go] > 0)  # the sign change is in the upper half
-        lo[go[up]], f_lo[go[up]] = mk[up], fk[up]
-        hi[go[~up]], f_hi[go[~up]] = mk[~up], fk[~up]
-        wide = go[hi[go] - lo[go] >= HANDOFF * width]
-        handoff[:, wide] = lo[wide], f_lo[wide], hi[wide], f_hi[wide]
-        # cleaning steps
-        k, ok, fk, mk = live[clean], released[clean], fm[clean], mid[clean]
-        x[k[~ok]] = mk[~ok]
-        same = ok & ((fk > 0) == (f_e[k] > 0))
-        e[k[same]], f_e[k[same]] = mk[same], fk[same]
-        found = k[ok & ~same]  # a sign change between e and the midpoint: bisect there
-        fm_found, m_found = fk[ok & ~same], mk[ok & ~same]
-        e_below = e[found] < m_found  # the new bracket, its ends in order
-        lo[found] = np.where(e_below, e[found], m_found)
-        f_lo[found] = np.where(e_below, f_e[found], fm_found)
-        hi[found] = np.where(e_below, m_found, e[found])
-        f_hi[found] = np.where(e_below, fm_found, f_e[found])
-        cleaning[found] = False
-        handoff[:, found] = lo[found], f_lo[found], hi[found], f_hi[found]
+        _bisect(s, live[~clean], released[~clean], fm[~clean], mid[~clean], width)
+        _clean(s, live[clean], released[clean], fm[clean], mid[clean])
+    lo, f_lo, hi, f_hi, kind = s.lo, s.f_lo, s.hi, s.f_hi, s.kind
     _steep_roots(batch, eps[i], theta0, lo, f_lo, hi, f_hi, kind)
     back = (kind == NEWTON) & (hi - lo < HANDOFF * width)
-    lo[back], f_lo[back], hi[back], f_hi[back] = handoff[:, back]
+    lo[back], f_lo[back], hi[back], f_hi[back] = s.handoff[:, back]
     _recheck_jumps(batch, eps[i], theta0, grid, c, f[i, c], f[i, c + 1], lo, f_lo, hi, f_hi, kind)
     out[i, c] = np.stack([lo, f_lo, hi, f_hi, kind], axis=1)
     return out
+
+
+class _Brackets:
+    """The state of :func:`narrow_brackets`, one entry per bracket: its ends (lo, f_lo, hi, f_hi), its
+    decided kind (NaN while open), the last bracket at least HANDOFF wide, and the cleaning state."""
+
+    def __init__(self, lo: np.ndarray, f_lo: np.ndarray, hi: np.ndarray, f_hi: np.ndarray):
+        m = lo.size
+        self.lo, self.f_lo, self.hi, self.f_hi = lo, f_lo, hi, f_hi
+        self.kind = np.full(m, np.nan)
+        # Newton gets the last bracket at least HANDOFF wide: narrower, the polar jump test could take a steep
+        # root for a jump before Newton's steps reach it (as they do from the whole cell)
+        self.handoff = np.stack([lo, f_lo, hi, f_hi])
+        # cleaning state, as the polar search's: side 0 walks from the end where x'_f > 0, side 1 from the
+        # other, from its end e (x'_f there f_e) towards the failing point x (first_bad: where it started)
+        self.cleaning = np.zeros(m, dtype=bool)
+        self.side = np.zeros(m, dtype=int)
+        self.e, self.f_e, self.x, self.first_bad = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+
+
+def _settle(s: _Brackets, width: float) -> None:
+    """Decide the brackets that a round left decided: a bisected bracket as narrow as the jump test; a
+    cleaning side within the width of the failure (then the other side, or a jump when both are)."""
+    from ..model.takeoff import JUMP_MIN
+
+    narrow = np.isnan(s.kind) & ~s.cleaning & (s.hi - s.lo <= width)
+    s.kind[narrow] = np.where(np.minimum(np.abs(s.f_lo[narrow]), np.abs(s.f_hi[narrow])) >= JUMP_MIN, JUMP, NEWTON)
+    done_side = s.cleaning & (np.abs(s.x - s.e) <= width)
+    second = done_side & (s.side == 0)
+    neg_lo = second & (s.f_lo < 0)
+    s.side[second], s.x[second] = 1, s.first_bad[second]
+    s.e[second] = np.where(neg_lo[second], s.lo[second], s.hi[second])
+    s.f_e[second] = np.where(neg_lo[second], s.f_lo[second], s.f_hi[second])
+    both = done_side & (s.side == 1) & ~second
+    s.kind[both], s.cleaning[both] = JUMP, False
+
+
+def _bisect(s: _Brackets, k: np.ndarray, ok: np.ndarray, fk: np.ndarray, mk: np.ndarray, width: float) -> None:
+    """One bisection step of brackets ``k`` (x'_f ``fk`` at their midpoints ``mk``, released where ``ok``):
+    a root near the midpoint is Newton's; a failing midpoint starts cleaning; else keep the half with the
+    sign change."""
+    from ..model.takeoff import JUMP_MIN
+
+    near = ok & (np.abs(fk) < JUMP_MIN)
+    s.kind[k[near]] = NEWTON
+    failed = k[~ok]
+    s.cleaning[failed], s.side[failed], s.x[failed], s.first_bad[failed] = True, 0, mk[~ok], mk[~ok]
+    pos_lo = s.f_lo[failed] > 0
+    s.e[failed] = np.where(pos_lo, s.lo[failed], s.hi[failed])
+    s.f_e[failed] = np.where(pos_lo, s.f_lo[failed], s.f_hi[failed])
+    go, fk, mk = k[ok & ~near], fk[ok & ~near], mk[ok & ~near]
+    up = (fk > 0) == (s.f_lo[go] > 0)  # the sign change is in the upper half
+    s.lo[go[up]], s.f_lo[go[up]] = mk[up], fk[up]
+    s.hi[go[~up]], s.f_hi[go[~up]] = mk[~up], fk[~up]
+    wide = go[s.hi[go] - s.lo[go] >= HANDOFF * width]
+    s.handoff[:, wide] = s.lo[wide], s.f_lo[wide], s.hi[wide], s.f_hi[wide]
+
+
+def _clean(s: _Brackets, k: np.ndarray, ok: np.ndarray, fk: np.ndarray, mk: np.ndarray) -> None:
+    """One cleaning step of brackets ``k`` (midpoints between e and the failure x): a failing midpoint is
+    the new x, one of e's sign the new e, one of the other sign a bracket to bisect again."""
+    s.x[k[~ok]] = mk[~ok]
+    same = ok & ((fk > 0) == (s.f_e[k] > 0))
+    s.e[k[same]], s.f_e[k[same]] = mk[same], fk[same]
+    found = k[ok & ~same]  # a sign change between e and the midpoint: bisect there
+    fm_found, m_found = fk[ok & ~same], mk[ok & ~same]
+    e_below = s.e[found] < m_found  # the new bracket, its ends in order
+    s.lo[found] = np.where(e_below, s.e[found], m_found)
+    s.f_lo[found] = np.where(e_below, s.f_e[found], fm_found)
+    s.hi[found] = np.where(e_below, m_found, s.e[found])
+    s.f_hi[found] = np.where(e_below, fm_found, s.f_e[found])
+    s.cleaning[found] = False
+    s.handoff[:, found] = s.lo[found], s.f_lo[found], s.hi[found], s.f_hi[found]
 
 
 def _steep_roots(batch, eps, theta0, lo, f_lo, hi, f_hi, kind) -> None:
