@@ -51,24 +51,17 @@ def _peak_in_step(z0, t0, h, p, z):
 
 
 @numba.njit(cache=True, nogil=True)
-def peak_block(params, n_steps, step, t_max, t_peak, y_peak, found):
-    """The spring peaks of a block of vaults (rows of ``params``) into ``t_peak``, ``y_peak`` and
-    ``found`` (False where the vault has none: no turn by ``t_max``, or a failure before it counts).
+def _step_span(k, n_steps, step, t_max):
+    """(start, length) of step k: from ``k * step`` to ``(k + 1) * step``, the last ending at ``t_max``."""
+    t0 = k * step + 0.0
+    return t0, (t_max if k + 1 == n_steps else (k + 1) * step + 0.0) - t0
 
-    Step k runs from ``k * step`` to ``(k + 1) * step`` (the last ends at ``t_max``), as
-    ``march.uniform_segments`` makes the times.
-    """
-    n = params.shape[0]
-    x, y, xd, yd, w, eps = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    px, py, pxd, pyd, pw = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    state = np.zeros(n, dtype=np.int64)
-    searching = np.ones(n, dtype=np.bool_)  # no turn yet (the vectorised scan's mask)
-    safe = np.zeros(n, dtype=np.bool_)
-    until = np.zeros(n, dtype=np.int64)  # a turned vault must not fail before this step
-    turn = np.empty((n, 5))
-    turn_k = np.zeros(n, dtype=np.int64)
-    u, z, polar, e = np.empty(5), np.empty(5), np.empty(4), np.empty(8)
-    for i in range(n):
+
+@numba.njit(cache=True, nogil=True)
+def _start(params, x, y, xd, yd, w, eps, safe, found, t_peak, y_peak):
+    """Each vault's lifted initial state, whether its energy rules a failure out, and no peak yet."""
+    u, polar, e = np.empty(5), np.empty(4), np.empty(8)
+    for i in range(params.shape[0]):
         initial_state_lifted(params[i], u)
         x[i], y[i], xd[i], yd[i], w[i] = u[0], u[1], u[2], u[3], u[4]
         eps[i] = params[i, 0]
@@ -78,55 +71,97 @@ def peak_block(params, n_steps, step, t_max, t_peak, y_peak, found):
         found[i] = False
         t_peak[i] = np.nan
         y_peak[i] = np.nan
+
+
+@numba.njit(cache=True, nogil=True)
+def _flags(x, y, yd, pyd, searching):
+    """Branch-free scan (vectorisable), as samples.integrate_block's: a NaN or inf reaches x, y within a
+    step, so r^2 outside [R_MIN^2, BIG) flags every failure; y' turning from + to - flags a turn (parked
+    vaults sit at rest with y' = 0, so they never flag)."""
+    flags = 0
+    for i in range(x.shape[0]):
+        r2 = x[i] * x[i] + y[i] * y[i]
+        flags += not (_R2_MIN <= r2 < _BIG)
+        flags += searching[i] & (pyd[i] > 0) & (yd[i] <= 0)
+    return flags
+
+
+@numba.njit(cache=True, nogil=True)
+def _advance(k, n_steps, x, y, xd, yd, w, previous, eps, state, searching, safe, until, turn, turn_k):
+    """After step k: each vault fails, turns (its state before the step, ``previous``, kept for the
+    refinement) or is done; done ones are parked.  Returns (vaults done now, first step after which a
+    turned vault may be done)."""
+    done, due = 0, n_steps + 1
+    for i in range(x.shape[0]):
+        s = state[i]
+        if s >= _FOUND:
+            continue
+        r2 = x[i] * x[i] + y[i] * y[i]
+        healthy = _R2_MIN <= r2 and abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) + abs(w[i]) <= _BIG
+        if not healthy:
+            state[i] = _FAILED
+        elif s == _SEARCHING and previous[i, 3] > 0 and yd[i] <= 0:
+            for j in range(5):
+                turn[i, j] = previous[i, j]
+            turn_k[i] = k
+            until[i] = 1 if safe[i] else min(n_steps, (k // _SEGMENT + 1) * _SEGMENT)
+            state[i] = _TURNED
+            searching[i] = False
+        if state[i] == _TURNED and k + 1 >= until[i]:
+            state[i] = _FOUND
+        if state[i] >= _FOUND:  # done: park it at a state that stays put (x = 0 is kept exactly)
+            done += 1
+            searching[i] = False
+            eps[i] = PARK_EPS
+            x[i], y[i], xd[i], yd[i], w[i] = PARK
+        elif state[i] == _TURNED:
+            due = min(due, until[i])
+    return done, due
+
+
+@numba.njit(cache=True, nogil=True)
+def peak_block(params, n_steps, step, t_max, t_peak, y_peak, found):
+    """The spring peaks of a block of vaults (rows of ``params``) into ``t_peak``, ``y_peak`` and
+    ``found`` (False where the vault has none: no turn by ``t_max``, or a failure before it counts).
+
+    Step k runs from ``k * step`` to ``(k + 1) * step`` (the last ends at ``t_max``), as
+    ``march.uniform_segments`` makes the times.
+    """
+    n = params.shape[0]
+    x, y, xd, yd, w, eps = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    previous = np.empty((n, 5))  # each vault's state before the step
+    pyd = np.empty(n)  # its y' there, contiguous for the scan
+    state = np.zeros(n, dtype=np.int64)
+    searching = np.ones(n, dtype=np.bool_)  # no turn yet (the vectorised scan's mask)
+    safe = np.zeros(n, dtype=np.bool_)
+    until = np.zeros(n, dtype=np.int64)  # a turned vault must not fail before this step
+    turn = np.empty((n, 5))
+    turn_k = np.zeros(n, dtype=np.int64)
+    _start(params, x, y, xd, yd, w, eps, safe, found, t_peak, y_peak)
     busy = n
     due = n_steps + 1  # the first step after which a turned vault may be done
     for k in range(n_steps):
         if busy == 0:
             break
-        t0 = k * step + 0.0
-        h = (t_max if k + 1 == n_steps else (k + 1) * step + 0.0) - t0
+        t0, h = _step_span(k, n_steps, step, t_max)
         for i in range(n):
-            px[i], py[i], pxd[i], pyd[i], pw[i] = x[i], y[i], xd[i], yd[i], w[i]
+            previous[i, 0], previous[i, 1], previous[i, 2], previous[i, 3], previous[i, 4] = (
+                x[i],
+                y[i],
+                xd[i],
+                yd[i],
+                w[i],
+            )
+            pyd[i] = yd[i]
         step_block_lifted(h, eps, x, y, xd, yd, w)
-        # branch-free scan (vectorisable), as samples.integrate_block's: a NaN or inf reaches x, y within a
-        # step, so r^2 outside [R_MIN^2, BIG) flags every failure; y' turning from + to - flags a turn
-        # (parked vaults sit at rest with y' = 0, so they never flag)
-        flags = 0
-        for i in range(n):
-            r2 = x[i] * x[i] + y[i] * y[i]
-            flags += not (_R2_MIN <= r2 < _BIG)
-            flags += searching[i] & (pyd[i] > 0) & (yd[i] <= 0)
-        if flags == 0 and k + 1 < due:
+        if _flags(x, y, yd, pyd, searching) == 0 and k + 1 < due:
             continue
-        due = n_steps + 1
-        for i in range(n):
-            s = state[i]
-            if s >= _FOUND:
-                continue
-            r2 = x[i] * x[i] + y[i] * y[i]
-            healthy = _R2_MIN <= r2 and abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) + abs(w[i]) <= _BIG
-            if not healthy:
-                state[i] = _FAILED
-            elif s == _SEARCHING and pyd[i] > 0 and yd[i] <= 0:
-                turn[i, 0], turn[i, 1], turn[i, 2], turn[i, 3], turn[i, 4] = px[i], py[i], pxd[i], pyd[i], pw[i]
-                turn_k[i] = k
-                until[i] = 1 if safe[i] else min(n_steps, (k // _SEGMENT + 1) * _SEGMENT)
-                state[i] = _TURNED
-                searching[i] = False
-            if state[i] == _TURNED and k + 1 >= until[i]:
-                state[i] = _FOUND
-            if state[i] >= _FOUND:  # done: park it at a state that stays put (x = 0 is kept exactly)
-                busy -= 1
-                searching[i] = False
-                eps[i] = PARK_EPS
-                x[i], y[i], xd[i], yd[i], w[i] = PARK
-            elif state[i] == _TURNED:
-                due = min(due, until[i])
+        done, due = _advance(k, n_steps, x, y, xd, yd, w, previous, eps, state, searching, safe, until, turn, turn_k)
+        busy -= done
+    u, z = np.empty(5), np.empty(5)
     for i in range(n):
         if state[i] == _FOUND:
-            k = turn_k[i]
-            t0 = k * step + 0.0
-            h = (t_max if k + 1 == n_steps else (k + 1) * step + 0.0) - t0
+            t0, h = _step_span(turn_k[i], n_steps, step, t_max)
             for j in range(5):
                 u[j] = turn[i, j]
             t_peak[i], y_peak[i] = _peak_in_step(u, t0, h, params[i], z)
