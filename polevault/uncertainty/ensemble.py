@@ -73,28 +73,9 @@ def integrate_block(params, valid, times, grid_index, release, values, status, h
     w = np.empty(n)
     eps = np.empty(n)
     live = np.zeros(n, dtype=np.int64)  # 1 while the sample is integrated and recorded
-    px = np.empty(n)
-    py = np.empty(n)
-    pxd = np.empty(n)
-    pyd = np.empty(n)
-    pw = np.empty(n)
-    u = np.empty(5)
-    ev = np.empty(5)
-    z0 = np.empty(5)
-    z1 = np.empty(5)
-    q = np.empty(4)
-    n_live = 0
-    for i in range(n):
-        if valid[i]:
-            initial_state_lifted(params[i], u)
-            eps[i] = params[i, 0]
-            x[i], y[i], xd[i], yd[i], w[i] = u[0], u[1], u[2], u[3], u[4]
-            live[i] = 1
-            status[i] = _RUNNING
-            n_live += 1
-        else:  # parked: integrated but never recorded
-            _park(i, eps, x, y, xd, yd, w)
-            status[i] = INVALID
+    before = np.empty((5, n))  # release mode: (x, y, x', y', w) before the step
+    scratch = (np.empty(5), np.empty(5), np.empty(5), np.empty(4))  # a release's z0, z1, event and outputs
+    n_live = _start_samples(params, valid, eps, x, y, xd, yd, w, live, status)
     j = 0
     while j < g and grid_index[j] == 0:
         for i in range(n):
@@ -110,46 +91,16 @@ def integrate_block(params, valid, times, grid_index, release, values, status, h
         h = times[k + 1] - times[k]
         if release:
             for i in range(n):
-                px[i] = x[i]
-                py[i] = y[i]
-                pxd[i] = xd[i]
-                pyd[i] = yd[i]
-                pw[i] = w[i]
+                before[0, i] = x[i]
+                before[1, i] = y[i]
+                before[2, i] = xd[i]
+                before[3, i] = yd[i]
+                before[4, i] = w[i]
         step_block_lifted(h, eps, x, y, xd, yd, w)
-        # branch-free scan (vectorisable): a NaN or inf anywhere reaches x, y within a step, so r^2
-        # outside [R_MIN^2, BIG) (a NaN is outside every range) flags every failure; in release mode
-        # r^2 >= 1 flags the crossing (live samples are all still compressed, r < 1, before the step).
-        # Parked samples sit at an equilibrium inside the range, so no mask is needed.
-        hi = 1.0 if release else _BIG
-        flags = 0  # an integer reduction vectorises; a float sum would not (no reassociation)
-        for i in range(n):
-            r2 = x[i] * x[i] + y[i] * y[i]
-            flags += not (_R2_MIN <= r2 < hi)
-        if flags > 0:
-            for i in range(n):
-                if live[i] == 0:
-                    continue
-                r2 = x[i] * x[i] + y[i] * y[i]
-                if not (abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) + abs(w[i]) <= _BIG):
-                    status[i] = integrate.NONFINITE
-                elif not (r2 >= _R2_MIN):
-                    status[i] = integrate.COLLAPSE
-                elif release and r2 >= 1.0 and (px[i] * px[i] + py[i] * py[i]) < 1.0:
-                    z0[0], z0[1], z0[2], z0[3], z0[4] = px[i], py[i], pxd[i], pyd[i], pw[i]
-                    z1[0], z1[1], z1[2], z1[3], z1[4] = x[i], y[i], xd[i], yd[i], w[i]
-                    hs = rk4.locate_release_lifted(h, z0, z1, params[i], ev)
-                    tau = times[k] + hs
-                    release_cartesian(tau, ev[:4], params[i], values[i, 2 * g :])
-                    for jj in range(j, g):
-                        flight_cartesian(times[grid_index[jj]], tau, ev[:4], params[i], q)
-                        values[i, jj] = q[0]
-                        values[i, g + jj] = q[1]
-                    status[i] = integrate.RELEASED
-                else:
-                    continue
-                live[i] = 0
-                n_live -= 1
-                _park(i, eps, x, y, xd, yd, w)
+        if _flags(x, y, 1.0 if release else _BIG) > 0:
+            n_live -= _end_flagged(
+                k, h, j, params, times, grid_index, release, values, status, live, before, eps, x, y, xd, yd, w, scratch
+            )
         while j < g and grid_index[j] == k + 1:
             for i in range(n):
                 if live[i] != 0:
@@ -159,6 +110,85 @@ def integrate_block(params, valid, times, grid_index, release, values, status, h
     for i in range(n):
         if status[i] == _RUNNING:
             status[i] = integrate.NO_RELEASE if release else integrate.OK
+
+
+@numba.njit(cache=True, nogil=True)
+def _start_samples(params, valid, eps, x, y, xd, yd, w, live, status):
+    """Each valid sample's lifted initial state (live, running); the others parked with status INVALID.
+    Returns the number of live samples."""
+    u = np.empty(5)
+    n_live = 0
+    for i in range(params.shape[0]):
+        if valid[i]:
+            initial_state_lifted(params[i], u)
+            eps[i] = params[i, 0]
+            x[i], y[i], xd[i], yd[i], w[i] = u[0], u[1], u[2], u[3], u[4]
+            live[i] = 1
+            status[i] = _RUNNING
+            n_live += 1
+        else:  # parked: integrated but never recorded
+            _park(i, eps, x, y, xd, yd, w)
+            status[i] = INVALID
+    return n_live
+
+
+@numba.njit(cache=True, nogil=True)
+def _flags(x, y, hi):
+    """Branch-free scan (vectorisable): a NaN or inf anywhere reaches x, y within a step, so r^2 outside
+    [R_MIN^2, BIG) (a NaN is outside every range) flags every failure; in release mode (``hi`` 1) r^2 >= 1
+    flags the crossing (live samples are all still compressed, r < 1, before the step).  Parked samples
+    sit at an equilibrium inside the range, so no mask is needed."""
+    flags = 0  # an integer reduction vectorises; a float sum would not (no reassociation)
+    for i in range(x.shape[0]):
+        r2 = x[i] * x[i] + y[i] * y[i]
+        flags += not (_R2_MIN <= r2 < hi)
+    return flags
+
+
+@numba.njit(cache=True, nogil=True)
+def _end_flagged(
+    k, h, j, params, times, grid_index, release, values, status, live, before, eps, x, y, xd, yd, w, scratch
+):
+    """The per-sample path of a flagged step k (of length h; grid times from j on still to record): each
+    live sample that failed gets its status, each that crossed r = 1 its release and flight
+    (:func:`_record_release`, in ``scratch``); they are parked.  Returns the number of samples ended."""
+    ended = 0
+    for i in range(x.shape[0]):
+        if live[i] == 0:
+            continue
+        r2 = x[i] * x[i] + y[i] * y[i]
+        if not (abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) + abs(w[i]) <= _BIG):
+            status[i] = integrate.NONFINITE
+        elif not (r2 >= _R2_MIN):
+            status[i] = integrate.COLLAPSE
+        elif release and r2 >= 1.0 and (before[0, i] * before[0, i] + before[1, i] * before[1, i]) < 1.0:
+            _record_release(
+                i, times[k], h, j, params[i], times, grid_index, before, x, y, xd, yd, w, values[i], scratch
+            )
+            status[i] = integrate.RELEASED
+        else:
+            continue
+        live[i] = 0
+        ended += 1
+        _park(i, eps, x, y, xd, yd, w)
+    return ended
+
+
+@numba.njit(cache=True, nogil=True)
+def _record_release(i, t0, h, j, p, times, grid_index, before, x, y, xd, yd, w, row, scratch):
+    """Sample i crossed r = 1 in the step of length h from t0: ``rk4.locate_release`` places the release
+    inside it (partial lifted RK4 steps); ``row`` gets the flight at grid times j on and the release."""
+    g = grid_index.shape[0]
+    z0, z1, ev, q = scratch
+    z0[0], z0[1], z0[2], z0[3], z0[4] = before[0, i], before[1, i], before[2, i], before[3, i], before[4, i]
+    z1[0], z1[1], z1[2], z1[3], z1[4] = x[i], y[i], xd[i], yd[i], w[i]
+    hs = rk4.locate_release_lifted(h, z0, z1, p, ev)
+    tau = t0 + hs
+    release_cartesian(tau, ev[:4], p, row[2 * g :])
+    for jj in range(j, g):
+        flight_cartesian(times[grid_index[jj]], tau, ev[:4], p, q)
+        row[jj] = q[0]
+        row[g + jj] = q[1]
 
 
 @numba.njit(cache=True, nogil=True)
