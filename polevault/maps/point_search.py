@@ -360,7 +360,7 @@ def _solve_one(
     """One point by solve_takeoff's full search into ``row`` (fields _F_*); ``ahead`` as :func:`_scan`.
 
     ``narrow[c]`` (lo, f_lo, hi, f_hi, kind), where finite, is the bracket of scan cell c already narrowed
-    (``map_batch.narrow_brackets``): a jump there, or Newton's bracket instead of the whole cell."""
+    (``continuation.narrow_brackets``): a jump there, or Newton's bracket instead of the whole cell."""
     for j in range(N_FIELDS):
         row[j] = np.nan
     row[F_SCANNED] = 1
@@ -398,7 +398,7 @@ def _solve_one(
 @numba.njit(cache=True, nogil=True)
 def _narrowed(grid, narrow, bracket):
     """Replace ``bracket`` (lo, f_lo, hi, f_hi) by its narrowed one when it is a whole scan cell that has
-    one; returns that one's kind (``map_batch.NEWTON`` or ``JUMP``), or -1."""
+    one; returns that one's kind (``continuation.NEWTON`` or ``JUMP``), or -1."""
     for c in range(narrow.shape[0]):
         if grid[c] == bracket[0] and grid[c + 1] == bracket[2] and math.isfinite(narrow[c, 0]):
             for k in range(4):

@@ -4,7 +4,7 @@
 kernels of :mod:`polevault.maps.point_search`), so a point returns the root ``solve_takeoff`` returns with
 ``accuracy=None`` (the map keeps ``dt``, where solve_takeoff halves the step for vaults passing close to
 the pivot), and a point where ``solve_takeoff`` raises gets a status that names the reason instead of a
-number.  Worker threads share the points (``samples.share_blocks``).
+number.  Worker threads share the points (``ensemble.share_blocks``).
 
 ``search="continuation"`` (the default) trades that guarantee for speed: the first column is solved
 along eps by Newton from each point's solved neighbour, then each further column all at once from the
@@ -72,7 +72,6 @@ POINT_SECONDS = {"scan": 0.2, "continuation": 0.005}
 #: bytes per grid point: the rows, the meshgrid of the scan and the result's columns
 POINT_BYTES = 8 * (2 * N_FIELDS + 4)
 
-# --- the public driver and its result -----------------------------------------------------------------
 #: the grid's axes, and the fields every point has (NaN where its status is not 0)
 AXES = ("eps", "theta0")
 VALUES = ("vartheta0", "release_time", "apex_height", "spring_peak_height", "spring_peak_time")
@@ -360,8 +359,8 @@ def takeoff_map(
         "continuation" (default) solves the first column along eps by Newton from each solved neighbour,
         then every further column at once: each point's root extrapolated from its row's solved columns,
         refined by the secant method on the vectorised ensemble kernel, accepted when the secant's two
-        points lie within :data:`map_batch.STEP` of it; where the lifted form's Richardson error estimate
-        exceeds :data:`map_batch.GATE` the point is re-solved in the polar form, and where continuation
+        points lie within :data:`continuation.STEP` of it; where the lifted form's Richardson error estimate
+        exceeds :data:`continuation.GATE` the point is re-solved in the polar form, and where continuation
         fails or the neighbour has no takeoff it runs the full search.  Every value then equals
         solve_takeoff's (started at the map's root) to 1e-10, but a second takeoff that appears between
         neighbours goes unnoticed.  "scan" runs solve_takeoff's whole search at every point (its scan of
