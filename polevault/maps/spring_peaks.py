@@ -87,8 +87,8 @@ def _flags(x, y, yd, pyd, searching):
 
 
 @numba.njit(cache=True, nogil=True)
-def _advance(k, n_steps, x, y, xd, yd, w, previous, eps, state, searching, safe, until, turn, turn_k):
-    """After step k: each vault fails, turns (its state before the step, ``previous``, kept for the
+def _advance(k, n_steps, x, y, xd, yd, w, px, py, pxd, pyd, pw, eps, state, searching, safe, until, turn, turn_k):
+    """After step k: each vault fails, turns (its state before the step, ``px`` to ``pw``, kept for the
     refinement) or is done; done ones are parked.  Returns (vaults done now, first step after which a
     turned vault may be done)."""
     done, due = 0, n_steps + 1
@@ -100,9 +100,8 @@ def _advance(k, n_steps, x, y, xd, yd, w, previous, eps, state, searching, safe,
         healthy = _R2_MIN <= r2 and abs(x[i]) + abs(y[i]) + abs(xd[i]) + abs(yd[i]) + abs(w[i]) <= _BIG
         if not healthy:
             state[i] = _FAILED
-        elif s == _SEARCHING and previous[i, 3] > 0 and yd[i] <= 0:
-            for j in range(5):
-                turn[i, j] = previous[i, j]
+        elif s == _SEARCHING and pyd[i] > 0 and yd[i] <= 0:
+            turn[i, 0], turn[i, 1], turn[i, 2], turn[i, 3], turn[i, 4] = px[i], py[i], pxd[i], pyd[i], pw[i]
             turn_k[i] = k
             until[i] = 1 if safe[i] else min(n_steps, (k // _SEGMENT + 1) * _SEGMENT)
             state[i] = _TURNED
@@ -129,8 +128,7 @@ def peak_block(params, n_steps, step, t_max, t_peak, y_peak, found):
     """
     n = params.shape[0]
     x, y, xd, yd, w, eps = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    previous = np.empty((n, 5))  # each vault's state before the step
-    pyd = np.empty(n)  # its y' there, contiguous for the scan
+    px, py, pxd, pyd, pw = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)  # before the step
     state = np.zeros(n, dtype=np.int64)
     searching = np.ones(n, dtype=np.bool_)  # no turn yet (the vectorised scan's mask)
     safe = np.zeros(n, dtype=np.bool_)
@@ -145,18 +143,13 @@ def peak_block(params, n_steps, step, t_max, t_peak, y_peak, found):
             break
         t0, h = _step_span(k, n_steps, step, t_max)
         for i in range(n):
-            previous[i, 0], previous[i, 1], previous[i, 2], previous[i, 3], previous[i, 4] = (
-                x[i],
-                y[i],
-                xd[i],
-                yd[i],
-                w[i],
-            )
-            pyd[i] = yd[i]
+            px[i], py[i], pxd[i], pyd[i], pw[i] = x[i], y[i], xd[i], yd[i], w[i]
         step_block_lifted(h, eps, x, y, xd, yd, w)
         if _flags(x, y, yd, pyd, searching) == 0 and k + 1 < due:
             continue
-        done, due = _advance(k, n_steps, x, y, xd, yd, w, previous, eps, state, searching, safe, until, turn, turn_k)
+        done, due = _advance(
+            k, n_steps, x, y, xd, yd, w, px, py, pxd, pyd, pw, eps, state, searching, safe, until, turn, turn_k
+        )
         busy -= done
     u, z = np.empty(5), np.empty(5)
     for i in range(n):
