@@ -61,7 +61,7 @@ def _clearance() -> None:
 
 
 def _maps_steps() -> list:
-    from .maps import takeoff_map as maps
+    from .maps import point_search
     from .maps.takeoff_map import takeoff_map
 
     one, ok = np.ones(1), np.empty(1, dtype=np.bool_)
@@ -70,7 +70,7 @@ def _maps_steps() -> list:
         lambda: takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search="scan"),
         lambda: takeoff_map([0.1, 0.11], [math.pi / 6, 0.55], search="continuation"),
         # the polar spring peak of the points continuation's gate re-solves (none of the grid above)
-        lambda: maps.peak_points(
+        lambda: point_search.peak_points(
             0.1 * one, _VARTHETA0 * one, math.pi / 6 * one, 10, 0.1, 1.0, np.empty(1), np.empty(1), ok, 0, 1
         ),
     ]
@@ -136,7 +136,7 @@ _WHAT = {"maps": "the takeoff-map kernels", "clearance": "the clearance surrogat
 _STEPS = {"maps": _maps_steps, "clearance": _clearance_steps}
 #: functions ("module.name") whose index file in the cache shows that their group was compiled
 _MARKERS = {
-    "maps": ("maps.takeoff_map.solve_line", "maps.takeoff_map.solve_points", "maps.takeoff_map.peak_points"),
+    "maps": ("maps.point_search.solve_line", "maps.point_search.solve_points", "maps.point_search.peak_points"),
     "clearance": ("uncertainty.clearance.surrogate_sums", "uncertainty.stream_kernel.fill_standard_normals"),
 }
 
