@@ -63,6 +63,9 @@ KEPT = {"kernels": "model.kernels"}
 class MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     """Finds ``polevault.<old>`` and loads it as the module it moved to (the same module object)."""
 
+    def __init__(self) -> None:
+        self._specs: dict = {}  # a moved module's name -> its own spec
+
     def find_spec(self, fullname, path=None, target=None):
         package, _, old = fullname.rpartition(".")
         if package == "polevault" and (old in MOVED or old in KEPT):
@@ -78,10 +81,14 @@ class MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
                 DeprecationWarning,
                 stacklevel=2,  # the import statement (warnings skips the import machinery's frames)
             )
-        return importlib.import_module(new)
+        module = importlib.import_module(new)
+        self._specs[module.__name__] = module.__spec__
+        return module
 
-    def exec_module(self, module) -> None:  # the module it moved to is loaded already
-        pass
+    def exec_module(self, module) -> None:
+        """The module it moved to is loaded already; the import machinery has just set its ``__spec__`` to
+        the old name's: give it its own back (a relative import inside it checks __spec__.parent)."""
+        module.__spec__ = self._specs[module.__name__]
 
 
 def install() -> None:

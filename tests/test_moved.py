@@ -17,6 +17,10 @@ def test_an_old_module_path_is_the_new_module_with_a_warning(old):
     with pytest.warns(DeprecationWarning, match=rf"^polevault\.{old} moved to polevault\.{_moved.MOVED[old]}: "):
         got = importlib.import_module(f"polevault.{old}")
     assert got is new
+    assert got.__spec__.name == f"polevault.{_moved.MOVED[old]}"  # its own spec: relative imports inside work
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # e.g. ImportWarning: __package__ != __spec__.parent
+        importlib.import_module(".study", "polevault.uncertainty")
 
 
 def test_the_former_plots_module_names_are_forwarded_with_a_warning():

@@ -28,6 +28,7 @@ from numba.extending import intrinsic, register_jitable
 # np.random.Generator support; the bit-for-bit test would catch a difference)
 from numba.np.random._constants import fi_double, ki_double, wi_double, ziggurat_nor_inv_r, ziggurat_nor_r
 
+from ..model import kernels  # noqa: F401  (the cache guard chooses the caches before the first @njit here)
 from .streams import BLOCK_ROWS
 
 _U = np.uint64

@@ -17,6 +17,7 @@ when it equals the default.
 from __future__ import annotations
 
 import inspect
+import sys
 import textwrap
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -247,6 +248,7 @@ def takes_study(*, without: tuple[str, ...] = (), **defaults) -> Callable:
         func.__signature__ = _signature(func, taken)
         #: the study keywords the driver receives in ``**study``, with their defaults (read by :func:`received`)
         func.study_keywords = {name: value for name, value in taken.items() if name not in listed}
+        _SIGNED[func.__code__] = func  # found by its body's code: the name a body calls it by may be rebound
         if target.__doc__ is not None:  # None under python -OO
             target.__doc__ = with_parameters(target.__doc__, [KEYWORDS[n].entry(v) for n, v in taken.items()])
         return target
@@ -278,9 +280,16 @@ def _signature(func: Callable, taken: Mapping) -> inspect.Signature:
     return sig.replace(parameters=params)
 
 
+#: the drivers signed by :func:`takes_study`, by the code of their bodies
+_SIGNED: dict = {}
+
+
 def received(driver: Callable, given: Mapping) -> dict:
     """The study keywords ``driver`` (signed by :func:`takes_study`) received in its ``**study``: those
-    ``given``, and every other it takes at its marked default, in the order of :data:`KEYWORDS`."""
+    ``given``, and every other it takes at its marked default, in the order of :data:`KEYWORDS`.  Called from
+    a signed driver's body, the driver is the one that body belongs to, whatever its module's name for
+    ``driver`` is bound to now (a wrapper, a test's stand-in)."""
+    driver = _SIGNED.get(sys._getframe(1).f_code, driver)
     check_names(driver, given)
     return {name: given.get(name, value) for name, value in driver.study_keywords.items()}
 
@@ -288,6 +297,7 @@ def received(driver: Callable, given: Mapping) -> dict:
 def check_names(driver: Callable, given: Mapping) -> None:
     """The ``TypeError`` Python raises for an unexpected keyword, for a name in ``given`` (a driver's
     ``**study``) that is not one of the study keywords ``driver`` takes."""
+    driver = _SIGNED.get(sys._getframe(1).f_code, driver)
     for name in given:
         if name not in driver.study_keywords:
             raise TypeError(f"{driver.__qualname__}() got an unexpected keyword argument {name!r}")
