@@ -26,6 +26,11 @@ _EXPORTS = {
     "TruncatedNormal": "uncertainty.distributions",
     "Uniform": "uncertainty.distributions",
     "IntegrationError": "model.integrate",
+    "NoTakeoff": "model.takeoff",
+    "AmbiguousTakeoff": "model.takeoff",
+    "Status": "runtime.status",
+    "MapStatus": "runtime.status",
+    "PointOutcome": "runtime.status",
     "Moments": "uncertainty.moments",
     "monte_carlo": "uncertainty.montecarlo",
     "release_samples": "uncertainty.montecarlo",
@@ -89,6 +94,11 @@ else:  # the command needs the kernels at once: check and load them here,
         from .model import kernels  # noqa: F401
 
 __all__ = [
+    "AmbiguousTakeoff",
+    "MapStatus",
+    "NoTakeoff",
+    "PointOutcome",
+    "Status",
     "Clearance",
     "IntegrationError",
     "LogNormal",

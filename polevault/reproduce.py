@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .model import parameters
 from .model.takeoff import solve_takeoff
 from .plots import figures
 from .plots import sobol as sobol_plots
@@ -95,7 +96,7 @@ def _reproduce(
     t_start = time.perf_counter()
 
     say("takeoff: solving the boundary-value problem")
-    tk = solve_takeoff(0.1, math.pi / 6, dt=dt)
+    tk = solve_takeoff(parameters.PAPER["eps"], parameters.PAPER["theta0"], dt=dt)
     figures.save(
         figures.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png", stage=stage
     )

@@ -135,7 +135,7 @@ def test_stiffness_none_returns_the_ideal_pole():
     v = pv.Vaulter(80.0, 5.0, 9.5, math.radians(30.0), None)
     k = v.solve().stiffness
     done = v.solve()
-    assert abs(xdot_at_release(done.eps, done.vartheta0, done.theta0)) < STIFFNESS_TOL
+    assert abs(xdot_at_release(eps=done.eps, theta0=done.theta0, vartheta0=done.vartheta0)) < STIFFNESS_TOL
     # independently: SI integration to the release (the spring back at R0, growing) has no horizontal velocity
     release = lambda t, u: math.hypot(u[0], u[1]) - 5.0  # noqa: E731
     release.terminal, release.direction = True, 1

@@ -11,6 +11,7 @@ import warnings
 
 import numpy as np
 
+from ..model import parameters
 from ..runtime import validate
 from .vaulter import PRESETS, Vaulter
 
@@ -37,7 +38,7 @@ WORLD_RECORD_WOMEN = {
     "event": "women's",
 }
 #: the paper's nominal vault (Table 1): eps = 0.1, theta0 = pi/6, vartheta0 solved (0.432)
-PAPER = {"eps": 0.1, "theta0": math.pi / 6}
+PAPER = parameters.PAPER
 #: run-up speeds (m/s) of the sweep set beside Linthorne & Weetman's
 SWEEP_SPEEDS = tuple(np.round(np.arange(4.5, 8.51, 0.5), 2))
 

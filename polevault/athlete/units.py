@@ -74,7 +74,7 @@ def model_result_to_physical(result, vaulter) -> dict:
 def takeoff_to_physical(tk, vaulter) -> dict:
     """A :class:`~polevault.Takeoff` in SI: the vaulter (its solved unknown filled in), the release, the
     apexes and the speed at release (|(x', y')| at r = 1), names carrying the unit."""
-    v = matching_vaulter(vaulter, tk.eps, tk.vartheta0, tk.theta0)
+    v = matching_vaulter(vaulter, eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0)
     rel = tk.release
     out = {
         **v.to_dict(),
@@ -100,7 +100,7 @@ def _release_kinds() -> dict:
 def trajectory_to_physical(tr, vaulter) -> dict:
     """A :class:`~polevault.Trajectory` in SI: read-only arrays ``t_s``, ``x_m``, ``xdot_mps``, ``r_m``,
     ``theta_rad``, ``thetadot_per_s`` ..., the release and apex, and the vaulter."""
-    v = matching_vaulter(vaulter, tr.eps, tr.vartheta0, tr.theta0)
+    v = matching_vaulter(vaulter, eps=tr.eps, theta0=tr.theta0, vartheta0=tr.vartheta0)
     names = ("t", "r", "rdot", "theta", "thetadot", "x", "y", "xdot", "ydot")
     out = {**v.to_dict(), "mode": tr.mode, "n_pole": tr.n_pole, **convert({n: getattr(tr, n) for n in names}, v)}
     out["release_time_s"] = to_si(tr.release_time, "time", v)
@@ -123,7 +123,7 @@ def moments_to_physical(mo, vaulter) -> dict:
     stiffness or speed about that nominal, so its SI spread is the nondimensional spread times the scale.
     """
     p = mo.problem
-    v = matching_vaulter(vaulter, p["eps"], p["vartheta0"], p["theta0"])
+    v = matching_vaulter(vaulter, eps=p["eps"], theta0=p["theta0"], vartheta0=p["vartheta0"])
     out = {**v.to_dict(), "method": mo.method, "mode": mo.mode, "n": mo.n, "n_failed": mo.n_failed}
     out["t_s"] = to_si(mo.t, "time", v)
     for name in ("mean_x", "std_x", "mean_y", "std_y"):
@@ -148,7 +148,7 @@ def sobol_to_physical(res, vaulter) -> dict:
     """A :class:`~polevault.SobolResult` in SI: the indices are ratios of variances (unitless, as they
     are), the times ``t_s`` and each output's variance in its unit squared (``variance_apex_m2``, ...)."""
     p = res.problem
-    v = matching_vaulter(vaulter, p["eps"], p["vartheta0"], p["theta0"])
+    v = matching_vaulter(vaulter, eps=p["eps"], theta0=p["theta0"], vartheta0=p["vartheta0"])
     out = {**v.to_dict(), "method": res.method, "params": list(res.params), "first": res.first, "total": res.total}
     out["t_s"] = None if res.t is None else to_si(res.t, "time", v)
     for name, var in res.variance.items():

@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass, fields, replace
 import numpy as np
 
 from ..model.integrate import IntegrationError
+from ..model.takeoff import T_MAX
 from ..runtime import validate
 from .si import convert, si_name, to_si
 
@@ -373,7 +374,7 @@ class Vaulter:
         _warn_range(unknown, value, stacklevel=3)
         return solved
 
-    def takeoff(self, *, dt: float = 1e-3, t_max: float = 30.0):
+    def takeoff(self, *, dt: float = 1e-3, t_max: float = T_MAX):
         """The :class:`~polevault.Takeoff` of the completed vaulter (nondimensional; ``.to_physical(self)``
         gives SI).  A complete vaulter must already be ideal: ValueError otherwise, naming the speed."""
         from ..model.takeoff import SEARCH_RANGE, solve_takeoff
@@ -391,7 +392,7 @@ class Vaulter:
             )
         return tk
 
-    def vault(self, *, dt: float = 1e-3, t_max: float = 30.0) -> "Vault":
+    def vault(self, *, dt: float = 1e-3, t_max: float = T_MAX) -> "Vault":
         """This athlete's own vault: the release-mode trajectory of its speed, plant angle and pole, ideal
         or not (an unknown is solved first, as :meth:`solve`).
 
@@ -533,7 +534,9 @@ class Vault:
         ``release_y_m``, ``release_xdot_mps``, ``release_ydot_mps``, ``release_speed_mps`` (|(x', y')|),
         ``apex_height_m``, ``apex_time_s``, ``spring_peak_height_m``, ``spring_peak_time_s``, ``outcome`` and
         the scales.  ``vaulter`` defaults to the vault's own; another athlete is refused (ValueError)."""
-        v = matching_vaulter(self.vaulter if vaulter is None else vaulter, self.eps, self.vartheta0, self.theta0)
+        v = matching_vaulter(
+            self.vaulter if vaulter is None else vaulter, eps=self.eps, theta0=self.theta0, vartheta0=self.vartheta0
+        )
         rel = self.release
         kinds = {"release_x": "length", "release_y": "length", "release_xdot": "speed", "release_ydot": "speed"}
         return {
@@ -572,7 +575,7 @@ def _quiet_replace(v: Vaulter, **changes) -> Vaulter:
         return replace(v, **changes)
 
 
-def xdot_at_release(eps: float, vartheta0: float, theta0: float, *, dt: float = 1e-3) -> float:
+def xdot_at_release(*, eps: float, theta0: float, vartheta0: float, dt: float = 1e-3) -> float:
     """x'_f, the horizontal velocity at release (nondimensional) of one vault."""
     from ..model.parameters import SPACE
     from ..model.takeoff import release
@@ -596,7 +599,7 @@ def _solve_stiffness(v: Vaulter) -> float:
     froude, theta0 = v.froude, v.plant_angle
 
     def f(eps: float) -> float:
-        return xdot_at_release(eps, math.sqrt(froude * eps), theta0)
+        return xdot_at_release(eps=eps, theta0=theta0, vartheta0=math.sqrt(froude * eps))
 
     lo, hi = SEARCH_RANGE["eps"]
     grid = np.geomspace(lo * (1 + 1e-6), hi * (1 - 1e-6), STIFFNESS_SCAN)
@@ -655,7 +658,7 @@ def checked_vaulter(vaulter, argument: str = "vaulter"):
     )
 
 
-def matching_vaulter(vaulter, eps: float, vartheta0: float | None, theta0: float):
+def matching_vaulter(vaulter, *, eps: float, theta0: float, vartheta0: float | None):
     """The complete vaulter of a result with these nondimensional parameters, for ``vaulter``'s athlete.
 
     Its mass, pole length and g are ``vaulter``'s; its stiffness, speed and plant angle are the result's.

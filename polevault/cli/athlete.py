@@ -89,7 +89,7 @@ def athlete_line(vaulter, problem: dict) -> str:
     quantity the ideal takeoff solved for marked."""
     from ..athlete.units import matching_vaulter
 
-    done = matching_vaulter(vaulter, problem["eps"], problem["vartheta0"], problem["theta0"])
+    done = matching_vaulter(vaulter, eps=problem["eps"], theta0=problem["theta0"], vartheta0=problem["vartheta0"])
     solved = vaulter.unknown
     mark = {n: " (solved)" if n == solved else "" for n in _SOLVABLE}
     return (

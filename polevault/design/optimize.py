@@ -39,7 +39,7 @@ from ..athlete import units
 from ..athlete.vaulter import UNITS
 from ..model import integrate, kernels, march, rk4
 from ..model.parameters import SPACE
-from ..model.takeoff import SEARCH_RANGE
+from ..model.takeoff import SEARCH_RANGE, T_MAX
 from ..runtime import budget, validate
 from ..uncertainty import clearance, ensemble
 from ..uncertainty.study import Study
@@ -56,7 +56,6 @@ SCAN = {1: 9, 2: 7, 3: 5}
 _INFEASIBLE = 1e3
 _FD_STEP = 1e-5  # central differences, in the unit-scaled design (the bounds mapped onto [0, 1])
 _APEX = kernels.RELEASE_NAMES.index("apex")
-_T_MAX = 30.0  # the release horizon of the takeoff solver and of the sample kernel
 
 
 #: most points of a profile (each one objective evaluation per design variable)
@@ -442,7 +441,7 @@ def apex_derivatives(p: np.ndarray, dt: float) -> tuple[float, np.ndarray, np.nd
     p = np.array(p, dtype=float)
     z0 = np.empty(kernels.N_SENS2)
     kernels.initial_sens2(p, z0)
-    status, _, tau, event, _ = march.march(rk4.SENS2, z0, p, march.uniform_segments(_T_MAX, dt), True)
+    status, _, tau, event, _ = march.march(rk4.SENS2, z0, p, march.uniform_segments(T_MAX, dt), True)
     integrate.raise_for_status(status, tau, SPACE.where(p))
     out = np.empty(kernels.N_RELEASE * (1 + kernels.N_PARAM + kernels.N_PAIR))
     kernels.release_sens2(tau, event, p, out)

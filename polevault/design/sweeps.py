@@ -35,7 +35,8 @@ from ..model import kernels
 from ..model.parameters import SPACE
 from ..runtime import budget, outputs, tables, validate
 from ..runtime import progress as _progress
-from ..uncertainty import collocation, distributions
+from ..runtime.status import PointOutcome
+from ..uncertainty import distributions
 from ..uncertainty import ensemble as samples
 from ..uncertainty.study import MODES, RANDOM_DEFAULT, Study, check_fixed
 from ..uncertainty.study_keywords import check_names, takes_study
@@ -46,7 +47,7 @@ if TYPE_CHECKING:
 METHODS = ("pm1", "pm2", "collocation", "mc")
 #: the summaries of x(t) and y(t) a sweep can report (mean and std at the last output time)
 CURVES = ("x", "y")
-STATUSES = ("ok", "warning", "failed")
+STATUSES = tuple(outcome.value for outcome in PointOutcome)
 #: seconds one point's takeoff search and perturbation trajectory take at dt = 1e-3 (measured ~0.09 s on a
 #: 2-core x86-64 machine, 2026), for the duration warning of large sweeps
 POINT_SECONDS = 0.1
@@ -270,7 +271,7 @@ def evaluate(point: Point) -> dict:
     solve = point.keywords.get("_solve")
     names = columns(list(point.values), point.outputs, solve)
     row = {**point.values, **dict.fromkeys(names[len(point.values) :], math.nan)}
-    row.update(n_failed=0, status="ok", reason="")
+    row.update(n_failed=0, status=PointOutcome.OK.value, reason="")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -281,11 +282,14 @@ def evaluate(point: Point) -> dict:
             row.update(_nominal(study))
             res = run_method(study, point.method, n=point.n, q=point.q, seed=point.seed)
         except POINT_ERRORS as err:
-            row.update(status="failed", reason=_one_line(f"{type(err).__name__}: {err}"))
+            row.update(status=PointOutcome.FAILED.value, reason=_one_line(f"{type(err).__name__}: {err}"))
             return row
     row.update(_statistics(res, point.outputs), n_failed=int(res.n_failed))
     if caught:
-        row.update(status="warning", reason=_one_line("; ".join(dict.fromkeys(str(w.message) for w in caught))))
+        row.update(
+            status=PointOutcome.WARNING.value,
+            reason=_one_line("; ".join(dict.fromkeys(str(w.message) for w in caught))),
+        )
     return row
 
 
@@ -367,7 +371,7 @@ class SweepResult:
     @property
     def failed(self) -> tuple:
         """The rows of the points that failed."""
-        return tuple(r for r in self.rows if r["status"] == "failed")
+        return tuple(r for r in self.rows if r["status"] == PointOutcome.FAILED.value)
 
     def column(self, name: str) -> np.ndarray:
         """The values of one numeric column, in row order (a read-only float array)."""
@@ -588,7 +592,7 @@ def sweep(
         worker_timeout = distributed.check_worker_timeout(worker_timeout)
     check_names(sweep, study)
     n = validate.integer("n", n, 2)
-    q = validate.integer("q", q, 2, collocation.Q_MAX)  # every point's collocation would refuse more
+    q = validate.integer("q", q, 2, distributions.Q_MAX)  # every point's collocation would refuse more
     seed = validate.integer("seed", seed, 0)
     outputs_ = _check_outputs(outputs, mode)
     keywords = {**study, "mode": mode}

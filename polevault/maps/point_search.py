@@ -16,8 +16,6 @@ Each point's result is one row of :data:`N_FIELDS` floats, indexed by the ``F_*`
 from __future__ import annotations
 
 import math
-from enum import IntEnum
-from types import MappingProxyType
 
 import numba
 import numpy as np
@@ -36,33 +34,11 @@ from ..model.kernels import (
     release_sens1,
     step_state,
 )
+from ..runtime.status import MAP_MESSAGES, MapStatus
 from . import continuation, spring_peaks
 
-
-class MapStatus(IntEnum):
-    """Why a grid point has (or has not) an ideal takeoff."""
-
-    OK = 0  # exactly one takeoff in the searched range
-    NO_SIGN_CHANGE = 1  # x'_f keeps one sign over the searched range
-    DISCONTINUOUS = 2  # x'_f changes sign only across jumps of the release map
-    AMBIGUOUS = 3  # several takeoffs in the searched range
-    NOT_CONVERGED = 4  # Newton's budget (max_iter) ran out inside the bracket
-    INTEGRATION_FAILED = 5  # the vault fails (no release, collapse) at every scanned vartheta0
-    NO_SPRING_PEAK = 6  # the solved vault has no peak on the spring within t_max
-
-
-#: the one table of messages, per map status
-MESSAGES = MappingProxyType(
-    {
-        int(MapStatus.OK): "ideal takeoff found",
-        int(MapStatus.NO_SIGN_CHANGE): "no takeoff: x'_f does not change sign in the searched vartheta0 range",
-        int(MapStatus.DISCONTINUOUS): "no takeoff: x'_f changes sign only across jumps of the release map",
-        int(MapStatus.AMBIGUOUS): "several takeoffs in the searched vartheta0 range (ambiguous)",
-        int(MapStatus.NOT_CONVERGED): "Newton's iteration budget ran out before |x'_f| <= tol",
-        int(MapStatus.INTEGRATION_FAILED): "the integration fails at every scanned vartheta0",
-        int(MapStatus.NO_SPRING_PEAK): "the solved vault has no peak on the spring within t_max",
-    }
-)
+#: code -> message of a map point's status (:class:`~polevault.runtime.status.MapStatus`)
+MESSAGES = MAP_MESSAGES
 
 _OK, _NO_SIGN_CHANGE, _DISCONTINUOUS, _AMBIGUOUS, _NOT_CONVERGED, _FAILED, _NO_PEAK = (int(s) for s in MapStatus)
 

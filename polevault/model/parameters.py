@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -180,3 +181,6 @@ class ParameterSpace(Mapping):
 
 #: the model's parameter space, in the order of the generated kernels
 SPACE = ParameterSpace(kernels.PARAM_NAMES, _SPEC)
+#: the paper's nominal vault (Table 1): the defaults of the parameters that have one (eps 0.1, theta0 pi/6;
+#: vartheta0 is solved by the ideal takeoff, 0.432)
+PAPER = MappingProxyType({name: p.default for name, p in SPACE.items() if p.default is not None})

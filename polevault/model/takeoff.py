@@ -26,7 +26,8 @@ from .parameters import SPACE
 UNKNOWNS = ("vartheta0", "theta0", "eps")
 #: search ranges (open at the bounds) of each unknown
 SEARCH_RANGE = {"vartheta0": (0.05, 3.0), "theta0": (math.radians(5.0), math.radians(85.0)), "eps": (0.005, 0.6)}
-#: default horizon within which the release must happen
+#: the horizon within which the release must happen: the one default of every solver, trajectory and
+#: ensemble (nondimensional time; the paper's vaults release by tau of about 3)
 T_MAX = 30.0
 _XDOT = kernels.RELEASE_NAMES.index("xdot_f")  # row of x'_f in Release.gradient
 #: default largest Richardson estimate of a takeoff's error (see :func:`solve_takeoff`'s ``accuracy``):
@@ -281,7 +282,9 @@ def solve_takeoff(
     """
     accuracy = None if accuracy is None else validate.positive("accuracy", accuracy)
     with _peak_compiling_ahead():
-        pick, others = _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max)
+        pick, others = _solve(
+            eps, theta0, vartheta0, unknown=unknown, dt=dt, tol=tol, max_iter=max_iter, start=start, t_max=t_max
+        )
     rel, peak, step, error = _accurate(unknown, pick.rel, dt, t_max, tol, max_iter, accuracy)
     return _takeoff(unknown, rel, peak, step, error, len(pick.residuals), pick.residuals, others)
 
@@ -308,10 +311,12 @@ def ideal_release(
     """The :class:`Release` of the ideal takeoff, as :func:`solve_takeoff` solves it, without the
     spring peak and the other reporting: for drivers that need only the solved parameters and where and
     when the nominal vault releases (a cold start then compiles no spring-peak kernels)."""
-    return _solve(eps, theta0, unknown, vartheta0, dt, 1e-12, 40, None, t_max)[0].rel
+    return _solve(eps, theta0, vartheta0, unknown=unknown, dt=dt, tol=1e-12, max_iter=40, start=None, t_max=t_max)[
+        0
+    ].rel
 
 
-def _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max) -> tuple[_Bracket, tuple]:
+def _solve(eps, theta0, vartheta0, *, unknown, dt, tol, max_iter, start, t_max) -> tuple[_Bracket, tuple]:
     """The chosen root's bracket and the other roots found (validation, scan, Newton per bracket)."""
     validate.choice("unknown", unknown, UNKNOWNS)
     t_max = validate.positive("t_max", t_max)

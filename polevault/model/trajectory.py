@@ -10,6 +10,7 @@ import numpy as np
 from ..runtime import budget, validate
 from . import integrate, kernels, march, physical, rk4
 from .parameters import SPACE
+from .takeoff import T_MAX
 
 MODES = ("release", "spring")
 
@@ -81,7 +82,7 @@ def simulate(
     mode: str = "release",
     t_end: float | None = None,
     dt: float = 1e-3,
-    t_max: float = 30.0,
+    t_max: float = T_MAX,
 ) -> Trajectory:
     """Integrate one vault with RK4.
 
@@ -111,7 +112,7 @@ def simulate(
         from .takeoff import ideal_release
 
         vartheta0 = SPACE.values(ideal_release(eps, theta0, dt=dt).p)["vartheta0"]
-    eps, vartheta0, theta0 = _nominal(eps, vartheta0, theta0)
+    eps, theta0, vartheta0 = _nominal(eps=eps, theta0=theta0, vartheta0=vartheta0)
     if t_end is not None:
         t_end = validate.positive("t_end", t_end)
     # not checked against t_end: the steps are shortened to land on it (a t_end < dt is one short step)
@@ -170,9 +171,11 @@ def _kept_pole(s0, p, t_max, dt, count, tau, event) -> tuple[np.ndarray, np.ndar
     return pole_t, np.vstack([pole_s, event])
 
 
-def _nominal(eps, vartheta0, theta0) -> tuple[float, float, float]:
-    """The validated nominal parameters, checked in this order (the first bad one is reported)."""
-    return SPACE.check("eps", eps), SPACE.check("vartheta0", vartheta0), SPACE.check("theta0", theta0)
+def _nominal(*, eps, theta0, vartheta0) -> tuple[float, float, float]:
+    """The validated nominal (eps, theta0, vartheta0), checked in the kernels' slot order (the first bad one
+    is reported)."""
+    eps, vartheta0 = SPACE.check("eps", eps), SPACE.check("vartheta0", vartheta0)
+    return eps, SPACE.check("theta0", theta0), vartheta0
 
 
 def _require(points: int, what: str, per_point: int = BYTES_PER_POINT) -> None:
@@ -248,7 +251,7 @@ def spring_outputs(
     dict
         ``"t"`` (G,) and ``"x"``, ``"y"``, ``"xdot"``, ``"ydot"`` (G,) each (``kernels.OUTPUT_NAMES``).
     """
-    eps, vartheta0, theta0 = _nominal(eps, vartheta0, theta0)
+    eps, theta0, vartheta0 = _nominal(eps=eps, theta0=theta0, vartheta0=vartheta0)
     t = validate.times(t)
     dt = validate.dt(dt)
     p = SPACE.vector(eps=eps, vartheta0=vartheta0, theta0=theta0)

@@ -44,7 +44,7 @@ def trajectory_figure(
     if vaulter is not None:
         from ..athlete.units import matching_vaulter
 
-        v = matching_vaulter(vaulter, traj.eps, traj.vartheta0, traj.theta0)
+        v = matching_vaulter(vaulter, eps=traj.eps, theta0=traj.theta0, vartheta0=traj.vartheta0)
         length, time, unit = v.length_scale, v.time_scale, " m"
     plt = _pyplot()
     if ax is None:

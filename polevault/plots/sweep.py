@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from ..runtime import outputs, validate
+from ..runtime.status import PointOutcome
 from . import figures
 from .figures import _pyplot
 
@@ -75,7 +76,7 @@ def table(result, value: str, vaulter=None) -> tuple[str, str, np.ndarray, np.nd
     for row in rows:
         i, j = np.searchsorted(ys, row[yname]), np.searchsorted(xs, row[xname])
         z[i, j] = row[value]
-        failed[i, j] = row["status"] == "failed"
+        failed[i, j] = row["status"] == PointOutcome.FAILED.value
     return xname, yname, xs, ys, z, failed
 
 

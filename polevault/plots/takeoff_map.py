@@ -8,12 +8,13 @@ import math
 import numpy as np
 
 from ..maps.takeoff_map import AXES, MESSAGES, VALUES
+from ..model.parameters import PAPER
 from ..runtime import outputs
 from . import figures
 from .figures import _pyplot
 
 #: the paper's ideal takeoff (eps, theta0, vartheta0), marked on the maps
-PAPER_POINT = (0.1, math.pi / 6, 0.432)
+PAPER_POINT = (PAPER["eps"], PAPER["theta0"], 0.432)
 #: filled contour bands of a panel (about: the levels are matplotlib's "nice" numbers)
 BANDS = 12
 #: a panel's bands end at this quantile of its values when the values above it span a long tail

@@ -34,6 +34,7 @@ from ..model import integrate, kernels
 from ..runtime import budget, validate
 from . import streams
 from .ensemble import (
+    CHUNK,
     compiling_ahead,
     default_threads,
     integrate_blocks,
@@ -53,7 +54,6 @@ METHODS = ("mc", "pm1", "pm2", "collocation")
 #: one draw of the apex surrogate (the jitted stream, the transform and the polynomial; measured 40-60 ns
 #: on the 2-core development machine, under load; for the duration warning only)
 NS_PER_DRAW = 100.0
-CHUNK = 1 << 15  # samples (or surrogate draws) per chunk: bounds the memory of any n
 Q_DEFAULT = 7  # nodes per random parameter of the collocation surrogate (a polynomial of degree 6 in each)
 _APEX = kernels.RELEASE_NAMES.index("apex")
 
@@ -120,7 +120,7 @@ class Clearance:
 
         v = result_vaulter(self.vaulter, vaulter)
         p = self.problem
-        v = matching_vaulter(v, p["eps"], p["vartheta0"], p["theta0"])
+        v = matching_vaulter(v, eps=p["eps"], theta0=p["theta0"], vartheta0=p["vartheta0"])
         r0 = v.length_scale
         return {
             **v.to_dict(),

@@ -34,8 +34,6 @@ from .ensemble import (
 from .study import Study, correlated, scaled, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
 
-Q_MAX = 20
-
 
 @dataclass(frozen=True)
 class TensorRule:
@@ -104,7 +102,7 @@ def collocation(sigma=SIGMA, *, q: int = 5, **study) -> moments.Moments:
         Nodes per random parameter with a spread, 2 to 20 (q^d model runs).
     """
     keywords = received(collocation, study)
-    q = validate.integer("q", q, 2, Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
+    q = validate.integer("q", q, 2, distributions.Q_MAX)  # one node is the nominal point alone: std 0 for any sigma
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
         # at a fine step the nominal takeoff solve is part of the run: estimated (and warned) before it
         estimated = warn_before_study(

@@ -406,6 +406,11 @@ def step_grid(prob: study.Study, t_max: float = T_MAX) -> tuple[np.ndarray, np.n
     return times, index
 
 
+#: samples drawn and integrated per chunk of an ensemble (a multiple of moments.BLOCK): bounds the memory of
+#: any n (Monte Carlo, clearance)
+CHUNK = 1 << 15
+
+
 #: what to lower when an ensemble cannot finish: its sample count, named in the API and on the command line
 N_OPTION = "`n` (`--n` on the command line)"
 

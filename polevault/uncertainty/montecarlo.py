@@ -21,6 +21,7 @@ from ..runtime import budget, validate
 from ..runtime import progress as _progress
 from . import moments
 from .ensemble import (
+    CHUNK,
     INVALID,
     compile_reduction,
     compiling_ahead,
@@ -35,8 +36,6 @@ from .ensemble import (
 from .mc_blocks import check_chunk_memory, chunk_blocks, reduce_range
 from .study import Study, draw_range, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
-
-CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
 
 
 @takes_study()

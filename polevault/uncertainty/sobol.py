@@ -44,7 +44,7 @@ from ..model.parameters import SPACE
 from ..runtime import budget, validate
 from ..runtime import progress as _progress
 from ..runtime.status import SUCCESS
-from . import moments, streams
+from . import distributions, moments, streams
 from .ensemble import INVALID, compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
 from .study import Study, study_of, valid_mask
 from .study_keywords import SIGMA, plain, received, takes_study
@@ -66,7 +66,6 @@ MIN_BOOT_BLOCKS = 20
 #: most groups the bootstrap resamples: beyond 1024 blocks, aligned groups of 2^k blocks are merged
 #: first (in tree order), so its memory stays bounded however long the run
 BOOT_GROUPS = 1024
-Q_MAX = 20
 
 
 # ------------------------------------------------------------------------------------------- models
@@ -490,7 +489,7 @@ def _checked(method, q, n, seed, n_boot, level, chunk, progress, client=None) ->
             )
     checked = (
         method,
-        validate.integer("q", q, 2, Q_MAX),
+        validate.integer("q", q, 2, distributions.Q_MAX),
         validate.integer("n", n, 2),
         validate.integer("seed", seed, 0),
         validate.integer("n_boot", n_boot, 1, se.BOOT_MAX),
