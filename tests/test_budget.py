@@ -121,9 +121,9 @@ def test_the_ensemble_estimate_counts_the_takeoff_solve_and_warns_before_it(monk
     monkeypatch.setattr(budget, "WARN_SECONDS", 1.0)
     real = takeoff._solve
 
-    def fine_solve_comes_after_the_warning(eps, theta0, unknown, vartheta0, dt, *rest):
+    def fine_solve_comes_after_the_warning(eps, theta0, vartheta0, *, dt, **rest):
         assert dt >= 1e-3, f"the takeoff was solved at dt = {dt:g} before any warning"
-        return real(eps, theta0, unknown, vartheta0, dt, *rest)
+        return real(eps, theta0, vartheta0, dt=dt, **rest)
 
     monkeypatch.setattr(takeoff, "_solve", fine_solve_comes_after_the_warning)
     seconds = _estimate_seconds(run)
