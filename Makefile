@@ -28,7 +28,7 @@ EXTRA_NAMES := units distributed tables derive
 EXTRAS_SPEC = -e '.[$(EXTRAS)]'
 comma := ,
 
-.PHONY: reproduce test lint warm regenerate-equations check-generated bench clean extras
+.PHONY: reproduce test lint typecheck warm regenerate-equations check-generated bench clean extras
 
 # a venv without pip (ensurepip alone takes 3 s), uv put in by the interpreter's pip (>= 22.3 for --python);
 # without them, pip in the venv
@@ -77,8 +77,12 @@ lint: $(VENV)/.stamp-test  ## ruff: lint, and check the formatting (`ruff format
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
-test: $(VENV)/.stamp-test  ## set up with the test extras, lint, then run the test suite
+typecheck: $(VENV)/.stamp-test  ## mypy: type-check the package (the settings: [tool.mypy] in pyproject.toml)
+	$(VENV)/bin/mypy
+
+test: $(VENV)/.stamp-test  ## set up with the test extras, lint and type-check, then run the test suite
 	@$(MAKE) --no-print-directory lint
+	@$(MAKE) --no-print-directory typecheck
 	@$(MAKE) --no-print-directory warm
 	$(RUN) -m pytest -q --hypothesis-profile=ci -n $(TEST_JOBS) --dist loadfile -m "not exclusive"
 	$(RUN) -m pytest -q --hypothesis-profile=ci -m exclusive

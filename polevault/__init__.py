@@ -8,6 +8,7 @@ emitted as Numba kernels into :mod:`polevault.generated`; this package is the ru
 from __future__ import annotations
 
 import importlib as _importlib
+from typing import TYPE_CHECKING
 
 from . import _moved
 from .runtime import environment as _environment
@@ -15,6 +16,24 @@ from .runtime import environment as _environment
 _moved.install()  # the flat module paths of earlier versions import for one release, with a warning
 
 __version__ = _environment.VERSION
+
+if TYPE_CHECKING:  # what type checkers see of the lazy exports below (the same names, a test holds them equal)
+    from .athlete.vaulter import NoRelease, Vault, Vaulter
+    from .design.optimize import Optimum, optimize_takeoff
+    from .design.sweeps import SweepResult, sweep
+    from .maps.takeoff_map import TakeoffMap, takeoff_map
+    from .model import kernels
+    from .model.integrate import IntegrationError
+    from .model.takeoff import Takeoff, TakeoffAccuracyWarning, solve_takeoff
+    from .model.trajectory import Trajectory, simulate
+    from .uncertainty.clearance import Clearance, clearance_probability
+    from .uncertainty.collocation import collocation
+    from .uncertainty.distributions import LogNormal, Normal, TruncatedNormal, Uniform
+    from .uncertainty.moments import Moments
+    from .uncertainty.montecarlo import monte_carlo, release_samples
+    from .uncertainty.perturbation import PerturbationRangeWarning, perturbation
+    from .uncertainty.sobol import SobolResult, sobol
+    from .uncertainty.study import Study
 
 #: public name -> the module that defines it; loaded on first use (PEP 562), so ``import polevault`` loads
 #: no Numba until a kernel is needed
@@ -65,7 +84,7 @@ def _check_environment() -> None:
         _checked = True
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
     where = _EXPORTS.get(name) or _MODULES.get(name)
     if where is None:
         raise AttributeError(f"module 'polevault' has no attribute {name!r}")

@@ -28,6 +28,7 @@ IGNORED = (
     "__pycache__",
     ".pytest_cache",
     ".hypothesis",
+    ".mypy_cache",
     "out",
     "_work",
     "*.nbi",

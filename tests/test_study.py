@@ -11,8 +11,12 @@ import dataclasses
 import inspect
 import json
 import math
+import os
 import pickle
 import re
+import subprocess
+import sys
+import typing
 import warnings
 from pathlib import Path
 
@@ -440,3 +444,67 @@ def test_received_fills_the_marked_defaults_and_keeps_what_was_given():
     doc = driver.__doc__
     assert doc.index("n : int") < doc.index("sigma : ") < doc.index("dt : ") < doc.index("Returns\n-------")
     assert "mode : str, default 'release'" in doc
+
+
+# --- the study keywords for type checkers ------------------------------------------------------------
+def _typed(annotation: object) -> str:
+    """An annotation as written (the modules postpone theirs: strings, or ForwardRefs inside a TypedDict)."""
+    return annotation.__forward_arg__ if isinstance(annotation, typing.ForwardRef) else str(annotation)
+
+
+def test_the_typed_study_keywords_are_the_specs_names_and_annotations():
+    typed = stochastic.StudyKeywords
+    assert set(typed.__annotations__) == set(ALL_KEYWORDS)
+    assert not typed.__required_keys__  # every keyword may be left out
+    for name, spec in study_keywords.KEYWORDS.items():
+        assert _typed(typed.__annotations__[name]) == spec.annotation, name
+
+
+@pytest.mark.parametrize("name", TAKEN)
+def test_each_drivers_typed_study_is_the_keywords_its_study_receives(name):
+    """``**study: Unpack[...]`` names the TypedDict of exactly the study keywords the driver takes in its
+    ``**study`` (those its ``def`` lists itself, ``sigma`` first, are not in it)."""
+    driver = _driver(name)
+    func = driver.__init__ if name == "Study" else driver
+    match = re.fullmatch(r"Unpack\[(\w+)\]", func.__annotations__["study"])
+    assert match, func.__annotations__["study"]
+    typed = vars(sys.modules[func.__module__])[match[1]]
+    assert set(typed.__annotations__) == set(func.study_keywords), name
+    for key, annotation in typed.__annotations__.items():
+        assert _typed(annotation) == study_keywords.KEYWORDS[key].annotation, (name, key)
+
+
+def test_the_packages_exports_are_what_type_checkers_see():
+    """The lazy exports (``_EXPORTS``, loaded on first use) are imported under ``TYPE_CHECKING`` from the same
+    modules, so that a type checker sees each public name as it is."""
+    tree = ast.parse((PACKAGE / "__init__.py").read_text())
+    block = next(n for n in tree.body if isinstance(n, ast.If) and ast.unparse(n.test) == "TYPE_CHECKING")
+    seen = {(a.name, node.module) for node in block.body if isinstance(node, ast.ImportFrom) for a in node.names}
+    public = {
+        (name, where.rpartition(".")[0] or None) if name in pv._MODULES else (name, where)
+        for name, where in [*pv._EXPORTS.items(), *pv._MODULES.items()]
+    }
+    assert seen == public
+
+
+@pytest.mark.slow
+def test_mypy_flags_a_misspelled_study_keyword(tmp_path):
+    """A study keyword misspelled in a call is a type error (``**study: Unpack[...]``), one spelled right is
+    not."""
+    (tmp_path / "right.py").write_text("import polevault as pv\n\npv.monte_carlo(0.05, eps=0.1, mode='release')\n")
+    (tmp_path / "wrong.py").write_text("import polevault as pv\n\npv.monte_carlo(0.05, sigmaa=1)\n")
+    root = PACKAGE.parent
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} | {"MYPYPATH": str(root)}
+    for name, fails in (("right.py", False), ("wrong.py", True)):
+        done = subprocess.run(
+            # the package's modules are followed for their types, their own errors are the typecheck's
+            [sys.executable, "-m", "mypy", "--follow-imports=silent", "--no-error-summary", str(tmp_path / name)],
+            cwd=root,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert (done.returncode != 0) == fails, done.stdout + done.stderr
+        if fails:
+            assert re.search(r'wrong\.py:3: error: Unexpected keyword argument "sigmaa"', done.stdout), done.stdout

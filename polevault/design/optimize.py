@@ -31,7 +31,7 @@ import time
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Unpack
 
 import numpy as np
 
@@ -42,7 +42,7 @@ from ..model.parameters import SPACE
 from ..model.takeoff import SEARCH_RANGE
 from ..runtime import budget, validate
 from ..uncertainty import clearance, ensemble
-from ..uncertainty.study import Study
+from ..uncertainty.study import CoreKeywords, SigmaKeyword, Study
 from ..uncertainty.study_keywords import SIGMA, is_default, left_out, received, takes_study
 
 if TYPE_CHECKING:
@@ -170,6 +170,11 @@ class Optimum:
         return out
 
 
+class OptimizeKeywords(CoreKeywords, SigmaKeyword, total=False):
+    """The study keywords :func:`optimize_takeoff` takes in ``**study`` (all but ``t``, ``mode`` and its own
+    ``vaulter``)."""
+
+
 @takes_study(without=("t", "mode", "vaulter"))  # its vaulter asks the question in SI
 def optimize_takeoff(
     *,
@@ -185,7 +190,7 @@ def optimize_takeoff(
     seed: int = 0,
     profile_points: int = 0,
     vaulter: Vaulter | None = None,
-    **study,
+    **study: Unpack[OptimizeKeywords],
 ) -> Optimum:
     """Maximise E[h] - k std[h] or P(h > height) of the free-flight apex h over the design variables.
 

@@ -27,7 +27,7 @@ import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Unpack
 
 import numpy as np
 
@@ -37,7 +37,7 @@ from ..runtime import budget, outputs, tables, validate
 from ..runtime import progress as _progress
 from ..uncertainty import collocation, distributions
 from ..uncertainty import ensemble as samples
-from ..uncertainty.study import MODES, RANDOM_DEFAULT, Study, check_fixed
+from ..uncertainty.study import MODES, RANDOM_DEFAULT, CoreKeywords, GridKeyword, SigmaKeyword, Study, check_fixed
 from ..uncertainty.study_keywords import check_names, takes_study
 
 if TYPE_CHECKING:
@@ -520,6 +520,10 @@ def points(grid: Mapping, *, method: str, outputs_: Sequence[str], keywords: Map
         yield Point(dict(zip(names, combo)), axes, dict(keywords), method, tuple(outputs_), n, q, seed)
 
 
+class SweepKeywords(CoreKeywords, SigmaKeyword, GridKeyword, total=False):
+    """The study keywords :func:`sweep` takes in ``**study`` (all but its own ``mode`` and ``vaulter``)."""
+
+
 @takes_study(without=("mode", "vaulter"))  # its own: mode defaults to release, the vaulter's quantities are swept
 def sweep(
     grid: Mapping[str, Sequence[float]],
@@ -534,7 +538,7 @@ def sweep(
     mode: str = "release",
     vaulter=None,
     worker_timeout: float = 60.0,
-    **study,
+    **study: Unpack[SweepKeywords],
 ) -> SweepResult:
     """Run ``method`` at every point of the full-factorial ``grid``; one row per point.
 

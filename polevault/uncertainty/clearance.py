@@ -25,7 +25,7 @@ import math
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Unpack
 
 import numba
 import numpy as np
@@ -43,13 +43,19 @@ from .ensemble import (
     warn_work,
 )
 from .moments import plain
-from .study import Study, draw_range, study_of, valid_mask
+from .study import CoreKeywords, SigmaKeyword, Study, VaulterKeyword, draw_range, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
 
 METHODS = ("mc", "pm1", "pm2", "collocation")
+
+
+class ClearanceKeywords(CoreKeywords, SigmaKeyword, VaulterKeyword, total=False):
+    """The study keywords :func:`clearance_probability` takes (all but ``t`` and ``mode``: release mode)."""
+
+
 #: one draw of the apex surrogate (the jitted stream, the transform and the polynomial; measured 40-60 ns
 #: on the 2-core development machine, under load; for the duration warning only)
 NS_PER_DRAW = 100.0
@@ -133,7 +139,13 @@ class Clearance:
 
 @takes_study(without=("t", "mode"))
 def clearance_probability(
-    height, *, method: str = "mc", n: int = 100_000, seed: int = 0, q: int = Q_DEFAULT, **study
+    height: float,
+    *,
+    method: str = "mc",
+    n: int = 100_000,
+    seed: int = 0,
+    q: int = Q_DEFAULT,
+    **study: Unpack[ClearanceKeywords],
 ) -> Clearance:
     """P(apex > height): how likely the free-flight apex clears a bar at ``height``.
 

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import itertools
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Unpack
 
 import numpy as np
 
@@ -31,7 +33,7 @@ from .ensemble import (
     warn_before_study,
     warn_work,
 )
-from .study import Study, correlated, scaled, study_of, valid_mask
+from .study import DriverKeywords, Study, correlated, scaled, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
 
 Q_MAX = 20
@@ -88,7 +90,9 @@ def nodes(prob: Study, q: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @takes_study()
-def collocation(sigma=SIGMA, *, q: int = 5, **study) -> moments.Moments:
+def collocation(
+    sigma: float | Mapping[str, float] | Study = SIGMA, *, q: int = 5, **study: Unpack[DriverKeywords]
+) -> moments.Moments:
     """Collocation moments (method ``"gh{q}"``: a q-point Gauss rule per parameter, Gauss-Hermite for the
     paper's Gaussians): a :class:`polevault.Study` as ``sigma``, or ``sigma`` and the study keywords (below,
     as in every driver; a ``vaulter``'s athlete is kept by the result for ``to_physical()``).  The rule of

@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from collections.abc import Mapping
+from typing import Unpack
 
 import numba
 import numpy as np
@@ -33,7 +35,7 @@ from .ensemble import (
     warn_work,
 )
 from .mc_blocks import check_chunk_memory, chunk_blocks, reduce_range
-from .study import Study, draw_range, study_of, valid_mask
+from .study import CoreKeywords, DriverKeywords, Study, draw_range, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
 
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
@@ -41,7 +43,7 @@ CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments
 
 @takes_study()
 def monte_carlo(
-    sigma=SIGMA,
+    sigma: float | Mapping[str, float] | Study = SIGMA,
     n: int = 3000,
     *,
     seed: int = 0,
@@ -50,7 +52,7 @@ def monte_carlo(
     client=None,
     progress: bool | None = None,
     worker_timeout: float = 60.0,
-    **study,
+    **study: Unpack[DriverKeywords],
 ) -> moments.Moments:
     """Monte Carlo moments of x(t), y(t) (and of the release outcomes in release mode).
 
@@ -164,7 +166,9 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
 
 
 @takes_study(without=("vaulter", "t", "mode"))
-def release_samples(sigma=SIGMA, n: int = 3000, *, seed: int = 0, **study) -> tuple[np.ndarray, dict]:
+def release_samples(
+    sigma: float | Mapping[str, float] = SIGMA, n: int = 3000, *, seed: int = 0, **study: Unpack[CoreKeywords]
+) -> tuple[np.ndarray, dict]:
     """Per-sample release outcomes (n_ok, 6) in the order of ``kernels.RELEASE_NAMES``.
 
     The same draws as :func:`monte_carlo` with the same seed (and the same ``sigma`` or ``uncertain`` and

@@ -34,7 +34,9 @@ import functools
 import math
 import time
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Unpack
 
 import numpy as np
 
@@ -43,7 +45,7 @@ from ..model.kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_s
 from ..runtime import budget, validate
 from . import distributions, moments
 from .ensemble import T_MAX as T_RELEASE_MAX
-from .study import Study, correlated, scaled, study_of
+from .study import DriverKeywords, Study, correlated, scaled, study_of
 from .study_keywords import SIGMA, received, takes_study
 
 ORDERS = (1, 2)
@@ -282,7 +284,13 @@ def _joint_moments(study: Study):
 
 
 @takes_study()
-def perturbation(sigma=SIGMA, *, order: int = 1, check_range: bool = True, **study) -> moments.Moments:
+def perturbation(
+    sigma: float | Mapping[str, float] | Study = SIGMA,
+    *,
+    order: int = 1,
+    check_range: bool = True,
+    **study: Unpack[DriverKeywords],
+) -> moments.Moments:
     """Perturbation-method moments of x(t), y(t) (and of the release outcomes in release mode).
 
     A :class:`polevault.Study` as ``sigma``, or ``sigma`` and the study keywords (below, as in every

@@ -32,9 +32,9 @@ import dataclasses
 import math
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Unpack
 
 import numba
 import numpy as np
@@ -46,7 +46,7 @@ from ..runtime import progress as _progress
 from ..runtime.status import SUCCESS
 from . import moments, streams
 from .ensemble import INVALID, compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
-from .study import Study, study_of, valid_mask
+from .study import DriverKeywords, Study, study_of, valid_mask
 from .study_keywords import SIGMA, plain, received, takes_study
 
 if TYPE_CHECKING:
@@ -686,7 +686,7 @@ def _outputs(outputs, mode: str) -> tuple[str, ...]:
 
 @takes_study(mode="release")  # the release outcomes are its quantities of interest
 def sobol(
-    sigma=SIGMA,
+    sigma: float | Mapping[str, float] | Study = SIGMA,
     *,
     method: str = "collocation",
     q: int = 7,
@@ -700,7 +700,7 @@ def sobol(
     client=None,
     progress: bool | None = None,
     worker_timeout: float = 60.0,
-    **study,
+    **study: Unpack[DriverKeywords],
 ) -> SobolResult:
     """Sobol first-order and total indices of x(t), y(t) and the release outcomes.
 

@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import sys
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from types import FrameType
+from typing import TYPE_CHECKING, Any, TypedDict, Unpack
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..model import integrate
 from ..model.parameters import SPACE
@@ -38,6 +40,7 @@ from .study_keywords import (
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
+    from .distributions import Distribution
 
 N_GRID = 101
 SIGMA_MAX = 0.5
@@ -54,6 +57,48 @@ SAMPLE_DOMAIN = {name: (*p.sample, p.sample_shown) for name, p in SPACE.items()}
 #: pi/2, eps near 1.
 P_OUTSIDE_MAX = 0.05
 P_OUTSIDE_WARN = 1e-6
+
+
+# The study keywords for type checkers (PEP 692: ``**study: Unpack[...]``), the same names and annotations as
+# ``study_keywords.KEYWORDS`` (a test holds them equal).  A driver takes all of them or leaves some out
+# (``takes_study(without=...)``), and those its ``def`` lists itself (``sigma``) are not in its ``**study``:
+# the pieces below combine into each driver's set.
+class CoreKeywords(TypedDict, total=False):
+    """The study keywords every driver takes in its ``**study``: the spread's shape, the nominal parameters
+    and the step."""
+
+    uncertain: Mapping[str, Distribution | str] | None
+    correlation: ArrayLike | None
+    eps: float
+    vartheta0: float | None
+    theta0: float
+    random: str | Sequence[str]
+    dt: float
+
+
+class SigmaKeyword(TypedDict, total=False):
+    sigma: float | Mapping[str, float] | Study
+
+
+class VaulterKeyword(TypedDict, total=False):
+    vaulter: Vaulter | None
+
+
+class GridKeyword(TypedDict, total=False):
+    t: ArrayLike | None
+
+
+class ModeKeyword(TypedDict, total=False):
+    mode: str
+
+
+class DriverKeywords(CoreKeywords, VaulterKeyword, GridKeyword, ModeKeyword, total=False):
+    """The ``**study`` of a driver whose ``def`` lists ``sigma`` first and takes every other keyword
+    (:class:`Study`, ``monte_carlo``, ``perturbation``, ``collocation``, ``sobol``)."""
+
+
+class StudyKeywords(DriverKeywords, SigmaKeyword, total=False):
+    """Every study keyword (``study_keywords.KEYWORDS``)."""
 
 
 @takes_study()
@@ -114,7 +159,7 @@ class Study:
     release_time: float | None
     vaulter: Vaulter | None
 
-    def __init__(self, sigma=SIGMA, **study):
+    def __init__(self, sigma: float | Mapping[str, float] | Study = SIGMA, **study: Unpack[DriverKeywords]) -> None:
         built = _build(sigma, **received(Study.__init__, study))
         for name, value in built.items():
             object.__setattr__(self, name, value)
@@ -156,7 +201,7 @@ class Study:
         }
 
 
-def _sigma(sigma, random: tuple[str, ...]) -> dict:
+def _sigma(sigma: object, random: tuple[str, ...]) -> dict[str, float]:
     if isinstance(sigma, Mapping):
         unknown = set(sigma) - set(random)
         if unknown:
@@ -186,7 +231,7 @@ def _sigma(sigma, random: tuple[str, ...]) -> dict:
     return out
 
 
-def _uncertain(uncertain) -> dict:
+def _uncertain(uncertain: object) -> dict[str, distributions.Distribution]:
     """name -> Distribution from ``uncertain`` (distributions or their text forms)."""
     if not isinstance(uncertain, Mapping):
         raise ValueError(
@@ -212,7 +257,7 @@ def _uncertain(uncertain) -> dict:
     return out
 
 
-def _random(random) -> tuple[str, ...]:
+def _random(random: object) -> tuple[str, ...]:
     if is_default(random):
         return RANDOM_DEFAULT
     if isinstance(random, str):
@@ -232,13 +277,26 @@ def _random(random) -> tuple[str, ...]:
     return tuple(sorted(random, key=SPACE.index))
 
 
-def _grid(t, horizon: float) -> np.ndarray:
+def _grid(t: ArrayLike | None, horizon: float) -> np.ndarray:
     if t is None:
         return np.linspace(0.0, horizon, N_GRID)
     return validate.times(t)
 
 
-def _build(sigma, *, uncertain, correlation, vaulter, eps, theta0, vartheta0, random, t, mode, dt) -> dict:
+def _build(  # the arguments as given (unchecked, defaults marked): this is where they are validated
+    sigma: Any,
+    *,
+    uncertain: Any,
+    correlation: Any,
+    vaulter: Any,
+    eps: Any,
+    theta0: Any,
+    vartheta0: Any,
+    random: Any,
+    t: Any,
+    mode: Any,
+    dt: Any,
+) -> dict[str, Any]:
     """Validate the arguments of a :class:`Study` and compute its fields.
 
     The nominal parameters must lie in their nominal domain (``parameters.SPACE``); a random parameter
@@ -371,7 +429,7 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def study_of(sigma, **keywords) -> Study:
+def study_of(sigma: float | Mapping[str, float] | Study, **keywords: Any) -> Study:
     """The study a driver runs: ``sigma`` itself when it is a :class:`Study` (then no keyword may be
     given: the Study fixes them), else a Study of ``sigma`` and the keywords (their defaults marked, see
     :func:`default`, so a Study tells the given ones apart)."""
@@ -410,7 +468,8 @@ def _check_domain(p0: np.ndarray, marginals: dict, argument: str) -> None:
 
 def _caller_level() -> int:
     """The ``stacklevel`` of the first frame outside polevault (a Study is built directly or by a driver)."""
-    frame, level = sys._getframe(1), 1
+    frame: FrameType | None = sys._getframe(1)
+    level = 1
     while frame is not None and frame.f_globals.get("__name__", "").startswith("polevault."):
         frame, level = frame.f_back, level + 1
     return level
@@ -425,7 +484,7 @@ def scaled(prob: Study, z: np.ndarray) -> np.ndarray:
     return out
 
 
-def draw_range(study: Study, seed, start: int, stop: int) -> np.ndarray:
+def draw_range(study: Study, seed: int, start: int, stop: int) -> np.ndarray:
     """(stop - start, n_param) parameters of samples start..stop-1 of ``seed``'s counter-based stream.
 
     Sample i depends only on (seed, i) and the study (:func:`polevault.uncertainty.streams.standard_normals`), so

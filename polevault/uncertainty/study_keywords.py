@@ -20,6 +20,7 @@ import inspect
 import textwrap
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any, TypeVar, overload
 
 from ..model.parameters import SPACE, Parameter
 
@@ -50,8 +51,8 @@ class _Marked:
     def __repr__(self) -> str:
         return repr(self._plain())
 
-    def _plain(self):
-        return self.__class__.__mro__[2](self)
+    def _plain(self) -> object:
+        return self.__class__.__mro__[2](self)  # the plain base: float, str or tuple
 
 
 class _MarkedFloat(_Marked, float):
@@ -77,7 +78,7 @@ class _MarkedNone:
     def __bool__(self) -> bool:
         return False
 
-    def __reduce__(self):
+    def __reduce__(self) -> str:
         return "NONE"
 
 
@@ -85,7 +86,16 @@ class _MarkedNone:
 NONE = _MarkedNone()
 
 
-def default(value):
+_Value = TypeVar("_Value", float, str, tuple[str, ...])
+
+
+@overload
+def default(value: None) -> _MarkedNone: ...
+@overload
+def default(value: _Value) -> _Value: ...
+@overload
+def default(value: float | str | tuple[str, ...] | None) -> object: ...
+def default(value: object) -> object:
     """``value`` (a float, str, tuple or None) as the default of a keyword: see :class:`_Marked`."""
     if value is None:
         return NONE
@@ -93,17 +103,17 @@ def default(value):
     return kind(value)
 
 
-def is_default(value) -> bool:
+def is_default(value: object) -> bool:
     """True for a keyword left at its default (:func:`default`, :data:`NONE` or :data:`DEFAULT`)."""
     return value is DEFAULT or value is NONE or isinstance(value, _Marked)
 
 
-def left_out(value) -> bool:
+def left_out(value: object) -> bool:
     """A keyword not given: its default, or None."""
     return value is None or is_default(value)
 
 
-def plain(value):
+def plain(value: Any) -> Any:
     """``value`` without its default mark (the plain float, str or tuple; None for :data:`NONE`)."""
     if value is NONE:
         return None
@@ -126,13 +136,13 @@ class StudyKeyword:
     default: object  # marked (:func:`default`): what a driver uses when the keyword is left out
     doc: str  # what it means: the docstring entry, a sentence or two
 
-    def entry(self, value) -> str:
+    def entry(self, value: object) -> str:
         """The keyword's docstring entry (numpydoc) with the default ``value`` a driver shows."""
         body = textwrap.fill(self.doc, width=100, initial_indent="    ", subsequent_indent="    ")
         return f"{self.name} : {self.annotation}, default {_shown(plain(value))}\n{body}"
 
 
-def _shown(value) -> str:
+def _shown(value: object) -> str:
     return f"{value:.6g}" if isinstance(value, float) else repr(value)
 
 
@@ -222,7 +232,12 @@ KEYWORDS: dict[str, StudyKeyword] = {
 }
 
 
-def takes_study(*, without: tuple[str, ...] = (), **defaults) -> Callable:
+_Driver = TypeVar("_Driver", bound=Callable[..., Any])
+
+
+def takes_study(
+    *, without: tuple[str, ...] = (), **defaults: float | str | tuple[str, ...]
+) -> Callable[[_Driver], _Driver]:
     """Decorate a driver whose ``def`` ends in ``**study``: it takes every study keyword but those named in
     ``without`` (which may be its own parameters, of another meaning), with the defaults of
     :data:`KEYWORDS` but those given here (name -> its own default, marked: sobol's mode).
@@ -236,8 +251,10 @@ def takes_study(*, without: tuple[str, ...] = (), **defaults) -> Callable:
     if unknown:
         raise TypeError(f"not study keywords: {unknown} (the study keywords: {list(KEYWORDS)})")
 
-    def sign(target):
-        func = target.__init__ if isinstance(target, type) else target
+    def sign(target: _Driver) -> _Driver:
+        func: Any = target
+        if isinstance(target, type):
+            func = target.__init__  # type: ignore[misc]  # looked up on the class: its own function
         taken = {
             name: default(defaults[name]) if name in defaults else k.default
             for name, k in KEYWORDS.items()
@@ -254,7 +271,7 @@ def takes_study(*, without: tuple[str, ...] = (), **defaults) -> Callable:
     return sign
 
 
-def _signature(func: Callable, taken: Mapping) -> inspect.Signature:
+def _signature(func: Callable[..., Any], taken: Mapping[str, object]) -> inspect.Signature:
     """``func``'s signature with its ``**study`` replaced by the keyword-only study keywords ``taken``."""
     sig = inspect.signature(func)
     *own, rest = sig.parameters.values()
@@ -278,19 +295,25 @@ def _signature(func: Callable, taken: Mapping) -> inspect.Signature:
     return sig.replace(parameters=params)
 
 
-def received(driver: Callable, given: Mapping) -> dict:
+def received(driver: Callable[..., Any], given: Mapping[str, Any]) -> dict[str, Any]:
     """The study keywords ``driver`` (signed by :func:`takes_study`) received in its ``**study``: those
     ``given``, and every other it takes at its marked default, in the order of :data:`KEYWORDS`."""
     check_names(driver, given)
-    return {name: given.get(name, value) for name, value in driver.study_keywords.items()}
+    return {name: given.get(name, value) for name, value in _taken(driver).items()}
 
 
-def check_names(driver: Callable, given: Mapping) -> None:
+def check_names(driver: Callable[..., Any], given: Mapping[str, object]) -> None:
     """The ``TypeError`` Python raises for an unexpected keyword, for a name in ``given`` (a driver's
     ``**study``) that is not one of the study keywords ``driver`` takes."""
     for name in given:
-        if name not in driver.study_keywords:
+        if name not in _taken(driver):
             raise TypeError(f"{driver.__qualname__}() got an unexpected keyword argument {name!r}")
+
+
+def _taken(driver: Callable[..., Any]) -> dict[str, object]:
+    """The study keywords ``driver`` receives in its ``**study`` (set by :func:`takes_study`)."""
+    taken: dict[str, object] = driver.study_keywords  # type: ignore[attr-defined]  # set by takes_study
+    return taken
 
 
 def with_parameters(doc: str, entries: list[str]) -> str:
