@@ -85,7 +85,7 @@ def test_valid_mask_is_each_parameters_open_sampling_domain(name):
 def test_vector_values_and_where_go_by_name():
     named = {name: 0.1 * (i + 1) for i, name in enumerate(reversed(SPACE.names))}
     p = SPACE.vector(named)
-    assert SPACE.values(p) == named
+    assert SPACE.by_name(p) == named
     for name in SPACE:
         assert SPACE.column(p[None, :], name)[0] == named[name]
         assert f"{name}={named[name]:.6g}" in SPACE.where(p)

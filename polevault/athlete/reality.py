@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -19,7 +21,7 @@ from .vaulter import PRESETS, Vaulter
 #: linearly, 0.54 m per 1 m/s of run-up speed, over 4.5-8.5 m/s (competition run-up 8.4 m/s), one third of it
 #: from a higher grip and two thirds from a higher push height.  A faster run-up lost more energy at the
 #: takeoff, and the athlete gained energy during the pole support.
-LINTHORNE_WEETMAN = {
+LINTHORNE_WEETMAN: dict[str, Any] = {
     "slope_m_per_mps": 0.54,
     "speed_range_mps": (4.5, 8.5),
     "competition_speed_mps": 8.4,
@@ -28,8 +30,14 @@ LINTHORNE_WEETMAN = {
 #: the world records when this was written (they may since have risen): men, Armand Duplantis 6.31 m (Uppsala,
 #: 12 March 2026, indoors; one record for indoors and outdoors since 2000; 6.30 m in Tokyo, 15 September 2025,
 #: before it); women, Yelena Isinbayeva 5.06 m (Zurich, 28 August 2009)
-WORLD_RECORD = {"height_m": 6.31, "year": 2026, "date": "2026-03-12", "holder": "Armand Duplantis", "event": "men's"}
-WORLD_RECORD_WOMEN = {
+WORLD_RECORD: dict[str, Any] = {
+    "height_m": 6.31,
+    "year": 2026,
+    "date": "2026-03-12",
+    "holder": "Armand Duplantis",
+    "event": "men's",
+}
+WORLD_RECORD_WOMEN: dict[str, Any] = {
     "height_m": 5.06,
     "year": 2009,
     "date": "2009-08-28",
@@ -50,12 +58,15 @@ def _fixed_pole_apex(v: Vaulter) -> tuple[float, float] | None:
     from ..model.parameters import SPACE
     from ..model.takeoff import release
 
+    eps, vartheta0, theta0 = v.model_parameters()
+    speed_scale = v.speed_scale
+    assert speed_scale is not None  # a complete vaulter has its scales
     try:
-        rel = release(SPACE.vector(eps=v.eps, vartheta0=v.vartheta0, theta0=v.theta0))
+        rel = release(SPACE.vector(eps=eps, vartheta0=vartheta0, theta0=theta0))
     except integrate.IntegrationError:
         return None
     d_apex = rel.gradient[kernels.RELEASE_NAMES.index("apex"), kernels.PARAM_INDEX["vartheta0"]]
-    return float(v.length_scale * rel.outcomes["apex"]), float(v.length_scale * d_apex / v.speed_scale)
+    return float(v.length_scale * rel.outcomes["apex"]), float(v.length_scale * d_apex / speed_scale)
 
 
 def _adapted_apex(v: Vaulter) -> float | None:
@@ -64,10 +75,11 @@ def _adapted_apex(v: Vaulter) -> float | None:
         done = v.solve()
     except ValueError:
         return None
-    return done.takeoff().to_physical(done)["apex_height_m"]
+    apex: float = done.takeoff().to_physical(done)["apex_height_m"]
+    return apex
 
 
-def _slope(speeds, heights) -> float | None:
+def _slope(speeds: Sequence[float], heights: Sequence[float | None]) -> float | None:
     """Least-squares slope (m per m/s) over the speeds where the model has a height, as the measurement's fit."""
     pts = [(s, h) for s, h in zip(speeds, heights) if h is not None]
     if len(pts) < 2:
@@ -90,17 +102,25 @@ def _rates_at_own_speed(v: Vaulter, done: Vaulter) -> tuple[float | None, float]
     """dh/dV at the vaulter's own speed: the pole re-chosen (central difference through the stiffness solve;
     None where a neighbouring speed has no ideal takeoff) and the pole kept (chain rule through the generated
     sensitivities)."""
-    dv = 1e-3 * done.speed
+    speed = done.speed
+    assert speed is not None  # solved: complete
+    dv = 1e-3 * speed
     up, down = (
-        _adapted_apex(Vaulter(v.mass, v.pole_length, done.speed + s, done.plant_angle, None, v.g)) for s in (dv, -dv)
+        _adapted_apex(Vaulter(v.mass, v.pole_length, speed + s, done.plant_angle, None, v.g)) for s in (dv, -dv)
     )
     adapted = None if up is None or down is None else (up - down) / (2 * dv)
-    return adapted, _fixed_pole_apex(done)[1]
+    fixed = _fixed_pole_apex(done)
+    assert fixed is not None  # its own ideal takeoff releases
+    return adapted, fixed[1]
 
 
-def _speed_sweep(v: Vaulter, done: Vaulter, speeds) -> dict:
+def _speed_sweep(v: Vaulter, done: Vaulter, speeds: Sequence[float]) -> dict[str, Any]:
     """The apex over the run-up ``speeds``, the pole re-chosen at each and the vaulter's own pole kept."""
-    sweep = {"speed_mps": [float(s) for s in speeds], "adapted_pole_apex_m": [], "fixed_pole_apex_m": []}
+    sweep: dict[str, list[Any]] = {
+        "speed_mps": [float(s) for s in speeds],
+        "adapted_pole_apex_m": [],
+        "fixed_pole_apex_m": [],
+    }
     for s in speeds:
         sweep["adapted_pole_apex_m"].append(
             _adapted_apex(Vaulter(v.mass, v.pole_length, float(s), done.plant_angle, None, v.g))
@@ -110,7 +130,7 @@ def _speed_sweep(v: Vaulter, done: Vaulter, speeds) -> dict:
     return sweep
 
 
-def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dict:
+def reality(vaulter: str | Vaulter = "elite-men", *, speeds: Sequence[float] = SWEEP_SPEEDS) -> dict[str, Any]:
     """The model beside the measurements for ``vaulter`` (a preset name or a Vaulter with one unknown or none).
 
     Returns a dict: ``paper`` (the paper's nondimensional vault in SI for this athlete's mass and grip),
@@ -125,6 +145,8 @@ def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dic
     with warnings.catch_warnings():  # the intermediate vaulters' human-range warnings are noise here
         warnings.simplefilter("ignore", RuntimeWarning)
         done = v.solve()
+        speed, plant_angle = done.speed, done.plant_angle
+        assert speed is not None and plant_angle is not None  # solved: complete
         mine = done.takeoff().to_physical(v)
         paper_v = Vaulter.from_nondimensional(
             PAPER["eps"], None, PAPER["theta0"], mass=v.mass, pole_length=v.pole_length, g=v.g
@@ -135,7 +157,7 @@ def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dic
     sweep["adapted_pole_slope"] = _slope(speeds, sweep["adapted_pole_apex_m"])
     sweep["fixed_pole_slope"] = _slope(speeds, sweep["fixed_pole_apex_m"])
     lo, hi = LINTHORNE_WEETMAN["speed_range_mps"]
-    rest = v.pole_length * math.sin(done.plant_angle)
+    rest = v.pole_length * math.sin(plant_angle)
     record = WORLD_RECORD_WOMEN if isinstance(vaulter, str) and "women" in vaulter else WORLD_RECORD
     wr = record["height_m"]
     # the ideal-takeoff apex by energy conservation at every speed, also where no pole in the searched range has one
@@ -145,8 +167,8 @@ def reality(vaulter: str | Vaulter = "elite-men", *, speeds=SWEEP_SPEEDS) -> dic
         "preset": vaulter if isinstance(vaulter, str) else None,
         "paper": paper,
         "dh_dv": {
-            "speed_mps": done.speed,
-            "energy_V_over_g": done.speed / v.g,
+            "speed_mps": speed,
+            "energy_V_over_g": speed / v.g,
             "adapted_pole": adapted,
             "fixed_pole": kept,
             "energy_at_competition_speed": LINTHORNE_WEETMAN["competition_speed_mps"] / v.g,

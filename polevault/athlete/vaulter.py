@@ -18,12 +18,17 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import asdict, dataclass, fields, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..model.integrate import IntegrationError
 from ..runtime import validate
 from .si import convert, si_name, to_si
+
+if TYPE_CHECKING:
+    from ..model.takeoff import Takeoff
+    from ..model.trajectory import Trajectory
 
 #: the three quantities of which one may be unknown, and the nondimensional parameter each one sets
 UNKNOWNS = ("speed", "plant_angle", "stiffness")
@@ -115,12 +120,12 @@ PRESETS = {
 }
 
 
-def _looks_like_quantity(value) -> bool:
+def _looks_like_quantity(value: object) -> bool:
     """A pint Quantity (duck-typed: pint is never imported here)."""
     return all(hasattr(value, a) for a in ("magnitude", "units", "to"))
 
 
-def si_value(name: str, value, unit: str):
+def si_value(name: str, value: Any, unit: str) -> Any:
     """``value`` as a plain float in ``unit`` (a pint quantity is converted; None stays None)."""
     if value is None:
         return None
@@ -199,7 +204,7 @@ class Vaulter:
     stiffness: float | None
     g: float = 9.81
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for f in fields(self):
             object.__setattr__(self, f.name, si_value(f.name, getattr(self, f.name), UNITS[f.name]))
         for f in fields(self):
@@ -298,8 +303,15 @@ class Vaulter:
     # --- conversions -------------------------------------------------------------------------------
     @classmethod
     def from_nondimensional(
-        cls, eps: float, vartheta0: float | None, theta0: float | None, *, mass: float, pole_length: float, g=9.81
-    ) -> "Vaulter":
+        cls,
+        eps: float,
+        vartheta0: float | None,
+        theta0: float | None,
+        *,
+        mass: float,
+        pole_length: float,
+        g: float = 9.81,
+    ) -> Vaulter:
         """The vaulter of (eps, vartheta0, theta0) with this mass and pole length: k = m g / (eps R0) and
         V0 = vartheta0 R0 sqrt(k/m).  One of vartheta0, theta0 may be None (that quantity stays unknown)."""
         from ..model.parameters import SPACE
@@ -326,7 +338,7 @@ class Vaulter:
         speed = None if vartheta0 is None else vartheta0 * pole_length * math.sqrt(k / mass)
         return cls(mass, pole_length, speed, theta0, k, g)
 
-    def nondimensional(self) -> dict:
+    def nondimensional(self) -> dict[str, float | None]:
         """The model's parameters by name (None for those the unknown leaves open)."""
         from ..model.parameters import SPACE
 
@@ -339,7 +351,7 @@ class Vaulter:
 
     # --- presets -----------------------------------------------------------------------------------
     @classmethod
-    def preset(cls, name: str, **changes) -> "Vaulter":
+    def preset(cls, name: str, **changes: Any) -> Vaulter:
         """A documented athlete (:data:`PRESETS`; published figures and marked estimates), with ``changes``
         overriding its fields (``Vaulter.preset("elite-men", speed=9.0)``)."""
         validate.choice("name", name, PRESETS)
@@ -368,22 +380,23 @@ class Vaulter:
                 tk = solve_takeoff(self.eps, self.theta0, unknown=nd, vartheta0=self.vartheta0)
             except ValueError as err:
                 raise ValueError(f"no single ideal takeoff for `{unknown}` ({self._known_text()}): {err}") from err
-            value = tk.vartheta0 * self.speed_scale if unknown == "speed" else tk.theta0
+            value = tk.vartheta0 * _known(self.speed_scale, "speed_scale") if unknown == "speed" else tk.theta0
         solved = _quiet_replace(self, **{unknown: value})
         _warn_range(unknown, value, stacklevel=3)
         return solved
 
-    def takeoff(self, *, dt: float = 1e-3, t_max: float = 30.0):
+    def takeoff(self, *, dt: float = 1e-3, t_max: float = 30.0) -> Takeoff:
         """The :class:`~polevault.Takeoff` of the completed vaulter (nondimensional; ``.to_physical(self)``
         gives SI).  A complete vaulter must already be ideal: ValueError otherwise, naming the speed."""
         from ..model.takeoff import SEARCH_RANGE, solve_takeoff
 
         done = self.solve()
+        eps, vartheta0, theta0 = done.model_parameters()
         lo, hi = SEARCH_RANGE["vartheta0"]
-        start = done.vartheta0 if lo < done.vartheta0 < hi else None
-        tk = solve_takeoff(done.eps, done.theta0, unknown="vartheta0", vartheta0=start, dt=dt, t_max=t_max)
-        if abs(tk.vartheta0 - done.vartheta0) > CONSISTENCY_RTOL * done.vartheta0:
-            ideal = tk.vartheta0 * done.speed_scale
+        start = vartheta0 if lo < vartheta0 < hi else None
+        tk = solve_takeoff(eps, theta0, unknown="vartheta0", vartheta0=start, dt=dt, t_max=t_max)
+        if abs(tk.vartheta0 - vartheta0) > CONSISTENCY_RTOL * vartheta0:
+            ideal = tk.vartheta0 * _known(done.speed_scale, "speed_scale")
             raise ValueError(
                 f"`speed` = {done.speed:.6g} m/s does not give an ideal takeoff (x' = 0 at release) with this pole "
                 f"and plant angle ({done._known_text('speed')}): the ideal speed is {ideal:.6g} m/s; vault() "
@@ -391,7 +404,7 @@ class Vaulter:
             )
         return tk
 
-    def vault(self, *, dt: float = 1e-3, t_max: float = 30.0) -> "Vault":
+    def vault(self, *, dt: float = 1e-3, t_max: float = 30.0) -> Vault:
         """This athlete's own vault: the release-mode trajectory of its speed, plant angle and pole, ideal
         or not (an unknown is solved first, as :meth:`solve`).
 
@@ -418,13 +431,14 @@ class Vaulter:
         from ..model.takeoff import release_state, spring_peak
 
         done = self.solve()
+        eps, vartheta0, theta0 = done.model_parameters()
         t_max = validate.positive("t_max", t_max)
         dt = validate.dt(dt, t_max)
-        p = SPACE.vector(eps=done.eps, vartheta0=done.vartheta0, theta0=done.theta0)
+        p = SPACE.vector(eps=eps, vartheta0=vartheta0, theta0=theta0)
         try:
             tau, q = release_state(p, dt=dt, t_max=t_max)
         except IntegrationError as err:
-            horizon = f"t_max = {t_max:.6g} ({t_max * done.time_scale:.4g} s)"
+            horizon = f"t_max = {t_max:.6g} ({t_max * _known(done.time_scale, 'time_scale'):.4g} s)"
             raise NoRelease(
                 f"this athlete's vault has no release ({done._known_text()}; {horizon}): {err}", err.status
             ) from None
@@ -436,19 +450,28 @@ class Vaulter:
         release = dict(zip(("x", "y", "xdot", "ydot"), map(float, q)))
         return Vault(
             vaulter=done,
-            eps=done.eps,
-            theta0=done.theta0,
-            vartheta0=done.vartheta0,
+            eps=eps,
+            theta0=theta0,
+            vartheta0=vartheta0,
             release_time=float(tau),
             release=release,
             apex_height=float(out[kernels.RELEASE_NAMES.index("apex")]),
-            apex_time=float(tau + release["ydot"] / done.eps),
+            apex_time=float(tau + release["ydot"] / eps),
             spring_peak_height=float(peak_y),
             spring_peak_time=float(peak_t),
             outcome=_outcome(release["xdot"]),
             dt=dt,
             t_max=t_max,
             solved=self.unknown,
+        )
+
+    def model_parameters(self) -> tuple[float, float, float]:
+        """(eps, vartheta0, theta0) of a complete vaulter (as :meth:`solve` returns it); ValueError naming the
+        unknown otherwise."""
+        return (
+            _known(self.eps, "eps", self.unknown),
+            _known(self.vartheta0, "vartheta0", self.unknown),
+            _known(self.theta0, "theta0", self.unknown),
         )
 
     def _known_text(self, skip: str | None = None) -> str:
@@ -551,7 +574,7 @@ class Vault:
             "speed_scale_mps": v.speed_scale,
         }
 
-    def trajectory(self, *, dt: float | None = None):
+    def trajectory(self, *, dt: float | None = None) -> Trajectory:
         """The release-mode :class:`~polevault.Trajectory` of this vault (pole phase, then the flight to the
         apex), at the vault's ``dt`` unless given."""
         from ..model.trajectory import simulate
@@ -561,11 +584,18 @@ class Vault:
         )
 
 
+def _known(value: float | None, name: str, unknown: str | None = None) -> float:
+    """``value`` of a quantity a complete vaulter has (None only while ``unknown`` is unknown)."""
+    if value is None:
+        raise ValueError(f"`{name}` is not known while `{unknown}` is unknown: solve() the vaulter first")
+    return value
+
+
 def _outcome(xdot: float) -> str:
     return "ideal" if abs(xdot) <= IDEAL_XDOT else "falls back" if xdot > 0 else "forward"
 
 
-def _quiet_replace(v: Vaulter, **changes) -> Vaulter:
+def _quiet_replace(v: Vaulter, **changes: Any) -> Vaulter:
     """``dataclasses.replace`` without the range warnings (the caller warns for what changed)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -593,7 +623,7 @@ def _solve_stiffness(v: Vaulter) -> float:
     from ..model import integrate
     from ..model.takeoff import SEARCH_RANGE
 
-    froude, theta0 = v.froude, v.plant_angle
+    froude, theta0 = _known(v.froude, "froude", "stiffness"), _known(v.plant_angle, "plant_angle", "stiffness")
 
     def f(eps: float) -> float:
         return xdot_at_release(eps, math.sqrt(froude * eps), theta0)
@@ -606,7 +636,7 @@ def _solve_stiffness(v: Vaulter) -> float:
             values.append(f(float(e)))
         except integrate.IntegrationError:
             values.append(math.nan)
-    roots = []
+    roots: list[float] = []
     for (a, fa), (b, fb) in zip(zip(grid, values), zip(grid[1:], values[1:])):
         if math.isfinite(fa) and math.isfinite(fb) and (fa > 0) != (fb > 0):
             try:
@@ -631,7 +661,7 @@ def _solve_stiffness(v: Vaulter) -> float:
     return k_of[0]
 
 
-def checked_vaulter(vaulter, argument: str = "vaulter"):
+def checked_vaulter(vaulter: object, argument: str = "vaulter") -> Vaulter:
     """``vaulter`` if it is a :class:`~polevault.Vaulter`, else TypeError naming ``argument``, what it must be
     and what was received: the one check of every ``vaulter=`` (drivers, Study, ``to_physical``)."""
     if isinstance(vaulter, Vaulter):
@@ -655,7 +685,7 @@ def checked_vaulter(vaulter, argument: str = "vaulter"):
     )
 
 
-def matching_vaulter(vaulter, eps: float, vartheta0: float | None, theta0: float):
+def matching_vaulter(vaulter: Vaulter, eps: float, vartheta0: float | None, theta0: float) -> Vaulter:
     """The complete vaulter of a result with these nondimensional parameters, for ``vaulter``'s athlete.
 
     Its mass, pole length and g are ``vaulter``'s; its stiffness, speed and plant angle are the result's.

@@ -15,7 +15,7 @@ class Angle(float):
     plain: bool = False  # typed without a unit, so read as radians
 
 
-def angle(text: str) -> float:
+def angle(text: str) -> Angle:
     """An angle in radians, or in degrees with a ``deg`` suffix ("30deg"); any number is accepted here
     (the range is the library's to check, with its message)."""
     t = text.strip().lower()
@@ -31,7 +31,7 @@ def angle(text: str) -> float:
 
 def theta0_of(value: float) -> float:
     """The plant angle as a plain float; a plain number > pi/2 that is a valid angle in degrees gets a hint."""
-    if getattr(value, "plain", False) and math.pi / 2 < value <= 90:
+    if isinstance(value, Angle) and value.plain and math.pi / 2 < value <= 90:
         from ..model.parameters import SPACE
 
         try:

@@ -4,8 +4,12 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-from .arguments import flag
+from .arguments import Angle, flag
+
+if TYPE_CHECKING:
+    from ..athlete.vaulter import Vaulter
 
 #: the SI options of a command (the Vaulter's fields), instead of the model's parameters
 SI_OPTIONS = ("mass", "pole_length", "speed", "plant_angle", "stiffness", "g", "preset", "solve_for")
@@ -13,7 +17,7 @@ _QUANTITIES = ("mass", "pole_length", "speed", "plant_angle", "stiffness", "g")
 _SOLVABLE = ("speed", "plant_angle", "stiffness")
 
 
-def vaulter_of(args, swept: dict | None = None):
+def vaulter_of(args, swept: dict | None = None) -> Vaulter | None:
     """The Vaulter of the SI options (None when none is given); mixing them with --eps/--theta0/--vartheta0/
     --unknown, or leaving the athlete incomplete, is a one-line usage error naming the options.  ``swept``:
     the values of quantities a sweep's grid gives instead of their options."""
@@ -71,7 +75,7 @@ def _check_complete(values: dict) -> None:
 
 def plant_angle_of(value: float) -> float:
     """--plant-angle as a float; a plain number > pi/2 that is a valid angle in degrees gets a hint."""
-    if getattr(value, "plain", False) and math.pi / 2 <= value <= 90:
+    if isinstance(value, Angle) and value.plain and math.pi / 2 <= value <= 90:
         raise ValueError(
             f"`--plant-angle` must be in (0, pi/2) rad, got {float(value)!r}; a plain number is radians: "
             f"for degrees write {value.text}deg"
@@ -84,7 +88,7 @@ def si_given(args) -> bool:
     return any(getattr(args, name, None) is not None for name in SI_OPTIONS)
 
 
-def athlete_line(vaulter, problem: dict) -> str:
+def athlete_line(vaulter: Vaulter, problem: dict) -> str:
     """The athlete of a result's nominal vault (``problem``: its eps, vartheta0, theta0) in one line, the
     quantity the ideal takeoff solved for marked."""
     from ..athlete.units import matching_vaulter
@@ -92,10 +96,11 @@ def athlete_line(vaulter, problem: dict) -> str:
     done = matching_vaulter(vaulter, problem["eps"], problem["vartheta0"], problem["theta0"])
     solved = vaulter.unknown
     mark = {n: " (solved)" if n == solved else "" for n in _SOLVABLE}
+    eps, vartheta0, theta0 = done.model_parameters()
     return (
         f"vaulter: {done.mass:g} kg, R0 {done.pole_length:g} m, {done.speed:.4f} m/s{mark['speed']}, "
-        f"{math.degrees(done.plant_angle):.3f} deg{mark['plant_angle']}, {done.stiffness:.2f} N/m{mark['stiffness']} "
-        f"(eps {done.eps:.6g}, vartheta0 {done.vartheta0:.6g}); lengths in m, times in s"
+        f"{math.degrees(theta0):.3f} deg{mark['plant_angle']}, {done.stiffness:.2f} N/m{mark['stiffness']} "
+        f"(eps {eps:.6g}, vartheta0 {vartheta0:.6g}); lengths in m, times in s"
     )
 
 

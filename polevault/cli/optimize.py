@@ -77,7 +77,7 @@ def _cmd_optimize(args) -> int:
         **spread,
     )
     si = None if vaulter is None else res.to_physical(vaulter)
-    if vaulter is not None:
+    if si is not None:  # a vaulter's
         _print_si_optimum(res, si, args.json)
     elif args.json:
         print(json.dumps(res.to_dict(), indent=2))

@@ -3,10 +3,15 @@ spread (``--sigma --random``, or ``--dist`` with ``--correlation``), as the driv
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from . import arguments
 from .athlete import vaulter_of
+
+if TYPE_CHECKING:
+    from ..athlete.vaulter import Vaulter
 
 
 def random_names(text: str | None) -> tuple[str, ...] | None:
@@ -98,7 +103,7 @@ def nominal_args(args) -> dict:
     return {**{name: value for name, value in given.items() if value is not None}, "vartheta0": args.vartheta0}
 
 
-def nominal_and_vaulter(args) -> tuple[dict, object]:
+def nominal_and_vaulter(args) -> tuple[dict[str, Any], Vaulter | None]:
     """(eps, theta0, vartheta0 of the nominal vault, the Vaulter of the SI options or None): with a vaulter,
     its parameters (the unknown solved for the ideal takeoff), else :func:`nominal_args`."""
     vaulter = vaulter_of(args)
@@ -109,7 +114,7 @@ def nominal_and_vaulter(args) -> tuple[dict, object]:
     return athlete_nominal(vaulter)[1], vaulter
 
 
-def stochastic_args(args) -> tuple[dict, object]:
+def stochastic_args(args) -> tuple[dict[str, Any], Vaulter | None]:
     """(the study keywords of the shared stochastic options, the Vaulter of the SI options or None): the
     nominal vault (:func:`nominal_and_vaulter`), ``sigma`` (the library's default on ``random``) or
     ``uncertain`` (--dist, whose names are the random parameters), and ``correlation``."""
@@ -165,7 +170,7 @@ def spread_args(args) -> dict:
     )
 
 
-def spread_and_vaulter(args) -> tuple[dict, object]:
+def spread_and_vaulter(args) -> tuple[dict[str, Any], Vaulter | None]:
     """(the keywords of :func:`spread_args`, the Vaulter of the SI options or None): with a vaulter, it
     replaces the nominal parameters (its quantities give them; heights and bounds are then in SI)."""
     spread = spread_args(args)

@@ -142,7 +142,9 @@ def _sweep_vaulter(args, points: dict):
         if getattr(args, name) is not None:
             raise ValueError(f"{flag(name)} is given and is also swept (--grid {name}=...): give one")
         for value in points[name]:  # the sweep's own rule, before its first value stands in for the option
-            sweeps.AXES[name].check(value, {"_vaulter": None})
+            check = sweeps.AXES[name].check
+            assert check is not None  # every SI axis checks its values
+            check(value, {"_vaulter": None})
     vaulter = vaulter_of(args, swept)
     if vaulter is None:
         return None

@@ -30,7 +30,7 @@ def register(add) -> None:
         description="The release-mode vault of one athlete: release time, position and speed, free-flight apex "
         "and spring peak in SI.  Unlike takeoff, the athlete need not take off ideally.",
     )
-    add_si(p, spread=False, instead=False)
+    add_si(p, spread=None, instead=False)
     dt, t_max = DEFAULTS.values()
     p.add_argument("--dt", type=number, default=dt, help=f"RK4 step, in units of sqrt(m/k) (default {shown(dt)})")
     p.add_argument(

@@ -544,7 +544,7 @@ class Problem:
         return jac
 
     def study(self, x) -> Study:
-        p = SPACE.values(self.params(x))
+        p = SPACE.by_name(self.params(x))
         sigma = self.spread.get("sigma", SIGMA)
         rest = {key: v for key, v in self.spread.items() if key != "sigma"}
         try:

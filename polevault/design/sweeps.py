@@ -488,7 +488,7 @@ def _check_grid(grid, keywords: Mapping) -> dict[str, tuple[float, ...]]:
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not math.isfinite(float(v)):
                 raise ValueError(f"`grid[{name!r}]` must hold finite real numbers, got {validate.show(v)}")
             if AXES[name].check is not None:
-                AXES[name].check(float(v), keywords)
+                AXES[name].check(float(v), keywords)  # type: ignore[misc]  # not None: the line above
             checked.append(float(v))
         out[name] = tuple(checked)
     return out

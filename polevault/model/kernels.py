@@ -17,7 +17,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .. import generated
+import polevault.generated as generated  # by its full name: type checkers take the missing module as Any
+
 from ..runtime import cache
 
 # before any generated module is imported: Numba chooses each function's cache when it decorates it

@@ -110,7 +110,7 @@ class AlignedGrid:
     yields the step times bit-identical to the whole array, in O(SEGMENT) memory.
     """
 
-    def __init__(self, t_out: np.ndarray, dt: float, t_max: float | None = None):
+    def __init__(self, t_out: np.ndarray, dt: float, t_max: float | None = None) -> None:
         knots = np.concatenate(([0.0], np.asarray(t_out, dtype=float)))
         self._start, self._end = knots[:-1], knots[1:]
         d = self._end - self._start
@@ -119,7 +119,8 @@ class AlignedGrid:
         last = self.index[-1]
         t_last = float(knots[-1])
         self._extra = uniform_count(t_max, dt, t_last) if t_max is not None and t_last < t_max else 0
-        self._t_last, self._t_max = t_last, t_max
+        self._t_last = t_last
+        self._t_max = t_last if t_max is None else t_max  # the end of the uniform steps (none without t_max)
         self.count = int(last + self._extra)
 
     def times(self, s0: int, s1: int) -> np.ndarray:

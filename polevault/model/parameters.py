@@ -16,8 +16,9 @@ raises until it has one.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -72,7 +73,7 @@ class Parameter:
 #:   mass swings over the pivot instead of vaulting, and one RK4 step of 1e-3 turns the spring by more
 #:   than a hundredth of a radian; the paper's speed is 0.432 and the takeoff search range is (0.05, 3).
 #: * theta0 is the plant angle of the pole (rad) from the horizontal, strictly between flat and upright.
-_SPEC = {
+_SPEC: dict[str, dict[str, Any]] = {
     "eps": dict(
         description="static deflection m g / (k R0) of the pole over its free length",
         nominal=(1e-3, 1.0, True, False, "[0.001, 1)"),
@@ -98,10 +99,10 @@ _SPEC = {
 }
 
 
-class ParameterSpace(Mapping):
+class ParameterSpace(Mapping[str, Parameter]):
     """The parameters in their slot order; a read-only mapping name -> :class:`Parameter`."""
 
-    def __init__(self, names, spec: Mapping[str, dict]):
+    def __init__(self, names: Sequence[str], spec: Mapping[str, dict[str, Any]]) -> None:
         missing = [n for n in names if n not in spec]
         if missing:
             raise RuntimeError(
@@ -158,8 +159,9 @@ class ParameterSpace(Mapping):
             )
         return np.array([float(given[n]) for n in self.names])
 
-    def values(self, p) -> dict[str, float]:
-        """name -> float of one parameter vector p."""
+    def by_name(self, p: Sequence[float] | np.ndarray) -> dict[str, float]:
+        """name -> float of one parameter vector p (the inverse of :meth:`vector`; not ``values()``: this is a
+        mapping name -> :class:`Parameter`)."""
         return {n: float(p[i]) for i, n in enumerate(self.names)}
 
     def column(self, params: np.ndarray, name: str) -> np.ndarray:

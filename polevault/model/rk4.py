@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import types
 from collections.abc import Callable
+from typing import Literal
 
 import numba
 import numpy as np
@@ -53,7 +54,9 @@ EVENT_TOL = 1e-14  # |r - 1| at the located release
 EVENT_MAX_ITER = 30
 
 
-def specialise(template: Callable, system: int, inline: str = "never", **kernels) -> numba.core.dispatcher.Dispatcher:
+def specialise(
+    template: Callable, system: int, inline: Literal["never", "always"] = "never", **kernels
+) -> numba.core.dispatcher.Dispatcher:
     """A cached jitted copy of ``template`` for one system, named ``<template>_<system name>``.
 
     ``template`` calls its kernels through global names that it does not define (``_step``,

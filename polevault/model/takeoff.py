@@ -15,13 +15,21 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..runtime import compile_ahead, validate
 from . import integrate, kernels, march, physical, rk4
 from .parameters import SPACE
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..athlete.vaulter import Vaulter
 
 UNKNOWNS = ("vartheta0", "theta0", "eps")
 #: search ranges (open at the bounds) of each unknown
@@ -42,7 +50,7 @@ class TakeoffAccuracyWarning(UserWarning):
     """A takeoff's estimated RK4 error still exceeds the accuracy asked for after the step's halvings."""
 
 
-def validate_tol(value) -> float:
+def validate_tol(value: object) -> float:
     """``tol``, |x'_f| at a root, in (0, JUMP_MIN): a jump of the release map keeps |x'_f| >= JUMP_MIN on
     both sides, so a larger tolerance takes points beside a jump (or every scanned point) for roots."""
     x = validate.finite("tol", value)
@@ -61,11 +69,19 @@ class Release:
     p: tuple[float, ...]  # in the order of parameters.SPACE
     tau_f: float
     state: tuple[float, float, float, float]
-    outcomes: dict  # name -> value, names kernels.RELEASE_NAMES
+    outcomes: dict[str, float]  # name -> value, names kernels.RELEASE_NAMES
     gradient: np.ndarray  # (n_release, n_param): d outcome / d p
 
 
-def _to_release(system: int, initial, size: int, p, dt: float, t_max: float, locate: bool = True):
+def _to_release(
+    system: int,
+    initial: Callable[[np.ndarray, np.ndarray], None],
+    size: int,
+    p: ArrayLike,
+    dt: float,
+    t_max: float,
+    locate: bool = True,
+) -> tuple[np.ndarray, float, np.ndarray]:
     """(p, tau_f, state at the release) of ``system`` started from ``initial(p)``; raises if it never releases."""
     t_max = validate.positive("t_max", t_max)
     dt = validate.dt(dt, t_max)
@@ -77,11 +93,11 @@ def _to_release(system: int, initial, size: int, p, dt: float, t_max: float, loc
     return p, tau, event
 
 
-def _where(p) -> str:
+def _where(p: Sequence[float] | np.ndarray) -> str:
     return SPACE.where(p)
 
 
-def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -> Release:
+def release(p: ArrayLike, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -> Release:
     """Integrate the first-order augmented system to the release and evaluate the event kernels."""
     p, tau, event = _to_release(rk4.SENS1, kernels.initial_sens1, kernels.N_SENS1, p, dt, t_max, locate)
     out = np.empty(kernels.N_RELEASE * (1 + kernels.N_PARAM))
@@ -91,7 +107,7 @@ def release(p, *, dt: float = 1e-3, t_max: float = T_MAX, locate: bool = True) -
     return Release(tuple(p), tau, tuple(event[:4]), dict(zip(kernels.RELEASE_NAMES, out[:n])), grad)
 
 
-def release_state(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, np.ndarray]:
+def release_state(p: ArrayLike, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, np.ndarray]:
     """Release time and Cartesian outputs (x, y, x', y') at the release, from the state alone.
 
     The same RK4 and event location as :func:`release` without the sensitivities (a quarter of the
@@ -118,7 +134,7 @@ class Takeoff:
     vartheta0: float
     unknown: str
     release_time: float
-    release: dict  # x, y, xdot, ydot at the release
+    release: dict[str, float]  # x, y, xdot, ydot at the release
     apex_height: float
     apex_time: float
     spring_peak_height: float
@@ -132,10 +148,10 @@ class Takeoff:
     #: Richardson estimate of the largest error of the values above at ``dt`` (NaN: not estimated)
     error_estimate: float = float("nan")
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
-    def to_physical(self, vaulter) -> dict:
+    def to_physical(self, vaulter: Vaulter) -> dict[str, Any]:
         """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
         see :func:`polevault.athlete.units.takeoff_to_physical`."""
         return physical.to_physical(self, vaulter)
@@ -145,7 +161,7 @@ class NoTakeoff(ValueError):
     """No takeoff in the searched range; ``jumps`` holds (u, x'_f left of u, x'_f right of u) for each
     place where x'_f changes sign without passing through zero (the release switches branch there)."""
 
-    def __init__(self, message: str, unknown: str, jumps: tuple = ()):
+    def __init__(self, message: str, unknown: str, jumps: Sequence[tuple[float, float, float]] = ()) -> None:
         super().__init__(message)
         self.unknown = unknown
         self.jumps = tuple(jumps)
@@ -154,7 +170,7 @@ class NoTakeoff(ValueError):
 class AmbiguousTakeoff(ValueError):
     """Several takeoffs in the searched range and no start to choose between them (``roots``)."""
 
-    def __init__(self, message: str, unknown: str, roots: tuple):
+    def __init__(self, message: str, unknown: str, roots: Sequence[float]) -> None:
         super().__init__(message)
         self.unknown = unknown
         self.roots = tuple(roots)
@@ -178,11 +194,11 @@ class _Bracket:
     kind: str = "open"  # "root", "jump" (no zero inside: the release map is discontinuous), "open" (budget ran out)
     u: float = math.nan  # the root, the jump, or Newton's last iterate
     rel: Release | None = None
-    residuals: list = field(default_factory=list)
+    residuals: list[float] = field(default_factory=list)
     failure: str = ""  # an integration failure met inside the bracket
 
 
-def _residual(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tuple[float, float, Release]:
+def _residual(unknown: str, u: float, base: dict[str, float], dt: float, t_max: float) -> tuple[float, float, Release]:
     """x'_f, dx'_f/du and the release they came from, at ``unknown = u``."""
     values = dict(base, **{unknown: u})
     rel = release(SPACE.vector(values), dt=dt, t_max=t_max)
@@ -190,9 +206,9 @@ def _residual(unknown: str, u: float, base: dict, dt: float, t_max: float) -> tu
     return rel.outcomes["xdot_f"], rel.gradient[_XDOT, j], rel
 
 
-def _known(eps, theta0, vartheta0, unknown: str) -> dict:
+def _known(eps: float | None, theta0: float | None, vartheta0: float | None, unknown: str) -> dict[str, Any]:
     """The validated known parameters (the unknown's entry is None)."""
-    base = dict.fromkeys(SPACE.names)
+    base: dict[str, Any] = dict.fromkeys(SPACE.names)
     if unknown != "eps":
         base["eps"] = SPACE.check("eps", SPACE["eps"].default if eps is None else eps)
     if unknown != "theta0":
@@ -204,7 +220,7 @@ def _known(eps, theta0, vartheta0, unknown: str) -> dict:
     return base
 
 
-def _newton_start(unknown: str, start, given) -> float | None:
+def _newton_start(unknown: str, start: float | None, given: float | None) -> float | None:
     """Newton's start (``start``, else the unknown's own argument), checked against the searched range."""
     label, value = ("start", start) if start is not None else (unknown, given)
     if value is None:
@@ -281,12 +297,12 @@ def solve_takeoff(
     """
     accuracy = None if accuracy is None else validate.positive("accuracy", accuracy)
     with _peak_compiling_ahead():
-        pick, others = _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max)
-    rel, peak, step, error = _accurate(unknown, pick.rel, dt, t_max, tol, max_iter, accuracy)
+        pick, found, others = _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max)
+    rel, peak, step, error = _accurate(unknown, found, dt, t_max, tol, max_iter, accuracy)
     return _takeoff(unknown, rel, peak, step, error, len(pick.residuals), pick.residuals, others)
 
 
-def _peak_compiling_ahead():
+def _peak_compiling_ahead() -> AbstractContextManager[None]:
     """On a cold cache, compile the spring peak's state march in a forked child while the body (Newton on
     the first-order system) compiles its own kernels, then wait for it: :func:`spring_peak` then loads
     them from the cache it wrote (about 1.5 s of a cold ``polevault takeoff`` on a second core)."""
@@ -308,11 +324,22 @@ def ideal_release(
     """The :class:`Release` of the ideal takeoff, as :func:`solve_takeoff` solves it, without the
     spring peak and the other reporting: for drivers that need only the solved parameters and where and
     when the nominal vault releases (a cold start then compiles no spring-peak kernels)."""
-    return _solve(eps, theta0, unknown, vartheta0, dt, 1e-12, 40, None, t_max)[0].rel
+    return _solve(eps, theta0, unknown, vartheta0, dt, 1e-12, 40, None, t_max)[1]
 
 
-def _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max) -> tuple[_Bracket, tuple]:
-    """The chosen root's bracket and the other roots found (validation, scan, Newton per bracket)."""
+def _solve(
+    eps: float | None,
+    theta0: float | None,
+    unknown: str,
+    vartheta0: float | None,
+    dt: float,
+    tol: float,
+    max_iter: int,
+    start: float | None,
+    t_max: float,
+) -> tuple[_Bracket, Release, tuple[float, ...]]:
+    """The chosen root's bracket, its release and the other roots found (validation, scan, Newton per
+    bracket)."""
     validate.choice("unknown", unknown, UNKNOWNS)
     t_max = validate.positive("t_max", t_max)
     dt = validate.dt(dt, t_max)
@@ -343,7 +370,8 @@ def _solve(eps, theta0, unknown, vartheta0, dt, tol, max_iter, start, t_max) -> 
             f"({pick.lo:.10g}, {pick.hi:.10g}), so raise `max_iter` (or `tol`)"
         )
     others = tuple(float(b.u) for b in candidates if b is not pick and b.kind == "root")
-    return pick, others
+    assert pick.rel is not None  # a root's bracket holds the release Newton converged to
+    return pick, pick.rel, others
 
 
 def _range(unknown: str) -> str:
@@ -469,7 +497,16 @@ def _may_hide_roots(fa: float, da: float, fb: float, db: float, h: float) -> boo
     return bool(np.any(np.sign(cubic) == -np.sign(fa)))
 
 
-def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, tol: float, max_iter: int) -> _Bracket:
+def _refine(
+    unknown: str,
+    b: _Bracket,
+    u0: float | None,
+    base: dict[str, float],
+    dt: float,
+    t_max: float,
+    tol: float,
+    max_iter: int,
+) -> _Bracket:
     """Newton inside the bracket (bisection when a step leaves it or stalls): a root, a jump, or open."""
     pos, neg = (b.lo, b.hi) if b.f_lo > 0 else (b.hi, b.lo)
     f_pos, f_neg = max(b.f_lo, b.f_hi), min(b.f_lo, b.f_hi)
@@ -522,8 +559,15 @@ def _refine(unknown: str, b: _Bracket, u0, base: dict, dt: float, t_max: float, 
 
 
 def _clean_side(
-    unknown: str, positive: tuple, negative: tuple, bad: float, base: dict, dt: float, t_max: float, width: float
-):
+    unknown: str,
+    positive: tuple[float, float],
+    negative: tuple[float, float],
+    bad: float,
+    base: dict[str, float],
+    dt: float,
+    t_max: float,
+    width: float,
+) -> tuple[tuple[float, float], tuple[float, float]] | None:
     """A sign bracket ((u, f > 0), (u, f < 0)) without failing points at its ends, between ``bad`` (a point
     where the release fails) and one of the known ends, found by bisection towards each end in turn;
     None when x'_f keeps the end's sign up to the failing region on both sides (no root beside it)."""
@@ -567,7 +611,9 @@ def _no_root_message(unknown: str, base: dict, brackets: list[_Bracket], values:
     )
 
 
-def _accurate(unknown: str, rel: Release, dt: float, t_max: float, tol: float, max_iter: int, accuracy):
+def _accurate(
+    unknown: str, rel: Release, dt: float, t_max: float, tol: float, max_iter: int, accuracy: float | None
+) -> tuple[Release, tuple[float, float], float, float]:
     """(release, spring peak, step, error estimate) of the root ``rel`` found at ``dt``: the step halved
     (the root polished by Newton at each) while the Richardson estimate exceeds ``accuracy``."""
     peak = _peak_of(unknown, rel, dt, t_max)
@@ -593,14 +639,17 @@ def _accurate(unknown: str, rel: Release, dt: float, t_max: float, tol: float, m
     return rel, peak, h, error
 
 
-def _polish(unknown: str, rel: Release, h: float, t_max: float, tol: float, max_iter: int):
+def _polish(
+    unknown: str, rel: Release, h: float, t_max: float, tol: float, max_iter: int
+) -> tuple[Release, tuple[float, float]] | None:
     """(release, spring peak) of the root polished by Newton at step ``h`` from ``rel``'s, or None where
     Newton does not converge, the step is out of range or the vault fails at that step."""
     try:
         h = validate.dt(h, t_max)
-        base = SPACE.values(rel.p)
+        base = SPACE.by_name(rel.p)
         u = base[unknown]
-        best, last = None, math.inf
+        best: tuple[float, Release] | None = None
+        last = math.inf
         for _ in range(max_iter):
             f, df, polished = _residual(unknown, u, base, h, t_max)
             if best is None or abs(f) < abs(best[0]):
@@ -617,7 +666,7 @@ def _polish(unknown: str, rel: Release, h: float, t_max: float, tol: float, max_
     return None
 
 
-def _richardson(unknown: str, rel: Release, peak: tuple, h: float, t_max: float) -> float:
+def _richardson(unknown: str, rel: Release, peak: tuple[float, float], h: float, t_max: float) -> float:
     """Richardson estimate of the error at step ``h`` of the root ``rel`` and of every value reported at it:
     max |value at 2 h - value at h| / 15, at the same parameters, over x'_f (0 at h), the unknown (x'_f
     over its slope), the release time and state, the apex and the spring peak; inf where step 2 h is out
@@ -633,7 +682,7 @@ def _richardson(unknown: str, rel: Release, peak: tuple, h: float, t_max: float)
     diffs = [dx, dx / slope if slope > 0 else math.inf, abs(coarse.tau_f - rel.tau_f)]
     diffs += [abs(coarse.outcomes[k] - rel.outcomes[k]) for k in ("x_f", "y_f", "ydot_f", "apex")]
     diffs += [abs(coarse_peak[0] - peak[0]), abs(coarse_peak[1] - peak[1])]
-    return max(diffs) / _RICHARDSON
+    return float(max(diffs)) / _RICHARDSON
 
 
 def _peak_of(unknown: str, rel: Release, dt: float, t_max: float) -> tuple[float, float]:
@@ -641,7 +690,7 @@ def _peak_of(unknown: str, rel: Release, dt: float, t_max: float) -> tuple[float
     try:
         return spring_peak(rel.p, dt=dt, t_max=t_max)
     except integrate.IntegrationError as err:
-        u = SPACE.values(rel.p)[unknown]
+        u = SPACE.by_name(rel.p)[unknown]
         raise integrate.IntegrationError(
             f"the takeoff exists ({unknown} = {u:.10g}, released at tau = {rel.tau_f:.6g}), but it has no spring "
             f"peak (the highest y with the mass kept on the spring past the release): on the spring, {err}",
@@ -649,10 +698,19 @@ def _peak_of(unknown: str, rel: Release, dt: float, t_max: float) -> tuple[float
         ) from None
 
 
-def _takeoff(unknown, rel: Release, peak, dt, error, iterations, residuals, others=()) -> Takeoff:
+def _takeoff(
+    unknown: str,
+    rel: Release,
+    peak: tuple[float, float],
+    dt: float,
+    error: float,
+    iterations: int,
+    residuals: Sequence[float],
+    others: tuple[float, ...] = (),
+) -> Takeoff:
     """The result from the converged Newton iterate's release (no second integration)."""
     p = rel.p
-    nominal = SPACE.values(p)
+    nominal = SPACE.by_name(p)
     o = rel.outcomes
     e = np.empty(8)
     kernels.energy(np.asarray(rel.state), np.asarray(p), e)
@@ -678,7 +736,7 @@ def _takeoff(unknown, rel: Release, peak, dt, error, iterations, residuals, othe
     )
 
 
-def spring_peak(p, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, float]:
+def spring_peak(p: ArrayLike, *, dt: float = 1e-3, t_max: float = T_MAX) -> tuple[float, float]:
     """(time, height) of the first maximum of y(t) after the start when the mass stays on the spring.
 
     The start is not a maximum: y'(0) = 0 exactly (the mass arrives horizontally) and y''(0) = -eps, so

@@ -4,12 +4,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..runtime import budget, validate
 from . import integrate, kernels, march, physical, rk4
 from .parameters import SPACE
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..athlete.vaulter import Vaulter
 
 MODES = ("release", "spring")
 
@@ -44,7 +50,7 @@ class Trajectory:
     apex_time: float | None = None  # tau_f + y'_f/eps: the vertex of the flight parabola
     apex_height: float | None = None  # y_f + y'_f^2/(2 eps) (the generated apex kernel)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         # frozen all the way down: the arrays are read-only views (no copy: a trajectory can be large)
         for name, value in self.__dict__.items():
             if isinstance(value, np.ndarray):
@@ -52,13 +58,13 @@ class Trajectory:
                 view.flags.writeable = False
                 object.__setattr__(self, name, view)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         out = {}
         for name, value in self.__dict__.items():
             out[name] = value.tolist() if isinstance(value, np.ndarray) else value
         return out
 
-    def to_physical(self, vaulter) -> dict:
+    def to_physical(self, vaulter: Vaulter) -> dict[str, Any]:
         """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
         see :func:`polevault.athlete.units.trajectory_to_physical`."""
         return physical.to_physical(self, vaulter)
@@ -110,7 +116,7 @@ def simulate(
     if vartheta0 is None:
         from .takeoff import ideal_release
 
-        vartheta0 = SPACE.values(ideal_release(eps, theta0, dt=dt).p)["vartheta0"]
+        vartheta0 = SPACE.by_name(ideal_release(eps, theta0, dt=dt).p)["vartheta0"]
     eps, vartheta0, theta0 = _nominal(eps, vartheta0, theta0)
     if t_end is not None:
         t_end = validate.positive("t_end", t_end)
@@ -145,7 +151,9 @@ def simulate(
     return _assemble(mode, p, dt, pole_t, pole_s, len(pole_t), tau, release, apex_time, apex, flight_t, flight_q)
 
 
-def _locate_release(s0, p, eps, t_max, dt, where) -> tuple[int, float, np.ndarray, dict, float, float]:
+def _locate_release(
+    s0: np.ndarray, p: np.ndarray, eps: float, t_max: float, dt: float, where: str
+) -> tuple[int, float, np.ndarray, dict[str, float], float, float]:
     """The release, marched in segments without storing a step: the steps before it, tau_f, the state
     there, the outputs there, and the apex (time, height) of the flight that follows."""
     status, count, tau, event, _ = march.march(rk4.STATE, s0, p, march.uniform_segments(t_max, dt), True)
@@ -161,7 +169,9 @@ def _locate_release(s0, p, eps, t_max, dt, where) -> tuple[int, float, np.ndarra
     return count, tau, event, release, apex_time, float(h[0])
 
 
-def _kept_pole(s0, p, t_max, dt, count, tau, event) -> tuple[np.ndarray, np.ndarray]:
+def _kept_pole(
+    s0: np.ndarray, p: np.ndarray, t_max: float, dt: float, count: int, tau: float, event: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The pole phase's times and states through the release instant: the same steps as
     :func:`_locate_release` marched again, now keeping them (bit-identical: the same segments from the
     same start)."""
@@ -170,7 +180,7 @@ def _kept_pole(s0, p, t_max, dt, count, tau, event) -> tuple[np.ndarray, np.ndar
     return pole_t, np.vstack([pole_s, event])
 
 
-def _nominal(eps, vartheta0, theta0) -> tuple[float, float, float]:
+def _nominal(eps: float, vartheta0: float, theta0: float) -> tuple[float, float, float]:
     """The validated nominal parameters, checked in this order (the first bad one is reported)."""
     return SPACE.check("eps", eps), SPACE.check("vartheta0", vartheta0), SPACE.check("theta0", theta0)
 
@@ -194,13 +204,24 @@ def _pole(s0: np.ndarray, p: np.ndarray, t_end: float, dt: float, where: str) ->
 
 
 def _assemble(
-    mode, p, dt, t, states, n_pole, tau=None, release=None, apex_time=None, apex=None, flight_t=None, flight_q=None
+    mode: str,
+    p: np.ndarray,
+    dt: float,
+    t: np.ndarray,
+    states: np.ndarray,
+    n_pole: int,
+    tau: float | None = None,
+    release: dict[str, float] | None = None,
+    apex_time: float | None = None,
+    apex: float | None = None,
+    flight_t: np.ndarray | None = None,
+    flight_q: np.ndarray | None = None,
 ) -> Trajectory:
     n = len(t)
     q = np.empty((n, 4))
     integrate.outputs_of(states, p, q)
     s = states[:n]
-    if flight_t is not None and len(flight_t):
+    if flight_t is not None and flight_q is not None and len(flight_t):
         fq = flight_q
         r = np.hypot(fq[:, 0], fq[:, 1])
         theta = np.arctan2(fq[:, 1], fq[:, 0])
@@ -209,11 +230,12 @@ def _assemble(
         s = np.vstack([s, np.column_stack([r, rdot, theta, thetadot])])
         q = np.vstack([q, fq])
         t = np.concatenate([t, flight_t])
-    arrays = {name: np.ascontiguousarray(s[:, i]) for i, name in enumerate(kernels.STATE_NAMES)}
-    arrays.update({name: np.ascontiguousarray(q[:, i]) for i, name in enumerate(kernels.OUTPUT_NAMES)})
+    # by name, as the kernels' layouts give them: the parameters, the states and the outputs
+    named: dict[str, Any] = SPACE.by_name(p)
+    named.update({name: np.ascontiguousarray(s[:, i]) for i, name in enumerate(kernels.STATE_NAMES)})
+    named.update({name: np.ascontiguousarray(q[:, i]) for i, name in enumerate(kernels.OUTPUT_NAMES)})
     return Trajectory(
         mode=mode,
-        **SPACE.values(p),
         dt=dt,
         t=np.asarray(t, dtype=float),
         n_pole=n_pole,
@@ -221,12 +243,12 @@ def _assemble(
         release=release,
         apex_time=apex_time,
         apex_height=apex,
-        **arrays,
+        **named,
     )
 
 
 def spring_outputs(
-    t, *, eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float, dt: float = 1e-3
+    t: ArrayLike, *, eps: float = 0.1, theta0: float = math.pi / 6, vartheta0: float, dt: float = 1e-3
 ) -> dict[str, np.ndarray]:
     """Outputs of one vault that stays on the spring, at the output times ``t``.
 

@@ -64,8 +64,8 @@ def memory_limit() -> int | None:
     if not text:
         return None
     match = re.fullmatch(r"([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?)\s*([A-Za-z]*)", text)
-    unit = match and _UNITS.get(match.group(2).lower())
-    if not unit or not math.isfinite(float(match.group(1))) or float(match.group(1)) <= 0:
+    unit = _UNITS.get(match.group(2).lower()) if match else None
+    if match is None or not unit or not math.isfinite(float(match.group(1))) or float(match.group(1)) <= 0:
         raise ValueError(
             f"`{MEMORY_LIMIT_ENV}` must be a positive size in bytes or with a unit (4GiB, 500MB), got {text!r}"
         )
@@ -94,7 +94,8 @@ def require_memory(nbytes: float, what: str, hint: str = "") -> None:
     the limit of :data:`MEMORY_LIMIT_ENV` when it is set, else :data:`MEMORY_SHARE` of the available."""
     limit = memory_limit()
     if limit is not None:
-        allowed, of = limit, f"the {size_text(limit)} allowed by {MEMORY_LIMIT_ENV}"
+        allowed: float = limit
+        of = f"the {size_text(limit)} allowed by {MEMORY_LIMIT_ENV}"
     else:
         avail = available_bytes()
         if avail is None:

@@ -107,10 +107,10 @@ def prepare(kernels_hash: str, sources: Iterable[Path], self_contained: Iterable
     dropped: list[str] = []
     in_memory: list[str] = []
     reasons: list[str] = []
-    sources = list(dict.fromkeys(os.path.abspath(source) for source in sources))  # installed: generated is inside
+    folders = list(dict.fromkeys(os.path.abspath(source) for source in sources))  # installed: generated is inside
     alone = {os.path.abspath(source) for source in self_contained}
-    shared = cache_key(kernels_hash, [Path(source) for source in sources if source not in alone])
-    for source in sources:
+    shared = cache_key(kernels_hash, [Path(source) for source in folders if source not in alone])
+    for source in folders:
         try:
             dropped += clear_folders(source)
         except OSError:  # an obstacle we cannot remove: Numba's locators pass over it
@@ -172,7 +172,10 @@ def clear_folders(source: str) -> list[str]:
     subfolder, the source folder's ``__pycache__``, the user cache folder's subfolder): Numba would pass
     over that place, and compile in memory where NUMBA_CACHE_DIR asked for it.  Returns what was removed."""
     probe, file = _probe_function(Path(source) / "__init__.py"), str(Path(source) / "__init__.py")
-    locators = [InTreeCacheLocator, UserWideCacheLocator] + ([UserProvidedCacheLocator] if config.CACHE_DIR else [])
+    locators: list[type[InTreeCacheLocator | UserWideCacheLocator | UserProvidedCacheLocator]]
+    locators = [InTreeCacheLocator, UserWideCacheLocator]
+    if config.CACHE_DIR:  # type: ignore[attr-defined]  # numba's config sets its settings at run time
+        locators.append(UserProvidedCacheLocator)
     removed = []
     for locator in locators:
         path = Path(locator(probe, file).get_cache_path())
@@ -191,9 +194,10 @@ def locate(source: str) -> tuple[Path | None, str]:
     try:
         folder = Path(os.path.abspath(FunctionCache(probe).cache_path))
     except RuntimeError:
-        tried = f"NUMBA_CACHE_DIR={config.CACHE_DIR}, " if config.CACHE_DIR else ""
+        wanted = config.CACHE_DIR  # type: ignore[attr-defined]  # numba's config sets its settings at run time
+        tried = f"NUMBA_CACHE_DIR={wanted}, " if wanted else ""
         return None, f"{tried}its __pycache__ and the user cache folder are not writable"
-    wanted = config.CACHE_DIR
+    wanted = config.CACHE_DIR  # type: ignore[attr-defined]  # numba's config sets its settings at run time
     if wanted and not folder.is_relative_to(os.path.abspath(wanted)):
         return None, f"NUMBA_CACHE_DIR={wanted} is not writable"
     return folder, ""
@@ -234,7 +238,8 @@ def check(folder: Path, key: str) -> list[str]:
     (stale files, and files dropped because the records are missing, are dropped in silence)."""
     _remove(folder / LEGACY_STAMP)
     # a folder, a link or anything else but a readable file where Numba writes a cache file is in the way
-    files, in_the_way = [], []
+    files: list[Path] = []
+    in_the_way: list[Path] = []
     for path in records.cache_files(folder):
         (files if path.is_file() and not path.is_symlink() else in_the_way).append(path)
     # checksums before records: a file written meanwhile was recorded before it took its name
@@ -263,7 +268,9 @@ def check(folder: Path, key: str) -> list[str]:
     for path in bad:
         path.unlink(missing_ok=True)
     if found.lines > 2 * len(files) + 64:  # drop the lines of superseded versions
-        records.rewrite(folder, key, {path.name: crc for path, crc in sums.items() if path not in bad})
+        records.rewrite(
+            folder, key, {path.name: crc for path, crc in sums.items() if crc is not None and path not in bad}
+        )
     return reported + [str(path) for path in bad]
 
 
@@ -282,5 +289,5 @@ def _hook_numba() -> None:
             self._cache = RecordingCache(self.py_func)
         # else: keep the NullCache every dispatcher starts with, i.e. compile in memory
 
-    enable_caching.polevault = True
-    Dispatcher.enable_caching = enable_caching
+    enable_caching.polevault = True  # type: ignore[attr-defined]  # marks the hook: installed once
+    Dispatcher.enable_caching = enable_caching  # type: ignore[method-assign]  # Numba's, wrapped

@@ -38,7 +38,7 @@ def load_compiler() -> None:
     cpu_target.target_context.refresh()
 
 
-def fork_to_compile(compile_them: Callable[[], None], cold_kernel) -> int | None:
+def fork_to_compile(compile_them: Callable[[], object], cold_kernel) -> int | None:
     """Fork a child that runs ``compile_them`` (filling the disk cache) and leaves; its pid, or None when
     no child can help: without ``os.fork``, with other threads running (a forked child gets only the
     calling thread; Numba's native thread pool counts), or when ``cold_kernel`` is compiled already or
@@ -85,7 +85,7 @@ def reap_child(pid: int, stop: bool = False) -> None:
 
 
 @contextlib.contextmanager
-def ahead(compile_them: Callable[[], None], cold_kernel, before: Callable[[], None] | None = None) -> Iterator[None]:
+def ahead(compile_them: Callable[[], object], cold_kernel, before: Callable[[], None] | None = None) -> Iterator[None]:
     """Run the body while a forked child runs ``compile_them`` (:func:`fork_to_compile`), then wait for the
     child; with ``before``, the parent runs it first, only when a child compiles.  Does nothing more than
     the body on a warm cache, when the functions compile in memory (no cache to hand over), without

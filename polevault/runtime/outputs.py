@@ -169,7 +169,7 @@ class Stage:
         except OSError as err:
             raise _naming(err, final) from None
         try:
-            fh = os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": newline}))
+            fh = os.fdopen(fd, mode) if "b" in mode else os.fdopen(fd, mode, encoding="utf-8", newline=newline)
         except BaseException:
             os.close(fd)
             tmp.unlink(missing_ok=True)

@@ -409,7 +409,8 @@ def connect(
         return
     import multiprocessing
 
-    before = {child.pid for child in multiprocessing.active_children()}
+    assert workers is not None  # parse_scheduler counts the workers of "local"
+    before = {child.pid for child in multiprocessing.active_children() if child.pid is not None}  # started: all
     # no workers at first: the scheduler starts in a moment, then the worker processes start while this
     # thread polls (an interrupt is seen within a tenth of a second), and every way out stops them
     cluster = distributed.LocalCluster(

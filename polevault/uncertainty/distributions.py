@@ -462,19 +462,25 @@ class Marginal:
             return np.where(z <= 0, a + (b - a) * scipy.special.ndtr(z), b - (b - a) * scipy.special.ndtr(-z))
         return self._truncated_quantile(z, scipy.special.ndtr, scipy.special.ndtri)
 
+    def _absolute_bounds(self) -> tuple[float, float]:
+        """The absolute bounds of a Uniform or TruncatedNormal (the kinds that use them)."""
+        if self.bounds is None:
+            raise ValueError(f"a {self.kind} distribution has no absolute bounds")
+        return self.bounds
+
     def _truncated_quantile(self, z: np.ndarray, ndtr, ndtri) -> np.ndarray:
         """The truncated normal's quantile of Phi(z) in closed form (scipy's generic ``ppf`` costs about
         3 us a sample, as much as integrating the sample): the parent's quantile of p = Phi(lo) + Phi(z) D,
         D = Phi(hi) - Phi(lo) for the standardised bounds, or of the complement q = Phi(-hi) + Phi(-z) D
         where p > 1/2 (both probabilities formed without cancellation, so both tails keep their digits)."""
         mu, sd = self.parent
-        lo, hi = ((c - mu) / sd for c in self.bounds)
+        lo, hi = ((c - mu) / sd for c in self._absolute_bounds())
         # D without cancellation: in the tail the bounds lie in
         mass = ndtr(hi) - ndtr(lo) if lo < 0 else ndtr(-lo) - ndtr(-hi)
         p = ndtr(lo) + ndtr(z) * mass
         q = ndtr(-hi) + ndtr(-z) * mass
         x = np.where(p <= 0.5, mu + sd * ndtri(np.minimum(p, 0.5)), mu - sd * ndtri(np.minimum(q, 0.5)))
-        return np.clip(x, *self.bounds)
+        return np.clip(x, *self._absolute_bounds())
 
     def rule(self, q: int) -> tuple[np.ndarray, np.ndarray]:
         """(q,) nodes in x and (q,) weights summing to 1 of the q-point Gauss rule of the distribution.
@@ -508,10 +514,10 @@ class Marginal:
             return 0.5 * (a + b) + 0.5 * (b - a) * x, w / w.sum()
         # truncated normal, standardised u = (x - mean) / std so the recurrence works on O(1) numbers
         mu_u, sigma_u = (a - self.mean) / self.std, b / self.std
-        lo, hi = ((c - self.mean) / self.std for c in self.bounds)
+        lo, hi = ((c - self.mean) / self.std for c in self._absolute_bounds())
         u, w = _density_grid(mu_u / sigma_u**2, -0.5 / sigma_u**2, lo, hi)
         nodes, weights = _gauss_rule(u, w, q)
-        return np.clip(self.mean + self.std * nodes, *self.bounds), weights
+        return np.clip(self.mean + self.std * nodes, *self._absolute_bounds()), weights
 
     def central_moments(self) -> tuple[float, float, float]:
         """(variance, third, fourth central moment), from scipy.stats."""

@@ -226,7 +226,7 @@ def integrate_blocks(params, valid, times, grid_index, release, values, status, 
 def default_threads() -> int:
     """Worker threads when ``threads`` is not given: Numba's ``NUMBA_NUM_THREADS`` setting (by default
     the machine's cores)."""
-    return max(1, int(numba.config.NUMBA_NUM_THREADS))
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]  # set at run time
 
 
 #: the worker pool, kept for the process and grown to the largest thread count asked for: starting

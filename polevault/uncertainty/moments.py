@@ -9,6 +9,7 @@ therefore bit-identical however the samples are chunked or threaded, and memory 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numba
 import numpy as np
@@ -355,8 +356,9 @@ class ValueLayout:
         ``fields`` are the other fields of the result (method, mode, t, n, n_failed, elapsed_s, ...)."""
         m, s = self.split(mean), self.split(std)
         release = {n: (float(m[n]), float(s[n])) for n in RELEASE_NAMES} if self.release else None
-        se = None
+        se: dict[str, Any] | None = None
         if se_mean is not None:
+            assert se_std is not None  # the standard errors come in pairs
             em, es = self.split(se_mean), self.split(se_std)
             se = {"mean_x": em["x"], "std_x": es["x"], "mean_y": em["y"], "std_y": es["y"]}
             if self.release:

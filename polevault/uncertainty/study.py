@@ -156,7 +156,7 @@ class Study:
     mode: str
     t: np.ndarray
     dt: float
-    release_time: float | None
+    release_time: float
     vaulter: Vaulter | None
 
     def __init__(self, sigma: float | Mapping[str, float] | Study = SIGMA, **study: Unpack[DriverKeywords]) -> None:
@@ -176,7 +176,7 @@ class Study:
     @property
     def nominal(self) -> dict[str, float]:
         """name -> nominal value of every parameter."""
-        return SPACE.values(self.p0)
+        return SPACE.by_name(self.p0)
 
     def describe(self) -> dict:
         """The study as results record it (``Moments.problem``)."""
