@@ -48,6 +48,7 @@ from .study_keywords import SIGMA, received, takes_study
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
+    from .sobol_estimators import PCE
 
 METHODS = ("mc", "pm1", "pm2", "collocation")
 
@@ -197,7 +198,9 @@ def clearance_probability(
     else:
         from .perturbation import perturbation
 
-        mean, std = perturbation(prob, order=int(method[2])).release["apex"]
+        release = perturbation(prob, order=int(method[2])).release
+        assert release is not None  # release mode
+        mean, std = release["apex"]
         p, se, count, failed = normal_exceedance(h, mean, std), None, 1, 0
     return Clearance(
         p=float(p),
@@ -288,7 +291,7 @@ class ApexSurrogate:
     study: Study
     spread: tuple[str, ...]
     variables: tuple[str, ...]
-    pce: object | None
+    pce: PCE | None
     constant: float
     power: np.ndarray | None = None  # power_coefficients(pce)
 
@@ -299,6 +302,7 @@ class ApexSurrogate:
             return np.full(stop - start, self.constant)
         source = self.source(streams.standard_normals(seed, start, stop, len(self.study.random)))
         columns, scale, offset = self.scaling()
+        assert self.power is not None  # given with the pce
         t = []
         for col, a, b in zip(columns, scale, offset):
             scaled = np.multiply(source[:, col], a)  # one pass, contiguous
@@ -312,6 +316,7 @@ class ApexSurrogate:
         :meth:`source`.  u_k is affine in the draws' standard normal for the copula's normal e, for log x
         of a log-normal and for a normal x (without a copula z = e: log x = mu + s z, x = mean + std z)."""
         st = self.study
+        assert self.pce is not None  # only a surrogate with a spread is scaled
         columns = np.array([st.random.index(name) for name in self.spread], dtype=np.int64)
         scale, offset = np.empty(len(self.spread)), np.empty(len(self.spread))
         for k, (name, var, basis) in enumerate(zip(self.spread, self.variables, self.pce.bases)):
@@ -412,6 +417,7 @@ def surrogate_exceedance(
         basis=f"at ~{NS_PER_DRAW:g} ns per draw",
         lower="`n` (`--n` on the command line)",
     )
+    assert sur.power is not None  # given with the pce
     normals = _jitted_normals()
     power = _padded(sur.power)
     pad = _SURROGATE_DIMS - sur.power.ndim  # leading dimensions of size 1: their variable is never used

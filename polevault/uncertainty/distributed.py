@@ -32,12 +32,16 @@ import uuid
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, nullcontext
+from typing import TypeVar
 
 import numpy as np
 
 from ..runtime import compile_ahead, environment, extras
 from ..runtime.validate import show
 from . import ensemble, mc_blocks, moments, study
+
+#: what one range's work returns, handed to its consumer
+_Part = TypeVar("_Part")
 
 INSTALL = extras.install_line("distributed")  # a command that works as written
 #: seconds to wait for a scheduler given by address before giving up
@@ -120,9 +124,9 @@ def block_ranges(n_blocks: int, task_blocks: int) -> BlockRanges:
 
 def map_block_ranges(
     client,
-    work: Callable,
+    work: Callable[..., _Part],
     ranges: Sequence[tuple[int, int]],
-    consume: Callable[[int, int, object], None],
+    consume: Callable[[int, int, _Part], None],
     *,
     args: tuple = (),
     name: str = "polevault",
@@ -161,7 +165,7 @@ def map_block_ranges(
 
     submitted = min(flight, len(ranges))
     tasks = distributed.as_completed([submit(i) for i in range(submitted)], loop=client.loop, with_results=True)
-    waiting: dict[int, object] = {}
+    waiting: dict[int, _Part] = {}
     next_range = 0
 
     def cancel() -> None:

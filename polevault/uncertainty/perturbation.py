@@ -36,9 +36,10 @@ import time
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Unpack
+from typing import Any, Unpack
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..model import integrate, kernels, march, rk4
 from ..model.kernels import flight_sens1, flight_sens2, outputs_sens1, outputs_sens2
@@ -88,7 +89,7 @@ _GRID_OUTPUTS = {
 }
 
 
-def _split(vec: np.ndarray, k: int, order: int):
+def _split(vec: np.ndarray, k: int, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """(values (k,), first (n_param, k), second (n_pair, k) or None) from a kernel's layout."""
     value = vec[:k]
     first = vec[k : k + kernels.N_PARAM * k].reshape(kernels.N_PARAM, k)
@@ -106,7 +107,7 @@ def propagate(value, first, second, variance, random_index):
     Returns ``(mean, var, terms)`` where ``terms`` maps a parameter index (or "interaction") to its part of ``var``.
     """
     v = np.asarray(variance)
-    terms = {j: first[j] ** 2 * v[j] for j in random_index}
+    terms: dict[int | str, np.ndarray] = {j: first[j] ** 2 * v[j] for j in random_index}
     mean = np.array(value, dtype=float, copy=True)
     if second is not None:
         inter = np.zeros_like(mean)
@@ -123,7 +124,9 @@ def propagate(value, first, second, variance, random_index):
     return mean, var, terms
 
 
-def moments_from_derivatives(value, first, second, study: Study, inputs: InputMoments | None = None):
+def moments_from_derivatives(
+    value: ArrayLike, first: ArrayLike, second: ArrayLike | None, study: Study, inputs: InputMoments | None = None
+) -> tuple[np.ndarray, np.ndarray, dict[int | str, np.ndarray]]:
     """Mean, variance and variance terms of outputs from their derivatives, for the study's
     distributions and correlation (the Taylor polynomial's moments, see the module docstring).
 
@@ -176,7 +179,7 @@ def _correlated(value, first, second, inputs: InputMoments):
     d = len(idx)
     c = inputs.covariance
     jac = np.stack([np.asarray(first[j], dtype=float) for j in idx])  # (d, ...)
-    terms = {j: jac[a] ** 2 * c[a, a] for a, j in enumerate(idx)}  # each parameter's share as if alone
+    terms: dict[int | str, np.ndarray] = {j: jac[a] ** 2 * c[a, a] for a, j in enumerate(idx)}  # as if alone
     var = np.einsum("a...,ab,b...->...", jac, c, jac)
     mean = np.array(value, dtype=float, copy=True)
     if second is not None:
@@ -408,16 +411,22 @@ def _cartesian(state: np.ndarray, p: np.ndarray) -> np.ndarray:
     return out
 
 
-def _probe_ratio(prob: Study, inputs: InputMoments, grid_d: tuple, rel_d: tuple | None):
+def _probe_ratio(
+    prob: Study,
+    inputs: InputMoments,
+    grid_d: tuple[np.ndarray, np.ndarray, np.ndarray | None],
+    rel_d: tuple[np.ndarray, np.ndarray, np.ndarray | None] | None,
+) -> tuple[np.ndarray, np.ndarray | None]:
     """PM1's range ratio without second derivatives: r = sqrt(sum_n (miss_n+^2 + miss_n-^2) / 2) / std1, where
     miss_n+- = q(p0 +- s_n e_n) - q0 -+ J_n s_n is the linear model's miss at one std s_n of each random
     parameter, from 2 d runs of the state (no second-order kernel).  In the quadratic regime the miss is
     1/2 H_nn s_n^2, the second-order term :func:`range_ratio` measures; beyond it the miss carries every
     higher order along the axis.  Returns (4, G) and (6,) or None."""
     p0 = np.array(prob.p0)
-    derivs = (grid_d, rel_d)
-    base = tuple(None if d is None else np.asarray(d[0]) for d in derivs)  # the augmented run's values
-    sq = [np.zeros(base[0].shape), None if base[1] is None else np.zeros(kernels.N_RELEASE)]
+    # the grid's channel and the release's (None outside release mode), side by side
+    derivs: tuple[Any, Any] = (grid_d, rel_d)
+    base: list[Any] = [None if d is None else np.asarray(d[0]) for d in derivs]  # the augmented run's values
+    sq: list[Any] = [np.zeros(base[0].shape), None if base[1] is None else np.zeros(kernels.N_RELEASE)]
     for j in inputs.index:
         s = math.sqrt(inputs.variance[j])
         if s == 0:
@@ -430,19 +439,21 @@ def _probe_ratio(prob: Study, inputs: InputMoments, grid_d: tuple, rel_d: tuple 
                 if sq[k] is not None:
                     miss = moved[k] - base[k] - sign * s * np.asarray(derivs[k][1][j])
                     sq[k] = sq[k] + 0.5 * miss * miss
-    out = []
+    out: list[Any] = []  # the grid's ratios, the release's or None
     for k in range(2):
         if sq[k] is None:
             out.append(None)
             continue
-        _, var1, _ = moments_from_derivatives(*derivs[k][:2], None, prob, inputs)
+        _, var1, _ = moments_from_derivatives(derivs[k][0], derivs[k][1], None, prob, inputs)
         std1, size = np.sqrt(np.maximum(var1, 0.0)), np.sqrt(sq[k])
         with np.errstate(divide="ignore", invalid="ignore"):
             out.append(np.where(std1 > 0, size / std1, np.where(size > 0, np.inf, 0.0)))
-    return tuple(out)
+    return out[0], out[1]
 
 
-def range_ratio(value, first, second, study: Study, inputs: InputMoments | None = None) -> np.ndarray:
+def range_ratio(
+    value: ArrayLike, first: ArrayLike, second: ArrayLike | None, study: Study, inputs: InputMoments | None = None
+) -> np.ndarray:
     """The size of the second-order Taylor terms relative to the first-order std, per output (shape of
     ``value``): max(|PM2 mean - PM1 mean|, sqrt|PM2 var - PM1 var|) / PM1 std (0 where both are 0, inf
     where only the first-order std is 0); ``ratio ** order`` estimates PM's error relative to the std."""
@@ -493,7 +504,7 @@ def _ratio(part, total):
     return out if out.ndim else float(out)
 
 
-def _split_grid(q: np.ndarray, order: int):
+def _split_grid(q: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """q (G, n_slots) in the output layout -> value (4, G), first (n_param, 4, G), second (n_pair, 4, G)."""
     k = kernels.N_OUTPUT
     value = q[:, :k].T

@@ -34,7 +34,7 @@ import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Unpack
+from typing import TYPE_CHECKING, Any, Unpack
 
 import numba
 import numpy as np
@@ -272,7 +272,7 @@ class SobolResult:
                 if not isinstance(self.first[out][p], float):
                     break  # a grid output
                 row = {"output": out, "param": p, "first": self.first[out][p], "total": self.total[out][p]}
-                if self.first_ci is not None:
+                if self.first_ci is not None and self.total_ci is not None:  # given together
                     (fl, fh), (tl, th) = self.first_ci[out][p], self.total_ci[out][p]
                     row.update(first_low=fl, first_high=fh, total_low=tl, total_high=th)
                 rows.append(row)
@@ -405,7 +405,7 @@ def _mc(
 
     n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
     merger, boot = se.SaltelliMerger(), _BootGroups(n_blocks)
-    tally = {"reasons": {}, "dropped": 0}
+    tally: dict[str, Any] = {"reasons": {}, "dropped": 0}
     d = len(model.names)
 
     def consume(b0: int, b1: int, part: RangeSums) -> None:  # in block order, locally as on a cluster

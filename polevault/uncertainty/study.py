@@ -277,7 +277,7 @@ def _random(random: object) -> tuple[str, ...]:
     return tuple(sorted(random, key=SPACE.index))
 
 
-def _grid(t: ArrayLike | None, horizon: float) -> np.ndarray:
+def _grid(t: ArrayLike | None, horizon: float | np.ndarray) -> np.ndarray:
     if t is None:
         return np.linspace(0.0, horizon, N_GRID)
     return validate.times(t)
