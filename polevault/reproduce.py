@@ -10,6 +10,7 @@ import statistics
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,6 +23,7 @@ from .uncertainty.collocation import collocation
 from .uncertainty.montecarlo import monte_carlo, release_samples
 from .uncertainty.perturbation import perturbation
 from .uncertainty.sobol import sobol
+from .uncertainty.study import CoreKeywords
 
 SIGMAS = (0.05, 0.10)
 SOBOL_Q = 7  # collocation nodes per parameter of the Sobol section (49 runs for the paper's two parameters)
@@ -99,7 +101,7 @@ def _reproduce(
     figures.save(
         figures.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png", stage=stage
     )
-    common = dict(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0, dt=dt)
+    common: CoreKeywords = {"eps": tk.eps, "theta0": tk.theta0, "vartheta0": tk.vartheta0, "dt": dt}
 
     say(f"table 2: CPU time, median of {repeats} repeats after warm-up")
     rows, timed_results = _table2(out, stage, common, n, seed, repeats)
@@ -116,7 +118,7 @@ def _reproduce(
     figures.save(sobol_plots.time_figure(sob), out / "fig7.png", stage=stage)
     figures.save(sobol_plots.bar_figure(sob), out / "fig8.png", stage=stage)
 
-    summary = {
+    summary: dict[str, Any] = {
         "takeoff": tk.to_dict(),
         "paper": PAPER,
         "n": n,
@@ -141,7 +143,9 @@ def _reproduce(
     return summary
 
 
-def _table2(out: Path, stage: outputs.Stage, common: dict, n: int, seed: int, repeats: int) -> tuple[list, dict]:
+def _table2(
+    out: Path, stage: outputs.Stage, common: CoreKeywords, n: int, seed: int, repeats: int
+) -> tuple[list, dict]:
     """Table 2 (each method timed, written as table2.csv): its rows, and the sigma = 5 % spring-mode
     results, reused by the figures instead of recomputed."""
     rows = []
@@ -171,7 +175,7 @@ def _table2(out: Path, stage: outputs.Stage, common: dict, n: int, seed: int, re
     return rows, timed_results
 
 
-def _both_sigmas(timed_results: dict, common: dict, n: int, seed: int, say: Callable[[str], None]):
+def _both_sigmas(timed_results: dict, common: CoreKeywords, n: int, seed: int, say: Callable[[str], None]):
     """Per sigma of :data:`SIGMAS`: the spring-mode and release-mode results of every method, and the
     release samples of Monte Carlo (Fig. 6's histogram)."""
     spring, release, hist = {}, {}, {}

@@ -204,7 +204,7 @@ def run_parallel(jobs: int, groups=None) -> list[tuple[str, bool]]:
     """
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("fork" if "fork" in methods else None)
-    order = sorted(groups or GROUPS, key=_SIZE.get, reverse=True)  # the largest first: they finish together
+    order = sorted(groups or GROUPS, key=_SIZE.__getitem__, reverse=True)  # the largest first: they finish together
     with context.Pool(min(jobs, len(order))) as pool:
         return list(pool.imap_unordered(_warm_ok, order, chunksize=1))
 

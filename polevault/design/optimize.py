@@ -31,7 +31,7 @@ import time
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Unpack
+from typing import TYPE_CHECKING, Any, Unpack
 
 import numpy as np
 
@@ -544,7 +544,7 @@ class Problem:
         return jac
 
     def study(self, x) -> Study:
-        p = SPACE.by_name(self.params(x))
+        p: dict[str, Any] = SPACE.by_name(self.params(x))
         sigma = self.spread.get("sigma", SIGMA)
         rest = {key: v for key, v in self.spread.items() if key != "sigma"}
         try:
@@ -559,10 +559,17 @@ class Problem:
             return "exact"
         return "none" if self.method == "collocation" and self.objective == "clearance" else "fd"
 
+    @property
+    def bar(self) -> float:
+        """The height the clearance objective asks about (``build`` requires it there)."""
+        if self.height is None:
+            raise ValueError("the clearance objective needs a `height`")
+        return self.height
+
     def _score(self, mean: float, std: float) -> float:
         if self.objective == "mean-kstd":
             return mean - self.k * std
-        return clearance.normal_exceedance(self.height, mean, std)
+        return clearance.normal_exceedance(self.bar, mean, std)
 
     def value(self, x) -> tuple[float, float, float]:
         """(objective, E[h], std[h]) at design x by the method; raises _Infeasible."""
@@ -575,7 +582,9 @@ class Problem:
             elif self.method == "pm2":
                 from ..uncertainty.perturbation import perturbation
 
-                mean, std = perturbation(st, order=2).release["apex"]
+                release = perturbation(st, order=2).release
+                assert release is not None  # release mode
+                mean, std = release["apex"]
             else:
                 return self._collocation(st)
         except (integrate.IntegrationError, ValueError) as err:
@@ -589,7 +598,7 @@ class Problem:
         std = 0.0 if sur.pce is None else math.sqrt(float(np.sum(sur.pce.coefficients[1:, 0] ** 2)))
         if self.objective == "mean-kstd":
             return mean - self.k * std, mean, std
-        p, *_ = clearance.surrogate_exceedance(sur, self.height, self.n, self.seed)
+        p, *_ = clearance.surrogate_exceedance(sur, self.bar, self.n, self.seed)
         return p, mean, std
 
     def pm1_gradient(self, x) -> tuple[float, np.ndarray]:
@@ -612,10 +621,10 @@ class Problem:
         if self.objective == "mean-kstd":
             return h - self.k * std, grad_mean - self.k * grad_std
         if std == 0:
-            return clearance.normal_exceedance(self.height, h, std), np.zeros_like(grad_mean)
-        z = (h - self.height) / std
+            return clearance.normal_exceedance(self.bar, h, std), np.zeros_like(grad_mean)
+        z = (h - self.bar) / std
         density = math.exp(-0.5 * z * z) / math.sqrt(2 * math.pi)
-        return clearance.normal_exceedance(self.height, h, std), density * (grad_mean / std - z * grad_std / std)
+        return clearance.normal_exceedance(self.bar, h, std), density * (grad_mean / std - z * grad_std / std)
 
     def _dcov(self, x, j: int, jac: np.ndarray) -> np.ndarray:
         """d covariance / d x_j (zero unless x_j moves a random parameter): central differences of the
@@ -701,7 +710,7 @@ class Problem:
         """(objective, its standard error, failed samples) by Monte Carlo at design x."""
         st = self.study(x)
         if self.objective == "clearance":
-            p, se, *_rest, failed = clearance.mc_exceedance(st, self.height, n, self.seed)
+            p, se, *_rest, failed = clearance.mc_exceedance(st, self.bar, n, self.seed)
             return float(p), float(se), int(failed)
         shift = 0.0
         sums = np.zeros(5)  # count, then sums of d, d^2, d^3, d^4 with d = h - shift

@@ -27,7 +27,7 @@ import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Unpack
+from typing import TYPE_CHECKING, Any, Unpack
 
 import numpy as np
 
@@ -42,6 +42,7 @@ from ..uncertainty.study_keywords import check_names, takes_study
 
 if TYPE_CHECKING:
     from ..athlete.vaulter import Vaulter
+    from ..runtime.outputs import Stage  # by name: in SweepResult, `outputs` is its field
 
 METHODS = ("pm1", "pm2", "collocation", "mc")
 #: the summaries of x(t) and y(t) a sweep can report (mean and std at the last output time)
@@ -420,7 +421,7 @@ class SweepResult:
         pd = tables.pandas("SweepResult.to_pandas")
         return pd.DataFrame([dict(r) for r in self.rows], columns=list(self.columns))
 
-    def to_csv(self, path, *, stage: outputs.Stage | None = None, vaulter=None) -> None:
+    def to_csv(self, path, *, stage: Stage | None = None, vaulter=None) -> None:
         """Write the rows as CSV (floats in full precision, NaN as ``nan``); the file appears complete or
         not at all (with ``stage``, when the stage commits).  With ``vaulter``, the SI columns of
         :meth:`si_table` first (names carrying the unit), then the model's."""
@@ -431,7 +432,7 @@ class SweepResult:
             for r in rows:
                 writer.writerow([_csv_value(r[c]) for c in columns])
 
-    def heatmap(self, value: str, path, *, stage: outputs.Stage | None = None, vaulter=None) -> None:
+    def heatmap(self, value: str, path, *, stage: Stage | None = None, vaulter=None) -> None:
         """Draw column ``value`` over the two swept parameters into ``path`` (its extension sets the
         format; see :func:`polevault.plots.sweep.heatmap_figure`; with ``vaulter``, ``value`` may be an SI
         column of :meth:`si_table`, such as "apex_mean_m")."""
@@ -595,7 +596,7 @@ def sweep(
     q = validate.integer("q", q, 2, collocation.Q_MAX)  # every point's collocation would refuse more
     seed = validate.integer("seed", seed, 0)
     outputs_ = _check_outputs(outputs, mode)
-    keywords = {**study, "mode": mode}
+    keywords: dict[str, Any] = {**study, "mode": mode}
     if vaulter is not None:
         given = [name for name in SPACE if study.get(name) is not None]
         if given:

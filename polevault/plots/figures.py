@@ -45,6 +45,7 @@ def trajectory_figure(
         from ..athlete.units import matching_vaulter
 
         v = matching_vaulter(vaulter, traj.eps, traj.vartheta0, traj.theta0)
+        assert v.time_scale is not None  # a complete vaulter has its scales
         length, time, unit = v.length_scale, v.time_scale, " m"
     plt = _pyplot()
     if ax is None:
@@ -77,7 +78,7 @@ def trajectory_figure(
     if vaulter is not None:
         title = (
             f"{v.mass:g} kg, $R_0$ = {v.pole_length:g} m, {v.speed:.2f} m/s, "
-            rf"{math.degrees(v.plant_angle):.4g}$^\circ$, k = {v.stiffness:.0f} N/m"
+            rf"{math.degrees(v.model_parameters()[2]):.4g}$^\circ$, k = {v.stiffness:.0f} N/m"
         )
     ax.set_title(title)
     ax.grid(alpha=0.3)

@@ -35,22 +35,28 @@ class _Axis:
             return math.degrees(value) if self.name == "theta0" else value
         from ..design.optimize import si_design
 
-        shown = si_design({self.name: float(value)}, self.vaulter)[_SI[self.quantity][0]]
+        shown = si_design({self.name: float(value)}, self.vaulter)[_SI[self._si_quantity()][0]]
         return math.degrees(shown) if self.quantity == "plant_angle" else shown
+
+    def _si_quantity(self) -> str:
+        """The vaulter's quantity this variable moves (shown in the vaulter's units)."""
+        if self.quantity is None:
+            raise ValueError(f"`{self.name}` is not a design quantity of a vaulter (those of optimize.SI_DESIGN)")
+        return self.quantity
 
     @property
     def short(self) -> str:
         """The variable's name: the model's, or the vaulter's quantity (plant_angle, stiffness, speed)."""
-        return self.name if self.vaulter is None else self.quantity
+        return self.name if self.vaulter is None else self._si_quantity()
 
     @property
     def label(self) -> str:
-        return SPACE[self.name].label if self.vaulter is None else _SI[self.quantity][1]
+        return SPACE[self.name].label if self.vaulter is None else _SI[self._si_quantity()][1]
 
     def text(self, value: float) -> str:
         if self.vaulter is None:
             return _text(self.name, value)
-        return _SI[self.quantity][2].format(self(value))
+        return _SI[self._si_quantity()][2].format(self(value))
 
 
 def profile_figure(optimum, vaulter=None):

@@ -36,8 +36,8 @@ def value_label(value: str) -> str:
         if value.endswith(suffix):
             return f"{value[: -len(suffix)].replace('_', ' ')} ({unit})"
     base = value.rsplit("_", 1)[0] if value.endswith(("_mean", "_std")) else value
-    unit = _MODEL_UNITS.get(base)
-    return value.replace("_", " ") + (f" ({unit})" if unit else "")
+    model_unit = _MODEL_UNITS.get(base)
+    return value.replace("_", " ") + (f" ({model_unit})" if model_unit else "")
 
 
 def _shown(name: str, values: np.ndarray) -> np.ndarray:

@@ -4,6 +4,7 @@ drawn): the map's figure, and its JSON, CSV and figure written together."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -20,7 +21,7 @@ BANDS = 12
 TAIL_QUANTILE = 0.95
 
 
-def _levels(z: np.ndarray) -> tuple[np.ndarray, str]:
+def _levels(z: np.ndarray) -> tuple[Sequence[float], str]:
     """Even band edges of a panel at "nice" values, and the colorbar's ``extend``.  Where the values have a
     long upper tail (the apex grows as 1/eps: a few soft-pole points reach ten times the rest), the bands
     end at the TAIL_QUANTILE quantile and the tail is one "more" band (``extend="max"``), so the even bands

@@ -107,7 +107,7 @@ def propagate(value, first, second, variance, random_index):
     Returns ``(mean, var, terms)`` where ``terms`` maps a parameter index (or "interaction") to its part of ``var``.
     """
     v = np.asarray(variance)
-    terms: dict[int | str, np.ndarray] = {j: first[j] ** 2 * v[j] for j in random_index}
+    terms = {j: first[j] ** 2 * v[j] for j in random_index}
     mean = np.array(value, dtype=float, copy=True)
     if second is not None:
         inter = np.zeros_like(mean)

@@ -232,7 +232,7 @@ class SaltelliMerger:
     any grouping of the pushes.  Memory O(log(blocks) * d * q).
     """
 
-    def __init__(self):
+    def __init__(self) -> None:
         self._stack: list[tuple[int, BlockSums]] = []
 
     def push(self, sums: BlockSums) -> None:
