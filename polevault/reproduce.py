@@ -101,7 +101,7 @@ def _reproduce(
     figures.save(
         figures.trajectory_figure(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0), out / "fig2.png", stage=stage
     )
-    common: CoreKeywords = {"eps": tk.eps, "theta0": tk.theta0, "vartheta0": tk.vartheta0, "dt": dt}
+    common = CoreKeywords(eps=tk.eps, theta0=tk.theta0, vartheta0=tk.vartheta0, dt=dt)
 
     say(f"table 2: CPU time, median of {repeats} repeats after warm-up")
     rows, timed_results = _table2(out, stage, common, n, seed, repeats)

@@ -474,6 +474,18 @@ def test_each_drivers_typed_study_is_the_keywords_its_study_receives(name):
         assert _typed(annotation) == study_keywords.KEYWORDS[key].annotation, (name, key)
 
 
+@pytest.mark.parametrize("name", TAKEN)
+def test_every_drivers_own_signature_is_annotated(name):
+    """Every parameter of a driver's ``def`` (its ``**study`` included) and its return have an annotation: what
+    a type checker and the next reader see of it."""
+    driver = _driver(name)
+    func = driver.__init__ if name == "Study" else driver
+    code = func.__code__
+    names = code.co_varnames[: code.co_argcount + code.co_kwonlyargcount + bool(code.co_flags & inspect.CO_VARKEYWORDS)]
+    missing = [n for n in (*names, "return") if n != "self" and n not in func.__annotations__]
+    assert not missing, (name, missing)
+
+
 def test_the_packages_exports_are_what_type_checkers_see():
     """The lazy exports (``_EXPORTS``, loaded on first use) are imported under ``TYPE_CHECKING`` from the same
     modules, so that a type checker sees each public name as it is."""

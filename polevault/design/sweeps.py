@@ -41,6 +41,8 @@ from ..uncertainty.study import MODES, RANDOM_DEFAULT, CoreKeywords, GridKeyword
 from ..uncertainty.study_keywords import check_names, takes_study
 
 if TYPE_CHECKING:
+    from distributed import Client
+
     from ..athlete.vaulter import Vaulter
     from ..runtime.outputs import Stage  # by name: in SweepResult, `outputs` is its field
 
@@ -531,13 +533,13 @@ def sweep(
     *,
     method: str = "pm1",
     outputs: Sequence[str] = ("apex",),
-    client=None,
+    client: Client | None = None,
     progress: bool | None = None,
     n: int = 3000,
     q: int = 5,
     seed: int = 0,
     mode: str = "release",
-    vaulter=None,
+    vaulter: Vaulter | None = None,
     worker_timeout: float = 60.0,
     **study: Unpack[SweepKeywords],
 ) -> SweepResult:

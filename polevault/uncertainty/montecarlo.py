@@ -12,7 +12,7 @@ import math
 import time
 import warnings
 from collections.abc import Mapping
-from typing import Unpack
+from typing import TYPE_CHECKING, Unpack
 
 import numba
 import numpy as np
@@ -38,6 +38,9 @@ from .mc_blocks import check_chunk_memory, chunk_blocks, reduce_range
 from .study import CoreKeywords, DriverKeywords, Study, draw_range, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
 
+if TYPE_CHECKING:
+    from distributed import Client
+
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
 
 
@@ -49,7 +52,7 @@ def monte_carlo(
     seed: int = 0,
     chunk: int = CHUNK,
     threads: int | None = None,
-    client=None,
+    client: Client | None = None,
     progress: bool | None = None,
     worker_timeout: float = 60.0,
     **study: Unpack[DriverKeywords],

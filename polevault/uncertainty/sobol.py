@@ -50,6 +50,8 @@ from .study import DriverKeywords, Study, study_of, valid_mask
 from .study_keywords import SIGMA, plain, received, takes_study
 
 if TYPE_CHECKING:
+    from distributed import Client
+
     from ..athlete.vaulter import Vaulter
 
 # sobol_estimators (its dataclasses and kernels) is imported where it is used, so `import polevault` does not
@@ -697,7 +699,7 @@ def sobol(
     level: float = LEVEL,
     chunk: int = CHUNK,
     threads: int | None = None,
-    client=None,
+    client: Client | None = None,
     progress: bool | None = None,
     worker_timeout: float = 60.0,
     **study: Unpack[DriverKeywords],
