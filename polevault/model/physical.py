@@ -6,8 +6,10 @@ result is converted: a documented delegation, not a circle of imports.
 
 from __future__ import annotations
 
+from typing import Any
 
-def to_physical(result, vaulter) -> dict:
+
+def to_physical(result: object, vaulter: object) -> dict[str, Any]:
     """``result`` (a Takeoff or a Trajectory) in SI units for ``vaulter``
     (:func:`polevault.athlete.units.model_result_to_physical`)."""
     from ..athlete import units

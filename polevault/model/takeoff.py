@@ -29,8 +29,6 @@ from .parameters import SPACE
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
-    from ..athlete.vaulter import Vaulter
-
 UNKNOWNS = ("vartheta0", "theta0", "eps")
 #: search ranges (open at the bounds) of each unknown
 SEARCH_RANGE = {"vartheta0": (0.05, 3.0), "theta0": (math.radians(5.0), math.radians(85.0)), "eps": (0.005, 0.6)}
@@ -151,7 +149,7 @@ class Takeoff:
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
-    def to_physical(self, vaulter: Vaulter) -> dict[str, Any]:
+    def to_physical(self, vaulter: object) -> dict[str, Any]:  # a Vaulter, checked by the athlete layer above
         """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
         see :func:`polevault.athlete.units.takeoff_to_physical`."""
         return physical.to_physical(self, vaulter)

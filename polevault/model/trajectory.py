@@ -15,8 +15,6 @@ from .parameters import SPACE
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
-    from ..athlete.vaulter import Vaulter
-
 MODES = ("release", "spring")
 
 
@@ -64,7 +62,7 @@ class Trajectory:
             out[name] = value.tolist() if isinstance(value, np.ndarray) else value
         return out
 
-    def to_physical(self, vaulter: Vaulter) -> dict[str, Any]:
+    def to_physical(self, vaulter: object) -> dict[str, Any]:  # a Vaulter, checked by the athlete layer above
         """This result in SI units for ``vaulter`` (a :class:`~polevault.Vaulter`), names carrying the unit;
         see :func:`polevault.athlete.units.trajectory_to_physical`."""
         return physical.to_physical(self, vaulter)
