@@ -259,7 +259,8 @@ def _continuation(eps_axis: np.ndarray, th_axis: np.ndarray, common: tuple, dt: 
     polar = common[:-1] + (False,)  # the spring peaks come at the end, in one batch
     rows = np.full((n_e, n_t, N_FIELDS), np.nan)
     first = np.empty((n_e, N_FIELDS))
-    solve_line(eps_axis, np.full(n_e, th_axis[0]), True, *polar, first, 0)  # type: ignore[call-arg]  # a jitted kernel: its typed call does not count a starred tuple
+    # the ignores on the kernels' calls: Numba's typed call cannot count the common arguments' starred tuple
+    solve_line(eps_axis, np.full(n_e, th_axis[0]), True, *polar, first, 0)  # type: ignore[call-arg]
     rows[:, 0, :] = first
     batch = continuation.ReleaseBatch(t_max, dt, threads)
     lo, hi = grid[0], grid[grid.shape[0] - 1]
@@ -302,7 +303,7 @@ def _solve_in_threads(eps, theta0, guess, batched: tuple, common: tuple, threads
     ensemble.share_blocks(
         eps.size,
         threads,
-        lambda i0, i1: solve_points(eps, theta0, guess, *batched, *common, out, i0, i1),  # type: ignore[call-arg]  # a jitted kernel: its typed call does not count a starred tuple
+        lambda i0, i1: solve_points(eps, theta0, guess, *batched, *common, out, i0, i1),  # type: ignore[call-arg]  # a starred tuple
     )
     rows[i, j] = out
 
@@ -438,7 +439,7 @@ def _full_search(eps_axis: np.ndarray, th_axis: np.ndarray, common: tuple, threa
     ensemble.share_blocks(
         ee.size,
         threads,
-        lambda i0, i1: solve_points(ee, tt, guess, no_scan, no_narrow, *common, rows, i0, i1),  # type: ignore[call-arg]  # a jitted kernel: its typed call does not count a starred tuple
+        lambda i0, i1: solve_points(ee, tt, guess, no_scan, no_narrow, *common, rows, i0, i1),  # type: ignore[call-arg]  # a starred tuple
     )
     return rows
 

@@ -95,7 +95,8 @@ def monte_carlo(
     chunk = validate.integer("chunk", chunk, 1)
     seed = validate.integer("seed", seed, 0)
     if threads is not None:
-        threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]  # set at run time
+        most = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]  # a setting Numba sets at run time
+        threads = validate.integer("threads", threads, 1, most)
     progress = _progress.check(progress)
     if client is not None:
         from . import distributed

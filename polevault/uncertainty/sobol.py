@@ -764,7 +764,8 @@ def sobol(
 
         distributed.check_worker_timeout(worker_timeout)
     if threads is not None:
-        threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]  # set at run time
+        most = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]  # a setting Numba sets at run time
+        threads = validate.integer("threads", threads, 1, most)
     if plain(keywords["correlation"]) is not None and not isinstance(sigma, Study):
         raise ValueError(_INDEPENDENT)  # before the takeoff solve (a Study with one is refused by StudyModel)
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
