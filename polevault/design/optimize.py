@@ -31,7 +31,7 @@ import time
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Unpack
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -46,6 +46,8 @@ from ..uncertainty.study import CoreKeywords, SigmaKeyword, Study
 from ..uncertainty.study_keywords import SIGMA, is_default, left_out, received, takes_study
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
     from ..athlete.vaulter import Vaulter
 
 OBJECTIVES = ("mean-kstd", "clearance")

@@ -27,7 +27,7 @@ import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any, Unpack
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -41,6 +41,8 @@ from ..uncertainty.study import MODES, RANDOM_DEFAULT, CoreKeywords, GridKeyword
 from ..uncertainty.study_keywords import check_names, takes_study
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
     from distributed import Client
 
     from ..athlete.vaulter import Vaulter

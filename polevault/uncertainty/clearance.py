@@ -25,7 +25,7 @@ import math
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Unpack
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -47,6 +47,8 @@ from .study import CoreKeywords, SigmaKeyword, Study, VaulterKeyword, draw_range
 from .study_keywords import SIGMA, received, takes_study
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
     from ..athlete.vaulter import Vaulter
     from .sobol_estimators import PCE
 

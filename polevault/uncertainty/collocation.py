@@ -16,7 +16,7 @@ import itertools
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Unpack
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -35,6 +35,9 @@ from .ensemble import (
 )
 from .study import DriverKeywords, Study, correlated, scaled, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
+
+if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
 
 Q_MAX = 20
 

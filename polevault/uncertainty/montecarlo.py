@@ -12,9 +12,8 @@ import math
 import time
 import warnings
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Unpack
+from typing import TYPE_CHECKING
 
-import numba
 import numpy as np
 
 from ..model import integrate, kernels
@@ -26,6 +25,7 @@ from .ensemble import (
     INVALID,
     compile_reduction,
     compiling_ahead,
+    default_threads,
     failures,
     integrate_blocks,
     reduce_blocks,
@@ -39,6 +39,8 @@ from .study import CoreKeywords, DriverKeywords, Study, draw_range, study_of, va
 from .study_keywords import SIGMA, received, takes_study
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
     from distributed import Client
 
 CHUNK = 1 << 15  # samples drawn and integrated per chunk (a multiple of moments.BLOCK)
@@ -95,8 +97,7 @@ def monte_carlo(
     chunk = validate.integer("chunk", chunk, 1)
     seed = validate.integer("seed", seed, 0)
     if threads is not None:
-        most = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]  # a setting Numba sets at run time
-        threads = validate.integer("threads", threads, 1, most)
+        threads = validate.integer("threads", threads, 1, default_threads())  # Numba's NUMBA_NUM_THREADS
     progress = _progress.check(progress)
     if client is not None:
         from . import distributed

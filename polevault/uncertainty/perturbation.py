@@ -36,7 +36,7 @@ import time
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Unpack
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -48,6 +48,9 @@ from . import distributions, moments
 from .ensemble import T_MAX as T_RELEASE_MAX
 from .study import DriverKeywords, Study, correlated, scaled, study_of
 from .study_keywords import SIGMA, received, takes_study
+
+if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
 
 ORDERS = (1, 2)
 #: largest estimated error of PM's moments, relative to the first-order std, taken as in the Taylor

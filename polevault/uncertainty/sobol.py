@@ -34,9 +34,8 @@ import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Any, Unpack
+from typing import TYPE_CHECKING, Any
 
-import numba
 import numpy as np
 
 from ..model.kernels import RELEASE_NAMES
@@ -44,12 +43,14 @@ from ..model.parameters import SPACE
 from ..runtime import budget, validate
 from ..runtime import progress as _progress
 from ..runtime.status import SUCCESS
-from . import moments, streams
+from . import ensemble, moments, streams
 from .ensemble import INVALID, compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
 from .study import DriverKeywords, Study, study_of, valid_mask
 from .study_keywords import SIGMA, plain, received, takes_study
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
     from distributed import Client
 
     from ..athlete.vaulter import Vaulter
@@ -764,8 +765,7 @@ def sobol(
 
         distributed.check_worker_timeout(worker_timeout)
     if threads is not None:
-        most = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]  # a setting Numba sets at run time
-        threads = validate.integer("threads", threads, 1, most)
+        threads = validate.integer("threads", threads, 1, ensemble.default_threads())  # NUMBA_NUM_THREADS
     if plain(keywords["correlation"]) is not None and not isinstance(sigma, Study):
         raise ValueError(_INDEPENDENT)  # before the takeoff solve (a Study with one is refused by StudyModel)
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff

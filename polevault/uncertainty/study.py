@@ -16,7 +16,7 @@ import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import FrameType
-from typing import TYPE_CHECKING, Any, TypedDict, Unpack
+from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -39,6 +39,8 @@ from .study_keywords import (
 )
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
     from ..athlete.vaulter import Vaulter
     from .distributions import Distribution
 
