@@ -27,7 +27,7 @@ import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -38,11 +38,16 @@ from ..runtime import progress as _progress
 from ..runtime.status import PointOutcome
 from ..uncertainty import distributions
 from ..uncertainty import ensemble as samples
-from ..uncertainty.study import MODES, RANDOM_DEFAULT, Study, check_fixed
+from ..uncertainty.study import MODES, RANDOM_DEFAULT, CoreKeywords, GridKeyword, SigmaKeyword, Study, check_fixed
 from ..uncertainty.study_keywords import check_names, takes_study
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
+    from distributed import Client
+
     from ..athlete.vaulter import Vaulter
+    from ..runtime.outputs import Stage  # by name: in SweepResult, `outputs` is its field
 
 METHODS = ("pm1", "pm2", "collocation", "mc")
 #: the summaries of x(t) and y(t) a sweep can report (mean and std at the last output time)
@@ -424,7 +429,7 @@ class SweepResult:
         pd = tables.pandas("SweepResult.to_pandas")
         return pd.DataFrame([dict(r) for r in self.rows], columns=list(self.columns))
 
-    def to_csv(self, path, *, stage: outputs.Stage | None = None, vaulter=None) -> None:
+    def to_csv(self, path, *, stage: Stage | None = None, vaulter=None) -> None:
         """Write the rows as CSV (floats in full precision, NaN as ``nan``); the file appears complete or
         not at all (with ``stage``, when the stage commits).  With ``vaulter``, the SI columns of
         :meth:`si_table` first (names carrying the unit), then the model's."""
@@ -435,7 +440,7 @@ class SweepResult:
             for r in rows:
                 writer.writerow([_csv_value(r[c]) for c in columns])
 
-    def heatmap(self, value: str, path, *, stage: outputs.Stage | None = None, vaulter=None) -> None:
+    def heatmap(self, value: str, path, *, stage: Stage | None = None, vaulter=None) -> None:
         """Draw column ``value`` over the two swept parameters into ``path`` (its extension sets the
         format; see :func:`polevault.plots.sweep.heatmap_figure`; with ``vaulter``, ``value`` may be an SI
         column of :meth:`si_table`, such as "apex_mean_m")."""
@@ -492,7 +497,7 @@ def _check_grid(grid, keywords: Mapping) -> dict[str, tuple[float, ...]]:
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not math.isfinite(float(v)):
                 raise ValueError(f"`grid[{name!r}]` must hold finite real numbers, got {validate.show(v)}")
             if AXES[name].check is not None:
-                AXES[name].check(float(v), keywords)
+                AXES[name].check(float(v), keywords)  # type: ignore[misc]  # not None: the line above
             checked.append(float(v))
         out[name] = tuple(checked)
     return out
@@ -524,21 +529,25 @@ def points(grid: Mapping, *, method: str, outputs_: Sequence[str], keywords: Map
         yield Point(dict(zip(names, combo)), axes, dict(keywords), method, tuple(outputs_), n, q, seed)
 
 
+class SweepKeywords(CoreKeywords, SigmaKeyword, GridKeyword, total=False):
+    """The study keywords :func:`sweep` takes in ``**study`` (all but its own ``mode`` and ``vaulter``)."""
+
+
 @takes_study(without=("mode", "vaulter"))  # its own: mode defaults to release, the vaulter's quantities are swept
 def sweep(
     grid: Mapping[str, Sequence[float]],
     *,
     method: str = "pm1",
     outputs: Sequence[str] = ("apex",),
-    client=None,
+    client: Client | None = None,
     progress: bool | None = None,
     n: int = 3000,
     q: int = 5,
     seed: int = 0,
     mode: str = "release",
-    vaulter=None,
+    vaulter: Vaulter | None = None,
     worker_timeout: float = 60.0,
-    **study,
+    **study: Unpack[SweepKeywords],
 ) -> SweepResult:
     """Run ``method`` at every point of the full-factorial ``grid``; one row per point.
 
@@ -595,7 +604,7 @@ def sweep(
     q = validate.integer("q", q, 2, distributions.Q_MAX)  # every point's collocation would refuse more
     seed = validate.integer("seed", seed, 0)
     outputs_ = _check_outputs(outputs, mode)
-    keywords = {**study, "mode": mode}
+    keywords: dict[str, Any] = {**study, "mode": mode}
     if vaulter is not None:
         given = [name for name in SPACE if study.get(name) is not None]
         if given:

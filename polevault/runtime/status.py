@@ -10,6 +10,7 @@ kind keeps its own numbering; ``status.message`` reads the same for all of them.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from enum import Enum, IntEnum
 from types import MappingProxyType
 
@@ -68,6 +69,7 @@ SUCCESS = (Status.OK, Status.RELEASED)
 SAMPLE_FAILURES = (Status.INVALID, Status.NO_RELEASE, Status.COLLAPSE, Status.NONFINITE)
 
 
-def names(statuses) -> MappingProxyType:
+def names(statuses: Iterable[int]) -> MappingProxyType[int, str]:
     """A read-only view code -> message of ``statuses``, keyed by plain ints."""
-    return MappingProxyType({int(s): Status(s).message for s in statuses})
+    by_code = {int(s): s.message for s in Status}
+    return MappingProxyType({int(s): by_code[int(s)] for s in statuses})

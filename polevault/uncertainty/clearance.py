@@ -44,13 +44,22 @@ from .ensemble import (
     warn_work,
 )
 from .moments import plain
-from .study import Study, draw_range, study_of, valid_mask
+from .study import CoreKeywords, SigmaKeyword, Study, VaulterKeyword, draw_range, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
     from ..athlete.vaulter import Vaulter
+    from .sobol_estimators import PCE
 
 METHODS = ("mc", "pm1", "pm2", "collocation")
+
+
+class ClearanceKeywords(CoreKeywords, SigmaKeyword, VaulterKeyword, total=False):
+    """The study keywords :func:`clearance_probability` takes (all but ``t`` and ``mode``: release mode)."""
+
+
 #: one draw of the apex surrogate (the jitted stream, the transform and the polynomial; measured 40-60 ns
 #: on the 2-core development machine, under load; for the duration warning only)
 NS_PER_DRAW = 100.0
@@ -133,7 +142,13 @@ class Clearance:
 
 @takes_study(without=("t", "mode"))
 def clearance_probability(
-    height, *, method: str = "mc", n: int = 100_000, seed: int = 0, q: int = Q_DEFAULT, **study
+    height: float,
+    *,
+    method: str = "mc",
+    n: int = 100_000,
+    seed: int = 0,
+    q: int = Q_DEFAULT,
+    **study: Unpack[ClearanceKeywords],
 ) -> Clearance:
     """P(apex > height): how likely the free-flight apex clears a bar at ``height``.
 
@@ -185,7 +200,9 @@ def clearance_probability(
     else:
         from .perturbation import perturbation
 
-        mean, std = perturbation(prob, order=int(method[2])).release["apex"]
+        release = perturbation(prob, order=int(method[2])).release
+        assert release is not None  # release mode
+        mean, std = release["apex"]
         p, se, count, failed = normal_exceedance(h, mean, std), None, 1, 0
     return Clearance(
         p=float(p),
@@ -276,7 +293,7 @@ class ApexSurrogate:
     study: Study
     spread: tuple[str, ...]
     variables: tuple[str, ...]
-    pce: object | None
+    pce: PCE | None
     constant: float
     power: np.ndarray | None = None  # power_coefficients(pce)
 
@@ -287,6 +304,7 @@ class ApexSurrogate:
             return np.full(stop - start, self.constant)
         source = self.source(streams.standard_normals(seed, start, stop, len(self.study.random)))
         columns, scale, offset = self.scaling()
+        assert self.power is not None  # given with the pce
         t = []
         for col, a, b in zip(columns, scale, offset):
             scaled = np.multiply(source[:, col], a)  # one pass, contiguous
@@ -300,6 +318,7 @@ class ApexSurrogate:
         :meth:`source`.  u_k is affine in the draws' standard normal for the copula's normal e, for log x
         of a log-normal and for a normal x (without a copula z = e: log x = mu + s z, x = mean + std z)."""
         st = self.study
+        assert self.pce is not None  # only a surrogate with a spread is scaled
         columns = np.array([st.random.index(name) for name in self.spread], dtype=np.int64)
         scale, offset = np.empty(len(self.spread)), np.empty(len(self.spread))
         for k, (name, var, basis) in enumerate(zip(self.spread, self.variables, self.pce.bases)):
@@ -400,6 +419,7 @@ def surrogate_exceedance(
         basis=f"at ~{NS_PER_DRAW:g} ns per draw",
         lower="`n` (`--n` on the command line)",
     )
+    assert sur.power is not None  # given with the pce
     normals = _jitted_normals()
     power = _padded(sur.power)
     pad = _SURROGATE_DIMS - sur.power.ndim  # leading dimensions of size 1: their variable is never used

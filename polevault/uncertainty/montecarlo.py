@@ -11,8 +11,9 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
-import numba
 import numpy as np
 
 from ..model import integrate, kernels
@@ -25,6 +26,7 @@ from .ensemble import (
     INVALID,
     compile_reduction,
     compiling_ahead,
+    default_threads,
     failures,
     integrate_blocks,
     reduce_blocks,
@@ -34,22 +36,27 @@ from .ensemble import (
     warn_work,
 )
 from .mc_blocks import check_chunk_memory, chunk_blocks, reduce_range
-from .study import Study, draw_range, study_of, valid_mask
+from .study import CoreKeywords, DriverKeywords, Study, draw_range, study_of, valid_mask
 from .study_keywords import SIGMA, received, takes_study
+
+if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
+    from distributed import Client
 
 
 @takes_study()
 def monte_carlo(
-    sigma=SIGMA,
+    sigma: float | Mapping[str, float] | Study = SIGMA,
     n: int = 3000,
     *,
     seed: int = 0,
     chunk: int = CHUNK,
     threads: int | None = None,
-    client=None,
+    client: Client | None = None,
     progress: bool | None = None,
     worker_timeout: float = 60.0,
-    **study,
+    **study: Unpack[DriverKeywords],
 ) -> moments.Moments:
     """Monte Carlo moments of x(t), y(t) (and of the release outcomes in release mode).
 
@@ -89,7 +96,7 @@ def monte_carlo(
     chunk = validate.integer("chunk", chunk, 1)
     seed = validate.integer("seed", seed, 0)
     if threads is not None:
-        threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
+        threads = validate.integer("threads", threads, 1, default_threads())  # Numba's NUMBA_NUM_THREADS
     progress = _progress.check(progress)
     if client is not None:
         from . import distributed
@@ -163,7 +170,9 @@ def _result(prob, count, mean, m2, status_counts, elapsed, method, n_requested) 
 
 
 @takes_study(without=("vaulter", "t", "mode"))
-def release_samples(sigma=SIGMA, n: int = 3000, *, seed: int = 0, **study) -> tuple[np.ndarray, dict]:
+def release_samples(
+    sigma: float | Mapping[str, float] = SIGMA, n: int = 3000, *, seed: int = 0, **study: Unpack[CoreKeywords]
+) -> tuple[np.ndarray, dict]:
     """Per-sample release outcomes (n_ok, 6) in the order of ``kernels.RELEASE_NAMES``.
 
     The same draws as :func:`monte_carlo` with the same seed (and the same ``sigma`` or ``uncertain`` and

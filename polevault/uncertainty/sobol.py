@@ -32,11 +32,10 @@ import dataclasses
 import math
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-import numba
 import numpy as np
 
 from ..model.kernels import RELEASE_NAMES
@@ -44,12 +43,16 @@ from ..model.parameters import SPACE
 from ..runtime import budget, validate
 from ..runtime import progress as _progress
 from ..runtime.status import SUCCESS
-from . import distributions, moments, streams
+from . import distributions, ensemble, moments, streams
 from .ensemble import INVALID, compiling_ahead, failures, integrate_blocks, run_samples, step_grid, warn_work
-from .study import Study, study_of, valid_mask
+from .study import DriverKeywords, Study, study_of, valid_mask
 from .study_keywords import SIGMA, plain, received, takes_study
 
 if TYPE_CHECKING:
+    from typing import Unpack  # Python 3.11 (type checkers only: the package runs on 3.10)
+
+    from distributed import Client
+
     from ..athlete.vaulter import Vaulter
 
 # sobol_estimators (its dataclasses and kernels) is imported where it is used, so `import polevault` does not
@@ -271,7 +274,7 @@ class SobolResult:
                 if not isinstance(self.first[out][p], float):
                     break  # a grid output
                 row = {"output": out, "param": p, "first": self.first[out][p], "total": self.total[out][p]}
-                if self.first_ci is not None:
+                if self.first_ci is not None and self.total_ci is not None:  # given together
                     (fl, fh), (tl, th) = self.first_ci[out][p], self.total_ci[out][p]
                     row.update(first_low=fl, first_high=fh, total_low=tl, total_high=th)
                 rows.append(row)
@@ -404,7 +407,7 @@ def _mc(
 
     n_blocks = (n + moments.BLOCK - 1) // moments.BLOCK
     merger, boot = se.SaltelliMerger(), _BootGroups(n_blocks)
-    tally = {"reasons": {}, "dropped": 0}
+    tally: dict[str, Any] = {"reasons": {}, "dropped": 0}
     d = len(model.names)
 
     def consume(b0: int, b1: int, part: RangeSums) -> None:  # in block order, locally as on a cluster
@@ -685,7 +688,7 @@ def _outputs(outputs, mode: str) -> tuple[str, ...]:
 
 @takes_study(mode="release")  # the release outcomes are its quantities of interest
 def sobol(
-    sigma=SIGMA,
+    sigma: float | Mapping[str, float] | Study = SIGMA,
     *,
     method: str = "collocation",
     q: int = 7,
@@ -696,10 +699,10 @@ def sobol(
     level: float = LEVEL,
     chunk: int = CHUNK,
     threads: int | None = None,
-    client=None,
+    client: Client | None = None,
     progress: bool | None = None,
     worker_timeout: float = 60.0,
-    **study,
+    **study: Unpack[DriverKeywords],
 ) -> SobolResult:
     """Sobol first-order and total indices of x(t), y(t) and the release outcomes.
 
@@ -761,7 +764,7 @@ def sobol(
 
         distributed.check_worker_timeout(worker_timeout)
     if threads is not None:
-        threads = validate.integer("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
+        threads = validate.integer("threads", threads, 1, ensemble.default_threads())  # NUMBA_NUM_THREADS
     if plain(keywords["correlation"]) is not None and not isinstance(sigma, Study):
         raise ValueError(_INDEPENDENT)  # before the takeoff solve (a Study with one is refused by StudyModel)
     with compiling_ahead(integrate_blocks):  # a cold cache: the sample kernel compiles beside the takeoff
