@@ -53,12 +53,12 @@ $(VENV)/.stamp-bench: pyproject.toml | $(PY)
 
 # compile every Numba kernel into the cache once, in parallel processes (one per core), before the
 # first run; redone when a source changes.  Needs an install (either stamp above).
-$(VENV)/.stamp-warm: pyproject.toml $(wildcard polevault/*.py generated/*.py)
+$(VENV)/.stamp-warm: pyproject.toml $(wildcard polevault/*.py polevault/*/*.py generated/*.py)
 	$(RUN) -m polevault.warm
 	touch $@
 
 # `make reproduce` warms only what the reproduction runs (the takeoff-map kernels compile on first use)
-$(VENV)/.stamp-warm-reproduce: pyproject.toml $(wildcard polevault/*.py generated/*.py)
+$(VENV)/.stamp-warm-reproduce: pyproject.toml $(wildcard polevault/*.py polevault/*/*.py generated/*.py)
 	$(RUN) -m polevault.warm --reproduce
 	touch $@
 

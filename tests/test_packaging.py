@@ -408,3 +408,16 @@ def test_readme_install_lines_install_this_checkout_s_extras(tmp_path, root):
 
 def polevault_version(root: Path) -> str:
     return re.search(r'^version = "([^"]+)"$', (root / "pyproject.toml").read_text(), re.M)[1]
+
+
+@pytest.mark.parametrize("stamp", [".stamp-warm", ".stamp-warm-reproduce"])
+def test_an_edit_in_any_package_folder_warms_the_cache_again(root, stamp):
+    """`make warm` (and so `make test`, `make reproduce`) compiles again after an edit to a module in any
+    folder of the package, not only the top one: every module is a prerequisite of the warm-up's stamp
+    (read from make's database, touching nothing)."""
+    env = {k: v for k, v in clean_env().items() if k not in ("MAKEFLAGS", "MAKELEVEL")}
+    db = subprocess.run(["make", "-pn", "warm"], cwd=root, env=env, capture_output=True, text=True).stdout
+    (rule,) = [line for line in db.splitlines() if line.startswith(f".venv/{stamp}:")]
+    prerequisites = set(rule.split(":", 1)[1].split())
+    modules = {str(p.relative_to(root)) for p in (root / "polevault").rglob("*.py")}
+    assert modules <= prerequisites, sorted(modules - prerequisites)[:5]
