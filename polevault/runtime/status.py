@@ -61,6 +61,8 @@ class PointOutcome(str, Enum):
 
 #: code -> message of every :class:`Status`
 MESSAGES = MappingProxyType({s: s.message for s in Status})
+#: the same keyed by plain ints (for :func:`names`)
+_STATUS_MESSAGES = {int(s): s.message for s in Status}
 #: code -> message of every :class:`MapStatus` (keyed by plain ints)
 MAP_MESSAGES = MappingProxyType({int(s): s.message for s in MapStatus})
 #: the statuses that succeed (a sample with one of them enters the moments)
@@ -71,5 +73,4 @@ SAMPLE_FAILURES = (Status.INVALID, Status.NO_RELEASE, Status.COLLAPSE, Status.NO
 
 def names(statuses: Iterable[int]) -> MappingProxyType[int, str]:
     """A read-only view code -> message of ``statuses``, keyed by plain ints."""
-    by_code = {int(s): s.message for s in Status}
-    return MappingProxyType({int(s): by_code[int(s)] for s in statuses})
+    return MappingProxyType({int(s): _STATUS_MESSAGES[int(s)] for s in statuses})
